@@ -1,0 +1,324 @@
+//! Kinematics of the RCID: inverse kinematics in closed form, the Jacobians J_C and J_E
+//! (eqs. 5–9) and their exact time derivatives, forward kinematics, and the velocity and
+//! acceleration maps between the platform and the actuators.
+//!
+//! The computation is staged as the dynamics needs it:
+//! [`PoseKinematics`] depends on the pose x only, [`RateKinematics`] on x and ẋ.
+
+mod forward;
+pub mod orientation;
+
+pub use forward::{ForwardKinematicsOptions, forward_kinematics, forward_kinematics_from};
+pub use orientation::{euler_angles, euler_rate_jacobian, euler_rate_jacobian_dot, rotation};
+
+use nalgebra::{Matrix3, Matrix6, RowVector6, Vector3, Vector6};
+
+use crate::error::{Error, Result};
+use crate::linalg::Lu;
+use crate::model::Model;
+use crate::scalar::Real;
+
+/// Smallest a_iz / L (sine of a link's elevation above the base plane) accepted. Below it row i of
+/// J_C (which divides by a_iz) grows past 10³ times its size at the RCID home pose (a_iz/L ≈ 0.8),
+/// and the leg is reported as singular rather than producing huge forces.
+pub const LEG_SINGULARITY_ELEVATION: f64 = 1e-3;
+
+/// Smallest |cos θ| accepted: J_A (eq. 9) has det = −cos θ, singular at θ = ±90°.
+pub const EULER_SINGULARITY_COS: f64 = 1e-3;
+
+/// Smallest min/max LU-pivot ratio of the scaled J_E accepted. Over the RCID workspace the ratio
+/// stays above 0.1; 10⁻⁸ leaves forces accurate to better than 10⁻⁸ relative of their size far
+/// beyond it, and only a pose within a hair of a platform singularity is refused.
+pub const PLATFORM_SINGULARITY_PIVOT_RATIO: f64 = 1e-8;
+
+/// Everything that depends on the pose x only (stage 1).
+///
+/// Names carry frames: `b_r_p` is ᴮR_P, `b_p_i[i]` is the platform joint offset p_i expressed in
+/// {B} (the paper's ᴾp_i|_B), `b_a_i[i]` the link vector a_i in {B}.
+#[derive(Debug, Clone, Copy)]
+pub struct PoseKinematics<S: Real> {
+    /// The pose x = [x, y, z, ψ, θ, φ] (m, rad).
+    pub x: Vector6<S>,
+    /// ᴮR_P (eq. 4).
+    pub b_r_p: Matrix3<S>,
+    /// J_A (eq. 9).
+    pub j_a: Matrix3<S>,
+    /// ᴮR_P · p_i: the platform joint points relative to P, in {B}, m.
+    pub b_p_i: [Vector3<S>; 6],
+    /// a_i = s_i − u_i: link vectors from the universal to the spherical joint, in {B}, m; |a_i| = L.
+    pub b_a_i: [Vector3<S>; 6],
+    /// l: actuator positions (heights of the universal-joint centres above the base plane), m.
+    pub l: Vector6<S>,
+    /// J_C (eq. 6): l̇ = J_C [v; ω]; row i is [a_iᵀ, (ᴮR_P p_i × a_i)ᵀ] / a_iz.
+    pub j_c: Matrix6<S>,
+    /// J_E = J_C · T (eq. 5): l̇ = J_E ẋ.
+    pub j_e: Matrix6<S>,
+    /// LU of J_E·D, D = diag(1, 1, 1, 1/r_P, 1/r_P, 1/r_P) (columns made dimensionless).
+    pub(crate) j_e_lu: Lu<S, 6>,
+    /// 1 / r_P, the column scale of `j_e_lu`.
+    pub(crate) inv_scale: S,
+}
+
+/// Inverse kinematics of one leg: a_i and l_i from s_i, with the reachability and singularity checks.
+fn leg<S: Real>(model: &Model, i: usize, b_s_i: &Vector3<S>) -> Result<(Vector3<S>, S)> {
+    let b = &model.b_b_i[i];
+    let dx = b_s_i.x - S::constant(b.x);
+    let dy = b_s_i.y - S::constant(b.y);
+    let big_l = model.link_length;
+    let h2 = S::constant(big_l * big_l) - dx * dx - dy * dy;
+    if h2.value() < 0.0 || !h2.value().is_finite() {
+        let distance = dx.value().hypot(dy.value());
+        return Err(Error::Unreachable {
+            leg: i + 1,
+            distance,
+            link_length: big_l,
+            excess: distance - big_l,
+        });
+    }
+    // a_iz > 0: the branch with the link pointing up from the actuator to the platform.
+    let a_z = h2.sqrt();
+    let elevation = a_z.value() / big_l;
+    if elevation < LEG_SINGULARITY_ELEVATION {
+        return Err(Error::LegSingular {
+            leg: i + 1,
+            elevation,
+            limit: LEG_SINGULARITY_ELEVATION,
+        });
+    }
+    // l_i = s_iz − sqrt(L² − (s_ix − b_ix)² − (s_iy − b_iy)²)
+    Ok((Vector3::new(dx, dy, a_z), b_s_i.z - a_z))
+}
+
+/// Checks that every component of a state vector is finite.
+pub(crate) fn check_finite<S: Real>(field: &'static str, v: &Vector6<S>) -> Result<()> {
+    match v.iter().find(|c| !c.value().is_finite()) {
+        Some(c) => Err(Error::NonFinite {
+            field,
+            value: c.value(),
+        }),
+        None => Ok(()),
+    }
+}
+
+impl<S: Real> PoseKinematics<S> {
+    /// Inverse kinematics and Jacobians at pose x, with every check: finite input, Euler
+    /// singularity, reachability of each leg, leg singularity, stroke, platform singularity.
+    pub fn new(model: &Model, x: &Vector6<S>) -> Result<Self> {
+        let pk = Self::new_ignoring_stroke(model, x)?;
+        pk.check_stroke(model)?;
+        Ok(pk)
+    }
+
+    /// As [`PoseKinematics::new`] without the stroke check (for iterates of forward kinematics,
+    /// or for studies beyond the actuators' range).
+    pub fn new_ignoring_stroke(model: &Model, x: &Vector6<S>) -> Result<Self> {
+        check_finite("pose", x)?;
+        let cos_theta = x[4].value().cos().abs();
+        if cos_theta < EULER_SINGULARITY_COS {
+            return Err(Error::EulerSingular {
+                theta: x[4].value(),
+                cos_theta,
+                limit: EULER_SINGULARITY_COS,
+            });
+        }
+        let b_r_p = rotation(x[3], x[4], x[5]);
+        let j_a = euler_rate_jacobian(x[3], x[4]);
+        let pos = Vector3::new(x[0], x[1], x[2]);
+        let mut b_p_i = [Vector3::zeros(); 6];
+        let mut b_a_i = [Vector3::zeros(); 6];
+        let mut l = Vector6::zeros();
+        let mut j_c = Matrix6::zeros();
+        for i in 0..6 {
+            let p = &model.p_p_i[i];
+            // ᴮR_P p_i (p_iz = 0)
+            let rp = b_r_p.column(0) * S::constant(p.x) + b_r_p.column(1) * S::constant(p.y);
+            let (a, li) = leg(model, i, &(pos + rp))?;
+            // row i of J_C (eq. 6): [a_iᵀ, (R p_i × a_i)ᵀ] / a_iz
+            let inv_az = S::one() / a.z;
+            let m = rp.cross(&a);
+            j_c.set_row(i, &(RowVector6::new(a.x, a.y, a.z, m.x, m.y, m.z) * inv_az));
+            b_p_i[i] = rp;
+            b_a_i[i] = a;
+            l[i] = li;
+        }
+        let t = orientation::twist_map(&j_a);
+        let j_e = j_c * t;
+        let inv_scale = S::constant(1.0 / model.spec().geometry.platform_radius);
+        let mut scaled = j_e;
+        for c in 3..6 {
+            for r in 0..6 {
+                scaled[(r, c)] *= inv_scale;
+            }
+        }
+        let j_e_lu = Lu::new(&scaled);
+        if j_e_lu.pivot_ratio() < PLATFORM_SINGULARITY_PIVOT_RATIO {
+            let condition = Matrix6::from_fn(|r, c| scaled[(r, c)].value()).singular_values();
+            let condition = condition.max() / condition.min();
+            return Err(Error::PlatformSingular {
+                pivot_ratio: j_e_lu.pivot_ratio(),
+                limit: PLATFORM_SINGULARITY_PIVOT_RATIO,
+                condition,
+            });
+        }
+        Ok(PoseKinematics {
+            x: *x,
+            b_r_p,
+            j_a,
+            b_p_i,
+            b_a_i,
+            l,
+            j_c,
+            j_e,
+            j_e_lu,
+            inv_scale,
+        })
+    }
+
+    /// Checks every l_i against the stroke.
+    pub fn check_stroke(&self, model: &Model) -> Result<()> {
+        let [min, max] = model.stroke;
+        for i in 0..6 {
+            let length = self.l[i].value();
+            if !(min..=max).contains(&length) {
+                return Err(Error::OutsideStroke {
+                    leg: i + 1,
+                    length,
+                    min,
+                    max,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// T = diag(𝟙, J_A) (eq. 23).
+    pub fn t(&self) -> Matrix6<S> {
+        orientation::twist_map(&self.j_a)
+    }
+
+    /// ẋ = J_E⁻¹ l̇ (inverse of eq. 5).
+    pub fn platform_velocity(&self, l_dot: &Vector6<S>) -> Vector6<S> {
+        self.unscale(self.j_e_lu.solve(l_dot))
+    }
+
+    /// y = J_E⁻ᵀ f (the map of eq. 27 from generalized forces to actuator forces).
+    pub fn actuator_forces(&self, f_e: &Vector6<S>) -> Vector6<S> {
+        self.j_e_lu.solve_transpose(&self.unscale(*f_e))
+    }
+
+    /// Multiplies the angular components by 1/r_P (the column scale D).
+    fn unscale(&self, mut v: Vector6<S>) -> Vector6<S> {
+        for k in 3..6 {
+            v[k] *= self.inv_scale;
+        }
+        v
+    }
+
+    /// Condition number (2-norm) of J_E with its angular columns divided by r_P, in `f64`.
+    pub fn condition_number(&self) -> f64 {
+        let s = Matrix6::from_fn(|r, c| {
+            let v = self.j_e[(r, c)].value();
+            if c >= 3 {
+                v * self.inv_scale.value()
+            } else {
+                v
+            }
+        })
+        .singular_values();
+        s.max() / s.min()
+    }
+}
+
+/// Everything that depends on the pose x and its rate ẋ (stage 2). All derivatives are analytic.
+#[derive(Debug, Clone, Copy)]
+pub struct RateKinematics<S: Real> {
+    /// ẋ = [ẋ, ẏ, ż, ψ̇, θ̇, φ̇] (m/s, rad/s).
+    pub x_dot: Vector6<S>,
+    /// ᴮv_P, m/s.
+    pub b_v_p: Vector3<S>,
+    /// ᴮω_P = J_A ẋ_(o) (eq. 8), rad/s.
+    pub b_w_p: Vector3<S>,
+    /// J̇_A.
+    pub j_a_dot: Matrix3<S>,
+    /// d/dt(ᴮR_P p_i) = ω × ᴮR_P p_i, m/s.
+    pub b_p_i_dot: [Vector3<S>; 6],
+    /// ȧ_i = v + ω × ᴮR_P p_i − l̇_i z_B, m/s.
+    pub b_a_i_dot: [Vector3<S>; 6],
+    /// l̇ = J_E ẋ (eq. 5), m/s.
+    pub l_dot: Vector6<S>,
+    /// J̇_C.
+    pub j_c_dot: Matrix6<S>,
+    /// J̇_E = J̇_C T + J_C Ṫ.
+    pub j_e_dot: Matrix6<S>,
+}
+
+impl<S: Real> RateKinematics<S> {
+    /// Velocity kinematics at (x, ẋ). With a_iz l̇_i = a_i · ṡ_i (from |a_i| = L), the derivative of
+    /// row i of J_C, c_i = [a_i; r_i × a_i] / a_iz, is
+    /// ċ_i = [ȧ_i; ṙ_i × a_i + r_i × ȧ_i] / a_iz − c_i ȧ_iz / a_iz.
+    pub fn new(pk: &PoseKinematics<S>, x_dot: &Vector6<S>) -> Result<Self> {
+        check_finite("velocity", x_dot)?;
+        let b_v_p = Vector3::new(x_dot[0], x_dot[1], x_dot[2]);
+        let e_dot = Vector3::new(x_dot[3], x_dot[4], x_dot[5]);
+        let b_w_p = pk.j_a * e_dot;
+        let j_a_dot = euler_rate_jacobian_dot(pk.x[3], pk.x[4], x_dot[3], x_dot[4]);
+        let l_dot = pk.j_e * x_dot;
+        let mut b_p_i_dot = [Vector3::zeros(); 6];
+        let mut b_a_i_dot = [Vector3::zeros(); 6];
+        let mut j_c_dot = Matrix6::zeros();
+        for i in 0..6 {
+            let r = &pk.b_p_i[i];
+            let a = &pk.b_a_i[i];
+            let r_dot = b_w_p.cross(r);
+            let mut a_dot = b_v_p + r_dot;
+            a_dot.z -= l_dot[i];
+            let inv_az = S::one() / a.z;
+            let m_dot = r_dot.cross(a) + r.cross(&a_dot);
+            let c = pk.j_c.row(i);
+            let head = RowVector6::new(a_dot.x, a_dot.y, a_dot.z, m_dot.x, m_dot.y, m_dot.z);
+            j_c_dot.set_row(i, &((head - c * a_dot.z) * inv_az));
+            b_p_i_dot[i] = r_dot;
+            b_a_i_dot[i] = a_dot;
+        }
+        let j_e_dot = j_c_dot * pk.t() + pk.j_c * orientation::twist_map_dot(&j_a_dot);
+        Ok(RateKinematics {
+            x_dot: *x_dot,
+            b_v_p,
+            b_w_p,
+            j_a_dot,
+            b_p_i_dot,
+            b_a_i_dot,
+            l_dot,
+            j_c_dot,
+            j_e_dot,
+        })
+    }
+
+    /// Ṫ = diag(0, J̇_A).
+    pub fn t_dot(&self) -> Matrix6<S> {
+        orientation::twist_map_dot(&self.j_a_dot)
+    }
+}
+
+/// l̈ = J_E ẍ + J̇_E ẋ (time derivative of eq. 5).
+pub fn actuator_acceleration<S: Real>(
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+    x_ddot: &Vector6<S>,
+) -> Vector6<S> {
+    pk.j_e * x_ddot + rk.j_e_dot * rk.x_dot
+}
+
+/// ẍ = J_E⁻¹ (l̈ − J̇_E ẋ): the platform acceleration from the actuator accelerations.
+pub fn platform_acceleration<S: Real>(
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+    l_ddot: &Vector6<S>,
+) -> Vector6<S> {
+    pk.platform_velocity(&(l_ddot - rk.j_e_dot * rk.x_dot))
+}
+
+/// Inverse kinematics: l(x), with every check of [`PoseKinematics::new`].
+pub fn inverse_kinematics<S: Real>(model: &Model, x: &Vector6<S>) -> Result<Vector6<S>> {
+    Ok(PoseKinematics::new(model, x)?.l)
+}

@@ -1,0 +1,81 @@
+//! Orientation of the platform: the Euler-angle system of eq. 4 and its rate map J_A (eq. 9).
+//!
+//! x_(o) = [ψ, θ, φ]: ψ about z, θ about the new y, φ about the new x, i.e.
+//! ᴮR_P = R_z(ψ) · R_y(θ) · R_x(φ).
+
+use nalgebra::{Matrix3, Matrix6, Vector3};
+
+use crate::scalar::Real;
+
+/// ᴮR_P, the rotation of {P} in {B} (eq. 4).
+pub fn rotation<S: Real>(psi: S, theta: S, phi: S) -> Matrix3<S> {
+    let (sps, cps) = psi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    let (sph, cph) = phi.sin_cos();
+    Matrix3::new(
+        cps * cth,
+        cps * sth * sph - sps * cph,
+        cps * sth * cph + sps * sph,
+        sps * cth,
+        sps * sth * sph + cps * cph,
+        sps * sth * cph - cps * sph,
+        -sth,
+        cth * sph,
+        cth * cph,
+    )
+}
+
+/// J_A (eq. 9): ᴮω_P = J_A · [ψ̇, θ̇, φ̇]ᵀ. Its columns are z_B, R_z(ψ)·y and R_z(ψ)R_y(θ)·x.
+pub fn euler_rate_jacobian<S: Real>(psi: S, theta: S) -> Matrix3<S> {
+    let (sps, cps) = psi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    let (z, o) = (S::zero(), S::one());
+    Matrix3::new(z, -sps, cth * cps, z, cps, cth * sps, o, z, -sth)
+}
+
+/// J̇_A, the time derivative of eq. 9 (analytic).
+pub fn euler_rate_jacobian_dot<S: Real>(psi: S, theta: S, dpsi: S, dtheta: S) -> Matrix3<S> {
+    let (sps, cps) = psi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    let z = S::zero();
+    Matrix3::new(
+        z,
+        -cps * dpsi,
+        -sth * cps * dtheta - cth * sps * dpsi,
+        z,
+        -sps * dpsi,
+        -sth * sps * dtheta + cth * cps * dpsi,
+        z,
+        z,
+        -cth * dtheta,
+    )
+}
+
+/// T = diag(𝟙, J_A) (eq. 23): [ᴮv_P; ᴮω_P] = T · ẋ.
+pub fn twist_map<S: Real>(j_a: &Matrix3<S>) -> Matrix6<S> {
+    let mut t = Matrix6::identity();
+    t.fixed_view_mut::<3, 3>(3, 3).copy_from(j_a);
+    t
+}
+
+/// Ṫ = diag(0, J̇_A).
+pub fn twist_map_dot<S: Real>(j_a_dot: &Matrix3<S>) -> Matrix6<S> {
+    let mut t = Matrix6::zeros();
+    t.fixed_view_mut::<3, 3>(3, 3).copy_from(j_a_dot);
+    t
+}
+
+/// The Euler angles [ψ, θ, φ] of a rotation matrix (the inverse of [`rotation`]), with
+/// θ ∈ [−π/2, π/2] and ψ, φ ∈ (−π, π]. At θ = ±90° the split between ψ and φ is arbitrary
+/// (φ = 0 is returned).
+pub fn euler_angles(b_r_p: &Matrix3<f64>) -> Vector3<f64> {
+    let theta = (-b_r_p[(2, 0)]).clamp(-1.0, 1.0).asin();
+    if b_r_p[(2, 1)].hypot(b_r_p[(2, 2)]) < 1e-12 {
+        // Gimbal lock: only ψ ∓ φ is defined.
+        let psi = (-b_r_p[(0, 1)]).atan2(b_r_p[(1, 1)]);
+        return Vector3::new(psi, theta, 0.0);
+    }
+    let psi = b_r_p[(1, 0)].atan2(b_r_p[(0, 0)]);
+    let phi = b_r_p[(2, 1)].atan2(b_r_p[(2, 2)]);
+    Vector3::new(psi, theta, phi)
+}

@@ -1,0 +1,185 @@
+//! Small fixed-size linear algebra generic over [`Real`].
+//!
+//! nalgebra's decompositions require `ComplexField`, which neither an operation-counting scalar
+//! nor a lean scalar trait provides; a 6×6 LU with partial pivoting is a few lines, so it is
+//! written here once, generic, and used for J_E and I_E. Pivots are chosen on the value part
+//! (`value()`), so a dual-number run follows the same path as the `f64` run it differentiates.
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+use crate::scalar::Real;
+
+/// The cross-product matrix: `skew(a) * b == a × b`.
+#[inline(always)]
+pub fn skew<S: Real>(a: &Vector3<S>) -> Matrix3<S> {
+    let z = S::zero();
+    Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
+}
+
+/// LU factorization with partial (row) pivoting of a square matrix, P·A = L·U.
+#[derive(Debug, Clone, Copy)]
+pub struct Lu<S: Real, const N: usize> {
+    /// L (unit diagonal, strictly below) and U (on and above the diagonal), in one matrix.
+    lu: SMatrix<S, N, N>,
+    /// Row k of P·A is row `perm[k]` of A.
+    perm: [usize; N],
+    /// min |u_kk| / max |u_kk|, a cheap estimate of the reciprocal condition number.
+    pivot_ratio: f64,
+}
+
+impl<S: Real, const N: usize> Lu<S, N> {
+    /// Factorizes `a`. Never fails: an exactly singular matrix gets `pivot_ratio() == 0`, and
+    /// callers decide what ratio they accept before solving.
+    pub fn new(a: &SMatrix<S, N, N>) -> Self {
+        let mut lu = *a;
+        let mut perm = [0usize; N];
+        for (k, p) in perm.iter_mut().enumerate() {
+            *p = k;
+        }
+        let (mut min_pivot, mut max_pivot) = (f64::INFINITY, 0.0f64);
+        for k in 0..N {
+            let mut p = k;
+            for r in k + 1..N {
+                if lu[(r, k)].value().abs() > lu[(p, k)].value().abs() {
+                    p = r;
+                }
+            }
+            if p != k {
+                lu.swap_rows(p, k);
+                perm.swap(p, k);
+            }
+            let pivot = lu[(k, k)];
+            let mag = pivot.value().abs();
+            min_pivot = min_pivot.min(mag);
+            max_pivot = max_pivot.max(mag);
+            if mag == 0.0 {
+                continue;
+            }
+            let inv = S::one() / pivot;
+            for r in k + 1..N {
+                let f = lu[(r, k)] * inv;
+                lu[(r, k)] = f;
+                for c in k + 1..N {
+                    let u = lu[(k, c)];
+                    lu[(r, c)] -= f * u;
+                }
+            }
+        }
+        let pivot_ratio = if max_pivot > 0.0 {
+            min_pivot / max_pivot
+        } else {
+            0.0
+        };
+        Lu {
+            lu,
+            perm,
+            pivot_ratio,
+        }
+    }
+
+    /// min |u_kk| / max |u_kk| (0 for a singular matrix).
+    pub fn pivot_ratio(&self) -> f64 {
+        self.pivot_ratio
+    }
+
+    /// Solves A x = b. The caller has checked `pivot_ratio() > 0`.
+    pub fn solve(&self, b: &SVector<S, N>) -> SVector<S, N> {
+        let mut x = SVector::<S, N>::from_fn(|k, _| b[self.perm[k]]);
+        for k in 0..N {
+            for c in 0..k {
+                let l = self.lu[(k, c)];
+                let xc = x[c];
+                x[k] -= l * xc;
+            }
+        }
+        for k in (0..N).rev() {
+            for c in k + 1..N {
+                let u = self.lu[(k, c)];
+                let xc = x[c];
+                x[k] -= u * xc;
+            }
+            x[k] /= self.lu[(k, k)];
+        }
+        x
+    }
+
+    /// Solves Aᵀ x = b with the same factorization (Aᵀ = Uᵀ Lᵀ P).
+    pub fn solve_transpose(&self, b: &SVector<S, N>) -> SVector<S, N> {
+        let mut y = *b;
+        for k in 0..N {
+            for c in 0..k {
+                let u = self.lu[(c, k)];
+                let yc = y[c];
+                y[k] -= u * yc;
+            }
+            y[k] /= self.lu[(k, k)];
+        }
+        for k in (0..N).rev() {
+            for c in k + 1..N {
+                let l = self.lu[(c, k)];
+                let yc = y[c];
+                y[k] -= l * yc;
+            }
+        }
+        let mut x = SVector::<S, N>::zeros();
+        for k in 0..N {
+            x[self.perm[k]] = y[k];
+        }
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix6, Vector6};
+
+    /// Residuals of a solve of a well-conditioned 6×6 system are a few ulps of its entries.
+    const SOLVE_TOLERANCE: f64 = 1e-13;
+
+    fn sample() -> Matrix6<f64> {
+        // A fixed, well-conditioned matrix that needs pivoting (zero leading entry).
+        Matrix6::from_fn(|r, c| {
+            if r == c {
+                0.0
+            } else {
+                ((r * 7 + c * 3) % 11) as f64 / 5.0 - 1.0
+            }
+        }) + Matrix6::from_fn(|r, c| {
+            if r == 0 && c == 0 {
+                0.0
+            } else if r == c {
+                4.0
+            } else {
+                0.0
+            }
+        })
+    }
+
+    #[test]
+    fn solves_and_transposed_solves_agree_with_the_matrix() {
+        let a = sample();
+        let lu = Lu::new(&a);
+        let b = Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 2.5);
+        let x = lu.solve(&b);
+        assert!((a * x - b).amax() < SOLVE_TOLERANCE);
+        let y = lu.solve_transpose(&b);
+        assert!((a.transpose() * y - b).amax() < SOLVE_TOLERANCE);
+        assert!(lu.pivot_ratio() > 0.0);
+    }
+
+    #[test]
+    fn singular_matrix_has_zero_pivot_ratio() {
+        let mut a = sample();
+        let row = a.row(1).into_owned();
+        a.set_row(4, &(row * 2.0));
+        assert!(Lu::new(&a).pivot_ratio() < 1e-15);
+    }
+
+    #[test]
+    fn skew_is_the_cross_product() {
+        let a = Vector3::new(0.3, -1.2, 2.0);
+        let b = Vector3::new(-0.7, 0.4, 1.1);
+        assert!((skew(&a) * b - a.cross(&b)).amax() < 1e-15);
+    }
+}

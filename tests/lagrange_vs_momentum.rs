@@ -1,0 +1,83 @@
+//! The generalized-momentum model against an independent formulation: Lagrange's equations from
+//! the energies of all bodies, by automatic differentiation (pardyn::lagrange).
+
+mod common;
+
+use common::*;
+use nalgebra::Vector6;
+use pardyn::{Workspace, equation_of_motion, inverse_dynamics, lagrange};
+use proptest::prelude::*;
+
+/// The bar: agreement to a relative 1e-9. Both sides are exact (analytic derivatives vs
+/// automatic differentiation), so the difference is rounding only (≤ 6e-16 observed on both models): 1e-9 is the
+/// contract, and a wrong term in either model shows up orders of magnitude above it.
+const LAGRANGE_RELATIVE: f64 = 1e-9;
+
+fn check(
+    model: &pardyn::Model,
+    x: Vector6<f64>,
+    xd: Vector6<f64>,
+    xdd: Vector6<f64>,
+) -> Result<(), TestCaseError> {
+    let lag = lagrange::dynamics(model, &x, &xd, &xdd).unwrap();
+    let mut ws = Workspace::new(model);
+    let forces = *inverse_dynamics(model, &mut ws, &x, &xd, &xdd, None).unwrap();
+    let eom = *equation_of_motion(model, &mut ws, &x, &xd).unwrap();
+    let d_force = rel_diff(forces.f_e.as_slice(), lag.force.as_slice(), 0.0);
+    prop_assert!(
+        d_force < LAGRANGE_RELATIVE,
+        "generalized force differs by {d_force:e}: GM {} vs Lagrange {}",
+        forces.f_e,
+        lag.force
+    );
+    let d_inertia = rel_diff(eom.i_e.as_slice(), lag.inertia.as_slice(), 0.0);
+    prop_assert!(
+        d_inertia < LAGRANGE_RELATIVE,
+        "I_E differs by {d_inertia:e}"
+    );
+    let d_gravity = rel_diff(eom.g_e.as_slice(), lag.gravity.as_slice(), 0.0);
+    prop_assert!(
+        d_gravity < LAGRANGE_RELATIVE,
+        "G_E differs by {d_gravity:e}"
+    );
+    // The actuator forces follow from f through the same J_E; compare them too, as a user would.
+    let tau_lag = ws.pose.actuator_forces(&lag.force);
+    let d_tau = rel_diff(forces.tau.as_slice(), tau_lag.as_slice(), 0.0);
+    prop_assert!(d_tau < LAGRANGE_RELATIVE, "tau differs by {d_tau:e}");
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(seeded(48))]
+
+    #[test]
+    fn rcid_agrees_with_lagrange((x, xd, xdd) in state(rcid().home_pose())) {
+        check(&rcid(), x, xd, xdd)?;
+    }
+
+    #[test]
+    fn other_model_agrees_with_lagrange((x, xd, xdd) in state(other().home_pose())) {
+        check(&other(), x, xd, xdd)?;
+    }
+}
+
+#[test]
+fn velocity_terms_alone_agree_with_lagrange() {
+    // With ẍ = 0 and no gravity contribution the comparison isolates V_E ẋ (the part the paper's
+    // operation count is about), which the random states above mix with larger inertial terms.
+    for (name, model) in models() {
+        let x = model.home_pose() + Vector6::new(0.004, -0.003, 0.002, 0.1, -0.12, 0.08);
+        let xd = Vector6::new(0.15, -0.1, 0.2, 2.0, -3.0, 1.5);
+        let zero = Vector6::zeros();
+        let lag = lagrange::dynamics(&model, &x, &xd, &zero).unwrap();
+        let mut ws = Workspace::new(&model);
+        let eom = *equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+        let gm = eom.v_e * xd;
+        let lag_v = lag.force - lag.gravity;
+        let d = rel_diff(gm.as_slice(), lag_v.as_slice(), 0.0);
+        assert!(
+            d < LAGRANGE_RELATIVE,
+            "{name}: V_E xdot differs by {d:e}: {gm} vs {lag_v}"
+        );
+    }
+}
