@@ -38,8 +38,8 @@ pub enum Error {
     /// The spherical joint of a leg is farther (horizontally) from its actuator axis than the link
     /// length L: inverse kinematics has no real root.
     #[error(
-        "pose unreachable: leg {leg}: the platform joint is {excess:.6e} m beyond the reach of the link \
-         (horizontal distance to the actuator axis {distance:.6e} m > L = {link_length:.6e} m)"
+        "pose unreachable: leg {leg}: the platform joint is {excess:.6} m beyond the reach of the link \
+         (horizontal distance to the actuator axis {distance:.6} m > L = {link_length:.6} m)"
     )]
     Unreachable {
         /// Leg 1..6.
@@ -68,7 +68,7 @@ pub enum Error {
 
     /// A leg's actuator position falls outside the stroke.
     #[error(
-        "pose outside the stroke: leg {leg}: l = {length:.6e} m is outside [{min:.6e}, {max:.6e}] m"
+        "pose outside the stroke: leg {leg}: l = {length:.6} m is outside [{min:.6}, {max:.6}] m"
     )]
     OutsideStroke {
         /// Leg 1..6.

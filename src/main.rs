@@ -1,1 +1,62 @@
-fn main() {}
+//! `pardyn`: kinematics and dynamics of RCID-type 6-dof parallel manipulators from the command line.
+
+mod cli;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Kinematics and dynamics of 6-dof parallel manipulators of the RCID family (Lopes & Almeida,
+/// 2008). All values SI: m, rad, kg, s, N. Tables are CSV with a header row; columns are found by
+/// name and input columns a command does not write are copied through.
+#[derive(Debug, Parser)]
+#[command(name = "pardyn", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print a model file (the built-in RCID, or the validated --model): a template to edit.
+    Model(cli::model::ModelArgs),
+    /// Pose x,y,z,psi,theta,phi → actuator positions l1..l6.
+    InverseKinematics(cli::inverse_kinematics::InverseKinematicsArgs),
+    /// Actuator positions l1..l6 → pose x,y,z,psi,theta,phi (Newton–Raphson).
+    ForwardKinematics(cli::forward_kinematics::ForwardKinematicsArgs),
+    /// Pose, dx..dphi, ddx..ddphi [, fx..mz] → actuator forces tau1..tau6 and l, dl, ddl.
+    InverseDynamics(cli::inverse_dynamics::InverseDynamicsArgs),
+    /// Pose, dx..dphi, tau1..tau6 [, fx..mz] → platform acceleration ddx..ddphi.
+    ForwardDynamics(cli::forward_dynamics::ForwardDynamicsArgs),
+}
+
+fn run(cli: &Cli) -> anyhow::Result<()> {
+    match &cli.command {
+        Command::Model(a) => cli::model::run(a),
+        Command::InverseKinematics(a) => cli::inverse_kinematics::run(a),
+        Command::ForwardKinematics(a) => cli::forward_kinematics::run(a),
+        Command::InverseDynamics(a) => cli::inverse_dynamics::run(a),
+        Command::ForwardDynamics(a) => cli::forward_dynamics::run(a),
+    }
+}
+
+/// True when the error is a closed output pipe (`pardyn … | head`), which is not a failure.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
+        || e.chain().any(|c| {
+            c.downcast_ref::<csv::Error>()
+                .is_some_and(|ce| matches!(ce.kind(), csv::ErrorKind::Io(io) if io.kind() == std::io::ErrorKind::BrokenPipe))
+        })
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("pardyn: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

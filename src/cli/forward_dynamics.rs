@@ -1,0 +1,44 @@
+//! `pardyn forward-dynamics`: pose, velocity and actuator forces `tau1..tau6` (and optionally an
+//! external wrench) → platform acceleration `ddx..ddphi`.
+
+use anyhow::Result;
+use clap::Args;
+
+use pardyn::{Workspace, forward_dynamics};
+
+use super::table::{ACCEL, Layout, POSE, RATE, WRENCH, numbered, process};
+use super::{Io, six};
+
+/// Arguments of `pardyn forward-dynamics`.
+#[derive(Debug, Args)]
+pub struct ForwardDynamicsArgs {
+    #[command(flatten)]
+    io: Io,
+}
+
+/// Runs the subcommand.
+pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
+    let model = args.io.model()?;
+    let tau = numbered("tau");
+    let mut required = [POSE, RATE].concat();
+    required.extend(tau.iter().map(String::as_str));
+    let layout = Layout {
+        required,
+        optional: vec![WRENCH.to_vec()],
+        outputs: ACCEL.iter().map(|s| s.to_string()).collect(),
+    };
+    let mut ws = Workspace::new(&model);
+    process(args.io.reader()?, args.io.writer()?, &layout, |row| {
+        let v = row.values();
+        let wrench = row.group(0).map(|w| six(w, 0));
+        let x_ddot = forward_dynamics(
+            &model,
+            &mut ws,
+            &six(v, 0),
+            &six(v, 6),
+            &six(v, 12),
+            wrench.as_ref(),
+        )?;
+        Ok(x_ddot.as_slice().to_vec())
+    })
+}
