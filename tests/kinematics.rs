@@ -1,0 +1,389 @@
+//! Kinematics against independent references: elemental rotations, central finite differences,
+//! dual-number derivatives of the position-level code, and round trips.
+
+mod common;
+
+use common::*;
+use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
+use num_dual::Dual64;
+use pardyn::dynamics::{links_rotation, links_translation, platform};
+use pardyn::kinematics::{
+    self, ForwardKinematicsOptions, PoseKinematics, RateKinematics, euler_angles,
+    euler_rate_jacobian, rotation,
+};
+use pardyn::{Error, Model, forward_kinematics, inverse_kinematics};
+use proptest::prelude::*;
+
+/// Eq. 4 against the product of nalgebra's elemental rotations: both are exact, so only rounding
+/// of a few products of sines and cosines remains.
+const ROTATION_TOLERANCE: f64 = 1e-15;
+
+/// Central differences with step h have truncation error ~ h² f''' / 6 and rounding ~ ε f / h.
+/// With h = 1e-6 (m or rad) on functions whose scale is the link length (0.1 m) both are
+/// ≲ 1e-9 relative (≤ 1.4e-10 observed); 1e-7 leaves a margin of two orders and still catches any
+/// wrong term (a wrong term is O(1) relative).
+const FD_STEP: f64 = 1e-6;
+const FD_RELATIVE: f64 = 1e-7;
+
+/// Analytic time derivatives against dual numbers: both exact, so they agree to rounding of the
+/// ~100 operations involved (≲ 1e-13 relative observed); 1e-11 leaves a margin.
+const DUAL_RELATIVE: f64 = 1e-11;
+
+/// Forward kinematics is asked for 1e-12 m in l; with the well-conditioned J_E of the workspace
+/// (scaled condition number < 50) that is < 1e-10 in the pose (m and rad).
+const FK_POSE_TOLERANCE: f64 = 1e-10;
+/// The residual forward kinematics is asked to reach, m.
+const FK_RESIDUAL: f64 = 1e-12;
+
+/// Velocity and acceleration maps round trip through one LU solve of a well-conditioned 6×6
+/// system: rounding only (< 1e-14 observed).
+const MAP_RELATIVE: f64 = 1e-12;
+
+fn pose_kin(model: &Model, x: &Vector6<f64>) -> PoseKinematics<f64> {
+    PoseKinematics::new(model, x).unwrap()
+}
+
+/// Central difference of a matrix-valued function along the direction `dir` of x.
+fn central<const R: usize, const C: usize>(
+    f: impl Fn(&Vector6<f64>) -> nalgebra::SMatrix<f64, R, C>,
+    x: &Vector6<f64>,
+    dir: &Vector6<f64>,
+) -> nalgebra::SMatrix<f64, R, C> {
+    (f(&(x + dir * FD_STEP)) - f(&(x - dir * FD_STEP))) / (2.0 * FD_STEP)
+}
+
+fn dual_pose(x: &Vector6<f64>, xd: &Vector6<f64>) -> Vector6<Dual64> {
+    Vector6::from_fn(|k, _| Dual64::new(x[k], xd[k]))
+}
+
+#[test]
+fn rotation_is_rz_ry_rx() {
+    for &(psi, theta, phi) in &[(0.3, -0.2, 0.1), (-1.2, 0.7, 2.5), (3.0, -1.4, -0.4)] {
+        let reference = Rotation3::from_axis_angle(&Vector3::z_axis(), psi)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), theta)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), phi);
+        let r = rotation(psi, theta, phi);
+        assert!((r - reference.matrix()).amax() < ROTATION_TOLERANCE);
+        let e = euler_angles(&r);
+        assert!(
+            (e - Vector3::new(psi, theta, phi)).amax() < 1e-12,
+            "{e} vs {psi} {theta} {phi}"
+        );
+    }
+}
+
+#[test]
+fn home_pose_puts_every_actuator_mid_stroke() {
+    // rcid-model.md: z0 = 0.035 + sqrt(L² − d²) = 0.11326598 m, so l_i = 0.035 m at home.
+    let model = rcid();
+    assert!((model.home_pose()[2] - 0.11326598).abs() < 1e-8);
+    let l = inverse_kinematics(&model, &model.home_pose()).unwrap();
+    for i in 0..6 {
+        assert!((l[i] - 0.035).abs() < 1e-15, "leg {}: {}", i + 1, l[i]);
+    }
+}
+
+fn check_jacobians(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result<(), TestCaseError> {
+    let pk = pose_kin(model, &x);
+    let rk = RateKinematics::new(&pk, &xd).unwrap();
+    // J_A: ω from Ṙ Rᵀ (finite differences of eq. 4 along the Euler rates).
+    let r_dot = central(|q| rotation(q[3], q[4], q[5]), &x, &xd);
+    let w = r_dot * pk.b_r_p.transpose();
+    let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+    prop_assert!(rel_diff(rk.b_w_p.as_slice(), omega.as_slice(), 1e-3) < FD_RELATIVE);
+    // J_E: each column is ∂l/∂x_k.
+    for k in 0..6 {
+        let dir = Vector6::from_fn(|r, _| if r == k { 1.0 } else { 0.0 });
+        let col = central(|q| inverse_kinematics(model, q).unwrap(), &x, &dir);
+        let d = rel_diff(pk.j_e.column(k).as_slice(), col.as_slice(), 1e-3);
+        prop_assert!(d < FD_RELATIVE, "J_E column {k}: {d:e}");
+    }
+    // J_C: l̇ under a pure twist [v; ω] applied to the platform.
+    let twist = Vector6::new(0.1, -0.05, 0.07, 0.8, -0.5, 1.1);
+    let moved = |h: f64| {
+        let r = Rotation3::new(Vector3::new(twist[3], twist[4], twist[5]) * h).matrix() * pk.b_r_p;
+        let e = euler_angles(&r);
+        let p = Vector3::new(x[0], x[1], x[2]) + Vector3::new(twist[0], twist[1], twist[2]) * h;
+        inverse_kinematics(model, &Vector6::new(p.x, p.y, p.z, e.x, e.y, e.z)).unwrap()
+    };
+    let l_dot_fd = (moved(FD_STEP) - moved(-FD_STEP)) / (2.0 * FD_STEP);
+    prop_assert!(rel_diff((pk.j_c * twist).as_slice(), l_dot_fd.as_slice(), 1e-3) < FD_RELATIVE);
+    // J̇_E, J̇_C, J̇_A along ẋ.
+    let j_e_dot = central(|q| pose_kin(model, q).j_e, &x, &xd);
+    prop_assert!(rel_diff(rk.j_e_dot.as_slice(), j_e_dot.as_slice(), 1e-3) < FD_RELATIVE);
+    let j_c_dot = central(|q| pose_kin(model, q).j_c, &x, &xd);
+    prop_assert!(rel_diff(rk.j_c_dot.as_slice(), j_c_dot.as_slice(), 1e-3) < FD_RELATIVE);
+    let j_a_dot = central(|q| euler_rate_jacobian(q[3], q[4]), &x, &xd);
+    prop_assert!(rel_diff(rk.j_a_dot.as_slice(), j_a_dot.as_slice(), 1e-3) < FD_RELATIVE);
+    Ok(())
+}
+
+/// Every analytic time derivative of the model equals the dual-number derivative of the
+/// position-level function it differentiates.
+fn check_exact_rates(
+    model: &Model,
+    x: Vector6<f64>,
+    xd: Vector6<f64>,
+) -> Result<(), TestCaseError> {
+    let pk = pose_kin(model, &x);
+    let rk = RateKinematics::new(&pk, &xd).unwrap();
+    let pkd = PoseKinematics::new(model, &dual_pose(&x, &xd)).unwrap();
+    let eps6 = |m: &Matrix6<Dual64>| m.map(|e| e.eps);
+    let close = |a: &[f64], b: &[f64]| rel_diff(a, b, 1e-6) < DUAL_RELATIVE;
+    prop_assert!(
+        close(rk.j_e_dot.as_slice(), eps6(&pkd.j_e).as_slice()),
+        "J_E rate"
+    );
+    prop_assert!(
+        close(rk.j_c_dot.as_slice(), eps6(&pkd.j_c).as_slice()),
+        "J_C rate"
+    );
+    prop_assert!(
+        close(rk.j_a_dot.as_slice(), pkd.j_a.map(|e| e.eps).as_slice()),
+        "J_A rate"
+    );
+    prop_assert!(
+        close(rk.l_dot.as_slice(), pkd.l.map(|e| e.eps).as_slice()),
+        "l rate"
+    );
+    // The dual-number rate kinematics carry ẍ = 0; only their value parts are used here.
+    let rkd = RateKinematics::new(&pkd, &xd.map(Dual64::from)).unwrap();
+    let (i_pb, i_pb_dot) = platform::inertia_in_base(model, &pk, &rk);
+    let (i_pb_d, _) = platform::inertia_in_base(model, &pkd, &rkd);
+    prop_assert!(
+        close(i_pb_dot.as_slice(), i_pb_d.map(|e| e.eps).as_slice()),
+        "platform inertia rate"
+    );
+    prop_assert!(close(i_pb.as_slice(), i_pb_d.map(|e| e.re).as_slice()));
+    for i in 0..6 {
+        let j_b_dot = links_translation::com_jacobian_dot(model, &rk, i);
+        let j_b_d = links_translation::com_jacobian(model, &pkd, i);
+        prop_assert!(
+            close(j_b_dot.as_slice(), j_b_d.map(|e| e.eps).as_slice()),
+            "J_B{} rate",
+            i + 1
+        );
+        let j_d_dot = links_rotation::angular_velocity_jacobian_dot(model, &pk, &rk, i);
+        let j_d_d = links_rotation::angular_velocity_jacobian(model, &pkd, i);
+        prop_assert!(
+            close(j_d_dot.as_slice(), j_d_d.map(|e| e.eps).as_slice()),
+            "J_D{} rate",
+            i + 1
+        );
+        let (_, i_l_dot) = links_rotation::inertia_in_base(model, &pk, &rk, i);
+        let (i_l_d, _) = links_rotation::inertia_in_base(model, &pkd, &rkd, i);
+        prop_assert!(
+            close(i_l_dot.as_slice(), i_l_d.map(|e| e.eps).as_slice()),
+            "I_L{} rate",
+            i + 1
+        );
+        // a_i moves with ȧ_i, which J_D ω-maps consistently: ω_L × a_i = ȧ_i and ω_L ⊥ a_i (eqs. 63–64).
+        let a_dot = pkd.b_a_i[i].map(|e| e.eps);
+        prop_assert!(
+            close(rk.b_a_i_dot[i].as_slice(), a_dot.as_slice()),
+            "a{} rate",
+            i + 1
+        );
+        let twist = pk.t() * xd;
+        let w_l = links_rotation::angular_velocity_jacobian(model, &pk, i) * twist;
+        prop_assert!(
+            close(w_l.cross(&pk.b_a_i[i]).as_slice(), a_dot.as_slice()),
+            "eq. 63, leg {}",
+            i + 1
+        );
+        prop_assert!(w_l.dot(&pk.b_a_i[i]).abs() < 1e-14 * w_l.norm().max(1.0));
+        // J_B maps the twist to the velocity of the link's centre of mass (eq. 42 differentiated).
+        let k = model.spec().link.com_offset / model.link_length();
+        let s_i = |p: &PoseKinematics<Dual64>| {
+            Vector3::new(p.x[0], p.x[1], p.x[2]) + p.b_p_i[i] - p.b_a_i[i] * Dual64::from(k)
+        };
+        let v_l = s_i(&pkd).map(|e| e.eps);
+        let j_b = links_translation::com_jacobian(model, &pk, i);
+        prop_assert!(
+            close((j_b * twist).as_slice(), v_l.as_slice()),
+            "J_B{}",
+            i + 1
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(seeded(32))]
+
+    #[test]
+    fn jacobians_match_finite_differences_rcid(x in pose_in_workspace(rcid().home_pose()), xd in velocity()) {
+        check_jacobians(&rcid(), x, xd)?;
+    }
+
+    #[test]
+    fn jacobians_match_finite_differences_other(x in pose_in_workspace(other().home_pose()), xd in velocity()) {
+        check_jacobians(&other(), x, xd)?;
+    }
+
+    #[test]
+    fn analytic_rates_equal_dual_number_derivatives(x in pose_in_workspace(rcid().home_pose()), xd in velocity()) {
+        check_exact_rates(&rcid(), x, xd)?;
+        let shift = other().home_pose() - rcid().home_pose();
+        check_exact_rates(&other(), x + shift, xd)?;
+    }
+
+    #[test]
+    fn forward_kinematics_inverts_inverse_kinematics(x in pose_in_workspace(rcid().home_pose())) {
+        for (name, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            let l = inverse_kinematics(&model, &x).unwrap();
+            let found = forward_kinematics(&model, &l).unwrap();
+            prop_assert!((found - x).amax() < FK_POSE_TOLERANCE, "{name}: {found} vs {x}");
+            let residual = (inverse_kinematics(&model, &found).unwrap() - l).amax();
+            prop_assert!(residual <= FK_RESIDUAL, "{name}: residual {residual:e}");
+        }
+    }
+
+    #[test]
+    fn velocity_and_acceleration_maps_round_trip((x, xd, xdd) in state(rcid().home_pose())) {
+        for (_, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            let pk = pose_kin(&model, &x);
+            let rk = RateKinematics::new(&pk, &xd).unwrap();
+            let back = pk.platform_velocity(&rk.l_dot);
+            prop_assert!(rel_diff(back.as_slice(), xd.as_slice(), 1e-3) < MAP_RELATIVE);
+            let l_ddot = kinematics::actuator_acceleration(&pk, &rk, &xdd);
+            let back = kinematics::platform_acceleration(&pk, &rk, &l_ddot);
+            prop_assert!(rel_diff(back.as_slice(), xdd.as_slice(), 1e-3) < MAP_RELATIVE);
+            // l̈ against a central difference of l̇ along the motion x + ẋ t + ½ ẍ t².
+            let l_dot_at = |h: f64| {
+                let q = x + xd * h + xdd * (0.5 * h * h);
+                let p = pose_kin(&model, &q);
+                RateKinematics::new(&p, &(xd + xdd * h)).unwrap().l_dot
+            };
+            let fd = (l_dot_at(FD_STEP) - l_dot_at(-FD_STEP)) / (2.0 * FD_STEP);
+            prop_assert!(rel_diff(l_ddot.as_slice(), fd.as_slice(), 1e-3) < FD_RELATIVE);
+        }
+    }
+}
+
+#[test]
+fn unreachable_pose_names_the_leg_and_the_excess() {
+    let model = rcid();
+    let x = Vector6::new(0.06, 0.0, 0.11, 0.0, 0.0, 0.0);
+    match inverse_kinematics(&model, &x) {
+        Err(Error::Unreachable {
+            leg,
+            distance,
+            link_length,
+            excess,
+        }) => {
+            assert!((1..=6).contains(&leg));
+            // Reference for that leg, written out from the joint geometry of rcid-model.md.
+            let b = model.base_point(leg - 1);
+            let s = Vector3::new(0.06, 0.0, 0.11) + model.platform_point(leg - 1);
+            let d = (s - b).xy().norm();
+            assert!((distance - d).abs() < 1e-15 && (excess - (d - link_length)).abs() < 1e-15);
+            assert!(excess > 0.0);
+        }
+        other => panic!("expected an unreachable leg, got {other:?}"),
+    }
+}
+
+#[test]
+fn pose_outside_the_stroke_is_an_error() {
+    let model = rcid();
+    // Raised by 4 cm: every leg needs l = 0.075 m > 0.070 m.
+    let x = model.home_pose() + Vector6::new(0.0, 0.0, 0.04, 0.0, 0.0, 0.0);
+    match inverse_kinematics(&model, &x) {
+        Err(Error::OutsideStroke {
+            leg: 1,
+            length,
+            max,
+            ..
+        }) => {
+            assert!((length - 0.075).abs() < 1e-12 && max == 0.070);
+        }
+        other => panic!("expected leg 1 outside the stroke, got {other:?}"),
+    }
+    // The same pose is fine when the stroke is not checked (a study beyond the device's range).
+    assert!(PoseKinematics::new_ignoring_stroke(&model, &x).is_ok());
+}
+
+#[test]
+fn nearly_horizontal_link_is_a_leg_singularity() {
+    let model = rcid();
+    // Move the platform along x_B until leg 1's horizontal span is L (1 − 1e-8): a_1z/L ≈ 1.4e-4.
+    let home = model.home_pose();
+    let span = |dx: f64| {
+        ((Vector3::new(dx, 0.0, 0.0) + model.platform_point(0)) - model.base_point(0))
+            .xy()
+            .norm()
+    };
+    let (mut lo, mut hi) = (-0.1, 0.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if span(mid) > model.link_length() * (1.0 - 1e-8) {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    let x = Vector6::new(hi, 0.0, home[2], 0.0, 0.0, 0.0);
+    match PoseKinematics::new_ignoring_stroke(&model, &x) {
+        Err(Error::LegSingular {
+            leg: 1,
+            elevation,
+            limit,
+        }) => assert!(elevation < limit),
+        other => panic!("expected leg 1 singular, got {other:?}"),
+    }
+}
+
+#[test]
+fn euler_singularity_and_non_finite_poses_are_errors() {
+    let model = rcid();
+    let mut x = model.home_pose();
+    x[4] = std::f64::consts::FRAC_PI_2;
+    assert!(matches!(
+        inverse_kinematics(&model, &x),
+        Err(Error::EulerSingular { .. })
+    ));
+    let mut x = model.home_pose();
+    x[0] = f64::NAN;
+    assert!(matches!(
+        inverse_kinematics(&model, &x),
+        Err(Error::NonFinite { field: "pose", .. })
+    ));
+}
+
+#[test]
+fn forward_kinematics_reports_its_residual_when_it_cannot_converge() {
+    let model = rcid();
+    let x = model.home_pose() + Vector6::new(0.008, -0.004, 0.005, 0.2, -0.15, 0.1);
+    let l = inverse_kinematics(&model, &x).unwrap();
+    let options = ForwardKinematicsOptions {
+        max_iterations: 1,
+        ..Default::default()
+    };
+    match kinematics::forward_kinematics_from(&model, &l, &model.home_pose(), &options) {
+        Err(Error::NotConverged {
+            iterations: 1,
+            residual,
+            tolerance,
+        }) => {
+            assert!(residual > tolerance && residual.is_finite());
+        }
+        other => panic!("expected non-convergence, got {other:?}"),
+    }
+    // Outside the stroke, the input itself is refused.
+    let mut l_bad = l;
+    l_bad[3] = 0.09;
+    assert!(matches!(
+        forward_kinematics(&model, &l_bad),
+        Err(Error::OutsideStroke { leg: 4, .. })
+    ));
+}
+
+#[test]
+fn euler_angles_of_a_gimbal_lock_rotation_reproduce_it() {
+    let r: Matrix3<f64> = rotation(0.4, std::f64::consts::FRAC_PI_2, 0.0);
+    let e = euler_angles(&r);
+    assert!((rotation(e.x, e.y, e.z) - r).amax() < 1e-12);
+}
