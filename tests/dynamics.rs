@@ -1,0 +1,263 @@
+//! Dynamics identities: forward∘inverse, statics against the weight of the moving parts, power
+//! balance along a smooth trajectory, virtual work of the external wrench, and the structure of
+//! I_E and V_E.
+
+mod common;
+
+use common::*;
+use nalgebra::Vector6;
+use num_dual::Dual64;
+use pardyn::{Model, Workspace, equation_of_motion, forward_dynamics, inverse_dynamics, lagrange};
+use proptest::prelude::*;
+
+/// Forward and inverse dynamics are exact inverses up to the rounding of two 6×6 solves of
+/// well-conditioned systems (≲ 1e-13 relative observed).
+const ROUND_TRIP_RELATIVE: f64 = 1e-11;
+
+/// Statics: Σ τ_i is a sum of six forces of a few N, each exact to rounding (≤ 2e-14 N observed).
+const STATIC_FORCE_TOLERANCE: f64 = 1e-11;
+
+/// Power balance τ·l̇ + w·(Tẋ) = dE/dt, both sides exact (dE/dt by dual numbers on the energies of
+/// pardyn::lagrange): rounding only (≤ 3e-14 relative to the largest power term observed).
+const POWER_RELATIVE: f64 = 1e-10;
+
+/// ∫ τ·l̇ dt by composite Simpson with 4000 intervals over 2 s of a motion whose highest frequency
+/// is 1.5 Hz: the quadrature error ~ (Δt)⁴ f⁗ / 180 is < 1e-12 J; the energy change is ~1e-2 J.
+const WORK_ENERGY_TOLERANCE: f64 = 1e-10;
+
+/// Symmetry and the energy identity ẋᵀ(İ_E − 2 V_E)ẋ = 0 hold to rounding.
+const STRUCTURE_RELATIVE: f64 = 1e-12;
+
+fn forces(
+    model: &Model,
+    x: &Vector6<f64>,
+    xd: &Vector6<f64>,
+    xdd: &Vector6<f64>,
+    w: Option<&Vector6<f64>>,
+) -> pardyn::ActuatorForces<f64> {
+    let mut ws = Workspace::new(model);
+    *inverse_dynamics(model, &mut ws, x, xd, xdd, w).unwrap()
+}
+
+fn wrench() -> impl Strategy<Value = Vector6<f64>> {
+    (
+        prop::array::uniform3(-20.0f64..20.0),
+        prop::array::uniform3(-1.0f64..1.0),
+    )
+        .prop_map(|(f, m)| Vector6::new(f[0], f[1], f[2], m[0], m[1], m[2]))
+}
+
+proptest! {
+    #![proptest_config(seeded(64))]
+
+    #[test]
+    fn forward_dynamics_inverts_inverse_dynamics((x, xd, xdd) in state(rcid().home_pose()), w in wrench()) {
+        for (name, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            for wrench in [None, Some(&w)] {
+                let f = forces(&model, &x, &xd, &xdd, wrench);
+                let mut ws = Workspace::new(&model);
+                let back = forward_dynamics(&model, &mut ws, &x, &xd, &f.tau, wrench).unwrap();
+                let d = rel_diff(back.as_slice(), xdd.as_slice(), 1.0);
+                prop_assert!(d < ROUND_TRIP_RELATIVE, "{name}: xdd {back} vs {xdd} ({d:e})");
+                // And the other way: τ → ẍ → τ.
+                let tau2 = forces(&model, &x, &xd, &back, wrench).tau;
+                prop_assert!(rel_diff(tau2.as_slice(), f.tau.as_slice(), 1.0) < ROUND_TRIP_RELATIVE);
+            }
+        }
+    }
+
+    #[test]
+    fn actuators_carry_the_weight_of_the_moving_parts_at_rest(x in pose_in_workspace(rcid().home_pose())) {
+        // The actuator guides react horizontally only, so at rest Σ τ_i = −M g_z, M = m_P + 6 m_A + 6 m_L.
+        for (name, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            let zero = Vector6::zeros();
+            let f = forces(&model, &x, &zero, &zero, None);
+            let weight = -model.moving_mass() * model.gravity().z;
+            prop_assert!((f.tau.sum() - weight).abs() < STATIC_FORCE_TOLERANCE, "{name}: {} vs {weight}", f.tau.sum());
+            // At rest only gravity acts.
+            prop_assert!((f.tau - f.gravity).amax() < STATIC_FORCE_TOLERANCE);
+        }
+    }
+
+    #[test]
+    fn contributions_add_up_to_tau((x, xd, xdd) in state(rcid().home_pose()), w in wrench()) {
+        let model = rcid();
+        let f = forces(&model, &x, &xd, &xdd, Some(&w));
+        let sum = f.platform + f.actuators + f.links_translation + f.links_rotation + f.gravity + f.wrench;
+        prop_assert!(rel_diff(sum.as_slice(), f.tau.as_slice(), 1.0) < ROUND_TRIP_RELATIVE);
+    }
+
+    #[test]
+    fn wrench_does_virtual_work_through_the_actuators(x in pose_in_workspace(rcid().home_pose()), xd in velocity(), w in wrench()) {
+        // Power of the wrench share of τ equals minus the power of the wrench on the platform:
+        // τ_w · l̇ = −w · [v; ω].
+        for (name, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            let zero = Vector6::zeros();
+            let f = forces(&model, &x, &xd, &zero, Some(&w));
+            let mut ws = Workspace::new(&model);
+            equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+            let twist = ws.pose.t() * xd;
+            let lhs = f.wrench.dot(&ws.rates.l_dot);
+            let rhs = -w.dot(&twist);
+            prop_assert!((lhs - rhs).abs() < POWER_RELATIVE * rhs.abs().max(1.0), "{name}: {lhs} vs {rhs}");
+        }
+    }
+
+    #[test]
+    fn inertia_is_symmetric_positive_definite_and_v_is_energy_consistent((x, xd, _) in state(rcid().home_pose())) {
+        for (name, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            let mut ws = Workspace::new(&model);
+            let eom = *equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+            let scale = eom.i_e.amax();
+            prop_assert!((eom.i_e - eom.i_e.transpose()).amax() < STRUCTURE_RELATIVE * scale, "{name}");
+            prop_assert!(eom.i_e.cholesky().is_some(), "{name}: I_E not positive definite");
+            // İ_E by dual numbers on the same model code, then ẋᵀ(İ_E − 2V_E)ẋ = 0.
+            let mut wsd = Workspace::<Dual64>::new(&model);
+            let xdual = Vector6::from_fn(|k, _| Dual64::new(x[k], xd[k]));
+            let i_dot = equation_of_motion(&model, &mut wsd, &xdual, &xd.map(Dual64::from)).unwrap().i_e.map(|e| e.eps);
+            let q = xd.dot(&((i_dot - eom.v_e * 2.0) * xd));
+            let size = xd.dot(&(i_dot * xd)).abs() + xd.dot(&(eom.v_e * xd)).abs();
+            prop_assert!(q.abs() <= STRUCTURE_RELATIVE * size.max(1e-12), "{name}: {q:e} vs {size:e}");
+        }
+    }
+}
+
+#[test]
+fn each_actuator_carries_2_943_n_at_the_rcid_home_pose() {
+    // rcid-model.md: (0.60 + 0.90 + 0.30) · 9.81 / 6 = 2.943 N.
+    let model = rcid();
+    let zero = Vector6::zeros();
+    let f = forces(&model, &model.home_pose(), &zero, &zero, None);
+    for i in 0..6 {
+        assert!(
+            (f.tau[i] - 2.943).abs() < STATIC_FORCE_TOLERANCE,
+            "actuator {}: {}",
+            i + 1,
+            f.tau[i]
+        );
+    }
+}
+
+/// A smooth motion through the workspace: sums of sines with exact derivatives.
+fn trajectory(home: &Vector6<f64>, t: f64) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
+    let amp = Vector6::new(0.006, 0.005, 0.004, 0.15, 0.12, 0.10);
+    let freq = Vector6::new(0.5, 0.7, 1.1, 0.9, 1.3, 1.5).map(|f| 2.0 * std::f64::consts::PI * f);
+    let phase = Vector6::new(0.0, 1.0, 0.3, 2.0, 0.5, 1.2);
+    let mut x = *home;
+    let mut xd = Vector6::zeros();
+    let mut xdd = Vector6::zeros();
+    for k in 0..6 {
+        let a = freq[k] * t + phase[k];
+        x[k] += amp[k] * a.sin();
+        xd[k] = amp[k] * freq[k] * a.cos();
+        xdd[k] = -amp[k] * freq[k] * freq[k] * a.sin();
+    }
+    (x, xd, xdd)
+}
+
+/// E = K + U from pardyn::lagrange (body positions only, no model Jacobians), and its exact
+/// time derivative along (x, ẋ, ẍ) by a dual number in time.
+fn energy_and_rate(
+    model: &Model,
+    x: &Vector6<f64>,
+    xd: &Vector6<f64>,
+    xdd: &Vector6<f64>,
+) -> (f64, f64) {
+    let q = Vector6::from_fn(|k, _| Dual64::new(x[k], xd[k]));
+    let qd = Vector6::from_fn(|k, _| Dual64::new(xd[k], xdd[k]));
+    let e = lagrange::energies(model, &q, &qd).unwrap();
+    let total = e.kinetic + e.potential;
+    (total.re, total.eps)
+}
+
+#[test]
+fn power_balance_along_a_smooth_trajectory() {
+    for (name, model) in models() {
+        let home = model.home_pose();
+        let w = Vector6::new(2.0, -1.0, 3.0, 0.05, -0.02, 0.04);
+        for wrench in [None, Some(&w)] {
+            let mut worst = 0.0f64;
+            for step in 0..=200 {
+                let t = step as f64 * 0.01;
+                let (x, xd, xdd) = trajectory(&home, t);
+                let f = forces(&model, &x, &xd, &xdd, wrench);
+                let mut ws = Workspace::new(&model);
+                equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+                let actuator_power = f.tau.dot(&ws.rates.l_dot);
+                let wrench_power = wrench.map_or(0.0, |w| w.dot(&(ws.pose.t() * xd)));
+                let (_, de_dt) = energy_and_rate(&model, &x, &xd, &xdd);
+                let scale = actuator_power
+                    .abs()
+                    .max(wrench_power.abs())
+                    .max(de_dt.abs())
+                    .max(1e-6);
+                let d = (actuator_power + wrench_power - de_dt).abs() / scale;
+                worst = worst.max(d);
+            }
+            assert!(
+                worst < POWER_RELATIVE,
+                "{name}: power balance off by {worst:e} (relative)"
+            );
+        }
+    }
+}
+
+#[test]
+fn work_of_the_actuators_equals_the_energy_change() {
+    // The integral form of the power balance, over 2 s: ∫ τ·l̇ dt = E(2 s) − E(0).
+    for (name, model) in models() {
+        let home = model.home_pose();
+        let n = 4000;
+        let dt = 2.0 / n as f64;
+        let power = |t: f64| {
+            let (x, xd, xdd) = trajectory(&home, t);
+            let mut ws = Workspace::new(&model);
+            let f = *inverse_dynamics(&model, &mut ws, &x, &xd, &xdd, None).unwrap();
+            f.tau.dot(&ws.rates.l_dot)
+        };
+        let mut work = power(0.0) + power(2.0);
+        for k in 1..n {
+            work += power(k as f64 * dt) * if k % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        work *= dt / 3.0;
+        let e = |t: f64| {
+            let (x, xd, xdd) = trajectory(&home, t);
+            energy_and_rate(&model, &x, &xd, &xdd).0
+        };
+        let de = e(2.0) - e(0.0);
+        assert!(
+            (work - de).abs() < WORK_ENERGY_TOLERANCE,
+            "{name}: work {work} J vs energy change {de} J"
+        );
+    }
+}
+
+#[test]
+fn non_finite_inputs_are_errors_not_nan() {
+    let model = rcid();
+    let mut ws = Workspace::new(&model);
+    let x = model.home_pose();
+    let zero = Vector6::zeros();
+    let mut bad = zero;
+    bad[2] = f64::INFINITY;
+    for (xd, xdd, w) in [
+        (bad, zero, None),
+        (zero, bad, None),
+        (zero, zero, Some(bad)),
+    ] {
+        let r = inverse_dynamics(&model, &mut ws, &x, &xd, &xdd, w.as_ref());
+        assert!(matches!(r, Err(pardyn::Error::NonFinite { .. })), "{r:?}");
+    }
+    let r = forward_dynamics(&model, &mut ws, &x, &zero, &bad, None);
+    assert!(matches!(
+        r,
+        Err(pardyn::Error::NonFinite {
+            field: "actuator forces",
+            ..
+        })
+    ));
+}
