@@ -1,0 +1,437 @@
+//! End-to-end tests of the real `pardyn` binary, each in its own temporary folder.
+
+mod common;
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use assert_cmd::Command;
+use common::*;
+use nalgebra::Vector6;
+use pardyn::{Model, Workspace, inverse_dynamics};
+use tempfile::TempDir;
+
+/// Values written by the binary read back exactly (shortest round-trip formatting), and the
+/// library computes them with the same code: only the f64 → text → f64 round trip could differ,
+/// and it must not.
+const EXACT: f64 = 0.0;
+
+/// Forward kinematics through the binary is asked for 1e-12 m in l: the pose is within 1e-10
+/// (see tests/kinematics.rs).
+const FK_POSE_TOLERANCE: f64 = 1e-10;
+
+/// Forward∘inverse dynamics through text files: the round trip of two 6×6 solves (see
+/// tests/dynamics.rs), relative to max(|ẍ|, 1).
+const ROUND_TRIP_RELATIVE: f64 = 1e-11;
+
+fn pardyn() -> Command {
+    Command::cargo_bin("pardyn").expect("the binary is built")
+}
+
+/// Reads a CSV into its header and rows of named fields.
+fn read_csv(text: &str) -> (Vec<String>, Vec<HashMap<String, String>>) {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
+    let rows = r
+        .records()
+        .map(|rec| {
+            header
+                .iter()
+                .cloned()
+                .zip(rec.unwrap().iter().map(str::to_owned))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn num(row: &HashMap<String, String>, key: &str) -> f64 {
+    row[key]
+        .parse()
+        .unwrap_or_else(|_| panic!("column {key}: {:?}", row.get(key)))
+}
+
+fn six(row: &HashMap<String, String>, keys: &[&str]) -> Vector6<f64> {
+    Vector6::from_fn(|k, _| num(row, keys[k]))
+}
+
+const POSE: [&str; 6] = ["x", "y", "z", "psi", "theta", "phi"];
+const RATE: [&str; 6] = ["dx", "dy", "dz", "dpsi", "dtheta", "dphi"];
+const ACCEL: [&str; 6] = ["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"];
+
+fn numbered(prefix: &str) -> Vec<String> {
+    (1..=6).map(|i| format!("{prefix}{i}")).collect()
+}
+
+fn example() -> &'static Path {
+    Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/trajectory.csv"
+    ))
+}
+
+fn write_other_model(dir: &TempDir) -> std::path::PathBuf {
+    let path = dir.path().join("other.toml");
+    std::fs::write(&path, other_spec().to_toml()).unwrap();
+    path
+}
+
+#[test]
+fn model_prints_a_template_that_reads_back() {
+    let dir = TempDir::new().unwrap();
+    let out = pardyn()
+        .arg("model")
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("[geometry]") && text.contains("link_length = 0.09798"));
+    assert_eq!(Model::from_toml(&text).unwrap(), Model::rcid());
+    // A model file is validated and printed resolved.
+    let path = write_other_model(&dir);
+    let out = pardyn()
+        .args(["model", "--model"])
+        .arg(&path)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    assert_eq!(
+        Model::from_toml(&String::from_utf8(out).unwrap()).unwrap(),
+        other()
+    );
+}
+
+#[test]
+fn inverse_dynamics_of_the_example_trajectory() {
+    let dir = TempDir::new().unwrap();
+    let out = dir.path().join("tau.csv");
+    pardyn()
+        .args(["inverse-dynamics", "--breakdown", "--input"])
+        .arg(example())
+        .arg("--output")
+        .arg(&out)
+        .assert()
+        .success();
+    let (header, rows) = read_csv(&std::fs::read_to_string(&out).unwrap());
+    assert_eq!(rows.len(), 201);
+    assert_eq!(header[0], "t", "input columns are copied through first");
+    let model = Model::rcid();
+    let mut ws = Workspace::new(&model);
+    for row in &rows {
+        let (x, xd, xdd) = (six(row, &POSE), six(row, &RATE), six(row, &ACCEL));
+        let f = *inverse_dynamics(&model, &mut ws, &x, &xd, &xdd, None).unwrap();
+        for i in 0..6 {
+            let tau = num(row, &format!("tau{}", i + 1));
+            assert!(
+                (tau - f.tau[i]).abs() <= EXACT,
+                "t = {}: tau{}",
+                row["t"],
+                i + 1
+            );
+            assert!((num(row, &format!("l{}", i + 1)) - ws.pose.l[i]).abs() <= EXACT);
+            assert!((num(row, &format!("dl{}", i + 1)) - ws.rates.l_dot[i]).abs() <= EXACT);
+            assert!((num(row, &format!("ddl{}", i + 1)) - ws.l_ddot[i]).abs() <= EXACT);
+            let parts: f64 = [
+                "tau_platform",
+                "tau_actuators",
+                "tau_links_translation",
+                "tau_links_rotation",
+                "tau_gravity",
+                "tau_wrench",
+            ]
+            .iter()
+            .map(|p| num(row, &format!("{p}{}", i + 1)))
+            .sum();
+            assert!((parts - tau).abs() < 1e-12, "breakdown adds up");
+        }
+        assert!(
+            row.values()
+                .all(|v| !v.contains("NaN") && !v.contains("inf"))
+        );
+    }
+}
+
+#[test]
+fn forward_dynamics_through_the_binary_inverts_inverse_dynamics() {
+    for (name, model_path) in [("rcid", None), ("other", Some(()))] {
+        let dir = TempDir::new().unwrap();
+        let mut model_args: Vec<std::ffi::OsString> = vec![];
+        let mut input = std::fs::read_to_string(example()).unwrap();
+        if model_path.is_some() {
+            model_args = vec!["--model".into(), write_other_model(&dir).into()];
+            // Shift the example to the other model's home height.
+            let dz = other().home_pose()[2] - rcid().home_pose()[2];
+            let (header, rows) = read_csv(&input);
+            let mut w = csv::Writer::from_writer(vec![]);
+            w.write_record(&header).unwrap();
+            for row in rows {
+                let rec: Vec<String> = header
+                    .iter()
+                    .map(|h| {
+                        if h == "z" {
+                            (num(&row, "z") + dz).to_string()
+                        } else {
+                            row[h].clone()
+                        }
+                    })
+                    .collect();
+                w.write_record(&rec).unwrap();
+            }
+            input = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        }
+        // A wrench column set, to exercise the optional group.
+        let (header, rows) = read_csv(&input);
+        let mut w = csv::Writer::from_writer(vec![]);
+        let mut h2 = header.clone();
+        h2.extend(["fx", "fy", "fz", "mx", "my", "mz"].map(String::from));
+        w.write_record(&h2).unwrap();
+        for row in &rows {
+            let mut rec: Vec<String> = header.iter().map(|h| row[h].clone()).collect();
+            rec.extend(["1.5", "-2", "4", "0.05", "0", "-0.03"].map(String::from));
+            w.write_record(&rec).unwrap();
+        }
+        let with_wrench = w.into_inner().unwrap();
+        let tau = pardyn()
+            .arg("inverse-dynamics")
+            .args(&model_args)
+            .write_stdin(with_wrench)
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let acc = pardyn()
+            .arg("forward-dynamics")
+            .args(&model_args)
+            .write_stdin(tau.clone())
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let (_, before) = read_csv(&String::from_utf8(tau).unwrap());
+        let (header_after, after) = read_csv(&String::from_utf8(acc).unwrap());
+        assert_eq!(
+            header_after.iter().filter(|h| h.as_str() == "ddx").count(),
+            1,
+            "{name}: ddx replaced, not duplicated"
+        );
+        for (b, a) in before.iter().zip(&after) {
+            let expected = six(b, &ACCEL);
+            let got = six(a, &ACCEL);
+            assert!(
+                rel_diff(got.as_slice(), expected.as_slice(), 1.0) < ROUND_TRIP_RELATIVE,
+                "{name}: {got} vs {expected}"
+            );
+            assert_eq!(a["t"], b["t"]);
+        }
+    }
+}
+
+#[test]
+fn kinematics_round_trip_through_the_binary() {
+    let dir = TempDir::new().unwrap();
+    for (name, model, args) in [
+        ("rcid", rcid(), vec![]),
+        (
+            "other",
+            other(),
+            vec![
+                "--model".to_string(),
+                write_other_model(&dir).display().to_string(),
+            ],
+        ),
+    ] {
+        let home = model.home_pose();
+        let mut input = String::from("t,x,y,z,psi,theta,phi\n");
+        for k in 0..5 {
+            let s = k as f64 * 0.002;
+            input += &format!(
+                "{k},{},{},{},{},{},{}\n",
+                s,
+                -s / 2.0,
+                home[2] + s,
+                0.05 * k as f64,
+                -0.03 * k as f64,
+                0.02 * k as f64
+            );
+        }
+        let l = pardyn()
+            .arg("inverse-kinematics")
+            .args(&args)
+            .write_stdin(input.clone())
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let l_text = String::from_utf8(l).unwrap();
+        // Keep only t and l1..l6: forward kinematics must start from the home pose.
+        let (_, rows) = read_csv(&l_text);
+        let mut only_l = String::from("t,l1,l2,l3,l4,l5,l6\n");
+        for row in &rows {
+            let ls: Vec<&str> = numbered("l")
+                .iter()
+                .map(|c| row[c].as_str())
+                .collect::<Vec<_>>()
+                .into_iter()
+                .collect();
+            only_l += &format!("{},{}\n", row["t"], ls.join(","));
+        }
+        let x = pardyn()
+            .arg("forward-kinematics")
+            .args(&args)
+            .write_stdin(only_l)
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let (_, back) = read_csv(&String::from_utf8(x).unwrap());
+        let (_, orig) = read_csv(&input);
+        for (b, o) in back.iter().zip(&orig) {
+            let d = (six(b, &POSE) - six(o, &POSE)).amax();
+            assert!(d < FK_POSE_TOLERANCE, "{name}: pose differs by {d:e}");
+        }
+    }
+}
+
+fn failure(sub: &str, input: &str) -> String {
+    let out = pardyn()
+        .arg(sub)
+        .write_stdin(input.to_owned())
+        .assert()
+        .failure()
+        .get_output()
+        .clone();
+    assert!(out.stdout.is_empty(), "no partial output on failure");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+#[test]
+fn an_unreachable_row_fails_naming_the_line_and_the_leg() {
+    let msg = failure(
+        "inverse-kinematics",
+        "x,y,z,psi,theta,phi\n0,0,0.1132,0,0,0\n0.06,0,0.11,0,0,0\n",
+    );
+    assert!(
+        msg.contains("line 3") && msg.contains("leg ") && msg.contains("unreachable"),
+        "{msg}"
+    );
+    let msg = failure(
+        "inverse-kinematics",
+        "x,y,z,psi,theta,phi\n0,0,0.16,0,0,0\n",
+    );
+    assert!(
+        msg.contains("line 2") && msg.contains("leg 1") && msg.contains("stroke"),
+        "{msg}"
+    );
+    let zeros = "0,0,0,0,0,0";
+    let msg = failure(
+        "inverse-dynamics",
+        &format!(
+            "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,ddx,ddy,ddz,ddpsi,ddtheta,ddphi\n0,0,0.11,0,1.5707963,0,{zeros},{zeros}\n"
+        ),
+    );
+    assert!(
+        msg.contains("line 2") && msg.contains("singularity"),
+        "{msg}"
+    );
+    let msg = failure(
+        "forward-kinematics",
+        "l1,l2,l3,l4,l5,l6\n0.035,0.035,0.035,0.035,0.035,0.2\n",
+    );
+    assert!(msg.contains("line 2") && msg.contains("leg 6"), "{msg}");
+}
+
+#[test]
+fn malformed_csv_gets_the_line_and_the_column() {
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,abc,0,0,0\n");
+    assert!(
+        msg.contains("line 2") && msg.contains("`z`") && msg.contains("not a number"),
+        "{msg}"
+    );
+    let msg = failure(
+        "inverse-kinematics",
+        "x,y,z,psi,theta,phi\n0,0,0.11,0,0,0\n0,NaN,0.11,0,0,0\n",
+    );
+    assert!(
+        msg.contains("line 3") && msg.contains("`y`") && msg.contains("finite"),
+        "{msg}"
+    );
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,inf,0,0,0\n");
+    assert!(msg.contains("`z`") && msg.contains("finite"), "{msg}");
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta\n0,0,0.11,0,0\n");
+    assert!(msg.contains("missing") && msg.contains("`phi`"), "{msg}");
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,0.11,0,0\n");
+    assert!(msg.contains("line: 2") || msg.contains("line 2"), "{msg}");
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,,0,0,0\n");
+    assert!(msg.contains("`z`") && msg.contains("empty"), "{msg}");
+    let msg = failure(
+        "forward-dynamics",
+        "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,tau1,tau2,tau3,tau4,tau5,tau6,fx\n",
+    );
+    assert!(msg.contains("`fy`"), "a partial wrench is refused: {msg}");
+}
+
+#[test]
+fn a_bad_model_file_fails_naming_the_key() {
+    let dir = TempDir::new().unwrap();
+    for (text, key) in [
+        ("[link]\nmas = 0.1\n", "mas"),
+        ("[link]\nmass = -0.1\n", "link.mass"),
+    ] {
+        let path = dir.path().join("bad.toml");
+        std::fs::write(&path, text).unwrap();
+        let out = pardyn()
+            .args(["inverse-kinematics", "--model"])
+            .arg(&path)
+            .write_stdin("x,y,z,psi,theta,phi\n")
+            .assert()
+            .failure()
+            .get_output()
+            .clone();
+        let msg = String::from_utf8(out.stderr).unwrap();
+        assert!(msg.contains(key), "{msg}");
+    }
+    let out = pardyn()
+        .args(["model", "--model", "/nonexistent/model.toml"])
+        .assert()
+        .failure()
+        .get_output()
+        .clone();
+    assert!(
+        String::from_utf8(out.stderr)
+            .unwrap()
+            .contains("cannot read")
+    );
+}
+
+#[test]
+fn the_example_trajectory_has_consistent_derivatives() {
+    // The shipped data must be what it claims: dx ≈ central difference of x, ddx of dx.
+    // Over Δt = 0.01 s on motions of at most 1 Hz the central difference errs by
+    // ~ (Δt)² (2π)² / 6 ≈ 7e-4 relative.
+    const FD_RELATIVE: f64 = 2e-3;
+    let (_, rows) = read_csv(&std::fs::read_to_string(example()).unwrap());
+    for k in 1..rows.len() - 1 {
+        let dt = num(&rows[k + 1], "t") - num(&rows[k - 1], "t");
+        for (a, b) in POSE
+            .iter()
+            .zip(RATE.iter())
+            .chain(RATE.iter().zip(ACCEL.iter()))
+        {
+            let fd = (num(&rows[k + 1], a) - num(&rows[k - 1], a)) / dt;
+            let v = num(&rows[k], b);
+            let scale = rows.iter().map(|r| num(r, b).abs()).fold(0.0, f64::max);
+            assert!(
+                (fd - v).abs() <= FD_RELATIVE * scale,
+                "row {k}: d{a}/dt = {fd} vs {b} = {v}"
+            );
+        }
+    }
+}
