@@ -31,7 +31,7 @@ pub struct Energies<S> {
     pub potential: S,
 }
 
-/// Vee of a skew-symmetric matrix: the ω of [ω]×.
+/// Vee of a skew-symmetric matrix: the ω of \[ω\]×.
 fn vee<S: Real>(w: &Matrix3<S>) -> Vector3<S> {
     let h = S::constant(0.5);
     Vector3::new(

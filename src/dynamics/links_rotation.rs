@@ -3,7 +3,7 @@
 //! The link's angular velocity is eq. 64, ᴮω_Li = a_i × (v + ω × ᴮR_P p_i − l̇_i z_B) / L², the one
 //! with no component along the link (the paper's model of the universal joint), so
 //! ᴮω_Li = J_Di [v; ω] (eq. 65) with (eq. 66, derived from eq. 64)
-//! J_Di = (1/L²) [a_i]× ([𝟙, −[ᴮR_P p_i]×] − z_B (row i of J_C)).
+//! J_Di = (1/L²) \[a_i\]× ([𝟙, −\[ᴮR_P p_i\]×] − z_B (row i of J_C)).
 //! The inertia in {B} is eq. 57, ᴮR_Li diag(I_Lxx, I_Lyy, I_Lzz) ᴮR_Liᵀ with the frame of eqs. 58–61.
 //! pardyn requires I_Lyy = I_Lzz = I_L⊥, and then eq. 57 is exactly
 //! I_Li(rot)|B = I_L⊥ 𝟙 + (I_Lxx − I_L⊥) x_Li x_Liᵀ, x_Li = a_i / L,
@@ -20,7 +20,7 @@ use crate::linalg::skew;
 use crate::model::Model;
 use crate::scalar::Real;
 
-/// [𝟙, −[r]×] − z_B c: the map from [v; ω] to ȧ_i (with r = ᴮR_P p_i and c = row i of J_C, or their
+/// [𝟙, −\[r\]×] − z_B c: the map from [v; ω] to ȧ_i (with r = ᴮR_P p_i and c = row i of J_C, or their
 /// rates for its derivative, where the leading 𝟙 becomes 0).
 fn link_rate_map<S: Real>(
     r: &Vector3<S>,
@@ -50,7 +50,7 @@ pub fn angular_velocity_jacobian<S: Real>(
     skew(&pk.b_a_i[i]) * link_rate_map(&pk.b_p_i[i], |c| pk.j_c[(i, c)], true) * inv_l2
 }
 
-/// J̇_Di = (1/L²) ([ȧ_i]× ([𝟙, −[r]×] − z_B c) + [a_i]× ([0, −[ṙ]×] − z_B ċ)).
+/// J̇_Di = (1/L²) (\[ȧ_i\]× ([𝟙, −\[r\]×] − z_B c) + \[a_i\]× ([0, −\[ṙ\]×] − z_B ċ)).
 pub fn angular_velocity_jacobian_dot<S: Real>(
     model: &Model,
     pk: &PoseKinematics<S>,

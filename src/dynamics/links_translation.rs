@@ -2,7 +2,7 @@
 //!
 //! The centre of mass of link i is ᴮp_Li = x_(pos) + ᴮR_P p_i − (b_cm/L) a_i (eq. 42); its
 //! velocity is J_Bi [v; ω] (eq. 46) with (eq. 47, derived from eq. 45)
-//! J_Bi = (1 − b_cm/L) [𝟙, −[ᴮR_P p_i]×] + (b_cm/L) z_B (row i of J_C).
+//! J_Bi = (1 − b_cm/L) [𝟙, −\[ᴮR_P p_i\]×] + (b_cm/L) z_B (row i of J_C).
 //! Each link's equivalent virtual platform is I_Li(tra)|E = m_L Tᵀ J_Biᵀ J_Bi T (eq. 54) and
 //! V_Li(tra)|E = m_L Tᵀ J_Biᵀ d/dt(J_Bi T) (eq. 55).
 

@@ -26,7 +26,7 @@ pub fn rotational_inertia<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Mat
 }
 
 /// I_P|B (eq. 19), and its time derivative, whose rotational block is
-/// d/dt(R I Rᵀ) = [ω]× I_P(rot)|B − I_P(rot)|B [ω]×.
+/// d/dt(R I Rᵀ) = \[ω\]× I_P(rot)|B − I_P(rot)|B \[ω\]×.
 pub fn inertia_in_base<S: Real>(
     model: &Model,
     pk: &PoseKinematics<S>,
