@@ -51,6 +51,8 @@
 //! assert!((forces.tau[0] - 2.943).abs() < 1e-9);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;

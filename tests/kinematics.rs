@@ -387,3 +387,60 @@ fn euler_angles_of_a_gimbal_lock_rotation_reproduce_it() {
     let e = euler_angles(&r);
     assert!((rotation(e.x, e.y, e.z) - r).amax() < 1e-12);
 }
+
+#[test]
+fn a_platform_singularity_is_reported_not_solved_through() {
+    // Tilting the RCID about y_B at the home position, det J_C changes sign near θ = −61.8° with
+    // every l_i inside the stroke: a platform (parallel) singularity. Bisect on the sign of
+    // det J_C until pardyn refuses the pose.
+    let model = rcid();
+    let pose = |theta: f64| {
+        let mut x = model.home_pose();
+        x[4] = theta;
+        x
+    };
+    let det = |theta: f64| PoseKinematics::new(&model, &pose(theta)).map(|pk| pk.j_c.determinant());
+    let (mut lo, mut hi) = (-1.2, -0.9);
+    assert!(det(lo).unwrap() < 0.0 && det(hi).unwrap() > 0.0);
+    let mut refused = None;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        match det(mid) {
+            Ok(d) if d < 0.0 => lo = mid,
+            Ok(_) => hi = mid,
+            Err(e) => {
+                refused = Some((mid, e));
+                break;
+            }
+        }
+    }
+    match refused {
+        Some((
+            theta,
+            Error::PlatformSingular {
+                pivot_ratio,
+                limit,
+                condition,
+            },
+        )) => {
+            assert!((theta - (-1.079)).abs() < 2e-3, "singular at {theta}");
+            assert!(
+                pivot_ratio < limit && condition > 1e6,
+                "{pivot_ratio:e} {condition:e}"
+            );
+        }
+        other => panic!("expected a platform singularity, got {other:?}"),
+    }
+}
+
+proptest! {
+    #![proptest_config(seeded(256))]
+
+    #[test]
+    fn the_workspace_is_far_from_every_singularity(x in pose_in_workspace(rcid().home_pose())) {
+        // rcid-model.md: over the workspace l stays within about [0.011, 0.063] m.
+        let pk = pose_kin(&rcid(), &x);
+        prop_assert!(pk.condition_number() < 2.5, "cond {}", pk.condition_number());
+        prop_assert!(pk.l.min() > 0.011 && pk.l.max() < 0.063, "{}", pk.l);
+    }
+}

@@ -26,9 +26,10 @@ pub const LEG_SINGULARITY_ELEVATION: f64 = 1e-3;
 /// Smallest |cos θ| accepted: J_A (eq. 9) has det = −cos θ, singular at θ = ±90°.
 pub const EULER_SINGULARITY_COS: f64 = 1e-3;
 
-/// Smallest min/max LU-pivot ratio of the scaled J_E accepted. Over the RCID workspace the ratio
-/// stays above 0.1; 10⁻⁸ leaves forces accurate to better than 10⁻⁸ relative of their size far
-/// beyond it, and only a pose within a hair of a platform singularity is refused.
+/// Smallest min/max LU-pivot ratio of the scaled J_E accepted. Over the RCID workspace the scaled
+/// J_E has a condition number of at most 2.4 (pivot ratios of order 0.1); the ratio falls roughly
+/// as the distance to a platform singularity, so 10⁻⁸ refuses only poses within a hair of one
+/// (e.g. the RCID's at θ ≈ −61.8° at the home position), where τ would lose 8 digits.
 pub const PLATFORM_SINGULARITY_PIVOT_RATIO: f64 = 1e-8;
 
 /// Everything that depends on the pose x only (stage 1).
