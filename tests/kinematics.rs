@@ -146,10 +146,9 @@ fn check_exact_rates(
         close(rk.l_dot.as_slice(), pkd.l.map(|e| e.eps).as_slice()),
         "l rate"
     );
-    // The dual-number rate kinematics carry ẍ = 0; only their value parts are used here.
-    let rkd = RateKinematics::new(&pkd, &xd.map(Dual64::from)).unwrap();
-    let (i_pb, i_pb_dot) = platform::inertia_in_base(model, &pk, &rk);
-    let (i_pb_d, _) = platform::inertia_in_base(model, &pkd, &rkd);
+    let i_pb = platform::inertia_in_base(model, &pk);
+    let i_pb_dot = platform::inertia_in_base_dot(model, &pk, &rk);
+    let i_pb_d = platform::inertia_in_base(model, &pkd);
     prop_assert!(
         close(i_pb_dot.as_slice(), i_pb_d.map(|e| e.eps).as_slice()),
         "platform inertia rate"
@@ -170,8 +169,8 @@ fn check_exact_rates(
             "J_D{} rate",
             i + 1
         );
-        let (_, i_l_dot) = links_rotation::inertia_in_base(model, &pk, &rk, i);
-        let (i_l_d, _) = links_rotation::inertia_in_base(model, &pkd, &rkd, i);
+        let i_l_dot = links_rotation::inertia_in_base_dot(model, &pk, &rk, i);
+        let i_l_d = links_rotation::inertia_in_base(model, &pkd, i);
         prop_assert!(
             close(i_l_dot.as_slice(), i_l_d.map(|e| e.eps).as_slice()),
             "I_L{} rate",

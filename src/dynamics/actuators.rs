@@ -3,10 +3,26 @@
 //! Their momenta are q_A = m_A l̇ = m_A J_E ẋ (eqs. 35–36), so the equivalent virtual platform is
 //! I_A|E = m_A J_Eᵀ J_E (eq. 40) and V_A|E = m_A J_Eᵀ J̇_E (eq. 41).
 
+use nalgebra::Matrix6;
+
 use super::GroupMatrices;
 use crate::kinematics::{PoseKinematics, RateKinematics};
 use crate::model::Model;
 use crate::scalar::Real;
+
+/// I_A|E = m_A J_Eᵀ J_E (eq. 40).
+pub fn inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
+    pk.j_e.transpose() * pk.j_e * S::constant(model.actuator_mass)
+}
+
+/// V_A|E = m_A J_Eᵀ J̇_E (eq. 41).
+pub fn coriolis_matrix<S: Real>(
+    model: &Model,
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+) -> Matrix6<S> {
+    pk.j_e.transpose() * rk.j_e_dot * S::constant(model.actuator_mass)
+}
 
 /// I_A|E (eq. 40) and V_A|E (eq. 41).
 pub fn equivalent_platform<S: Real>(
@@ -14,10 +30,8 @@ pub fn equivalent_platform<S: Real>(
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> GroupMatrices<S> {
-    let m_a = S::constant(model.actuator_mass);
-    let j_e_tr_m = pk.j_e.transpose() * m_a;
     GroupMatrices {
-        i_e: j_e_tr_m * pk.j_e,
-        v_e: j_e_tr_m * rk.j_e_dot,
+        i_e: inertia_matrix(model, pk),
+        v_e: coriolis_matrix(model, pk, rk),
     }
 }

@@ -63,25 +63,71 @@ pub fn angular_velocity_jacobian_dot<S: Real>(
     (skew(&rk.b_a_i_dot[i]) * m + skew(&pk.b_a_i[i]) * m_dot) * inv_l2
 }
 
-/// I_Li(rot)|B (eq. 57, with I_Lyy = I_Lzz) and its time derivative.
-pub fn inertia_in_base<S: Real>(
+/// (I_Lxx − I_L⊥) / L², the coefficient of a_i a_iᵀ in I_Li(rot)|B.
+fn axial_coefficient<S: Real>(model: &Model) -> S {
+    let i = model.link_inertia;
+    S::constant((i.x - 0.5 * (i.y + i.z)) / (model.link_length * model.link_length))
+}
+
+/// I_Li(rot)|B = I_L⊥ 𝟙 + (I_Lxx − I_L⊥)/L² a_i a_iᵀ (eq. 57 with I_Lyy = I_Lzz).
+pub fn inertia_in_base<S: Real>(model: &Model, pk: &PoseKinematics<S>, i: usize) -> Matrix3<S> {
+    let a = &pk.b_a_i[i];
+    let i_perp = 0.5 * (model.link_inertia.y + model.link_inertia.z);
+    Matrix3::from_diagonal_element(S::constant(i_perp))
+        + a * a.transpose() * axial_coefficient::<S>(model)
+}
+
+/// d/dt I_Li(rot)|B = (I_Lxx − I_L⊥)/L² (ȧ_i a_iᵀ + a_i ȧ_iᵀ).
+pub fn inertia_in_base_dot<S: Real>(
     model: &Model,
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
     i: usize,
-) -> (Matrix3<S>, Matrix3<S>) {
-    let [i_xx, i_yy, i_zz] = [
-        model.link_inertia.x,
-        model.link_inertia.y,
-        model.link_inertia.z,
-    ];
-    let i_perp = 0.5 * (i_yy + i_zz);
-    let c = S::constant((i_xx - i_perp) / (model.link_length * model.link_length));
+) -> Matrix3<S> {
     let a = &pk.b_a_i[i];
     let a_dot = &rk.b_a_i_dot[i];
-    let i_lb = Matrix3::from_diagonal_element(S::constant(i_perp)) + a * a.transpose() * c;
-    let i_lb_dot = (a_dot * a.transpose() + a * a_dot.transpose()) * c;
-    (i_lb, i_lb_dot)
+    (a_dot * a.transpose() + a * a_dot.transpose()) * axial_coefficient::<S>(model)
+}
+
+/// I_Li(rot)|E = Tᵀ J_Diᵀ I_Li(rot)|B J_Di T (eq. 73), for link i.
+pub fn link_inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>, i: usize) -> Matrix6<S> {
+    let j_dt = angular_velocity_jacobian(model, pk, i) * pk.t();
+    j_dt.transpose() * (inertia_in_base(model, pk, i) * j_dt)
+}
+
+/// V_Li(rot)|E = Tᵀ J_Diᵀ d/dt(I_Li(rot)|B J_Di T) (eq. 74), for link i, with
+/// d/dt(I_L|B J_D T) = İ_L|B J_D T + I_L|B (J̇_D T + J_D Ṫ).
+pub fn link_coriolis_matrix<S: Real>(
+    model: &Model,
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+    i: usize,
+) -> Matrix6<S> {
+    let t = pk.t();
+    let j_d = angular_velocity_jacobian(model, pk, i);
+    let j_dt = j_d * t;
+    let j_dt_dot = angular_velocity_jacobian_dot(model, pk, rk, i) * t + j_d * rk.t_dot();
+    let h_map_dot =
+        inertia_in_base_dot(model, pk, rk, i) * j_dt + inertia_in_base(model, pk, i) * j_dt_dot;
+    j_dt.transpose() * h_map_dot
+}
+
+/// Σ_i I_Li(rot)|E over the six links (eq. 73).
+pub fn inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
+    (0..6).fold(Matrix6::zeros(), |acc, i| {
+        acc + link_inertia_matrix(model, pk, i)
+    })
+}
+
+/// Σ_i V_Li(rot)|E over the six links (eq. 74).
+pub fn coriolis_matrix<S: Real>(
+    model: &Model,
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+) -> Matrix6<S> {
+    (0..6).fold(Matrix6::zeros(), |acc, i| {
+        acc + link_coriolis_matrix(model, pk, rk, i)
+    })
 }
 
 /// Σ_i I_Li(rot)|E (eq. 73) and Σ_i V_Li(rot)|E (eq. 74) over the six links.
@@ -90,20 +136,8 @@ pub fn equivalent_platform<S: Real>(
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> GroupMatrices<S> {
-    let t = pk.t();
-    let t_dot = rk.t_dot();
-    let mut i_e = Matrix6::zeros();
-    let mut v_e = Matrix6::zeros();
-    for i in 0..6 {
-        let j_d = angular_velocity_jacobian(model, pk, i);
-        let j_dt = j_d * t;
-        let (i_lb, i_lb_dot) = inertia_in_base(model, pk, rk, i);
-        // d/dt(I_L|B J_D T) = İ_L|B J_D T + I_L|B (J̇_D T + J_D Ṫ)
-        let h_map_dot = i_lb_dot * j_dt
-            + i_lb * (angular_velocity_jacobian_dot(model, pk, rk, i) * t + j_d * t_dot);
-        let j_dt_tr = j_dt.transpose();
-        i_e += j_dt_tr * (i_lb * j_dt);
-        v_e += j_dt_tr * h_map_dot;
+    GroupMatrices {
+        i_e: inertia_matrix(model, pk),
+        v_e: coriolis_matrix(model, pk, rk),
     }
-    GroupMatrices { i_e, v_e }
 }

@@ -42,25 +42,51 @@ pub fn com_jacobian_dot<S: Real>(model: &Model, rk: &RateKinematics<S>, i: usize
     j
 }
 
+/// I_Li(tra)|E = m_L Tᵀ J_Biᵀ J_Bi T (eq. 54), for link i.
+pub fn link_inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>, i: usize) -> Matrix6<S> {
+    let j_bt = com_jacobian(model, pk, i) * pk.t();
+    j_bt.transpose() * j_bt * S::constant(model.link_mass)
+}
+
+/// V_Li(tra)|E = m_L Tᵀ J_Biᵀ d/dt(J_Bi T), d/dt(J_Bi T) = J̇_Bi T + J_Bi Ṫ (eq. 55), for link i.
+pub fn link_coriolis_matrix<S: Real>(
+    model: &Model,
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+    i: usize,
+) -> Matrix6<S> {
+    let t = pk.t();
+    let j_b = com_jacobian(model, pk, i);
+    let j_bt_dot = com_jacobian_dot(model, rk, i) * t + j_b * rk.t_dot();
+    (j_b * t).transpose() * j_bt_dot * S::constant(model.link_mass)
+}
+
+/// Σ_i I_Li(tra)|E over the six links (eq. 54).
+pub fn inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
+    (0..6).fold(Matrix6::zeros(), |acc, i| {
+        acc + link_inertia_matrix(model, pk, i)
+    })
+}
+
+/// Σ_i V_Li(tra)|E over the six links (eq. 55).
+pub fn coriolis_matrix<S: Real>(
+    model: &Model,
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+) -> Matrix6<S> {
+    (0..6).fold(Matrix6::zeros(), |acc, i| {
+        acc + link_coriolis_matrix(model, pk, rk, i)
+    })
+}
+
 /// Σ_i I_Li(tra)|E (eq. 54) and Σ_i V_Li(tra)|E (eq. 55) over the six links.
 pub fn equivalent_platform<S: Real>(
     model: &Model,
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> GroupMatrices<S> {
-    let m_l = S::constant(model.link_mass);
-    let t = pk.t();
-    let t_dot = rk.t_dot();
-    let mut i_e = Matrix6::zeros();
-    let mut v_e = Matrix6::zeros();
-    for i in 0..6 {
-        let j_b = com_jacobian(model, pk, i);
-        // J_Bi T and d/dt(J_Bi T) = J̇_Bi T + J_Bi Ṫ
-        let j_bt = j_b * t;
-        let j_bt_dot = com_jacobian_dot(model, rk, i) * t + j_b * t_dot;
-        let j_bt_tr_m = j_bt.transpose() * m_l;
-        i_e += j_bt_tr_m * j_bt;
-        v_e += j_bt_tr_m * j_bt_dot;
+    GroupMatrices {
+        i_e: inertia_matrix(model, pk),
+        v_e: coriolis_matrix(model, pk, rk),
     }
-    GroupMatrices { i_e, v_e }
 }

@@ -25,25 +25,49 @@ pub fn rotational_inertia<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Mat
     })
 }
 
-/// I_P|B (eq. 19), and its time derivative, whose rotational block is
-/// d/dt(R I Rᵀ) = \[ω\]× I_P(rot)|B − I_P(rot)|B \[ω\]×.
-pub fn inertia_in_base<S: Real>(
-    model: &Model,
-    pk: &PoseKinematics<S>,
-    rk: &RateKinematics<S>,
-) -> (Matrix6<S>, Matrix6<S>) {
-    let i_rot = rotational_inertia(model, pk);
-    let w = skew(&rk.b_w_p);
-    let i_rot_dot = w * i_rot - i_rot * w;
+/// I_P|B = diag(m_P 𝟙, I_P(rot)|B) (eq. 19).
+pub fn inertia_in_base<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
     let mut i_pb = Matrix6::zeros();
-    let mut i_pb_dot = Matrix6::zeros();
     let m = S::constant(model.platform_mass);
     for k in 0..3 {
         i_pb[(k, k)] = m;
     }
-    i_pb.fixed_view_mut::<3, 3>(3, 3).copy_from(&i_rot);
-    i_pb_dot.fixed_view_mut::<3, 3>(3, 3).copy_from(&i_rot_dot);
-    (i_pb, i_pb_dot)
+    i_pb.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&rotational_inertia(model, pk));
+    i_pb
+}
+
+/// d/dt I_P|B = diag(0, \[ω\]× I_P(rot)|B − I_P(rot)|B \[ω\]×).
+pub fn inertia_in_base_dot<S: Real>(
+    model: &Model,
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+) -> Matrix6<S> {
+    let i_rot = rotational_inertia(model, pk);
+    let w = skew(&rk.b_w_p);
+    let mut i_pb_dot = Matrix6::zeros();
+    i_pb_dot
+        .fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(w * i_rot - i_rot * w));
+    i_pb_dot
+}
+
+/// I_P|E = Tᵀ · I_P|B · T (eq. 32).
+pub fn inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
+    let t = pk.t();
+    t.transpose() * inertia_in_base(model, pk) * t
+}
+
+/// V_P|E = Tᵀ · d/dt(I_P|B · T) = Tᵀ · (İ_P|B T + I_P|B Ṫ) (eq. 33).
+pub fn coriolis_matrix<S: Real>(
+    model: &Model,
+    pk: &PoseKinematics<S>,
+    rk: &RateKinematics<S>,
+) -> Matrix6<S> {
+    let t = pk.t();
+    let i_pb = inertia_in_base(model, pk);
+    let i_pb_dot = inertia_in_base_dot(model, pk, rk);
+    t.transpose() * (i_pb_dot * t + i_pb * rk.t_dot())
 }
 
 /// I_P|E (eq. 32) and V_P|E (eq. 33).
@@ -52,12 +76,8 @@ pub fn equivalent_platform<S: Real>(
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> GroupMatrices<S> {
-    let (i_pb, i_pb_dot) = inertia_in_base(model, pk, rk);
-    let t = pk.t();
-    let t_tr = t.transpose();
-    // I_P|E = Tᵀ · I_P|B · T
-    let i_e = t_tr * i_pb * t;
-    // V_P|E = Tᵀ · d/dt(I_P|B · T) = Tᵀ · (İ_P|B T + I_P|B Ṫ)
-    let v_e = t_tr * (i_pb_dot * t + i_pb * rk.t_dot());
-    GroupMatrices { i_e, v_e }
+    GroupMatrices {
+        i_e: inertia_matrix(model, pk),
+        v_e: coriolis_matrix(model, pk, rk),
+    }
 }
