@@ -94,17 +94,17 @@ pub enum Error {
         limit: f64,
     },
 
-    /// J_E is (nearly) singular: a platform (forward-kinematic) singularity.
+    /// J_C (and so J_E) is (nearly) singular: a platform (forward-kinematic) singularity.
     #[error(
-        "platform singularity: the Jacobian J_E is ill-conditioned (pivot ratio {pivot_ratio:.3e} < {limit:.1e}, \
-         condition number of the scaled J_E {condition:.3e})"
+        "platform singularity: the Jacobian J_C is ill-conditioned (pivot ratio {pivot_ratio:.3e} < {limit:.1e}, \
+         condition number of the scaled J_C {condition:.3e})"
     )]
     PlatformSingular {
-        /// Smallest over largest LU pivot of the scaled J_E.
+        /// Smallest over largest LU pivot of the scaled J_C.
         pivot_ratio: f64,
         /// The smallest pivot ratio accepted.
         limit: f64,
-        /// 2-norm condition number of J_E with its angular columns scaled by r_P.
+        /// 2-norm condition number of J_C with its angular columns divided by r_P.
         condition: f64,
     },
 

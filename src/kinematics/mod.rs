@@ -26,8 +26,8 @@ pub const LEG_SINGULARITY_ELEVATION: f64 = 1e-3;
 /// Smallest |cos θ| accepted: J_A (eq. 9) has det = −cos θ, singular at θ = ±90°.
 pub const EULER_SINGULARITY_COS: f64 = 1e-3;
 
-/// Smallest min/max LU-pivot ratio of the scaled J_E accepted. Over the RCID workspace the scaled
-/// J_E has a condition number of at most 2.4 (pivot ratios of order 0.1); the ratio falls roughly
+/// Smallest min/max LU-pivot ratio of the scaled J_C accepted. Over the RCID workspace the scaled
+/// J_C has a condition number of at most 2.4 (pivot ratios of order 0.1); the ratio falls roughly
 /// as the distance to a platform singularity, so 10⁻⁸ refuses only poses within a hair of one
 /// (e.g. the RCID's at θ ≈ −61.8° at the home position), where τ would lose 8 digits.
 pub const PLATFORM_SINGULARITY_PIVOT_RATIO: f64 = 1e-8;
@@ -54,9 +54,11 @@ pub struct PoseKinematics<S: Real> {
     pub j_c: Matrix6<S>,
     /// J_E = J_C · T (eq. 5): l̇ = J_E ẋ.
     pub j_e: Matrix6<S>,
-    /// LU of J_E·D, D = diag(1, 1, 1, 1/r_P, 1/r_P, 1/r_P) (columns made dimensionless).
-    pub(crate) j_e_lu: Lu<S, 6>,
-    /// 1 / r_P, the column scale of `j_e_lu`.
+    /// LU of J_C·D, D = diag(1, 1, 1, 1/r_P, 1/r_P, 1/r_P) (columns made dimensionless).
+    /// J_E = J_C T is singular exactly where J_C is (T is regular away from θ = ±90°, checked
+    /// separately), and every solve with J_E goes through J_C and J_A.
+    pub(crate) j_c_lu: Lu<S, 6>,
+    /// 1 / r_P, the column scale of `j_c_lu`.
     pub(crate) inv_scale: S,
 }
 
@@ -142,21 +144,23 @@ impl<S: Real> PoseKinematics<S> {
             b_a_i[i] = a;
             l[i] = li;
         }
-        let t = orientation::twist_map(&j_a);
-        let j_e = j_c * t;
+        // J_E = J_C T: the position columns are J_C's, the orientation columns J_C[:, 3..6] J_A.
+        let mut j_e = j_c;
+        j_e.fixed_view_mut::<6, 3>(0, 3)
+            .copy_from(&(j_c.fixed_view::<6, 3>(0, 3) * j_a));
         let inv_scale = S::constant(1.0 / model.spec().geometry.platform_radius);
-        let mut scaled = j_e;
+        let mut scaled = j_c;
         for c in 3..6 {
             for r in 0..6 {
                 scaled[(r, c)] *= inv_scale;
             }
         }
-        let j_e_lu = Lu::new(&scaled);
-        if j_e_lu.pivot_ratio() < PLATFORM_SINGULARITY_PIVOT_RATIO {
+        let j_c_lu = Lu::new(&scaled);
+        if j_c_lu.pivot_ratio() < PLATFORM_SINGULARITY_PIVOT_RATIO {
             let condition = Matrix6::from_fn(|r, c| scaled[(r, c)].value()).singular_values();
             let condition = condition.max() / condition.min();
             return Err(Error::PlatformSingular {
-                pivot_ratio: j_e_lu.pivot_ratio(),
+                pivot_ratio: j_c_lu.pivot_ratio(),
                 limit: PLATFORM_SINGULARITY_PIVOT_RATIO,
                 condition,
             });
@@ -170,7 +174,7 @@ impl<S: Real> PoseKinematics<S> {
             l,
             j_c,
             j_e,
-            j_e_lu,
+            j_c_lu,
             inv_scale,
         })
     }
@@ -197,28 +201,46 @@ impl<S: Real> PoseKinematics<S> {
         orientation::twist_map(&self.j_a)
     }
 
-    /// ẋ = J_E⁻¹ l̇ (inverse of eq. 5).
+    /// [v; ω] = J_C⁻¹ l̇ (inverse of eq. 6).
+    pub fn twist_from_actuator_rates(&self, l_dot: &Vector6<S>) -> Vector6<S> {
+        self.scale_angular(self.j_c_lu.solve(l_dot))
+    }
+
+    /// y = J_C⁻ᵀ f: actuator forces that balance a wrench-like generalized force f = [F; M] in {B}.
+    pub fn actuator_forces_from_wrench(&self, f_b: &Vector6<S>) -> Vector6<S> {
+        self.j_c_lu.solve_transpose(&self.scale_angular(*f_b))
+    }
+
+    /// ẋ = J_E⁻¹ l̇ = T⁻¹ J_C⁻¹ l̇ (inverse of eq. 5).
     pub fn platform_velocity(&self, l_dot: &Vector6<S>) -> Vector6<S> {
-        self.unscale(self.j_e_lu.solve(l_dot))
+        let u = self.twist_from_actuator_rates(l_dot);
+        let e_dot = orientation::euler_rates(self.x[3], self.x[4], &Vector3::new(u[3], u[4], u[5]));
+        Vector6::new(u[0], u[1], u[2], e_dot.x, e_dot.y, e_dot.z)
     }
 
-    /// y = J_E⁻ᵀ f (the map of eq. 27 from generalized forces to actuator forces).
+    /// τ = J_E⁻ᵀ f_E = J_C⁻ᵀ T⁻ᵀ f_E: the map of eq. 27 from generalized forces (Euler system)
+    /// to actuator forces.
     pub fn actuator_forces(&self, f_e: &Vector6<S>) -> Vector6<S> {
-        self.j_e_lu.solve_transpose(&self.unscale(*f_e))
+        let m = orientation::moment_from_euler_torque(
+            self.x[3],
+            self.x[4],
+            &Vector3::new(f_e[3], f_e[4], f_e[5]),
+        );
+        self.actuator_forces_from_wrench(&Vector6::new(f_e[0], f_e[1], f_e[2], m.x, m.y, m.z))
     }
 
-    /// Multiplies the angular components by 1/r_P (the column scale D).
-    fn unscale(&self, mut v: Vector6<S>) -> Vector6<S> {
+    /// Multiplies the angular components by 1/r_P (the column scale D of `j_c_lu`).
+    fn scale_angular(&self, mut v: Vector6<S>) -> Vector6<S> {
         for k in 3..6 {
             v[k] *= self.inv_scale;
         }
         v
     }
 
-    /// Condition number (2-norm) of J_E with its angular columns divided by r_P, in `f64`.
+    /// Condition number (2-norm) of J_C with its angular columns divided by r_P, in `f64`.
     pub fn condition_number(&self) -> f64 {
         let s = Matrix6::from_fn(|r, c| {
-            let v = self.j_e[(r, c)].value();
+            let v = self.j_c[(r, c)].value();
             if c >= 3 {
                 v * self.inv_scale.value()
             } else {

@@ -51,6 +51,29 @@ pub fn euler_rate_jacobian_dot<S: Real>(psi: S, theta: S, dpsi: S, dtheta: S) ->
     )
 }
 
+/// [ψ̇, θ̇, φ̇] = J_A⁻¹ ω, in closed form (det J_A = −cos θ; the caller keeps θ away from ±90°):
+/// θ̇ = −sψ ω_x + cψ ω_y, φ̇ = (cψ ω_x + sψ ω_y)/cθ, ψ̇ = ω_z + sθ φ̇.
+pub fn euler_rates<S: Real>(psi: S, theta: S, omega: &Vector3<S>) -> Vector3<S> {
+    let (sps, cps) = psi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    let phi_dot = (cps * omega.x + sps * omega.y) / cth;
+    Vector3::new(
+        omega.z + sth * phi_dot,
+        cps * omega.y - sps * omega.x,
+        phi_dot,
+    )
+}
+
+/// The moment M (in {B}) whose Euler-system generalized torque J_Aᵀ M is `m_e`: M = J_A⁻ᵀ m_e
+/// (the transformation of eq. 79), in closed form.
+pub fn moment_from_euler_torque<S: Real>(psi: S, theta: S, m_e: &Vector3<S>) -> Vector3<S> {
+    let (sps, cps) = psi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    // Rows of J_Aᵀ M = m_e: M_z = m_ψ; −sψ M_x + cψ M_y = m_θ; cθ(cψ M_x + sψ M_y) − sθ M_z = m_φ.
+    let q = (m_e.z + sth * m_e.x) / cth;
+    Vector3::new(cps * q - sps * m_e.y, sps * q + cps * m_e.y, m_e.x)
+}
+
 /// T = diag(𝟙, J_A) (eq. 23): [ᴮv_P; ᴮω_P] = T · ẋ.
 pub fn twist_map<S: Real>(j_a: &Matrix3<S>) -> Matrix6<S> {
     let mut t = Matrix6::identity();

@@ -5,11 +5,18 @@
 //! - the dual numbers of [`num_dual`] (`Dual64`, `Dual2SVec64<N>`, nested duals), which carry exact
 //!   derivatives through the computation (used to verify the analytic time derivatives and by the
 //!   Lagrange formulation in [`crate::lagrange`]);
-//! - and, later, an operation-counting scalar.
+//! - [`Counted`], which tallies the operations performed (`pardyn ops`);
+//! - [`Jet`], forward-mode derivatives over any of these (the Lagrange baseline on `Counted`).
 //!
 //! The bound is what nalgebra's fixed-size products need (`Scalar + Zero + One` and the closed
 //! arithmetic operators) plus the handful of functions the model uses. It deliberately does not
 //! require `nalgebra::RealField`, which a counting type would have to implement in full.
+
+mod counted;
+mod jet;
+
+pub use counted::{Counted, OpCounts, Tally, count};
+pub use jet::Jet;
 
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
