@@ -87,9 +87,9 @@ impl<S: Real, const N: usize> Div for Jet<S, N> {
     fn div(self, o: Self) -> Self {
         let inv = S::one() / o.re;
         let q = self.re * inv;
-        let mut eps = [S::zero(); N];
-        for k in 0..N {
-            eps[k] = (self.eps[k] - q * o.eps[k]) * inv;
+        let mut eps = self.eps;
+        for (e, oe) in eps.iter_mut().zip(o.eps) {
+            *e = (*e - q * oe) * inv;
         }
         Jet { re: q, eps }
     }
