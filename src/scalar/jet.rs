@@ -72,9 +72,9 @@ impl<S: Real, const N: usize> Sub for Jet<S, N> {
 impl<S: Real, const N: usize> Mul for Jet<S, N> {
     type Output = Self;
     fn mul(self, o: Self) -> Self {
-        let mut eps = [S::zero(); N];
-        for k in 0..N {
-            eps[k] = self.eps[k] * o.re + self.re * o.eps[k];
+        let mut eps = self.eps;
+        for (e, oe) in eps.iter_mut().zip(o.eps) {
+            *e = *e * o.re + self.re * oe;
         }
         Jet {
             re: self.re * o.re,
