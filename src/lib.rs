@@ -64,7 +64,7 @@ pub mod scalar;
 
 pub use dynamics::{
     ActuatorForces, EquationOfMotion, Workspace, equation_of_motion, forward_dynamics,
-    inverse_dynamics,
+    forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast,
 };
 pub use error::{Error, Result};
 pub use kinematics::{PoseKinematics, RateKinematics, forward_kinematics, inverse_kinematics};

@@ -129,6 +129,52 @@ impl<S: Real, const N: usize> Lu<S, N> {
     }
 }
 
+/// Solves A x = b for a symmetric positive definite A by Cholesky (A = L Lᵀ), reading only the
+/// lower triangle. Returns `None` when a pivot is not positive relative to the diagonal
+/// (`min_pivot_ratio`: the smallest d_k / a_kk accepted, d_k the k-th Schur-complement pivot).
+pub fn cholesky_solve<S: Real, const N: usize>(
+    a: &SMatrix<S, N, N>,
+    b: &SVector<S, N>,
+    min_pivot_ratio: f64,
+) -> Option<SVector<S, N>> {
+    let mut l = SMatrix::<S, N, N>::zeros();
+    for j in 0..N {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if !(d.value() > min_pivot_ratio * a[(j, j)].value().abs()) {
+            return None;
+        }
+        let ljj = d.sqrt();
+        l[(j, j)] = ljj;
+        let inv = S::one() / ljj;
+        for i in j + 1..N {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = s * inv;
+        }
+    }
+    let mut y = *b;
+    for i in 0..N {
+        for k in 0..i {
+            let yk = y[k];
+            y[i] -= l[(i, k)] * yk;
+        }
+        y[i] /= l[(i, i)];
+    }
+    for i in (0..N).rev() {
+        for k in i + 1..N {
+            let yk = y[k];
+            y[i] -= l[(k, i)] * yk;
+        }
+        y[i] /= l[(i, i)];
+    }
+    Some(y)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -174,6 +220,18 @@ mod tests {
         let row = a.row(1).into_owned();
         a.set_row(4, &(row * 2.0));
         assert!(Lu::new(&a).pivot_ratio() < 1e-15);
+    }
+
+    #[test]
+    fn cholesky_solves_a_positive_definite_system_and_refuses_an_indefinite_one() {
+        let m = sample();
+        let a = m.transpose() * m + Matrix6::identity();
+        let b = Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 2.5);
+        let x = cholesky_solve(&a, &b, 1e-12).unwrap();
+        assert!((a * x - b).amax() < SOLVE_TOLERANCE * 10.0);
+        let mut indefinite = a;
+        indefinite[(3, 3)] = -1.0;
+        assert!(cholesky_solve(&indefinite, &b, 1e-12).is_none());
     }
 
     #[test]

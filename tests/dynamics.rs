@@ -261,3 +261,29 @@ fn non_finite_inputs_are_errors_not_nan() {
         })
     ));
 }
+
+/// The bar for the fast path against the matrix form: 1e-12 relative. Both are exact;
+/// they differ by the order of their floating-point operations only (< 1e-13 observed).
+const FAST_RELATIVE: f64 = 1e-12;
+
+proptest! {
+    #![proptest_config(seeded(128))]
+
+    #[test]
+    fn fast_path_equals_the_matrix_form((x, xd, xdd) in state(rcid().home_pose()), w in wrench()) {
+        for (name, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            for wrench in [None, Some(&w)] {
+                let f = forces(&model, &x, &xd, &xdd, wrench);
+                let fast = pardyn::inverse_dynamics_fast(&model, &x, &xd, &xdd, wrench).unwrap();
+                let d = rel_diff(fast.as_slice(), f.tau.as_slice(), 0.0);
+                prop_assert!(d < FAST_RELATIVE, "{name}: tau {fast} vs {} ({d:e})", f.tau);
+                let mut ws = Workspace::new(&model);
+                let acc = forward_dynamics(&model, &mut ws, &x, &xd, &f.tau, wrench).unwrap();
+                let acc_fast = pardyn::forward_dynamics_fast(&model, &x, &xd, &f.tau, wrench).unwrap();
+                let d = rel_diff(acc_fast.as_slice(), acc.as_slice(), 0.0);
+                prop_assert!(d < FAST_RELATIVE, "{name}: xdd {acc_fast} vs {acc} ({d:e})");
+            }
+        }
+    }
+}

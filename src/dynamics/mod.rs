@@ -21,6 +21,7 @@
 //! +z_B on its moving part, N.
 
 pub mod actuators;
+pub mod fast;
 pub mod gravity;
 pub mod links_rotation;
 pub mod links_translation;
@@ -28,6 +29,7 @@ pub mod platform;
 
 use nalgebra::{Matrix6, Vector6};
 
+pub use fast::{forward_dynamics_fast, inverse_dynamics_fast};
 pub use gravity::Gravity;
 
 use crate::error::{Error, Result};
