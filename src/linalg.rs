@@ -143,7 +143,9 @@ pub fn cholesky_solve<S: Real, const N: usize>(
         for k in 0..j {
             d -= l[(j, k)] * l[(j, k)];
         }
-        if !(d.value() > min_pivot_ratio * a[(j, j)].value().abs()) {
+        // Written to refuse NaN as well as a small or negative pivot.
+        let accepted = d.value() > min_pivot_ratio * a[(j, j)].value().abs();
+        if !accepted {
             return None;
         }
         let ljj = d.sqrt();
