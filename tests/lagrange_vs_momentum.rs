@@ -81,3 +81,46 @@ fn velocity_terms_alone_agree_with_lagrange() {
         );
     }
 }
+
+/// The Koditschek-form baseline forms V differently (Christoffel symbols of ∂I/∂x by jets) but
+/// V ẋ, G and τ must be the same vectors as the generalized-momentum model's: rounding only.
+const KODITSCHEK_RELATIVE: f64 = 1e-10;
+
+proptest! {
+    #![proptest_config(seeded(24))]
+
+    #[test]
+    fn koditschek_baseline_agrees((x, xd, xdd) in state(rcid().home_pose())) {
+        use pardyn::lagrange::koditschek::{self, Body};
+        for (name, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            let mut ws = Workspace::new(&model);
+            let tau = inverse_dynamics(&model, &mut ws, &x, &xd, &xdd, None).unwrap().tau;
+            let tau_k = koditschek::inverse_dynamics(&model, &x, &xd, &xdd, None).unwrap();
+            let d = rel_diff(tau_k.as_slice(), tau.as_slice(), 0.0);
+            prop_assert!(d < KODITSCHEK_RELATIVE, "{name}: tau {d:e}");
+            // Body by body, V ẋ of the Christoffel form equals V_E ẋ of the momentum form.
+            let eom = *equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+            let pkj = koditschek::jet_kinematics(&model, &x).unwrap();
+            let pairs = [
+                (Body::Platform, eom.platform.v_e),
+                (Body::Actuators, eom.actuators.v_e),
+            ];
+            for (body, v_gm) in pairs {
+                let v_k = koditschek::body_coriolis(&model, &pkj, body, &xd);
+                let d = rel_diff((v_k * xd).as_slice(), (v_gm * xd).as_slice(), 1e-9);
+                prop_assert!(d < KODITSCHEK_RELATIVE, "{name}: {body:?} {d:e}");
+            }
+            let mut link_t = Vector6::zeros();
+            let mut link_r = Vector6::zeros();
+            for i in 0..6 {
+                link_t += koditschek::body_coriolis(&model, &pkj, Body::LinkTranslation(i), &xd) * xd;
+                link_r += koditschek::body_coriolis(&model, &pkj, Body::LinkRotation(i), &xd) * xd;
+            }
+            prop_assert!(rel_diff(link_t.as_slice(), (eom.links_translation.v_e * xd).as_slice(), 1e-9) < KODITSCHEK_RELATIVE);
+            prop_assert!(rel_diff(link_r.as_slice(), (eom.links_rotation.v_e * xd).as_slice(), 1e-9) < KODITSCHEK_RELATIVE);
+            let g = koditschek::gravity(&model, &pkj);
+            prop_assert!(rel_diff(g.as_slice(), eom.g_e.as_slice(), 0.0) < KODITSCHEK_RELATIVE);
+        }
+    }
+}

@@ -14,6 +14,8 @@
 //! link axis), and its inertia in {B} is eq. 57 with the link frame of eqs. 58–61, written out
 //! with the frame itself (not pardyn's axisymmetric closed form).
 
+pub mod koditschek;
+
 use nalgebra::{Const, Matrix3, Matrix6, SVector, Vector3, Vector6};
 use num_dual::{Dual, Dual2Vec, DualNum, hessian};
 
