@@ -67,9 +67,7 @@ pub enum Error {
     },
 
     /// A leg's actuator position falls outside the stroke.
-    #[error(
-        "pose outside the stroke: leg {leg}: l = {length:.6} m is outside [{min:.6}, {max:.6}] m"
-    )]
+    #[error("pose outside the stroke: leg {leg}: l = {length:.6} m is outside [{min:.6}, {max:.6}] m")]
     OutsideStroke {
         /// Leg 1..6.
         leg: usize,
@@ -82,9 +80,7 @@ pub enum Error {
     },
 
     /// θ = ±90°: the Euler-angle representation (eq. 4) is singular and J_A (eq. 9) has no inverse.
-    #[error(
-        "Euler-angle singularity: theta = {theta:.6} rad (|cos theta| = {cos_theta:.3e} < {limit:.1e})"
-    )]
+    #[error("Euler-angle singularity: theta = {theta:.6} rad (|cos theta| = {cos_theta:.3e} < {limit:.1e})")]
     EulerSingular {
         /// θ, rad.
         theta: f64,

@@ -54,6 +54,7 @@
 #![warn(missing_docs)]
 
 pub mod dynamics;
+pub mod effort;
 pub mod error;
 pub mod kinematics;
 pub mod lagrange;
@@ -63,8 +64,8 @@ pub mod number;
 pub mod scalar;
 
 pub use dynamics::{
-    ActuatorForces, EquationOfMotion, Workspace, equation_of_motion, forward_dynamics,
-    forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast,
+    ActuatorForces, EquationOfMotion, Workspace, equation_of_motion, forward_dynamics, forward_dynamics_fast,
+    inverse_dynamics, inverse_dynamics_fast,
 };
 pub use error::{Error, Result};
 pub use kinematics::{PoseKinematics, RateKinematics, forward_kinematics, inverse_kinematics};

@@ -65,16 +65,8 @@ impl<S: Real, const N: usize> Lu<S, N> {
                 }
             }
         }
-        let pivot_ratio = if max_pivot > 0.0 {
-            min_pivot / max_pivot
-        } else {
-            0.0
-        };
-        Lu {
-            lu,
-            perm,
-            pivot_ratio,
-        }
+        let pivot_ratio = if max_pivot > 0.0 { min_pivot / max_pivot } else { 0.0 };
+        Lu { lu, perm, pivot_ratio }
     }
 
     /// min |u_kk| / max |u_kk| (0 for a singular matrix).
@@ -187,21 +179,16 @@ mod tests {
 
     fn sample() -> Matrix6<f64> {
         // A fixed, well-conditioned matrix that needs pivoting (zero leading entry).
-        Matrix6::from_fn(|r, c| {
-            if r == c {
-                0.0
-            } else {
-                ((r * 7 + c * 3) % 11) as f64 / 5.0 - 1.0
-            }
-        }) + Matrix6::from_fn(|r, c| {
-            if r == 0 && c == 0 {
-                0.0
-            } else if r == c {
-                4.0
-            } else {
-                0.0
-            }
-        })
+        Matrix6::from_fn(|r, c| if r == c { 0.0 } else { ((r * 7 + c * 3) % 11) as f64 / 5.0 - 1.0 })
+            + Matrix6::from_fn(|r, c| {
+                if r == 0 && c == 0 {
+                    0.0
+                } else if r == c {
+                    4.0
+                } else {
+                    0.0
+                }
+            })
     }
 
     #[test]

@@ -28,6 +28,8 @@ enum Command {
     InverseDynamics(cli::inverse_dynamics::InverseDynamicsArgs),
     /// Pose, dx..dphi, tau1..tau6 [, fx..mz] → platform acceleration ddx..ddphi.
     ForwardDynamics(cli::forward_dynamics::ForwardDynamicsArgs),
+    /// Operation counts: the paper's Table 2 next to pardyn's measured counts.
+    Ops(cli::ops::OpsArgs),
 }
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
@@ -37,16 +39,19 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::ForwardKinematics(a) => cli::forward_kinematics::run(a),
         Command::InverseDynamics(a) => cli::inverse_dynamics::run(a),
         Command::ForwardDynamics(a) => cli::forward_dynamics::run(a),
+        Command::Ops(a) => cli::ops::run(a),
     }
 }
 
 /// True when the error is a closed output pipe (`pardyn … | head`), which is not a failure.
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
-    e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
-        || e.chain().any(|c| {
-            c.downcast_ref::<csv::Error>()
-                .is_some_and(|ce| matches!(ce.kind(), csv::ErrorKind::Io(io) if io.kind() == std::io::ErrorKind::BrokenPipe))
-        })
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    }) || e.chain().any(|c| {
+        c.downcast_ref::<csv::Error>().is_some_and(
+            |ce| matches!(ce.kind(), csv::ErrorKind::Io(io) if io.kind() == std::io::ErrorKind::BrokenPipe),
+        )
+    })
 }
 
 fn main() -> ExitCode {

@@ -34,21 +34,13 @@ fn read_csv(text: &str) -> (Vec<String>, Vec<HashMap<String, String>>) {
     let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
     let rows = r
         .records()
-        .map(|rec| {
-            header
-                .iter()
-                .cloned()
-                .zip(rec.unwrap().iter().map(str::to_owned))
-                .collect()
-        })
+        .map(|rec| header.iter().cloned().zip(rec.unwrap().iter().map(str::to_owned)).collect())
         .collect();
     (header, rows)
 }
 
 fn num(row: &HashMap<String, String>, key: &str) -> f64 {
-    row[key]
-        .parse()
-        .unwrap_or_else(|_| panic!("column {key}: {:?}", row.get(key)))
+    row[key].parse().unwrap_or_else(|_| panic!("column {key}: {:?}", row.get(key)))
 }
 
 fn six(row: &HashMap<String, String>, keys: &[&str]) -> Vector6<f64> {
@@ -64,10 +56,7 @@ fn numbered(prefix: &str) -> Vec<String> {
 }
 
 fn example() -> &'static Path {
-    Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/trajectory.csv"
-    ))
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/trajectory.csv"))
 }
 
 fn write_other_model(dir: &TempDir) -> std::path::PathBuf {
@@ -79,30 +68,14 @@ fn write_other_model(dir: &TempDir) -> std::path::PathBuf {
 #[test]
 fn model_prints_a_template_that_reads_back() {
     let dir = TempDir::new().unwrap();
-    let out = pardyn()
-        .arg("model")
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let out = pardyn().arg("model").assert().success().get_output().stdout.clone();
     let text = String::from_utf8(out).unwrap();
     assert!(text.contains("[geometry]") && text.contains("link_length = 0.09798"));
     assert_eq!(Model::from_toml(&text).unwrap(), Model::rcid());
     // A model file is validated and printed resolved.
     let path = write_other_model(&dir);
-    let out = pardyn()
-        .args(["model", "--model"])
-        .arg(&path)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    assert_eq!(
-        Model::from_toml(&String::from_utf8(out).unwrap()).unwrap(),
-        other()
-    );
+    let out = pardyn().args(["model", "--model"]).arg(&path).assert().success().get_output().stdout.clone();
+    assert_eq!(Model::from_toml(&String::from_utf8(out).unwrap()).unwrap(), other());
 }
 
 #[test]
@@ -126,12 +99,7 @@ fn inverse_dynamics_of_the_example_trajectory() {
         let f = *inverse_dynamics(&model, &mut ws, &x, &xd, &xdd, None).unwrap();
         for i in 0..6 {
             let tau = num(row, &format!("tau{}", i + 1));
-            assert!(
-                (tau - f.tau[i]).abs() <= EXACT,
-                "t = {}: tau{}",
-                row["t"],
-                i + 1
-            );
+            assert!((tau - f.tau[i]).abs() <= EXACT, "t = {}: tau{}", row["t"], i + 1);
             assert!((num(row, &format!("l{}", i + 1)) - ws.pose.l[i]).abs() <= EXACT);
             assert!((num(row, &format!("dl{}", i + 1)) - ws.rates.l_dot[i]).abs() <= EXACT);
             assert!((num(row, &format!("ddl{}", i + 1)) - ws.l_ddot[i]).abs() <= EXACT);
@@ -148,10 +116,7 @@ fn inverse_dynamics_of_the_example_trajectory() {
             .sum();
             assert!((parts - tau).abs() < 1e-12, "breakdown adds up");
         }
-        assert!(
-            row.values()
-                .all(|v| !v.contains("NaN") && !v.contains("inf"))
-        );
+        assert!(row.values().all(|v| !v.contains("NaN") && !v.contains("inf")));
     }
 }
 
@@ -171,13 +136,7 @@ fn forward_dynamics_through_the_binary_inverts_inverse_dynamics() {
             for row in rows {
                 let rec: Vec<String> = header
                     .iter()
-                    .map(|h| {
-                        if h == "z" {
-                            (num(&row, "z") + dz).to_string()
-                        } else {
-                            row[h].clone()
-                        }
-                    })
+                    .map(|h| if h == "z" { (num(&row, "z") + dz).to_string() } else { row[h].clone() })
                     .collect();
                 w.write_record(&rec).unwrap();
             }
@@ -237,14 +196,7 @@ fn kinematics_round_trip_through_the_binary() {
     let dir = TempDir::new().unwrap();
     for (name, model, args) in [
         ("rcid", rcid(), vec![]),
-        (
-            "other",
-            other(),
-            vec![
-                "--model".to_string(),
-                write_other_model(&dir).display().to_string(),
-            ],
-        ),
+        ("other", other(), vec!["--model".to_string(), write_other_model(&dir).display().to_string()]),
     ] {
         let home = model.home_pose();
         let mut input = String::from("t,x,y,z,psi,theta,phi\n");
@@ -274,12 +226,8 @@ fn kinematics_round_trip_through_the_binary() {
         let (_, rows) = read_csv(&l_text);
         let mut only_l = String::from("t,l1,l2,l3,l4,l5,l6\n");
         for row in &rows {
-            let ls: Vec<&str> = numbered("l")
-                .iter()
-                .map(|c| row[c].as_str())
-                .collect::<Vec<_>>()
-                .into_iter()
-                .collect();
+            let ls: Vec<&str> =
+                numbered("l").iter().map(|c| row[c].as_str()).collect::<Vec<_>>().into_iter().collect();
             only_l += &format!("{},{}\n", row["t"], ls.join(","));
         }
         let x = pardyn()
@@ -301,35 +249,17 @@ fn kinematics_round_trip_through_the_binary() {
 }
 
 fn failure(sub: &str, input: &str) -> String {
-    let out = pardyn()
-        .arg(sub)
-        .write_stdin(input.to_owned())
-        .assert()
-        .failure()
-        .get_output()
-        .clone();
+    let out = pardyn().arg(sub).write_stdin(input.to_owned()).assert().failure().get_output().clone();
     assert!(out.stdout.is_empty(), "no partial output on failure");
     String::from_utf8(out.stderr).unwrap()
 }
 
 #[test]
 fn an_unreachable_row_fails_naming_the_line_and_the_leg() {
-    let msg = failure(
-        "inverse-kinematics",
-        "x,y,z,psi,theta,phi\n0,0,0.1132,0,0,0\n0.06,0,0.11,0,0,0\n",
-    );
-    assert!(
-        msg.contains("line 3") && msg.contains("leg ") && msg.contains("unreachable"),
-        "{msg}"
-    );
-    let msg = failure(
-        "inverse-kinematics",
-        "x,y,z,psi,theta,phi\n0,0,0.16,0,0,0\n",
-    );
-    assert!(
-        msg.contains("line 2") && msg.contains("leg 1") && msg.contains("stroke"),
-        "{msg}"
-    );
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,0.1132,0,0,0\n0.06,0,0.11,0,0,0\n");
+    assert!(msg.contains("line 3") && msg.contains("leg ") && msg.contains("unreachable"), "{msg}");
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,0.16,0,0,0\n");
+    assert!(msg.contains("line 2") && msg.contains("leg 1") && msg.contains("stroke"), "{msg}");
     let zeros = "0,0,0,0,0,0";
     let msg = failure(
         "inverse-dynamics",
@@ -337,32 +267,17 @@ fn an_unreachable_row_fails_naming_the_line_and_the_leg() {
             "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,ddx,ddy,ddz,ddpsi,ddtheta,ddphi\n0,0,0.11,0,1.5707963,0,{zeros},{zeros}\n"
         ),
     );
-    assert!(
-        msg.contains("line 2") && msg.contains("singularity"),
-        "{msg}"
-    );
-    let msg = failure(
-        "forward-kinematics",
-        "l1,l2,l3,l4,l5,l6\n0.035,0.035,0.035,0.035,0.035,0.2\n",
-    );
+    assert!(msg.contains("line 2") && msg.contains("singularity"), "{msg}");
+    let msg = failure("forward-kinematics", "l1,l2,l3,l4,l5,l6\n0.035,0.035,0.035,0.035,0.035,0.2\n");
     assert!(msg.contains("line 2") && msg.contains("leg 6"), "{msg}");
 }
 
 #[test]
 fn malformed_csv_gets_the_line_and_the_column() {
     let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,abc,0,0,0\n");
-    assert!(
-        msg.contains("line 2") && msg.contains("`z`") && msg.contains("not a number"),
-        "{msg}"
-    );
-    let msg = failure(
-        "inverse-kinematics",
-        "x,y,z,psi,theta,phi\n0,0,0.11,0,0,0\n0,NaN,0.11,0,0,0\n",
-    );
-    assert!(
-        msg.contains("line 3") && msg.contains("`y`") && msg.contains("finite"),
-        "{msg}"
-    );
+    assert!(msg.contains("line 2") && msg.contains("`z`") && msg.contains("not a number"), "{msg}");
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,0.11,0,0,0\n0,NaN,0.11,0,0,0\n");
+    assert!(msg.contains("line 3") && msg.contains("`y`") && msg.contains("finite"), "{msg}");
     let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,inf,0,0,0\n");
     assert!(msg.contains("`z`") && msg.contains("finite"), "{msg}");
     let msg = failure("inverse-kinematics", "x,y,z,psi,theta\n0,0,0.11,0,0\n");
@@ -381,10 +296,7 @@ fn malformed_csv_gets_the_line_and_the_column() {
 #[test]
 fn a_bad_model_file_fails_naming_the_key() {
     let dir = TempDir::new().unwrap();
-    for (text, key) in [
-        ("[link]\nmas = 0.1\n", "mas"),
-        ("[link]\nmass = -0.1\n", "link.mass"),
-    ] {
+    for (text, key) in [("[link]\nmas = 0.1\n", "mas"), ("[link]\nmass = -0.1\n", "link.mass")] {
         let path = dir.path().join("bad.toml");
         std::fs::write(&path, text).unwrap();
         let out = pardyn()
@@ -404,11 +316,7 @@ fn a_bad_model_file_fails_naming_the_key() {
         .failure()
         .get_output()
         .clone();
-    assert!(
-        String::from_utf8(out.stderr)
-            .unwrap()
-            .contains("cannot read")
-    );
+    assert!(String::from_utf8(out.stderr).unwrap().contains("cannot read"));
 }
 
 #[test]
@@ -420,18 +328,33 @@ fn the_example_trajectory_has_consistent_derivatives() {
     let (_, rows) = read_csv(&std::fs::read_to_string(example()).unwrap());
     for k in 1..rows.len() - 1 {
         let dt = num(&rows[k + 1], "t") - num(&rows[k - 1], "t");
-        for (a, b) in POSE
-            .iter()
-            .zip(RATE.iter())
-            .chain(RATE.iter().zip(ACCEL.iter()))
-        {
+        for (a, b) in POSE.iter().zip(RATE.iter()).chain(RATE.iter().zip(ACCEL.iter())) {
             let fd = (num(&rows[k + 1], a) - num(&rows[k - 1], a)) / dt;
             let v = num(&rows[k], b);
             let scale = rows.iter().map(|r| num(r, b).abs()).fold(0.0, f64::max);
-            assert!(
-                (fd - v).abs() <= FD_RELATIVE * scale,
-                "row {k}: d{a}/dt = {fd} vs {b} = {v}"
-            );
+            assert!((fd - v).abs() <= FD_RELATIVE * scale, "row {k}: d{a}/dt = {fd} vs {b} = {v}");
         }
     }
+}
+
+#[test]
+fn ops_prints_table_2_beside_the_measured_counts() {
+    let out = pardyn().arg("ops").assert().success().get_output().stdout.clone();
+    let text = String::from_utf8(out).unwrap();
+    // The paper's totals, quoted.
+    for n in ["20924", "36733", "108", "3734", "6824", "84"] {
+        assert!(text.contains(n), "missing {n}:\n{text}");
+    }
+    for row in [
+        "mobile platform",
+        "six actuators",
+        "one translating link",
+        "one rotating link",
+        "total",
+        "fast path",
+    ] {
+        assert!(text.contains(row), "missing row {row}");
+    }
+    let executed = pardyn().args(["ops", "--executed"]).assert().success().get_output().stdout.clone();
+    assert_ne!(executed, text.as_bytes(), "--executed counts differ from the non-trivial ones");
 }

@@ -40,10 +40,7 @@ fn forces(
 }
 
 fn wrench() -> impl Strategy<Value = Vector6<f64>> {
-    (
-        prop::array::uniform3(-20.0f64..20.0),
-        prop::array::uniform3(-1.0f64..1.0),
-    )
+    (prop::array::uniform3(-20.0f64..20.0), prop::array::uniform3(-1.0f64..1.0))
         .prop_map(|(f, m)| Vector6::new(f[0], f[1], f[2], m[0], m[1], m[2]))
 }
 
@@ -133,12 +130,7 @@ fn each_actuator_carries_2_943_n_at_the_rcid_home_pose() {
     let zero = Vector6::zeros();
     let f = forces(&model, &model.home_pose(), &zero, &zero, None);
     for i in 0..6 {
-        assert!(
-            (f.tau[i] - 2.943).abs() < STATIC_FORCE_TOLERANCE,
-            "actuator {}: {}",
-            i + 1,
-            f.tau[i]
-        );
+        assert!((f.tau[i] - 2.943).abs() < STATIC_FORCE_TOLERANCE, "actuator {}: {}", i + 1, f.tau[i]);
     }
 }
 
@@ -161,12 +153,7 @@ fn trajectory(home: &Vector6<f64>, t: f64) -> (Vector6<f64>, Vector6<f64>, Vecto
 
 /// E = K + U from pardyn::lagrange (body positions only, no model Jacobians), and its exact
 /// time derivative along (x, ẋ, ẍ) by a dual number in time.
-fn energy_and_rate(
-    model: &Model,
-    x: &Vector6<f64>,
-    xd: &Vector6<f64>,
-    xdd: &Vector6<f64>,
-) -> (f64, f64) {
+fn energy_and_rate(model: &Model, x: &Vector6<f64>, xd: &Vector6<f64>, xdd: &Vector6<f64>) -> (f64, f64) {
     let q = Vector6::from_fn(|k, _| Dual64::new(x[k], xd[k]));
     let qd = Vector6::from_fn(|k, _| Dual64::new(xd[k], xdd[k]));
     let e = lagrange::energies(model, &q, &qd).unwrap();
@@ -190,18 +177,11 @@ fn power_balance_along_a_smooth_trajectory() {
                 let actuator_power = f.tau.dot(&ws.rates.l_dot);
                 let wrench_power = wrench.map_or(0.0, |w| w.dot(&(ws.pose.t() * xd)));
                 let (_, de_dt) = energy_and_rate(&model, &x, &xd, &xdd);
-                let scale = actuator_power
-                    .abs()
-                    .max(wrench_power.abs())
-                    .max(de_dt.abs())
-                    .max(1e-6);
+                let scale = actuator_power.abs().max(wrench_power.abs()).max(de_dt.abs()).max(1e-6);
                 let d = (actuator_power + wrench_power - de_dt).abs() / scale;
                 worst = worst.max(d);
             }
-            assert!(
-                worst < POWER_RELATIVE,
-                "{name}: power balance off by {worst:e} (relative)"
-            );
+            assert!(worst < POWER_RELATIVE, "{name}: power balance off by {worst:e} (relative)");
         }
     }
 }
@@ -229,10 +209,7 @@ fn work_of_the_actuators_equals_the_energy_change() {
             energy_and_rate(&model, &x, &xd, &xdd).0
         };
         let de = e(2.0) - e(0.0);
-        assert!(
-            (work - de).abs() < WORK_ENERGY_TOLERANCE,
-            "{name}: work {work} J vs energy change {de} J"
-        );
+        assert!((work - de).abs() < WORK_ENERGY_TOLERANCE, "{name}: work {work} J vs energy change {de} J");
     }
 }
 
@@ -244,22 +221,12 @@ fn non_finite_inputs_are_errors_not_nan() {
     let zero = Vector6::zeros();
     let mut bad = zero;
     bad[2] = f64::INFINITY;
-    for (xd, xdd, w) in [
-        (bad, zero, None),
-        (zero, bad, None),
-        (zero, zero, Some(bad)),
-    ] {
+    for (xd, xdd, w) in [(bad, zero, None), (zero, bad, None), (zero, zero, Some(bad))] {
         let r = inverse_dynamics(&model, &mut ws, &x, &xd, &xdd, w.as_ref());
         assert!(matches!(r, Err(pardyn::Error::NonFinite { .. })), "{r:?}");
     }
     let r = forward_dynamics(&model, &mut ws, &x, &zero, &bad, None);
-    assert!(matches!(
-        r,
-        Err(pardyn::Error::NonFinite {
-            field: "actuator forces",
-            ..
-        })
-    ));
+    assert!(matches!(r, Err(pardyn::Error::NonFinite { field: "actuator forces", .. })));
 }
 
 /// The bar for the fast path against the matrix form: 1e-12 relative. Both are exact;

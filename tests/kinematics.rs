@@ -8,8 +8,8 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use num_dual::Dual64;
 use pardyn::dynamics::{links_rotation, links_translation, platform};
 use pardyn::kinematics::{
-    self, ForwardKinematicsOptions, PoseKinematics, RateKinematics, euler_angles,
-    euler_rate_jacobian, rotation,
+    self, ForwardKinematicsOptions, PoseKinematics, RateKinematics, euler_angles, euler_rate_jacobian,
+    rotation,
 };
 use pardyn::{Error, Model, forward_kinematics, inverse_kinematics};
 use proptest::prelude::*;
@@ -65,10 +65,7 @@ fn rotation_is_rz_ry_rx() {
         let r = rotation(psi, theta, phi);
         assert!((r - reference.matrix()).amax() < ROTATION_TOLERANCE);
         let e = euler_angles(&r);
-        assert!(
-            (e - Vector3::new(psi, theta, phi)).amax() < 1e-12,
-            "{e} vs {psi} {theta} {phi}"
-        );
+        assert!((e - Vector3::new(psi, theta, phi)).amax() < 1e-12, "{e} vs {psi} {theta} {phi}");
     }
 }
 
@@ -120,76 +117,37 @@ fn check_jacobians(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result<(
 
 /// Every analytic time derivative of the model equals the dual-number derivative of the
 /// position-level function it differentiates.
-fn check_exact_rates(
-    model: &Model,
-    x: Vector6<f64>,
-    xd: Vector6<f64>,
-) -> Result<(), TestCaseError> {
+fn check_exact_rates(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result<(), TestCaseError> {
     let pk = pose_kin(model, &x);
     let rk = RateKinematics::new(&pk, &xd).unwrap();
     let pkd = PoseKinematics::new(model, &dual_pose(&x, &xd)).unwrap();
     let eps6 = |m: &Matrix6<Dual64>| m.map(|e| e.eps);
     let close = |a: &[f64], b: &[f64]| rel_diff(a, b, 1e-6) < DUAL_RELATIVE;
-    prop_assert!(
-        close(rk.j_e_dot.as_slice(), eps6(&pkd.j_e).as_slice()),
-        "J_E rate"
-    );
-    prop_assert!(
-        close(rk.j_c_dot.as_slice(), eps6(&pkd.j_c).as_slice()),
-        "J_C rate"
-    );
-    prop_assert!(
-        close(rk.j_a_dot.as_slice(), pkd.j_a.map(|e| e.eps).as_slice()),
-        "J_A rate"
-    );
-    prop_assert!(
-        close(rk.l_dot.as_slice(), pkd.l.map(|e| e.eps).as_slice()),
-        "l rate"
-    );
+    prop_assert!(close(rk.j_e_dot.as_slice(), eps6(&pkd.j_e).as_slice()), "J_E rate");
+    prop_assert!(close(rk.j_c_dot.as_slice(), eps6(&pkd.j_c).as_slice()), "J_C rate");
+    prop_assert!(close(rk.j_a_dot.as_slice(), pkd.j_a.map(|e| e.eps).as_slice()), "J_A rate");
+    prop_assert!(close(rk.l_dot.as_slice(), pkd.l.map(|e| e.eps).as_slice()), "l rate");
     let i_pb = platform::inertia_in_base(model, &pk);
     let i_pb_dot = platform::inertia_in_base_dot(model, &pk, &rk);
     let i_pb_d = platform::inertia_in_base(model, &pkd);
-    prop_assert!(
-        close(i_pb_dot.as_slice(), i_pb_d.map(|e| e.eps).as_slice()),
-        "platform inertia rate"
-    );
+    prop_assert!(close(i_pb_dot.as_slice(), i_pb_d.map(|e| e.eps).as_slice()), "platform inertia rate");
     prop_assert!(close(i_pb.as_slice(), i_pb_d.map(|e| e.re).as_slice()));
     for i in 0..6 {
         let j_b_dot = links_translation::com_jacobian_dot(model, &rk, i);
         let j_b_d = links_translation::com_jacobian(model, &pkd, i);
-        prop_assert!(
-            close(j_b_dot.as_slice(), j_b_d.map(|e| e.eps).as_slice()),
-            "J_B{} rate",
-            i + 1
-        );
+        prop_assert!(close(j_b_dot.as_slice(), j_b_d.map(|e| e.eps).as_slice()), "J_B{} rate", i + 1);
         let j_d_dot = links_rotation::angular_velocity_jacobian_dot(model, &pk, &rk, i);
         let j_d_d = links_rotation::angular_velocity_jacobian(model, &pkd, i);
-        prop_assert!(
-            close(j_d_dot.as_slice(), j_d_d.map(|e| e.eps).as_slice()),
-            "J_D{} rate",
-            i + 1
-        );
+        prop_assert!(close(j_d_dot.as_slice(), j_d_d.map(|e| e.eps).as_slice()), "J_D{} rate", i + 1);
         let i_l_dot = links_rotation::inertia_in_base_dot(model, &pk, &rk, i);
         let i_l_d = links_rotation::inertia_in_base(model, &pkd, i);
-        prop_assert!(
-            close(i_l_dot.as_slice(), i_l_d.map(|e| e.eps).as_slice()),
-            "I_L{} rate",
-            i + 1
-        );
+        prop_assert!(close(i_l_dot.as_slice(), i_l_d.map(|e| e.eps).as_slice()), "I_L{} rate", i + 1);
         // a_i moves with ȧ_i, which J_D ω-maps consistently: ω_L × a_i = ȧ_i and ω_L ⊥ a_i (eqs. 63–64).
         let a_dot = pkd.b_a_i[i].map(|e| e.eps);
-        prop_assert!(
-            close(rk.b_a_i_dot[i].as_slice(), a_dot.as_slice()),
-            "a{} rate",
-            i + 1
-        );
+        prop_assert!(close(rk.b_a_i_dot[i].as_slice(), a_dot.as_slice()), "a{} rate", i + 1);
         let twist = pk.t() * xd;
         let w_l = links_rotation::angular_velocity_jacobian(model, &pk, i) * twist;
-        prop_assert!(
-            close(w_l.cross(&pk.b_a_i[i]).as_slice(), a_dot.as_slice()),
-            "eq. 63, leg {}",
-            i + 1
-        );
+        prop_assert!(close(w_l.cross(&pk.b_a_i[i]).as_slice(), a_dot.as_slice()), "eq. 63, leg {}", i + 1);
         prop_assert!(w_l.dot(&pk.b_a_i[i]).abs() < 1e-14 * w_l.norm().max(1.0));
         // J_B maps the twist to the velocity of the link's centre of mass (eq. 42 differentiated).
         let k = model.spec().link.com_offset / model.link_length();
@@ -198,11 +156,7 @@ fn check_exact_rates(
         };
         let v_l = s_i(&pkd).map(|e| e.eps);
         let j_b = links_translation::com_jacobian(model, &pk, i);
-        prop_assert!(
-            close((j_b * twist).as_slice(), v_l.as_slice()),
-            "J_B{}",
-            i + 1
-        );
+        prop_assert!(close((j_b * twist).as_slice(), v_l.as_slice()), "J_B{}", i + 1);
     }
     Ok(())
 }
@@ -267,12 +221,7 @@ fn unreachable_pose_names_the_leg_and_the_excess() {
     let model = rcid();
     let x = Vector6::new(0.06, 0.0, 0.11, 0.0, 0.0, 0.0);
     match inverse_kinematics(&model, &x) {
-        Err(Error::Unreachable {
-            leg,
-            distance,
-            link_length,
-            excess,
-        }) => {
+        Err(Error::Unreachable { leg, distance, link_length, excess }) => {
             assert!((1..=6).contains(&leg));
             // Reference for that leg, written out from the joint geometry of rcid-model.md.
             let b = model.base_point(leg - 1);
@@ -291,12 +240,7 @@ fn pose_outside_the_stroke_is_an_error() {
     // Raised by 4 cm: every leg needs l = 0.075 m > 0.070 m.
     let x = model.home_pose() + Vector6::new(0.0, 0.0, 0.04, 0.0, 0.0, 0.0);
     match inverse_kinematics(&model, &x) {
-        Err(Error::OutsideStroke {
-            leg: 1,
-            length,
-            max,
-            ..
-        }) => {
+        Err(Error::OutsideStroke { leg: 1, length, max, .. }) => {
             assert!((length - 0.075).abs() < 1e-12 && max == 0.070);
         }
         other => panic!("expected leg 1 outside the stroke, got {other:?}"),
@@ -310,27 +254,16 @@ fn nearly_horizontal_link_is_a_leg_singularity() {
     let model = rcid();
     // Move the platform along x_B until leg 1's horizontal span is L (1 − 1e-8): a_1z/L ≈ 1.4e-4.
     let home = model.home_pose();
-    let span = |dx: f64| {
-        ((Vector3::new(dx, 0.0, 0.0) + model.platform_point(0)) - model.base_point(0))
-            .xy()
-            .norm()
-    };
+    let span =
+        |dx: f64| ((Vector3::new(dx, 0.0, 0.0) + model.platform_point(0)) - model.base_point(0)).xy().norm();
     let (mut lo, mut hi) = (-0.1, 0.0);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if span(mid) > model.link_length() * (1.0 - 1e-8) {
-            lo = mid
-        } else {
-            hi = mid
-        }
+        if span(mid) > model.link_length() * (1.0 - 1e-8) { lo = mid } else { hi = mid }
     }
     let x = Vector6::new(hi, 0.0, home[2], 0.0, 0.0, 0.0);
     match PoseKinematics::new_ignoring_stroke(&model, &x) {
-        Err(Error::LegSingular {
-            leg: 1,
-            elevation,
-            limit,
-        }) => assert!(elevation < limit),
+        Err(Error::LegSingular { leg: 1, elevation, limit }) => assert!(elevation < limit),
         other => panic!("expected leg 1 singular, got {other:?}"),
     }
 }
@@ -340,16 +273,10 @@ fn euler_singularity_and_non_finite_poses_are_errors() {
     let model = rcid();
     let mut x = model.home_pose();
     x[4] = std::f64::consts::FRAC_PI_2;
-    assert!(matches!(
-        inverse_kinematics(&model, &x),
-        Err(Error::EulerSingular { .. })
-    ));
+    assert!(matches!(inverse_kinematics(&model, &x), Err(Error::EulerSingular { .. })));
     let mut x = model.home_pose();
     x[0] = f64::NAN;
-    assert!(matches!(
-        inverse_kinematics(&model, &x),
-        Err(Error::NonFinite { field: "pose", .. })
-    ));
+    assert!(matches!(inverse_kinematics(&model, &x), Err(Error::NonFinite { field: "pose", .. })));
 }
 
 #[test]
@@ -357,16 +284,9 @@ fn forward_kinematics_reports_its_residual_when_it_cannot_converge() {
     let model = rcid();
     let x = model.home_pose() + Vector6::new(0.008, -0.004, 0.005, 0.2, -0.15, 0.1);
     let l = inverse_kinematics(&model, &x).unwrap();
-    let options = ForwardKinematicsOptions {
-        max_iterations: 1,
-        ..Default::default()
-    };
+    let options = ForwardKinematicsOptions { max_iterations: 1, ..Default::default() };
     match kinematics::forward_kinematics_from(&model, &l, &model.home_pose(), &options) {
-        Err(Error::NotConverged {
-            iterations: 1,
-            residual,
-            tolerance,
-        }) => {
+        Err(Error::NotConverged { iterations: 1, residual, tolerance }) => {
             assert!(residual > tolerance && residual.is_finite());
         }
         other => panic!("expected non-convergence, got {other:?}"),
@@ -374,10 +294,7 @@ fn forward_kinematics_reports_its_residual_when_it_cannot_converge() {
     // Outside the stroke, the input itself is refused.
     let mut l_bad = l;
     l_bad[3] = 0.09;
-    assert!(matches!(
-        forward_kinematics(&model, &l_bad),
-        Err(Error::OutsideStroke { leg: 4, .. })
-    ));
+    assert!(matches!(forward_kinematics(&model, &l_bad), Err(Error::OutsideStroke { leg: 4, .. })));
 }
 
 #[test]
@@ -414,19 +331,9 @@ fn a_platform_singularity_is_reported_not_solved_through() {
         }
     }
     match refused {
-        Some((
-            theta,
-            Error::PlatformSingular {
-                pivot_ratio,
-                limit,
-                condition,
-            },
-        )) => {
+        Some((theta, Error::PlatformSingular { pivot_ratio, limit, condition })) => {
             assert!((theta - (-1.079)).abs() < 2e-3, "singular at {theta}");
-            assert!(
-                pivot_ratio < limit && condition > 1e6,
-                "{pivot_ratio:e} {condition:e}"
-            );
+            assert!(pivot_ratio < limit && condition > 1e6, "{pivot_ratio:e} {condition:e}");
         }
         other => panic!("expected a platform singularity, got {other:?}"),
     }

@@ -31,15 +31,9 @@ fn check(
         lag.force
     );
     let d_inertia = rel_diff(eom.i_e.as_slice(), lag.inertia.as_slice(), 0.0);
-    prop_assert!(
-        d_inertia < LAGRANGE_RELATIVE,
-        "I_E differs by {d_inertia:e}"
-    );
+    prop_assert!(d_inertia < LAGRANGE_RELATIVE, "I_E differs by {d_inertia:e}");
     let d_gravity = rel_diff(eom.g_e.as_slice(), lag.gravity.as_slice(), 0.0);
-    prop_assert!(
-        d_gravity < LAGRANGE_RELATIVE,
-        "G_E differs by {d_gravity:e}"
-    );
+    prop_assert!(d_gravity < LAGRANGE_RELATIVE, "G_E differs by {d_gravity:e}");
     // The actuator forces follow from f through the same J_E; compare them too, as a user would.
     let tau_lag = ws.pose.actuator_forces(&lag.force);
     let d_tau = rel_diff(forces.tau.as_slice(), tau_lag.as_slice(), 0.0);
@@ -75,10 +69,7 @@ fn velocity_terms_alone_agree_with_lagrange() {
         let gm = eom.v_e * xd;
         let lag_v = lag.force - lag.gravity;
         let d = rel_diff(gm.as_slice(), lag_v.as_slice(), 0.0);
-        assert!(
-            d < LAGRANGE_RELATIVE,
-            "{name}: V_E xdot differs by {d:e}: {gm} vs {lag_v}"
-        );
+        assert!(d < LAGRANGE_RELATIVE, "{name}: V_E xdot differs by {d:e}: {gm} vs {lag_v}");
     }
 }
 

@@ -31,14 +31,7 @@ pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
     process(args.io.reader()?, args.io.writer()?, &layout, |row| {
         let v = row.values();
         let wrench = row.group(0).map(|w| six(w, 0));
-        let x_ddot = forward_dynamics(
-            &model,
-            &mut ws,
-            &six(v, 0),
-            &six(v, 6),
-            &six(v, 12),
-            wrench.as_ref(),
-        )?;
+        let x_ddot = forward_dynamics(&model, &mut ws, &six(v, 0), &six(v, 6), &six(v, 12), wrench.as_ref())?;
         Ok(x_ddot.as_slice().to_vec())
     })
 }

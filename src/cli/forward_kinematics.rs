@@ -22,10 +22,7 @@ pub struct ForwardKinematicsArgs {
 /// Runs the subcommand.
 pub fn run(args: &ForwardKinematicsArgs) -> Result<()> {
     if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
-        anyhow::bail!(
-            "--tolerance must be a positive number of metres, got {}",
-            args.tolerance
-        );
+        anyhow::bail!("--tolerance must be a positive number of metres, got {}", args.tolerance);
     }
     let model = args.io.model()?;
     let names = numbered("l");
@@ -34,10 +31,7 @@ pub fn run(args: &ForwardKinematicsArgs) -> Result<()> {
         optional: vec![POSE.to_vec()],
         outputs: POSE.iter().map(|s| s.to_string()).collect(),
     };
-    let options = ForwardKinematicsOptions {
-        tolerance: args.tolerance,
-        ..Default::default()
-    };
+    let options = ForwardKinematicsOptions { tolerance: args.tolerance, ..Default::default() };
     process(args.io.reader()?, args.io.writer()?, &layout, |row| {
         let guess = row.group(0).map_or(model.home_pose(), |g| six(g, 0));
         let x = forward_kinematics_from(&model, &six(row.values(), 0), &guess, &options)?;

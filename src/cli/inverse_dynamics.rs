@@ -43,36 +43,20 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
             outputs.extend(numbered(prefix));
         }
     }
-    let layout = Layout {
-        required: [POSE, RATE, ACCEL].concat(),
-        optional: vec![WRENCH.to_vec()],
-        outputs,
-    };
+    let layout = Layout { required: [POSE, RATE, ACCEL].concat(), optional: vec![WRENCH.to_vec()], outputs };
     let mut ws = Workspace::new(&model);
     process(args.io.reader()?, args.io.writer()?, &layout, |row| {
         let v = row.values();
         let wrench = row.group(0).map(|w| six(w, 0));
-        let f = *inverse_dynamics(
-            &model,
-            &mut ws,
-            &six(v, 0),
-            &six(v, 6),
-            &six(v, 12),
-            wrench.as_ref(),
-        )?;
+        let f = *inverse_dynamics(&model, &mut ws, &six(v, 0), &six(v, 6), &six(v, 12), wrench.as_ref())?;
         let mut out = Vec::with_capacity(60);
         for part in [&f.tau, &ws.pose.l, &ws.rates.l_dot, &ws.l_ddot] {
             out.extend_from_slice(part.as_slice());
         }
         if args.breakdown {
-            for part in [
-                &f.platform,
-                &f.actuators,
-                &f.links_translation,
-                &f.links_rotation,
-                &f.gravity,
-                &f.wrench,
-            ] {
+            for part in
+                [&f.platform, &f.actuators, &f.links_translation, &f.links_rotation, &f.gravity, &f.wrench]
+            {
                 out.extend_from_slice(part.as_slice());
             }
         }

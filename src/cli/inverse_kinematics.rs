@@ -16,11 +16,7 @@ pub struct InverseKinematicsArgs {
 /// Runs the subcommand.
 pub fn run(args: &InverseKinematicsArgs) -> Result<()> {
     let model = args.io.model()?;
-    let layout = Layout {
-        required: POSE.to_vec(),
-        optional: vec![],
-        outputs: numbered("l"),
-    };
+    let layout = Layout { required: POSE.to_vec(), optional: vec![], outputs: numbered("l") };
     process(args.io.reader()?, args.io.writer()?, &layout, |row| {
         let l = pardyn::inverse_kinematics(&model, &six(row.values(), 0))?;
         Ok(l.as_slice().to_vec())

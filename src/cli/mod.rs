@@ -5,6 +5,7 @@ pub mod forward_kinematics;
 pub mod inverse_dynamics;
 pub mod inverse_kinematics;
 pub mod model;
+pub mod ops;
 pub mod table;
 
 use std::fs::File;
@@ -48,11 +49,9 @@ impl Io {
     pub fn reader(&self) -> Result<Box<dyn Read>> {
         Ok(match &self.input {
             None => Box::new(io::stdin().lock()),
-            Some(path) => {
-                Box::new(BufReader::new(File::open(path).with_context(|| {
-                    format!("cannot open the input {}", path.display())
-                })?))
-            }
+            Some(path) => Box::new(BufReader::new(
+                File::open(path).with_context(|| format!("cannot open the input {}", path.display()))?,
+            )),
         })
     }
 
@@ -60,11 +59,9 @@ impl Io {
     pub fn writer(&self) -> Result<Box<dyn Write>> {
         Ok(match &self.output {
             None => Box::new(io::stdout().lock()),
-            Some(path) => {
-                Box::new(BufWriter::new(File::create(path).with_context(|| {
-                    format!("cannot create the output {}", path.display())
-                })?))
-            }
+            Some(path) => Box::new(BufWriter::new(
+                File::create(path).with_context(|| format!("cannot create the output {}", path.display()))?,
+            )),
         })
     }
 }

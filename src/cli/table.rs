@@ -60,9 +60,7 @@ fn parse_field(text: &str, line: u64, column: &str) -> Result<f64> {
     if t.is_empty() {
         bail!("line {line}, column `{column}`: empty value");
     }
-    let v: f64 = t
-        .parse()
-        .map_err(|_| anyhow!("line {line}, column `{column}`: `{t}` is not a number"))?;
+    let v: f64 = t.parse().map_err(|_| anyhow!("line {line}, column `{column}`: `{t}` is not a number"))?;
     if !v.is_finite() {
         bail!("line {line}, column `{column}`: `{t}` is not a finite number");
     }
@@ -78,10 +76,7 @@ pub fn process(
     mut compute: impl FnMut(&Row) -> Result<Vec<f64>>,
 ) -> Result<()> {
     let mut reader = ReaderBuilder::new().has_headers(true).from_reader(input);
-    let headers = reader
-        .headers()
-        .context("cannot read the CSV header")?
-        .clone();
+    let headers = reader.headers().context("cannot read the CSV header")?.clone();
     let names: Vec<&str> = headers.iter().map(str::trim).collect();
     for (k, name) in names.iter().enumerate() {
         if names[..k].contains(name) {
@@ -89,66 +84,41 @@ pub fn process(
         }
     }
     let find = |c: &str| names.iter().position(|n| *n == c);
-    let missing: Vec<&str> = layout
-        .required
-        .iter()
-        .copied()
-        .filter(|c| find(c).is_none())
-        .collect();
+    let missing: Vec<&str> = layout.required.iter().copied().filter(|c| find(c).is_none()).collect();
     if !missing.is_empty() {
         bail!(
             "missing column(s) {} (found: {})",
-            missing
-                .iter()
-                .map(|c| format!("`{c}`"))
-                .collect::<Vec<_>>()
-                .join(", "),
+            missing.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "),
             names.join(", ")
         );
     }
-    let required: Vec<usize> = layout
-        .required
-        .iter()
-        .map(|c| find(c).expect("checked above"))
-        .collect();
+    let required: Vec<usize> = layout.required.iter().map(|c| find(c).expect("checked above")).collect();
     let mut optional: Vec<Option<Vec<usize>>> = Vec::new();
     for group in &layout.optional {
         let found: Vec<Option<usize>> = group.iter().map(|c| find(c)).collect();
         if found.iter().all(Option::is_some) {
             optional.push(Some(found.into_iter().flatten().collect()));
         } else if found.iter().any(Option::is_some) {
-            let absent: Vec<&str> = group
-                .iter()
-                .zip(&found)
-                .filter(|(_, f)| f.is_none())
-                .map(|(c, _)| *c)
-                .collect();
+            let absent: Vec<&str> =
+                group.iter().zip(&found).filter(|(_, f)| f.is_none()).map(|(c, _)| *c).collect();
             bail!(
                 "the optional columns {} go together, but {} missing",
                 group.join(", "),
-                absent
-                    .iter()
-                    .map(|c| format!("`{c}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-                    + " are"
+                absent.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ") + " are"
             );
         } else {
             optional.push(None);
         }
     }
     // Input columns copied through: all but those the command writes.
-    let kept: Vec<usize> = (0..names.len())
-        .filter(|&k| !layout.outputs.iter().any(|o| o == names[k]))
-        .collect();
+    let kept: Vec<usize> =
+        (0..names.len()).filter(|&k| !layout.outputs.iter().any(|o| o == names[k])).collect();
 
     let mut out_rows: Vec<(StringRecord, Vec<f64>)> = Vec::new();
     let mut record = StringRecord::new();
     let mut required_values = vec![0.0; required.len()];
     loop {
-        let more = reader
-            .read_record(&mut record)
-            .map_err(|e| anyhow!("malformed CSV: {e}"))?;
+        let more = reader.read_record(&mut record).map_err(|e| anyhow!("malformed CSV: {e}"))?;
         if !more {
             break;
         }
@@ -167,10 +137,7 @@ pub fn process(
                 None => None,
             });
         }
-        let row = Row {
-            required: &required_values,
-            optional: &optional_values,
-        };
+        let row = Row { required: &required_values, optional: &optional_values };
         let values = compute(&row).with_context(|| format!("line {line}"))?;
         if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             bail!(

@@ -16,11 +16,7 @@ pub fn inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6
 }
 
 /// V_A|E = m_A J_Eᵀ J̇_E (eq. 41).
-pub fn coriolis_matrix<S: Real>(
-    model: &Model,
-    pk: &PoseKinematics<S>,
-    rk: &RateKinematics<S>,
-) -> Matrix6<S> {
+pub fn coriolis_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>, rk: &RateKinematics<S>) -> Matrix6<S> {
     pk.j_e.transpose() * rk.j_e_dot * S::constant(model.actuator_mass)
 }
 
@@ -30,8 +26,5 @@ pub fn equivalent_platform<S: Real>(
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> GroupMatrices<S> {
-    GroupMatrices {
-        i_e: inertia_matrix(model, pk),
-        v_e: coriolis_matrix(model, pk, rk),
-    }
+    GroupMatrices { i_e: inertia_matrix(model, pk), v_e: coriolis_matrix(model, pk, rk) }
 }

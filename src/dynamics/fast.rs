@@ -185,12 +185,8 @@ pub fn twist_space_inertia<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Ma
         let mut block = Matrix6::zeros();
         block.fixed_view_mut::<3, 3>(0, 0).copy_from(&q_mat);
         block.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-q_rx));
-        block
-            .fixed_view_mut::<3, 3>(3, 0)
-            .copy_from(&(-q_rx.transpose()));
-        block
-            .fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(-(rx * q_rx)));
+        block.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-q_rx.transpose()));
+        block.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-(rx * q_rx)));
         // Aᵀ q = [q; r × q]
         let aq = stack(&q, &ri.cross(&q));
         let cross_terms = aq * c.transpose();

@@ -38,14 +38,7 @@ impl<S: Real> Gravity<S> {
 pub fn generalized_gravity<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Gravity<S> {
     let g = model.gravity.map(S::constant);
     let m_p = S::constant(model.platform_mass);
-    let platform = Vector6::new(
-        -m_p * g.x,
-        -m_p * g.y,
-        -m_p * g.z,
-        S::zero(),
-        S::zero(),
-        S::zero(),
-    );
+    let platform = Vector6::new(-m_p * g.x, -m_p * g.y, -m_p * g.z, S::zero(), S::zero(), S::zero());
     let mut col_sum = Vector6::zeros();
     for i in 0..6 {
         col_sum += pk.j_e.row(i).transpose();
@@ -57,9 +50,5 @@ pub fn generalized_gravity<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Gr
         links += (com_jacobian(model, pk, i) * t).transpose() * g;
     }
     let links = links * (-S::constant(model.link_mass));
-    Gravity {
-        platform,
-        actuators,
-        links,
-    }
+    Gravity { platform, actuators, links }
 }

@@ -22,11 +22,7 @@ use crate::scalar::Real;
 
 /// [𝟙, −\[r\]×] − z_B c: the map from [v; ω] to ȧ_i (with r = ᴮR_P p_i and c = row i of J_C, or their
 /// rates for its derivative, where the leading 𝟙 becomes 0).
-fn link_rate_map<S: Real>(
-    r: &Vector3<S>,
-    c: impl Fn(usize) -> S,
-    with_identity: bool,
-) -> Matrix3x6<S> {
+fn link_rate_map<S: Real>(r: &Vector3<S>, c: impl Fn(usize) -> S, with_identity: bool) -> Matrix3x6<S> {
     let mut m = Matrix3x6::zeros();
     if with_identity {
         for d in 0..3 {
@@ -41,11 +37,7 @@ fn link_rate_map<S: Real>(
 }
 
 /// J_Di (eq. 66): ᴮω_Li = J_Di [ᴮv_P; ᴮω_P].
-pub fn angular_velocity_jacobian<S: Real>(
-    model: &Model,
-    pk: &PoseKinematics<S>,
-    i: usize,
-) -> Matrix3x6<S> {
+pub fn angular_velocity_jacobian<S: Real>(model: &Model, pk: &PoseKinematics<S>, i: usize) -> Matrix3x6<S> {
     let inv_l2 = S::constant(1.0 / (model.link_length * model.link_length));
     skew(&pk.b_a_i[i]) * link_rate_map(&pk.b_p_i[i], |c| pk.j_c[(i, c)], true) * inv_l2
 }
@@ -73,8 +65,7 @@ fn axial_coefficient<S: Real>(model: &Model) -> S {
 pub fn inertia_in_base<S: Real>(model: &Model, pk: &PoseKinematics<S>, i: usize) -> Matrix3<S> {
     let a = &pk.b_a_i[i];
     let i_perp = 0.5 * (model.link_inertia.y + model.link_inertia.z);
-    Matrix3::from_diagonal_element(S::constant(i_perp))
-        + a * a.transpose() * axial_coefficient::<S>(model)
+    Matrix3::from_diagonal_element(S::constant(i_perp)) + a * a.transpose() * axial_coefficient::<S>(model)
 }
 
 /// d/dt I_Li(rot)|B = (I_Lxx − I_L⊥)/L² (ȧ_i a_iᵀ + a_i ȧ_iᵀ).
@@ -107,27 +98,18 @@ pub fn link_coriolis_matrix<S: Real>(
     let j_d = angular_velocity_jacobian(model, pk, i);
     let j_dt = j_d * t;
     let j_dt_dot = angular_velocity_jacobian_dot(model, pk, rk, i) * t + j_d * rk.t_dot();
-    let h_map_dot =
-        inertia_in_base_dot(model, pk, rk, i) * j_dt + inertia_in_base(model, pk, i) * j_dt_dot;
+    let h_map_dot = inertia_in_base_dot(model, pk, rk, i) * j_dt + inertia_in_base(model, pk, i) * j_dt_dot;
     j_dt.transpose() * h_map_dot
 }
 
 /// Σ_i I_Li(rot)|E over the six links (eq. 73).
 pub fn inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
-    (0..6).fold(Matrix6::zeros(), |acc, i| {
-        acc + link_inertia_matrix(model, pk, i)
-    })
+    (0..6).fold(Matrix6::zeros(), |acc, i| acc + link_inertia_matrix(model, pk, i))
 }
 
 /// Σ_i V_Li(rot)|E over the six links (eq. 74).
-pub fn coriolis_matrix<S: Real>(
-    model: &Model,
-    pk: &PoseKinematics<S>,
-    rk: &RateKinematics<S>,
-) -> Matrix6<S> {
-    (0..6).fold(Matrix6::zeros(), |acc, i| {
-        acc + link_coriolis_matrix(model, pk, rk, i)
-    })
+pub fn coriolis_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>, rk: &RateKinematics<S>) -> Matrix6<S> {
+    (0..6).fold(Matrix6::zeros(), |acc, i| acc + link_coriolis_matrix(model, pk, rk, i))
 }
 
 /// Σ_i I_Li(rot)|E (eq. 73) and Σ_i V_Li(rot)|E (eq. 74) over the six links.
@@ -136,8 +118,5 @@ pub fn equivalent_platform<S: Real>(
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> GroupMatrices<S> {
-    GroupMatrices {
-        i_e: inertia_matrix(model, pk),
-        v_e: coriolis_matrix(model, pk, rk),
-    }
+    GroupMatrices { i_e: inertia_matrix(model, pk), v_e: coriolis_matrix(model, pk, rk) }
 }

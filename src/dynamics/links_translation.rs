@@ -22,8 +22,7 @@ pub fn com_jacobian<S: Real>(model: &Model, pk: &PoseKinematics<S>, i: usize) ->
     for d in 0..3 {
         j[(d, d)] = one_minus_k;
     }
-    j.fixed_view_mut::<3, 3>(0, 3)
-        .copy_from(&(skew(&pk.b_p_i[i]) * (-one_minus_k)));
+    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&(skew(&pk.b_p_i[i]) * (-one_minus_k)));
     for c in 0..6 {
         j[(2, c)] += k * pk.j_c[(i, c)];
     }
@@ -34,8 +33,7 @@ pub fn com_jacobian<S: Real>(model: &Model, pk: &PoseKinematics<S>, i: usize) ->
 pub fn com_jacobian_dot<S: Real>(model: &Model, rk: &RateKinematics<S>, i: usize) -> Matrix3x6<S> {
     let k = S::constant(model.link_com_offset / model.link_length);
     let mut j = Matrix3x6::zeros();
-    j.fixed_view_mut::<3, 3>(0, 3)
-        .copy_from(&(skew(&rk.b_p_i_dot[i]) * (k - S::one())));
+    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&(skew(&rk.b_p_i_dot[i]) * (k - S::one())));
     for c in 0..6 {
         j[(2, c)] += k * rk.j_c_dot[(i, c)];
     }
@@ -63,20 +61,12 @@ pub fn link_coriolis_matrix<S: Real>(
 
 /// Σ_i I_Li(tra)|E over the six links (eq. 54).
 pub fn inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
-    (0..6).fold(Matrix6::zeros(), |acc, i| {
-        acc + link_inertia_matrix(model, pk, i)
-    })
+    (0..6).fold(Matrix6::zeros(), |acc, i| acc + link_inertia_matrix(model, pk, i))
 }
 
 /// Σ_i V_Li(tra)|E over the six links (eq. 55).
-pub fn coriolis_matrix<S: Real>(
-    model: &Model,
-    pk: &PoseKinematics<S>,
-    rk: &RateKinematics<S>,
-) -> Matrix6<S> {
-    (0..6).fold(Matrix6::zeros(), |acc, i| {
-        acc + link_coriolis_matrix(model, pk, rk, i)
-    })
+pub fn coriolis_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>, rk: &RateKinematics<S>) -> Matrix6<S> {
+    (0..6).fold(Matrix6::zeros(), |acc, i| acc + link_coriolis_matrix(model, pk, rk, i))
 }
 
 /// Σ_i I_Li(tra)|E (eq. 54) and Σ_i V_Li(tra)|E (eq. 55) over the six links.
@@ -85,8 +75,5 @@ pub fn equivalent_platform<S: Real>(
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> GroupMatrices<S> {
-    GroupMatrices {
-        i_e: inertia_matrix(model, pk),
-        v_e: coriolis_matrix(model, pk, rk),
-    }
+    GroupMatrices { i_e: inertia_matrix(model, pk), v_e: coriolis_matrix(model, pk, rk) }
 }

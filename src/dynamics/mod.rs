@@ -54,10 +54,7 @@ pub struct GroupMatrices<S: Real> {
 
 impl<S: Real> GroupMatrices<S> {
     fn zeros() -> Self {
-        Self {
-            i_e: Matrix6::zeros(),
-            v_e: Matrix6::zeros(),
-        }
+        Self { i_e: Matrix6::zeros(), v_e: Matrix6::zeros() }
     }
     /// I_E ẍ + V_E ẋ: the inertial generalized force of the group.
     pub fn inertial_force(&self, x_dot: &Vector6<S>, x_ddot: &Vector6<S>) -> Vector6<S> {
@@ -95,11 +92,7 @@ impl<S: Real> EquationOfMotion<S> {
             actuators: z,
             links_translation: z,
             links_rotation: z,
-            gravity: Gravity {
-                platform: v,
-                actuators: v,
-                links: v,
-            },
+            gravity: Gravity { platform: v, actuators: v, links: v },
             i_e: Matrix6::zeros(),
             v_e: Matrix6::zeros(),
             g_e: v,
@@ -149,8 +142,7 @@ impl<S: Real> Workspace<S> {
     /// A workspace for `model`, initialized at the home pose at rest.
     pub fn new(model: &Model) -> Self {
         let home = model.home.map(S::constant);
-        let pose = PoseKinematics::new(model, &home)
-            .expect("the home pose of a validated model is regular");
+        let pose = PoseKinematics::new(model, &home).expect("the home pose of a validated model is regular");
         let rates = RateKinematics::new(&pose, &Vector6::zeros()).expect("zero velocity is finite");
         let z = Vector6::zeros();
         Workspace {
@@ -190,10 +182,8 @@ pub fn equation_of_motion<'w, S: Real>(
     eom.links_translation = links_translation::equivalent_platform(model, pk, rk);
     eom.links_rotation = links_rotation::equivalent_platform(model, pk, rk);
     eom.gravity = gravity::generalized_gravity(model, pk);
-    eom.i_e =
-        eom.platform.i_e + eom.actuators.i_e + eom.links_translation.i_e + eom.links_rotation.i_e;
-    eom.v_e =
-        eom.platform.v_e + eom.actuators.v_e + eom.links_translation.v_e + eom.links_rotation.v_e;
+    eom.i_e = eom.platform.i_e + eom.actuators.i_e + eom.links_translation.i_e + eom.links_rotation.i_e;
+    eom.v_e = eom.platform.v_e + eom.actuators.v_e + eom.links_translation.v_e + eom.links_rotation.v_e;
     eom.g_e = eom.gravity.total();
     Ok(&ws.eom)
 }
@@ -257,9 +247,7 @@ pub fn forward_dynamics<S: Real>(
     let rhs = pk.j_e.transpose() * tau + q_w - eom.v_e * x_dot - eom.g_e;
     let lu = Lu::new(&eom.i_e);
     if lu.pivot_ratio() < INERTIA_SINGULARITY_PIVOT_RATIO {
-        return Err(Error::SingularInertia {
-            pivot_ratio: lu.pivot_ratio(),
-        });
+        return Err(Error::SingularInertia { pivot_ratio: lu.pivot_ratio() });
     }
     Ok(lu.solve(&rhs))
 }

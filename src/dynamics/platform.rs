@@ -32,8 +32,7 @@ pub fn inertia_in_base<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix
     for k in 0..3 {
         i_pb[(k, k)] = m;
     }
-    i_pb.fixed_view_mut::<3, 3>(3, 3)
-        .copy_from(&rotational_inertia(model, pk));
+    i_pb.fixed_view_mut::<3, 3>(3, 3).copy_from(&rotational_inertia(model, pk));
     i_pb
 }
 
@@ -46,9 +45,7 @@ pub fn inertia_in_base_dot<S: Real>(
     let i_rot = rotational_inertia(model, pk);
     let w = skew(&rk.b_w_p);
     let mut i_pb_dot = Matrix6::zeros();
-    i_pb_dot
-        .fixed_view_mut::<3, 3>(3, 3)
-        .copy_from(&(w * i_rot - i_rot * w));
+    i_pb_dot.fixed_view_mut::<3, 3>(3, 3).copy_from(&(w * i_rot - i_rot * w));
     i_pb_dot
 }
 
@@ -59,11 +56,7 @@ pub fn inertia_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6
 }
 
 /// V_P|E = Tᵀ · d/dt(I_P|B · T) = Tᵀ · (İ_P|B T + I_P|B Ṫ) (eq. 33).
-pub fn coriolis_matrix<S: Real>(
-    model: &Model,
-    pk: &PoseKinematics<S>,
-    rk: &RateKinematics<S>,
-) -> Matrix6<S> {
+pub fn coriolis_matrix<S: Real>(model: &Model, pk: &PoseKinematics<S>, rk: &RateKinematics<S>) -> Matrix6<S> {
     let t = pk.t();
     let i_pb = inertia_in_base(model, pk);
     let i_pb_dot = inertia_in_base_dot(model, pk, rk);
@@ -76,8 +69,5 @@ pub fn equivalent_platform<S: Real>(
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> GroupMatrices<S> {
-    GroupMatrices {
-        i_e: inertia_matrix(model, pk),
-        v_e: coriolis_matrix(model, pk, rk),
-    }
+    GroupMatrices { i_e: inertia_matrix(model, pk), v_e: coriolis_matrix(model, pk, rk) }
 }

@@ -20,10 +20,7 @@ impl Default for ForwardKinematicsOptions {
     fn default() -> Self {
         // Newton converges quadratically near the solution: from the home pose, poses of the
         // workspace take 4–6 steps, so 50 only bounds pathological starts.
-        Self {
-            tolerance: 1e-12,
-            max_iterations: 50,
-        }
+        Self { tolerance: 1e-12, max_iterations: 50 }
     }
 }
 
@@ -47,12 +44,7 @@ pub fn forward_kinematics_from(
     check_finite("actuator positions", l)?;
     let [min, max] = model.stroke;
     if let Some(i) = (0..6).find(|&i| !(min..=max).contains(&l[i])) {
-        return Err(Error::OutsideStroke {
-            leg: i + 1,
-            length: l[i],
-            min,
-            max,
-        });
+        return Err(Error::OutsideStroke { leg: i + 1, length: l[i], min, max });
     }
     let mut x = *guess;
     let mut pk = PoseKinematics::new_ignoring_stroke(model, &x)?;
@@ -91,9 +83,5 @@ pub fn forward_kinematics_from(
         pk.check_stroke(model)?;
         return Ok(x);
     }
-    Err(Error::NotConverged {
-        iterations: options.max_iterations,
-        residual,
-        tolerance: options.tolerance,
-    })
+    Err(Error::NotConverged { iterations: options.max_iterations, residual, tolerance: options.tolerance })
 }

@@ -82,11 +82,7 @@ fn leg<S: Real>(model: &Model, i: usize, b_s_i: &Vector3<S>) -> Result<(Vector3<
     let a_z = h2.sqrt();
     let elevation = a_z.value() / big_l;
     if elevation < LEG_SINGULARITY_ELEVATION {
-        return Err(Error::LegSingular {
-            leg: i + 1,
-            elevation,
-            limit: LEG_SINGULARITY_ELEVATION,
-        });
+        return Err(Error::LegSingular { leg: i + 1, elevation, limit: LEG_SINGULARITY_ELEVATION });
     }
     // l_i = s_iz − sqrt(L² − (s_ix − b_ix)² − (s_iy − b_iy)²)
     Ok((Vector3::new(dx, dy, a_z), b_s_i.z - a_z))
@@ -95,10 +91,7 @@ fn leg<S: Real>(model: &Model, i: usize, b_s_i: &Vector3<S>) -> Result<(Vector3<
 /// Checks that every component of a state vector is finite.
 pub(crate) fn check_finite<S: Real>(field: &'static str, v: &Vector6<S>) -> Result<()> {
     match v.iter().find(|c| !c.value().is_finite()) {
-        Some(c) => Err(Error::NonFinite {
-            field,
-            value: c.value(),
-        }),
+        Some(c) => Err(Error::NonFinite { field, value: c.value() }),
         None => Ok(()),
     }
 }
@@ -146,8 +139,7 @@ impl<S: Real> PoseKinematics<S> {
         }
         // J_E = J_C T: the position columns are J_C's, the orientation columns J_C[:, 3..6] J_A.
         let mut j_e = j_c;
-        j_e.fixed_view_mut::<6, 3>(0, 3)
-            .copy_from(&(j_c.fixed_view::<6, 3>(0, 3) * j_a));
+        j_e.fixed_view_mut::<6, 3>(0, 3).copy_from(&(j_c.fixed_view::<6, 3>(0, 3) * j_a));
         let inv_scale = S::constant(1.0 / model.spec().geometry.platform_radius);
         let mut scaled = j_c;
         for c in 3..6 {
@@ -165,18 +157,7 @@ impl<S: Real> PoseKinematics<S> {
                 condition,
             });
         }
-        Ok(PoseKinematics {
-            x: *x,
-            b_r_p,
-            j_a,
-            b_p_i,
-            b_a_i,
-            l,
-            j_c,
-            j_e,
-            j_c_lu,
-            inv_scale,
-        })
+        Ok(PoseKinematics { x: *x, b_r_p, j_a, b_p_i, b_a_i, l, j_c, j_e, j_c_lu, inv_scale })
     }
 
     /// Checks every l_i against the stroke.
@@ -185,12 +166,7 @@ impl<S: Real> PoseKinematics<S> {
         for i in 0..6 {
             let length = self.l[i].value();
             if !(min..=max).contains(&length) {
-                return Err(Error::OutsideStroke {
-                    leg: i + 1,
-                    length,
-                    min,
-                    max,
-                });
+                return Err(Error::OutsideStroke { leg: i + 1, length, min, max });
             }
         }
         Ok(())
@@ -241,11 +217,7 @@ impl<S: Real> PoseKinematics<S> {
     pub fn condition_number(&self) -> f64 {
         let s = Matrix6::from_fn(|r, c| {
             let v = self.j_c[(r, c)].value();
-            if c >= 3 {
-                v * self.inv_scale.value()
-            } else {
-                v
-            }
+            if c >= 3 { v * self.inv_scale.value() } else { v }
         })
         .singular_values();
         s.max() / s.min()

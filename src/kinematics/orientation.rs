@@ -57,11 +57,7 @@ pub fn euler_rates<S: Real>(psi: S, theta: S, omega: &Vector3<S>) -> Vector3<S> 
     let (sps, cps) = psi.sin_cos();
     let (sth, cth) = theta.sin_cos();
     let phi_dot = (cps * omega.x + sps * omega.y) / cth;
-    Vector3::new(
-        omega.z + sth * phi_dot,
-        cps * omega.y - sps * omega.x,
-        phi_dot,
-    )
+    Vector3::new(omega.z + sth * phi_dot, cps * omega.y - sps * omega.x, phi_dot)
 }
 
 /// The moment M (in {B}) whose Euler-system generalized torque J_Aᵀ M is `m_e`: M = J_A⁻ᵀ m_e

@@ -65,10 +65,7 @@ pub fn inertia_partials<S: Real>(
     body: Body,
 ) -> (Matrix6<S>, [Matrix6<S>; 6]) {
     let i = body_inertia(model, pk, body);
-    (
-        i.map(|e| e.re),
-        std::array::from_fn(|k| i.map(|e| e.eps[k])),
-    )
+    (i.map(|e| e.re), std::array::from_fn(|k| i.map(|e| e.eps[k])))
 }
 
 /// V from the Christoffel symbols: V_ij = ½ Σ_k (∂_k I_ij + ∂_j I_ik − ∂_i I_jk) ẋ_k.

@@ -36,11 +36,7 @@ pub struct Energies<S> {
 /// Vee of a skew-symmetric matrix: the ω of \[ω\]×.
 fn vee<S: Real>(w: &Matrix3<S>) -> Vector3<S> {
     let h = S::constant(0.5);
-    Vector3::new(
-        (w[(2, 1)] - w[(1, 2)]) * h,
-        (w[(0, 2)] - w[(2, 0)]) * h,
-        (w[(1, 0)] - w[(0, 1)]) * h,
-    )
+    Vector3::new((w[(2, 1)] - w[(1, 2)]) * h, (w[(0, 2)] - w[(2, 0)]) * h, (w[(1, 0)] - w[(0, 1)]) * h)
 }
 
 /// K and U at (x, ẋ) for any dual-number scalar `S` (or `f64`).
@@ -68,8 +64,7 @@ where
     }
     let g = model.gravity;
     let pos = Vector3::new(q[0], q[1], q[2]);
-    let mut potential =
-        -(pos.map(|e| e.re)).dot(&g.map(S::constant)) * S::constant(model.platform_mass);
+    let mut potential = -(pos.map(|e| e.re)).dot(&g.map(S::constant)) * S::constant(model.platform_mass);
 
     let k_cm = model.link_com_offset / big_l;
     for i in 0..6 {
@@ -139,12 +134,7 @@ pub fn dynamics(
 ) -> Result<LagrangeDynamics> {
     type D2 = Dual2Vec<f64, Const<12>>;
     let z = SVector::<f64, 12>::from_fn(|k, _| if k < 6 { x[k] } else { x_dot[k - 6] });
-    let split = |z: &SVector<D2, 12>| {
-        (
-            Vector6::from_fn(|k, _| z[k]),
-            Vector6::from_fn(|k, _| z[k + 6]),
-        )
-    };
+    let split = |z: &SVector<D2, 12>| (Vector6::from_fn(|k, _| z[k]), Vector6::from_fn(|k, _| z[k + 6]));
     let (kin, kin_grad, kin_hess) = hessian(
         |z: SVector<D2, 12>| {
             let (q, qd) = split(&z);
@@ -164,10 +154,5 @@ pub fn dynamics(
     let dk_dx = Vector6::from_fn(|r, _| kin_grad[r]);
     let gravity = Vector6::from_fn(|r, _| pot_grad[r]);
     let force = inertia * x_ddot + mixed * x_dot - dk_dx + gravity;
-    Ok(LagrangeDynamics {
-        force,
-        inertia,
-        gravity,
-        energy: kin + pot,
-    })
+    Ok(LagrangeDynamics { force, inertia, gravity, energy: kin + pot })
 }

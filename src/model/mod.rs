@@ -59,14 +59,7 @@ impl Default for Model {
 /// β_i (base) and π_i (platform) of `rcid-model.md`, in rad.
 fn joint_angles(phi_b: f64, phi_p: f64) -> ([f64; 6], [f64; 6]) {
     let d = |deg: f64| deg.to_radians();
-    let beta = [
-        phi_b,
-        d(120.0) - phi_b,
-        d(120.0) + phi_b,
-        d(240.0) - phi_b,
-        d(240.0) + phi_b,
-        -phi_b,
-    ];
+    let beta = [phi_b, d(120.0) - phi_b, d(120.0) + phi_b, d(240.0) - phi_b, d(240.0) + phi_b, -phi_b];
     let pi = [
         d(60.0) - phi_p,
         d(60.0) + phi_p,
@@ -83,11 +76,7 @@ fn invalid(field: &'static str, reason: String) -> Error {
 }
 
 fn positive(field: &'static str, value: f64) -> Result<()> {
-    if value > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, format!("must be positive, got {value}")))
-    }
+    if value > 0.0 { Ok(()) } else { Err(invalid(field, format!("must be positive, got {value}"))) }
 }
 
 fn finite(field: &'static str, values: &[f64]) -> Result<()> {
@@ -102,15 +91,8 @@ fn finite(field: &'static str, values: &[f64]) -> Result<()> {
 fn principal_moments(field: &'static str, m: [f64; 3], strictly_positive: bool) -> Result<()> {
     for &v in &m {
         if v < 0.0 || (strictly_positive && v == 0.0) {
-            let need = if strictly_positive {
-                "positive"
-            } else {
-                "non-negative"
-            };
-            return Err(invalid(
-                field,
-                format!("moments of inertia must be {need}, got {m:?}"),
-            ));
+            let need = if strictly_positive { "positive" } else { "non-negative" };
+            return Err(invalid(field, format!("moments of inertia must be {need}, got {m:?}")));
         }
     }
     for k in 0..3 {
@@ -173,19 +155,13 @@ impl Model {
             ("geometry.platform_half_angle", g.platform_half_angle),
         ] {
             if !(0.0..std::f64::consts::FRAC_PI_3).contains(&phi) {
-                return Err(invalid(
-                    field,
-                    format!("must lie in [0, pi/3) rad, got {phi}"),
-                ));
+                return Err(invalid(field, format!("must lie in [0, pi/3) rad, got {phi}")));
             }
         }
         if g.stroke[0] >= g.stroke[1] {
             return Err(invalid(
                 "geometry.stroke",
-                format!(
-                    "must be [l_min, l_max] with l_min < l_max, got {:?}",
-                    g.stroke
-                ),
+                format!("must be [l_min, l_max] with l_min < l_max, got {:?}", g.stroke),
             ));
         }
         positive("platform.mass", spec.platform.mass)?;

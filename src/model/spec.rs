@@ -70,10 +70,7 @@ pub struct PlatformSpec {
 
 impl Default for PlatformSpec {
     fn default() -> Self {
-        Self {
-            mass: 0.60,
-            inertia: [4.0e-4, 4.0e-4, 7.5e-4],
-        }
+        Self { mass: 0.60, inertia: [4.0e-4, 4.0e-4, 7.5e-4] }
     }
 }
 
@@ -105,11 +102,7 @@ pub struct LinkSpec {
 
 impl Default for LinkSpec {
     fn default() -> Self {
-        Self {
-            mass: 0.05,
-            com_offset: 0.04899,
-            inertia: [1.0e-6, 4.0e-5, 4.0e-5],
-        }
+        Self { mass: 0.05, com_offset: 0.04899, inertia: [1.0e-6, 4.0e-5, 4.0e-5] }
     }
 }
 
@@ -123,9 +116,7 @@ pub struct EnvironmentSpec {
 
 impl Default for EnvironmentSpec {
     fn default() -> Self {
-        Self {
-            gravity: [0.0, 0.0, -9.81],
-        }
+        Self { gravity: [0.0, 0.0, -9.81] }
     }
 }
 
@@ -134,49 +125,23 @@ impl ModelSpec {
     /// and the line (from the `toml` parser). Values are not validated here: see
     /// [`crate::Model::from_spec`].
     pub fn from_toml(text: &str) -> crate::Result<Self> {
-        toml::from_str(text)
-            .map_err(|e| crate::Error::ModelFile(e.to_string().trim_end().to_owned()))
+        toml::from_str(text).map_err(|e| crate::Error::ModelFile(e.to_string().trim_end().to_owned()))
     }
 
     /// Writes the spec in the model-file format, with units in comments. Numbers are written in
     /// the shortest form that reads back to the same `f64`, so `from_toml(to_toml())` is exact.
     pub fn to_toml(&self) -> String {
         let g = &self.geometry;
-        let arr = |v: &[f64]| {
-            v.iter()
-                .map(|&x| shortest(x))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
+        let arr = |v: &[f64]| v.iter().map(|&x| shortest(x)).collect::<Vec<_>>().join(", ");
         let mut out = String::new();
-        out.push_str(
-            "# pardyn model file: a 6-dof parallel manipulator of the RCID family (SI units)\n",
-        );
+        out.push_str("# pardyn model file: a 6-dof parallel manipulator of the RCID family (SI units)\n");
         out.push_str("[geometry]\n");
-        out.push_str(&format!(
-            "base_radius = {}  # r_B, m\n",
-            shortest(g.base_radius)
-        ));
-        out.push_str(&format!(
-            "platform_radius = {}  # r_P, m\n",
-            shortest(g.platform_radius)
-        ));
-        out.push_str(&format!(
-            "base_half_angle = {}  # phi_B, rad\n",
-            shortest(g.base_half_angle)
-        ));
-        out.push_str(&format!(
-            "platform_half_angle = {}  # phi_P, rad\n",
-            shortest(g.platform_half_angle)
-        ));
-        out.push_str(&format!(
-            "link_length = {}  # L, m\n",
-            shortest(g.link_length)
-        ));
-        out.push_str(&format!(
-            "stroke = [{}]  # [l_min, l_max], m\n",
-            arr(&g.stroke)
-        ));
+        out.push_str(&format!("base_radius = {}  # r_B, m\n", shortest(g.base_radius)));
+        out.push_str(&format!("platform_radius = {}  # r_P, m\n", shortest(g.platform_radius)));
+        out.push_str(&format!("base_half_angle = {}  # phi_B, rad\n", shortest(g.base_half_angle)));
+        out.push_str(&format!("platform_half_angle = {}  # phi_P, rad\n", shortest(g.platform_half_angle)));
+        out.push_str(&format!("link_length = {}  # L, m\n", shortest(g.link_length)));
+        out.push_str(&format!("stroke = [{}]  # [l_min, l_max], m\n", arr(&g.stroke)));
         match g.home_height {
             Some(z0) => out.push_str(&format!(
                 "home_height = {}  # z0, m (omitted: the height that puts l_i mid-stroke)\n",
@@ -185,19 +150,13 @@ impl ModelSpec {
             None => out.push_str("# home_height omitted: the height that puts l_i mid-stroke\n"),
         }
         out.push_str("\n[platform]\n");
-        out.push_str(&format!(
-            "mass = {}  # m_P, kg\n",
-            shortest(self.platform.mass)
-        ));
+        out.push_str(&format!("mass = {}  # m_P, kg\n", shortest(self.platform.mass)));
         out.push_str(&format!(
             "inertia = [{}]  # I_Pxx, I_Pyy, I_Pzz in {{P}}, kg m^2\n",
             arr(&self.platform.inertia)
         ));
         out.push_str("\n[actuator]\n");
-        out.push_str(&format!(
-            "mass = {}  # m_A, kg\n",
-            shortest(self.actuator.mass)
-        ));
+        out.push_str(&format!("mass = {}  # m_A, kg\n", shortest(self.actuator.mass)));
         out.push_str("\n[link]\n");
         out.push_str(&format!("mass = {}  # m_L, kg\n", shortest(self.link.mass)));
         out.push_str(&format!(
@@ -209,10 +168,7 @@ impl ModelSpec {
             arr(&self.link.inertia)
         ));
         out.push_str("\n[environment]\n");
-        out.push_str(&format!(
-            "gravity = [{}]  # m/s^2, in {{B}}\n",
-            arr(&self.environment.gravity)
-        ));
+        out.push_str(&format!("gravity = [{}]  # m/s^2, in {{B}}\n", arr(&self.environment.gravity)));
         out
     }
 }

@@ -2,11 +2,11 @@
 //!
 //! Running the model code with `S = Counted` tallies every addition (and subtraction),
 //! multiplication, division, negation, square root, sine and cosine that the code executes.
-//! Each operation is also classified as *trivial* when an operand is exactly 0 (or ±1 for a
-//! product or a quotient): such operations come from structural zeros and units of the generic
-//! fixed-size matrix code (e.g. the zero blocks of T) and a computer-algebra system would have
-//! simplified them away, so the non-trivial counts are the ones to compare with the paper's
-//! Maple counts. The tally is per thread.
+//! Each operation is also classified as *trivial* when constant folding removes it (see
+//! [`Counted`]): such operations come from the model's constants and from the structural zeros
+//! and units of the generic fixed-size matrix code (e.g. the zero blocks of T), which a
+//! computer-algebra system would have simplified away, so the non-trivial counts are the ones
+//! to compare with the paper's Maple counts. The tally is per thread.
 
 use std::cell::Cell;
 use std::fmt;
@@ -67,24 +67,18 @@ impl OpCounts {
 pub struct Tally {
     /// Every operation executed.
     pub executed: OpCounts,
-    /// Operations none of whose operands is exactly 0 (or ±1 for `*` and `/`).
+    /// Operations that constant folding does not remove (see [`Counted`]).
     pub nontrivial: OpCounts,
 }
 
 impl Tally {
     /// Component-wise sum.
     pub fn plus(self, o: Tally) -> Tally {
-        Tally {
-            executed: self.executed.plus(o.executed),
-            nontrivial: self.nontrivial.plus(o.nontrivial),
-        }
+        Tally { executed: self.executed.plus(o.executed), nontrivial: self.nontrivial.plus(o.nontrivial) }
     }
     /// Component-wise `self · k`.
     pub fn times(self, k: u64) -> Tally {
-        Tally {
-            executed: self.executed.times(k),
-            nontrivial: self.nontrivial.times(k),
-        }
+        Tally { executed: self.executed.times(k), nontrivial: self.nontrivial.times(k) }
     }
 }
 
@@ -118,58 +112,97 @@ pub fn count<R>(f: impl FnOnce() -> R) -> (R, Tally) {
 }
 
 /// An `f64` whose arithmetic is counted (see the module docs).
-#[derive(Clone, Copy, PartialEq, PartialOrd, Default)]
-pub struct Counted(pub f64);
+///
+/// A value is *fixed* when it is known without the inputs: a constant of the model, 0 or 1 of the
+/// matrix code, or the result of operations on fixed values only. An operation is trivial when
+/// constant folding would remove it: all its operands are fixed, or one is a fixed 0 (or a fixed
+/// ±1 for a product or the divisor of a quotient). The classification is therefore structural:
+/// the same for every state, whatever values the inputs take.
+#[derive(Clone, Copy, Default)]
+pub struct Counted {
+    v: f64,
+    fixed: bool,
+}
 
-impl fmt::Debug for Counted {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        self.0.fmt(f)
+impl Counted {
+    /// An input (a variable): its operations are counted as non-trivial.
+    pub fn var(v: f64) -> Self {
+        Counted { v, fixed: false }
+    }
+    /// The value.
+    pub fn get(self) -> f64 {
+        self.v
+    }
+    fn is_fixed(self, c: f64) -> bool {
+        self.fixed && self.v == c
+    }
+    fn is_fixed_unit(self) -> bool {
+        self.is_fixed(1.0) || self.is_fixed(-1.0)
     }
 }
 
-fn is_unit(x: f64) -> bool {
-    x == 1.0 || x == -1.0
+impl PartialEq for Counted {
+    fn eq(&self, o: &Self) -> bool {
+        self.v == o.v
+    }
+}
+
+impl PartialOrd for Counted {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        self.v.partial_cmp(&o.v)
+    }
+}
+
+impl fmt::Debug for Counted {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.v.fmt(f)
+    }
 }
 
 impl Add for Counted {
     type Output = Counted;
     #[inline]
     fn add(self, o: Counted) -> Counted {
-        record(self.0 == 0.0 || o.0 == 0.0, |c| c.add += 1);
-        Counted(self.0 + o.0)
+        let both = self.fixed && o.fixed;
+        record(both || self.is_fixed(0.0) || o.is_fixed(0.0), |c| c.add += 1);
+        let fixed = both || (self.is_fixed(0.0) && o.fixed) || (o.is_fixed(0.0) && self.fixed);
+        Counted { v: self.v + o.v, fixed }
     }
 }
 impl Sub for Counted {
     type Output = Counted;
     #[inline]
     fn sub(self, o: Counted) -> Counted {
-        record(self.0 == 0.0 || o.0 == 0.0, |c| c.add += 1);
-        Counted(self.0 - o.0)
+        let both = self.fixed && o.fixed;
+        record(both || self.is_fixed(0.0) || o.is_fixed(0.0), |c| c.add += 1);
+        Counted { v: self.v - o.v, fixed: both }
     }
 }
 impl Mul for Counted {
     type Output = Counted;
     #[inline]
     fn mul(self, o: Counted) -> Counted {
-        let trivial = self.0 == 0.0 || o.0 == 0.0 || is_unit(self.0) || is_unit(o.0);
+        let zero = self.is_fixed(0.0) || o.is_fixed(0.0);
+        let trivial = (self.fixed && o.fixed) || zero || self.is_fixed_unit() || o.is_fixed_unit();
         record(trivial, |c| c.mul += 1);
-        Counted(self.0 * o.0)
+        Counted { v: self.v * o.v, fixed: (self.fixed && o.fixed) || zero }
     }
 }
 impl Div for Counted {
     type Output = Counted;
     #[inline]
     fn div(self, o: Counted) -> Counted {
-        record(self.0 == 0.0 || is_unit(o.0), |c| c.div += 1);
-        Counted(self.0 / o.0)
+        let zero = self.is_fixed(0.0);
+        record((self.fixed && o.fixed) || zero || o.is_fixed_unit(), |c| c.div += 1);
+        Counted { v: self.v / o.v, fixed: (self.fixed && o.fixed) || zero }
     }
 }
 impl Neg for Counted {
     type Output = Counted;
     #[inline]
     fn neg(self) -> Counted {
-        record(self.0 == 0.0, |c| c.neg += 1);
-        Counted(-self.0)
+        record(self.fixed, |c| c.neg += 1);
+        Counted { v: -self.v, fixed: self.fixed }
     }
 }
 impl AddAssign for Counted {
@@ -198,40 +231,40 @@ impl DivAssign for Counted {
 }
 impl Zero for Counted {
     fn zero() -> Self {
-        Counted(0.0)
+        Counted { v: 0.0, fixed: true }
     }
     fn is_zero(&self) -> bool {
-        self.0 == 0.0
+        self.v == 0.0
     }
 }
 impl One for Counted {
     fn one() -> Self {
-        Counted(1.0)
+        Counted { v: 1.0, fixed: true }
     }
 }
 
 impl Real for Counted {
     #[inline]
     fn constant(value: f64) -> Self {
-        Counted(value)
+        Counted { v: value, fixed: true }
     }
     #[inline]
     fn value(&self) -> f64 {
-        self.0
+        self.v
     }
     #[inline]
     fn sqrt(self) -> Self {
-        record(false, |c| c.sqrt += 1);
-        Counted(self.0.sqrt())
+        record(self.fixed, |c| c.sqrt += 1);
+        Counted { v: self.v.sqrt(), fixed: self.fixed }
     }
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
-        record(false, |c| {
+        record(self.fixed, |c| {
             c.sin += 1;
             c.cos += 1;
         });
-        let (s, c) = self.0.sin_cos();
-        (Counted(s), Counted(c))
+        let (s, c) = self.v.sin_cos();
+        (Counted { v: s, fixed: self.fixed }, Counted { v: c, fixed: self.fixed })
     }
 }
 
@@ -242,17 +275,18 @@ mod tests {
     #[test]
     fn counts_what_runs_and_flags_trivial_operands() {
         let (r, t) = count(|| {
-            let (a, b) = (Counted(2.0), Counted(3.0));
-            let c = a * b + Counted(0.0); // 1 mul, 1 trivial add
-            let d = c / Counted(1.0) - a; // 1 trivial div, 1 sub
-            (d.sqrt(), -d)
+            let (a, b) = (Counted::var(2.0), Counted::var(3.0));
+            let c = a * b + Counted::zero(); // 1 mul, 1 trivial add
+            let d = c / Counted::one() - a; // 1 trivial div, 1 sub
+            let e = Counted::constant(2.0) * Counted::constant(0.5); // folded: trivial
+            (d.sqrt() * e, -d)
         });
-        assert_eq!(r.0.0, 2.0);
+        assert_eq!(r.0.get(), 2.0);
         assert_eq!(
             t.executed,
             OpCounts {
                 add: 2,
-                mul: 1,
+                mul: 3, // d.sqrt() * e is trivial: e is a fixed 1
                 div: 1,
                 neg: 1,
                 sqrt: 1,
@@ -260,23 +294,12 @@ mod tests {
                 cos: 0
             }
         );
-        assert_eq!(
-            t.nontrivial,
-            OpCounts {
-                add: 1,
-                mul: 1,
-                div: 0,
-                neg: 1,
-                sqrt: 1,
-                sin: 0,
-                cos: 0
-            }
-        );
+        assert_eq!(t.nontrivial, OpCounts { add: 1, mul: 1, div: 0, neg: 1, sqrt: 1, sin: 0, cos: 0 });
         // Outside `count` the tally of the enclosing scope includes the inner one.
         let (_, outer) = count(|| {
-            let (_, inner) = count(|| Counted(1.5) * Counted(2.5));
+            let (_, inner) = count(|| Counted::var(1.5) * Counted::var(2.5));
             assert_eq!(inner.executed.mul, 1);
-            Counted(1.5) + Counted(2.5)
+            Counted::var(1.5) + Counted::var(2.5)
         });
         assert_eq!((outer.executed.mul, outer.executed.add), (1, 1));
     }

@@ -30,16 +30,10 @@ impl<S: Real, const N: usize> Jet<S, N> {
     }
     /// A value with zero derivatives.
     pub fn from_value(re: S) -> Self {
-        Jet {
-            re,
-            eps: [S::zero(); N],
-        }
+        Jet { re, eps: [S::zero(); N] }
     }
     fn chain(self, re: S, d: S) -> Self {
-        Jet {
-            re,
-            eps: self.eps.map(|e| e * d),
-        }
+        Jet { re, eps: self.eps.map(|e| e * d) }
     }
 }
 
@@ -50,10 +44,7 @@ impl<S: Real, const N: usize> Add for Jet<S, N> {
         for (e, oe) in eps.iter_mut().zip(o.eps) {
             *e += oe;
         }
-        Jet {
-            re: self.re + o.re,
-            eps,
-        }
+        Jet { re: self.re + o.re, eps }
     }
 }
 impl<S: Real, const N: usize> Sub for Jet<S, N> {
@@ -63,10 +54,7 @@ impl<S: Real, const N: usize> Sub for Jet<S, N> {
         for (e, oe) in eps.iter_mut().zip(o.eps) {
             *e -= oe;
         }
-        Jet {
-            re: self.re - o.re,
-            eps,
-        }
+        Jet { re: self.re - o.re, eps }
     }
 }
 impl<S: Real, const N: usize> Mul for Jet<S, N> {
@@ -76,10 +64,7 @@ impl<S: Real, const N: usize> Mul for Jet<S, N> {
         for (e, oe) in eps.iter_mut().zip(o.eps) {
             *e = *e * o.re + self.re * oe;
         }
-        Jet {
-            re: self.re * o.re,
-            eps,
-        }
+        Jet { re: self.re * o.re, eps }
     }
 }
 impl<S: Real, const N: usize> Div for Jet<S, N> {
@@ -97,10 +82,7 @@ impl<S: Real, const N: usize> Div for Jet<S, N> {
 impl<S: Real, const N: usize> Neg for Jet<S, N> {
     type Output = Self;
     fn neg(self) -> Self {
-        Jet {
-            re: -self.re,
-            eps: self.eps.map(|e| -e),
-        }
+        Jet { re: -self.re, eps: self.eps.map(|e| -e) }
     }
 }
 impl<S: Real, const N: usize> AddAssign for Jet<S, N> {

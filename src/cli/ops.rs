@@ -1,0 +1,137 @@
+//! `pardyn ops`: the paper's Table 2 next to the operation counts measured on pardyn's code.
+
+use std::io::Write;
+
+use anyhow::Result;
+use clap::Args;
+
+use pardyn::effort::{OpsTable, PaperCounts, Row, generic_state, operation_table};
+use pardyn::scalar::{OpCounts, Tally};
+
+use super::Io;
+
+/// Arguments of `pardyn ops`.
+#[derive(Debug, Args)]
+pub struct OpsArgs {
+    #[command(flatten)]
+    io: Io,
+    /// Show every operation executed, including those constant folding would remove (operations on
+    /// the structural zeros and units of the generic matrix code, which a computer-algebra count omits).
+    #[arg(long)]
+    executed: bool,
+}
+
+fn paper_cells(p: Option<PaperCounts>) -> [String; 3] {
+    match p {
+        Some(p) => [p.add.to_string(), p.mul.to_string(), p.div.to_string()],
+        None => ["".into(), "".into(), "".into()],
+    }
+}
+
+fn pick(t: &Tally, executed: bool) -> OpCounts {
+    if executed { t.executed } else { t.nontrivial }
+}
+
+fn ours_cells(t: Option<&Tally>, executed: bool) -> [String; 4] {
+    match t {
+        Some(t) => {
+            let c = pick(t, executed);
+            [c.add.to_string(), c.mul.to_string(), c.div.to_string(), (c.sqrt + c.sin + c.cos).to_string()]
+        }
+        None => ["".into(), "".into(), "".into(), "".into()],
+    }
+}
+
+fn table(rows: &[Row], executed: bool, with_paper: bool) -> String {
+    let mut header = vec!["".to_string()];
+    if with_paper {
+        header
+            .extend(["paper Lagrange: add", "mult", "div", "paper GM: add", "mult", "div"].map(String::from));
+    }
+    header.extend(
+        [
+            "pardyn Lagrange: add",
+            "mult",
+            "div",
+            "sqrt/sin/cos",
+            "pardyn GM: add",
+            "mult",
+            "div",
+            "sqrt/sin/cos",
+        ]
+        .map(String::from),
+    );
+    let mut lines: Vec<Vec<String>> = vec![header];
+    for r in rows {
+        let mut line = vec![r.label.to_string()];
+        if with_paper {
+            line.extend(paper_cells(r.paper_lagrange));
+            line.extend(paper_cells(r.paper_momentum));
+        }
+        line.extend(ours_cells(r.lagrange.as_ref(), executed));
+        line.extend(ours_cells(Some(&r.momentum), executed));
+        lines.push(line);
+    }
+    let widths: Vec<usize> =
+        (0..lines[0].len()).map(|c| lines.iter().map(|l| l[c].chars().count()).max().unwrap_or(0)).collect();
+    let mut out = String::new();
+    for (k, line) in lines.iter().enumerate() {
+        let cells: Vec<String> = line
+            .iter()
+            .zip(&widths)
+            .enumerate()
+            .map(|(c, (s, w))| if c == 0 { format!("{s:<w$}") } else { format!("{s:>w$}") })
+            .collect();
+        out += &format!("| {} |\n", cells.join(" | "));
+        if k == 0 {
+            let rule: Vec<String> = widths.iter().map(|w| "-".repeat(*w)).collect();
+            out += &format!("|-{}-|\n", rule.join("-|-"));
+        }
+    }
+    out
+}
+
+fn arithmetic(c: OpCounts) -> u64 {
+    c.add + c.mul + c.div
+}
+
+/// The report, as text (pure: tested without the binary).
+pub fn render(t: &OpsTable, executed: bool) -> String {
+    let kind = if executed {
+        "every operation executed"
+    } else {
+        "non-trivial operations (those constant folding does not remove: no operand a fixed 0 or ±1,\nnot all operands constants); --executed shows every operation executed"
+    };
+    let mut out = String::new();
+    out += "Coriolis and centripetal matrices V: the paper's Table 2 (Lopes & Almeida 2008, counted with Maple,\n";
+    out += "quoted from the paper) against pardyn's code counted with its operation-counting scalar.\n";
+    out += &format!("pardyn counts: {kind}.\n");
+    out += "The paper's total is platform + actuators + 6 x translating link + 6 x rotating link; pardyn's\n";
+    out += "total also includes the shared kinematics row, which the paper's rows contain implicitly.\n\n";
+    out += &table(&t.coriolis, executed, true);
+    let total = t.coriolis.iter().find(|r| r.label == "total");
+    if let Some(Row {
+        paper_lagrange: Some(pl), paper_momentum: Some(pg), lagrange: Some(l), momentum, ..
+    }) = total
+    {
+        let paper_ratio = (pl.add + pl.mul + pl.div) as f64 / (pg.add + pg.mul + pg.div) as f64;
+        let ours = arithmetic(pick(l, executed)) as f64 / arithmetic(pick(momentum, executed)) as f64;
+        out += &format!(
+            "\nLagrange / generalized momentum (add + mult + div of the totals): paper {paper_ratio:.2}, pardyn {ours:.2}\n"
+        );
+    }
+    out += "\nFurther counts (pardyn only):\n\n";
+    out += &table(&t.further, executed, false);
+    out
+}
+
+/// Runs the subcommand.
+pub fn run(args: &OpsArgs) -> Result<()> {
+    let model = args.io.model()?;
+    let (x, xd, xdd) = generic_state(&model);
+    let t = operation_table(&model, &x, &xd, &xdd)?;
+    let mut out = args.io.writer()?;
+    out.write_all(render(&t, args.executed).as_bytes())?;
+    out.flush()?;
+    Ok(())
+}
