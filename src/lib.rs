@@ -62,6 +62,7 @@ pub mod linalg;
 pub mod model;
 pub mod number;
 pub mod scalar;
+pub mod simulate;
 
 pub use dynamics::{
     ActuatorForces, EquationOfMotion, Workspace, equation_of_motion, forward_dynamics, forward_dynamics_fast,

@@ -31,7 +31,6 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use super::INERTIA_SINGULARITY_PIVOT_RATIO;
 use crate::error::{Error, Result};
-use crate::kinematics::orientation::{euler_rate_jacobian_dot, euler_rates};
 use crate::kinematics::{PoseKinematics, check_finite};
 use crate::linalg::{cholesky_solve, skew};
 use crate::model::Model;
@@ -109,7 +108,7 @@ fn projected_forces<S: Real>(
 fn twist_and_bias<S: Real>(pk: &PoseKinematics<S>, x_dot: &Vector6<S>) -> (Vector6<S>, Vector3<S>) {
     let e_dot = tail(x_dot);
     let w = pk.j_a * e_dot;
-    let j_a_dot = euler_rate_jacobian_dot(pk.x[3], pk.x[4], x_dot[3], x_dot[4]);
+    let j_a_dot = pk.trig.euler_rate_jacobian_dot(x_dot[3], x_dot[4]);
     (stack(&head(x_dot), &w), j_a_dot * e_dot)
 }
 
@@ -221,6 +220,6 @@ pub fn forward_dynamics_fast<S: Real>(
     let u_dot = cholesky_solve(&m, &rhs, INERTIA_SINGULARITY_PIVOT_RATIO)
         .ok_or(Error::SingularInertia { pivot_ratio: 0.0 })?;
     // ẍ: v̇ as is; ë = J_A⁻¹ (ω̇ − J̇_A ė).
-    let e_ddot = euler_rates(x[3], x[4], &(tail(&u_dot) - bias));
+    let e_ddot = pk.trig.euler_rates(&(tail(&u_dot) - bias));
     Ok(stack(&head(&u_dot), &e_ddot))
 }

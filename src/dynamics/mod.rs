@@ -21,6 +21,7 @@
 //! +z_B on its moving part, N.
 
 pub mod actuators;
+pub mod batch;
 pub mod fast;
 pub mod gravity;
 pub mod links_rotation;

@@ -40,6 +40,8 @@ pub const PLATFORM_SINGULARITY_PIVOT_RATIO: f64 = 1e-8;
 pub struct PoseKinematics<S: Real> {
     /// The pose x = [x, y, z, ψ, θ, φ] (m, rad).
     pub x: Vector6<S>,
+    /// Sines and cosines of ψ, θ, φ.
+    pub trig: orientation::EulerTrig<S>,
     /// ᴮR_P (eq. 4).
     pub b_r_p: Matrix3<S>,
     /// J_A (eq. 9).
@@ -109,7 +111,8 @@ impl<S: Real> PoseKinematics<S> {
     /// or for studies beyond the actuators' range).
     pub fn new_ignoring_stroke(model: &Model, x: &Vector6<S>) -> Result<Self> {
         check_finite("pose", x)?;
-        let cos_theta = x[4].value().cos().abs();
+        let trig = orientation::EulerTrig::new(x[3], x[4], x[5]);
+        let cos_theta = trig.c_theta.value().abs();
         if cos_theta < EULER_SINGULARITY_COS {
             return Err(Error::EulerSingular {
                 theta: x[4].value(),
@@ -117,8 +120,8 @@ impl<S: Real> PoseKinematics<S> {
                 limit: EULER_SINGULARITY_COS,
             });
         }
-        let b_r_p = rotation(x[3], x[4], x[5]);
-        let j_a = euler_rate_jacobian(x[3], x[4]);
+        let b_r_p = trig.rotation();
+        let j_a = trig.euler_rate_jacobian();
         let pos = Vector3::new(x[0], x[1], x[2]);
         let mut b_p_i = [Vector3::zeros(); 6];
         let mut b_a_i = [Vector3::zeros(); 6];
@@ -140,7 +143,7 @@ impl<S: Real> PoseKinematics<S> {
         // J_E = J_C T: the position columns are J_C's, the orientation columns J_C[:, 3..6] J_A.
         let mut j_e = j_c;
         j_e.fixed_view_mut::<6, 3>(0, 3).copy_from(&(j_c.fixed_view::<6, 3>(0, 3) * j_a));
-        let inv_scale = S::constant(1.0 / model.spec().geometry.platform_radius);
+        let inv_scale = S::constant(model.inv_platform_radius);
         let mut scaled = j_c;
         for c in 3..6 {
             for r in 0..6 {
@@ -157,7 +160,7 @@ impl<S: Real> PoseKinematics<S> {
                 condition,
             });
         }
-        Ok(PoseKinematics { x: *x, b_r_p, j_a, b_p_i, b_a_i, l, j_c, j_e, j_c_lu, inv_scale })
+        Ok(PoseKinematics { x: *x, trig, b_r_p, j_a, b_p_i, b_a_i, l, j_c, j_e, j_c_lu, inv_scale })
     }
 
     /// Checks every l_i against the stroke.
@@ -190,18 +193,14 @@ impl<S: Real> PoseKinematics<S> {
     /// ẋ = J_E⁻¹ l̇ = T⁻¹ J_C⁻¹ l̇ (inverse of eq. 5).
     pub fn platform_velocity(&self, l_dot: &Vector6<S>) -> Vector6<S> {
         let u = self.twist_from_actuator_rates(l_dot);
-        let e_dot = orientation::euler_rates(self.x[3], self.x[4], &Vector3::new(u[3], u[4], u[5]));
+        let e_dot = self.trig.euler_rates(&Vector3::new(u[3], u[4], u[5]));
         Vector6::new(u[0], u[1], u[2], e_dot.x, e_dot.y, e_dot.z)
     }
 
     /// τ = J_E⁻ᵀ f_E = J_C⁻ᵀ T⁻ᵀ f_E: the map of eq. 27 from generalized forces (Euler system)
     /// to actuator forces.
     pub fn actuator_forces(&self, f_e: &Vector6<S>) -> Vector6<S> {
-        let m = orientation::moment_from_euler_torque(
-            self.x[3],
-            self.x[4],
-            &Vector3::new(f_e[3], f_e[4], f_e[5]),
-        );
+        let m = self.trig.moment_from_euler_torque(&Vector3::new(f_e[3], f_e[4], f_e[5]));
         self.actuator_forces_from_wrench(&Vector6::new(f_e[0], f_e[1], f_e[2], m.x, m.y, m.z))
     }
 
@@ -256,7 +255,7 @@ impl<S: Real> RateKinematics<S> {
         let b_v_p = Vector3::new(x_dot[0], x_dot[1], x_dot[2]);
         let e_dot = Vector3::new(x_dot[3], x_dot[4], x_dot[5]);
         let b_w_p = pk.j_a * e_dot;
-        let j_a_dot = euler_rate_jacobian_dot(pk.x[3], pk.x[4], x_dot[3], x_dot[4]);
+        let j_a_dot = pk.trig.euler_rate_jacobian_dot(x_dot[3], x_dot[4]);
         let l_dot = pk.j_e * x_dot;
         let mut b_p_i_dot = [Vector3::zeros(); 6];
         let mut b_a_i_dot = [Vector3::zeros(); 6];

@@ -7,67 +7,105 @@ use nalgebra::{Matrix3, Matrix6, Vector3};
 
 use crate::scalar::Real;
 
-/// ᴮR_P, the rotation of {P} in {B} (eq. 4).
-pub fn rotation<S: Real>(psi: S, theta: S, phi: S) -> Matrix3<S> {
-    let (sps, cps) = psi.sin_cos();
-    let (sth, cth) = theta.sin_cos();
-    let (sph, cph) = phi.sin_cos();
-    Matrix3::new(
-        cps * cth,
-        cps * sth * sph - sps * cph,
-        cps * sth * cph + sps * sph,
-        sps * cth,
-        sps * sth * sph + cps * cph,
-        sps * sth * cph - cps * sph,
-        -sth,
-        cth * sph,
-        cth * cph,
-    )
+/// Sines and cosines of the Euler angles, computed once per pose and shared by eq. 4, eq. 9 and
+/// their derivatives and inverses.
+#[derive(Debug, Clone, Copy)]
+pub struct EulerTrig<S: Real> {
+    /// sin ψ.
+    pub s_psi: S,
+    /// cos ψ.
+    pub c_psi: S,
+    /// sin θ.
+    pub s_theta: S,
+    /// cos θ.
+    pub c_theta: S,
+    /// sin φ.
+    pub s_phi: S,
+    /// cos φ.
+    pub c_phi: S,
 }
 
-/// J_A (eq. 9): ᴮω_P = J_A · [ψ̇, θ̇, φ̇]ᵀ. Its columns are z_B, R_z(ψ)·y and R_z(ψ)R_y(θ)·x.
+impl<S: Real> EulerTrig<S> {
+    /// The sines and cosines of ψ, θ, φ.
+    pub fn new(psi: S, theta: S, phi: S) -> Self {
+        let (s_psi, c_psi) = psi.sin_cos();
+        let (s_theta, c_theta) = theta.sin_cos();
+        let (s_phi, c_phi) = phi.sin_cos();
+        EulerTrig { s_psi, c_psi, s_theta, c_theta, s_phi, c_phi }
+    }
+
+    /// ᴮR_P = R_z(ψ) R_y(θ) R_x(φ) (eq. 4).
+    pub fn rotation(&self) -> Matrix3<S> {
+        let (sps, cps, sth, cth, sph, cph) =
+            (self.s_psi, self.c_psi, self.s_theta, self.c_theta, self.s_phi, self.c_phi);
+        Matrix3::new(
+            cps * cth,
+            cps * sth * sph - sps * cph,
+            cps * sth * cph + sps * sph,
+            sps * cth,
+            sps * sth * sph + cps * cph,
+            sps * sth * cph - cps * sph,
+            -sth,
+            cth * sph,
+            cth * cph,
+        )
+    }
+
+    /// J_A (eq. 9). Its columns are z_B, R_z(ψ)·y and R_z(ψ)R_y(θ)·x.
+    pub fn euler_rate_jacobian(&self) -> Matrix3<S> {
+        let (sps, cps, sth, cth) = (self.s_psi, self.c_psi, self.s_theta, self.c_theta);
+        let (z, o) = (S::zero(), S::one());
+        Matrix3::new(z, -sps, cth * cps, z, cps, cth * sps, o, z, -sth)
+    }
+
+    /// J̇_A at Euler rates ψ̇, θ̇ (analytic).
+    pub fn euler_rate_jacobian_dot(&self, dpsi: S, dtheta: S) -> Matrix3<S> {
+        let (sps, cps, sth, cth) = (self.s_psi, self.c_psi, self.s_theta, self.c_theta);
+        let z = S::zero();
+        Matrix3::new(
+            z,
+            -cps * dpsi,
+            -sth * cps * dtheta - cth * sps * dpsi,
+            z,
+            -sps * dpsi,
+            -sth * sps * dtheta + cth * cps * dpsi,
+            z,
+            z,
+            -cth * dtheta,
+        )
+    }
+
+    /// [ψ̇, θ̇, φ̇] = J_A⁻¹ ω, in closed form (det J_A = −cos θ; the caller keeps θ away from
+    /// ±90°): θ̇ = −sψ ω_x + cψ ω_y, φ̇ = (cψ ω_x + sψ ω_y)/cθ, ψ̇ = ω_z + sθ φ̇.
+    pub fn euler_rates(&self, omega: &Vector3<S>) -> Vector3<S> {
+        let (sps, cps) = (self.s_psi, self.c_psi);
+        let phi_dot = (cps * omega.x + sps * omega.y) / self.c_theta;
+        Vector3::new(omega.z + self.s_theta * phi_dot, cps * omega.y - sps * omega.x, phi_dot)
+    }
+
+    /// The moment M (in {B}) whose Euler-system generalized torque J_Aᵀ M is `m_e`: M = J_A⁻ᵀ m_e
+    /// (the transformation of eq. 79), in closed form.
+    pub fn moment_from_euler_torque(&self, m_e: &Vector3<S>) -> Vector3<S> {
+        let (sps, cps) = (self.s_psi, self.c_psi);
+        // Rows of J_Aᵀ M = m_e: M_z = m_ψ; −sψ M_x + cψ M_y = m_θ; cθ(cψ M_x + sψ M_y) − sθ M_z = m_φ.
+        let q = (m_e.z + self.s_theta * m_e.x) / self.c_theta;
+        Vector3::new(cps * q - sps * m_e.y, sps * q + cps * m_e.y, m_e.x)
+    }
+}
+
+/// ᴮR_P, the rotation of {P} in {B} (eq. 4).
+pub fn rotation<S: Real>(psi: S, theta: S, phi: S) -> Matrix3<S> {
+    EulerTrig::new(psi, theta, phi).rotation()
+}
+
+/// J_A (eq. 9): ᴮω_P = J_A · [ψ̇, θ̇, φ̇]ᵀ.
 pub fn euler_rate_jacobian<S: Real>(psi: S, theta: S) -> Matrix3<S> {
-    let (sps, cps) = psi.sin_cos();
-    let (sth, cth) = theta.sin_cos();
-    let (z, o) = (S::zero(), S::one());
-    Matrix3::new(z, -sps, cth * cps, z, cps, cth * sps, o, z, -sth)
+    EulerTrig::new(psi, theta, S::zero()).euler_rate_jacobian()
 }
 
 /// J̇_A, the time derivative of eq. 9 (analytic).
 pub fn euler_rate_jacobian_dot<S: Real>(psi: S, theta: S, dpsi: S, dtheta: S) -> Matrix3<S> {
-    let (sps, cps) = psi.sin_cos();
-    let (sth, cth) = theta.sin_cos();
-    let z = S::zero();
-    Matrix3::new(
-        z,
-        -cps * dpsi,
-        -sth * cps * dtheta - cth * sps * dpsi,
-        z,
-        -sps * dpsi,
-        -sth * sps * dtheta + cth * cps * dpsi,
-        z,
-        z,
-        -cth * dtheta,
-    )
-}
-
-/// [ψ̇, θ̇, φ̇] = J_A⁻¹ ω, in closed form (det J_A = −cos θ; the caller keeps θ away from ±90°):
-/// θ̇ = −sψ ω_x + cψ ω_y, φ̇ = (cψ ω_x + sψ ω_y)/cθ, ψ̇ = ω_z + sθ φ̇.
-pub fn euler_rates<S: Real>(psi: S, theta: S, omega: &Vector3<S>) -> Vector3<S> {
-    let (sps, cps) = psi.sin_cos();
-    let (sth, cth) = theta.sin_cos();
-    let phi_dot = (cps * omega.x + sps * omega.y) / cth;
-    Vector3::new(omega.z + sth * phi_dot, cps * omega.y - sps * omega.x, phi_dot)
-}
-
-/// The moment M (in {B}) whose Euler-system generalized torque J_Aᵀ M is `m_e`: M = J_A⁻ᵀ m_e
-/// (the transformation of eq. 79), in closed form.
-pub fn moment_from_euler_torque<S: Real>(psi: S, theta: S, m_e: &Vector3<S>) -> Vector3<S> {
-    let (sps, cps) = psi.sin_cos();
-    let (sth, cth) = theta.sin_cos();
-    // Rows of J_Aᵀ M = m_e: M_z = m_ψ; −sψ M_x + cψ M_y = m_θ; cθ(cψ M_x + sψ M_y) − sθ M_z = m_φ.
-    let q = (m_e.z + sth * m_e.x) / cth;
-    Vector3::new(cps * q - sps * m_e.y, sps * q + cps * m_e.y, m_e.x)
+    EulerTrig::new(psi, theta, S::zero()).euler_rate_jacobian_dot(dpsi, dtheta)
 }
 
 /// T = diag(𝟙, J_A) (eq. 23): [ᴮv_P; ᴮω_P] = T · ẋ.

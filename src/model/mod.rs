@@ -30,6 +30,8 @@ pub struct Model {
     pub(crate) p_p_i: [Vector3<f64>; 6],
     /// L, m.
     pub(crate) link_length: f64,
+    /// 1 / r_P, 1/m (the column scale of J_C in the singularity check).
+    pub(crate) inv_platform_radius: f64,
     /// [l_min, l_max], m.
     pub(crate) stroke: [f64; 2],
     /// Home pose [0, 0, z0, 0, 0, 0].
@@ -220,6 +222,7 @@ impl Model {
             b_b_i,
             p_p_i,
             link_length: g.link_length,
+            inv_platform_radius: 1.0 / g.platform_radius,
             stroke: g.stroke,
             home: Vector6::new(0.0, 0.0, home_height, 0.0, 0.0, 0.0),
             platform_mass: spec.platform.mass,

@@ -1,0 +1,73 @@
+//! The hot paths allocate nothing: a counting global allocator (per thread, so the test
+//! harness's own threads do not interfere) watches them.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use nalgebra::Vector6;
+use pardyn::effort::sample_states;
+use pardyn::kinematics::{PoseKinematics, forward_kinematics};
+use pardyn::simulate::{State, rk4_step};
+use pardyn::{
+    Model, Workspace, forward_dynamics, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast,
+};
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+struct Counting;
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+#[test]
+fn hot_paths_do_not_allocate() {
+    let model = Model::rcid();
+    let states = sample_states(&model, 32);
+    let taus: Vec<Vector6<f64>> =
+        states.iter().map(|(x, xd, xdd)| inverse_dynamics_fast(&model, x, xd, xdd, None).unwrap()).collect();
+    let wrench = Vector6::new(1.0, -2.0, 3.0, 0.1, 0.0, -0.1);
+    let mut ws = Workspace::new(&model);
+    let mut sink = 0.0;
+    let n = allocations_in(|| {
+        for ((x, xd, xdd), tau) in states.iter().zip(&taus) {
+            sink += inverse_dynamics_fast(&model, x, xd, xdd, Some(&wrench)).unwrap()[0];
+            sink += forward_dynamics_fast(&model, x, xd, tau, None).unwrap()[0];
+            sink += inverse_dynamics(&model, &mut ws, x, xd, xdd, Some(&wrench)).unwrap().tau[0];
+            sink += forward_dynamics(&model, &mut ws, x, xd, tau, None).unwrap()[0];
+            sink += rk4_step(&model, &State { x: *x, x_dot: *xd }, tau, None, 1e-3).unwrap().x[0];
+            let pk = PoseKinematics::new(&model, x).unwrap();
+            sink += forward_kinematics(&model, &pk.l).unwrap()[0];
+        }
+    });
+    assert!(sink.is_finite());
+    assert_eq!(n, 0, "{n} heap allocations on the hot paths");
+    // The errors of the hot path (an unreachable pose) do not allocate either.
+    let far = Vector6::new(0.06, 0.0, 0.11, 0.0, 0.0, 0.0);
+    let zero = Vector6::zeros();
+    let n = allocations_in(|| {
+        assert!(inverse_dynamics_fast(&model, &far, &zero, &zero, None).is_err());
+    });
+    assert_eq!(n, 0);
+}
