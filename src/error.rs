@@ -104,10 +104,10 @@ pub enum Error {
         condition: f64,
     },
 
-    /// The inertia matrix I_E is numerically singular (forward dynamics).
-    #[error("the inertia matrix I_E is singular (pivot ratio {pivot_ratio:.3e})")]
+    /// The inertia matrix is not numerically positive definite (forward dynamics).
+    #[error("the inertia matrix is not positive definite (Cholesky pivot ratio {pivot_ratio:.3e})")]
     SingularInertia {
-        /// Smallest over largest LU pivot of I_E.
+        /// The failing Cholesky pivot over its diagonal entry.
         pivot_ratio: f64,
     },
 

@@ -1,9 +1,10 @@
 //! Small fixed-size linear algebra generic over [`Real`].
 //!
 //! nalgebra's decompositions require `ComplexField`, which neither an operation-counting scalar
-//! nor a lean scalar trait provides; a 6×6 LU with partial pivoting is a few lines, so it is
-//! written here once, generic, and used for J_E and I_E. Pivots are chosen on the value part
-//! (`value()`), so a dual-number run follows the same path as the `f64` run it differentiates.
+//! nor a lean scalar trait provides; a 6×6 LU with partial pivoting (for J_C) and a Cholesky solve
+//! (for the inertia matrices) are a few lines each, so they are written here once, generic. Branches are
+//! taken on the value part (`value()`), so a dual-number run follows the same path as the `f64`
+//! run it differentiates.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -19,10 +20,13 @@ pub fn skew<S: Real>(a: &Vector3<S>) -> Matrix3<S> {
 /// LU factorization with partial (row) pivoting of a square matrix, P·A = L·U.
 #[derive(Debug, Clone, Copy)]
 pub struct Lu<S: Real, const N: usize> {
-    /// L (unit diagonal, strictly below) and U (on and above the diagonal), in one matrix.
-    lu: SMatrix<S, N, N>,
+    /// Row-major: L (unit diagonal, strictly below) and U (on and above the diagonal), rows in
+    /// pivot order.
+    lu: [[S; N]; N],
     /// Row k of P·A is row `perm[k]` of A.
     perm: [usize; N],
+    /// 1 / u_kk (0 where u_kk = 0), so that solves multiply instead of divide.
+    inv_diag: [S; N],
     /// min |u_kk| / max |u_kk|, a cheap estimate of the reciprocal condition number.
     pivot_ratio: f64,
 }
@@ -30,43 +34,44 @@ pub struct Lu<S: Real, const N: usize> {
 impl<S: Real, const N: usize> Lu<S, N> {
     /// Factorizes `a`. Never fails: an exactly singular matrix gets `pivot_ratio() == 0`, and
     /// callers decide what ratio they accept before solving.
+    #[inline]
     pub fn new(a: &SMatrix<S, N, N>) -> Self {
-        let mut lu = *a;
-        let mut perm = [0usize; N];
-        for (k, p) in perm.iter_mut().enumerate() {
-            *p = k;
-        }
+        let mut lu: [[S; N]; N] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
+        let mut perm: [usize; N] = std::array::from_fn(|k| k);
         let (mut min_pivot, mut max_pivot) = (f64::INFINITY, 0.0f64);
+        let mut inv_diag = [S::zero(); N];
         for k in 0..N {
             let mut p = k;
-            for r in k + 1..N {
-                if lu[(r, k)].value().abs() > lu[(p, k)].value().abs() {
+            let mut best = lu[k][k].value().abs();
+            for (r, row) in lu.iter().enumerate().skip(k + 1) {
+                let m = row[k].value().abs();
+                if m > best {
+                    best = m;
                     p = r;
                 }
             }
             if p != k {
-                lu.swap_rows(p, k);
+                lu.swap(p, k);
                 perm.swap(p, k);
             }
-            let pivot = lu[(k, k)];
-            let mag = pivot.value().abs();
-            min_pivot = min_pivot.min(mag);
-            max_pivot = max_pivot.max(mag);
-            if mag == 0.0 {
+            min_pivot = min_pivot.min(best);
+            max_pivot = max_pivot.max(best);
+            if best == 0.0 {
                 continue;
             }
-            let inv = S::one() / pivot;
-            for r in k + 1..N {
-                let f = lu[(r, k)] * inv;
-                lu[(r, k)] = f;
+            let inv = S::one() / lu[k][k];
+            inv_diag[k] = inv;
+            let pivot_row = lu[k];
+            for row in lu.iter_mut().skip(k + 1) {
+                let f = row[k] * inv;
+                row[k] = f;
                 for c in k + 1..N {
-                    let u = lu[(k, c)];
-                    lu[(r, c)] -= f * u;
+                    row[c] -= f * pivot_row[c];
                 }
             }
         }
         let pivot_ratio = if max_pivot > 0.0 { min_pivot / max_pivot } else { 0.0 };
-        Lu { lu, perm, pivot_ratio }
+        Lu { lu, perm, inv_diag, pivot_ratio }
     }
 
     /// min |u_kk| / max |u_kk| (0 for a singular matrix).
@@ -75,43 +80,45 @@ impl<S: Real, const N: usize> Lu<S, N> {
     }
 
     /// Solves A x = b. The caller has checked `pivot_ratio() > 0`.
+    #[inline]
     pub fn solve(&self, b: &SVector<S, N>) -> SVector<S, N> {
-        let mut x = SVector::<S, N>::from_fn(|k, _| b[self.perm[k]]);
+        let mut x: [S; N] = std::array::from_fn(|k| b[self.perm[k]]);
         for k in 0..N {
+            let row = &self.lu[k];
+            let mut v = x[k];
             for c in 0..k {
-                let l = self.lu[(k, c)];
-                let xc = x[c];
-                x[k] -= l * xc;
+                v -= row[c] * x[c];
             }
+            x[k] = v;
         }
         for k in (0..N).rev() {
+            let row = &self.lu[k];
+            let mut v = x[k];
             for c in k + 1..N {
-                let u = self.lu[(k, c)];
-                let xc = x[c];
-                x[k] -= u * xc;
+                v -= row[c] * x[c];
             }
-            x[k] /= self.lu[(k, k)];
+            x[k] = v * self.inv_diag[k];
         }
-        x
+        SVector::from(x)
     }
 
     /// Solves Aᵀ x = b with the same factorization (Aᵀ = Uᵀ Lᵀ P).
+    #[inline]
     pub fn solve_transpose(&self, b: &SVector<S, N>) -> SVector<S, N> {
-        let mut y = *b;
+        let mut y: [S; N] = std::array::from_fn(|k| b[k]);
         for k in 0..N {
+            let mut v = y[k];
             for c in 0..k {
-                let u = self.lu[(c, k)];
-                let yc = y[c];
-                y[k] -= u * yc;
+                v -= self.lu[c][k] * y[c];
             }
-            y[k] /= self.lu[(k, k)];
+            y[k] = v * self.inv_diag[k];
         }
         for k in (0..N).rev() {
+            let mut v = y[k];
             for c in k + 1..N {
-                let l = self.lu[(c, k)];
-                let yc = y[c];
-                y[k] -= l * yc;
+                v -= self.lu[c][k] * y[c];
             }
+            y[k] = v;
         }
         let mut x = SVector::<S, N>::zeros();
         for k in 0..N {
@@ -122,13 +129,14 @@ impl<S: Real, const N: usize> Lu<S, N> {
 }
 
 /// Solves A x = b for a symmetric positive definite A by Cholesky (A = L Lᵀ), reading only the
-/// lower triangle. Returns `None` when a pivot is not positive relative to the diagonal
-/// (`min_pivot_ratio`: the smallest d_k / a_kk accepted, d_k the k-th Schur-complement pivot).
+/// lower triangle. Fails with the offending ratio d_k / a_kk when a pivot d_k (the k-th
+/// Schur complement) is not above `min_pivot_ratio · a_kk`: A is not (numerically) positive
+/// definite.
 pub fn cholesky_solve<S: Real, const N: usize>(
     a: &SMatrix<S, N, N>,
     b: &SVector<S, N>,
     min_pivot_ratio: f64,
-) -> Option<SVector<S, N>> {
+) -> Result<SVector<S, N>, f64> {
     let mut l = SMatrix::<S, N, N>::zeros();
     for j in 0..N {
         let mut d = a[(j, j)];
@@ -138,7 +146,7 @@ pub fn cholesky_solve<S: Real, const N: usize>(
         // Written to refuse NaN as well as a small or negative pivot.
         let accepted = d.value() > min_pivot_ratio * a[(j, j)].value().abs();
         if !accepted {
-            return None;
+            return Err(d.value() / a[(j, j)].value().abs());
         }
         let ljj = d.sqrt();
         l[(j, j)] = ljj;
@@ -166,7 +174,7 @@ pub fn cholesky_solve<S: Real, const N: usize>(
         }
         y[i] /= l[(i, i)];
     }
-    Some(y)
+    Ok(y)
 }
 
 #[cfg(test)]
@@ -220,7 +228,7 @@ mod tests {
         assert!((a * x - b).amax() < SOLVE_TOLERANCE * 10.0);
         let mut indefinite = a;
         indefinite[(3, 3)] = -1.0;
-        assert!(cholesky_solve(&indefinite, &b, 1e-12).is_none());
+        assert!(cholesky_solve(&indefinite, &b, 1e-12).is_err());
     }
 
     #[test]

@@ -218,7 +218,7 @@ pub fn forward_dynamics_fast<S: Real>(
     }
     let m = twist_space_inertia(model, &pk);
     let u_dot = cholesky_solve(&m, &rhs, INERTIA_SINGULARITY_PIVOT_RATIO)
-        .ok_or(Error::SingularInertia { pivot_ratio: 0.0 })?;
+        .map_err(|pivot_ratio| Error::SingularInertia { pivot_ratio })?;
     // ẍ: v̇ as is; ë = J_A⁻¹ (ω̇ − J̇_A ė).
     let e_ddot = pk.trig.euler_rates(&(tail(&u_dot) - bias));
     Ok(stack(&head(&u_dot), &e_ddot))

@@ -35,13 +35,13 @@ pub use gravity::Gravity;
 
 use crate::error::{Error, Result};
 use crate::kinematics::{self, PoseKinematics, RateKinematics, check_finite};
-use crate::linalg::Lu;
+use crate::linalg::cholesky_solve;
 use crate::model::Model;
 use crate::scalar::Real;
 
-/// Smallest min/max LU-pivot ratio of I_E accepted by the forward dynamics. I_E is symmetric
-/// positive definite wherever J_E is regular (it contains m_A J_Eᵀ J_E), so this only trips on
-/// corrupted input; 10⁻¹² is far below any physical model's ratio (≈ 10⁻² on the RCID).
+/// Smallest Cholesky pivot of I_E (relative to its diagonal entry) accepted by the forward
+/// dynamics. I_E is symmetric positive definite wherever J_E is regular (it contains
+/// m_A J_Eᵀ J_E), so this only trips on corrupted input; 10⁻¹² is far below any physical model's.
 pub const INERTIA_SINGULARITY_PIVOT_RATIO: f64 = 1e-12;
 
 /// The equivalent virtual platform of one body group: its I_E and V_E in the Euler system.
@@ -246,9 +246,6 @@ pub fn forward_dynamics<S: Real>(
     let (pk, eom) = (&ws.pose, &ws.eom);
     let q_w = wrench.map_or_else(Vector6::zeros, |w| wrench_force(pk, w));
     let rhs = pk.j_e.transpose() * tau + q_w - eom.v_e * x_dot - eom.g_e;
-    let lu = Lu::new(&eom.i_e);
-    if lu.pivot_ratio() < INERTIA_SINGULARITY_PIVOT_RATIO {
-        return Err(Error::SingularInertia { pivot_ratio: lu.pivot_ratio() });
-    }
-    Ok(lu.solve(&rhs))
+    cholesky_solve(&eom.i_e, &rhs, INERTIA_SINGULARITY_PIVOT_RATIO)
+        .map_err(|pivot_ratio| Error::SingularInertia { pivot_ratio })
 }

@@ -101,6 +101,7 @@ pub(crate) fn check_finite<S: Real>(field: &'static str, v: &Vector6<S>) -> Resu
 impl<S: Real> PoseKinematics<S> {
     /// Inverse kinematics and Jacobians at pose x, with every check: finite input, Euler
     /// singularity, reachability of each leg, leg singularity, stroke, platform singularity.
+    #[inline]
     pub fn new(model: &Model, x: &Vector6<S>) -> Result<Self> {
         let pk = Self::new_ignoring_stroke(model, x)?;
         pk.check_stroke(model)?;
@@ -109,6 +110,7 @@ impl<S: Real> PoseKinematics<S> {
 
     /// As [`PoseKinematics::new`] without the stroke check (for iterates of forward kinematics,
     /// or for studies beyond the actuators' range).
+    #[inline]
     pub fn new_ignoring_stroke(model: &Model, x: &Vector6<S>) -> Result<Self> {
         check_finite("pose", x)?;
         let trig = orientation::EulerTrig::new(x[3], x[4], x[5]);

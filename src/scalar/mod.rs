@@ -53,27 +53,55 @@ pub trait Real:
     fn sin_cos(self) -> (Self, Self);
 }
 
-impl<T> Real for T
-where
-    T: DualNum<Primitive = f64> + nalgebra::Scalar + Copy,
-{
+/// `f64` directly through std (so the production path needs no cross-crate inlining).
+impl Real for f64 {
     #[inline(always)]
     fn constant(value: f64) -> Self {
-        T::from(value)
+        value
     }
     #[inline(always)]
     fn value(&self) -> f64 {
-        num_dual::DualStruct::re(self)
+        *self
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        DualNum::sqrt(&self)
+        f64::sqrt(self)
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        DualNum::sin_cos(&self)
+        f64::sin_cos(self)
     }
 }
+
+/// The dual numbers of num-dual used by pardyn, over any inner dual number on `f64`.
+macro_rules! real_for_dual {
+    ($($ty:ty => [$($gen:tt)*]),* $(,)?) => {$(
+        impl<$($gen)*> Real for $ty {
+            #[inline(always)]
+            fn constant(value: f64) -> Self {
+                <$ty>::from(value)
+            }
+            #[inline(always)]
+            fn value(&self) -> f64 {
+                num_dual::DualStruct::re(self)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                DualNum::sqrt(&self)
+            }
+            #[inline(always)]
+            fn sin_cos(self) -> (Self, Self) {
+                DualNum::sin_cos(&self)
+            }
+        }
+    )*};
+}
+
+real_for_dual!(
+    num_dual::Dual<T> => [T: DualNum<Primitive = f64> + nalgebra::Scalar + Copy],
+    num_dual::Dual2Vec<T, nalgebra::Const<N>> => [T: DualNum<Primitive = f64> + nalgebra::Scalar + Copy, const N: usize],
+    num_dual::DualVec<T, nalgebra::Const<N>> => [T: DualNum<Primitive = f64> + nalgebra::Scalar + Copy, const N: usize],
+);
 
 #[cfg(test)]
 mod tests {
