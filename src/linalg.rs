@@ -108,15 +108,15 @@ impl<S: Real, const N: usize> Lu<S, N> {
         let mut y: [S; N] = std::array::from_fn(|k| b[k]);
         for k in 0..N {
             let mut v = y[k];
-            for c in 0..k {
-                v -= self.lu[c][k] * y[c];
+            for (row, yc) in self.lu[..k].iter().zip(&y[..k]) {
+                v -= row[k] * *yc;
             }
             y[k] = v * self.inv_diag[k];
         }
         for k in (0..N).rev() {
             let mut v = y[k];
-            for c in k + 1..N {
-                v -= self.lu[c][k] * y[c];
+            for (row, yc) in self.lu[k + 1..].iter().zip(&y[k + 1..]) {
+                v -= row[k] * *yc;
             }
             y[k] = v;
         }
