@@ -30,6 +30,8 @@ enum Command {
     ForwardDynamics(cli::forward_dynamics::ForwardDynamicsArgs),
     /// Operation counts: the paper's Table 2 next to pardyn's measured counts.
     Ops(cli::ops::OpsArgs),
+    /// Time the main calls on this machine (ns per call) and the batch throughput.
+    Bench(cli::bench::BenchArgs),
 }
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
@@ -40,6 +42,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::InverseDynamics(a) => cli::inverse_dynamics::run(a),
         Command::ForwardDynamics(a) => cli::forward_dynamics::run(a),
         Command::Ops(a) => cli::ops::run(a),
+        Command::Bench(a) => cli::bench::run(a),
     }
 }
 

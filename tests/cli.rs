@@ -358,3 +358,15 @@ fn ops_prints_table_2_beside_the_measured_counts() {
     let executed = pardyn().args(["ops", "--executed"]).assert().success().get_output().stdout.clone();
     assert_ne!(executed, text.as_bytes(), "--executed counts differ from the non-trivial ones");
 }
+
+#[test]
+fn bench_prints_a_table_of_timings() {
+    let out = pardyn().args(["bench", "--seconds", "0.01"]).assert().success().get_output().stdout.clone();
+    let text = String::from_utf8(out).unwrap();
+    for row in ["inverse dynamics, fast path", "forward dynamics, fast path", "RK4 step", "million states/s"]
+    {
+        assert!(text.contains(row), "missing {row}:\n{text}");
+    }
+    assert!(!text.contains("NaN") && !text.contains("inf"));
+    pardyn().args(["bench", "--seconds", "-1"]).assert().failure();
+}

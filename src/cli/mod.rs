@@ -1,5 +1,6 @@
 //! The command-line program: a thin layer over the library, one module per subcommand.
 
+pub mod bench;
 pub mod forward_dynamics;
 pub mod forward_kinematics;
 pub mod inverse_dynamics;
