@@ -31,21 +31,23 @@ pub struct BenchArgs {
     seconds: f64,
 }
 
-/// Median ns per call of `f` over 5 rounds of about `seconds / 5` each.
+/// Median ns per call of `f` over 5 rounds of about `seconds / 5` each (at least one call each).
 fn time_per_call(seconds: f64, mut f: impl FnMut(usize)) -> f64 {
-    // Calibrate the number of calls per round.
-    let mut calls = 16usize;
-    loop {
+    // Calibrate: double the calls until a batch takes a tenth of a round.
+    let round = seconds / 5.0;
+    let mut calls = 1usize;
+    let per_call = loop {
         let t = Instant::now();
         for i in 0..calls {
             f(i);
         }
-        if t.elapsed().as_secs_f64() > seconds / 50.0 || calls > 1 << 28 {
-            break;
+        let elapsed = t.elapsed().as_secs_f64();
+        if elapsed > round / 10.0 || calls >= 1 << 28 {
+            break elapsed / calls as f64;
         }
         calls *= 2;
-    }
-    let per_round = calls * 10;
+    };
+    let per_round = ((round / per_call.max(1e-12)) as usize).max(1);
     let mut rounds: Vec<f64> = (0..5)
         .map(|_| {
             let t = Instant::now();
