@@ -63,6 +63,7 @@ pub mod model;
 pub mod number;
 pub mod scalar;
 pub mod simulate;
+pub mod trajectory;
 
 pub use dynamics::{
     ActuatorForces, EquationOfMotion, Workspace, equation_of_motion, forward_dynamics, forward_dynamics_fast,

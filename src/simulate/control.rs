@@ -1,0 +1,139 @@
+//! Controllers run in the simulation loop at the control rate, with a zero-order hold.
+
+use nalgebra::{Vector3, Vector6};
+
+use super::integrators::State;
+use crate::dynamics::inverse_dynamics_fast;
+use crate::error::Result;
+use crate::kinematics::PoseKinematics;
+use crate::model::Model;
+use crate::trajectory::Sample;
+
+/// What a controller sees at a control tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Measurement<'a> {
+    /// Time, s.
+    pub t: f64,
+    /// Measured pose and rate.
+    pub state: &'a State,
+    /// The reference at this time.
+    pub reference: &'a Sample,
+    /// Wrench the environment applies to the platform ([F; M] in {B} at P), as the platform's
+    /// force/torque sensor measures it.
+    pub wrench: &'a Vector6<f64>,
+}
+
+/// A control law: actuator forces from a measurement.
+pub trait Controller: Send {
+    /// Short name for reports.
+    fn name(&self) -> &'static str;
+    /// τ (N) at this tick.
+    fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>>;
+}
+
+/// Replays the inverse dynamics of the reference, open loop (no feedback).
+#[derive(Debug, Clone)]
+pub struct Feedforward {
+    /// The controller's model.
+    pub model: Model,
+}
+
+impl Controller for Feedforward {
+    fn name(&self) -> &'static str {
+        "feedforward"
+    }
+    fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
+        let r = m.reference;
+        inverse_dynamics_fast(&self.model, &r.x, &r.x_dot, &r.x_ddot, None)
+    }
+}
+
+/// Computed-torque control in the task space:
+/// ẍ_c = ẍ_r + K_d (ẋ_r − ẋ) + K_p (x_r − x), τ = ID(x, ẋ, ẍ_c, w_measured).
+/// With a perfect model every pose coordinate's error obeys ë + k_d ė + k_p e = 0.
+#[derive(Debug, Clone)]
+pub struct ComputedTorque {
+    /// The controller's model.
+    pub model: Model,
+    /// K_p per pose coordinate, 1/s².
+    pub kp: Vector6<f64>,
+    /// K_d per pose coordinate, 1/s.
+    pub kd: Vector6<f64>,
+}
+
+impl Controller for ComputedTorque {
+    fn name(&self) -> &'static str {
+        "computed-torque"
+    }
+    fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
+        let (s, r) = (m.state, m.reference);
+        let acc =
+            r.x_ddot + self.kd.component_mul(&(r.x_dot - s.x_dot)) + self.kp.component_mul(&(r.x - s.x));
+        inverse_dynamics_fast(&self.model, &s.x, &s.x_dot, &acc, Some(m.wrench))
+    }
+}
+
+/// PD control of each actuator about the reference's actuator positions, with gravity
+/// compensation from the controller's model: τ = K_p (l_r − l) + K_d (l̇_r − l̇) + τ_g(x).
+#[derive(Debug, Clone)]
+pub struct ActuatorPd {
+    /// The controller's model.
+    pub model: Model,
+    /// Stiffness, N/m.
+    pub kp: f64,
+    /// Damping, N·s/m.
+    pub kd: f64,
+}
+
+impl Controller for ActuatorPd {
+    fn name(&self) -> &'static str {
+        "actuator-pd"
+    }
+    fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
+        let (s, r) = (m.state, m.reference);
+        let pk_ref = PoseKinematics::new(&self.model, &r.x)?;
+        let pk = PoseKinematics::new(&self.model, &s.x)?;
+        let (l_r, l_dot_r) = (pk_ref.l, pk_ref.j_e * r.x_dot);
+        let (l, l_dot) = (pk.l, pk.j_e * s.x_dot);
+        let zero = Vector6::zeros();
+        let gravity = inverse_dynamics_fast(&self.model, &s.x, &zero, &zero, None)?;
+        Ok((l_r - l) * self.kp + (l_dot_r - l_dot) * self.kd + gravity)
+    }
+}
+
+/// Impedance control of the platform: the closed loop behaves as
+/// M_d ë + D_d ė + K_d e = Tᵀ w (e = x − x_r, w the measured wrench), by
+/// ẍ_c = ẍ_r + M_d⁻¹ (Tᵀ w − D_d ė − K_d e) and τ = ID(x, ẋ, ẍ_c, w). At rest against an
+/// environment, K_d e = Tᵀ w: the contact force is set by the stiffness and the commanded
+/// penetration.
+#[derive(Debug, Clone)]
+pub struct Impedance {
+    /// The controller's model.
+    pub model: Model,
+    /// Desired apparent inertia per pose coordinate (kg, or kg·m² for angles).
+    pub mass: Vector6<f64>,
+    /// Desired damping per coordinate (N·s/m, N·m·s/rad).
+    pub damping: Vector6<f64>,
+    /// Desired stiffness per coordinate (N/m, N·m/rad).
+    pub stiffness: Vector6<f64>,
+}
+
+impl Controller for Impedance {
+    fn name(&self) -> &'static str {
+        "impedance"
+    }
+    fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
+        let (s, r, w) = (m.state, m.reference, m.wrench);
+        let trig = crate::kinematics::orientation::EulerTrig::new(s.x[3], s.x[4], s.x[5]);
+        // Tᵀ w = [F; J_Aᵀ M]
+        let j_a = trig.euler_rate_jacobian();
+        let moment = j_a.tr_mul(&Vector3::new(w[3], w[4], w[5]));
+        let f_ext = Vector6::new(w[0], w[1], w[2], moment.x, moment.y, moment.z);
+        let e = s.x - r.x;
+        let e_dot = s.x_dot - r.x_dot;
+        let acc = r.x_ddot
+            + (f_ext - self.damping.component_mul(&e_dot) - self.stiffness.component_mul(&e))
+                .component_div(&self.mass);
+        inverse_dynamics_fast(&self.model, &s.x, &s.x_dot, &acc, Some(w))
+    }
+}

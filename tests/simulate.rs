@@ -1,0 +1,294 @@
+//! Simulation: conservation, open-loop replay, closed-loop convergence, impedance contact, stops.
+
+mod common;
+
+use common::*;
+use nalgebra::{Vector3, Vector6};
+use pardyn::model::ModelSpec;
+use pardyn::simulate::{
+    ComputedTorque, Config, Controller, Feedforward, FreeSpace, Impedance, Integrator, Measurement, State,
+    Stop, Tolerances, Wall, simulate,
+};
+use pardyn::trajectory::{Circle, Trajectory, Waypoints, check_reachable, workspace_tour};
+use pardyn::{Error, Model, lagrange};
+
+struct Zero;
+impl Controller for Zero {
+    fn name(&self) -> &'static str {
+        "zero"
+    }
+    fn control(&mut self, _: &Measurement) -> pardyn::Result<Vector6<f64>> {
+        Ok(Vector6::zeros())
+    }
+}
+
+fn weightless(spec: ModelSpec) -> Model {
+    let mut spec = spec;
+    spec.environment.gravity = [0.0, 0.0, 0.0];
+    Model::from_spec(&spec).unwrap()
+}
+
+fn energy(model: &Model, s: &State) -> f64 {
+    let e = lagrange::energies(model, &s.x, &s.x_dot).unwrap();
+    e.kinetic + e.potential
+}
+
+fn hold(x: Vector6<f64>, duration: f64) -> Waypoints {
+    Waypoints::new(vec![(0.0, x), (duration, x)]).unwrap()
+}
+
+/// Energy drift with τ = 0 and no gravity over 0.2 s from a coasting state (kinetic energy
+/// ~1e-3 J). RK4 at 0.1 ms has a local error ~ (ω h)⁵ with ω ≲ 50 rad/s: drift ≲ 1e-9 relative
+/// (2e-12 observed); Dopri5 at rtol 1e-10 keeps it at its tolerance (≲ 1e-10 observed).
+const RK4_ENERGY_DRIFT: f64 = 1e-9;
+const DOPRI_ENERGY_DRIFT: f64 = 1e-8;
+
+#[test]
+fn free_motion_without_gravity_conserves_energy() {
+    for (name, spec) in [("rcid", ModelSpec::default()), ("other", other_spec())] {
+        let model = weightless(spec);
+        let x0 = model.home_pose() + Vector6::new(0.002, -0.001, 0.001, 0.05, -0.03, 0.02);
+        let start = State { x: x0, x_dot: Vector6::new(0.02, 0.01, -0.015, 0.3, -0.2, 0.25) };
+        let e0 = energy(&model, &start);
+        for (integrator, bound) in [
+            (Integrator::Rk4 { step: 1e-4 }, RK4_ENERGY_DRIFT),
+            (Integrator::Dopri5(Tolerances { relative: 1e-10, absolute: 1e-13 }), DOPRI_ENERGY_DRIFT),
+        ] {
+            let cfg = Config { duration: 0.2, control_period: 1e-3, integrator, force_limit: None };
+            let out = simulate(&model, &hold(x0, 0.2), &mut Zero, &FreeSpace, start, &cfg, &mut |_| {});
+            assert!(out.stop.is_none(), "{name}: {:?}", out.stop);
+            let drift =
+                out.records.iter().map(|r| (energy(&model, &r.state) - e0).abs() / e0).fold(0.0, f64::max);
+            assert!(drift < bound, "{name} {integrator:?}: relative energy drift {drift:e}");
+            // The platform really moved.
+            assert!((out.records.last().unwrap().state.x - x0).amax() > 1e-3);
+        }
+    }
+}
+
+/// Forces replayed open loop from the inverse dynamics track the trajectory over a 0.2 s horizon,
+/// limited by the zero-order hold only: its error is first order in the hold period and the
+/// instability amplifies it by about e^{0.2/0.08} ≈ 12. Observed: 2.4e-6 m at a 0.1 ms hold on
+/// the RCID. The bound is set from that at 0.1 ms, and halving the hold must halve the error.
+const REPLAY_POSITION_TOLERANCE: f64 = 5e-6;
+
+fn replay_error(model: &Model, hold_period: f64) -> f64 {
+    let circle =
+        Circle { centre: model.home_pose(), radius: 0.008, frequency: 1.0, duration: 0.4, ramp: 0.1 };
+    let s0 = circle.sample(0.0);
+    let cfg = Config {
+        duration: 0.2,
+        control_period: hold_period,
+        integrator: Integrator::Rk4 { step: hold_period },
+        force_limit: None,
+    };
+    let mut ff = Feedforward { model: model.clone() };
+    let out =
+        simulate(model, &circle, &mut ff, &FreeSpace, State { x: s0.x, x_dot: s0.x_dot }, &cfg, &mut |_| {});
+    assert!(out.stop.is_none());
+    let end = out.records.last().unwrap();
+    assert!((end.reference.x - s0.x).amax() > 1e-3, "the circle moved the platform");
+    out.records.iter().map(|r| (r.state.x - r.reference.x).fixed_rows::<3>(0).amax()).fold(0.0, f64::max)
+}
+
+#[test]
+fn replayed_inverse_dynamics_forces_follow_the_trajectory() {
+    for (name, model) in models() {
+        let coarse = replay_error(&model, 1e-4);
+        assert!(coarse < REPLAY_POSITION_TOLERANCE, "{name}: open-loop replay error {coarse:e} m");
+        let fine = replay_error(&model, 5e-5);
+        let order = coarse / fine;
+        assert!(
+            (1.7..2.3).contains(&order),
+            "{name}: error ratio {order} for half the hold (first order expected)"
+        );
+    }
+}
+
+/// With the exact model every coordinate's error obeys ë + 2ω ė + ω² e = 0, so from e(0) = e₀,
+/// ė(0) = 0: e(t) = e₀ (1 + ωt) e^{−ωt}. The zero-order hold at 1 kHz perturbs this by
+/// ~ ωΔt/2 = 1 % of the initial error at most.
+const CT_ANALYTIC_TOLERANCE: f64 = 0.02;
+
+#[test]
+fn computed_torque_converges_like_the_linear_closed_loop() {
+    let model = rcid();
+    let omega = 20.0;
+    let e0 = Vector6::new(0.002, -0.0015, 0.001, 0.02, -0.015, 0.01);
+    let target = model.home_pose();
+    let mut ct = ComputedTorque {
+        model: model.clone(),
+        kp: Vector6::repeat(omega * omega),
+        kd: Vector6::repeat(2.0 * omega),
+    };
+    let cfg = Config {
+        duration: 0.6,
+        control_period: 1e-3,
+        integrator: Integrator::Rk4 { step: 2.5e-4 },
+        force_limit: None,
+    };
+    let start = State { x: target + e0, x_dot: Vector6::zeros() };
+    let out = simulate(&model, &hold(target, 0.6), &mut ct, &FreeSpace, start, &cfg, &mut |_| {});
+    assert!(out.stop.is_none(), "{:?}", out.stop);
+    for r in out.records.iter().step_by(50) {
+        let expected = e0 * ((1.0 + omega * r.t) * (-omega * r.t).exp());
+        let err = r.state.x - target;
+        let d = (err - expected).amax() / e0.amax();
+        assert!(d < CT_ANALYTIC_TOLERANCE, "t = {}: error {err} vs {expected}", r.t);
+    }
+    let last = out.records.last().unwrap();
+    assert!((last.state.x - target).amax() < 1e-3 * e0.amax());
+}
+
+/// Steady contact force against a wall of stiffness k_w with the impedance stiffness K_d and a
+/// commanded penetration p: K_d (p − δ) = k_w δ, so F = k_w K_d p / (k_w + K_d). After 1.5 s
+/// (time constants ≤ 0.1 s) the transient has decayed below 0.1 %; 0.5 % bounds the rest
+/// (the hold and the wall's damping of the last oscillation); < 1e-4 observed.
+const IMPEDANCE_FORCE_RELATIVE: f64 = 5e-3;
+
+#[test]
+fn impedance_control_reaches_the_expected_contact_force() {
+    for (name, model) in models() {
+        let home = model.home_pose();
+        // A ceiling 3 mm above the platform centre at home, pushing down on contact.
+        let wall = Wall {
+            point: Vector3::new(0.0, 0.0, home[2] + 0.003),
+            normal: Vector3::new(0.0, 0.0, -1.0),
+            stiffness: 2.0e4,
+            damping: 20.0,
+        };
+        let (k_d, p) = (1500.0, 0.002);
+        let mut commanded = home;
+        commanded[2] += 0.003 + p;
+        let mut imp = Impedance {
+            model: model.clone(),
+            mass: Vector6::new(2.0, 2.0, 2.0, 0.01, 0.01, 0.01),
+            damping: Vector6::new(80.0, 80.0, 110.0, 0.5, 0.5, 0.5),
+            stiffness: Vector6::new(k_d, k_d, k_d, 10.0, 10.0, 10.0),
+        };
+        let cfg = Config {
+            duration: 1.5,
+            control_period: 1e-3,
+            integrator: Integrator::Rk4 { step: 2.5e-4 },
+            force_limit: None,
+        };
+        let out = simulate(
+            &model,
+            &hold(commanded, 1.5),
+            &mut imp,
+            &wall,
+            State { x: home, x_dot: Vector6::zeros() },
+            &cfg,
+            &mut |_| {},
+        );
+        assert!(out.stop.is_none(), "{name}: {:?}", out.stop);
+        let expected = wall.stiffness * k_d * p / (wall.stiffness + k_d);
+        let force = -out.records.last().unwrap().wrench[2];
+        assert!(
+            (force - expected).abs() < IMPEDANCE_FORCE_RELATIVE * expected,
+            "{name}: {force} N vs {expected} N"
+        );
+    }
+}
+
+#[test]
+fn an_end_stop_stops_the_run_and_keeps_what_was_computed() {
+    // No forces under gravity: the platform falls until an actuator reaches l = 0.
+    let model = rcid();
+    let cfg = Config {
+        duration: 2.0,
+        control_period: 1e-3,
+        integrator: Integrator::Rk4 { step: 1e-3 },
+        force_limit: None,
+    };
+    let start = State { x: model.home_pose(), x_dot: Vector6::zeros() };
+    let out =
+        simulate(&model, &hold(model.home_pose(), 2.0), &mut Zero, &FreeSpace, start, &cfg, &mut |_| {});
+    match &out.stop {
+        Some(Stop::Plant { time, error: Error::OutsideStroke { leg, .. } }) => {
+            assert!((1..=6).contains(leg));
+            // Free fall over 35 mm takes about sqrt(2 · 0.035 / 9.81) ≈ 85 ms (the links add inertia).
+            assert!(*time > 0.05 && *time < 0.5, "stopped at {time}");
+            assert!(out.records.len() > 50 && out.records.last().unwrap().t <= *time);
+        }
+        other => panic!("expected an end-stop, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_saturated_actuator_stops_the_run() {
+    let model = rcid();
+    let mut ct =
+        ComputedTorque { model: model.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
+    let cfg = Config {
+        duration: 0.5,
+        control_period: 1e-3,
+        integrator: Integrator::Rk4 { step: 1e-3 },
+        force_limit: Some(1.0),
+    };
+    let start = State { x: model.home_pose(), x_dot: Vector6::zeros() };
+    let out = simulate(&model, &hold(model.home_pose(), 0.5), &mut ct, &FreeSpace, start, &cfg, &mut |_| {});
+    // Holding the platform needs 2.943 N per actuator, above the 1 N limit.
+    match out.stop {
+        Some(Stop::Saturation { time, force, limit, .. }) => {
+            assert_eq!(time, 0.0);
+            assert!((force - 2.943).abs() < 1e-9 && limit == 1.0);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_trajectory_outside_the_workspace_is_rejected_with_its_time_and_leg() {
+    let model = rcid();
+    assert!(check_reachable(&model, &workspace_tour(&model, 0.4), 1e-3).is_ok());
+    let mut far = model.home_pose();
+    far[2] += 0.05;
+    let bad = Waypoints::evenly(&[model.home_pose(), far], 1.0).unwrap();
+    let e = check_reachable(&model, &bad, 1e-3).unwrap_err();
+    assert!(e.time > 0.0 && e.time < 1.0);
+    assert!(matches!(e.error, Error::OutsideStroke { .. }), "{e}");
+}
+
+/// The trajectories' velocities and accelerations are the derivatives of their poses (central
+/// differences with h = 1e-5 s: error ~ h² x''' ≈ 1e-8 relative to the motion's scale).
+const TRAJECTORY_FD_RELATIVE: f64 = 1e-6;
+
+#[test]
+fn trajectory_derivatives_are_exact() {
+    let model = rcid();
+    let home = model.home_pose();
+    let trajectories: Vec<Box<dyn Trajectory>> = vec![
+        Box::new(workspace_tour(&model, 0.4)),
+        Box::new(Circle { centre: home, radius: 0.01, frequency: 0.5, duration: 4.0, ramp: 0.5 }),
+        Box::new(pardyn::trajectory::Oscillation {
+            centre: home,
+            axis: Vector3::new(1.0, 1.0, 0.3),
+            amplitude: 15f64.to_radians(),
+            frequency: 0.5,
+            duration: 4.0,
+        }),
+    ];
+    let h = 1e-5;
+    for traj in &trajectories {
+        // Off the waypoints' knots, where the jerk of a minimum-jerk move jumps.
+        for k in 0..200 {
+            let t = traj.duration() * (k as f64 + 0.5) / 200.0;
+            let (a, b, s) = (traj.sample(t - h), traj.sample(t + h), traj.sample(t));
+            let v_fd = (b.x - a.x) / (2.0 * h);
+            let a_fd = (b.x_dot - a.x_dot) / (2.0 * h);
+            let scale_v = s.x_dot.amax().max(1e-2);
+            let scale_a = s.x_ddot.amax().max(1e-1);
+            assert!(
+                (v_fd - s.x_dot).amax() < TRAJECTORY_FD_RELATIVE * scale_v,
+                "t = {t}: {v_fd} vs {}",
+                s.x_dot
+            );
+            assert!(
+                (a_fd - s.x_ddot).amax() < TRAJECTORY_FD_RELATIVE * scale_a,
+                "t = {t}: {a_fd} vs {}",
+                s.x_ddot
+            );
+        }
+    }
+}
