@@ -142,10 +142,9 @@ pub fn simulate(
                 Err(error) => break 'run Some(Stop::Controller { time: t, error }),
             };
             records.push(Record { t, state, reference, tau, l: pk.l, l_dot: pk.j_e * state.x_dot, wrench });
-            if let Some(limit) = config.force_limit {
-                if let Some(i) = (0..6).find(|&i| tau[i].abs() > limit) {
-                    break 'run Some(Stop::Saturation { time: t, actuator: i + 1, force: tau[i], limit });
-                }
+            let limit = config.force_limit.unwrap_or(f64::INFINITY);
+            if let Some(i) = (0..6).find(|&i| tau[i].abs() > limit) {
+                break 'run Some(Stop::Saturation { time: t, actuator: i + 1, force: tau[i], limit });
             }
             progress(t);
             if k == ticks {

@@ -73,7 +73,7 @@ impl Waypoints {
             return Err(format!("the first waypoint must be at t = 0, got {}", knots[0].0));
         }
         for w in knots.windows(2) {
-            if !(w[1].0 > w[0].0) {
+            if w[1].0 <= w[0].0 || w[1].0.is_nan() {
                 return Err(format!("waypoint times must increase: {} then {}", w[0].0, w[1].0));
             }
         }

@@ -4,6 +4,9 @@ use nalgebra::Vector6;
 
 use super::{Sample, Trajectory};
 
+/// Rates and accelerations of every row of a table.
+pub type Derivatives = (Vec<Vector6<f64>>, Vec<Vector6<f64>>);
+
 /// Interpolation of tabulated poses: with rates and accelerations given, piecewise quintic
 /// Hermite (matches x, ẋ, ẍ at every row, C² overall); with poses only, a natural cubic spline
 /// per coordinate (C², zero ẍ at both ends). Derivatives are those of the interpolant, exact.
@@ -22,7 +25,7 @@ impl Table {
     pub fn new(
         t: Vec<f64>,
         x: Vec<Vector6<f64>>,
-        derivatives: Option<(Vec<Vector6<f64>>, Vec<Vector6<f64>>)>,
+        derivatives: Option<Derivatives>,
     ) -> Result<Self, String> {
         if t.len() < 2 || x.len() != t.len() {
             return Err(format!(
@@ -33,7 +36,7 @@ impl Table {
         if t[0] != 0.0 {
             return Err(format!("the trajectory must start at t = 0, got t = {}", t[0]));
         }
-        if let Some(k) = (1..t.len()).find(|&k| !(t[k] > t[k - 1])) {
+        if let Some(k) = (1..t.len()).find(|&k| t[k] <= t[k - 1] || t[k].is_nan()) {
             return Err(format!(
                 "times must increase: row {} has t = {} after t = {}",
                 k + 1,
