@@ -18,6 +18,11 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The main job: plan the workspace tour, its inverse dynamics, simulate computed-torque and
+    /// PD control, and write a results folder with CSV, plots and a summary.
+    Demo(cli::demo::DemoArgs),
+    /// Simulate the manipulator under a controller along a trajectory (the general demo).
+    Simulate(Box<cli::simulate::SimulateArgs>),
     /// Print a model file (the built-in RCID, or the validated --model): a template to edit.
     Model(cli::model::ModelArgs),
     /// Pose x,y,z,psi,theta,phi → actuator positions l1..l6.
@@ -36,6 +41,8 @@ enum Command {
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
     match &cli.command {
+        Command::Demo(a) => cli::demo::run(a),
+        Command::Simulate(a) => cli::simulate::run(a),
         Command::Model(a) => cli::model::run(a),
         Command::InverseKinematics(a) => cli::inverse_kinematics::run(a),
         Command::ForwardKinematics(a) => cli::forward_kinematics::run(a),

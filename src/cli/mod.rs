@@ -1,12 +1,16 @@
 //! The command-line program: a thin layer over the library, one module per subcommand.
 
 pub mod bench;
+pub mod demo;
 pub mod forward_dynamics;
 pub mod forward_kinematics;
 pub mod inverse_dynamics;
 pub mod inverse_kinematics;
 pub mod model;
 pub mod ops;
+pub mod plots;
+pub mod run;
+pub mod simulate;
 pub mod table;
 
 use std::fs::File;

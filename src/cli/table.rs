@@ -55,7 +55,7 @@ impl Row<'_> {
     }
 }
 
-fn parse_field(text: &str, line: u64, column: &str) -> Result<f64> {
+pub fn parse_field(text: &str, line: u64, column: &str) -> Result<f64> {
     let t = text.trim();
     if t.is_empty() {
         bail!("line {line}, column `{column}`: empty value");

@@ -22,11 +22,7 @@ pub struct Table {
 
 impl Table {
     /// A table from its rows. `derivatives`, if given, holds ẋ and ẍ of every row.
-    pub fn new(
-        t: Vec<f64>,
-        x: Vec<Vector6<f64>>,
-        derivatives: Option<Derivatives>,
-    ) -> Result<Self, String> {
+    pub fn new(t: Vec<f64>, x: Vec<Vector6<f64>>, derivatives: Option<Derivatives>) -> Result<Self, String> {
         if t.len() < 2 || x.len() != t.len() {
             return Err(format!(
                 "a trajectory table needs at least two rows of t and pose (got {})",

@@ -1,0 +1,107 @@
+//! `pardyn demo`: the main job on the built-in RCID. Plans the workspace tour, computes its
+//! actuator forces by inverse dynamics, simulates the manipulator under computed-torque control
+//! and under the actuator-space PD baseline, and writes a results folder with the time
+//! histories (CSV), plots (PNG and SVG) and a summary.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Result, anyhow};
+use clap::Args;
+use nalgebra::Vector6;
+
+use pardyn::Model;
+use pardyn::simulate::{ActuatorPd, ComputedTorque, Config, FreeSpace, Integrator, State};
+use pardyn::trajectory::{Trajectory, check_reachable, workspace_tour};
+
+use super::run::{
+    metrics, plan, plot_planned_forces, plot_runs, results_dir, run_simulation, summary_of, write_records,
+    write_text,
+};
+
+/// Arguments of `pardyn demo`.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Folder for the results (created if needed).
+    #[arg(long, default_value = "pardyn-demo")]
+    output_dir: PathBuf,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// Seconds per move of the tour (each of the 24 moves, rest to rest).
+const MOVE_TIME: f64 = 0.4;
+/// Control period, s (1 kHz).
+const CONTROL_PERIOD: f64 = 1e-3;
+/// Integration step, s.
+const STEP: f64 = 2.5e-4;
+
+/// Runs the subcommand.
+pub fn run(args: &DemoArgs) -> Result<()> {
+    let start = Instant::now();
+    let model = Model::rcid();
+    let dir = results_dir(&args.output_dir)?;
+    let tour = workspace_tour(&model, MOVE_TIME);
+    check_reachable(&model, &tour, CONTROL_PERIOD).map_err(|e| anyhow!("{e}"))?;
+    let planned = plan(&model, &tour, CONTROL_PERIOD, &dir.join("planned_forces.csv"))?;
+    plot_planned_forces(&dir, &planned)?;
+
+    let s0 = tour.sample(0.0);
+    let initial = State { x: s0.x, x_dot: s0.x_dot };
+    let config = Config {
+        duration: tour.duration(),
+        control_period: CONTROL_PERIOD,
+        integrator: Integrator::Rk4 { step: STEP },
+        force_limit: None,
+    };
+    // Critically damped task-space poles at 20 rad/s.
+    let mut ct =
+        ComputedTorque { model: model.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
+    // Each actuator's PD about its planned position (about 60 rad/s with ~0.3 kg per actuator).
+    let mut pd = ActuatorPd { model: model.clone(), kp: 3000.0, kd: 60.0 };
+    let (ct_out, ct_wall) =
+        run_simulation("computed torque", &model, &tour, &mut ct, &FreeSpace, initial, &config, args.quiet);
+    let (pd_out, pd_wall) =
+        run_simulation("actuator PD", &model, &tour, &mut pd, &FreeSpace, initial, &config, args.quiet);
+    write_records(&dir.join("simulation_computed_torque.csv"), &ct_out)?;
+    write_records(&dir.join("simulation_actuator_pd.csv"), &pd_out)?;
+    plot_runs(&dir, &[("computed torque", &ct_out), ("actuator PD", &pd_out)], &model)?;
+
+    let planned_peak =
+        planned.forces.iter().fold(Vector6::<f64>::zeros(), |p, f| p.zip_map(&f.tau, |a, b| a.max(b.abs())));
+    let mut text = format!(
+        "pardyn demo: workspace tour of the RCID ({} moves of {MOVE_TIME} s, {:.1} s: +-10 mm along x, y, z and +-15 deg about x, y, z)\n\
+         control at {:.0} Hz, RK4 step {:.2} ms; results in {}\n\n",
+        24,
+        tour.duration(),
+        1.0 / CONTROL_PERIOD,
+        STEP * 1e3,
+        dir.display()
+    );
+    text += &format!(
+        "planned (inverse dynamics): peak |tau| per actuator (N): {}\n\n",
+        planned_peak.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", ")
+    );
+    text += &summary_of(
+        "computed torque (Kp 400 1/s^2, Kd 40 1/s)",
+        &ct_out,
+        &metrics(&ct_out, CONTROL_PERIOD),
+        ct_wall,
+    );
+    text += &summary_of(
+        "actuator PD + gravity compensation (Kp 3000 N/m, Kd 60 N s/m)",
+        &pd_out,
+        &metrics(&pd_out, CONTROL_PERIOD),
+        pd_wall,
+    );
+    text += &format!(
+        "\nfiles: planned_forces.csv, simulation_computed_torque.csv, simulation_actuator_pd.csv, summary.txt,\n\
+         plots (png and svg): pose, tracking_error, actuator_forces, actuator_forces_inertial, actuator_positions\n\
+         total wall time {:.2} s\n",
+        start.elapsed().as_secs_f64()
+    );
+    write_text(&dir.join("summary.txt"), &text)?;
+    print!("{text}");
+    Ok(())
+}
