@@ -370,3 +370,112 @@ fn bench_prints_a_table_of_timings() {
     assert!(!text.contains("NaN") && !text.contains("inf"));
     pardyn().args(["bench", "--seconds", "-1"]).assert().failure();
 }
+
+#[test]
+fn demo_writes_the_results_folder() {
+    let dir = TempDir::new().unwrap();
+    let out_dir = dir.path().join("results");
+    let out = pardyn()
+        .args(["demo", "--quiet", "--output-dir"])
+        .arg(&out_dir)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(
+        text.contains("computed torque")
+            && text.contains("actuator PD")
+            && text.contains("RMS position error")
+    );
+    for f in
+        ["planned_forces.csv", "simulation_computed_torque.csv", "simulation_actuator_pd.csv", "summary.txt"]
+    {
+        assert!(out_dir.join(f).is_file(), "missing {f}");
+    }
+    for stem in
+        ["pose", "tracking_error", "actuator_forces", "actuator_forces_inertial", "actuator_positions"]
+    {
+        for ext in ["png", "svg"] {
+            let p = out_dir.join(format!("{stem}.{ext}"));
+            assert!(
+                std::fs::metadata(&p).map(|m| m.len() > 10_000).unwrap_or(false),
+                "missing or empty {}",
+                p.display()
+            );
+        }
+    }
+    // The planned forces at rest at the start: 2.943 N per actuator (rcid-model.md).
+    let (_, rows) = read_csv(&std::fs::read_to_string(out_dir.join("planned_forces.csv")).unwrap());
+    assert!((num(&rows[0], "tau1") - 2.943).abs() < 1e-9);
+    // The computed-torque run tracks the tour to well under the PD baseline's error.
+    let rms = |file: &str| {
+        let (_, rows) = read_csv(&std::fs::read_to_string(out_dir.join(file)).unwrap());
+        let s: f64 = rows
+            .iter()
+            .map(|r| num(r, "err_x").powi(2) + num(r, "err_y").powi(2) + num(r, "err_z").powi(2))
+            .sum();
+        (s / rows.len() as f64).sqrt()
+    };
+    let (ct, pd) = (rms("simulation_computed_torque.csv"), rms("simulation_actuator_pd.csv"));
+    assert!(ct < 1e-5 && ct < pd / 3.0, "RMS errors: computed torque {ct:e} m, PD {pd:e} m");
+}
+
+#[test]
+fn simulate_impedance_against_a_wall_reports_the_contact_force() {
+    let dir = TempDir::new().unwrap();
+    let out = pardyn()
+        .args([
+            "simulate",
+            "--quiet",
+            "--builtin",
+            "hold",
+            "--hold-offset",
+            "0.005",
+            "--controller",
+            "impedance",
+        ])
+        .args(["--wall-height", "0.003", "--duration", "1.5", "--output-dir"])
+        .arg(dir.path())
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    // k_w K_d p / (k_w + K_d) with the defaults: 2e4 · 1500 · 0.002 / 21500 = 2.7907 N.
+    assert!(text.contains("final contact force 2.79"), "{text}");
+    assert!(dir.path().join("simulation.csv").is_file());
+}
+
+#[test]
+fn simulate_refuses_bad_input() {
+    let dir = TempDir::new().unwrap();
+    let o = |args: &[&str]| {
+        let out = pardyn()
+            .arg("simulate")
+            .arg("--quiet")
+            .arg("--output-dir")
+            .arg(dir.path())
+            .args(args)
+            .assert()
+            .failure();
+        String::from_utf8(out.get_output().stderr.clone()).unwrap()
+    };
+    assert!(o(&["--controller", "magic"]).contains("magic"));
+    assert!(o(&["--kp=-5"]).contains("--kp must be"));
+    assert!(o(&["--rate", "0"]).contains("--rate"));
+    // A trajectory outside the workspace: rejected before anything runs, with its time and leg.
+    let far = dir.path().join("far.csv");
+    std::fs::write(&far, "t,x,y,z,psi,theta,phi\n0,0,0,0.1132,0,0,0\n1,0,0,0.18,0,0,0\n").unwrap();
+    let msg = o(&["--trajectory", far.to_str().unwrap()]);
+    assert!(msg.contains("t = ") && msg.contains("leg "), "{msg}");
+    let nan = dir.path().join("nan.csv");
+    std::fs::write(&nan, "t,x,y,z,psi,theta,phi\n0,0,0,0.1132,0,0,0\n1,0,NaN,0.1132,0,0,0\n").unwrap();
+    let msg = o(&["--trajectory", nan.to_str().unwrap()]);
+    assert!(msg.contains("line 3") && msg.contains("`y`"), "{msg}");
+    // A run that hits a limit stops with a message, keeps its records, and fails.
+    let msg = o(&["--builtin", "hold", "--force-limit", "1"]);
+    assert!(msg.contains("saturated") && dir.path().join("simulation.csv").is_file(), "{msg}");
+}
