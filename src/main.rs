@@ -23,6 +23,8 @@ enum Command {
     Demo(cli::demo::DemoArgs),
     /// Simulate the manipulator under a controller along a trajectory (the general demo).
     Simulate(Box<cli::simulate::SimulateArgs>),
+    /// Write a built-in trajectory (tour, circle, oscillation, hold) as CSV with its derivatives.
+    Trajectory(cli::trajectory::TrajectoryArgs),
     /// Print a model file (the built-in RCID, or the validated --model): a template to edit.
     Model(cli::model::ModelArgs),
     /// Pose x,y,z,psi,theta,phi → actuator positions l1..l6.
@@ -43,6 +45,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     match &cli.command {
         Command::Demo(a) => cli::demo::run(a),
         Command::Simulate(a) => cli::simulate::run(a),
+        Command::Trajectory(a) => cli::trajectory::run(a),
         Command::Model(a) => cli::model::run(a),
         Command::InverseKinematics(a) => cli::inverse_kinematics::run(a),
         Command::ForwardKinematics(a) => cli::forward_kinematics::run(a),

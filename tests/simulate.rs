@@ -292,3 +292,48 @@ fn trajectory_derivatives_are_exact() {
         }
     }
 }
+
+/// Model mismatch: the plant carries +50 % platform mass and inertia that the controller does not
+/// know. Holding a pose, computed torque then settles where its stiffness I_E,c K_p balances the
+/// unmodelled weight: e = (I_E,c K_p)⁻¹ (G_plant − G_ctrl) to first order in e (the sag is a few
+/// mm, so the prediction is good to a few per cent).
+const MISMATCH_SAG_RELATIVE: f64 = 0.05;
+
+#[test]
+fn computed_torque_under_payload_mismatch_sags_as_predicted() {
+    let model = rcid();
+    let mut spec = model.spec().clone();
+    spec.platform.mass *= 1.5;
+    spec.platform.inertia = spec.platform.inertia.map(|i| i * 1.5);
+    let plant = Model::from_spec(&spec).unwrap();
+    let kp = 400.0;
+    let mut ct = ComputedTorque { model: model.clone(), kp: Vector6::repeat(kp), kd: Vector6::repeat(40.0) };
+    let target = model.home_pose();
+    let cfg = Config {
+        duration: 1.5,
+        control_period: 1e-3,
+        integrator: Integrator::Rk4 { step: 2.5e-4 },
+        force_limit: None,
+    };
+    let out = simulate(
+        &plant,
+        &hold(target, 1.5),
+        &mut ct,
+        &FreeSpace,
+        State { x: target, x_dot: Vector6::zeros() },
+        &cfg,
+        &mut |_| {},
+    );
+    assert!(out.stop.is_none(), "{:?}", out.stop);
+    let sag = out.records.last().unwrap().state.x - target;
+    let mut ws = pardyn::Workspace::new(&model);
+    let eom_c = *pardyn::equation_of_motion(&model, &mut ws, &target, &Vector6::zeros()).unwrap();
+    let mut wsp = pardyn::Workspace::new(&plant);
+    let eom_p = *pardyn::equation_of_motion(&plant, &mut wsp, &target, &Vector6::zeros()).unwrap();
+    let predicted = (eom_c.i_e * kp).try_inverse().unwrap() * (eom_c.g_e - eom_p.g_e);
+    assert!(predicted[2] < -1e-3, "the heavier plant sags: {predicted}");
+    assert!(
+        (sag - predicted).amax() < MISMATCH_SAG_RELATIVE * predicted.amax(),
+        "sag {sag} vs predicted {predicted}"
+    );
+}

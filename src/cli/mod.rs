@@ -12,6 +12,7 @@ pub mod plots;
 pub mod run;
 pub mod simulate;
 pub mod table;
+pub mod trajectory;
 
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, Read, Write};

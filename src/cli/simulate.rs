@@ -127,6 +127,36 @@ pub struct SimulateArgs {
     quiet: bool,
 }
 
+/// A built-in trajectory on `model` (around its home pose).
+pub fn builtin_trajectory(
+    model: &pardyn::Model,
+    which: Builtin,
+    hold_offset: f64,
+) -> Result<Box<dyn Trajectory>> {
+    let home = model.home_pose();
+    Ok(match which {
+        Builtin::Tour => Box::new(workspace_tour(model, 0.4)),
+        Builtin::Circle => {
+            Box::new(Circle { centre: home, radius: 0.010, frequency: 0.5, duration: 6.0, ramp: 0.5 })
+        }
+        Builtin::Oscillation => Box::new(Oscillation {
+            centre: home,
+            axis: Vector3::new(1.0, 1.0, 0.0),
+            amplitude: 15f64.to_radians(),
+            frequency: 0.5,
+            duration: 4.0,
+        }),
+        Builtin::Hold => {
+            if !hold_offset.is_finite() {
+                bail!("--hold-offset must be finite, got {hold_offset}");
+            }
+            let mut x = home;
+            x[2] += hold_offset;
+            Box::new(Waypoints::new(vec![(0.0, x), (2.0, x)]).map_err(|e| anyhow!(e))?)
+        }
+    })
+}
+
 fn non_negative(name: &str, v: f64) -> Result<f64> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
@@ -146,24 +176,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let rate = positive("--rate", args.rate)?;
     let period = 1.0 / rate;
     non_negative("--payload-mismatch", args.payload_mismatch)?;
-    let trajectory: Box<dyn Trajectory> = match (&args.trajectory, args.builtin) {
-        (Some(path), _) => Box::new(read_trajectory(path)?),
-        (None, Builtin::Tour) => Box::new(workspace_tour(&model, 0.4)),
-        (None, Builtin::Circle) => {
-            Box::new(Circle { centre: home, radius: 0.010, frequency: 0.5, duration: 6.0, ramp: 0.5 })
-        }
-        (None, Builtin::Oscillation) => Box::new(Oscillation {
-            centre: home,
-            axis: Vector3::new(1.0, 1.0, 0.0),
-            amplitude: 15f64.to_radians(),
-            frequency: 0.5,
-            duration: 4.0,
-        }),
-        (None, Builtin::Hold) => {
-            let mut x = home;
-            x[2] += args.hold_offset;
-            Box::new(Waypoints::new(vec![(0.0, x), (2.0, x)]).map_err(|e| anyhow!(e))?)
-        }
+    let trajectory: Box<dyn Trajectory> = match &args.trajectory {
+        Some(path) => Box::new(read_trajectory(path)?),
+        None => builtin_trajectory(&model, args.builtin, args.hold_offset)?,
     };
     check_reachable(&model, trajectory.as_ref(), period).map_err(|e| anyhow!("{e}"))?;
 
@@ -246,9 +261,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         plot_runs(&dir, &[(name, &outcome)], &plant)?;
     }
     let mut text = format!(
-        "pardyn simulate: {name}, {:.3} s at {rate:.0} Hz, {:?}; payload mismatch {:+.0} %\n",
+        "pardyn simulate: {name}, {:.3} s at {rate:.0} Hz, {}; payload mismatch {:+.0} %\n",
         duration,
-        integrator,
+        match integrator {
+            Integrator::Rk4 { step } => format!("RK4 step {:.3} ms", step * 1e3),
+            Integrator::Dopri5(t) => format!("Dopri5 rtol {:e}", t.relative),
+        },
         args.payload_mismatch * 100.0
     );
     text += &summary_of(name, &outcome, &metrics(&outcome, period), wall_time);

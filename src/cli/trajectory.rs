@@ -1,0 +1,59 @@
+//! `pardyn trajectory`: writes a built-in trajectory as CSV (t, pose, rates, accelerations), the
+//! format `pardyn simulate --trajectory` and `pardyn inverse-dynamics` read.
+
+use std::io::Write;
+
+use anyhow::{Result, anyhow, bail};
+use clap::Args;
+
+use pardyn::number::shortest;
+use pardyn::trajectory::check_reachable;
+
+use super::Io;
+use super::simulate::{Builtin, builtin_trajectory};
+use super::table::{ACCEL, POSE, RATE};
+
+/// Arguments of `pardyn trajectory`.
+#[derive(Debug, Args)]
+pub struct TrajectoryArgs {
+    #[command(flatten)]
+    io: Io,
+    /// Which trajectory.
+    #[arg(long, value_enum, default_value = "tour")]
+    builtin: Builtin,
+    /// z offset of the `hold` trajectory from home, m.
+    #[arg(long, default_value_t = 0.0)]
+    hold_offset: f64,
+    /// Sample rate, Hz.
+    #[arg(long, default_value_t = 100.0)]
+    rate: f64,
+}
+
+/// Runs the subcommand.
+pub fn run(args: &TrajectoryArgs) -> Result<()> {
+    if !(args.rate.is_finite() && args.rate > 0.0) {
+        bail!("--rate must be a positive number of Hz, got {}", args.rate);
+    }
+    let model = args.io.model()?;
+    let trajectory = builtin_trajectory(&model, args.builtin, args.hold_offset)?;
+    check_reachable(&model, trajectory.as_ref(), 1.0 / args.rate).map_err(|e| anyhow!("{e}"))?;
+    let mut out = csv::Writer::from_writer(args.io.writer()?);
+    let mut header = vec!["t".to_string()];
+    for names in [&POSE, &RATE, &ACCEL] {
+        header.extend(names.iter().map(|s| s.to_string()));
+    }
+    out.write_record(&header)?;
+    let n = (trajectory.duration() * args.rate).round() as usize;
+    for k in 0..=n {
+        let t = k as f64 / args.rate;
+        let s = trajectory.sample(t);
+        let mut row = vec![shortest(t)];
+        for v in [&s.x, &s.x_dot, &s.x_ddot] {
+            row.extend(v.iter().map(|&x| shortest(x + 0.0)));
+        }
+        out.write_record(&row)?;
+    }
+    out.flush()?;
+    out.into_inner().map_err(|e| anyhow!("{e}"))?.flush()?;
+    Ok(())
+}
