@@ -31,7 +31,7 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use super::INERTIA_SINGULARITY_PIVOT_RATIO;
 use crate::error::{Error, Result};
-use crate::kinematics::{PoseKinematics, check_finite};
+use crate::kinematics::{PoseKinematics, check_inputs};
 use crate::linalg::{cholesky_solve, skew};
 use crate::model::Model;
 use crate::scalar::Real;
@@ -122,11 +122,7 @@ pub fn inverse_dynamics_fast<S: Real>(
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<Vector6<S>> {
-    check_finite("velocity", x_dot)?;
-    check_finite("acceleration", x_ddot)?;
-    if let Some(w) = wrench {
-        check_finite("wrench", w)?;
-    }
+    check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
     let pk = PoseKinematics::new(model, x)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     // u̇ = T ẍ + Ṫ ẋ
@@ -203,11 +199,7 @@ pub fn forward_dynamics_fast<S: Real>(
     tau: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<Vector6<S>> {
-    check_finite("velocity", x_dot)?;
-    check_finite("actuator forces", tau)?;
-    if let Some(w) = wrench {
-        check_finite("wrench", w)?;
-    }
+    check_inputs(&[("velocity", x_dot), ("actuator forces", tau)], wrench)?;
     let pk = PoseKinematics::new(model, x)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     // b: the projected forces at u̇ = 0 (velocity products and gravity).

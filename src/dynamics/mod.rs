@@ -34,7 +34,7 @@ pub use fast::{forward_dynamics_fast, inverse_dynamics_fast};
 pub use gravity::Gravity;
 
 use crate::error::{Error, Result};
-use crate::kinematics::{self, PoseKinematics, RateKinematics, check_finite};
+use crate::kinematics::{self, PoseKinematics, RateKinematics, check_inputs};
 use crate::linalg::cholesky_solve;
 use crate::model::Model;
 use crate::scalar::Real;
@@ -205,10 +205,7 @@ pub fn inverse_dynamics<'w, S: Real>(
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<&'w ActuatorForces<S>> {
-    check_finite("acceleration", x_ddot)?;
-    if let Some(w) = wrench {
-        check_finite("wrench", w)?;
-    }
+    check_inputs(&[("acceleration", x_ddot)], wrench)?;
     equation_of_motion(model, ws, x, x_dot)?;
     let (pk, eom) = (&ws.pose, &ws.eom);
     let share = |g: &GroupMatrices<S>| pk.actuator_forces(&g.inertial_force(x_dot, x_ddot));
@@ -238,10 +235,7 @@ pub fn forward_dynamics<S: Real>(
     tau: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<Vector6<S>> {
-    check_finite("actuator forces", tau)?;
-    if let Some(w) = wrench {
-        check_finite("wrench", w)?;
-    }
+    check_inputs(&[("actuator forces", tau)], wrench)?;
     equation_of_motion(model, ws, x, x_dot)?;
     let (pk, eom) = (&ws.pose, &ws.eom);
     let q_w = wrench.map_or_else(Vector6::zeros, |w| wrench_force(pk, w));
