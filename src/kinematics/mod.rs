@@ -99,7 +99,10 @@ pub(crate) fn check_finite<S: Real>(field: &'static str, v: &Vector6<S>) -> Resu
 }
 
 /// Checks the inputs of a dynamics call: every named vector and the wrench, if any, finite.
-pub(crate) fn check_inputs<S: Real>(named: &[(&'static str, &Vector6<S>)], wrench: Option<&Vector6<S>>) -> Result<()> {
+pub(crate) fn check_inputs<S: Real>(
+    named: &[(&'static str, &Vector6<S>)],
+    wrench: Option<&Vector6<S>>,
+) -> Result<()> {
     for (field, v) in named {
         check_finite(field, v)?;
     }
