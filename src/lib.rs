@@ -59,6 +59,7 @@ pub mod error;
 pub mod kinematics;
 pub mod lagrange;
 pub mod linalg;
+pub mod mjcf;
 pub mod model;
 pub mod number;
 pub mod scalar;

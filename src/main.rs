@@ -35,6 +35,9 @@ enum Command {
     InverseDynamics(cli::inverse_dynamics::InverseDynamicsArgs),
     /// Pose, dx..dphi, tau1..tau6 [, fx..mz] → platform acceleration ddx..ddphi.
     ForwardDynamics(cli::forward_dynamics::ForwardDynamicsArgs),
+    /// Write the model as a MuJoCo MJCF file (slide actuators, universal joints, free platform,
+    /// spherical joints as connect constraints).
+    ExportMjcf(cli::export_mjcf::ExportMjcfArgs),
     /// Operation counts: the paper's Table 2 next to pardyn's measured counts.
     Ops(cli::ops::OpsArgs),
     /// Time the main calls on this machine (ns per call) and the batch throughput.
@@ -51,6 +54,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::ForwardKinematics(a) => cli::forward_kinematics::run(a),
         Command::InverseDynamics(a) => cli::inverse_dynamics::run(a),
         Command::ForwardDynamics(a) => cli::forward_dynamics::run(a),
+        Command::ExportMjcf(a) => cli::export_mjcf::run(a),
         Command::Ops(a) => cli::ops::run(a),
         Command::Bench(a) => cli::bench::run(a),
     }

@@ -479,3 +479,17 @@ fn simulate_refuses_bad_input() {
     let msg = o(&["--builtin", "hold", "--force-limit", "1"]);
     assert!(msg.contains("saturated") && dir.path().join("simulation.csv").is_file(), "{msg}");
 }
+
+#[test]
+fn export_mjcf_writes_the_closed_chain() {
+    let out = pardyn().arg("export-mjcf").assert().success().get_output().stdout.clone();
+    let xml = String::from_utf8(out).unwrap();
+    assert!(xml.starts_with("<!--") && xml.trim_end().ends_with("</mujoco>"));
+    for (tag, n) in
+        [("<connect ", 6), ("<motor ", 6), ("type=\"slide\"", 6), ("type=\"hinge\"", 12), ("<freejoint", 1)]
+    {
+        assert_eq!(xml.matches(tag).count(), n, "{tag}");
+    }
+    // The model's masses and gravity are in the file (the MuJoCo cross-check in .ci/run loads it).
+    assert!(xml.contains("mass=\"0.6\"") && xml.contains("gravity=\"0 0 -9.81\""), "{xml}");
+}

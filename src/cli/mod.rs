@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod demo;
+pub mod export_mjcf;
 pub mod forward_dynamics;
 pub mod forward_kinematics;
 pub mod inverse_dynamics;
