@@ -223,6 +223,46 @@ def check(binary, workdir, name, model_file):
     return max(worst["dynamic"], worst["static"])
 
 
+# The 0.5 s open-loop runs: both integrate RK4 at 0.25 ms from the same state under the same
+# forces (pardyn's feedforward of the built-in circle, held for each 0.25 ms step). The platform
+# travels 7.65 mm; the runs end 0.01 um (RCID) and 0.12 um (other model) apart, 1e-6 and 1.5e-5 of
+# the distance (the plant's open-loop instability amplifies the constraint softness). The bound on
+# the position difference relative to the distance travelled is 1e-3.
+RUN_TOLERANCE = 1e-3
+
+
+def run_both(binary, workdir, name, model_file):
+    margs = ["--model", str(model_file)] if model_file else []
+    m = mujoco.MjModel.from_xml_path(str(workdir / f"{name}.xml"))
+    d = mujoco.MjData(m)
+    out_dir = workdir / f"{name}-run"
+    pardyn(binary, ["simulate", *margs, "--quiet", "--builtin", "circle", "--controller", "feedforward",
+                    "--duration", "0.5", "--rate", "4000", "--step", "0.00025", "--output-dir", str(out_dir)], "")
+    sim = rows((out_dir / "simulation.csv").read_text())
+    first = sim[0]
+    x0 = np.array([float(first[c]) for c in POSE])
+    l0 = np.array([float(first[f"l{i}"]) for i in range(1, 7)])
+    set_state(m, d, x0, np.zeros(6), l0, np.zeros(6))
+    m.opt.timestep = 0.00025
+    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    free = m.joint("platform").qposadr[0]
+    worst = 0.0
+    travelled = 0.0
+    for k in range(1, 2001):
+        d.ctrl[:] = [float(sim[k - 1][f"tau{i}"]) for i in range(1, 7)]
+        mujoco.mj_step(m, d)
+        if k % 400 == 0:
+            r = sim[k]
+            p_pd = np.array([float(r[c]) for c in POSE[:3]])
+            p_mj = d.qpos[free : free + 3]
+            travelled = max(travelled, np.linalg.norm(p_pd - x0[:3]))
+            worst = max(worst, np.linalg.norm(p_mj - p_pd))
+    rel = worst / travelled
+    print(f"{name}: 0.5 s open-loop run under the same forces: platform {travelled * 1e3:.3f} mm from its start, "
+          f"MuJoCo and pardyn {worst * 1e6:.2f} um apart ({rel:.1e} of the distance)")
+    return rel
+
+
 def main():
     binary, workdir = sys.argv[1], Path(sys.argv[2])
     workdir.mkdir(parents=True, exist_ok=True)
@@ -231,6 +271,9 @@ def main():
     worst = max(check(binary, workdir, "rcid", None), check(binary, workdir, "other", other))
     if worst > TOLERANCE:
         sys.exit(f"FAILED: MuJoCo and pardyn differ by {worst:.2e} > {TOLERANCE:.0e}")
+    run = max(run_both(binary, workdir, "rcid", None), run_both(binary, workdir, "other", other))
+    if run > RUN_TOLERANCE:
+        sys.exit(f"FAILED: the 0.5 s runs differ by {run:.2e} of the distance travelled > {RUN_TOLERANCE}")
     print(f"1 passed, 0 failed: MuJoCo agrees with pardyn to {worst:.2e} (bound {TOLERANCE:.0e})")
 
 
