@@ -157,3 +157,37 @@ fn poses_at_the_edges_get_clear_errors() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(seeded(48))]
+
+    /// Arbitrary bytes on the standard input of the CSV commands: the binary ends with a table or
+    /// a message and exit code 1, never a panic (101) and never a NaN in its output.
+    #[test]
+    fn arbitrary_csv_input_never_panics_the_binary(
+        bytes in prop_oneof![
+            prop::collection::vec(any::<u8>(), 0..300),
+            // Mostly well-formed tables with hostile cells.
+            prop::collection::vec(
+                prop_oneof![Just("0".to_string()), Just("nan".to_string()), Just("1e309".to_string()),
+                            Just("".to_string()), Just("0.1132".to_string()), Just("-0.2".to_string()),
+                            Just("\"x\"".to_string()), Just(",".to_string())],
+                0..40,
+            ).prop_map(|cells| {
+                let mut s = String::from("x,y,z,psi,theta,phi\n");
+                for (k, c) in cells.iter().enumerate() {
+                    s += c;
+                    s += if k % 6 == 5 { "\n" } else { "," };
+                }
+                s.into_bytes()
+            }),
+        ],
+        sub in prop_oneof![Just("inverse-kinematics"), Just("forward-kinematics"), Just("inverse-dynamics"), Just("forward-dynamics")],
+    ) {
+        let out = assert_cmd::Command::cargo_bin("pardyn").unwrap().arg(sub).write_stdin(bytes).output().unwrap();
+        let code = out.status.code();
+        prop_assert!(code == Some(0) || code == Some(1), "exit {code:?}: {}", String::from_utf8_lossy(&out.stderr));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        prop_assert!(!stdout.contains("NaN") && !stdout.contains("inf"), "{stdout}");
+    }
+}
