@@ -121,9 +121,10 @@ pub fn workspace_tour(model: &Model, move_time: f64) -> Waypoints {
     Waypoints::evenly(&poses, move_time).expect("the tour's waypoints are valid")
 }
 
-/// The platform centre on a circle about the home position, at constant angular rate, in the
-/// plane normal to `normal`, orientation fixed. It starts at rest: the angle follows a
-/// minimum-jerk ramp over the first `ramp` s to full speed, and the same ramp down at the end.
+/// The platform centre on a circle in the x_B–y_B plane through `centre` (which it starts from, on
+/// the circle's +x side: the circle's own centre is `centre` − radius·x_B), orientation fixed. It
+/// starts at rest: the angular rate follows a minimum-jerk ramp over the first `ramp` s to full
+/// speed, and the same ramp down at the end (`duration` ≥ 2 `ramp`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Circle {
     /// Centre pose (the orientation is kept).
