@@ -123,7 +123,9 @@ pub fn simulate(
     progress: &mut dyn FnMut(f64),
 ) -> Outcome {
     let ticks = (config.duration / config.control_period).round() as usize;
-    let mut records = Vec::with_capacity(ticks + 1);
+    // Reserve for the run, but never more than a million records up front (a huge duration must
+    // not abort on allocation before the first step).
+    let mut records = Vec::with_capacity(ticks.saturating_add(1).min(1 << 20));
     let mut stats = StepStats::default();
     let mut state = initial;
     let mut h = config.control_period / 4.0;
