@@ -48,6 +48,24 @@ fn stack<S: Real>(a: &Vector3<S>, b: &Vector3<S>) -> Vector6<S> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
+/// Constants of the link terms: k = b_cm/L, 1/L² and β = I_L⊥/L².
+struct LinkConstants<S: Real> {
+    k: f64,
+    inv_l2: S,
+    beta: S,
+}
+
+impl<S: Real> LinkConstants<S> {
+    fn new(model: &Model) -> Self {
+        let inv_l2 = 1.0 / (model.link_length * model.link_length);
+        LinkConstants {
+            k: model.link_com_offset / model.link_length,
+            inv_l2: S::constant(inv_l2),
+            beta: S::constant(model.link_inertia_perp() * inv_l2),
+        }
+    }
+}
+
 /// The projected forces of every body at twist u and twist rate u̇, gravity included:
 /// (f_B, τ_direct) with J_Cᵀ τ = f_B + J_Cᵀ τ_direct for free motion.
 fn projected_forces<S: Real>(
@@ -69,13 +87,10 @@ fn projected_forces<S: Real>(
     let force = (v_dot - g) * S::constant(model.platform_mass);
     let mut f_b = stack(&force, &moment);
 
-    let k = model.link_com_offset / model.link_length;
+    let LinkConstants { k, inv_l2, beta } = LinkConstants::<S>::new(model);
     let (k_s, one_minus_k) = (S::constant(k), S::constant(1.0 - k));
     let m_a = S::constant(model.actuator_mass);
     let m_l = S::constant(model.link_mass);
-    let inv_l2 = S::constant(1.0 / (model.link_length * model.link_length));
-    let i_perp = 0.5 * (model.link_inertia.y + model.link_inertia.z);
-    let beta = S::constant(i_perp / (model.link_length * model.link_length));
     let mut tau_direct = Vector6::zeros();
     for i in 0..6 {
         let (ri, a) = (&pk.b_p_i[i], &pk.b_a_i[i]);
@@ -146,21 +161,9 @@ pub fn twist_space_inertia<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Ma
     for d in 0..3 {
         m[(d, d)] = m_p;
     }
-    let r = &pk.b_r_p;
-    let i_p = model.platform_inertia.map(S::constant);
-    let i_rot = Matrix3::from_fn(|i, j| {
-        let mut s = S::zero();
-        for c in 0..3 {
-            s += r[(i, c)] * i_p[c] * r[(j, c)];
-        }
-        s
-    });
-    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&i_rot);
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&super::platform::rotational_inertia(model, pk));
 
-    let k = model.link_com_offset / model.link_length;
-    let inv_l2 = S::constant(1.0 / (model.link_length * model.link_length));
-    let i_perp = 0.5 * (model.link_inertia.y + model.link_inertia.z);
-    let beta = S::constant(i_perp / (model.link_length * model.link_length));
+    let LinkConstants { k, inv_l2, beta } = LinkConstants::<S>::new(model);
     let m_l = model.link_mass;
     let q_diag = S::constant(m_l * (1.0 - k) * (1.0 - k));
     let q_z = S::constant(m_l * k * (1.0 - k));

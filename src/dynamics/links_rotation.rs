@@ -57,15 +57,14 @@ pub fn angular_velocity_jacobian_dot<S: Real>(
 
 /// (I_Lxx − I_L⊥) / L², the coefficient of a_i a_iᵀ in I_Li(rot)|B.
 fn axial_coefficient<S: Real>(model: &Model) -> S {
-    let i = model.link_inertia;
-    S::constant((i.x - 0.5 * (i.y + i.z)) / (model.link_length * model.link_length))
+    S::constant((model.link_inertia.x - model.link_inertia_perp()) / (model.link_length * model.link_length))
 }
 
 /// I_Li(rot)|B = I_L⊥ 𝟙 + (I_Lxx − I_L⊥)/L² a_i a_iᵀ (eq. 57 with I_Lyy = I_Lzz).
 pub fn inertia_in_base<S: Real>(model: &Model, pk: &PoseKinematics<S>, i: usize) -> Matrix3<S> {
     let a = &pk.b_a_i[i];
-    let i_perp = 0.5 * (model.link_inertia.y + model.link_inertia.z);
-    Matrix3::from_diagonal_element(S::constant(i_perp)) + a * a.transpose() * axial_coefficient::<S>(model)
+    Matrix3::from_diagonal_element(S::constant(model.link_inertia_perp()))
+        + a * a.transpose() * axial_coefficient::<S>(model)
 }
 
 /// d/dt I_Li(rot)|B = (I_Lxx − I_L⊥)/L² (ȧ_i a_iᵀ + a_i ȧ_iᵀ).

@@ -270,6 +270,11 @@ impl Model {
     pub fn gravity(&self) -> Vector3<f64> {
         self.gravity
     }
+    /// I_L⊥ = (I_Lyy + I_Lzz)/2, the link's moment of inertia about any axis normal to it
+    /// through its centre of mass (the two are equal in a validated model), kg·m².
+    pub(crate) fn link_inertia_perp(&self) -> f64 {
+        0.5 * (self.link_inertia.y + self.link_inertia.z)
+    }
     /// m_P + 6 m_A + 6 m_L: the mass carried by the actuators, kg.
     pub fn moving_mass(&self) -> f64 {
         self.platform_mass + 6.0 * (self.actuator_mass + self.link_mass)

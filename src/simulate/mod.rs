@@ -163,18 +163,7 @@ pub fn simulate(
                 Integrator::Rk4 { step } => {
                     let n = (config.control_period / step).round().max(1.0) as usize;
                     let dt = config.control_period / n as f64;
-                    let mut y = y0;
-                    let mut result = Ok(());
-                    for j in 0..n {
-                        match integrators::rk4(&mut f, t + j as f64 * dt, &y, dt) {
-                            Ok(next) => y = next,
-                            Err(e) => {
-                                result = Err(e);
-                                break;
-                            }
-                        }
-                    }
-                    result.map(|_| y)
+                    (0..n).try_fold(y0, |y, j| integrators::rk4(&mut f, t + j as f64 * dt, &y, dt))
                 }
                 Integrator::Dopri5(tol) => {
                     integrators::dopri5(&mut f, t, t + config.control_period, &y0, &mut h, &tol, &mut stats)
