@@ -14,9 +14,9 @@ fn main() -> Result<(), pardyn::Error> {
     let f = *inverse_dynamics(&model, &mut ws, &x, &x_dot, &x_ddot, None)?;
     println!("tau (N):            {:.5?}", f.tau.as_slice());
     println!("  platform:         {:.5?}", f.platform.as_slice());
-    println!("  actuators:        {:.5?}", f.actuators.as_slice());
-    println!("  link translation: {:.5?}", f.links_translation.as_slice());
-    println!("  link rotation:    {:.5?}", f.links_rotation.as_slice());
+    for (name, share) in model.mechanism().groups().iter().zip(&f.legs) {
+        println!("  {:<17} {:.5?}", format!("{name}:"), share.as_slice());
+    }
     println!("  gravity:          {:.5?}", f.gravity.as_slice());
     let fast = inverse_dynamics_fast(&model, &x, &x_dot, &x_ddot, None)?;
     println!("fast path agrees to {:.1e} N", (fast - f.tau).amax());

@@ -11,10 +11,10 @@
 
 use nalgebra::Vector6;
 
-use crate::dynamics::{
-    self, Workspace, actuators, forward_dynamics_fast, gravity, inverse_dynamics_fast, links_rotation,
-    links_translation, platform,
+use crate::dynamics::paper::{
+    self, PaperModel, actuators, gravity, links_rotation, links_translation, platform,
 };
+use crate::dynamics::{self, Workspace, forward_dynamics_fast, inverse_dynamics_fast};
 use crate::error::Result;
 use crate::kinematics::{PoseKinematics, RateKinematics};
 use crate::lagrange::koditschek::{self, Body};
@@ -80,39 +80,41 @@ pub fn operation_table(
     x_ddot: &Vector6<f64>,
 ) -> Result<OpsTable> {
     let (x, xd, xdd) = (counted(x), counted(x_dot), counted(x_ddot));
+    let pm = PaperModel::new(model)?;
+    let pm = &pm;
 
     // Momentum form: shared kinematics, then each body's V_E (eqs. 33, 41, 55, 74).
     let (kin, gm_shared) = count(|| -> Result<_> {
         let pk = PoseKinematics::new(model, &x)?;
-        let rk = RateKinematics::new(&pk, &xd)?;
+        let rk = RateKinematics::new(model, &pk, &xd)?;
         Ok((pk, rk))
     });
     let (pk, rk) = kin?;
-    let (_, gm_platform) = count(|| platform::coriolis_matrix(model, &pk, &rk));
-    let (_, gm_actuators) = count(|| actuators::coriolis_matrix(model, &pk, &rk));
-    let (_, gm_link_t) = count(|| links_translation::link_coriolis_matrix(model, &pk, &rk, 0));
-    let (_, gm_link_r) = count(|| links_rotation::link_coriolis_matrix(model, &pk, &rk, 0));
+    let (_, gm_platform) = count(|| platform::coriolis_matrix(pm, &pk, &rk));
+    let (_, gm_actuators) = count(|| actuators::coriolis_matrix(pm, &pk, &rk));
+    let (_, gm_link_t) = count(|| links_translation::link_coriolis_matrix(pm, &pk, &rk, 0));
+    let (_, gm_link_r) = count(|| links_rotation::link_coriolis_matrix(pm, &pk, &rk, 0));
     let (_, gm_total) = count(|| -> Result<()> {
         let pk = PoseKinematics::new(model, &x)?;
-        let rk = RateKinematics::new(&pk, &xd)?;
-        let _ = platform::coriolis_matrix(model, &pk, &rk)
-            + actuators::coriolis_matrix(model, &pk, &rk)
-            + links_translation::coriolis_matrix(model, &pk, &rk)
-            + links_rotation::coriolis_matrix(model, &pk, &rk);
+        let rk = RateKinematics::new(model, &pk, &xd)?;
+        let _ = platform::coriolis_matrix(pm, &pk, &rk)
+            + actuators::coriolis_matrix(pm, &pk, &rk)
+            + links_translation::coriolis_matrix(pm, &pk, &rk)
+            + links_rotation::coriolis_matrix(pm, &pk, &rk);
         Ok(())
     });
 
     // Lagrange (Koditschek) form: kinematics with partial derivatives, then each body's V.
     let (pkj, lg_shared) = count(|| koditschek::jet_kinematics(model, &x));
     let pkj = pkj?;
-    let lg_body = |body| count(|| koditschek::body_coriolis(model, &pkj, body, &xd)).1;
+    let lg_body = |body| count(|| koditschek::body_coriolis(pm, &pkj, body, &xd)).1;
     let (lg_platform, lg_actuators) = (lg_body(Body::Platform), lg_body(Body::Actuators));
     let (lg_link_t, lg_link_r) = (lg_body(Body::LinkTranslation(0)), lg_body(Body::LinkRotation(0)));
     let (_, lg_total) = count(|| -> Result<()> {
         let pkj = koditschek::jet_kinematics(model, &x)?;
         let mut partials = [nalgebra::Matrix6::zeros(); 6];
         for body in Body::all() {
-            let d = koditschek::inertia_partials(model, &pkj, body).1;
+            let d = koditschek::inertia_partials(pm, &pkj, body).1;
             for k in 0..6 {
                 partials[k] += d[k];
             }
@@ -169,30 +171,30 @@ pub fn operation_table(
     // Further rows.
     let (_, inertia) = count(|| -> Result<()> {
         let pk = PoseKinematics::new(model, &x)?;
-        let _ = platform::inertia_matrix(model, &pk)
-            + actuators::inertia_matrix(model, &pk)
-            + links_translation::inertia_matrix(model, &pk)
-            + links_rotation::inertia_matrix(model, &pk);
+        let _ = platform::inertia_matrix(pm, &pk)
+            + actuators::inertia_matrix(pm, &pk)
+            + links_translation::inertia_matrix(pm, &pk)
+            + links_rotation::inertia_matrix(pm, &pk);
         Ok(())
     });
     let (_, gm_gravity) = count(|| -> Result<()> {
         let pk = PoseKinematics::new(model, &x)?;
-        let _ = gravity::generalized_gravity(model, &pk);
+        let _ = gravity::generalized_gravity(pm, &pk);
         Ok(())
     });
     let (_, lg_gravity) = count(|| -> Result<()> {
         let pkj = koditschek::jet_kinematics(model, &x)?;
-        let _ = koditschek::gravity(model, &pkj);
+        let _ = koditschek::gravity(pm, &pkj);
         Ok(())
     });
     let mut ws = Workspace::<Counted>::new(model);
-    let (_, id_matrix) =
+    let (_, id_matrix) = count(|| paper::inverse_dynamics(model, &x, &xd, &xdd, None).map(|_| ()));
+    let (_, id_breakdown) =
         count(|| dynamics::inverse_dynamics(model, &mut ws, &x, &xd, &xdd, None).map(|_| ()));
     let (_, id_fast) = count(|| inverse_dynamics_fast(model, &x, &xd, &xdd, None).map(|_| ()));
     let (_, id_lagrange) = count(|| koditschek::inverse_dynamics(model, &x, &xd, &xdd, None).map(|_| ()));
     let tau = inverse_dynamics_fast(model, &x, &xd, &xdd, None)?;
-    let (_, fd_matrix) =
-        count(|| dynamics::forward_dynamics(model, &mut ws, &x, &xd, &tau, None).map(|_| ()));
+    let (_, fd_matrix) = count(|| paper::forward_dynamics(model, &x, &xd, &tau, None).map(|_| ()));
     let (_, fd_fast) = count(|| forward_dynamics_fast(model, &x, &xd, &tau, None).map(|_| ()));
     let none = |label, lagrange, momentum| Row {
         label,
@@ -205,10 +207,11 @@ pub fn operation_table(
         none("inertia matrix I_E (with its kinematics; the same code serves both forms)", None, inertia),
         none("gravity G_E (with its kinematics)", Some(lg_gravity), gm_gravity),
         none(
-            "inverse dynamics, whole call (momentum: matrix form with the breakdown)",
+            "inverse dynamics, whole call (momentum: the paper's matrix form)",
             Some(id_lagrange),
             id_matrix,
         ),
+        none("inverse dynamics with the breakdown by body group", None, id_breakdown),
         none("inverse dynamics, fast path", None, id_fast),
         none("forward dynamics, matrix form", None, fd_matrix),
         none("forward dynamics, fast path", None, fd_fast),

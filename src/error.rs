@@ -16,8 +16,8 @@ pub enum Error {
     /// A model parameter is out of its physical range.
     #[error("invalid model: `{field}`: {reason}")]
     InvalidModel {
-        /// The TOML key, e.g. `geometry.link_length`.
-        field: &'static str,
+        /// The TOML key, e.g. `geometry.link_length` or `legs[3].rail` (leg 3).
+        field: String,
         /// Why it is invalid, with the value.
         reason: String,
     },
@@ -35,43 +35,49 @@ pub enum Error {
         value: f64,
     },
 
-    /// The spherical joint of a leg is farther (horizontally) from its actuator axis than the link
-    /// length L: inverse kinematics has no real root.
+    /// The link of a leg cannot close it: no position of the actuated joint lies at the link
+    /// length L from the spherical joint, so inverse kinematics has no real root (6-PUS, 6-RUS).
     #[error(
-        "pose unreachable: leg {leg}: the platform joint is {excess:.6} m beyond the reach of the link \
-         (horizontal distance to the actuator axis {distance:.6} m > L = {link_length:.6} m)"
+        "pose unreachable: leg {leg}: the link (L = {link_length:.6} m) misses the path of its actuated joint \
+         by {excess:.6} m (the platform joint is {distance:.6} m from that path)"
     )]
     Unreachable {
         /// Leg 1..6.
         leg: usize,
-        /// Horizontal distance of s_i from the actuator axis, m.
+        /// 6-PUS: the distance of s_i from the rail's line; 6-RUS: from the nearest point of the
+        /// crank circle (or the farthest, when every point is nearer than L), m.
         distance: f64,
         /// L, m.
         link_length: f64,
-        /// distance − L, m.
+        /// By how much L misses, m (positive).
         excess: f64,
     },
 
-    /// The link of a leg is (nearly) horizontal, a_iz → 0: row i of J_C blows up (leg singularity).
+    /// A leg is at (or within a hair of) a leg singularity, where row i of J_C blows up: the link
+    /// normal to the rail (6-PUS), the two crank solutions merging (6-RUS), the leg length → 0
+    /// (6-UPS).
     #[error(
-        "leg singularity: leg {leg}: the link is within {elevation:.3e} rad of the base plane \
-         (a_iz/L = {elevation:.3e} < {limit:.1e})"
+        "leg singularity: leg {leg}: the singularity measure is {elevation:.3e} < {limit:.1e} \
+         (6-PUS: sine of the link's angle to the plane normal to the rail; 6-RUS: of the link's angle \
+         to the plane of the crank and the motor axis; 6-UPS: leg length over the stroke end)"
     )]
     LegSingular {
         /// Leg 1..6.
         leg: usize,
-        /// a_iz / L (the sine of the link elevation).
+        /// The leg's singularity measure (for the RCID a_iz / L, the sine of the link elevation).
         elevation: f64,
         /// The smallest a_iz / L accepted.
         limit: f64,
     },
 
-    /// A leg's actuator position falls outside the stroke.
-    #[error("pose outside the stroke: leg {leg}: l = {length:.6} m is outside [{min:.6}, {max:.6}] m")]
+    /// A leg's actuator coordinate falls outside the stroke.
+    #[error(
+        "pose outside the stroke: leg {leg}: q = {length:.6} is outside [{min:.6}, {max:.6}] (m, or rad for 6-RUS)"
+    )]
     OutsideStroke {
         /// Leg 1..6.
         leg: usize,
-        /// l_i, m.
+        /// q_i (m, or rad for 6-RUS).
         length: f64,
         /// Stroke start, m.
         min: f64,
@@ -111,9 +117,20 @@ pub enum Error {
         pivot_ratio: f64,
     },
 
+    /// The algorithm exists for another leg type only (the paper's matrix form is written for 6-PUS).
+    #[error("{what} is written for {supported} models; this model is a {kind}")]
+    Unsupported {
+        /// The algorithm.
+        what: &'static str,
+        /// The types it supports.
+        supported: &'static str,
+        /// The model's type.
+        kind: &'static str,
+    },
+
     /// Forward kinematics did not converge.
     #[error(
-        "forward kinematics did not converge in {iterations} iterations: residual max|l(x) - l| = {residual:.3e} m \
+        "forward kinematics did not converge in {iterations} iterations: residual max|q(x) - q| = {residual:.3e} m \
          (tolerance {tolerance:.1e} m)"
     )]
     NotConverged {

@@ -58,19 +58,23 @@ pub mod effort;
 pub mod error;
 pub mod kinematics;
 pub mod lagrange;
+pub mod legs;
 pub mod linalg;
 pub mod mjcf;
 pub mod model;
 pub mod number;
+pub mod platform;
 pub mod scalar;
 pub mod simulate;
 pub mod trajectory;
 
+pub use dynamics::paper::{EquationOfMotion, equation_of_motion};
 pub use dynamics::{
-    ActuatorForces, EquationOfMotion, Workspace, equation_of_motion, forward_dynamics, forward_dynamics_fast,
-    inverse_dynamics, inverse_dynamics_fast,
+    ActuatorForces, Workspace, forward_dynamics, forward_dynamics_fast, inverse_dynamics,
+    inverse_dynamics_fast,
 };
 pub use error::{Error, Result};
 pub use kinematics::{PoseKinematics, RateKinematics, forward_kinematics, inverse_kinematics};
+pub use legs::{Leg, LegKind};
 pub use model::{Model, ModelSpec};
 pub use scalar::Real;

@@ -82,8 +82,10 @@ proptest! {
     fn contributions_add_up_to_tau((x, xd, xdd) in state(rcid().home_pose()), w in wrench()) {
         let model = rcid();
         let f = forces(&model, &x, &xd, &xdd, Some(&w));
-        let sum = f.platform + f.actuators + f.links_translation + f.links_rotation + f.gravity + f.wrench;
-        prop_assert!(rel_diff(sum.as_slice(), f.tau.as_slice(), 1.0) < ROUND_TRIP_RELATIVE);
+        // The shares are projected group by group; the fast path projects everything at once.
+        let sum = f.platform + f.legs[0] + f.legs[1] + f.legs[2] + f.gravity + f.wrench;
+        let tau = pardyn::inverse_dynamics_fast(&model, &x, &xd, &xdd, Some(&w)).unwrap();
+        prop_assert!(rel_diff(sum.as_slice(), tau.as_slice(), 1.0) < ROUND_TRIP_RELATIVE);
     }
 
     #[test]
@@ -94,8 +96,7 @@ proptest! {
             let x = x + (model.home_pose() - rcid().home_pose());
             let zero = Vector6::zeros();
             let f = forces(&model, &x, &xd, &zero, Some(&w));
-            let mut ws = Workspace::new(&model);
-            equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+            let ws = equation_of_motion(&model, &x, &xd).unwrap();
             let twist = ws.pose.t() * xd;
             let lhs = f.wrench.dot(&ws.rates.l_dot);
             let rhs = -w.dot(&twist);
@@ -107,15 +108,13 @@ proptest! {
     fn inertia_is_symmetric_positive_definite_and_v_is_energy_consistent((x, xd, _) in state(rcid().home_pose())) {
         for (name, model) in models() {
             let x = x + (model.home_pose() - rcid().home_pose());
-            let mut ws = Workspace::new(&model);
-            let eom = *equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+            let eom = equation_of_motion(&model, &x, &xd).unwrap();
             let scale = eom.i_e.amax();
             prop_assert!((eom.i_e - eom.i_e.transpose()).amax() < STRUCTURE_RELATIVE * scale, "{name}");
             prop_assert!(eom.i_e.cholesky().is_some(), "{name}: I_E not positive definite");
             // İ_E by dual numbers on the same model code, then ẋᵀ(İ_E − 2V_E)ẋ = 0.
-            let mut wsd = Workspace::<Dual64>::new(&model);
-            let xdual = Vector6::from_fn(|k, _| Dual64::new(x[k], xd[k]));
-            let i_dot = equation_of_motion(&model, &mut wsd, &xdual, &xd.map(Dual64::from)).unwrap().i_e.map(|e| e.eps);
+                        let xdual = Vector6::from_fn(|k, _| Dual64::new(x[k], xd[k]));
+            let i_dot = equation_of_motion(&model, &xdual, &xd.map(Dual64::from)).unwrap().i_e.map(|e| e.eps);
             let q = xd.dot(&((i_dot - eom.v_e * 2.0) * xd));
             let size = xd.dot(&(i_dot * xd)).abs() + xd.dot(&(eom.v_e * xd)).abs();
             prop_assert!(q.abs() <= STRUCTURE_RELATIVE * size.max(1e-12), "{name}: {q:e} vs {size:e}");
@@ -172,8 +171,7 @@ fn power_balance_along_a_smooth_trajectory() {
                 let t = step as f64 * 0.01;
                 let (x, xd, xdd) = trajectory(&home, t);
                 let f = forces(&model, &x, &xd, &xdd, wrench);
-                let mut ws = Workspace::new(&model);
-                equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+                let ws = equation_of_motion(&model, &x, &xd).unwrap();
                 let actuator_power = f.tau.dot(&ws.rates.l_dot);
                 let wrench_power = wrench.map_or(0.0, |w| w.dot(&(ws.pose.t() * xd)));
                 let (_, de_dt) = energy_and_rate(&model, &x, &xd, &xdd);

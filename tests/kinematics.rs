@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use num_dual::Dual64;
-use pardyn::dynamics::{links_rotation, links_translation, platform};
+use pardyn::dynamics::paper::{PaperModel, links_rotation, links_translation, platform};
 use pardyn::kinematics::{
     self, ForwardKinematicsOptions, PoseKinematics, RateKinematics, euler_angles, euler_rate_jacobian,
     rotation,
@@ -80,9 +80,15 @@ fn home_pose_puts_every_actuator_mid_stroke() {
     }
 }
 
+/// L of a `[geometry]` model.
+#[allow(non_snake_case)]
+fn RCID_FAMILY_LINK(model: &Model) -> f64 {
+    model.spec().geometry.as_ref().unwrap().link_length.unwrap()
+}
+
 fn check_jacobians(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result<(), TestCaseError> {
     let pk = pose_kin(model, &x);
-    let rk = RateKinematics::new(&pk, &xd).unwrap();
+    let rk = RateKinematics::new(model, &pk, &xd).unwrap();
     // J_A: ω from Ṙ Rᵀ (finite differences of eq. 4 along the Euler rates).
     let r_dot = central(|q| rotation(q[3], q[4], q[5]), &x, &xd);
     let w = r_dot * pk.b_r_p.transpose();
@@ -119,43 +125,45 @@ fn check_jacobians(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result<(
 /// position-level function it differentiates.
 fn check_exact_rates(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result<(), TestCaseError> {
     let pk = pose_kin(model, &x);
-    let rk = RateKinematics::new(&pk, &xd).unwrap();
+    let rk = RateKinematics::new(model, &pk, &xd).unwrap();
     let pkd = PoseKinematics::new(model, &dual_pose(&x, &xd)).unwrap();
+    let pm = PaperModel::new(model).unwrap();
+    let pm = &pm;
     let eps6 = |m: &Matrix6<Dual64>| m.map(|e| e.eps);
     let close = |a: &[f64], b: &[f64]| rel_diff(a, b, 1e-6) < DUAL_RELATIVE;
     prop_assert!(close(rk.j_e_dot.as_slice(), eps6(&pkd.j_e).as_slice()), "J_E rate");
     prop_assert!(close(rk.j_c_dot.as_slice(), eps6(&pkd.j_c).as_slice()), "J_C rate");
     prop_assert!(close(rk.j_a_dot.as_slice(), pkd.j_a.map(|e| e.eps).as_slice()), "J_A rate");
     prop_assert!(close(rk.l_dot.as_slice(), pkd.l.map(|e| e.eps).as_slice()), "l rate");
-    let i_pb = platform::inertia_in_base(model, &pk);
-    let i_pb_dot = platform::inertia_in_base_dot(model, &pk, &rk);
-    let i_pb_d = platform::inertia_in_base(model, &pkd);
+    let i_pb = platform::inertia_in_base(pm, &pk);
+    let i_pb_dot = platform::inertia_in_base_dot(pm, &pk, &rk);
+    let i_pb_d = platform::inertia_in_base(pm, &pkd);
     prop_assert!(close(i_pb_dot.as_slice(), i_pb_d.map(|e| e.eps).as_slice()), "platform inertia rate");
     prop_assert!(close(i_pb.as_slice(), i_pb_d.map(|e| e.re).as_slice()));
     for i in 0..6 {
-        let j_b_dot = links_translation::com_jacobian_dot(model, &rk, i);
-        let j_b_d = links_translation::com_jacobian(model, &pkd, i);
+        let j_b_dot = links_translation::com_jacobian_dot(pm, &rk, i);
+        let j_b_d = links_translation::com_jacobian(pm, &pkd, i);
         prop_assert!(close(j_b_dot.as_slice(), j_b_d.map(|e| e.eps).as_slice()), "J_B{} rate", i + 1);
-        let j_d_dot = links_rotation::angular_velocity_jacobian_dot(model, &pk, &rk, i);
-        let j_d_d = links_rotation::angular_velocity_jacobian(model, &pkd, i);
+        let j_d_dot = links_rotation::angular_velocity_jacobian_dot(pm, &pk, &rk, i);
+        let j_d_d = links_rotation::angular_velocity_jacobian(pm, &pkd, i);
         prop_assert!(close(j_d_dot.as_slice(), j_d_d.map(|e| e.eps).as_slice()), "J_D{} rate", i + 1);
-        let i_l_dot = links_rotation::inertia_in_base_dot(model, &pk, &rk, i);
-        let i_l_d = links_rotation::inertia_in_base(model, &pkd, i);
+        let i_l_dot = links_rotation::inertia_in_base_dot(pm, &pk, &rk, i);
+        let i_l_d = links_rotation::inertia_in_base(pm, &pkd, i);
         prop_assert!(close(i_l_dot.as_slice(), i_l_d.map(|e| e.eps).as_slice()), "I_L{} rate", i + 1);
         // a_i moves with ȧ_i, which J_D ω-maps consistently: ω_L × a_i = ȧ_i and ω_L ⊥ a_i (eqs. 63–64).
-        let a_dot = pkd.b_a_i[i].map(|e| e.eps);
+        let a_dot = pkd.legs[i].a.map(|e| e.eps);
         prop_assert!(close(rk.b_a_i_dot[i].as_slice(), a_dot.as_slice()), "a{} rate", i + 1);
         let twist = pk.t() * xd;
-        let w_l = links_rotation::angular_velocity_jacobian(model, &pk, i) * twist;
-        prop_assert!(close(w_l.cross(&pk.b_a_i[i]).as_slice(), a_dot.as_slice()), "eq. 63, leg {}", i + 1);
-        prop_assert!(w_l.dot(&pk.b_a_i[i]).abs() < 1e-14 * w_l.norm().max(1.0));
+        let w_l = links_rotation::angular_velocity_jacobian(pm, &pk, i) * twist;
+        prop_assert!(close(w_l.cross(&pk.legs[i].a).as_slice(), a_dot.as_slice()), "eq. 63, leg {}", i + 1);
+        prop_assert!(w_l.dot(&pk.legs[i].a).abs() < 1e-14 * w_l.norm().max(1.0));
         // J_B maps the twist to the velocity of the link's centre of mass (eq. 42 differentiated).
-        let k = model.spec().link.com_offset / model.link_length();
+        let k = model.spec().link.as_ref().unwrap().com_offset.unwrap() / RCID_FAMILY_LINK(model);
         let s_i = |p: &PoseKinematics<Dual64>| {
-            Vector3::new(p.x[0], p.x[1], p.x[2]) + p.b_p_i[i] - p.b_a_i[i] * Dual64::from(k)
+            Vector3::new(p.x[0], p.x[1], p.x[2]) + p.b_p_i[i] - p.legs[i].a * Dual64::from(k)
         };
         let v_l = s_i(&pkd).map(|e| e.eps);
-        let j_b = links_translation::com_jacobian(model, &pk, i);
+        let j_b = links_translation::com_jacobian(pm, &pk, i);
         prop_assert!(close((j_b * twist).as_slice(), v_l.as_slice()), "J_B{}", i + 1);
     }
     Ok(())
@@ -198,7 +206,7 @@ proptest! {
         for (_, model) in models() {
             let x = x + (model.home_pose() - rcid().home_pose());
             let pk = pose_kin(&model, &x);
-            let rk = RateKinematics::new(&pk, &xd).unwrap();
+            let rk = RateKinematics::new(&model, &pk, &xd).unwrap();
             let back = pk.platform_velocity(&rk.l_dot);
             prop_assert!(rel_diff(back.as_slice(), xd.as_slice(), 1e-3) < MAP_RELATIVE);
             let l_ddot = kinematics::actuator_acceleration(&pk, &rk, &xdd);
@@ -208,7 +216,7 @@ proptest! {
             let l_dot_at = |h: f64| {
                 let q = x + xd * h + xdd * (0.5 * h * h);
                 let p = pose_kin(&model, &q);
-                RateKinematics::new(&p, &(xd + xdd * h)).unwrap().l_dot
+                RateKinematics::new(&model, &p, &(xd + xdd * h)).unwrap().l_dot
             };
             let fd = (l_dot_at(FD_STEP) - l_dot_at(-FD_STEP)) / (2.0 * FD_STEP);
             prop_assert!(rel_diff(l_ddot.as_slice(), fd.as_slice(), 1e-3) < FD_RELATIVE);
@@ -259,7 +267,7 @@ fn nearly_horizontal_link_is_a_leg_singularity() {
     let (mut lo, mut hi) = (-0.1, 0.0);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if span(mid) > model.link_length() * (1.0 - 1e-8) { lo = mid } else { hi = mid }
+        if span(mid) > RCID_FAMILY_LINK(&model) * (1.0 - 1e-8) { lo = mid } else { hi = mid }
     }
     let x = Vector6::new(hi, 0.0, home[2], 0.0, 0.0, 0.0);
     match PoseKinematics::new_ignoring_stroke(&model, &x) {

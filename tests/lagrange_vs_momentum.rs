@@ -22,7 +22,7 @@ fn check(
     let lag = lagrange::dynamics(model, &x, &xd, &xdd).unwrap();
     let mut ws = Workspace::new(model);
     let forces = *inverse_dynamics(model, &mut ws, &x, &xd, &xdd, None).unwrap();
-    let eom = *equation_of_motion(model, &mut ws, &x, &xd).unwrap();
+    let eom = equation_of_motion(model, &x, &xd).unwrap();
     let d_force = rel_diff(forces.f_e.as_slice(), lag.force.as_slice(), 0.0);
     prop_assert!(
         d_force < LAGRANGE_RELATIVE,
@@ -64,8 +64,7 @@ fn velocity_terms_alone_agree_with_lagrange() {
         let xd = Vector6::new(0.15, -0.1, 0.2, 2.0, -3.0, 1.5);
         let zero = Vector6::zeros();
         let lag = lagrange::dynamics(&model, &x, &xd, &zero).unwrap();
-        let mut ws = Workspace::new(&model);
-        let eom = *equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+        let eom = equation_of_motion(&model, &x, &xd).unwrap();
         let gm = eom.v_e * xd;
         let lag_v = lag.force - lag.gravity;
         let d = rel_diff(gm.as_slice(), lag_v.as_slice(), 0.0);
@@ -91,26 +90,27 @@ proptest! {
             let d = rel_diff(tau_k.as_slice(), tau.as_slice(), 0.0);
             prop_assert!(d < KODITSCHEK_RELATIVE, "{name}: tau {d:e}");
             // Body by body, V ẋ of the Christoffel form equals V_E ẋ of the momentum form.
-            let eom = *equation_of_motion(&model, &mut ws, &x, &xd).unwrap();
+            let eom = equation_of_motion(&model, &x, &xd).unwrap();
             let pkj = koditschek::jet_kinematics(&model, &x).unwrap();
+            let pm = pardyn::dynamics::paper::PaperModel::new(&model).unwrap();
             let pairs = [
                 (Body::Platform, eom.platform.v_e),
                 (Body::Actuators, eom.actuators.v_e),
             ];
             for (body, v_gm) in pairs {
-                let v_k = koditschek::body_coriolis(&model, &pkj, body, &xd);
+                let v_k = koditschek::body_coriolis(&pm, &pkj, body, &xd);
                 let d = rel_diff((v_k * xd).as_slice(), (v_gm * xd).as_slice(), 1e-9);
                 prop_assert!(d < KODITSCHEK_RELATIVE, "{name}: {body:?} {d:e}");
             }
             let mut link_t = Vector6::zeros();
             let mut link_r = Vector6::zeros();
             for i in 0..6 {
-                link_t += koditschek::body_coriolis(&model, &pkj, Body::LinkTranslation(i), &xd) * xd;
-                link_r += koditschek::body_coriolis(&model, &pkj, Body::LinkRotation(i), &xd) * xd;
+                link_t += koditschek::body_coriolis(&pm, &pkj, Body::LinkTranslation(i), &xd) * xd;
+                link_r += koditschek::body_coriolis(&pm, &pkj, Body::LinkRotation(i), &xd) * xd;
             }
             prop_assert!(rel_diff(link_t.as_slice(), (eom.links_translation.v_e * xd).as_slice(), 1e-9) < KODITSCHEK_RELATIVE);
             prop_assert!(rel_diff(link_r.as_slice(), (eom.links_rotation.v_e * xd).as_slice(), 1e-9) < KODITSCHEK_RELATIVE);
-            let g = koditschek::gravity(&model, &pkj);
+            let g = koditschek::gravity(&pm, &pkj);
             prop_assert!(rel_diff(g.as_slice(), eom.g_e.as_slice(), 0.0) < KODITSCHEK_RELATIVE);
         }
     }

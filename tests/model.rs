@@ -3,24 +3,27 @@
 mod common;
 
 use common::*;
-use pardyn::{Error, Model, ModelSpec};
+use pardyn::{Error, Model};
 
-fn field_of(result: Result<Model, Error>) -> &'static str {
+fn field_of(result: Result<Model, Error>) -> String {
     match result {
         Err(Error::InvalidModel { field, .. }) => field,
         other => panic!("expected an invalid-model error, got {other:?}"),
     }
 }
 
-fn with(edit: impl FnOnce(&mut ModelSpec)) -> Result<Model, Error> {
-    let mut spec = ModelSpec::default();
-    edit(&mut spec);
-    Model::from_spec(&spec)
+fn with(text: &str) -> Result<Model, Error> {
+    Model::from_toml(text)
 }
 
 #[test]
 fn the_printed_model_file_reads_back_to_the_same_model() {
-    for (name, model) in models() {
+    let mut all = models();
+    all.extend(family());
+    for name in ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"] {
+        all.push((name, Model::preset(name).unwrap()));
+    }
+    for (name, model) in all {
         let text = model.spec().to_toml();
         let back = Model::from_toml(&text).unwrap_or_else(|e| panic!("{name}: {e}\n{text}"));
         assert_eq!(back, model, "{name}");
@@ -31,17 +34,23 @@ fn the_printed_model_file_reads_back_to_the_same_model() {
 fn the_default_file_matches_rcid_model_md() {
     // Values of rcid-model.md (Table 1 and the inertial table), typed here independently.
     let s = Model::rcid().spec().clone();
-    assert_eq!(s.geometry.base_radius, 0.080);
-    assert_eq!(s.geometry.platform_radius, 0.040);
-    assert!((s.geometry.base_half_angle - 15f64.to_radians()).abs() < 1e-16);
-    assert_eq!(s.geometry.platform_half_angle, 0.0);
-    assert_eq!(s.geometry.link_length, 0.09798);
-    assert_eq!(s.geometry.stroke, [0.0, 0.070]);
-    assert!((s.geometry.home_height.unwrap() - 0.11326598).abs() < 5e-9);
-    assert_eq!((s.platform.mass, s.platform.inertia), (0.60, [4.0e-4, 4.0e-4, 7.5e-4]));
-    assert_eq!(s.actuator.mass, 0.15);
-    assert_eq!((s.link.mass, s.link.com_offset, s.link.inertia), (0.05, 0.04899, [1.0e-6, 4.0e-5, 4.0e-5]));
-    assert_eq!(s.environment.gravity, [0.0, 0.0, -9.81]);
+    let g = s.geometry.unwrap();
+    assert_eq!(g.base_radius, Some(0.080));
+    assert_eq!(g.platform_radius, Some(0.040));
+    assert!((g.base_half_angle.unwrap() - 15f64.to_radians()).abs() < 1e-16);
+    assert_eq!(g.platform_half_angle, Some(0.0));
+    assert_eq!(g.link_length, Some(0.09798));
+    assert_eq!(g.stroke, Some([0.0, 0.070]));
+    assert!((g.home_height.unwrap() - 0.11326598).abs() < 5e-9);
+    let p = s.platform.unwrap();
+    assert_eq!((p.mass, p.inertia), (Some(0.60), Some(vec![4.0e-4, 4.0e-4, 7.5e-4])));
+    assert_eq!(s.actuator.unwrap().mass, Some(0.15));
+    let l = s.link.unwrap();
+    assert_eq!(
+        (l.mass, l.com_offset, l.inertia),
+        (Some(0.05), Some(0.04899), Some([1.0e-6, 4.0e-5, 4.0e-5]))
+    );
+    assert_eq!(s.environment.unwrap().gravity, Some([0.0, 0.0, -9.81]));
     // Joint points (rcid-model.md): B1 at φ_B, P1 at 60° − φ_P, and the 120° pattern.
     let model = Model::rcid();
     let b1 = model.base_point(0);
@@ -53,7 +62,7 @@ fn the_default_file_matches_rcid_model_md() {
 #[test]
 fn a_partial_file_keeps_the_other_defaults() {
     let m = Model::from_toml("[platform]\nmass = 1.5\n").unwrap();
-    assert_eq!(m.spec().platform.mass, 1.5);
+    assert_eq!(m.spec().platform.as_ref().unwrap().mass, Some(1.5));
     assert_eq!(m.spec().geometry, Model::rcid().spec().geometry);
     assert!((m.moving_mass() - (1.5 + 0.9 + 0.3)).abs() < 1e-15);
 }
@@ -65,6 +74,7 @@ fn unknown_keys_and_wrong_types_are_errors_that_name_the_key() {
         ("[platfrom]\nmass = 1.0\n", "platfrom"),
         ("[platform]\nmass = \"heavy\"\n", "mass"),
         ("[link]\ninertia = [1e-6, 4e-5]\n", "inertia"),
+        ("[mechanism]\ntype = \"6-XYZ\"\n", "type"),
     ] {
         match Model::from_toml(text) {
             Err(Error::ModelFile(msg)) => assert!(msg.contains(key), "{msg}"),
@@ -75,36 +85,67 @@ fn unknown_keys_and_wrong_types_are_errors_that_name_the_key() {
 
 #[test]
 fn physically_impossible_parameters_are_rejected_with_their_key() {
-    assert_eq!(field_of(with(|s| s.geometry.link_length = -0.1)), "geometry.link_length");
-    assert_eq!(field_of(with(|s| s.geometry.base_radius = 0.0)), "geometry.base_radius");
-    assert_eq!(field_of(with(|s| s.geometry.stroke = [0.07, 0.0])), "geometry.stroke");
-    assert_eq!(field_of(with(|s| s.geometry.base_half_angle = 1.2)), "geometry.base_half_angle");
-    assert_eq!(field_of(with(|s| s.platform.mass = 0.0)), "platform.mass");
-    assert_eq!(field_of(with(|s| s.actuator.mass = -1.0)), "actuator.mass");
-    assert_eq!(field_of(with(|s| s.link.mass = 0.0)), "link.mass");
-    assert_eq!(field_of(with(|s| s.platform.inertia = [1e-4, 1e-4, 3e-4])), "platform.inertia");
-    assert_eq!(field_of(with(|s| s.platform.inertia = [-1e-4, 4e-4, 4e-4])), "platform.inertia");
-    assert_eq!(field_of(with(|s| s.link.inertia = [1e-6, 4e-5, 5e-5])), "link.inertia");
-    assert_eq!(field_of(with(|s| s.link.inertia = [1e-3, 4e-5, 4e-5])), "link.inertia");
-    assert_eq!(field_of(with(|s| s.link.com_offset = 0.2)), "link.com_offset");
-    assert_eq!(field_of(with(|s| s.environment.gravity = [0.0, f64::NAN, -9.81])), "environment.gravity");
-    // NaN and infinity are legal TOML floats: they must be caught as invalid values.
-    match Model::from_toml("[geometry]\nplatform_radius = nan\n") {
-        Err(Error::InvalidModel { field: "geometry.platform_radius", .. }) => {}
-        other => panic!("{other:?}"),
+    for (text, key) in [
+        ("[geometry]\nlink_length = -0.1", "geometry.link_length"),
+        ("[geometry]\nbase_radius = 0.0", "geometry.base_radius"),
+        ("[geometry]\nstroke = [0.07, 0.0]", "geometry.stroke"),
+        ("[geometry]\nbase_half_angle = 1.2", "geometry.base_half_angle"),
+        ("[platform]\nmass = 0.0", "platform.mass"),
+        ("[actuator]\nmass = -1.0", "actuator.mass"),
+        ("[link]\nmass = 0.0", "link.mass"),
+        ("[platform]\ninertia = [1e-4, 1e-4, 3e-4]", "platform.inertia"),
+        ("[platform]\ninertia = [-1e-4, 4e-4, 4e-4]", "platform.inertia"),
+        ("[platform]\ninertia = [4e-4, 4e-4, 7e-4, 5e-4, 0, 0]", "platform.inertia"),
+        ("[link]\ninertia = [1e-6, 4e-5, 5e-5]", "link.inertia"),
+        ("[link]\ninertia = [1e-3, 4e-5, 4e-5]", "link.inertia"),
+        ("[link]\ncom_offset = 0.2", "link.com_offset"),
+        ("[environment]\ngravity = [0.0, nan, -9.81]", "environment.gravity"),
+        // NaN and infinity are legal TOML floats: they must be caught as invalid values.
+        ("[geometry]\nplatform_radius = nan", "geometry.platform_radius"),
+        ("[cylinder]\nmass = 1.0", "cylinder"),
+    ] {
+        assert_eq!(field_of(with(text)), key, "{text}");
     }
+}
+
+/// A [[legs]] file of a preset with one line replaced.
+fn preset_with(name: &str, from: &str, to: &str) -> Result<Model, Error> {
+    let text = pardyn::model::preset_text(name).unwrap();
+    assert!(text.contains(from), "{from}");
+    Model::from_toml(&text.replacen(from, to, 1))
+}
+
+#[test]
+fn leg_errors_name_the_leg_and_the_key() {
+    assert_eq!(field_of(preset_with("hexaglide", "rail = [", "rail = [0.0, 0.0, 0.0]  # [")), "legs[1].rail");
+    assert_eq!(field_of(preset_with("hexaglide", "elbow = -1", "elbow = 2")), "legs[2].elbow");
+    assert_eq!(
+        field_of(preset_with("gough-stewart", "stroke = [1.45, 2.15]", "stroke = [1.45, 2.15]\nelbow = 1")),
+        "legs[1].elbow"
+    );
+    assert_eq!(
+        field_of(preset_with("servo-hexapod", "crank_length = 0.02", "crank_length = -0.02")),
+        "legs[1].crank_length"
+    );
+    assert_eq!(
+        field_of(preset_with("servo-hexapod", "[crank]", "[actuator]\nmass = 1.0\n\n[crank]")),
+        "actuator"
+    );
+    assert_eq!(
+        field_of(preset_with("gough-stewart", "home = [0.0, 0.0, 1.6,", "home = [0.0, 0.0, 2.6,")),
+        "mechanism.home"
+    );
 }
 
 #[test]
 fn a_home_pose_that_cannot_be_reached_is_rejected() {
     // Links shorter than the horizontal span of the legs at home.
-    assert_eq!(field_of(with(|s| s.geometry.link_length = 0.05)), "geometry.link_length");
+    assert_eq!(field_of(with("[geometry]\nlink_length = 0.05")), "geometry.link_length");
     // A platform so large that the legs cannot reach it.
-    assert_eq!(field_of(with(|s| s.geometry.platform_radius = 0.25)), "geometry.link_length");
+    assert_eq!(field_of(with("[geometry]\nplatform_radius = 0.25")), "geometry.link_length");
     // An explicit home height above what the stroke allows.
-    let e = with(|s| s.geometry.home_height = Some(0.2));
-    match e {
-        Err(Error::InvalidModel { field: "geometry.home_height", reason }) => {
+    match with("[geometry]\nhome_height = 0.2") {
+        Err(Error::InvalidModel { field, reason }) if field == "geometry.home_height" => {
             assert!(reason.contains("stroke"), "{reason}");
         }
         other => panic!("{other:?}"),
@@ -113,10 +154,25 @@ fn a_home_pose_that_cannot_be_reached_is_rejected() {
 
 #[test]
 fn the_axisymmetry_requirement_says_why() {
-    match with(|s| s.link.inertia = [1e-5, 4e-5, 4.4e-5]) {
+    match with("[link]\ninertia = [1e-5, 4e-5, 4.4e-5]") {
         Err(Error::InvalidModel { reason, .. }) => {
             assert!(reason.contains("axisymmetric"), "{reason}")
         }
         other => panic!("{other:?}"),
+    }
+}
+
+/// The RCID written with [[legs]] and the [geometry] RCID: the joint positions are typed to
+/// shortest round-trip digits, so the two agree to rounding.
+const LEGS_VS_GEOMETRY: f64 = 1e-14;
+
+#[test]
+fn the_rcid_written_with_legs_equals_the_geometry_rcid() {
+    let (a, b) = (Model::rcid(), Model::preset("rcid").unwrap());
+    for (x, xd, xdd) in pardyn::effort::sample_states(&a, 32) {
+        let ta = pardyn::inverse_dynamics_fast(&a, &x, &xd, &xdd, None).unwrap();
+        let tb = pardyn::inverse_dynamics_fast(&b, &x, &xd, &xdd, None).unwrap();
+        let d = rel_diff(tb.as_slice(), ta.as_slice(), 0.0);
+        assert!(d < LEGS_VS_GEOMETRY, "{d:e}");
     }
 }

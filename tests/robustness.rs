@@ -6,7 +6,6 @@ mod common;
 
 use common::*;
 use nalgebra::Vector6;
-use pardyn::model::ModelSpec;
 use pardyn::{
     Model, Workspace, forward_dynamics_fast, forward_kinematics, inverse_dynamics, inverse_kinematics,
 };
@@ -71,21 +70,20 @@ fn random_model() -> impl Strategy<Value = Model> {
         (prop::array::uniform3(-3.0f64..3.0), -12.0f64..-6.0),
     )
         .prop_map(|((rb, rp, pb, pp, l), (mp, ip, ma, ml, cm, il), (gxy, gz))| {
-            let mut spec = ModelSpec::default();
-            spec.geometry.base_radius = rb;
-            spec.geometry.platform_radius = rp;
-            spec.geometry.base_half_angle = pb;
-            spec.geometry.platform_half_angle = pp;
-            spec.geometry.link_length = l;
-            spec.geometry.stroke = [0.0, 0.08];
-            spec.platform.mass = mp;
-            spec.platform.inertia = [ip, ip * 1.1, ip * 1.7];
-            spec.actuator.mass = ma;
-            spec.link.mass = ml;
-            spec.link.com_offset = cm * l;
-            spec.link.inertia = [il * 0.05, il, il];
-            spec.environment.gravity = [gxy[0], gxy[1], gz];
-            Model::from_spec(&spec)
+            let text = format!(
+                "[geometry]\nbase_radius = {rb:e}\nplatform_radius = {rp:e}\nbase_half_angle = {pb:e}\n\
+                 platform_half_angle = {pp:e}\nlink_length = {l:e}\nstroke = [0.0, 0.08]\n\
+                 [platform]\nmass = {mp:e}\ninertia = [{ip:e}, {:e}, {:e}]\n[actuator]\nmass = {ma:e}\n\
+                 [link]\nmass = {ml:e}\ncom_offset = {:e}\ninertia = [{:e}, {il:e}, {il:e}]\n\
+                 [environment]\ngravity = [{:e}, {:e}, {gz:e}]\n",
+                ip * 1.1,
+                ip * 1.7,
+                cm * l,
+                il * 0.05,
+                gxy[0],
+                gxy[1]
+            );
+            Model::from_toml(&text)
         })
         .prop_filter_map("the drawn model must validate", Result::ok)
 }
@@ -142,7 +140,7 @@ fn poses_at_the_edges_get_clear_errors() {
     let e = pardyn::inverse_dynamics_fast(&model, &x, &zero, &zero, None).unwrap_err();
     assert!(matches!(e, pardyn::Error::EulerSingular { .. }), "{e}");
     // Exactly at the stroke ends: accepted; a hair beyond: refused with the leg.
-    let [lmin, lmax] = model.stroke();
+    let [lmin, lmax] = model.stroke(0);
     for (l_target, ok) in
         [(lmax - 1e-12, true), (lmax + 1e-9, false), (lmin + 1e-12, true), (lmin - 1e-9, false)]
     {

@@ -23,9 +23,7 @@ impl Controller for Zero {
 }
 
 fn weightless(spec: ModelSpec) -> Model {
-    let mut spec = spec;
-    spec.environment.gravity = [0.0, 0.0, 0.0];
-    Model::from_spec(&spec).unwrap()
+    Model::from_spec(&spec).unwrap().with_gravity(Vector3::zeros())
 }
 
 fn energy(model: &Model, s: &State) -> f64 {
@@ -302,10 +300,7 @@ const MISMATCH_SAG_RELATIVE: f64 = 0.05;
 #[test]
 fn computed_torque_under_payload_mismatch_sags_as_predicted() {
     let model = rcid();
-    let mut spec = model.spec().clone();
-    spec.platform.mass *= 1.5;
-    spec.platform.inertia = spec.platform.inertia.map(|i| i * 1.5);
-    let plant = Model::from_spec(&spec).unwrap();
+    let plant = model.with_platform_scaled(1.5).unwrap();
     let kp = 400.0;
     let mut ct = ComputedTorque { model: model.clone(), kp: Vector6::repeat(kp), kd: Vector6::repeat(40.0) };
     let target = model.home_pose();
@@ -326,10 +321,8 @@ fn computed_torque_under_payload_mismatch_sags_as_predicted() {
     );
     assert!(out.stop.is_none(), "{:?}", out.stop);
     let sag = out.records.last().unwrap().state.x - target;
-    let mut ws = pardyn::Workspace::new(&model);
-    let eom_c = *pardyn::equation_of_motion(&model, &mut ws, &target, &Vector6::zeros()).unwrap();
-    let mut wsp = pardyn::Workspace::new(&plant);
-    let eom_p = *pardyn::equation_of_motion(&plant, &mut wsp, &target, &Vector6::zeros()).unwrap();
+    let eom_c = pardyn::equation_of_motion(&model, &target, &Vector6::zeros()).unwrap();
+    let eom_p = pardyn::equation_of_motion(&plant, &target, &Vector6::zeros()).unwrap();
     let predicted = (eom_c.i_e * kp).try_inverse().unwrap() * (eom_c.g_e - eom_p.g_e);
     assert!(predicted[2] < -1e-3, "the heavier plant sags: {predicted}");
     assert!(

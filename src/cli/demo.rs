@@ -45,7 +45,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let tour = workspace_tour(&model, MOVE_TIME);
     check_reachable(&model, &tour, CONTROL_PERIOD).map_err(|e| anyhow!("{e}"))?;
     let planned = plan(&model, &tour, CONTROL_PERIOD, &dir.join("planned_forces.csv"))?;
-    plot_planned_forces(&dir, &planned)?;
+    plot_planned_forces(&dir, &planned, &model)?;
 
     let s0 = tour.sample(0.0);
     let initial = State { x: s0.x, x_dot: s0.x_dot };

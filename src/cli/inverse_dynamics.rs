@@ -15,21 +15,21 @@ use super::{Io, six};
 pub struct InverseDynamicsArgs {
     #[command(flatten)]
     io: Io,
-    /// Also write the share of each part of the model: tau_platform1..6, tau_actuators1..6,
-    /// tau_links_translation1..6, tau_links_rotation1..6 (inertial), tau_gravity1..6, tau_wrench1..6.
+    /// Also write the share of each part of the model: tau_platform1..6, then the inertial share
+    /// of each leg body group of the type (6-PUS tau_actuators, tau_links_translation,
+    /// tau_links_rotation; 6-UPS tau_cylinders, tau_pistons; 6-RUS tau_cranks,
+    /// tau_links_translation, tau_links_rotation), tau_gravity1..6, tau_wrench1..6.
     #[arg(long)]
     breakdown: bool,
 }
 
-/// The groups written by `--breakdown`, in order.
-pub const BREAKDOWN: [&str; 6] = [
-    "tau_platform",
-    "tau_actuators",
-    "tau_links_translation",
-    "tau_links_rotation",
-    "tau_gravity",
-    "tau_wrench",
-];
+/// The column prefixes written by `--breakdown` for a model whose leg body groups are `groups`.
+pub fn breakdown_columns(groups: &[&str]) -> Vec<String> {
+    let mut out = vec!["tau_platform".to_string()];
+    out.extend(groups.iter().map(|g| format!("tau_{g}")));
+    out.extend(["tau_gravity".to_string(), "tau_wrench".to_string()]);
+    out
+}
 
 /// Runs the subcommand.
 pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
@@ -38,9 +38,10 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
     for prefix in ["l", "dl", "ddl"] {
         outputs.extend(numbered(prefix));
     }
+    let groups = model.mechanism().groups();
     if args.breakdown {
-        for prefix in BREAKDOWN {
-            outputs.extend(numbered(prefix));
+        for prefix in breakdown_columns(groups) {
+            outputs.extend(numbered(&prefix));
         }
     }
     let layout = Layout { required: [POSE, RATE, ACCEL].concat(), optional: vec![WRENCH.to_vec()], outputs };
@@ -54,11 +55,12 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
             out.extend_from_slice(part.as_slice());
         }
         if args.breakdown {
-            for part in
-                [&f.platform, &f.actuators, &f.links_translation, &f.links_rotation, &f.gravity, &f.wrench]
-            {
+            out.extend_from_slice(f.platform.as_slice());
+            for part in &f.legs[..groups.len()] {
                 out.extend_from_slice(part.as_slice());
             }
+            out.extend_from_slice(f.gravity.as_slice());
+            out.extend_from_slice(f.wrench.as_slice());
         }
         Ok(out)
     })

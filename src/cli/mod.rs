@@ -34,7 +34,8 @@ pub struct Io {
     /// Output file (default: standard output).
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
-    /// Model file in TOML (default: the built-in RCID; `pardyn model` prints a template).
+    /// Model file in TOML, or `preset:NAME` for a built-in model (rcid, hexaglide, gough-stewart,
+    /// servo-hexapod); default: the built-in RCID. `pardyn model --preset NAME` prints one to edit.
     #[arg(long, short, value_name = "FILE.toml")]
     pub model: Option<PathBuf>,
 }
@@ -44,6 +45,10 @@ impl Io {
     pub fn model(&self) -> Result<Model> {
         match &self.model {
             None => Ok(Model::rcid()),
+            Some(path) if path.to_str().is_some_and(|p| p.starts_with("preset:")) => {
+                let name = &path.to_str().expect("checked")["preset:".len()..];
+                Model::preset(name).with_context(|| format!("preset {name}"))
+            }
             Some(path) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("cannot read the model file {}", path.display()))?;

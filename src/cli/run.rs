@@ -161,16 +161,11 @@ pub fn plan(model: &Model, trajectory: &dyn Trajectory, dt: f64, path: &Path) ->
     for names in [&POSE, &RATE, &ACCEL] {
         header.extend(names.iter().map(|s| s.to_string()));
     }
-    for p in [
-        "tau",
-        "tau_platform",
-        "tau_actuators",
-        "tau_links_translation",
-        "tau_links_rotation",
-        "tau_gravity",
-        "l",
-        "dl",
-    ] {
+    let groups = model.mechanism().groups();
+    let mut prefixes = vec!["tau".to_string(), "tau_platform".to_string()];
+    prefixes.extend(groups.iter().map(|g| format!("tau_{g}")));
+    prefixes.extend(["tau_gravity", "l", "dl"].map(String::from));
+    for p in &prefixes {
         header.extend(numbered(p));
     }
     w.write_record(&header)?;
@@ -180,19 +175,10 @@ pub fn plan(model: &Model, trajectory: &dyn Trajectory, dt: f64, path: &Path) ->
         let f = *inverse_dynamics(model, &mut ws, &s.x, &s.x_dot, &s.x_ddot, None)
             .map_err(|e| anyhow!("inverse dynamics of the trajectory at t = {t:.4} s: {e}"))?;
         let mut row = vec![shortest(t)];
-        for v in [
-            &s.x,
-            &s.x_dot,
-            &s.x_ddot,
-            &f.tau,
-            &f.platform,
-            &f.actuators,
-            &f.links_translation,
-            &f.links_rotation,
-            &f.gravity,
-            &ws.pose.l,
-            &ws.rates.l_dot,
-        ] {
+        for v in [&s.x, &s.x_dot, &s.x_ddot, &f.tau, &f.platform].into_iter().chain(&f.legs[..groups.len()]) {
+            push6(&mut row, v);
+        }
+        for v in [&f.gravity, &ws.pose.l, &ws.rates.l_dot] {
             push6(&mut row, v);
         }
         w.write_record(&row)?;
@@ -293,7 +279,14 @@ pub fn plot_runs(dir: &Path, runs: &[(&str, &Outcome)], model: &Model) -> Result
     }
     figure(dir, "pose", "Platform pose: reference and simulation", &pose_panels, 3)?;
     figure(dir, "tracking_error", "Tracking error (simulated − reference)", &err_panels, 3)?;
-    let [lmin, lmax] = model.stroke();
+    let (lmin, lmax) = (0..6).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
+        let [a, b] = model.stroke(i);
+        (lo.min(a), hi.max(b))
+    });
+    let (q_scale, q_unit) = match model.kind() {
+        pardyn::LegKind::Rus => (180.0 / std::f64::consts::PI, "deg"),
+        _ => (1e3, "mm"),
+    };
     let mut l_panels = vec![];
     for (name, out) in runs {
         let mut s: Vec<Series> = (0..6)
@@ -301,17 +294,17 @@ pub fn plot_runs(dir: &Path, runs: &[(&str, &Outcome)], model: &Model) -> Result
                 series(
                     &format!("l{}", a + 1),
                     a,
-                    out.records.iter().map(|r| (r.t, r.l[a] * 1e3)).collect(),
+                    out.records.iter().map(|r| (r.t, r.l[a] * q_scale)).collect(),
                     false,
                 )
             })
             .collect();
         let (t0, t1) = (out.records.first().map_or(0.0, |r| r.t), out.records.last().map_or(1.0, |r| r.t));
-        s.push(series("stroke limits", 7, vec![(t0, lmin * 1e3), (t1, lmin * 1e3)], true));
-        s.push(series("", 7, vec![(t0, lmax * 1e3), (t1, lmax * 1e3)], true));
+        s.push(series("stroke limits", 7, vec![(t0, lmin * q_scale), (t1, lmin * q_scale)], true));
+        s.push(series("", 7, vec![(t0, lmax * q_scale), (t1, lmax * q_scale)], true));
         l_panels.push(Panel {
             title: format!("actuator positions, {name}"),
-            y_label: "l (mm)".into(),
+            y_label: format!("q ({q_unit})"),
             series: s,
         });
     }
@@ -320,7 +313,9 @@ pub fn plot_runs(dir: &Path, runs: &[(&str, &Outcome)], model: &Model) -> Result
 }
 
 /// The planned actuator forces with the share of each body group, one panel per actuator.
-pub fn plot_planned_forces(dir: &Path, planned: &Planned) -> Result<()> {
+pub fn plot_planned_forces(dir: &Path, planned: &Planned, model: &Model) -> Result<()> {
+    let groups = model.mechanism().groups();
+    let unit = model.kind().force_unit();
     let mut panels: Vec<Panel> = vec![];
     for a in 0..6 {
         let pick = |f: &dyn Fn(&ActuatorForces<f64>) -> f64| -> Vec<(f64, f64)> {
@@ -328,15 +323,20 @@ pub fn plot_planned_forces(dir: &Path, planned: &Planned) -> Result<()> {
         };
         panels.push(Panel {
             title: format!("actuator {}", a + 1),
-            y_label: "force (N)".into(),
-            series: vec![
+            y_label: format!("force ({unit})"),
+            series: [
                 series("total", 7, pick(&|f| f.tau[a]), false),
                 series("platform", 0, pick(&|f| f.platform[a]), false),
-                series("actuators", 1, pick(&|f| f.actuators[a]), false),
-                series("link translation", 2, pick(&|f| f.links_translation[a]), false),
-                series("link rotation", 3, pick(&|f| f.links_rotation[a]), false),
-                series("gravity", 4, pick(&|f| f.gravity[a]), true),
-            ],
+            ]
+            .into_iter()
+            .chain(
+                groups
+                    .iter()
+                    .enumerate()
+                    .map(|(k, g)| series(&g.replace('_', " "), k + 1, pick(&|f| f.legs[k][a]), false)),
+            )
+            .chain([series("gravity", 4, pick(&|f| f.gravity[a]), true)])
+            .collect(),
         });
     }
     figure(dir, "actuator_forces", "Planned actuator forces by body group (inverse dynamics)", &panels, 3)?;

@@ -183,12 +183,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     check_reachable(&model, trajectory.as_ref(), period).map_err(|e| anyhow!("{e}"))?;
 
     // The plant may carry an unmodelled payload; the controller keeps `model`.
-    let mut plant_spec = model.spec().clone();
-    plant_spec.platform.mass *= 1.0 + args.payload_mismatch;
-    plant_spec.platform.inertia = plant_spec.platform.inertia.map(|i| i * (1.0 + args.payload_mismatch));
-    let plant = pardyn::Model::from_spec(&plant_spec)?;
+    let plant = model.with_platform_scaled(1.0 + args.payload_mismatch)?;
 
-    let r2 = model.spec().geometry.platform_radius.powi(2);
+    let r2 = model.mechanism().characteristic_length.powi(2);
     let per_axis = |v: f64| Vector6::new(v, v, v, v * r2, v * r2, v * r2);
     let mut controller: Box<dyn Controller> = match args.controller {
         ControllerKind::ComputedTorque => Box::new(ComputedTorque {

@@ -3,9 +3,9 @@
 
 use nalgebra::Vector6;
 
-use super::{PoseKinematics, check_finite};
+use super::{PoseKinematics, check_finite, in_stroke};
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::legs::Mechanism;
 
 /// Controls of the Newton–Raphson iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,30 +28,32 @@ impl Default for ForwardKinematicsOptions {
 const MAX_BACKTRACKS: usize = 40;
 
 /// Forward kinematics from the home pose, to 1e-12 m in l.
-pub fn forward_kinematics(model: &Model, l: &Vector6<f64>) -> Result<Vector6<f64>> {
-    forward_kinematics_from(model, l, &model.home, &ForwardKinematicsOptions::default())
+pub fn forward_kinematics<M: AsRef<Mechanism> + ?Sized>(model: &M, l: &Vector6<f64>) -> Result<Vector6<f64>> {
+    let home = model.as_ref().home;
+    forward_kinematics_from(model, l, &home, &ForwardKinematicsOptions::default())
 }
 
 /// Forward kinematics from a given guess. The solution found is the assembly mode reached by
 /// Newton's method from `guess` (the nearest one in practice); it is verified: on success
 /// max_i |l_i(x) − l_i| ≤ `options.tolerance`, and otherwise the error reports the residual.
-pub fn forward_kinematics_from(
-    model: &Model,
+pub fn forward_kinematics_from<M: AsRef<Mechanism> + ?Sized>(
+    model: &M,
     l: &Vector6<f64>,
     guess: &Vector6<f64>,
     options: &ForwardKinematicsOptions,
 ) -> Result<Vector6<f64>> {
     check_finite("actuator positions", l)?;
-    let [min, max] = model.stroke;
-    if let Some(i) = (0..6).find(|&i| !(min..=max).contains(&l[i])) {
+    let mechanism = model.as_ref();
+    if let Some(i) = (0..6).find(|&i| !in_stroke(l[i], mechanism.stroke(i))) {
+        let [min, max] = mechanism.stroke(i);
         return Err(Error::OutsideStroke { leg: i + 1, length: l[i], min, max });
     }
     let mut x = *guess;
-    let mut pk = PoseKinematics::new_ignoring_stroke(model, &x)?;
+    let mut pk = PoseKinematics::new_ignoring_stroke(mechanism, &x)?;
     let mut residual = (pk.l - l).amax();
     for iteration in 0..options.max_iterations {
         if residual <= options.tolerance {
-            pk.check_stroke(model)?;
+            pk.check_stroke(mechanism)?;
             return Ok(x);
         }
         let step = -pk.platform_velocity(&(pk.l - l));
@@ -59,7 +61,7 @@ pub fn forward_kinematics_from(
         let mut accepted = false;
         for _ in 0..MAX_BACKTRACKS {
             let trial = x + step * alpha;
-            if let Ok(trial_pk) = PoseKinematics::new_ignoring_stroke(model, &trial) {
+            if let Ok(trial_pk) = PoseKinematics::new_ignoring_stroke(mechanism, &trial) {
                 let trial_residual = (trial_pk.l - l).amax();
                 if trial_residual < residual {
                     x = trial;
@@ -80,7 +82,7 @@ pub fn forward_kinematics_from(
         }
     }
     if residual <= options.tolerance {
-        pk.check_stroke(model)?;
+        pk.check_stroke(mechanism)?;
         return Ok(x);
     }
     Err(Error::NotConverged { iterations: options.max_iterations, residual, tolerance: options.tolerance })

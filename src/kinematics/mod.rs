@@ -1,9 +1,12 @@
-//! Kinematics of the RCID: inverse kinematics in closed form, the Jacobians J_C and J_E
-//! (eqs. 5–9) and their exact time derivatives, forward kinematics, and the velocity and
-//! acceleration maps between the platform and the actuators.
+//! Kinematics of the family, written once over the [`Leg`] trait: inverse kinematics leg by
+//! leg, the Jacobians J_C and J_E (eqs. 5–9) and their exact time derivatives, forward
+//! kinematics, and the velocity and acceleration maps between the platform and the actuators.
 //!
-//! The computation is staged as the dynamics needs it:
-//! [`PoseKinematics`] depends on the pose x only, [`RateKinematics`] on x and ẋ.
+//! Row i of J_C is c_i = [w_iᵀ, (ᴮR_P p_i × w_i)ᵀ], where w_i is the leg's Jacobian row
+//! direction (q̇_i = w_i · ṡ_i, [`crate::legs::LegPose`]); for the RCID w_i = a_i / a_iz, the
+//! paper's eq. 6. The computation is staged as the dynamics needs it:
+//! [`PoseKinematics`] depends on the pose x only, [`RateKinematics`] on x and ẋ. This module
+//! knows the legs ([`crate::legs`]), not the model: a model validates itself through it.
 
 mod forward;
 pub mod orientation;
@@ -14,14 +17,11 @@ pub use orientation::{euler_angles, euler_rate_jacobian, euler_rate_jacobian_dot
 use nalgebra::{Matrix3, Matrix6, RowVector6, Vector3, Vector6};
 
 use crate::error::{Error, Result};
+pub use crate::legs::LEG_SINGULARITY_MEASURE as LEG_SINGULARITY_ELEVATION;
+use crate::legs::{Leg, LegPose, Mechanism};
 use crate::linalg::Lu;
-use crate::model::Model;
 use crate::scalar::Real;
-
-/// Smallest a_iz / L (sine of a link's elevation above the base plane) accepted. Below it row i of
-/// J_C (which divides by a_iz) grows past 10³ times its size at the RCID home pose (a_iz/L ≈ 0.8),
-/// and the leg is reported as singular rather than producing huge forces.
-pub const LEG_SINGULARITY_ELEVATION: f64 = 1e-3;
+use crate::with_legs;
 
 /// Smallest |cos θ| accepted: J_A (eq. 9) has det = −cos θ, singular at θ = ±90°.
 pub const EULER_SINGULARITY_COS: f64 = 1e-3;
@@ -32,10 +32,14 @@ pub const EULER_SINGULARITY_COS: f64 = 1e-3;
 /// (e.g. the RCID's at θ ≈ −61.8° at the home position), where τ would lose 8 digits.
 pub const PLATFORM_SINGULARITY_PIVOT_RATIO: f64 = 1e-8;
 
+/// A stroke limit accepts values within this fraction of the stroke's span beyond it: the
+/// rounding of a value computed from, or typed at, the limit (1e-12 of a 70 mm stroke is 70 fm).
+pub const STROKE_RELATIVE_TOLERANCE: f64 = 1e-12;
+
 /// Everything that depends on the pose x only (stage 1).
 ///
 /// Names carry frames: `b_r_p` is ᴮR_P, `b_p_i[i]` is the platform joint offset p_i expressed in
-/// {B} (the paper's ᴾp_i|_B), `b_a_i[i]` the link vector a_i in {B}.
+/// {B} (the paper's ᴾp_i|_B), `legs[i].a` the link (or leg) vector a_i in {B}.
 #[derive(Debug, Clone, Copy)]
 pub struct PoseKinematics<S: Real> {
     /// The pose x = [x, y, z, ψ, θ, φ] (m, rad).
@@ -48,46 +52,20 @@ pub struct PoseKinematics<S: Real> {
     pub j_a: Matrix3<S>,
     /// ᴮR_P · p_i: the platform joint points relative to P, in {B}, m.
     pub b_p_i: [Vector3<S>; 6],
-    /// a_i = s_i − u_i: link vectors from the universal to the spherical joint, in {B}, m; |a_i| = L.
-    pub b_a_i: [Vector3<S>; 6],
-    /// l: actuator positions (heights of the universal-joint centres above the base plane), m.
+    /// Each leg's inverse kinematics: q_i, u_i, a_i, t_i, w_i.
+    pub legs: [LegPose<S>; 6],
+    /// q: the actuator coordinates (m, or rad for 6-RUS).
     pub l: Vector6<S>,
-    /// J_C (eq. 6): l̇ = J_C [v; ω]; row i is [a_iᵀ, (ᴮR_P p_i × a_i)ᵀ] / a_iz.
+    /// J_C (eq. 6): q̇ = J_C [v; ω]; row i is [w_iᵀ, (ᴮR_P p_i × w_i)ᵀ].
     pub j_c: Matrix6<S>,
-    /// J_E = J_C · T (eq. 5): l̇ = J_E ẋ.
+    /// J_E = J_C · T (eq. 5): q̇ = J_E ẋ.
     pub j_e: Matrix6<S>,
-    /// LU of J_C·D, D = diag(1, 1, 1, 1/r_P, 1/r_P, 1/r_P) (columns made dimensionless).
-    /// J_E = J_C T is singular exactly where J_C is (T is regular away from θ = ±90°, checked
-    /// separately), and every solve with J_E goes through J_C and J_A.
+    /// LU of J_C·D, D = diag(1, 1, 1, 1/ℓ, 1/ℓ, 1/ℓ) (columns made consistent by the
+    /// characteristic length ℓ). J_E = J_C T is singular exactly where J_C is (T is regular away from θ = ±90°,
+    /// checked separately), and every solve with J_E goes through J_C and J_A.
     pub(crate) j_c_lu: Lu<S, 6>,
-    /// 1 / r_P, the column scale of `j_c_lu`.
-    pub(crate) inv_scale: S,
-}
-
-/// Inverse kinematics of one leg: a_i and l_i from s_i, with the reachability and singularity checks.
-fn leg<S: Real>(model: &Model, i: usize, b_s_i: &Vector3<S>) -> Result<(Vector3<S>, S)> {
-    let b = &model.b_b_i[i];
-    let dx = b_s_i.x - S::constant(b.x);
-    let dy = b_s_i.y - S::constant(b.y);
-    let big_l = model.link_length;
-    let h2 = S::constant(big_l * big_l) - dx * dx - dy * dy;
-    if h2.value() < 0.0 || !h2.value().is_finite() {
-        let distance = dx.value().hypot(dy.value());
-        return Err(Error::Unreachable {
-            leg: i + 1,
-            distance,
-            link_length: big_l,
-            excess: distance - big_l,
-        });
-    }
-    // a_iz > 0: the branch with the link pointing up from the actuator to the platform.
-    let a_z = h2.sqrt();
-    let elevation = a_z.value() / big_l;
-    if elevation < LEG_SINGULARITY_ELEVATION {
-        return Err(Error::LegSingular { leg: i + 1, elevation, limit: LEG_SINGULARITY_ELEVATION });
-    }
-    // l_i = s_iz − sqrt(L² − (s_ix − b_ix)² − (s_iy − b_iy)²)
-    Ok((Vector3::new(dx, dy, a_z), b_s_i.z - a_z))
+    /// 1/ℓ, the column scale of `j_c_lu`.
+    pub(crate) scale: S,
 }
 
 /// Checks that every component of a state vector is finite.
@@ -113,16 +91,23 @@ impl<S: Real> PoseKinematics<S> {
     /// Inverse kinematics and Jacobians at pose x, with every check: finite input, Euler
     /// singularity, reachability of each leg, leg singularity, stroke, platform singularity.
     #[inline]
-    pub fn new(model: &Model, x: &Vector6<S>) -> Result<Self> {
-        let pk = Self::new_ignoring_stroke(model, x)?;
-        pk.check_stroke(model)?;
-        Ok(pk)
+    pub fn new<M: AsRef<Mechanism> + ?Sized>(mechanism: &M, x: &Vector6<S>) -> Result<Self> {
+        let m = mechanism.as_ref();
+        with_legs!(&m.legs, legs => Self::of_legs(legs, 1.0 / m.characteristic_length, x, true))
     }
 
     /// As [`PoseKinematics::new`] without the stroke check (for iterates of forward kinematics,
     /// or for studies beyond the actuators' range).
     #[inline]
-    pub fn new_ignoring_stroke(model: &Model, x: &Vector6<S>) -> Result<Self> {
+    pub fn new_ignoring_stroke<M: AsRef<Mechanism> + ?Sized>(mechanism: &M, x: &Vector6<S>) -> Result<Self> {
+        let m = mechanism.as_ref();
+        with_legs!(&m.legs, legs => Self::of_legs(legs, 1.0 / m.characteristic_length, x, false))
+    }
+
+    /// The kinematics of six legs of one type (`scale` = 1/ℓ, ℓ the characteristic length): the
+    /// monomorphic core of [`PoseKinematics::new`].
+    #[inline]
+    pub fn of_legs<L: Leg>(legs: &[L; 6], scale: f64, x: &Vector6<S>, check_stroke: bool) -> Result<Self> {
         check_finite("pose", x)?;
         let trig = orientation::EulerTrig::new(x[3], x[4], x[5]);
         let cos_theta = trig.c_theta.value().abs();
@@ -137,30 +122,27 @@ impl<S: Real> PoseKinematics<S> {
         let j_a = trig.euler_rate_jacobian();
         let pos = Vector3::new(x[0], x[1], x[2]);
         let mut b_p_i = [Vector3::zeros(); 6];
-        let mut b_a_i = [Vector3::zeros(); 6];
+        let mut poses = [LegPose { q: S::zero(), u: pos, a: pos, t: pos, w: pos }; 6];
         let mut l = Vector6::zeros();
         let mut j_c = Matrix6::zeros();
-        for i in 0..6 {
-            let p = &model.p_p_i[i];
-            // ᴮR_P p_i (p_iz = 0)
-            let rp = b_r_p.column(0) * S::constant(p.x) + b_r_p.column(1) * S::constant(p.y);
-            let (a, li) = leg(model, i, &(pos + rp))?;
-            // row i of J_C (eq. 6): [a_iᵀ, (R p_i × a_i)ᵀ] / a_iz
-            let inv_az = S::one() / a.z;
-            let m = rp.cross(&a);
-            j_c.set_row(i, &(RowVector6::new(a.x, a.y, a.z, m.x, m.y, m.z) * inv_az));
+        for (i, leg) in legs.iter().enumerate() {
+            let rp = b_r_p * leg.platform_point().map(S::constant);
+            let lp = leg.pose(i + 1, &(pos + rp))?;
+            // row i of J_C (eq. 6): [w_iᵀ, (R p_i × w_i)ᵀ]
+            let m = rp.cross(&lp.w);
+            j_c.set_row(i, &RowVector6::new(lp.w.x, lp.w.y, lp.w.z, m.x, m.y, m.z));
             b_p_i[i] = rp;
-            b_a_i[i] = a;
-            l[i] = li;
+            poses[i] = lp;
+            l[i] = lp.q;
         }
         // J_E = J_C T: the position columns are J_C's, the orientation columns J_C[:, 3..6] J_A.
         let mut j_e = j_c;
         j_e.fixed_view_mut::<6, 3>(0, 3).copy_from(&(j_c.fixed_view::<6, 3>(0, 3) * j_a));
-        let inv_scale = S::constant(model.inv_platform_radius);
+        let scale = S::constant(scale);
         let mut scaled = j_c;
         for c in 3..6 {
             for r in 0..6 {
-                scaled[(r, c)] *= inv_scale;
+                scaled[(r, c)] *= scale;
             }
         }
         let j_c_lu = Lu::new(&scaled);
@@ -173,19 +155,15 @@ impl<S: Real> PoseKinematics<S> {
                 condition,
             });
         }
-        Ok(PoseKinematics { x: *x, trig, b_r_p, j_a, b_p_i, b_a_i, l, j_c, j_e, j_c_lu, inv_scale })
+        if check_stroke {
+            check_stroke_of(legs, &l)?;
+        }
+        Ok(PoseKinematics { x: *x, trig, b_r_p, j_a, b_p_i, legs: poses, l, j_c, j_e, j_c_lu, scale })
     }
 
-    /// Checks every l_i against the stroke.
-    pub fn check_stroke(&self, model: &Model) -> Result<()> {
-        let [min, max] = model.stroke;
-        for i in 0..6 {
-            let length = self.l[i].value();
-            if !(min..=max).contains(&length) {
-                return Err(Error::OutsideStroke { leg: i + 1, length, min, max });
-            }
-        }
-        Ok(())
+    /// Checks every q_i against its leg's stroke.
+    pub fn check_stroke<M: AsRef<Mechanism> + ?Sized>(&self, mechanism: &M) -> Result<()> {
+        with_legs!(&mechanism.as_ref().legs, legs => check_stroke_of(legs, &self.l))
     }
 
     /// T = diag(𝟙, J_A) (eq. 23).
@@ -217,19 +195,19 @@ impl<S: Real> PoseKinematics<S> {
         self.actuator_forces_from_wrench(&Vector6::new(f_e[0], f_e[1], f_e[2], m.x, m.y, m.z))
     }
 
-    /// Multiplies the angular components by 1/r_P (the column scale D of `j_c_lu`).
+    /// Multiplies the angular components by 1/ℓ (the column scale D of `j_c_lu`).
     fn scale_angular(&self, mut v: Vector6<S>) -> Vector6<S> {
         for k in 3..6 {
-            v[k] *= self.inv_scale;
+            v[k] *= self.scale;
         }
         v
     }
 
-    /// Condition number (2-norm) of J_C with its angular columns divided by r_P, in `f64`.
+    /// Condition number (2-norm) of J_C with its angular columns divided by ℓ, in `f64`.
     pub fn condition_number(&self) -> f64 {
         let s = Matrix6::from_fn(|r, c| {
             let v = self.j_c[(r, c)].value();
-            if c >= 3 { v * self.inv_scale.value() } else { v }
+            if c >= 3 { v * self.scale.value() } else { v }
         })
         .singular_values();
         s.max() / s.min()
@@ -249,9 +227,9 @@ pub struct RateKinematics<S: Real> {
     pub j_a_dot: Matrix3<S>,
     /// d/dt(ᴮR_P p_i) = ω × ᴮR_P p_i, m/s.
     pub b_p_i_dot: [Vector3<S>; 6],
-    /// ȧ_i = v + ω × ᴮR_P p_i − l̇_i z_B, m/s.
+    /// ȧ_i, the rate of the link (or leg) vector, m/s.
     pub b_a_i_dot: [Vector3<S>; 6],
-    /// l̇ = J_E ẋ (eq. 5), m/s.
+    /// q̇ = J_E ẋ (eq. 5), m/s (rad/s for 6-RUS).
     pub l_dot: Vector6<S>,
     /// J̇_C.
     pub j_c_dot: Matrix6<S>,
@@ -260,10 +238,18 @@ pub struct RateKinematics<S: Real> {
 }
 
 impl<S: Real> RateKinematics<S> {
-    /// Velocity kinematics at (x, ẋ). With a_iz l̇_i = a_i · ṡ_i (from |a_i| = L), the derivative of
-    /// row i of J_C, c_i = [a_i; r_i × a_i] / a_iz, is
-    /// ċ_i = [ȧ_i; ṙ_i × a_i + r_i × ȧ_i] / a_iz − c_i ȧ_iz / a_iz.
-    pub fn new(pk: &PoseKinematics<S>, x_dot: &Vector6<S>) -> Result<Self> {
+    /// Velocity kinematics at (x, ẋ). Row i of J_C is c_i = [w_i; r_i × w_i], so its rate is
+    /// ċ_i = [ẇ_i; ṙ_i × w_i + r_i × ẇ_i], with ẇ_i from the leg ([`Leg::rates`]).
+    pub fn new<M: AsRef<Mechanism> + ?Sized>(
+        mechanism: &M,
+        pk: &PoseKinematics<S>,
+        x_dot: &Vector6<S>,
+    ) -> Result<Self> {
+        with_legs!(&mechanism.as_ref().legs, legs => Self::of_legs(legs, pk, x_dot))
+    }
+
+    /// The monomorphic core of [`RateKinematics::new`].
+    pub fn of_legs<L: Leg>(legs: &[L; 6], pk: &PoseKinematics<S>, x_dot: &Vector6<S>) -> Result<Self> {
         check_finite("velocity", x_dot)?;
         let b_v_p = Vector3::new(x_dot[0], x_dot[1], x_dot[2]);
         let e_dot = Vector3::new(x_dot[3], x_dot[4], x_dot[5]);
@@ -273,17 +259,13 @@ impl<S: Real> RateKinematics<S> {
         let mut b_p_i_dot = [Vector3::zeros(); 6];
         let mut b_a_i_dot = [Vector3::zeros(); 6];
         let mut j_c_dot = Matrix6::zeros();
-        for i in 0..6 {
+        for (i, leg) in legs.iter().enumerate() {
             let r = &pk.b_p_i[i];
-            let a = &pk.b_a_i[i];
+            let lp = &pk.legs[i];
             let r_dot = b_w_p.cross(r);
-            let mut a_dot = b_v_p + r_dot;
-            a_dot.z -= l_dot[i];
-            let inv_az = S::one() / a.z;
-            let m_dot = r_dot.cross(a) + r.cross(&a_dot);
-            let c = pk.j_c.row(i);
-            let head = RowVector6::new(a_dot.x, a_dot.y, a_dot.z, m_dot.x, m_dot.y, m_dot.z);
-            j_c_dot.set_row(i, &((head - c * a_dot.z) * inv_az));
+            let (a_dot, w_dot) = leg.rates(lp, &(b_v_p + r_dot), l_dot[i]);
+            let m_dot = r_dot.cross(&lp.w) + r.cross(&w_dot);
+            j_c_dot.set_row(i, &RowVector6::new(w_dot.x, w_dot.y, w_dot.z, m_dot.x, m_dot.y, m_dot.z));
             b_p_i_dot[i] = r_dot;
             b_a_i_dot[i] = a_dot;
         }
@@ -325,7 +307,28 @@ pub fn platform_acceleration<S: Real>(
     pk.platform_velocity(&(l_ddot - rk.j_e_dot * rk.x_dot))
 }
 
-/// Inverse kinematics: l(x), with every check of [`PoseKinematics::new`].
-pub fn inverse_kinematics<S: Real>(model: &Model, x: &Vector6<S>) -> Result<Vector6<S>> {
-    Ok(PoseKinematics::new(model, x)?.l)
+/// Inverse kinematics: q(x), with every check of [`PoseKinematics::new`].
+pub fn inverse_kinematics<S: Real, M: AsRef<Mechanism> + ?Sized>(
+    mechanism: &M,
+    x: &Vector6<S>,
+) -> Result<Vector6<S>> {
+    Ok(PoseKinematics::new(mechanism, x)?.l)
+}
+
+/// Whether q lies in [min, max], within [`STROKE_RELATIVE_TOLERANCE`] of the span.
+pub fn in_stroke(q: f64, [min, max]: [f64; 2]) -> bool {
+    let tol = STROKE_RELATIVE_TOLERANCE * (max - min);
+    q >= min - tol && q <= max + tol
+}
+
+/// Checks every q_i against its leg's stroke; the error names the first failing leg.
+pub(crate) fn check_stroke_of<S: Real, L: Leg>(legs: &[L; 6], q: &Vector6<S>) -> Result<()> {
+    for (i, leg) in legs.iter().enumerate() {
+        let value = q[i].value();
+        let [min, max] = leg.stroke();
+        if !in_stroke(value, [min, max]) {
+            return Err(Error::OutsideStroke { leg: i + 1, length: value, min, max });
+        }
+    }
+    Ok(())
 }

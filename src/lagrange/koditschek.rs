@@ -11,7 +11,7 @@
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 
-use crate::dynamics::{actuators, links_rotation, links_translation, platform};
+use crate::dynamics::paper::{PaperModel, actuators, links_rotation, links_translation, platform};
 use crate::error::Result;
 use crate::kinematics::PoseKinematics;
 use crate::model::Model;
@@ -41,12 +41,12 @@ impl Body {
 }
 
 /// The inertia matrix (Euler system) of one body: eqs. 32, 40, 54 or 73.
-pub fn body_inertia<S: Real>(model: &Model, pk: &PoseKinematics<S>, body: Body) -> Matrix6<S> {
+pub fn body_inertia<S: Real>(pm: &PaperModel, pk: &PoseKinematics<S>, body: Body) -> Matrix6<S> {
     match body {
-        Body::Platform => platform::inertia_matrix(model, pk),
-        Body::Actuators => actuators::inertia_matrix(model, pk),
-        Body::LinkTranslation(i) => links_translation::link_inertia_matrix(model, pk, i),
-        Body::LinkRotation(i) => links_rotation::link_inertia_matrix(model, pk, i),
+        Body::Platform => platform::inertia_matrix(pm, pk),
+        Body::Actuators => actuators::inertia_matrix(pm, pk),
+        Body::LinkTranslation(i) => links_translation::link_inertia_matrix(pm, pk, i),
+        Body::LinkRotation(i) => links_rotation::link_inertia_matrix(pm, pk, i),
     }
 }
 
@@ -60,11 +60,11 @@ pub fn jet_kinematics<S: Real>(model: &Model, x: &Vector6<S>) -> Result<JetKinem
 
 /// I(x) and ∂I/∂x_k of one body.
 pub fn inertia_partials<S: Real>(
-    model: &Model,
+    pm: &PaperModel,
     pk: &JetKinematics<S>,
     body: Body,
 ) -> (Matrix6<S>, [Matrix6<S>; 6]) {
-    let i = body_inertia(model, pk, body);
+    let i = body_inertia(pm, pk, body);
     (i.map(|e| e.re), std::array::from_fn(|k| i.map(|e| e.eps[k])))
 }
 
@@ -82,32 +82,32 @@ pub fn christoffel_coriolis<S: Real>(partials: &[Matrix6<S>; 6], x_dot: &Vector6
 
 /// V of one body in the Koditschek form.
 pub fn body_coriolis<S: Real>(
-    model: &Model,
+    pm: &PaperModel,
     pk: &JetKinematics<S>,
     body: Body,
     x_dot: &Vector6<S>,
 ) -> Matrix6<S> {
-    christoffel_coriolis(&inertia_partials(model, pk, body).1, x_dot)
+    christoffel_coriolis(&inertia_partials(pm, pk, body).1, x_dot)
 }
 
-/// U(x) = −Σ m g · p over all moving bodies (platform at P, actuators at height l_i, links at
-/// their centres of mass, eq. 42), on any scalar.
-pub fn potential_energy<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> S {
-    let g = model.gravity.map(S::constant);
+/// U(x) = −Σ m g · p over all moving bodies (platform at its centre of mass, sliders at u_i,
+/// links at their centres of mass, eq. 42), on any scalar.
+pub fn potential_energy<S: Real>(pm: &PaperModel, pk: &PoseKinematics<S>) -> S {
+    let g = pm.gravity.map(S::constant);
     let pos = Vector3::new(pk.x[0], pk.x[1], pk.x[2]);
-    let mut u = -pos.dot(&g) * S::constant(model.platform_mass);
-    let k = S::constant(model.link_com_offset / model.link_length);
-    for i in 0..6 {
-        u -= pk.l[i] * g.z * S::constant(model.actuator_mass);
-        let p_l = pos + pk.b_p_i[i] - pk.b_a_i[i] * k;
-        u -= p_l.dot(&g) * S::constant(model.link_mass);
+    let com = pos + pk.b_r_p * pm.platform.com.map(S::constant);
+    let mut u = -com.dot(&g) * S::constant(pm.platform.mass);
+    for (i, leg) in pm.legs.iter().enumerate() {
+        u -= pk.legs[i].u.dot(&g) * S::constant(pm.slider_mass());
+        let p_l = pos + pk.b_p_i[i] - pk.legs[i].a * S::constant(leg.link.k);
+        u -= p_l.dot(&g) * S::constant(leg.link.mass);
     }
     u
 }
 
 /// G = ∂U/∂x.
-pub fn gravity<S: Real>(model: &Model, pk: &JetKinematics<S>) -> Vector6<S> {
-    let u = potential_energy(model, pk);
+pub fn gravity<S: Real>(pm: &PaperModel, pk: &JetKinematics<S>) -> Vector6<S> {
+    let u = potential_energy(pm, pk);
     Vector6::from_fn(|k, _| u.eps[k])
 }
 
@@ -119,19 +119,20 @@ pub fn inverse_dynamics<S: Real>(
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<Vector6<S>> {
+    let pm = PaperModel::new(model)?;
     let pk = PoseKinematics::new(model, x)?;
     let pkj = jet_kinematics(model, x)?;
     let mut inertia = Matrix6::zeros();
     let mut partials = [Matrix6::zeros(); 6];
     for body in Body::all() {
-        let (i, d) = inertia_partials(model, &pkj, body);
+        let (i, d) = inertia_partials(&pm, &pkj, body);
         inertia += i;
         for k in 0..6 {
             partials[k] += d[k];
         }
     }
     let v = christoffel_coriolis(&partials, x_dot);
-    let mut f = inertia * x_ddot + v * x_dot + gravity(model, &pkj);
+    let mut f = inertia * x_ddot + v * x_dot + gravity(&pm, &pkj);
     if let Some(w) = wrench {
         f -= pk.t().transpose() * w;
     }

@@ -1,26 +1,31 @@
-//! An independent formulation of the same dynamics: Lagrange's equations from the energies.
+//! An independent formulation of the same dynamics: Lagrange's equations from the energies, for
+//! every leg type.
 //!
-//! Nothing here uses the Jacobians of the generalized-momentum model (J_C, J_E, J_Bi, J_Di, T).
-//! The energies are written from body *positions* only (closed-form inverse kinematics, eq. 4 and
-//! eq. 42); every velocity is the exact time derivative of a position, obtained by evaluating the
-//! positions on a dual number x + ε ẋ. The Euler–Lagrange equations
+//! Nothing here uses the Jacobians or the momentum rates of the generalized-momentum model (J_C,
+//! J_E, J_Bi, J_Di, T, the legs' rates, forces and inertias). The energies are written from body
+//! *positions* only: the platform pose (eq. 4), the joint positions of each leg from its
+//! position-level inverse kinematics ([`Leg::pose`]: q_i, u_i, a_i), and each body's centre of mass
+//! and axis from those. Every velocity is the exact time derivative of a position, obtained by
+//! evaluating the positions on a dual number x + ε ẋ. The Euler–Lagrange equations
 //!
 //! f = d/dt(∂ℒ/∂ẋ) − ∂ℒ/∂x = (∂²ℒ/∂ẋ²) ẍ + (∂²ℒ/∂ẋ∂x) ẋ − ∂ℒ/∂x,  ℒ = K − U,
 //!
 //! are then evaluated with second-order dual numbers (the gradient and Hessian of ℒ in the 12
 //! variables [x; ẋ]), and ∂²ℒ/∂ẋ² is the inertia matrix I_E.
 //!
-//! The link's angular velocity is the paper's (eq. 64), ω_Li = a_i × ȧ_i / L² (no spin about the
-//! link axis), and its inertia in {B} is eq. 57 with the link frame of eqs. 58–61, written out
-//! with the frame itself (not pardyn's axisymmetric closed form).
+//! Leg bodies turn without spin about their axes (the paper's eq. 64): the link's
+//! ω = a × ȧ / L², a 6-UPS leg's ω = n × ṅ; their inertia in {B} is written with the body frame
+//! of eqs. 58–61 (x along the axis, y horizontal), not with the axisymmetric closed form of the
+//! momentum model.
 
 pub mod koditschek;
 
 use nalgebra::{Const, Matrix3, Matrix6, SVector, Vector3, Vector6};
 use num_dual::{Dual, Dual2Vec, DualNum, hessian};
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::kinematics::orientation::rotation;
+use crate::legs::{Leg, Legs};
 use crate::model::Model;
 use crate::scalar::Real;
 
@@ -39,6 +44,31 @@ fn vee<S: Real>(w: &Matrix3<S>) -> Vector3<S> {
     Vector3::new((w[(2, 1)] - w[(1, 2)]) * h, (w[(0, 2)] - w[(2, 0)]) * h, (w[(1, 0)] - w[(0, 1)]) * h)
 }
 
+/// The energies of a body part: ½ m |ṗ|² − m g·p for a point p on a dual number.
+fn point_mass<S: Real + DualNum<Primitive = f64>>(p: &Vector3<Dual<S>>, m: f64, g: &Vector3<f64>) -> (S, S) {
+    let v = p.map(|e| e.eps);
+    let half = S::constant(0.5);
+    (half * S::constant(m) * v.dot(&v), -(p.map(|e| e.re)).dot(&g.map(S::constant)) * S::constant(m))
+}
+
+/// ½ Σ I_k (e_k·ω)² over the body frame of eqs. 58–61 (x along `axis`, y horizontal, z = x × y),
+/// with ω = x × ẋ (no spin about the axis).
+fn axial_body_rotation<S: Real + DualNum<Primitive = f64>>(axis: &Vector3<Dual<S>>, moments: [f64; 3]) -> S {
+    let x = axis.map(|e| e.re);
+    let len = Real::sqrt(x.dot(&x));
+    let x = x / len;
+    let x_dot = axis.map(|e| e.eps) / len;
+    let x_dot = x_dot - x * x.dot(&x_dot);
+    let omega = x.cross(&x_dot);
+    let horizontal = Real::sqrt(x.x * x.x + x.y * x.y);
+    let y = Vector3::new(-x.y / horizontal, x.x / horizontal, S::zero());
+    let z = x.cross(&y);
+    let half = S::constant(0.5);
+    [(x, moments[0]), (y, moments[1]), (z, moments[2])]
+        .iter()
+        .fold(S::zero(), |k, (e, i)| k + half * S::constant(*i) * e.dot(&omega) * e.dot(&omega))
+}
+
 /// K and U at (x, ẋ) for any dual-number scalar `S` (or `f64`).
 pub fn energies<S>(model: &Model, x: &Vector6<S>, x_dot: &Vector6<S>) -> Result<Energies<S>>
 where
@@ -48,64 +78,58 @@ where
     let q: Vector6<Dual<S>> = Vector6::from_fn(|k, _| Dual::new(x[k], x_dot[k]));
     let c = |v: f64| Dual::<S>::constant(v);
     let half = S::constant(0.5);
-    let big_l = model.link_length;
+    let g = model.gravity();
 
-    // Platform: position and ᴮR_P (eq. 4); ω from [ω]× = Ṙ Rᵀ.
+    // Platform: centre of mass and ᴮR_P (eq. 4); ω from [ω]× = Ṙ Rᵀ, its rotational energy in {P}.
     let r = rotation(q[3], q[4], q[5]);
     let r_val = r.map(|e| e.re);
-    let r_dot = r.map(|e| e.eps);
-    let omega = vee(&(r_dot * r_val.transpose()));
+    let omega = vee(&(r.map(|e| e.eps) * r_val.transpose()));
     let omega_p = r_val.transpose() * omega;
-    let v = Vector3::new(x_dot[0], x_dot[1], x_dot[2]);
-    let i_p = model.platform_inertia;
-    let mut kinetic = half * S::constant(model.platform_mass) * v.dot(&v);
-    for k in 0..3 {
-        kinetic += half * S::constant(i_p[k]) * omega_p[k] * omega_p[k];
-    }
-    let g = model.gravity;
     let pos = Vector3::new(q[0], q[1], q[2]);
-    let mut potential = -(pos.map(|e| e.re)).dot(&g.map(S::constant)) * S::constant(model.platform_mass);
+    let p = model.platform();
+    let (mut kinetic, mut potential) = point_mass(&(pos + r * p.com.map(c)), p.mass, &g);
+    kinetic += half * omega_p.dot(&(p.inertia.map(S::constant) * omega_p));
 
-    let k_cm = model.link_com_offset / big_l;
+    let spec = model.spec();
     for i in 0..6 {
-        let p = model.p_p_i[i];
-        let b = model.b_b_i[i];
-        // Spherical joint s_i = x_(pos) + R p_i; universal joint u_i = b_i + l_i z_B, |s_i − u_i| = L.
-        let s = pos + r * Vector3::new(c(p.x), c(p.y), c(p.z));
-        let (dx, dy) = (s.x - c(b.x), s.y - c(b.y));
-        let h2 = c(big_l * big_l) - dx * dx - dy * dy;
-        if h2.re.value() <= 0.0 {
-            let distance = dx.re.value().hypot(dy.re.value());
-            return Err(Error::Unreachable {
-                leg: i + 1,
-                distance,
-                link_length: big_l,
-                excess: distance - big_l,
-            });
-        }
-        let a = Vector3::new(dx, dy, Real::sqrt(h2));
-        let l = s.z - a.z;
-        // Actuator: a point mass at height l_i.
-        kinetic += half * S::constant(model.actuator_mass) * l.eps * l.eps;
-        potential -= S::constant(model.actuator_mass * g.z) * l.re;
-        // Link centre of mass (eq. 42).
-        let p_l = s - a * c(k_cm);
-        let v_l = p_l.map(|e| e.eps);
-        kinetic += half * S::constant(model.link_mass) * v_l.dot(&v_l);
-        potential -= p_l.map(|e| e.re).dot(&g.map(S::constant)) * S::constant(model.link_mass);
-        // Link rotation: ω_L = a × ȧ / L² (eq. 64); inertia from the frame of eqs. 58–61.
-        let a_val = a.map(|e| e.re);
-        let a_dot = a.map(|e| e.eps);
-        let omega_l = a_val.cross(&a_dot) / S::constant(big_l * big_l);
-        let x_l = a_val / S::constant(big_l);
-        let horizontal = Real::sqrt(a_val.x * a_val.x + a_val.y * a_val.y);
-        let y_l = Vector3::new(-a_val.y / horizontal, a_val.x / horizontal, S::zero());
-        let z_l = x_l.cross(&y_l);
-        let i_l = model.link_inertia;
-        for (axis, moment) in [(x_l, i_l.x), (y_l, i_l.y), (z_l, i_l.z)] {
-            let w = axis.dot(&omega_l);
-            kinetic += half * S::constant(moment) * w * w;
-        }
+        let s = pos + r * model.platform_point(i).map(c);
+        let (k, u) = match &model.mechanism().legs {
+            Legs::Pus(legs) => {
+                let leg = &legs[i];
+                let lp = leg.pose(i + 1, &s)?;
+                let link = spec.link.as_ref().and_then(|l| l.inertia).unwrap_or([0.0; 3]);
+                let (k1, u1) = point_mass(&lp.u, leg.slider_mass, &g);
+                let (k2, u2) = point_mass(&(s - lp.a * c(leg.link.k)), leg.link.mass, &g);
+                (k1 + k2 + axial_body_rotation(&lp.a, link), u1 + u2)
+            }
+            Legs::Rus(legs) => {
+                let leg = &legs[i];
+                let lp = leg.pose(i + 1, &s)?;
+                let link = spec.link.as_ref().and_then(|l| l.inertia).unwrap_or([0.0; 3]);
+                // The crank: ½ J q̇², and its weight at e_c along the crank.
+                let crank = (lp.u - leg.base.map(c)) * c(leg.crank_com_offset / leg.crank_length);
+                let (_, u0) = point_mass(&(leg.base.map(c) + crank), leg.crank_mass, &g);
+                let k0 = half * S::constant(leg.crank_inertia) * lp.q.eps * lp.q.eps;
+                let (k2, u2) = point_mass(&(s - lp.a * c(leg.link.k)), leg.link.mass, &g);
+                (k0 + k2 + axial_body_rotation(&lp.a, link), u0 + u2)
+            }
+            Legs::Ups(legs) => {
+                let leg = &legs[i];
+                let a = s - leg.base.map(c);
+                let n = a / Real::sqrt(a.dot(&a));
+                let (cyl, pis) = (spec.cylinder.as_ref(), spec.piston.as_ref());
+                let moments =
+                    |b: Option<&crate::model::LegBodySpec>| b.and_then(|b| b.inertia).unwrap_or([0.0; 3]);
+                let (mc, mp) = (moments(cyl), moments(pis));
+                let sum = [mc[0] + mp[0], mc[1] + mp[1], mc[2] + mp[2]];
+                let (k1, u1) =
+                    point_mass(&(leg.base.map(c) + n * c(leg.cylinder.com_offset)), leg.cylinder.mass, &g);
+                let (k2, u2) = point_mass(&(s - n * c(leg.piston.com_offset)), leg.piston.mass, &g);
+                (k1 + k2 + axial_body_rotation(&a, sum), u1 + u2)
+            }
+        };
+        kinetic += k;
+        potential += u;
     }
     Ok(Energies { kinetic, potential })
 }

@@ -1,60 +1,60 @@
-//! The model: an immutable, validated description of one manipulator.
+//! The model: an immutable, validated description of one manipulator of the family.
 //!
 //! A [`ModelSpec`] (what a TOML file says) becomes a [`Model`] through [`Model::from_spec`], which
-//! checks every parameter and the home pose once. Algorithms never modify the model; their scratch
-//! lives in a [`crate::Workspace`].
+//! checks every parameter, builds the six legs of the model's type ([`crate::legs`]) and checks the
+//! home pose through the kinematics, once. Algorithms never modify the model; their scratch lives
+//! in a [`crate::Workspace`]. The layering is one way: legs → kinematics → model → dynamics.
 
+mod presets;
 mod spec;
 
-pub use spec::{ActuatorSpec, EnvironmentSpec, GeometrySpec, LinkSpec, ModelSpec, PlatformSpec};
+pub use presets::{PRESETS, text as preset_text};
+pub use spec::{
+    ActuatorSpec, CrankSpec, EnvironmentSpec, GeometrySpec, KindSpec, LegBodySpec, LegSpec, LinkSpec,
+    MechanismSpec, ModelSpec, PlatformSpec,
+};
 
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::error::{Error, Result};
-use crate::kinematics;
+use crate::kinematics::PoseKinematics;
+use crate::legs::ups::LegBody;
+use crate::legs::{LegKind, Legs, Link, Mechanism, PusLeg, RusLeg, UpsLeg};
+use crate::platform::Platform;
 
 /// Relative tolerance of the physical-possibility checks on inertias (triangle inequality,
-/// I_Lyy = I_Lzz). Values typed in a file with 12 or more significant digits pass; a real
-/// violation is many orders of magnitude larger.
+/// I_yy = I_zz of axisymmetric bodies). Values typed in a file with 12 or more significant digits
+/// pass; a real violation is many orders of magnitude larger.
 const INERTIA_RELATIVE_TOLERANCE: f64 = 1e-12;
 
-/// A validated manipulator model, in SI units. Build it with [`Model::rcid`] or
-/// [`Model::from_spec`]; it cannot be modified afterwards.
+/// The RCID's task workspace (section 2 of the paper): a 10 mm ball and 15° about any axis.
+pub const RCID_WORKSPACE: [f64; 2] = [0.010, 0.2617993877991494];
+
+/// A validated manipulator model, in SI units. Build it with [`Model::rcid`], [`Model::preset`]
+/// or [`Model::from_spec`]; it cannot be modified afterwards.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
-    /// The resolved description (with `home_height` filled in).
+    /// The resolved description (every key of the model's type filled in).
     spec: ModelSpec,
-    /// b_i: base joint points, in {B}, m.
-    pub(crate) b_b_i: [Vector3<f64>; 6],
-    /// p_i: platform joint points, in {P}, m.
-    pub(crate) p_p_i: [Vector3<f64>; 6],
-    /// L, m.
-    pub(crate) link_length: f64,
-    /// 1 / r_P, 1/m (the column scale of J_C in the singularity check).
-    pub(crate) inv_platform_radius: f64,
-    /// [l_min, l_max], m.
-    pub(crate) stroke: [f64; 2],
-    /// Home pose [0, 0, z0, 0, 0, 0].
-    pub(crate) home: Vector6<f64>,
-    /// m_P, kg.
-    pub(crate) platform_mass: f64,
-    /// diag(I_Pxx, I_Pyy, I_Pzz) in {P}, kg·m².
-    pub(crate) platform_inertia: Vector3<f64>,
-    /// m_A, kg.
-    pub(crate) actuator_mass: f64,
-    /// m_L, kg.
-    pub(crate) link_mass: f64,
-    /// b_cm, m.
-    pub(crate) link_com_offset: f64,
-    /// diag(I_Lxx, I_Lyy, I_Lzz) in {L_i}, kg·m².
-    pub(crate) link_inertia: Vector3<f64>,
+    /// The legs, the characteristic length and the home pose.
+    mechanism: Mechanism,
+    /// The platform's inertial parameters.
+    platform: Platform,
     /// g in {B}, m/s².
-    pub(crate) gravity: Vector3<f64>,
+    gravity: Vector3<f64>,
+    /// The task workspace [radius (m), angle (rad)], where the file gives one.
+    workspace: Option<[f64; 2]>,
 }
 
 impl Default for Model {
     fn default() -> Self {
         Self::rcid()
+    }
+}
+
+impl AsRef<Mechanism> for Model {
+    fn as_ref(&self) -> &Mechanism {
+        &self.mechanism
     }
 }
 
@@ -73,24 +73,63 @@ fn joint_angles(phi_b: f64, phi_p: f64) -> ([f64; 6], [f64; 6]) {
     (beta, pi)
 }
 
-fn invalid(field: &'static str, reason: String) -> Error {
-    Error::InvalidModel { field, reason }
+fn invalid(field: impl Into<String>, reason: String) -> Error {
+    Error::InvalidModel { field: field.into(), reason }
 }
 
-fn positive(field: &'static str, value: f64) -> Result<()> {
-    if value > 0.0 { Ok(()) } else { Err(invalid(field, format!("must be positive, got {value}"))) }
+fn positive(field: &str, value: f64) -> Result<f64> {
+    if value > 0.0 && value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(field, format!("must be positive and finite, got {value}")))
+    }
 }
 
-fn finite(field: &'static str, values: &[f64]) -> Result<()> {
+fn non_negative(field: &str, value: f64) -> Result<f64> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(field, format!("must be non-negative and finite, got {value}")))
+    }
+}
+
+fn finite<const N: usize>(field: &str, values: [f64; N]) -> Result<[f64; N]> {
     match values.iter().find(|v| !v.is_finite()) {
         Some(v) => Err(invalid(field, format!("must be finite, got {v}"))),
-        None => Ok(()),
+        None => Ok(values),
+    }
+}
+
+fn required<T: Clone>(field: &str, value: &Option<T>, what: &str) -> Result<T> {
+    value.clone().ok_or_else(|| invalid(field, format!("missing: {what}")))
+}
+
+fn unit(field: &str, v: [f64; 3]) -> Result<Vector3<f64>> {
+    let v = Vector3::from(finite(field, v)?);
+    let n = v.norm();
+    if n > 0.0 { Ok(v / n) } else { Err(invalid(field, "zero vector: it must give a direction".into())) }
+}
+
+fn stroke(field: &str, s: [f64; 2]) -> Result<[f64; 2]> {
+    let s = finite(field, s)?;
+    if s[0] < s[1] {
+        Ok(s)
+    } else {
+        Err(invalid(field, format!("must be [q_min, q_max] with q_min < q_max, got {s:?}")))
+    }
+}
+
+fn elbow(field: &str, e: Option<f64>) -> Result<f64> {
+    match e {
+        None => Ok(1.0),
+        Some(e) if e == 1.0 || e == -1.0 => Ok(e),
+        Some(e) => Err(invalid(field, format!("must be +1 or -1, got {e}"))),
     }
 }
 
 /// Principal moments must be non-negative and satisfy the triangle inequality
 /// (each at most the sum of the other two), or no mass distribution has them.
-fn principal_moments(field: &'static str, m: [f64; 3], strictly_positive: bool) -> Result<()> {
+fn principal_moments(field: &str, m: [f64; 3], strictly_positive: bool) -> Result<()> {
     for &v in &m {
         if v < 0.0 || (strictly_positive && v == 0.0) {
             let need = if strictly_positive { "positive" } else { "non-negative" };
@@ -111,10 +150,59 @@ fn principal_moments(field: &'static str, m: [f64; 3], strictly_positive: bool) 
     Ok(())
 }
 
+/// An axisymmetric body's [I_xx, I_yy, I_zz]: valid moments with I_yy = I_zz; returns I⊥.
+fn axisymmetric(field: &str, i: [f64; 3]) -> Result<f64> {
+    let i = finite(field, i)?;
+    principal_moments(field, i, false)?;
+    let [_, i_yy, i_zz] = i;
+    if (i_yy - i_zz).abs() > INERTIA_RELATIVE_TOLERANCE * i_yy.abs().max(i_zz.abs()) {
+        return Err(invalid(
+            field,
+            format!(
+                "I_yy = {i_yy} and I_zz = {i_zz} must be equal: a leg body turns without spin about its axis \
+                 (the paper's eq. 64), which is exact only for an axisymmetric body"
+            ),
+        ));
+    }
+    Ok(0.5 * (i_yy + i_zz))
+}
+
+/// The platform's inertia tensor from 3 (principal) or 6 values, positive definite and obeying the
+/// triangle inequality on its principal moments.
+fn inertia_tensor(field: &str, v: &[f64]) -> Result<Matrix3<f64>> {
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(invalid(field, format!("must be finite, got {x}")));
+    }
+    let m = match *v {
+        [xx, yy, zz] => Matrix3::from_diagonal(&Vector3::new(xx, yy, zz)),
+        [xx, yy, zz, xy, xz, yz] => Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
+        _ => {
+            return Err(invalid(
+                field,
+                format!(
+                    "give 3 values [I_xx, I_yy, I_zz] or 6 [I_xx, I_yy, I_zz, I_xy, I_xz, I_yz], got {}",
+                    v.len()
+                ),
+            ));
+        }
+    };
+    let e = m.symmetric_eigenvalues();
+    principal_moments(field, [e[0], e[1], e[2]], true).map_err(|_| {
+        invalid(field, format!("{v:?} is not a rigid body's inertia: principal moments {:?}", e.as_slice()))
+    })?;
+    Ok(m)
+}
+
 impl Model {
     /// The RCID of the paper with the default inertial parameters of `rcid-model.md`.
     pub fn rcid() -> Self {
         Self::from_spec(&ModelSpec::default()).expect("the built-in RCID model is valid")
+    }
+
+    /// A built-in model by name ([`PRESETS`]: `rcid`, `hexaglide`, `gough-stewart`,
+    /// `servo-hexapod`).
+    pub fn preset(name: &str) -> Result<Self> {
+        Self::from_toml(presets::text(name)?)
     }
 
     /// Parses and validates a model file (see [`ModelSpec::from_toml`] and [`Model::from_spec`]).
@@ -124,159 +212,449 @@ impl Model {
 
     /// Validates a description and builds the model.
     ///
-    /// Rejected, with the offending key: non-finite values; non-positive lengths or masses;
-    /// `stroke` not increasing; half-angles outside [0, 60°); negative moments of inertia or moments
-    /// that violate the triangle inequality; a link with I_Lyy ≠ I_Lzz (the paper's link model,
-    /// eq. 64, gives the link no spin about its axis, which is energy-consistent only for an
-    /// axisymmetric link); b_cm outside [0, L]; and a home pose that is unreachable, singular or
-    /// outside the stroke.
+    /// Rejected, with the offending key (`legs[3].rail` is the rail of leg 3, the third
+    /// `[[legs]]`): non-finite values; non-positive lengths or masses; a stroke that does not
+    /// increase; zero direction vectors; a key or section that does not belong to the type; moments
+    /// of inertia that no rigid body has, or leg bodies with I_yy ≠ I_zz (they turn without spin
+    /// about their axis, eq. 64, which is exact only for an axisymmetric body); a link centre of
+    /// mass off the link; and a home pose that is unreachable, singular or outside the stroke.
     pub fn from_spec(spec: &ModelSpec) -> Result<Self> {
-        let g = &spec.geometry;
-        finite("geometry.base_radius", &[g.base_radius])?;
-        finite("geometry.platform_radius", &[g.platform_radius])?;
-        finite("geometry.base_half_angle", &[g.base_half_angle])?;
-        finite("geometry.platform_half_angle", &[g.platform_half_angle])?;
-        finite("geometry.link_length", &[g.link_length])?;
-        finite("geometry.stroke", &g.stroke)?;
-        if let Some(z0) = g.home_height {
-            finite("geometry.home_height", &[z0])?;
-        }
-        finite("platform.mass", &[spec.platform.mass])?;
-        finite("platform.inertia", &spec.platform.inertia)?;
-        finite("actuator.mass", &[spec.actuator.mass])?;
-        finite("link.mass", &[spec.link.mass])?;
-        finite("link.com_offset", &[spec.link.com_offset])?;
-        finite("link.inertia", &spec.link.inertia)?;
-        finite("environment.gravity", &spec.environment.gravity)?;
-
-        positive("geometry.base_radius", g.base_radius)?;
-        positive("geometry.platform_radius", g.platform_radius)?;
-        positive("geometry.link_length", g.link_length)?;
-        for (field, phi) in [
-            ("geometry.base_half_angle", g.base_half_angle),
-            ("geometry.platform_half_angle", g.platform_half_angle),
-        ] {
-            if !(0.0..std::f64::consts::FRAC_PI_3).contains(&phi) {
-                return Err(invalid(field, format!("must lie in [0, pi/3) rad, got {phi}")));
+        let mut resolved = spec.clone();
+        let (legs, home) = match (&spec.geometry, &spec.legs) {
+            (Some(_), Some(_)) => {
+                return Err(invalid(
+                    "geometry",
+                    "[geometry] (the RCID shorthand) and [[legs]] exclude each other: give one".into(),
+                ));
             }
-        }
-        if g.stroke[0] >= g.stroke[1] {
-            return Err(invalid(
-                "geometry.stroke",
-                format!("must be [l_min, l_max] with l_min < l_max, got {:?}", g.stroke),
-            ));
-        }
-        positive("platform.mass", spec.platform.mass)?;
-        positive("actuator.mass", spec.actuator.mass)?;
-        positive("link.mass", spec.link.mass)?;
-        principal_moments("platform.inertia", spec.platform.inertia, true)?;
-        principal_moments("link.inertia", spec.link.inertia, false)?;
-        let [_, i_yy, i_zz] = spec.link.inertia;
-        if (i_yy - i_zz).abs() > INERTIA_RELATIVE_TOLERANCE * i_yy.abs().max(i_zz.abs()) {
-            return Err(invalid(
-                "link.inertia",
-                format!(
-                    "I_Lyy = {i_yy} and I_Lzz = {i_zz} must be equal: the paper's link model (eq. 64, no spin \
-                     about the link axis) is exact only for an axisymmetric link"
-                ),
-            ));
-        }
-        if !(0.0..=g.link_length).contains(&spec.link.com_offset) {
-            return Err(invalid(
-                "link.com_offset",
-                format!(
-                    "b_cm = {} must lie on the link, in [0, L = {}] m",
-                    spec.link.com_offset, g.link_length
-                ),
-            ));
-        }
-
-        let (beta, pi) = joint_angles(g.base_half_angle, g.platform_half_angle);
-        let circle = |r: f64, a: f64| Vector3::new(r * a.cos(), r * a.sin(), 0.0);
-        let b_b_i = beta.map(|a| circle(g.base_radius, a));
-        let p_p_i = pi.map(|a| circle(g.platform_radius, a));
-
-        // At the home pose every leg has the same horizontal span d (the joint pattern is symmetric).
-        let d = (b_b_i[0] - p_p_i[0]).xy().norm();
-        let home_height = match g.home_height {
-            Some(z0) => z0,
-            None => {
-                if d >= g.link_length {
+            (_, None) => geometry_legs(spec, &mut resolved)?,
+            (None, Some(legs)) => listed_legs(spec, legs, &mut resolved)?,
+        };
+        let platform = platform(spec, &mut resolved)?;
+        let gravity = {
+            let env = spec.environment.clone().unwrap_or_default();
+            let g = finite("environment.gravity", env.gravity.unwrap_or([0.0, 0.0, -9.81]))?;
+            resolved.environment = Some(EnvironmentSpec { gravity: Some(g) });
+            Vector3::from(g)
+        };
+        let workspace = match spec.mechanism.as_ref().and_then(|m| m.workspace) {
+            Some(w) => {
+                let [r, a] = finite("mechanism.workspace", w)?;
+                if !(r >= 0.0 && (0.0..std::f64::consts::FRAC_PI_2).contains(&a)) {
                     return Err(invalid(
-                        "geometry.link_length",
-                        format!(
-                            "L = {} m does not reach from the base joints to the platform joints (horizontal \
-                             distance {d} m at the home pose, from r_B, r_P and the half-angles)",
-                            g.link_length
-                        ),
+                        "mechanism.workspace",
+                        format!("must be [radius >= 0 m, angle in [0, pi/2) rad], got {w:?}"),
                     ));
                 }
-                0.5 * (g.stroke[0] + g.stroke[1]) + (g.link_length.powi(2) - d * d).sqrt()
+                Some(w)
             }
+            None if spec.legs.is_none() => {
+                let m = resolved.mechanism.get_or_insert_with(MechanismSpec::default);
+                m.workspace = Some(RCID_WORKSPACE);
+                Some(RCID_WORKSPACE)
+            }
+            None => None,
         };
-        let mut resolved = spec.clone();
-        resolved.geometry.home_height = Some(home_height);
-
-        let model = Model {
-            spec: resolved,
-            b_b_i,
-            p_p_i,
-            link_length: g.link_length,
-            inv_platform_radius: 1.0 / g.platform_radius,
-            stroke: g.stroke,
-            home: Vector6::new(0.0, 0.0, home_height, 0.0, 0.0, 0.0),
-            platform_mass: spec.platform.mass,
-            platform_inertia: Vector3::from(spec.platform.inertia),
-            actuator_mass: spec.actuator.mass,
-            link_mass: spec.link.mass,
-            link_com_offset: spec.link.com_offset,
-            link_inertia: Vector3::from(spec.link.inertia),
-            gravity: Vector3::from(spec.environment.gravity),
-        };
-        if let Err(e) = kinematics::PoseKinematics::new(&model, &model.home) {
-            return Err(invalid(
-                "geometry.home_height",
-                format!("the home pose [0, 0, {home_height}, 0, 0, 0] is not usable: {e}"),
-            ));
+        let ell = (0..6).map(|i| crate::with_legs!(&legs, l => l[i].platform.norm())).sum::<f64>() / 6.0;
+        if ell <= 0.0 {
+            return Err(invalid("legs", "every platform joint is at P: the platform has no extent".into()));
         }
-        Ok(model)
+        let mechanism = Mechanism { legs, characteristic_length: ell, home };
+        if let Err(e) = PoseKinematics::new(&mechanism, &home) {
+            let field = if spec.legs.is_some() { "mechanism.home" } else { "geometry.home_height" };
+            return Err(invalid(field, format!("the home pose {:?} is not usable: {e}", home.as_slice())));
+        }
+        Ok(Model { spec: resolved, mechanism, platform, gravity, workspace })
     }
 
     /// The resolved description (every key filled in); `spec().to_toml()` is a model file.
     pub fn spec(&self) -> &ModelSpec {
         &self.spec
     }
-    /// b_i, base joint point i (0-based index, leg i + 1) in {B}, m.
+    /// The legs, the characteristic length and the home pose.
+    pub fn mechanism(&self) -> &Mechanism {
+        &self.mechanism
+    }
+    /// The leg type.
+    pub fn kind(&self) -> LegKind {
+        self.mechanism.kind()
+    }
+    /// The platform's inertial parameters.
+    pub fn platform(&self) -> &Platform {
+        &self.platform
+    }
+    /// b_i of leg index `i` (0-based, leg i + 1) in {B}, m.
     pub fn base_point(&self, i: usize) -> Vector3<f64> {
-        self.b_b_i[i]
+        self.mechanism.base_point(i)
     }
-    /// p_i, platform joint point i (0-based index, leg i + 1) in {P}, m.
+    /// p_i of leg index `i` (0-based, leg i + 1) in {P}, m.
     pub fn platform_point(&self, i: usize) -> Vector3<f64> {
-        self.p_p_i[i]
+        self.mechanism.platform_point(i)
     }
-    /// L, m.
-    pub fn link_length(&self) -> f64 {
-        self.link_length
+    /// [q_min, q_max] of leg index `i` (0-based): m, or rad for 6-RUS.
+    pub fn stroke(&self, i: usize) -> [f64; 2] {
+        self.mechanism.stroke(i)
     }
-    /// [l_min, l_max], m.
-    pub fn stroke(&self) -> [f64; 2] {
-        self.stroke
-    }
-    /// The home pose [0, 0, z0, 0, 0, 0] (m, rad).
+    /// The home pose (m, rad).
     pub fn home_pose(&self) -> Vector6<f64> {
-        self.home
+        self.mechanism.home
+    }
+    /// The task workspace [radius (m), angle (rad)] of the model file (the paper's for the
+    /// `[geometry]` RCID), or `None`: see [`crate::trajectory::task_workspace`], which finds one.
+    pub fn workspace(&self) -> Option<[f64; 2]> {
+        self.workspace
     }
     /// g in {B}, m/s².
     pub fn gravity(&self) -> Vector3<f64> {
         self.gravity
     }
-    /// I_L⊥ = (I_Lyy + I_Lzz)/2, the link's moment of inertia about any axis normal to it
-    /// through its centre of mass (the two are equal in a validated model), kg·m².
-    pub(crate) fn link_inertia_perp(&self) -> f64 {
-        0.5 * (self.link_inertia.y + self.link_inertia.z)
-    }
-    /// m_P + 6 m_A + 6 m_L: the mass carried by the actuators, kg.
+    /// The platform and all leg bodies: the mass the actuators carry, kg.
     pub fn moving_mass(&self) -> f64 {
-        self.platform_mass + 6.0 * (self.actuator_mass + self.link_mass)
+        self.platform.mass + self.mechanism.legs_mass()
     }
+    /// The same model under another gravity vector (for studies: zero gravity, a tilted base).
+    pub fn with_gravity(&self, g: Vector3<f64>) -> Self {
+        let mut m = self.clone();
+        m.gravity = g;
+        m.spec.environment = Some(EnvironmentSpec { gravity: Some(g.into()) });
+        m
+    }
+    /// The same model with the platform mass scaled by `factor` (a payload study); the centre of
+    /// mass and the inertia tensor scale with it.
+    pub fn with_platform_scaled(&self, factor: f64) -> Result<Self> {
+        let mut spec = self.spec.clone();
+        let p = spec.platform.get_or_insert_with(PlatformSpec::default);
+        p.mass = p.mass.map(|m| m * factor);
+        p.inertia = p.inertia.as_ref().map(|i| i.iter().map(|v| v * factor).collect());
+        Self::from_spec(&spec)
+    }
+}
+
+/// The six legs of the `[geometry]` RCID shorthand (a 6-PUS with vertical rails), with every
+/// omitted key at its RCID default.
+fn geometry_legs(spec: &ModelSpec, resolved: &mut ModelSpec) -> Result<(Legs, Vector6<f64>)> {
+    for (name, given) in [
+        ("cylinder", spec.cylinder.is_some()),
+        ("piston", spec.piston.is_some()),
+        ("crank", spec.crank.is_some()),
+    ] {
+        if given {
+            return Err(invalid(
+                name,
+                format!("[{name}] does not belong to a 6-PUS ([geometry] is the RCID shorthand)"),
+            ));
+        }
+    }
+    if let Some(m) = &spec.mechanism {
+        if m.kind.is_some_and(|k| k != KindSpec::Pus) {
+            return Err(invalid(
+                "mechanism.type",
+                "[geometry] describes a 6-PUS; give [[legs]] for other types".into(),
+            ));
+        }
+        if m.home.is_some() {
+            return Err(invalid(
+                "mechanism.home",
+                "with [geometry] the home pose is set by geometry.home_height".into(),
+            ));
+        }
+    }
+    let g = spec.geometry.clone().unwrap_or_default();
+    let base_radius = positive("geometry.base_radius", g.base_radius.unwrap_or(0.080))?;
+    let platform_radius = positive("geometry.platform_radius", g.platform_radius.unwrap_or(0.040))?;
+    let half = |field: &str, v: f64| -> Result<f64> {
+        let [v] = finite(field, [v])?;
+        if (0.0..std::f64::consts::FRAC_PI_3).contains(&v) {
+            Ok(v)
+        } else {
+            Err(invalid(field, format!("must lie in [0, pi/3) rad, got {v}")))
+        }
+    };
+    let phi_b = half("geometry.base_half_angle", g.base_half_angle.unwrap_or(15f64.to_radians()))?;
+    let phi_p = half("geometry.platform_half_angle", g.platform_half_angle.unwrap_or(0.0))?;
+    let link_length = positive("geometry.link_length", g.link_length.unwrap_or(0.09798))?;
+    let strk = stroke("geometry.stroke", g.stroke.unwrap_or([0.0, 0.070]))?;
+    if let Some(z0) = g.home_height {
+        finite("geometry.home_height", [z0])?;
+    }
+    let slider_mass = positive("actuator.mass", spec.actuator.as_ref().and_then(|a| a.mass).unwrap_or(0.15))?;
+    let link_spec = spec.link.clone().unwrap_or_default();
+    let link_mass = positive("link.mass", link_spec.mass.unwrap_or(0.05))?;
+    let com_offset = link_spec.com_offset.unwrap_or(0.04899);
+    let link_inertia = link_spec.inertia.unwrap_or([1.0e-6, 4.0e-5, 4.0e-5]);
+    let perp = axisymmetric("link.inertia", link_inertia)?;
+    link_com("link.com_offset", com_offset, link_length, None)?;
+
+    let (beta, pi) = joint_angles(phi_b, phi_p);
+    let circle = |r: f64, a: f64| Vector3::new(r * a.cos(), r * a.sin(), 0.0);
+    // At the home pose every leg has the same horizontal span d (the joint pattern is symmetric).
+    let d = (circle(base_radius, beta[0]) - circle(platform_radius, pi[0])).xy().norm();
+    let home_height = match g.home_height {
+        Some(z0) => z0,
+        None => {
+            if d >= link_length {
+                return Err(invalid(
+                    "geometry.link_length",
+                    format!(
+                        "L = {link_length} m does not reach from the base joints to the platform joints (horizontal \
+                         distance {d} m at the home pose, from r_B, r_P and the half-angles)"
+                    ),
+                ));
+            }
+            0.5 * (strk[0] + strk[1]) + (link_length.powi(2) - d * d).sqrt()
+        }
+    };
+    let link = Link::new(link_length, link_mass, com_offset, [link_inertia[0], perp]);
+    let legs = std::array::from_fn(|i| PusLeg {
+        base: circle(base_radius, beta[i]),
+        rail: Vector3::z(),
+        platform: circle(platform_radius, pi[i]),
+        stroke: strk,
+        elbow: 1.0,
+        slider_mass,
+        link: link.clone(),
+    });
+    resolved.geometry = Some(GeometrySpec {
+        base_radius: Some(base_radius),
+        platform_radius: Some(platform_radius),
+        base_half_angle: Some(phi_b),
+        platform_half_angle: Some(phi_p),
+        link_length: Some(link_length),
+        stroke: Some(strk),
+        home_height: Some(home_height),
+    });
+    resolved.actuator = Some(ActuatorSpec { mass: Some(slider_mass) });
+    resolved.link =
+        Some(LinkSpec { mass: Some(link_mass), com_offset: Some(com_offset), inertia: Some(link_inertia) });
+    if resolved.platform.is_none() {
+        resolved.platform = Some(PlatformSpec::default());
+    }
+    Ok((Legs::Pus(legs), Vector6::new(0.0, 0.0, home_height, 0.0, 0.0, 0.0)))
+}
+
+/// b_cm must lie on the link: in [0, L_i] for every leg.
+fn link_com(field: &str, b_cm: f64, length: f64, leg: Option<usize>) -> Result<()> {
+    let [b_cm] = finite(field, [b_cm])?;
+    if (0.0..=length).contains(&b_cm) {
+        return Ok(());
+    }
+    let which = leg.map_or(String::new(), |i| format!(" of leg {i}"));
+    Err(invalid(field, format!("b_cm = {b_cm} m must lie on the link{which}, in [0, L = {length}] m")))
+}
+
+/// The platform section, with the RCID defaults where the `[geometry]` shorthand omits keys.
+fn platform(spec: &ModelSpec, resolved: &mut ModelSpec) -> Result<Platform> {
+    let shorthand = spec.legs.is_none();
+    let p = match (&spec.platform, shorthand) {
+        (Some(p), _) => p.clone(),
+        (None, true) => PlatformSpec::default(),
+        (None, false) => {
+            return Err(invalid("platform", "missing section [platform] (mass, inertia)".into()));
+        }
+    };
+    let mass =
+        if shorthand { p.mass.unwrap_or(0.60) } else { required("platform.mass", &p.mass, "m_P, kg")? };
+    let mass = positive("platform.mass", mass)?;
+    let com = finite("platform.com", p.com.unwrap_or([0.0; 3]))?;
+    let inertia = if shorthand {
+        p.inertia.clone().unwrap_or(vec![4.0e-4, 4.0e-4, 7.5e-4])
+    } else {
+        required("platform.inertia", &p.inertia, "I_xx, I_yy, I_zz[, I_xy, I_xz, I_yz], kg m^2")?
+    };
+    let tensor = inertia_tensor("platform.inertia", &inertia)?;
+    resolved.platform =
+        Some(PlatformSpec { mass: Some(mass), com: p.com.map(|_| com), inertia: Some(inertia) });
+    Ok(Platform { mass, com: Vector3::from(com), inertia: tensor })
+}
+
+/// Fails when a section that does not belong to the type is present.
+fn forbid_sections(spec: &ModelSpec, kind: LegKind) -> Result<()> {
+    let present = [
+        ("actuator", spec.actuator.is_some(), kind == LegKind::Pus),
+        ("link", spec.link.is_some(), kind != LegKind::Ups),
+        ("cylinder", spec.cylinder.is_some(), kind == LegKind::Ups),
+        ("piston", spec.piston.is_some(), kind == LegKind::Ups),
+        ("crank", spec.crank.is_some(), kind == LegKind::Rus),
+    ];
+    match present.iter().find(|(_, given, belongs)| *given && !belongs) {
+        Some((name, ..)) => Err(invalid(*name, format!("[{name}] does not belong to a {}", kind.name()))),
+        None => Ok(()),
+    }
+}
+
+/// The legs of a `[[legs]]` file.
+fn listed_legs(spec: &ModelSpec, legs: &[LegSpec], resolved: &mut ModelSpec) -> Result<(Legs, Vector6<f64>)> {
+    let mech = required("mechanism", &spec.mechanism, "[mechanism] with home = [x, y, z, psi, theta, phi]")?;
+    let kind = mech.kind.unwrap_or(KindSpec::Pus).kind();
+    let home =
+        Vector6::from(finite("mechanism.home", required("mechanism.home", &mech.home, "the home pose")?)?);
+    if legs.len() != 6 {
+        return Err(invalid("legs", format!("give exactly six [[legs]], got {}", legs.len())));
+    }
+    forbid_sections(spec, kind)?;
+    let key = |i: usize, k: &str| format!("legs[{}].{k}", i + 1);
+    // Keys every leg has, and keys of other types that must be absent.
+    for (i, l) in legs.iter().enumerate() {
+        let foreign: &[(&str, bool)] = match kind {
+            LegKind::Pus => &[
+                ("axis", l.axis.is_some()),
+                ("crank_zero", l.crank_zero.is_some()),
+                ("crank_length", l.crank_length.is_some()),
+            ],
+            LegKind::Ups => &[
+                ("rail", l.rail.is_some()),
+                ("link_length", l.link_length.is_some()),
+                ("elbow", l.elbow.is_some()),
+                ("axis", l.axis.is_some()),
+                ("crank_zero", l.crank_zero.is_some()),
+                ("crank_length", l.crank_length.is_some()),
+            ],
+            LegKind::Rus => &[("rail", l.rail.is_some())],
+        };
+        if let Some((k, _)) = foreign.iter().find(|(_, given)| *given) {
+            let why = if *k == "elbow" { " (a 6-UPS leg has no branch)" } else { "" };
+            return Err(invalid(key(i, k), format!("does not belong to a {} leg{why}", kind.name())));
+        }
+    }
+    let common = |i: usize| -> Result<(Vector3<f64>, Vector3<f64>, [f64; 2])> {
+        let l = &legs[i];
+        let base =
+            Vector3::from(finite(&key(i, "base"), required(&key(i, "base"), &l.base, "b_i in {B}, m")?)?);
+        let platform = Vector3::from(finite(
+            &key(i, "platform"),
+            required(&key(i, "platform"), &l.platform, "p_i in {P}, m")?,
+        )?);
+        let s = stroke(&key(i, "stroke"), required(&key(i, "stroke"), &l.stroke, "[q_min, q_max]")?)?;
+        Ok((base, platform, s))
+    };
+    let link = |i: usize| -> Result<Link> {
+        let ls = spec.link.clone().ok_or_else(|| invalid("link", "missing section [link]".into()))?;
+        let length = positive(
+            &key(i, "link_length"),
+            required(&key(i, "link_length"), &legs[i].link_length, "L_i, m")?,
+        )?;
+        let mass = positive("link.mass", required("link.mass", &ls.mass, "m_L, kg")?)?;
+        let b_cm = required("link.com_offset", &ls.com_offset, "b_cm, m")?;
+        link_com("link.com_offset", b_cm, length, Some(i + 1))?;
+        let inertia = required("link.inertia", &ls.inertia, "[I_xx, I_yy, I_zz]")?;
+        let perp = axisymmetric("link.inertia", inertia)?;
+        Ok(Link::new(length, mass, b_cm, [inertia[0], perp]))
+    };
+    let built = match kind {
+        LegKind::Pus => {
+            let slider = positive(
+                "actuator.mass",
+                required("actuator.mass", &spec.actuator.as_ref().and_then(|a| a.mass), "m_A, kg")?,
+            )?;
+            let mut out = Vec::with_capacity(6);
+            for i in 0..6 {
+                let (base, platform, stroke) = common(i)?;
+                let rail = unit(&key(i, "rail"), required(&key(i, "rail"), &legs[i].rail, "d_i in {B}")?)?;
+                out.push(PusLeg {
+                    base,
+                    rail,
+                    platform,
+                    stroke,
+                    elbow: elbow(&key(i, "elbow"), legs[i].elbow)?,
+                    slider_mass: slider,
+                    link: link(i)?,
+                });
+            }
+            Legs::Pus(out.try_into().expect("six legs"))
+        }
+        LegKind::Ups => {
+            let body = |name: &str, b: &Option<LegBodySpec>| -> Result<LegBody> {
+                let b = b.clone().ok_or_else(|| invalid(name, format!("missing section [{name}]")))?;
+                let f = |k: &str| format!("{name}.{k}");
+                Ok(LegBody {
+                    mass: positive(&f("mass"), required(&f("mass"), &b.mass, "kg")?)?,
+                    com_offset: non_negative(
+                        &f("com_offset"),
+                        required(&f("com_offset"), &b.com_offset, "m")?,
+                    )?,
+                    inertia_perp: axisymmetric(
+                        &f("inertia"),
+                        required(&f("inertia"), &b.inertia, "[I_xx, I_yy, I_zz]")?,
+                    )?,
+                })
+            };
+            let (cylinder, piston) = (body("cylinder", &spec.cylinder)?, body("piston", &spec.piston)?);
+            let mut out = Vec::with_capacity(6);
+            for i in 0..6 {
+                let (base, platform, stroke) = common(i)?;
+                if stroke[0] <= 0.0 {
+                    return Err(invalid(
+                        key(i, "stroke"),
+                        format!("the leg length range must be positive, got {stroke:?}"),
+                    ));
+                }
+                out.push(UpsLeg {
+                    base,
+                    platform,
+                    stroke,
+                    cylinder: cylinder.clone(),
+                    piston: piston.clone(),
+                });
+            }
+            Legs::Ups(out.try_into().expect("six legs"))
+        }
+        LegKind::Rus => {
+            let c = spec.crank.clone().ok_or_else(|| invalid("crank", "missing section [crank]".into()))?;
+            let crank = [
+                positive(
+                    "crank.inertia",
+                    required("crank.inertia", &c.inertia, "kg m^2 about the motor axis")?,
+                )?,
+                non_negative("crank.mass", required("crank.mass", &c.mass, "kg")?)?,
+                non_negative("crank.com_offset", required("crank.com_offset", &c.com_offset, "m")?)?,
+            ];
+            let mut out = Vec::with_capacity(6);
+            for i in 0..6 {
+                let (base, platform, stroke) = common(i)?;
+                let pi = std::f64::consts::PI;
+                if stroke[0] <= -pi || stroke[1] > pi {
+                    return Err(invalid(
+                        key(i, "stroke"),
+                        format!("must lie within (-pi, pi] rad, got {stroke:?}"),
+                    ));
+                }
+                let l = &legs[i];
+                let axis = unit(&key(i, "axis"), required(&key(i, "axis"), &l.axis, "k_i in {B}")?)?;
+                let zero = Vector3::from(finite(
+                    &key(i, "crank_zero"),
+                    required(&key(i, "crank_zero"), &l.crank_zero, "e_i in {B}")?,
+                )?);
+                let normal = zero - axis * axis.dot(&zero);
+                if normal.norm() <= 1e-9 * zero.norm().max(f64::MIN_POSITIVE) || zero.norm() == 0.0 {
+                    return Err(invalid(key(i, "crank_zero"), "zero or parallel to the motor axis".into()));
+                }
+                let h = positive(
+                    &key(i, "crank_length"),
+                    required(&key(i, "crank_length"), &l.crank_length, "h_i, m")?,
+                )?;
+                let link = link(i)?;
+                if crank[2] > h {
+                    return Err(invalid(
+                        "crank.com_offset",
+                        format!("e_c = {} m lies beyond the crank of leg {} (h = {h} m)", crank[2], i + 1),
+                    ));
+                }
+                out.push(RusLeg::new(
+                    base,
+                    axis,
+                    normal.normalize(),
+                    h,
+                    platform,
+                    stroke,
+                    elbow(&key(i, "elbow"), l.elbow)?,
+                    crank,
+                    link,
+                ));
+            }
+            Legs::Rus(out.try_into().expect("six legs"))
+        }
+    };
+    let m = resolved.mechanism.get_or_insert_with(MechanismSpec::default);
+    m.kind = Some(mech.kind.unwrap_or(KindSpec::Pus));
+    Ok((built, home))
 }

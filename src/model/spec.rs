@@ -1,123 +1,196 @@
-//! The model file: a serde description of a manipulator of the RCID family (the "spec").
+//! The model file: a serde description of a manipulator of the family (the "spec").
 //!
-//! Every key is optional; an omitted key takes the RCID default of `rcid-model.md`. Unknown keys
-//! are errors (`deny_unknown_fields`), so a typo never passes silently. [`ModelSpec`] is only a
-//! description: [`crate::Model::from_spec`] validates it and builds the model the algorithms use.
+//! Two forms (`family-model.md`):
+//! - the RCID shorthand, `[geometry]` (a 6-PUS with vertical rails on symmetric joint circles),
+//!   where every key is optional and an omitted key takes the RCID default of `rcid-model.md`;
+//! - `[mechanism]` with exactly six `[[legs]]`, per-leg measured geometry of any type, where the
+//!   body sections of the type are required.
+//!
+//! Unknown keys are errors (`deny_unknown_fields`), so a typo never passes silently.
+//! [`ModelSpec`] is only a description: [`crate::Model::from_spec`] validates it and builds the
+//! model the algorithms use.
 
 use serde::{Deserialize, Serialize};
 
+use crate::legs::LegKind;
 use crate::number::toml_float as shortest;
 
-/// A whole model file.
+/// A whole model file. Sections that a file omits are `None`; [`crate::Model::spec`] returns the
+/// resolved spec, with every section of the model's type filled in.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct ModelSpec {
-    /// Kinematic parameters (Table 1).
-    pub geometry: GeometrySpec,
-    /// The mobile platform (section 3.1).
-    pub platform: PlatformSpec,
-    /// Each actuator's moving part (section 3.2).
-    pub actuator: ActuatorSpec,
-    /// Each fixed-length link (section 3.3).
-    pub link: LinkSpec,
-    /// Gravity.
-    pub environment: EnvironmentSpec,
+    /// `[mechanism]`: the type, the home pose and the task workspace.
+    pub mechanism: Option<MechanismSpec>,
+    /// `[geometry]`: the RCID shorthand (exclusive with `legs`).
+    pub geometry: Option<GeometrySpec>,
+    /// `[[legs]]`: six legs in leg order.
+    pub legs: Option<Vec<LegSpec>>,
+    /// `[platform]`.
+    pub platform: Option<PlatformSpec>,
+    /// `[actuator]` (6-PUS): the slider.
+    pub actuator: Option<ActuatorSpec>,
+    /// `[link]` (6-PUS, 6-RUS).
+    pub link: Option<LinkSpec>,
+    /// `[cylinder]` (6-UPS).
+    pub cylinder: Option<LegBodySpec>,
+    /// `[piston]` (6-UPS).
+    pub piston: Option<LegBodySpec>,
+    /// `[crank]` (6-RUS).
+    pub crank: Option<CrankSpec>,
+    /// `[environment]`.
+    pub environment: Option<EnvironmentSpec>,
 }
 
-/// `[geometry]`: r_B, r_P, φ_B, φ_P, L, stroke, home height.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct GeometrySpec {
-    /// r_B, m.
-    pub base_radius: f64,
-    /// r_P, m.
-    pub platform_radius: f64,
-    /// φ_B, rad.
-    pub base_half_angle: f64,
-    /// φ_P, rad.
-    pub platform_half_angle: f64,
-    /// L, m.
-    pub link_length: f64,
-    /// [l_min, l_max], m.
-    pub stroke: [f64; 2],
-    /// z0, m; `None`: the height that puts every l_i mid-stroke.
-    pub home_height: Option<f64>,
+/// The leg type as the model file names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum KindSpec {
+    /// 6-PUS.
+    #[serde(rename = "6-PUS")]
+    Pus,
+    /// 6-UPS.
+    #[serde(rename = "6-UPS")]
+    Ups,
+    /// 6-RUS.
+    #[serde(rename = "6-RUS")]
+    Rus,
 }
 
-impl Default for GeometrySpec {
-    fn default() -> Self {
-        Self {
-            base_radius: 0.080,
-            platform_radius: 0.040,
-            base_half_angle: 15f64.to_radians(),
-            platform_half_angle: 0.0,
-            link_length: 0.09798,
-            stroke: [0.0, 0.070],
-            home_height: None,
+impl KindSpec {
+    /// The leg kind.
+    pub fn kind(self) -> LegKind {
+        match self {
+            KindSpec::Pus => LegKind::Pus,
+            KindSpec::Ups => LegKind::Ups,
+            KindSpec::Rus => LegKind::Rus,
         }
     }
 }
 
-/// `[platform]`: m_P and the principal moments of inertia in {P} (eq. 16).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// `[mechanism]`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MechanismSpec {
+    /// `type`: "6-PUS" (default), "6-UPS" or "6-RUS".
+    #[serde(rename = "type")]
+    pub kind: Option<KindSpec>,
+    /// The home pose x, y, z (m), psi, theta, phi (rad): the workspace centre.
+    pub home: Option<[f64; 6]>,
+    /// The task workspace: a ball of this radius (m) about home, and any rotation up to this angle
+    /// (rad) from the home orientation.
+    pub workspace: Option<[f64; 2]>,
+}
+
+/// `[geometry]`: r_B, r_P, φ_B, φ_P, L, stroke, home height (Table 1 of the paper).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySpec {
+    /// r_B, m.
+    pub base_radius: Option<f64>,
+    /// r_P, m.
+    pub platform_radius: Option<f64>,
+    /// φ_B, rad.
+    pub base_half_angle: Option<f64>,
+    /// φ_P, rad.
+    pub platform_half_angle: Option<f64>,
+    /// L, m.
+    pub link_length: Option<f64>,
+    /// [l_min, l_max], m.
+    pub stroke: Option<[f64; 2]>,
+    /// z0, m; omitted: the height that puts every l_i mid-stroke.
+    pub home_height: Option<f64>,
+}
+
+/// One `[[legs]]` entry.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegSpec {
+    /// b_i in {B}, m: the rail point at q = 0 (6-PUS), the U-joint centre (6-UPS), the crank
+    /// pivot (6-RUS).
+    pub base: Option<[f64; 3]>,
+    /// p_i in {P}, m: the spherical-joint centre.
+    pub platform: Option<[f64; 3]>,
+    /// [q_min, q_max] (m, or rad for 6-RUS).
+    pub stroke: Option<[f64; 2]>,
+    /// d_i (6-PUS): the rail direction in {B} (normalized by pardyn).
+    pub rail: Option<[f64; 3]>,
+    /// L_i (6-PUS, 6-RUS), m.
+    pub link_length: Option<f64>,
+    /// +1 (default) or −1 (6-PUS, 6-RUS): the inverse-kinematics branch.
+    pub elbow: Option<f64>,
+    /// k_i (6-RUS): the motor axis in {B} (normalized by pardyn).
+    pub axis: Option<[f64; 3]>,
+    /// e_i (6-RUS): the crank direction at q = 0 (made normal to k_i and normalized by pardyn).
+    pub crank_zero: Option<[f64; 3]>,
+    /// h_i (6-RUS), m.
+    pub crank_length: Option<f64>,
+}
+
+/// `[platform]`: mass, centre of mass and inertia tensor.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlatformSpec {
     /// m_P, kg.
-    pub mass: f64,
-    /// [I_Pxx, I_Pyy, I_Pzz] in {P}, kg·m².
-    pub inertia: [f64; 3],
+    pub mass: Option<f64>,
+    /// The centre of mass in {P}, m (default [0, 0, 0]).
+    pub com: Option<[f64; 3]>,
+    /// About the centre of mass in the axes of {P}: [I_xx, I_yy, I_zz], or
+    /// [I_xx, I_yy, I_zz, I_xy, I_xz, I_yz] (I_xy = −∫xy dm), kg·m².
+    pub inertia: Option<Vec<f64>>,
 }
 
-impl Default for PlatformSpec {
-    fn default() -> Self {
-        Self { mass: 0.60, inertia: [4.0e-4, 4.0e-4, 7.5e-4] }
-    }
-}
-
-/// `[actuator]`: m_A of each actuator's moving part (a point mass, eq. 34).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// `[actuator]` (6-PUS): m_A of each slider (a point mass, eq. 34).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ActuatorSpec {
     /// m_A, kg.
-    pub mass: f64,
-}
-
-impl Default for ActuatorSpec {
-    fn default() -> Self {
-        Self { mass: 0.15 }
-    }
+    pub mass: Option<f64>,
 }
 
 /// `[link]`: m_L, b_cm and the moments of inertia in {L_i} (eq. 62).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LinkSpec {
     /// m_L, kg.
-    pub mass: f64,
+    pub mass: Option<f64>,
     /// b_cm: distance of the centre of mass from the spherical joint, m (eq. 42).
-    pub com_offset: f64,
-    /// [I_Lxx, I_Lyy, I_Lzz] in {L_i}, kg·m².
-    pub inertia: [f64; 3],
+    pub com_offset: Option<f64>,
+    /// [I_Lxx, I_Lyy, I_Lzz] in {L_i}, kg·m² (I_Lyy = I_Lzz).
+    pub inertia: Option<[f64; 3]>,
 }
 
-impl Default for LinkSpec {
-    fn default() -> Self {
-        Self { mass: 0.05, com_offset: 0.04899, inertia: [1.0e-6, 4.0e-5, 4.0e-5] }
-    }
+/// `[cylinder]` or `[piston]` (6-UPS).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegBodySpec {
+    /// Mass, kg.
+    pub mass: Option<f64>,
+    /// Distance of the centre of mass from the base joint (cylinder) or the platform joint
+    /// (piston), m.
+    pub com_offset: Option<f64>,
+    /// [I_xx, I_yy, I_zz] about the centre of mass, x along the leg, kg·m² (I_yy = I_zz).
+    pub inertia: Option<[f64; 3]>,
+}
+
+/// `[crank]` (6-RUS).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrankSpec {
+    /// Mass, kg (enters through its weight).
+    pub mass: Option<f64>,
+    /// Distance of its centre of mass from the motor axis, along the crank, m.
+    pub com_offset: Option<f64>,
+    /// Moment of inertia about the motor axis of the crank and all that turns with it (rotor
+    /// through the gear), parallel-axis term included, kg·m².
+    pub inertia: Option<f64>,
 }
 
 /// `[environment]`: the gravity vector.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct EnvironmentSpec {
     /// g in {B}, m/s².
-    pub gravity: [f64; 3],
-}
-
-impl Default for EnvironmentSpec {
-    fn default() -> Self {
-        Self { gravity: [0.0, 0.0, -9.81] }
-    }
+    pub gravity: Option<[f64; 3]>,
 }
 
 impl ModelSpec {
@@ -131,44 +204,125 @@ impl ModelSpec {
     /// Writes the spec in the model-file format, with units in comments. Numbers are written in
     /// the shortest form that reads back to the same `f64`, so `from_toml(to_toml())` is exact.
     pub fn to_toml(&self) -> String {
-        let g = &self.geometry;
-        let arr = |v: &[f64]| v.iter().map(|&x| shortest(x)).collect::<Vec<_>>().join(", ");
         let mut out = String::new();
-        out.push_str("# pardyn model file: a 6-dof parallel manipulator of the RCID family (SI units)\n");
-        out.push_str("[geometry]\n");
-        out.push_str(&format!("base_radius = {}  # r_B, m\n", shortest(g.base_radius)));
-        out.push_str(&format!("platform_radius = {}  # r_P, m\n", shortest(g.platform_radius)));
-        out.push_str(&format!("base_half_angle = {}  # phi_B, rad\n", shortest(g.base_half_angle)));
-        out.push_str(&format!("platform_half_angle = {}  # phi_P, rad\n", shortest(g.platform_half_angle)));
-        out.push_str(&format!("link_length = {}  # L, m\n", shortest(g.link_length)));
-        out.push_str(&format!("stroke = [{}]  # [l_min, l_max], m\n", arr(&g.stroke)));
-        match g.home_height {
-            Some(z0) => out.push_str(&format!(
-                "home_height = {}  # z0, m (omitted: the height that puts l_i mid-stroke)\n",
-                shortest(z0)
-            )),
-            None => out.push_str("# home_height omitted: the height that puts l_i mid-stroke\n"),
+        out.push_str("# pardyn model file: a 6-dof parallel manipulator (SI units: m, rad, kg, s)\n");
+        if let Some(m) = &self.mechanism {
+            out.push_str("[mechanism]\n");
+            if let Some(k) = m.kind {
+                out.push_str(&format!("type = \"{}\"\n", k.kind().name()));
+            }
+            opt_arr(&mut out, "home", m.home.as_ref().map(|v| &v[..]), "x, y, z (m), psi, theta, phi (rad)");
+            opt_arr(
+                &mut out,
+                "workspace",
+                m.workspace.as_ref().map(|v| &v[..]),
+                "ball radius about home (m), rotation angle from home (rad)",
+            );
+            out.push('\n');
         }
-        out.push_str("\n[platform]\n");
-        out.push_str(&format!("mass = {}  # m_P, kg\n", shortest(self.platform.mass)));
-        out.push_str(&format!(
-            "inertia = [{}]  # I_Pxx, I_Pyy, I_Pzz in {{P}}, kg m^2\n",
-            arr(&self.platform.inertia)
-        ));
-        out.push_str("\n[actuator]\n");
-        out.push_str(&format!("mass = {}  # m_A, kg\n", shortest(self.actuator.mass)));
-        out.push_str("\n[link]\n");
-        out.push_str(&format!("mass = {}  # m_L, kg\n", shortest(self.link.mass)));
-        out.push_str(&format!(
-            "com_offset = {}  # b_cm from the spherical joint, m\n",
-            shortest(self.link.com_offset)
-        ));
-        out.push_str(&format!(
-            "inertia = [{}]  # I_Lxx, I_Lyy, I_Lzz in {{L_i}}, kg m^2 (I_Lyy = I_Lzz required)\n",
-            arr(&self.link.inertia)
-        ));
-        out.push_str("\n[environment]\n");
-        out.push_str(&format!("gravity = [{}]  # m/s^2, in {{B}}\n", arr(&self.environment.gravity)));
+        if let Some(g) = &self.geometry {
+            out.push_str("[geometry]\n");
+            opt_num(&mut out, "base_radius", g.base_radius, "r_B, m");
+            opt_num(&mut out, "platform_radius", g.platform_radius, "r_P, m");
+            opt_num(&mut out, "base_half_angle", g.base_half_angle, "phi_B, rad");
+            opt_num(&mut out, "platform_half_angle", g.platform_half_angle, "phi_P, rad");
+            opt_num(&mut out, "link_length", g.link_length, "L, m");
+            opt_arr(&mut out, "stroke", g.stroke.as_ref().map(|v| &v[..]), "[l_min, l_max], m");
+            opt_num(
+                &mut out,
+                "home_height",
+                g.home_height,
+                "z0, m (omitted: the height that puts l_i mid-stroke)",
+            );
+            out.push('\n');
+        }
+        for leg in self.legs.iter().flatten() {
+            out.push_str("[[legs]]\n");
+            opt_arr(&mut out, "base", leg.base.as_ref().map(|v| &v[..]), "b_i in {B}, m");
+            opt_arr(&mut out, "platform", leg.platform.as_ref().map(|v| &v[..]), "p_i in {P}, m");
+            opt_arr(&mut out, "stroke", leg.stroke.as_ref().map(|v| &v[..]), "[q_min, q_max]");
+            opt_arr(&mut out, "rail", leg.rail.as_ref().map(|v| &v[..]), "d_i in {B}");
+            opt_arr(&mut out, "axis", leg.axis.as_ref().map(|v| &v[..]), "k_i, the motor axis in {B}");
+            opt_arr(
+                &mut out,
+                "crank_zero",
+                leg.crank_zero.as_ref().map(|v| &v[..]),
+                "e_i, the crank at q = 0",
+            );
+            opt_num(&mut out, "crank_length", leg.crank_length, "h_i, m");
+            opt_num(&mut out, "link_length", leg.link_length, "L_i, m");
+            opt_num(&mut out, "elbow", leg.elbow, "+1 or -1");
+            out.push('\n');
+        }
+        if let Some(p) = &self.platform {
+            out.push_str("[platform]\n");
+            opt_num(&mut out, "mass", p.mass, "m_P, kg");
+            opt_arr(&mut out, "com", p.com.as_ref().map(|v| &v[..]), "centre of mass in {P}, m");
+            opt_arr(
+                &mut out,
+                "inertia",
+                p.inertia.as_deref(),
+                "about the centre of mass in {P}: I_xx, I_yy, I_zz[, I_xy, I_xz, I_yz], kg m^2",
+            );
+            out.push('\n');
+        }
+        if let Some(a) = &self.actuator {
+            out.push_str("[actuator]\n");
+            opt_num(&mut out, "mass", a.mass, "m_A, kg (the slider, a point mass)");
+            out.push('\n');
+        }
+        if let Some(c) = &self.crank {
+            out.push_str("[crank]\n");
+            opt_num(&mut out, "mass", c.mass, "kg");
+            opt_num(&mut out, "com_offset", c.com_offset, "centre of mass from the motor axis, m");
+            opt_num(&mut out, "inertia", c.inertia, "about the motor axis, rotor included, kg m^2");
+            out.push('\n');
+        }
+        if let Some(l) = &self.link {
+            out.push_str("[link]\n");
+            opt_num(&mut out, "mass", l.mass, "m_L, kg");
+            opt_num(&mut out, "com_offset", l.com_offset, "b_cm from the spherical joint, m");
+            opt_arr(
+                &mut out,
+                "inertia",
+                l.inertia.as_ref().map(|v| &v[..]),
+                "I_Lxx, I_Lyy, I_Lzz in {L_i}, kg m^2 (I_Lyy = I_Lzz required)",
+            );
+            out.push('\n');
+        }
+        for (name, body, from) in
+            [("cylinder", &self.cylinder, "the base joint"), ("piston", &self.piston, "the platform joint")]
+        {
+            if let Some(b) = body {
+                out.push_str(&format!("[{name}]\n"));
+                opt_num(&mut out, "mass", b.mass, "kg");
+                opt_num(&mut out, "com_offset", b.com_offset, &format!("centre of mass from {from}, m"));
+                opt_arr(
+                    &mut out,
+                    "inertia",
+                    b.inertia.as_ref().map(|v| &v[..]),
+                    "I_xx (along the leg), I_yy, I_zz, kg m^2 (I_yy = I_zz required)",
+                );
+                out.push('\n');
+            }
+        }
+        if let Some(e) = &self.environment {
+            out.push_str("[environment]\n");
+            opt_arr(&mut out, "gravity", e.gravity.as_ref().map(|v| &v[..]), "m/s^2, in {B}");
+        }
         out
+    }
+}
+
+fn opt_num(out: &mut String, key: &str, v: Option<f64>, comment: &str) {
+    if let Some(v) = v {
+        out.push_str(&format!("{key} = {}  # {comment}\n", shortest(v)));
+    }
+}
+
+fn opt_arr(out: &mut String, key: &str, v: Option<&[f64]>, comment: &str) {
+    if let Some(v) = v {
+        let s = v.iter().map(|&x| shortest(x)).collect::<Vec<_>>().join(", ");
+        out.push_str(&format!("{key} = [{s}]  # {comment}\n"));
     }
 }

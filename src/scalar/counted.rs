@@ -33,6 +33,8 @@ pub struct OpCounts {
     pub sin: u64,
     /// Cosines.
     pub cos: u64,
+    /// Four-quadrant arctangents.
+    pub atan2: u64,
 }
 
 impl OpCounts {
@@ -46,6 +48,7 @@ impl OpCounts {
             sqrt: self.sqrt + o.sqrt,
             sin: self.sin + o.sin,
             cos: self.cos + o.cos,
+            atan2: self.atan2 + o.atan2,
         }
     }
     /// Component-wise `self · k`.
@@ -58,6 +61,7 @@ impl OpCounts {
             sqrt: self.sqrt * k,
             sin: self.sin * k,
             cos: self.cos * k,
+            atan2: self.atan2 * k,
         }
     }
 }
@@ -84,8 +88,8 @@ impl Tally {
 
 thread_local! {
     static TALLY: Cell<Tally> = const { Cell::new(Tally {
-        executed: OpCounts { add: 0, mul: 0, div: 0, neg: 0, sqrt: 0, sin: 0, cos: 0 },
-        nontrivial: OpCounts { add: 0, mul: 0, div: 0, neg: 0, sqrt: 0, sin: 0, cos: 0 },
+        executed: OpCounts { add: 0, mul: 0, div: 0, neg: 0, sqrt: 0, sin: 0, cos: 0, atan2: 0 },
+        nontrivial: OpCounts { add: 0, mul: 0, div: 0, neg: 0, sqrt: 0, sin: 0, cos: 0, atan2: 0 },
     }) };
 }
 
@@ -266,6 +270,11 @@ impl Real for Counted {
         let (s, c) = self.v.sin_cos();
         (Counted { v: s, fixed: self.fixed }, Counted { v: c, fixed: self.fixed })
     }
+    fn atan2(self, x: Self) -> Self {
+        let fixed = self.fixed && x.fixed;
+        record(fixed, |c| c.atan2 += 1);
+        Counted { v: self.v.atan2(x.v), fixed }
+    }
 }
 
 #[cfg(test)]
@@ -291,10 +300,14 @@ mod tests {
                 neg: 1,
                 sqrt: 1,
                 sin: 0,
-                cos: 0
+                cos: 0,
+                atan2: 0
             }
         );
-        assert_eq!(t.nontrivial, OpCounts { add: 1, mul: 1, div: 0, neg: 1, sqrt: 1, sin: 0, cos: 0 });
+        assert_eq!(
+            t.nontrivial,
+            OpCounts { add: 1, mul: 1, div: 0, neg: 1, sqrt: 1, sin: 0, cos: 0, atan2: 0 }
+        );
         // Outside `count` the tally of the enclosing scope includes the inner one.
         let (_, outer) = count(|| {
             let (_, inner) = count(|| Counted::var(1.5) * Counted::var(2.5));

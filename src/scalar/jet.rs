@@ -134,6 +134,16 @@ impl<S: Real, const N: usize> Real for Jet<S, N> {
         let (s, c) = self.re.sin_cos();
         (self.chain(s, c), self.chain(c, -s))
     }
+    fn atan2(self, x: Self) -> Self {
+        // d atan2(y, x) = (x dy − y dx) / (x² + y²)
+        let inv = S::one() / (x.re * x.re + self.re * self.re);
+        let (a, b) = (x.re * inv, self.re * inv);
+        let mut eps = self.eps;
+        for (e, (dy, dx)) in eps.iter_mut().zip(self.eps.iter().zip(x.eps.iter())) {
+            *e = a * *dy - b * *dx;
+        }
+        Jet { re: self.re.atan2(x.re), eps }
+    }
 }
 
 #[cfg(test)]

@@ -51,6 +51,8 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// Sine and cosine together.
     fn sin_cos(self) -> (Self, Self);
+    /// The four-quadrant arctangent of `self / x` (the angle of the point (x, self)), in (−π, π].
+    fn atan2(self, x: Self) -> Self;
 }
 
 /// `f64` directly through std (so the production path needs no cross-crate inlining).
@@ -70,6 +72,10 @@ impl Real for f64 {
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         f64::sin_cos(self)
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        f64::atan2(self, x)
     }
 }
 
@@ -92,6 +98,10 @@ macro_rules! real_for_dual {
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
                 DualNum::sin_cos(&self)
+            }
+            #[inline(always)]
+            fn atan2(self, x: Self) -> Self {
+                DualNum::atan2(&self, x)
             }
         }
     )*};

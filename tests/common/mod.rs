@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
 use pardyn::Model;
 use pardyn::kinematics::euler_angles;
-use pardyn::model::{ActuatorSpec, EnvironmentSpec, GeometrySpec, LinkSpec, ModelSpec, PlatformSpec};
+use pardyn::model::{EnvironmentSpec, ModelSpec};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -16,27 +16,125 @@ pub fn rcid() -> Model {
 
 /// A deliberately different manipulator of the family: φ_P ≠ 0, b_cm ≠ L/2, other lengths,
 /// masses and inertias, and gravity tilted off z_B, so that no test depends on the defaults.
+pub const OTHER_MODEL: &str = "
+[geometry]
+base_radius = 0.085
+platform_radius = 0.045
+base_half_angle = 0.20943951023931956
+platform_half_angle = 0.13962634015954636
+link_length = 0.10
+stroke = [0.005, 0.080]
+[platform]
+mass = 1.1
+inertia = [6.0e-4, 9.0e-4, 1.2e-3]
+[actuator]
+mass = 0.25
+[link]
+mass = 0.08
+com_offset = 0.031
+inertia = [2.0e-6, 6.0e-5, 6.0e-5]
+[environment]
+gravity = [1.5, -0.8, -9.6]
+";
+
+/// The second model's description.
 pub fn other_spec() -> ModelSpec {
-    ModelSpec {
-        geometry: GeometrySpec {
-            base_radius: 0.085,
-            platform_radius: 0.045,
-            base_half_angle: 12f64.to_radians(),
-            platform_half_angle: 8f64.to_radians(),
-            link_length: 0.10,
-            stroke: [0.005, 0.080],
-            home_height: None,
-        },
-        platform: PlatformSpec { mass: 1.1, inertia: [6.0e-4, 9.0e-4, 1.2e-3] },
-        actuator: ActuatorSpec { mass: 0.25 },
-        link: LinkSpec { mass: 0.08, com_offset: 0.031, inertia: [2.0e-6, 6.0e-5, 6.0e-5] },
-        environment: EnvironmentSpec { gravity: [1.5, -0.8, -9.6] },
-    }
+    ModelSpec::from_toml(OTHER_MODEL).expect("the second test model parses")
 }
 
 /// The second model, validated.
 pub fn other() -> Model {
     Model::from_spec(&other_spec()).expect("the second test model is valid")
+}
+
+/// A preset made deliberately non-symmetric: every base and platform point moved by a few
+/// millimetres (scaled to the model's size), 6-PUS rails and 6-RUS axes tilted, the platform's
+/// centre of mass offset with products of inertia, gravity tilted off z_B.
+pub fn skewed(preset: &str) -> Model {
+    let base = Model::preset(preset).expect("presets are valid");
+    let mut spec = base.spec().clone();
+    let scale = base.mechanism().characteristic_length;
+    let legs = spec.legs.as_mut().expect("presets list their legs");
+    for (i, leg) in legs.iter_mut().enumerate() {
+        let k = i as f64 + 1.0;
+        let jitter = |v: [f64; 3], a: f64| {
+            [
+                v[0] + a * scale * (0.7 * k).sin(),
+                v[1] + a * scale * (1.3 * k).cos(),
+                v[2] + a * scale * 0.3 * (2.1 * k).sin(),
+            ]
+        };
+        leg.base = leg.base.map(|b| jitter(b, 0.03));
+        leg.platform = leg.platform.map(|p| jitter(p, 0.02));
+        leg.rail =
+            leg.rail.map(|r| [r[0] + 0.08 * (1.7 * k).sin(), r[1] + 0.08 * (0.9 * k).cos(), r[2] + 0.05]);
+        leg.axis =
+            leg.axis.map(|a| [a[0] + 0.06 * (1.1 * k).sin(), a[1] + 0.06 * (0.5 * k).cos(), a[2] + 0.04]);
+        leg.link_length = leg.link_length.map(|l| l * (1.0 + 0.01 * (0.8 * k).sin()));
+    }
+    let p = spec.platform.as_mut().expect("presets have a platform");
+    let i = p.inertia.clone().expect("presets give the platform inertia");
+    let (ixx, iyy, izz) = (i[0], i[1], i[2]);
+    p.inertia = Some(vec![ixx, iyy * 1.1, izz, 0.03 * ixx, -0.02 * iyy, 0.015 * izz]);
+    p.com = Some([0.11 * scale, -0.07 * scale, 0.05 * scale]);
+    let g = 9.81;
+    spec.environment = Some(EnvironmentSpec { gravity: Some([0.12 * g, -0.08 * g, -0.99 * g]) });
+    Model::from_spec(&spec).unwrap_or_else(|e| panic!("the skewed {preset} is valid: {e}"))
+}
+
+/// Every type of the family, deliberately non-symmetric.
+pub fn family() -> Vec<(&'static str, Model)> {
+    vec![
+        ("skewed hexaglide (6-PUS)", skewed("hexaglide")),
+        ("skewed gough-stewart (6-UPS)", skewed("gough-stewart")),
+        ("skewed servo-hexapod (6-RUS)", skewed("servo-hexapod")),
+    ]
+}
+
+/// A state of a model's workspace: the paper's workspace shape scaled to the model (position
+/// ball `r`, angle up to `angle`), velocities and accelerations scaled to its size.
+pub fn scaled_state(
+    model: &Model,
+    r: f64,
+    angle: f64,
+) -> impl Strategy<Value = (Vector6<f64>, Vector6<f64>, Vector6<f64>)> {
+    let home = model.home_pose();
+    let ell = model.mechanism().characteristic_length;
+    (
+        prop::array::uniform3(-1.0f64..1.0),
+        prop::array::uniform3(-1.0f64..1.0),
+        prop::array::uniform3(-1.0f64..1.0),
+        prop::array::uniform3(-1.0f64..1.0),
+        prop::array::uniform3(-1.0f64..1.0),
+        prop::array::uniform3(-1.0f64..1.0),
+    )
+        .prop_map(move |(d, e, v, w, a, b)| {
+            let x = Vector6::new(
+                home[0] + r * d[0] / 1.8,
+                home[1] + r * d[1] / 1.8,
+                home[2] + r * d[2] / 1.8,
+                home[3] + angle * e[0] / 1.8,
+                home[4] + angle * e[1] / 1.8,
+                home[5] + angle * e[2] / 1.8,
+            );
+            let xd = Vector6::new(
+                2.0 * ell * v[0],
+                2.0 * ell * v[1],
+                2.0 * ell * v[2],
+                3.0 * w[0],
+                3.0 * w[1],
+                3.0 * w[2],
+            );
+            let xdd = Vector6::new(
+                20.0 * ell * a[0],
+                20.0 * ell * a[1],
+                20.0 * ell * a[2],
+                30.0 * b[0],
+                30.0 * b[1],
+                30.0 * b[2],
+            );
+            (x, xd, xdd)
+        })
 }
 
 /// Both models, named for messages.

@@ -1,0 +1,142 @@
+//! The fixed-length link of 6-PUS and 6-RUS legs: a rigid, axisymmetric body from the lower joint
+//! centre u_i (on the slider or at the crank end) to the spherical joint s_i, a_i = s_i − u_i,
+//! |a_i| = L_i. The lower joint moves along a path u_i(q_i) with tangent t_i = ∂u_i/∂q_i and
+//! t′_i = ∂t_i/∂q_i (0 on a straight rail).
+//!
+//! Kinematics (from |a_i| = L_i, differentiated twice):
+//! - q̇ = w·ṡ with w = a/(a·t); ȧ = ṡ − q̇ t;
+//! - q̈ = (a·s̈ + |ȧ|² − q̇² a·t′)/(a·t); ä = s̈ − q̈ t − q̇² t′;
+//! - ẇ = (ȧ − w ρ̇)/ρ with ρ = a·t, ρ̇ = ȧ·t + q̇ a·t′.
+//!
+//! Bodies (the paper's sections 3.3 and 3.4 for a vertical rail, eqs. 42–74): the centre of mass
+//! at p_L = s − k a (k = b_cm/L, b_cm from the spherical joint), so p̈_L = s̈ − k ä and its
+//! velocity is (1 − k) ṡ + k q̇ t: the force f_L = m_L (p̈_L − g) loads the spherical joint with
+//! (1 − k) f_L and the actuator with k t·f_L. The link turns with ω_L = a × ȧ / L² (eq. 64, no
+//! spin about its axis); for the axisymmetric link (I_yy = I_zz = I⊥) the rate of its angular
+//! momentum satisfies Ḣ × a = I⊥ ω̇_L × a, so its power Ḣ·ω_L = ȧ·g with
+//! g = (I⊥/L²)(ä − a (a·ä)/L²): g loads the spherical joint and −t·g the actuator.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::{BodyForce, LegInertia, LegMotion, LegPose, normal_projection, reject};
+use crate::scalar::Real;
+
+/// The link of one leg, with the constants its terms use.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    /// L_i, m.
+    pub length: f64,
+    /// m_L, kg.
+    pub mass: f64,
+    /// b_cm, the distance of the centre of mass from the spherical joint, m.
+    pub com_offset: f64,
+    /// I⊥ = I_yy = I_zz about the centre of mass, kg·m².
+    pub inertia_perp: f64,
+    /// I_xx, about the link axis, kg·m² (it never enters the dynamics: the link has no spin,
+    /// eq. 64; the paper's matrix form carries it in eq. 57).
+    pub inertia_axial: f64,
+    /// k = b_cm / L.
+    pub(crate) k: f64,
+    /// 1 / L², 1/m².
+    pub(crate) inv_l2: f64,
+    /// β = I⊥ / L², kg.
+    pub(crate) beta: f64,
+}
+
+impl Link {
+    /// A link of length `length` with mass `mass`, centre of mass `com_offset` from the spherical
+    /// joint and moment of inertia `inertia_perp` about any axis normal to it through the centre
+    /// of mass (and `inertia_axial` about its axis). The model validates the values.
+    pub fn new(length: f64, mass: f64, com_offset: f64, [inertia_axial, inertia_perp]: [f64; 2]) -> Self {
+        let inv_l2 = 1.0 / (length * length);
+        Link {
+            length,
+            mass,
+            com_offset,
+            inertia_perp,
+            inertia_axial,
+            k: com_offset / length,
+            inv_l2,
+            beta: inertia_perp * inv_l2,
+        }
+    }
+
+    /// The link's leg pose from q, u, a and the path tangent t: w = a/(a·t).
+    #[inline(always)]
+    pub(crate) fn pose<S: Real>(q: S, u: Vector3<S>, a: Vector3<S>, t: Vector3<S>, rho: S) -> LegPose<S> {
+        LegPose { q, u, a, t, w: a * (S::one() / rho) }
+    }
+
+    /// (ȧ, ẇ), with `a_t1` = a·t′ and `t1` = t′ (`None` on a straight rail).
+    #[inline(always)]
+    pub(crate) fn rates<S: Real>(
+        lp: &LegPose<S>,
+        s_dot: &Vector3<S>,
+        q_dot: S,
+        t1: Option<&Vector3<S>>,
+    ) -> (Vector3<S>, Vector3<S>) {
+        let a_dot = s_dot - lp.t * q_dot;
+        let rho = lp.a.dot(&lp.t);
+        let mut rho_dot = a_dot.dot(&lp.t);
+        if let Some(t1) = t1 {
+            rho_dot += q_dot * lp.a.dot(t1);
+        }
+        (a_dot, (a_dot - lp.w * rho_dot) * (S::one() / rho))
+    }
+
+    /// q̇, q̈, ȧ, ä from ṡ, s̈ (`t1` as in [`Link::rates`]).
+    #[inline(always)]
+    pub(crate) fn motion<S: Real>(
+        lp: &LegPose<S>,
+        s_dot: &Vector3<S>,
+        s_ddot: &Vector3<S>,
+        t1: Option<&Vector3<S>>,
+    ) -> LegMotion<S> {
+        let q_dot = lp.w.dot(s_dot);
+        let a_dot = s_dot - lp.t * q_dot;
+        // q̈ (a·t) = a·s̈ + |ȧ|² − q̇² a·t′
+        let mut num = lp.a.dot(s_ddot) + a_dot.dot(&a_dot);
+        if let Some(t1) = t1 {
+            num -= q_dot * q_dot * lp.a.dot(t1);
+        }
+        let q_ddot = num * (S::one() / lp.a.dot(&lp.t));
+        let mut a_ddot = s_ddot - lp.t * q_ddot;
+        if let Some(t1) = t1 {
+            a_ddot -= t1 * (q_dot * q_dot);
+        }
+        LegMotion { q_dot, q_ddot, a_dot, a_ddot }
+    }
+
+    /// (translation, rotation): the link's momentum rates minus its weight on the two ports.
+    #[inline(always)]
+    pub(crate) fn forces<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        m: &LegMotion<S>,
+        s_ddot: &Vector3<S>,
+        g: &Vector3<S>,
+    ) -> (BodyForce<S>, BodyForce<S>) {
+        let k = S::constant(self.k);
+        // f_L = m_L (s̈ − k ä − g)
+        let f_l = (s_ddot - m.a_ddot * k - g) * S::constant(self.mass);
+        let translation = BodyForce { f: f_l * S::constant(1.0 - self.k), tau: k * lp.t.dot(&f_l) };
+        // g = β (ä − a (a·ä)/L²)
+        let q = reject(&m.a_ddot, &lp.a, S::constant(self.inv_l2)) * S::constant(self.beta);
+        let rotation = BodyForce { f: q, tau: -lp.t.dot(&q) };
+        (translation, rotation)
+    }
+
+    /// The link's kinetic energy in (ṡ, q̇): velocity (1 − k) ṡ + k q̇ t and
+    /// ½ β (ṡ − q̇ t)ᵀ P⊥ (ṡ − q̇ t) for the rotation.
+    #[inline(always)]
+    pub(crate) fn inertia<S: Real>(&self, lp: &LegPose<S>) -> LegInertia<S> {
+        let (k, m) = (self.k, self.mass);
+        let bp = normal_projection(&lp.a, S::constant(self.inv_l2)) * S::constant(self.beta);
+        let bpt = bp * lp.t;
+        LegInertia {
+            ss: bp + Matrix3::from_diagonal_element(S::constant(m * (1.0 - k) * (1.0 - k))),
+            sq: lp.t * S::constant(m * k * (1.0 - k)) - bpt,
+            qq: lp.t.dot(&lp.t) * S::constant(m * k * k) + lp.t.dot(&bpt),
+        }
+    }
+}

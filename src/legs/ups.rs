@@ -1,0 +1,146 @@
+//! 6-UPS: the Gough–Stewart platform. A universal joint at the base point b_i, a prismatic leg
+//! (a cylinder hinged at the base and a piston held by the spherical joint), the spherical joint.
+//!
+//! q_i = |s_i − b_i|, n_i = (s_i − b_i)/q_i; there is no branch, so every pose is reachable and
+//! only the stroke limits it (q_i → 0 would be a leg singularity). With a = s − b (ȧ = ṡ):
+//! q̇ = n·ṡ, ṅ = (ṡ − n q̇)/q, q̈ = n·s̈ + q |ṅ|², n̈ = (s̈ − 2 q̇ ṅ − n q̈)/q.
+//!
+//! Bodies, both axisymmetric about n and turning with ω = n × ṅ (no spin about the leg axis, as
+//! the paper's link, eq. 64; then Ḣ × n = I⊥ ω̇ × n = I⊥ P⊥ n̈ with P⊥ = 𝟙 − n nᵀ, so each body's
+//! rotation loads the spherical joint with (I⊥/q) P⊥ n̈):
+//! - the cylinder, centre of mass at b + e_c n: velocity (e_c/q) P⊥ ṡ, so f_c = m_c (e_c n̈ − g)
+//!   loads the joint with (e_c/q) P⊥ f_c;
+//! - the piston, centre of mass at s − e_p n: velocity (𝟙 − (e_p/q) P⊥) ṡ, so
+//!   f_p = m_p (s̈ − e_p n̈ − g) loads the joint with (𝟙 − (e_p/q) P⊥) f_p.
+//!
+//! Everything moves with ṡ alone: nothing loads the actuator directly (τ_i acts along n_i between
+//! the two bodies, and its power is τ_i q̇_i).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::{BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, reject};
+use crate::error::{Error, Result};
+use crate::scalar::Real;
+
+/// An axisymmetric body of a 6-UPS leg (cylinder or piston).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegBody {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Distance of the centre of mass from its joint centre (the base joint for the cylinder,
+    /// the platform joint for the piston), m.
+    pub com_offset: f64,
+    /// I⊥ = I_yy = I_zz about the centre of mass, kg·m².
+    pub inertia_perp: f64,
+}
+
+/// One 6-UPS leg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UpsLeg {
+    /// b_i, the universal-joint centre in {B}, m.
+    pub base: Vector3<f64>,
+    /// p_i, the platform joint centre in {P}, m.
+    pub platform: Vector3<f64>,
+    /// [q_min, q_max], the range of |s_i − b_i|, m.
+    pub stroke: [f64; 2],
+    /// The cylinder (hinged at the base).
+    pub cylinder: LegBody,
+    /// The piston (held by the spherical joint).
+    pub piston: LegBody,
+}
+
+impl UpsLeg {
+    /// ṅ and n̈ from the leg pose and motion.
+    #[inline(always)]
+    fn n_rates<S: Real>(lp: &LegPose<S>, m: &LegMotion<S>) -> (Vector3<S>, Vector3<S>) {
+        let inv_q = S::one() / lp.q;
+        let n_dot = (m.a_dot - lp.w * m.q_dot) * inv_q;
+        let n_ddot = (m.a_ddot - n_dot * (m.q_dot + m.q_dot) - lp.w * m.q_ddot) * inv_q;
+        (n_dot, n_ddot)
+    }
+}
+
+impl Leg for UpsLeg {
+    const KIND: LegKind = LegKind::Ups;
+    const GROUPS: &'static [&'static str] = &["cylinders", "pistons"];
+
+    fn platform_point(&self) -> &Vector3<f64> {
+        &self.platform
+    }
+    fn base_point(&self) -> &Vector3<f64> {
+        &self.base
+    }
+    fn stroke(&self) -> [f64; 2] {
+        self.stroke
+    }
+    fn moving_mass(&self) -> f64 {
+        self.cylinder.mass + self.piston.mass
+    }
+
+    #[inline(always)]
+    fn pose<S: Real>(&self, leg: usize, b_s_i: &Vector3<S>) -> Result<LegPose<S>> {
+        let u = self.base.map(S::constant);
+        let a = b_s_i - u;
+        let q = a.dot(&a).sqrt();
+        let measure = q.value() / self.stroke[1];
+        if !(measure >= LEG_SINGULARITY_MEASURE) {
+            return Err(Error::LegSingular { leg, elevation: measure, limit: LEG_SINGULARITY_MEASURE });
+        }
+        Ok(LegPose { q, u, a, t: Vector3::zeros(), w: a * (S::one() / q) })
+    }
+
+    #[inline(always)]
+    fn rates<S: Real>(&self, lp: &LegPose<S>, s_dot: &Vector3<S>, q_dot: S) -> (Vector3<S>, Vector3<S>) {
+        // w = n: ẇ = ṅ = (ṡ − n q̇)/q
+        (*s_dot, (s_dot - lp.w * q_dot) * (S::one() / lp.q))
+    }
+
+    #[inline(always)]
+    fn motion<S: Real>(&self, lp: &LegPose<S>, s_dot: &Vector3<S>, s_ddot: &Vector3<S>) -> LegMotion<S> {
+        let q_dot = lp.w.dot(s_dot);
+        let n_dot = (s_dot - lp.w * q_dot) * (S::one() / lp.q);
+        let q_ddot = lp.w.dot(s_ddot) + lp.q * n_dot.dot(&n_dot);
+        LegMotion { q_dot, q_ddot, a_dot: *s_dot, a_ddot: *s_ddot }
+    }
+
+    #[inline(always)]
+    fn forces<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        m: &LegMotion<S>,
+        s_ddot: &Vector3<S>,
+        g: &Vector3<S>,
+    ) -> [BodyForce<S>; 3] {
+        let n = &lp.w;
+        let inv_q = S::one() / lp.q;
+        let (_, n_ddot) = Self::n_rates(lp, m);
+        let pn_ddot = reject(&n_ddot, n, S::one());
+        let (c, p) = (&self.cylinder, &self.piston);
+        // Cylinder: (e_c/q) P⊥ m_c (e_c n̈ − g) + (I⊥c/q) P⊥ n̈
+        let f_c = (n_ddot * S::constant(c.com_offset) - g) * S::constant(c.mass);
+        let cylinder = reject(&f_c, n, S::one()) * (S::constant(c.com_offset) * inv_q)
+            + pn_ddot * (S::constant(c.inertia_perp) * inv_q);
+        // Piston: (𝟙 − (e_p/q) P⊥) m_p (s̈ − e_p n̈ − g) + (I⊥p/q) P⊥ n̈
+        let f_p = (s_ddot - n_ddot * S::constant(p.com_offset) - g) * S::constant(p.mass);
+        let piston = f_p - reject(&f_p, n, S::one()) * (S::constant(p.com_offset) * inv_q)
+            + pn_ddot * (S::constant(p.inertia_perp) * inv_q);
+        let z = S::zero();
+        [BodyForce { f: cylinder, tau: z }, BodyForce { f: piston, tau: z }, BodyForce::zero()]
+    }
+
+    #[inline(always)]
+    fn inertia<S: Real>(&self, lp: &LegPose<S>) -> LegInertia<S> {
+        let n = &lp.w;
+        let inv_q = S::one() / lp.q;
+        let (c, p) = (&self.cylinder, &self.piston);
+        let nn = n * n.transpose();
+        let perp = Matrix3::identity() - nn;
+        // m_c (e_c/q)² + m_p (1 − e_p/q)² + (I⊥c + I⊥p)/q² on P⊥, and m_p on n nᵀ
+        let ec = S::constant(c.com_offset) * inv_q;
+        let one_ep = S::one() - S::constant(p.com_offset) * inv_q;
+        let coef = S::constant(c.mass) * ec * ec
+            + S::constant(p.mass) * one_ep * one_ep
+            + S::constant(c.inertia_perp + p.inertia_perp) * inv_q * inv_q;
+        LegInertia { ss: perp * coef + nn * S::constant(p.mass), sq: Vector3::zeros(), qq: S::zero() }
+    }
+}
