@@ -52,6 +52,8 @@
 //! ```
 
 #![warn(missing_docs)]
+// `!(x >= limit)` is how the checks reject NaN along with values below the limit.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod dynamics;
 pub mod effort;

@@ -203,6 +203,8 @@ pub(crate) fn norm_value<S: Real>(v: &Vector3<S>) -> f64 {
 
 /// Six legs of one type: the set a model holds. Algorithms match on it once per call and run
 /// code monomorphic in the leg type.
+// The variants hold six legs inline (no heap) on purpose: the hot path reads them directly.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Legs {
     /// 6-PUS.

@@ -483,6 +483,7 @@ fn forbid_sections(spec: &ModelSpec, kind: LegKind) -> Result<()> {
 }
 
 /// The legs of a `[[legs]]` file.
+#[allow(clippy::needless_range_loop)] // leg i's spec, key and error share the index
 fn listed_legs(spec: &ModelSpec, legs: &[LegSpec], resolved: &mut ModelSpec) -> Result<(Legs, Vector6<f64>)> {
     let mech = required("mechanism", &spec.mechanism, "[mechanism] with home = [x, y, z, psi, theta, phi]")?;
     let kind = mech.kind.unwrap_or(KindSpec::Pus).kind();
