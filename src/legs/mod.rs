@@ -14,7 +14,7 @@
 //!
 //! The platform, the solves and the fast path are written once over this trait
 //! ([`crate::kinematics`], [`crate::dynamics`]); a model holds six legs of one type
-//! ([`crate::model::Legs`]) and each public algorithm matches on the type once, at its entry, then
+//! ([`Legs`]) and each public algorithm matches on the type once, at its entry, then
 //! runs code monomorphic in the leg type.
 //!
 //! | type | file | q_i | base-side point u_i | bodies |

@@ -300,7 +300,7 @@ impl Model {
         self.mechanism.home
     }
     /// The task workspace [radius (m), angle (rad)] of the model file (the paper's for the
-    /// `[geometry]` RCID), or `None`: see [`crate::trajectory::task_workspace`], which finds one.
+    /// `[geometry]` RCID), or `None` where the file gives none.
     pub fn workspace(&self) -> Option<[f64; 2]> {
         self.workspace
     }
