@@ -219,29 +219,31 @@ pub fn operation_table(
     Ok(OpsTable { coriolis, further })
 }
 
-/// `n` states spread over the paper's workspace (platform centre in the 10 mm ball around home,
-/// rotation up to 15° about any axis) with velocities up to 0.2 m/s and 3 rad/s and
-/// accelerations up to 4 m/s² and 40 rad/s²: a deterministic low-discrepancy (Weyl) sequence, so
-/// that benchmarks and counts always see the same states.
+/// `n` states spread over the model's task workspace ([`crate::task_space::task_workspace`]; for
+/// the RCID the paper's: platform centre in the 10 mm ball around home, rotation up to 15° about
+/// any axis) with velocities up to 20 r/s and 3 rad/s and accelerations up to 400 r/s² and
+/// 40 rad/s² (0.2 m/s and 4 m/s² for the RCID): a deterministic low-discrepancy (Weyl) sequence,
+/// so that benchmarks and counts always see the same states.
 pub fn sample_states(model: &Model, n: usize) -> Vec<(Vector6<f64>, Vector6<f64>, Vector6<f64>)> {
     use nalgebra::{Rotation3, Unit, Vector3};
     // Fractional parts of k·α for 18 irrational α (square roots of primes) give 18 coordinates.
     const PRIMES: [f64; 18] =
         [2., 3., 5., 7., 11., 13., 17., 19., 23., 29., 31., 37., 41., 43., 47., 53., 59., 61.];
     let home = model.home_pose();
+    let [radius, angle] = crate::task_space::task_workspace(model);
+    let home_r = crate::kinematics::rotation(home[3], home[4], home[5]);
+    let (v, a) = (20.0 * radius, 400.0 * radius);
     (1..=n)
         .map(|k| {
             let u: [f64; 18] = std::array::from_fn(|j| 2.0 * (k as f64 * PRIMES[j].sqrt()).fract() - 1.0);
             let d = Vector3::new(u[0], u[1], u[2]);
-            let offset = if d.norm() > 1.0 { d / d.norm() } else { d } * 0.010;
+            let offset = if d.norm() > 1.0 { d / d.norm() } else { d } * radius;
             let axis = Vector3::new(u[3], u[4], u[5] + 1e-3);
-            let angle = 15f64.to_radians() * u[6].abs();
-            let r = Rotation3::from_axis_angle(&Unit::new_normalize(axis), angle).into_inner();
-            let e = crate::kinematics::euler_angles(&r);
+            let r = Rotation3::from_axis_angle(&Unit::new_normalize(axis), angle * u[6].abs()).into_inner();
+            let e = crate::kinematics::euler_angles(&(r * home_r));
             let x = Vector6::new(home[0] + offset.x, home[1] + offset.y, home[2] + offset.z, e.x, e.y, e.z);
-            let xd = Vector6::new(0.2 * u[7], 0.2 * u[8], 0.2 * u[9], 3.0 * u[10], 3.0 * u[11], 3.0 * u[12]);
-            let xdd =
-                Vector6::new(4.0 * u[13], 4.0 * u[14], 4.0 * u[15], 40.0 * u[16], 40.0 * u[17], 40.0 * u[0]);
+            let xd = Vector6::new(v * u[7], v * u[8], v * u[9], 3.0 * u[10], 3.0 * u[11], 3.0 * u[12]);
+            let xdd = Vector6::new(a * u[13], a * u[14], a * u[15], 40.0 * u[16], 40.0 * u[17], 40.0 * u[0]);
             (x, xd, xdd)
         })
         .collect()

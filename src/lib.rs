@@ -68,6 +68,7 @@ pub mod number;
 pub mod platform;
 pub mod scalar;
 pub mod simulate;
+pub mod task_space;
 pub mod trajectory;
 
 pub use dynamics::paper::{EquationOfMotion, equation_of_motion};

@@ -1,7 +1,7 @@
-//! `pardyn demo`: the main job on the built-in RCID. Plans the workspace tour, computes its
-//! actuator forces by inverse dynamics, simulates the manipulator under computed-torque control
-//! and under the actuator-space PD baseline, and writes a results folder with the time
-//! histories (CSV), plots (PNG and SVG) and a summary.
+//! `pardyn demo`: the main job, on the built-in RCID or any `--model`. Plans the tour of the
+//! model's task workspace, computes its actuator forces by inverse dynamics, simulates the
+//! manipulator under computed-torque control and under the actuator-space PD baseline, and writes
+//! a results folder with the time histories (CSV), plots (PNG and SVG) and a summary.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -10,7 +10,7 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 use nalgebra::Vector6;
 
-use pardyn::Model;
+use pardyn::kinematics::PoseKinematics;
 use pardyn::simulate::{ActuatorPd, ComputedTorque, Config, FreeSpace, Integrator, State};
 use pardyn::trajectory::{Trajectory, check_reachable, workspace_tour};
 
@@ -22,6 +22,8 @@ use super::run::{
 /// Arguments of `pardyn demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
+    #[command(flatten)]
+    model: super::ModelArg,
     /// Folder for the results (created if needed).
     #[arg(long, default_value = "pardyn-demo")]
     output_dir: PathBuf,
@@ -36,12 +38,30 @@ const MOVE_TIME: f64 = 0.4;
 const CONTROL_PERIOD: f64 = 1e-3;
 /// Integration step, s.
 const STEP: f64 = 2.5e-4;
+/// The PD baseline's gains on the RCID: 3000 N/m and 60 N·s/m on about 0.3 kg per actuator.
+const PD_GAINS_RCID: [f64; 2] = [3000.0, 60.0];
+
+/// The geometric mean of the smallest and the largest eigenvalue of the actuator-space inertia
+/// J_C⁻ᵀ M J_C⁻¹ at home (kg, or kg·m² for 6-RUS): gains scaled by it keep the lightest mode stable
+/// at the control rate and the heaviest one stiff enough to follow.
+fn actuator_inertia(model: &pardyn::Model) -> f64 {
+    let pk = PoseKinematics::new(model, &model.home_pose()).expect("a validated model's home is regular");
+    let m = pardyn::dynamics::fast::twist_space_inertia(model, &pk);
+    // J_C⁻ᵀ M J_C⁻¹ column by column: M_q e_k = J_C⁻ᵀ (M (J_C⁻¹ e_k)).
+    let m_q = nalgebra::Matrix6::from_fn(|r, k| {
+        let e = Vector6::from_fn(|i, _| if i == k { 1.0 } else { 0.0 });
+        pk.actuator_forces_from_wrench(&(m * pk.twist_from_actuator_rates(&e)))[r]
+    });
+    let e = (0.5 * (m_q + m_q.transpose())).symmetric_eigenvalues();
+    (e.min() * e.max()).sqrt()
+}
 
 /// Runs the subcommand.
 pub fn run(args: &DemoArgs) -> Result<()> {
     let start = Instant::now();
-    let model = Model::rcid();
+    let model = args.model.load()?;
     let dir = results_dir(&args.output_dir)?;
+    let [radius, angle] = pardyn::task_space::task_workspace(&model);
     let tour = workspace_tour(&model, MOVE_TIME);
     check_reachable(&model, &tour, CONTROL_PERIOD).map_err(|e| anyhow!("{e}"))?;
     let planned = plan(&model, &tour, CONTROL_PERIOD, &dir.join("planned_forces.csv"))?;
@@ -58,8 +78,11 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     // Critically damped task-space poles at 20 rad/s.
     let mut ct =
         ComputedTorque { model: model.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
-    // Each actuator's PD about its planned position (about 60 rad/s with ~0.3 kg per actuator).
-    let mut pd = ActuatorPd { model: model.clone(), kp: 3000.0, kd: 60.0 };
+    // Each actuator's PD about its planned position: the RCID's gains, scaled by the actuator-space
+    // inertia so that every model's loop has the same bandwidth.
+    let scale = actuator_inertia(&model) / actuator_inertia(&pardyn::Model::rcid());
+    let (kp, kd) = (PD_GAINS_RCID[0] * scale, PD_GAINS_RCID[1] * scale);
+    let mut pd = ActuatorPd { model: model.clone(), kp, kd };
     let (ct_out, ct_wall) =
         run_simulation("computed torque", &model, &tour, &mut ct, &FreeSpace, initial, &config, args.quiet);
     let (pd_out, pd_wall) =
@@ -70,17 +93,22 @@ pub fn run(args: &DemoArgs) -> Result<()> {
 
     let planned_peak =
         planned.forces.iter().fold(Vector6::<f64>::zeros(), |p, f| p.zip_map(&f.tau, |a, b| a.max(b.abs())));
+    let name = args.model.model.as_ref().map_or("the RCID".to_string(), |p| p.display().to_string());
     let mut text = format!(
-        "pardyn demo: workspace tour of the RCID ({} moves of {MOVE_TIME} s, {:.1} s: +-10 mm along x, y, z and +-15 deg about x, y, z)\n\
+        "pardyn demo: task-workspace tour of {name}, a {} ({} moves of {MOVE_TIME} s, {:.1} s: +-{:.1} mm along x, y, z and +-{:.1} deg about x, y, z)\n\
          control at {:.0} Hz, RK4 step {:.2} ms; results in {}\n\n",
+        model.kind().name(),
         24,
         tour.duration(),
+        radius * 1e3,
+        angle.to_degrees(),
         1.0 / CONTROL_PERIOD,
         STEP * 1e3,
         dir.display()
     );
+    let unit = model.kind().force_unit();
     text += &format!(
-        "planned (inverse dynamics): peak |tau| per actuator (N): {}\n\n",
+        "planned (inverse dynamics): peak |tau| per actuator ({unit}): {}\n\n",
         planned_peak.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", ")
     );
     text += &summary_of(
@@ -89,8 +117,11 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         &metrics(&ct_out, CONTROL_PERIOD),
         ct_wall,
     );
+    let q_unit = model.kind().coordinate_unit();
     text += &summary_of(
-        "actuator PD + gravity compensation (Kp 3000 N/m, Kd 60 N s/m)",
+        &format!(
+            "actuator PD + gravity compensation (Kp {kp:.4} {unit}/{q_unit}, Kd {kd:.4} {unit} s/{q_unit})"
+        ),
         &pd_out,
         &metrics(&pd_out, CONTROL_PERIOD),
         pd_wall,

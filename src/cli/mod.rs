@@ -34,6 +34,13 @@ pub struct Io {
     /// Output file (default: standard output).
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub model: ModelArg,
+}
+
+/// The `--model` option.
+#[derive(Debug, Args)]
+pub struct ModelArg {
     /// Model file in TOML, or `preset:NAME` for a built-in model (rcid, hexaglide, gough-stewart,
     /// servo-hexapod); default: the built-in RCID. `pardyn model --preset NAME` prints one to edit.
     #[arg(long, short, value_name = "FILE.toml")]
@@ -43,6 +50,13 @@ pub struct Io {
 impl Io {
     /// The model named by `--model`, validated, or the built-in RCID.
     pub fn model(&self) -> Result<Model> {
+        self.model.load()
+    }
+}
+
+impl ModelArg {
+    /// The model named by `--model`, validated, or the built-in RCID.
+    pub fn load(&self) -> Result<Model> {
         match &self.model {
             None => Ok(Model::rcid()),
             Some(path) if path.to_str().is_some_and(|p| p.starts_with("preset:")) => {
@@ -56,7 +70,9 @@ impl Io {
             }
         }
     }
+}
 
+impl Io {
     /// The input stream.
     pub fn reader(&self) -> Result<Box<dyn Read>> {
         Ok(match &self.input {

@@ -34,11 +34,12 @@ pub enum ControllerKind {
 /// Built-in trajectories.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Builtin {
-    /// The workspace tour of the demo.
+    /// The workspace tour of the demo: ±r along and ±α about each axis of the task workspace.
     Tour,
-    /// A circle of 10 mm radius at 0.5 Hz around home.
+    /// A circle of the platform centre through home, of radius r/2 (so that it stays in the task
+    /// workspace; 5 mm for the RCID), at 0.5 Hz.
     Circle,
-    /// ±15° about the axis (1, 1, 0) at 0.5 Hz.
+    /// ±α about the axis (1, 1, 0) at 0.5 Hz (±15° for the RCID).
     Oscillation,
     /// Hold home + (0, 0, --hold-offset).
     Hold,
@@ -134,15 +135,17 @@ pub fn builtin_trajectory(
     hold_offset: f64,
 ) -> Result<Box<dyn Trajectory>> {
     let home = model.home_pose();
+    // Sized to the model's task workspace (the RCID's: 10 mm and 15°).
+    let [radius, angle] = pardyn::task_space::task_workspace(model);
     Ok(match which {
         Builtin::Tour => Box::new(workspace_tour(model, 0.4)),
         Builtin::Circle => {
-            Box::new(Circle { centre: home, radius: 0.010, frequency: 0.5, duration: 6.0, ramp: 0.5 })
+            Box::new(Circle { centre: home, radius: 0.5 * radius, frequency: 0.5, duration: 6.0, ramp: 0.5 })
         }
         Builtin::Oscillation => Box::new(Oscillation {
             centre: home,
             axis: Vector3::new(1.0, 1.0, 0.0),
-            amplitude: 15f64.to_radians(),
+            amplitude: angle,
             frequency: 0.5,
             duration: 4.0,
         }),

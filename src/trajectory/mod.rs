@@ -102,12 +102,12 @@ impl Trajectory for Waypoints {
     }
 }
 
-/// The paper's workspace visited at its limits (section 2): from home, minimum-jerk moves to
-/// ±10 mm along x_B, y_B and z_B and to ±15° about x, y and z, back home after each.
+/// The model's task workspace visited at its limits (for the RCID the paper's, section 2): from
+/// home, minimum-jerk moves to ±r along x_B, y_B and z_B and to ±α about x, y and z, back home
+/// after each, with [r, α] = [`crate::task_space::task_workspace`] (±10 mm and ±15° for the RCID).
 pub fn workspace_tour(model: &Model, move_time: f64) -> Waypoints {
     let home = model.home_pose();
-    let r = 0.010;
-    let a = 15f64.to_radians();
+    let [r, a] = crate::task_space::task_workspace(model);
     let mut poses = vec![home];
     // Position excursions, then rotations about x (φ), y (θ), z (ψ).
     for (k, amp) in [(0, r), (1, r), (2, r), (5, a), (4, a), (3, a)] {
