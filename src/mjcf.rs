@@ -1,26 +1,32 @@
 //! MJCF export: the model as a MuJoCo scene, for cross-checks and for users who move to MuJoCo.
 //!
-//! Layout (6-PUS): on the base, six bodies `actuator{i}` on slide joints along the rails d_i driven by force
-//! actuators (gear 1: a control value is τ_i in N); on each, a body `link{i}` on a universal joint
-//! (two hinges through the joint centre u_i) carrying the link's mass, centre of mass (b_cm from
-//! the spherical joint) and inertia; the platform `platform` on a free joint; the six spherical
-//! joints closed by `connect` equality constraints between the end of each link and the platform
-//! site `s{i}`. The reference configuration (qpos0) is the home pose, assembled.
+//! Every type has the same skeleton, named so that a script can set any state: the platform
+//! `platform` on a free joint, with the sites `s{i}` at its joint centres; per leg the actuated
+//! joint `q{i}` (its `ref` is the home value, so MuJoCo's joint coordinate *is* q_i) driven by the
+//! motor `tau{i}` (gear 1: a control value is τ_i in N or N·m); a universal joint (two hinges
+//! `u{i}a`, `u{i}b` through its centre, the first normal to the leg and to the actuated motion at
+//! home, the second normal to the first and to the leg) on the body `link{i}`; and the spherical
+//! joint closed by the `connect` equality `sph{i}` between the site `e{i}` at the end of the leg and
+//! the platform. The reference configuration (qpos0) is the home pose, assembled. The leg type is
+//! in the custom text `pardyn_type`.
+//! - 6-PUS: `actuator{i}` slides along d_i (`q{i}`) carrying the slider's point mass; `link{i}`
+//!   carries the link.
+//! - 6-RUS: `crank{i}` turns about k_i at b_i (`q{i}`, a hinge) with the crank's mass at e_c along
+//!   it and the moment of inertia J about the axis; `link{i}` hangs at the crank end.
+//! - 6-UPS: `link{i}` is the cylinder, on the universal joint at b_i; `piston{i}` slides in it
+//!   along the leg (`q{i}`).
 //!
 //! Differences from pardyn's model: MuJoCo's equality constraints are soft (set here as stiff as
 //! MuJoCo allows: `solimp` 0.9999 is its largest impedance, `solref` time constant 2 ms), so its
 //! accelerations differ from the exact ones by the constraint regularization (about 1e-4 of the
-//! constraint forces: at rest under the exact static forces the platform accelerates at 1.4e-4 g);
-//! and the universal joint lets the link spin
-//! slightly about its own axis as the joint angles change, where the paper's link model (eq. 64)
-//! gives it no spin at all. The universal joint's first hinge is horizontal and perpendicular to
-//! the link at home, the second perpendicular to the first and to the link.
+//! constraint forces: at rest under the exact static forces the RCID's platform accelerates at
+//! 1.4e-4 g); and the universal joint lets the link (or leg) spin slightly about its own axis as
+//! the joint angles change, where pardyn's leg bodies (eq. 64) have no spin at all.
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::error::{Error, Result};
 use crate::kinematics::PoseKinematics;
-use crate::legs::Legs;
+use crate::legs::{LegPose, Legs, Link};
 use crate::model::Model;
 use crate::number::shortest;
 
@@ -33,26 +39,79 @@ fn full(i: &Matrix3<f64>) -> String {
     [i[(0, 0)], i[(1, 1)], i[(2, 2)], i[(0, 1)], i[(0, 2)], i[(1, 2)]].map(shortest).join(" ")
 }
 
-/// The MJCF document of `model` (6-PUS; the other types are refused with an error naming them).
-pub fn to_mjcf(model: &Model) -> Result<String> {
-    let Legs::Pus(legs) = &model.mechanism().legs else {
-        return Err(Error::Unsupported {
-            what: "export-mjcf",
-            supported: "6-PUS",
-            kind: model.kind().name(),
-        });
+/// The inertia of an axisymmetric body with axis `d`: I_xx d dᵀ + I⊥ (𝟙 − d dᵀ).
+fn axisymmetric(d: &Vector3<f64>, axial: f64, perp: f64) -> Matrix3<f64> {
+    Matrix3::identity() * perp + d * d.transpose() * (axial - perp)
+}
+
+/// A body's inertial element (a tiny isotropic inertia where the body is a point mass).
+fn inertial(pos: &Vector3<f64>, mass: f64, inertia: &Matrix3<f64>) -> String {
+    format!("<inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>", v3(pos), shortest(mass), full(inertia))
+}
+
+/// The two hinges of a universal joint at the body origin, for a leg along `d0` (unit) whose
+/// lower joint moves along `motion` at home (zero for a fixed base point).
+fn universal(n: usize, d0: &Vector3<f64>, motion: &Vector3<f64>, indent: &str) -> String {
+    let h1 = motion.cross(d0);
+    let h1 = if h1.norm() > 1e-9 {
+        h1.normalize()
+    } else {
+        // Any direction normal to the leg: the horizontal one, or x_B for a vertical leg.
+        let h = Vector3::z().cross(d0);
+        if h.norm() > 1e-9 { h.normalize() } else { d0.cross(&Vector3::x()).normalize() }
     };
+    let h2 = d0.cross(&h1);
+    format!(
+        "{indent}<joint name=\"u{n}a\" type=\"hinge\" axis=\"{}\"/>\n{indent}<joint name=\"u{n}b\" type=\"hinge\" axis=\"{}\"/>\n",
+        v3(&h1),
+        v3(&h2)
+    )
+}
+
+/// The body `link{n}` of a 6-PUS or 6-RUS leg: universal joint, link inertia, geom, end site.
+fn link_body(n: usize, lp: &LegPose<f64>, link: &Link, pos: &Vector3<f64>, indent: &str) -> String {
+    let d0 = lp.a / link.length;
+    let mut out = format!("{indent}<body name=\"link{n}\" pos=\"{}\">\n", v3(pos));
+    let inner = format!("{indent}  ");
+    out += &universal(n, &d0, &lp.t, &inner);
+    out += &format!(
+        "{inner}{}\n",
+        inertial(
+            &(d0 * (link.length - link.com_offset)),
+            link.mass,
+            &axisymmetric(&d0, link.inertia_axial, link.inertia_perp)
+        )
+    );
+    out += &format!(
+        "{inner}<geom type=\"capsule\" fromto=\"0 0 0 {}\" size=\"{}\" mass=\"0\"/>\n",
+        v3(&lp.a),
+        shortest(link.length * 0.03)
+    );
+    out += &format!(
+        "{inner}<site name=\"e{n}\" pos=\"{}\" size=\"{}\"/>\n",
+        v3(&lp.a),
+        shortest(link.length * 0.02)
+    );
+    out += &format!("{indent}</body>\n");
+    out
+}
+
+/// The MJCF document of `model`.
+pub fn to_mjcf(model: &Model) -> String {
     let pk = PoseKinematics::new(model, &model.home_pose())
         .expect("the home pose of a validated model is regular");
     let g = model.gravity();
     let home = model.home_pose();
+    let kind = model.kind().name();
+    let ell = model.mechanism().characteristic_length;
     let mut out = String::new();
-    out += "<!-- pardyn export-mjcf: a 6-PUS parallel manipulator (SI units). -->\n";
+    out += &format!("<!-- pardyn export-mjcf: a {kind} parallel manipulator (SI units). -->\n");
     out += "<mujoco model=\"pardyn\">\n  <compiler angle=\"radian\" autolimits=\"true\"/>\n";
     out += &format!(
         "  <option gravity=\"{}\" timestep=\"0.0005\" integrator=\"RK4\">\n    <flag contact=\"disable\"/>\n  </option>\n",
         v3(&g)
     );
+    out += &format!("  <custom>\n    <text name=\"pardyn_type\" data=\"{kind}\"/>\n  </custom>\n");
     out += "  <default>\n    <equality solref=\"0.002 1\" solimp=\"0.9999 0.9999 0.001\"/>\n  </default>\n";
     out += "  <worldbody>\n";
     let r = pk.b_r_p;
@@ -63,81 +122,130 @@ pub fn to_mjcf(model: &Model) -> Result<String> {
         v3(&r.column(1).into_owned())
     );
     let p = model.platform();
-    out += &format!(
-        "      <inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>\n",
-        v3(&p.com),
-        shortest(p.mass),
-        full(&p.inertia)
-    );
+    out += &format!("      {}\n", inertial(&p.com, p.mass, &p.inertia));
     for i in 0..6 {
         out += &format!(
-            "      <site name=\"s{}\" pos=\"{}\" size=\"0.002\"/>\n",
+            "      <site name=\"s{}\" pos=\"{}\" size=\"{}\"/>\n",
             i + 1,
-            v3(&model.platform_point(i))
+            v3(&model.platform_point(i)),
+            shortest(ell * 0.04)
         );
     }
-    let extent = model.mechanism().characteristic_length;
     out += &format!(
         "      <geom type=\"cylinder\" size=\"{} {}\" mass=\"0\" rgba=\"0.3 0.5 0.8 0.6\"/>\n    </body>\n",
-        shortest(extent * 1.1),
-        shortest(extent * 0.1)
+        shortest(ell * 1.1),
+        shortest(ell * 0.1)
     );
-    for (i, leg) in legs.iter().enumerate() {
-        let lp = &pk.legs[i];
-        let big_l = leg.link.length;
-        let d0 = lp.a / big_l;
-        // Hinge 1: normal to the link and to the rail at home (horizontal for a vertical rail);
-        // hinge 2 = d0 × hinge 1.
-        let h1 = leg.rail.cross(&d0);
-        let h1 = if h1.norm() > 1e-9 { h1.normalize() } else { d0.cross(&Vector3::x()).normalize() };
-        let h2 = d0.cross(&h1);
-        let com = d0 * (big_l - leg.link.com_offset);
-        // Axisymmetric link: I = I_xx d dᵀ + I⊥ (𝟙 − d dᵀ) about its centre of mass, in the link
-        // body's frame (aligned with {B} at home).
-        let inertia = Matrix3::identity() * leg.link.inertia_perp
-            + d0 * d0.transpose() * (leg.link.inertia_axial - leg.link.inertia_perp);
-        let n = i + 1;
-        out += &format!("    <body name=\"actuator{n}\" pos=\"{}\">\n", v3(&lp.u));
-        let [qmin, qmax] = leg.stroke;
-        out += &format!(
-            "      <joint name=\"slide{n}\" type=\"slide\" axis=\"{}\" range=\"{} {}\" limited=\"false\"/>\n",
-            v3(&leg.rail),
-            shortest(qmin - lp.q),
-            shortest(qmax - lp.q)
-        );
-        out += &format!(
-            "      <inertial pos=\"0 0 0\" mass=\"{}\" diaginertia=\"1e-9 1e-9 1e-9\"/>\n",
-            shortest(leg.slider_mass)
-        );
-        out += &format!("      <body name=\"link{n}\" pos=\"0 0 0\">\n");
-        out += &format!("        <joint name=\"u{n}a\" type=\"hinge\" axis=\"{}\"/>\n", v3(&h1));
-        out += &format!("        <joint name=\"u{n}b\" type=\"hinge\" axis=\"{}\"/>\n", v3(&h2));
-        out += &format!(
-            "        <inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>\n",
-            v3(&com),
-            shortest(leg.link.mass),
-            full(&inertia)
-        );
-        out += &format!(
-            "        <geom type=\"capsule\" fromto=\"0 0 0 {}\" size=\"{}\" mass=\"0\"/>\n",
-            v3(&lp.a),
-            shortest(big_l * 0.03)
-        );
-        out += &format!("        <site name=\"e{n}\" pos=\"{}\" size=\"0.002\"/>\n", v3(&lp.a));
-        out += "      </body>\n    </body>\n";
+    let point = Matrix3::identity() * 1e-9;
+    let mut end_body = Vec::with_capacity(6);
+    match &model.mechanism().legs {
+        Legs::Pus(legs) => {
+            for (i, leg) in legs.iter().enumerate() {
+                let (n, lp) = (i + 1, &pk.legs[i]);
+                out += &format!("    <body name=\"actuator{n}\" pos=\"{}\">\n", v3(&lp.u));
+                out += &joint(n, "slide", &leg.rail, lp.q, leg.stroke);
+                out += &format!("      {}\n", inertial(&Vector3::zeros(), leg.slider_mass, &point));
+                out += &link_body(n, lp, &leg.link, &Vector3::zeros(), "      ");
+                out += "    </body>\n";
+                end_body.push(format!("link{n}"));
+            }
+        }
+        Legs::Rus(legs) => {
+            for (i, leg) in legs.iter().enumerate() {
+                let (n, lp) = (i + 1, &pk.legs[i]);
+                let rho = lp.u - leg.base;
+                out += &format!("    <body name=\"crank{n}\" pos=\"{}\">\n", v3(&leg.base));
+                out += &joint(n, "hinge", &leg.axis, lp.q, leg.stroke);
+                // J about the axis = I_c + m e_c² with an isotropic I_c about the centre of mass
+                // (only the axial moment acts: the crank turns about a fixed axis).
+                let e_c = leg.crank_com_offset;
+                let i_c = (leg.crank_inertia - leg.crank_mass * e_c * e_c).max(1e-12);
+                let com = rho * (e_c / leg.crank_length);
+                out += &format!(
+                    "      {}\n",
+                    inertial(&com, leg.crank_mass.max(1e-9), &(Matrix3::identity() * i_c))
+                );
+                out += &format!(
+                    "      <geom type=\"capsule\" fromto=\"0 0 0 {}\" size=\"{}\" mass=\"0\"/>\n",
+                    v3(&rho),
+                    shortest(leg.crank_length * 0.1)
+                );
+                out += &link_body(n, lp, &leg.link, &rho, "      ");
+                out += "    </body>\n";
+                end_body.push(format!("link{n}"));
+            }
+        }
+        Legs::Ups(legs) => {
+            for (i, leg) in legs.iter().enumerate() {
+                let (n, lp) = (i + 1, &pk.legs[i]);
+                let d0 = lp.w;
+                let (c, pi) = (&leg.cylinder, &leg.piston);
+                out += &format!("    <body name=\"link{n}\" pos=\"{}\">\n", v3(&leg.base));
+                out += &universal(n, &d0, &Vector3::zeros(), "      ");
+                out += &format!(
+                    "      {}\n",
+                    inertial(
+                        &(d0 * c.com_offset),
+                        c.mass,
+                        &axisymmetric(&d0, c.inertia_axial, c.inertia_perp)
+                    )
+                );
+                out += &format!(
+                    "      <geom type=\"capsule\" fromto=\"0 0 0 {}\" size=\"{}\" mass=\"0\"/>\n",
+                    v3(&(d0 * leg.stroke[0] * 0.6)),
+                    shortest(ell * 0.05)
+                );
+                out += &format!("      <body name=\"piston{n}\" pos=\"0 0 0\">\n");
+                out += &joint(n, "slide", &d0, lp.q, leg.stroke).replace("      <joint", "        <joint");
+                out += &format!(
+                    "        {}\n",
+                    inertial(
+                        &(d0 * (lp.q - pi.com_offset)),
+                        pi.mass,
+                        &axisymmetric(&d0, pi.inertia_axial, pi.inertia_perp)
+                    )
+                );
+                out += &format!(
+                    "        <geom type=\"capsule\" fromto=\"{} {}\" size=\"{}\" mass=\"0\"/>\n",
+                    v3(&(d0 * (lp.q * 0.5))),
+                    v3(&lp.a),
+                    shortest(ell * 0.03)
+                );
+                out += &format!(
+                    "        <site name=\"e{n}\" pos=\"{}\" size=\"{}\"/>\n",
+                    v3(&lp.a),
+                    shortest(ell * 0.04)
+                );
+                out += "      </body>\n    </body>\n";
+                end_body.push(format!("piston{n}"));
+            }
+        }
     }
     out += "  </worldbody>\n  <equality>\n";
-    for i in 0..6 {
+    for (i, body) in end_body.iter().enumerate() {
+        // The anchor is the end site, a_i in the end body's frame (aligned with {B} at home).
+        let anchor = pk.legs[i].a;
         out += &format!(
-            "    <connect name=\"sph{n}\" body1=\"link{n}\" body2=\"platform\" anchor=\"{}\"/>\n",
-            v3(&pk.legs[i].a),
+            "    <connect name=\"sph{n}\" body1=\"{body}\" body2=\"platform\" anchor=\"{}\"/>\n",
+            v3(&anchor),
             n = i + 1
         );
     }
     out += "  </equality>\n  <actuator>\n";
     for i in 0..6 {
-        out += &format!("    <motor name=\"tau{n}\" joint=\"slide{n}\" gear=\"1\"/>\n", n = i + 1);
+        out += &format!("    <motor name=\"tau{n}\" joint=\"q{n}\" gear=\"1\"/>\n", n = i + 1);
     }
     out += "  </actuator>\n</mujoco>\n";
-    Ok(out)
+    out
+}
+
+/// The actuated joint `q{n}` with its home value as `ref` (so that MuJoCo's coordinate is q_i).
+fn joint(n: usize, kind: &str, axis: &Vector3<f64>, q0: f64, [qmin, qmax]: [f64; 2]) -> String {
+    format!(
+        "      <joint name=\"q{n}\" type=\"{kind}\" axis=\"{}\" ref=\"{}\" range=\"{} {}\" limited=\"false\"/>\n",
+        v3(axis),
+        shortest(q0),
+        shortest(qmin),
+        shortest(qmax)
+    )
 }

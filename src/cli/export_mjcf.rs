@@ -18,7 +18,7 @@ pub struct ExportMjcfArgs {
 pub fn run(args: &ExportMjcfArgs) -> Result<()> {
     let model = args.io.model()?;
     let mut out = args.io.writer()?;
-    out.write_all(pardyn::mjcf::to_mjcf(&model)?.as_bytes())?;
+    out.write_all(pardyn::mjcf::to_mjcf(&model).as_bytes())?;
     out.flush()?;
     Ok(())
 }

@@ -32,6 +32,8 @@ pub struct LegBody {
     pub com_offset: f64,
     /// I⊥ = I_yy = I_zz about the centre of mass, kg·m².
     pub inertia_perp: f64,
+    /// I_xx about the leg axis, kg·m² (it never enters: the leg has no spin, as eq. 64's link).
+    pub inertia_axial: f64,
 }
 
 /// One 6-UPS leg.

@@ -567,16 +567,15 @@ fn listed_legs(spec: &ModelSpec, legs: &[LegSpec], resolved: &mut ModelSpec) -> 
             let body = |name: &str, b: &Option<LegBodySpec>| -> Result<LegBody> {
                 let b = b.clone().ok_or_else(|| invalid(name, format!("missing section [{name}]")))?;
                 let f = |k: &str| format!("{name}.{k}");
+                let inertia = required(&f("inertia"), &b.inertia, "[I_xx, I_yy, I_zz]")?;
                 Ok(LegBody {
                     mass: positive(&f("mass"), required(&f("mass"), &b.mass, "kg")?)?,
                     com_offset: non_negative(
                         &f("com_offset"),
                         required(&f("com_offset"), &b.com_offset, "m")?,
                     )?,
-                    inertia_perp: axisymmetric(
-                        &f("inertia"),
-                        required(&f("inertia"), &b.inertia, "[I_xx, I_yy, I_zz]")?,
-                    )?,
+                    inertia_perp: axisymmetric(&f("inertia"), inertia)?,
+                    inertia_axial: inertia[0],
                 })
             };
             let (cylinder, piston) = (body("cylinder", &spec.cylinder)?, body("piston", &spec.piston)?);
@@ -609,6 +608,17 @@ fn listed_legs(spec: &ModelSpec, legs: &[LegSpec], resolved: &mut ModelSpec) -> 
                 non_negative("crank.mass", required("crank.mass", &c.mass, "kg")?)?,
                 non_negative("crank.com_offset", required("crank.com_offset", &c.com_offset, "m")?)?,
             ];
+            let parallel_axis = crank[1] * crank[2] * crank[2];
+            if crank[0] < parallel_axis {
+                return Err(invalid(
+                    "crank.inertia",
+                    format!(
+                        "J = {} kg m^2 is below the parallel-axis term m e_c^2 = {parallel_axis} kg m^2: J is about \
+                         the motor axis",
+                        crank[0]
+                    ),
+                ));
+            }
             let mut out = Vec::with_capacity(6);
             for i in 0..6 {
                 let (base, platform, stroke) = common(i)?;

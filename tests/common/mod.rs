@@ -16,26 +16,7 @@ pub fn rcid() -> Model {
 
 /// A deliberately different manipulator of the family: φ_P ≠ 0, b_cm ≠ L/2, other lengths,
 /// masses and inertias, and gravity tilted off z_B, so that no test depends on the defaults.
-pub const OTHER_MODEL: &str = "
-[geometry]
-base_radius = 0.085
-platform_radius = 0.045
-base_half_angle = 0.20943951023931956
-platform_half_angle = 0.13962634015954636
-link_length = 0.10
-stroke = [0.005, 0.080]
-[platform]
-mass = 1.1
-inertia = [6.0e-4, 9.0e-4, 1.2e-3]
-[actuator]
-mass = 0.25
-[link]
-mass = 0.08
-com_offset = 0.031
-inertia = [2.0e-6, 6.0e-5, 6.0e-5]
-[environment]
-gravity = [1.5, -0.8, -9.6]
-";
+pub const OTHER_MODEL: &str = include_str!("../data/other_model.toml");
 
 /// The second model's description.
 pub fn other_spec() -> ModelSpec {

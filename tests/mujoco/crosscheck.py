@@ -1,7 +1,8 @@
 """Cross-check of pardyn against MuJoCo on the model pardyn exports (run by .ci/run).
 
-For the built-in RCID and a second, different model: export the MJCF with `pardyn export-mjcf`,
-draw 24 states over the workspace with velocities and accelerations, get the actuator forces
+For the built-in RCID, a second, different RCID-family model and every preset (6-PUS hexaglide,
+6-UPS Gough-Stewart, 6-RUS servo hexapod): export the MJCF with `pardyn export-mjcf`,
+draw 24 states over part of the workspace with velocities and accelerations, get the actuator forces
 from `pardyn inverse-dynamics` and the platform accelerations back from `pardyn
 forward-dynamics`, put MuJoCo in the same states (legs assembled, joint rates consistent) with
 the same forces, and compare MuJoCo's `mj_forward` platform accelerations with pardyn's; the
@@ -30,28 +31,13 @@ import numpy as np
 # states that error, relative to the platform's own acceleration, reaches 2.2e-3 (observed, both
 # models; unchanged with I_Lxx -> 0, so the universal joint's spin is not the cause). The bar is
 # 5e-3: above the softness floor, far below any modelling error (a wrong term is O(1)).
+# The raw bound on MuJoCo's soft-constraint difference: 5e-3 (RCID-family models measure 1.9e-3
+# to 2.2e-3). The servo hexapod's light platform on heavy cranks magnifies the regularization:
+# 8.1e-3 measured, linear in MuJoCo's 1 - d like the others (8.1e-2 at 1 - d = 1e-3), so its raw
+# bound is 1e-2; the extrapolated check below holds every model to the same bound.
 TOLERANCE = 5e-3
 
-OTHER_MODEL = """
-[geometry]
-base_radius = 0.085
-platform_radius = 0.045
-base_half_angle = 0.20943951023931956
-platform_half_angle = 0.13962634015954636
-link_length = 0.10
-stroke = [0.005, 0.080]
-[platform]
-mass = 1.1
-inertia = [6.0e-4, 9.0e-4, 1.2e-3]
-[actuator]
-mass = 0.25
-[link]
-mass = 0.08
-com_offset = 0.031
-inertia = [2.0e-6, 6.0e-5, 6.0e-5]
-[environment]
-gravity = [1.5, -0.8, -9.6]
-"""
+OTHER_MODEL = Path(__file__).resolve().parent.parent / "data" / "other_model.toml"
 
 POSE = ["x", "y", "z", "psi", "theta", "phi"]
 RATE = ["d" + c for c in POSE]
@@ -101,8 +87,13 @@ def euler_rate_jacobian_dot(psi, theta, dpsi, dtheta):
     )
 
 
-def set_state(m, d, x, xd, l, dl):
-    """MuJoCo state for pardyn's (x, xdot) with actuator positions l and rates dl."""
+def set_state(m, d, x, xd, q, dq):
+    """MuJoCo state for pardyn's (x, xdot) with actuator coordinates q and rates dq, any leg type.
+
+    The actuated joint `q{i}` has its home value as `ref`, so its coordinate is q_i. The universal
+    joint of `link{i}` is solved from the leg direction: its centre c moves with the actuated joint
+    upstream of it (6-PUS slide, 6-RUS crank) or is fixed (6-UPS, whose slide is downstream).
+    """
     r = rotation(*x[3:])
     omega = euler_rate_jacobian(x[3], x[4]) @ xd[3:]
     free = m.joint("platform")
@@ -114,23 +105,40 @@ def set_state(m, d, x, xd, l, dl):
     d.qvel[va : va + 3] = xd[:3]
     d.qvel[va + 3 : va + 6] = r.T @ omega  # free-joint angular velocity is in the body frame
     for i in range(6):
-        slide = m.joint(f"slide{i + 1}")
-        l0 = m.body(f"actuator{i + 1}").pos[2]
-        d.qpos[slide.qposadr[0]] = l[i] - l0
-        d.qvel[slide.dofadr[0]] = dl[i]
+        act = m.joint(f"q{i + 1}")
+        d.qpos[act.qposadr[0]] = q[i]
+        d.qvel[act.dofadr[0]] = dq[i]
+        for h in "ab":
+            u = m.joint(f"u{i + 1}{h}")
+            d.qpos[u.qposadr[0]] = 0.0
+            d.qvel[u.dofadr[0]] = 0.0
     mujoco.mj_kinematics(m, d)
     for i in range(6):
+        act = m.joint(f"q{i + 1}")
+        link = m.body(f"link{i + 1}")
         ja, jb = m.joint(f"u{i + 1}a"), m.joint(f"u{i + 1}b")
         e1, e2 = m.jnt_axis[ja.id], m.jnt_axis[jb.id]
         e3 = np.cross(e1, e2)
-        big_l = np.linalg.norm(m.eq(f"sph{i + 1}").data[0:3])
+        c = d.xpos[link.id].copy()
+        frame = d.xmat[link.id].reshape(3, 3).copy()  # the parent's orientation (U angles zero)
+        # Velocity of the U-joint centre and angular velocity of its parent frame.
+        axis, anchor = d.xaxis[act.id].copy(), d.xanchor[act.id].copy()
+        if m.jnt_bodyid[act.id] == m.body_parentid[link.id]:
+            if m.jnt_type[act.id] == mujoco.mjtJoint.mjJNT_SLIDE:
+                c_dot, w_parent = axis * dq[i], np.zeros(3)
+            else:
+                w_parent = axis * dq[i]
+                c_dot = np.cross(w_parent, c - anchor)
+        else:
+            c_dot, w_parent = np.zeros(3), np.zeros(3)
         s = d.site(f"s{i + 1}").xpos.copy()
-        u = d.body(f"actuator{i + 1}").xpos.copy()
-        p_rel = s - x[:3]
-        s_dot = xd[:3] + np.cross(omega, p_rel)
-        a = s - u
-        a_dot = s_dot - np.array([0.0, 0.0, dl[i]])
-        dvec, ddot = a / big_l, a_dot / big_l
+        s_dot = xd[:3] + np.cross(omega, s - x[:3])
+        a, a_dot = s - c, s_dot - c_dot
+        length = np.linalg.norm(a)
+        dw = a / length
+        dw_dot = (a_dot - dw * (dw @ a_dot)) / length
+        dvec = frame.T @ dw
+        ddot = frame.T @ (dw_dot - np.cross(w_parent, dw))
         beta = math.asin(np.clip(dvec @ e1, -1, 1))
         n, mm = -(dvec @ e2), dvec @ e3
         alpha = math.atan2(n, mm)
@@ -155,15 +163,18 @@ def platform_acceleration(m, d, x, xd, r):
     return np.concatenate([v_dot, e_ddot])
 
 
-def states(home_z, count, rng):
+def states(home, count, rng, radius, angle):
+    """Poses in a ball of `radius` about home and rotations up to `angle` (deg) per Euler angle,
+    rates and accelerations scaled to them (for the RCID: 10 mm, 10 deg, 0.2 m/s, 3 m/s^2)."""
     out = []
     while len(out) < count:
         p = rng.uniform(-1, 1, 3)
         if np.linalg.norm(p) > 1:
             continue
-        pose = np.concatenate([p * 0.010 + [0, 0, home_z], rng.uniform(-1, 1, 3) * math.radians(10)])
-        rate = np.concatenate([rng.uniform(-0.2, 0.2, 3), rng.uniform(-2.0, 2.0, 3)])
-        acc = np.concatenate([rng.uniform(-3, 3, 3), rng.uniform(-30, 30, 3)])
+        pose = np.concatenate([p * radius + home, rng.uniform(-1, 1, 3) * math.radians(angle)])
+        w = angle / 10
+        rate = np.concatenate([rng.uniform(-20, 20, 3) * radius, rng.uniform(-2.0, 2.0, 3) * w])
+        acc = np.concatenate([rng.uniform(-300, 300, 3) * radius, rng.uniform(-30, 30, 3) * w])
         out.append((pose, rate, acc))
     return out
 
@@ -177,16 +188,49 @@ def table(header, data):
     return buf.getvalue()
 
 
-def check(binary, workdir, name, model_file):
+# MuJoCo's regularization is set by the constraint impedance d: the acceleration error is linear
+# in 1 - d (measured: 1.94e-3, 1.94e-2, 1.93e-1 on the RCID for 1 - d = 1e-4, 1e-3, 1e-2). Two
+# solves, at the exported 1 - d = 1e-4 and at 1e-3, extrapolated linearly to d = 1, remove it and
+# leave what really differs between the two models: the universal joint's small spin of the leg
+# about its axis, which pardyn's eq. 64 leaves out (with the second model's I_Lxx set to 1e-13 the
+# extrapolated difference falls from 5.9e-5 to 4.8e-7), and rounding. Measured extrapolated
+# differences: 4.6e-5 (RCID) to 1.7e-4 (servo hexapod); bound 5e-4. Without the spin inertia the
+# bound is 5e-6 (4.8e-7 measured).
+IMPEDANCE = ("0.9999 0.9999 0.001", 1e-4)
+IMPEDANCE_COARSE = ("0.999 0.999 0.001", 1e-3)
+EXTRAPOLATED_TOLERANCE = 5e-4
+SPINLESS_TOLERANCE = 5e-6
+
+
+def error(acc_mj, acc_pd, kind, m):
+    if kind == "dynamic":
+        return max(
+            np.abs(acc_mj[:3] - acc_pd[:3]).max() / np.abs(acc_pd[:3]).max(),
+            np.abs(acc_mj[3:] - acc_pd[3:]).max() / np.abs(acc_pd[3:]).max(),
+        )
+    # At rest the exact acceleration is zero: measure against gravity (angular terms times the
+    # platform's characteristic length).
+    g = np.linalg.norm(m.opt.gravity)
+    ell = np.mean([np.linalg.norm(m.site(f"s{i}").pos) for i in range(1, 7)])
+    return max(np.abs(acc_mj[:3]).max() / g, np.abs(acc_mj[3:]).max() * ell / g)
+
+
+def check(binary, workdir, name, model_file, radius, angle):
     margs = ["--model", str(model_file)] if model_file else []
     xml = workdir / f"{name}.xml"
     pardyn(binary, ["export-mjcf", *margs, "--output", str(xml)], "")
-    m = mujoco.MjModel.from_xml_path(str(xml))
-    d = mujoco.MjData(m)
-    home_z = m.body("platform").pos[2]
+    text = xml.read_text()
+    assert f'solimp="{IMPEDANCE[0]}"' in text
+    coarse = workdir / f"{name}-coarse.xml"
+    coarse.write_text(text.replace(f'solimp="{IMPEDANCE[0]}"', f'solimp="{IMPEDANCE_COARSE[0]}"'))
+    models = [mujoco.MjModel.from_xml_path(str(p)) for p in (xml, coarse)]
+    datas = [mujoco.MjData(m) for m in models]
+    m = models[0]
+    home = m.body("platform").pos.copy()
     rng = np.random.default_rng(2008)
-    worst = {"dynamic": 0.0, "static": 0.0, "residual": 0.0}
-    for kind, sample in [("dynamic", states(home_z, 24, rng)), ("static", states(home_z, 8, rng))]:
+    worst = {"dynamic": 0.0, "static": 0.0, "residual": 0.0, "extrapolated": 0.0}
+    sets = [("dynamic", states(home, 24, rng, radius, angle)), ("static", states(home, 8, rng, radius, angle))]
+    for kind, sample in sets:
         if kind == "static":
             sample = [(x, np.zeros(6), np.zeros(6)) for x, _, _ in sample]
         inv = rows(pardyn(binary, ["inverse-dynamics", *margs], table(POSE + RATE + ACCEL, [np.concatenate(s) for s in sample])))
@@ -200,34 +244,34 @@ def check(binary, workdir, name, model_file):
             dl = np.array([float(r[f"dl{i}"]) for i in range(1, 7)])
             tau = np.array([float(r[f"tau{i}"]) for i in range(1, 7)])
             acc_pd = np.array([float(f[c]) for c in ACCEL])
-            rot, residual = set_state(m, d, x, xd, l, dl)
-            worst["residual"] = max(worst["residual"], residual)
-            d.ctrl[:] = tau
-            mujoco.mj_forward(m, d)
-            acc_mj = platform_acceleration(m, d, x, xd, rot)
-            if kind == "dynamic":
-                err = max(
-                    np.abs(acc_mj[:3] - acc_pd[:3]).max() / np.abs(acc_pd[:3]).max(),
-                    np.abs(acc_mj[3:] - acc_pd[3:]).max() / np.abs(acc_pd[3:]).max(),
-                )
-            else:
-                # At rest the exact acceleration is zero: measure against gravity.
-                g = np.linalg.norm(m.opt.gravity)
-                err = max(np.abs(acc_mj[:3]).max() / g, np.abs(acc_mj[3:]).max() * 0.04 / g)
-            worst[kind] = max(worst[kind], err)
+            acc = []
+            for mm, d in zip(models, datas):
+                rot, residual = set_state(mm, d, x, xd, l, dl)
+                worst["residual"] = max(worst["residual"], residual)
+                d.ctrl[:] = tau
+                mujoco.mj_forward(mm, d)
+                acc.append(platform_acceleration(mm, d, x, xd, rot))
+            (e1, e2) = IMPEDANCE[1], IMPEDANCE_COARSE[1]
+            extrapolated = acc[0] + (acc[0] - acc[1]) * e1 / (e2 - e1)
+            worst[kind] = max(worst[kind], error(acc[0], acc_pd, kind, m))
+            worst["extrapolated"] = max(worst["extrapolated"], error(extrapolated, acc_pd, kind, m))
+    tid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TEXT, "pardyn_type")
+    adr = m.text_adr[tid]
+    kind = bytes(m.text_data[adr : adr + m.text_size[tid] - 1]).decode()
     print(
-        f"{name}: platform accelerations, MuJoCo vs pardyn: max relative difference {worst['dynamic']:.2e} "
+        f"{name} ({kind}): platform accelerations, MuJoCo vs pardyn: max relative difference {worst['dynamic']:.2e} "
         f"over 24 moving states; at rest under pardyn's static forces |a|/g <= {worst['static']:.2e} over 8 poses; "
-        f"assembly residual {worst['residual']:.1e} m"
+        f"extrapolated to a hard constraint {worst['extrapolated']:.2e}; assembly residual {worst['residual']:.1e} m"
     )
-    return max(worst["dynamic"], worst["static"])
+    return max(worst["dynamic"], worst["static"]), worst["extrapolated"]
 
 
 # The 0.5 s open-loop runs: both integrate RK4 at 0.25 ms from the same state under the same
 # forces (pardyn's feedforward of the built-in circle, held for each 0.25 ms step). The platform
-# travels 7.65 mm; the runs end 0.01 um (RCID) and 0.12 um (other model) apart, 1e-6 and 1.5e-5 of
-# the distance (the plant's open-loop instability amplifies the constraint softness). The bound on
-# the position difference relative to the distance travelled is 1e-3.
+# travels 3.8 mm (RCID) to 46 mm (Gough-Stewart); the runs end 8.7e-8 (Gough-Stewart) to 3.1e-5
+# (other model, hexaglide) of that distance apart (the plant's open-loop instability amplifies the
+# constraint softness). The bound on the position difference relative to the distance travelled
+# is 1e-3.
 RUN_TOLERANCE = 1e-3
 
 
@@ -266,15 +310,32 @@ def run_both(binary, workdir, name, model_file):
 def main():
     binary, workdir = sys.argv[1], Path(sys.argv[2])
     workdir.mkdir(parents=True, exist_ok=True)
-    other = workdir / "other.toml"
-    other.write_text(OTHER_MODEL)
-    worst = max(check(binary, workdir, "rcid", None), check(binary, workdir, "other", other))
-    if worst > TOLERANCE:
-        sys.exit(f"FAILED: MuJoCo and pardyn differ by {worst:.2e} > {TOLERANCE:.0e}")
-    run = max(run_both(binary, workdir, "rcid", None), run_both(binary, workdir, "other", other))
+    other = OTHER_MODEL
+    spinless = workdir / "other-spinless.toml"
+    spinless.write_text(other.read_text().replace("inertia = [2.0e-6, 6.0e-5, 6.0e-5]", "inertia = [1e-13, 6.0e-5, 6.0e-5]"))
+    # (name, --model, radius (m), angle (deg)) of the sampled states (part of each task
+    # workspace), the raw bound and the extrapolated bound.
+    models = [
+        ("rcid", None, 0.010, 10, TOLERANCE, EXTRAPOLATED_TOLERANCE),
+        ("other", other, 0.010, 10, TOLERANCE, EXTRAPOLATED_TOLERANCE),
+        ("other-spinless", spinless, 0.010, 10, TOLERANCE, SPINLESS_TOLERANCE),
+        ("hexaglide", "preset:hexaglide", 0.05, 10, TOLERANCE, EXTRAPOLATED_TOLERANCE),
+        ("gough-stewart", "preset:gough-stewart", 0.10, 6, TOLERANCE, EXTRAPOLATED_TOLERANCE),
+        ("servo-hexapod", "preset:servo-hexapod", 0.005, 5, 1e-2, EXTRAPOLATED_TOLERANCE),
+    ]
+    worst, extrapolated = 0.0, 0.0
+    for name, model, radius, angle, bound, bound_extrapolated in models:
+        raw, ext = check(binary, workdir, name, model, radius, angle)
+        if raw > bound:
+            sys.exit(f"FAILED: {name}: MuJoCo and pardyn differ by {raw:.2e} > {bound:.0e}")
+        if ext > bound_extrapolated:
+            sys.exit(f"FAILED: {name}: extrapolated to a hard constraint, MuJoCo and pardyn differ by {ext:.2e} > {bound_extrapolated:.0e}")
+        worst, extrapolated = max(worst, raw), max(extrapolated, ext)
+    run = max(run_both(binary, workdir, name, model) for name, model, *_ in models)
     if run > RUN_TOLERANCE:
         sys.exit(f"FAILED: the 0.5 s runs differ by {run:.2e} of the distance travelled > {RUN_TOLERANCE}")
-    print(f"1 passed, 0 failed: MuJoCo agrees with pardyn to {worst:.2e} (bound {TOLERANCE:.0e})")
+    print(f"1 passed, 0 failed: MuJoCo agrees with pardyn to {worst:.2e} on {len(models)} models, "
+          f"{extrapolated:.2e} extrapolated to a hard constraint")
 
 
 if __name__ == "__main__":
