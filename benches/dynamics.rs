@@ -10,13 +10,13 @@ use std::hint::black_box;
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector6;
 use pardyn::dynamics::batch::inverse_dynamics_batch;
+use pardyn::dynamics::paper;
 use pardyn::effort::sample_states;
 use pardyn::kinematics::{PoseKinematics, forward_kinematics};
 use pardyn::lagrange::koditschek;
 use pardyn::simulate::{State, rk4_step};
 use pardyn::{
-    Model, Workspace, forward_dynamics, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast,
-    inverse_kinematics,
+    Model, Workspace, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast, inverse_kinematics,
 };
 
 const N: usize = 64;
@@ -50,10 +50,16 @@ fn single_calls(c: &mut Criterion) {
         })
     });
     let mut ws = Workspace::new(&model);
-    g.bench_function("inverse_dynamics_matrix_form", |b| {
+    g.bench_function("inverse_dynamics_breakdown", |b| {
         b.iter(|| {
             let (x, xd, xdd) = &states[next()];
             inverse_dynamics(&model, &mut ws, black_box(x), black_box(xd), black_box(xdd), None).unwrap().tau
+        })
+    });
+    g.bench_function("inverse_dynamics_matrix_form", |b| {
+        b.iter(|| {
+            let (x, xd, xdd) = &states[next()];
+            paper::inverse_dynamics(&model, black_box(x), black_box(xd), black_box(xdd), None).unwrap()
         })
     });
     g.bench_function("inverse_dynamics_lagrange_koditschek", |b| {
@@ -73,7 +79,7 @@ fn single_calls(c: &mut Criterion) {
         b.iter(|| {
             let i = next();
             let (x, xd, _) = &states[i];
-            forward_dynamics(&model, &mut ws, black_box(x), black_box(xd), black_box(&taus[i]), None).unwrap()
+            paper::forward_dynamics(&model, black_box(x), black_box(xd), black_box(&taus[i]), None).unwrap()
         })
     });
     g.bench_function("rk4_step_1ms", |b| {
@@ -85,6 +91,47 @@ fn single_calls(c: &mut Criterion) {
         })
     });
     g.finish();
+}
+
+/// The fast calls on every preset of the family (issue 8's targets: inverse dynamics ≤ 0.6 µs,
+/// forward dynamics ≤ 1.2 µs, an RK4 step ≤ 5 µs).
+fn family(c: &mut Criterion) {
+    for (name, _) in pardyn::model::PRESETS {
+        let model = Model::preset(name).unwrap();
+        let states = sample_states(&model, N);
+        let taus: Vec<Vector6<f64>> = states
+            .iter()
+            .map(|(x, xd, xdd)| inverse_dynamics_fast(&model, x, xd, xdd, None).unwrap())
+            .collect();
+        let mut g = c.benchmark_group(format!("{name} ({})", model.kind().name()));
+        let mut k = 0usize;
+        let mut next = move || {
+            k = (k + 1) % N;
+            k
+        };
+        g.bench_function("inverse_dynamics_fast", |b| {
+            b.iter(|| {
+                let (x, xd, xdd) = &states[next()];
+                inverse_dynamics_fast(&model, black_box(x), black_box(xd), black_box(xdd), None).unwrap()
+            })
+        });
+        g.bench_function("forward_dynamics_fast", |b| {
+            b.iter(|| {
+                let i = next();
+                let (x, xd, _) = &states[i];
+                forward_dynamics_fast(&model, black_box(x), black_box(xd), black_box(&taus[i]), None).unwrap()
+            })
+        });
+        g.bench_function("rk4_step_1ms", |b| {
+            b.iter(|| {
+                let i = next();
+                let (x, xd, _) = &states[i];
+                let s = State { x: *x, x_dot: *xd };
+                rk4_step(&model, black_box(&s), black_box(&taus[i]), None, 1e-3).unwrap()
+            })
+        });
+        g.finish();
+    }
 }
 
 fn batch(c: &mut Criterion) {
@@ -105,5 +152,5 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, single_calls, batch);
+criterion_group!(benches, single_calls, family, batch);
 criterion_main!(benches);

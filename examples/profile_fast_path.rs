@@ -2,8 +2,10 @@
 //! instructions with valgrind (the difference between two N gives instructions per call, a
 //! figure that, unlike time, does not depend on the load of the machine):
 //!
-//! `cargo run --release --example profile_fast_path -- inverse 100000`
-//! `valgrind --tool=callgrind target/release/examples/profile_fast_path inverse 10000`
+//! `cargo run --release --example profile_fast_path -- inverse 100000 [PRESET]`
+//! `valgrind --tool=callgrind target/release/examples/profile_fast_path inverse 10000 gough-stewart`
+//!
+//! Without a preset the model is the built-in RCID (`[geometry]`).
 
 use std::hint::black_box;
 
@@ -16,7 +18,13 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let call = args.next().unwrap_or_else(|| "inverse".into());
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
-    let model = Model::rcid();
+    let model = match args.next() {
+        Some(name) => Model::preset(&name).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(2)
+        }),
+        None => Model::rcid(),
+    };
     let states = sample_states(&model, 64);
     let taus: Vec<Vector6<f64>> =
         states.iter().map(|(x, xd, xdd)| inverse_dynamics_fast(&model, x, xd, xdd, None).unwrap()).collect();

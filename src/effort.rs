@@ -219,6 +219,31 @@ pub fn operation_table(
     Ok(OpsTable { coriolis, further })
 }
 
+/// The fast-path counts of one model (any leg type): the pose stage, inverse dynamics (fast and
+/// with the breakdown) and forward dynamics, at a state of its task workspace.
+pub fn fast_path_rows(model: &Model) -> Result<Vec<Row>> {
+    let (x, xd, xdd) = sample_states(model, 1)[0];
+    let tau = inverse_dynamics_fast(model, &x, &xd, &xdd, None)?;
+    let (x, xd, xdd, tau) = (counted(&x), counted(&xd), counted(&xdd), counted(&tau));
+    let (pose, pose_counts) = count(|| PoseKinematics::new(model, &x).map(|_| ()));
+    pose?;
+    let (id, id_fast) = count(|| inverse_dynamics_fast(model, &x, &xd, &xdd, None).map(|_| ()));
+    id?;
+    let mut ws = Workspace::<Counted>::new(model);
+    let (_, id_breakdown) =
+        count(|| dynamics::inverse_dynamics(model, &mut ws, &x, &xd, &xdd, None).map(|_| ()));
+    let (fd, fd_fast) = count(|| forward_dynamics_fast(model, &x, &xd, &tau, None).map(|_| ()));
+    fd?;
+    let row =
+        |label, momentum| Row { label, paper_lagrange: None, paper_momentum: None, lagrange: None, momentum };
+    Ok(vec![
+        row("pose kinematics (IK, J_C, J_E, checks)", pose_counts),
+        row("inverse dynamics, fast path", id_fast),
+        row("inverse dynamics with the breakdown", id_breakdown),
+        row("forward dynamics, fast path", fd_fast),
+    ])
+}
+
 /// `n` states spread over the model's task workspace ([`crate::task_space::task_workspace`]; for
 /// the RCID the paper's: platform centre in the 10 mm ball around home, rotation up to 15° about
 /// any axis) with velocities up to 20 r/s and 3 rad/s and accelerations up to 400 r/s² and

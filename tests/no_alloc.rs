@@ -43,7 +43,17 @@ fn allocations_in(f: impl FnOnce()) -> usize {
 
 #[test]
 fn hot_paths_do_not_allocate() {
-    let model = Model::rcid();
+    let mut models = vec![Model::rcid()];
+    for (name, _) in pardyn::model::PRESETS {
+        models.push(Model::preset(name).unwrap());
+    }
+    for model in &models {
+        hot_paths_of(model);
+    }
+}
+
+fn hot_paths_of(model: &Model) {
+    let model = model.clone();
     let states = sample_states(&model, 32);
     let taus: Vec<Vector6<f64>> =
         states.iter().map(|(x, xd, xdd)| inverse_dynamics_fast(&model, x, xd, xdd, None).unwrap()).collect();
@@ -63,8 +73,9 @@ fn hot_paths_do_not_allocate() {
     });
     assert!(sink.is_finite());
     assert_eq!(n, 0, "{n} heap allocations on the hot paths");
-    // The errors of the hot path (an unreachable pose) do not allocate either.
-    let far = Vector6::new(0.06, 0.0, 0.11, 0.0, 0.0, 0.0);
+    // The errors of the hot path (a pose out of reach or stroke) do not allocate either.
+    let mut far = model.home_pose();
+    far[0] += 10.0 * model.mechanism().characteristic_length;
     let zero = Vector6::zeros();
     let n = allocations_in(|| {
         assert!(inverse_dynamics_fast(&model, &far, &zero, &zero, None).is_err());

@@ -10,14 +10,12 @@ use clap::Args;
 use nalgebra::Vector6;
 
 use pardyn::dynamics::batch::inverse_dynamics_batch;
+use pardyn::dynamics::paper;
 use pardyn::effort::sample_states;
 use pardyn::kinematics::{PoseKinematics, forward_kinematics};
 use pardyn::lagrange::koditschek;
 use pardyn::simulate::{State, rk4_step};
-use pardyn::{
-    Workspace, forward_dynamics, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast,
-    inverse_kinematics,
-};
+use pardyn::{Workspace, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast, inverse_kinematics};
 
 use super::Io;
 
@@ -99,19 +97,30 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }),
     ));
     rows.push((
-        "inverse dynamics, matrix form",
+        "inverse dynamics with the breakdown by body group",
         time_per_call(s, |i| {
             let (x, xd, xdd) = &states[pick(i)];
             _ = black_box(inverse_dynamics(&model, &mut ws, x, xd, xdd, None).map(|f| f.tau));
         }),
     ));
-    rows.push((
-        "inverse dynamics, Lagrange (Koditschek) baseline",
-        time_per_call(s, |i| {
-            let (x, xd, xdd) = &states[pick(i)];
-            _ = black_box(koditschek::inverse_dynamics(&model, x, xd, xdd, None));
-        }),
-    ));
+    // The paper's matrix form and the Lagrange baseline of its Table 2 exist for 6-PUS.
+    let pus = model.kind() == pardyn::LegKind::Pus;
+    if pus {
+        rows.push((
+            "inverse dynamics, the paper's matrix form",
+            time_per_call(s, |i| {
+                let (x, xd, xdd) = &states[pick(i)];
+                _ = black_box(paper::inverse_dynamics(&model, x, xd, xdd, None));
+            }),
+        ));
+        rows.push((
+            "inverse dynamics, Lagrange (Koditschek) baseline",
+            time_per_call(s, |i| {
+                let (x, xd, xdd) = &states[pick(i)];
+                _ = black_box(koditschek::inverse_dynamics(&model, x, xd, xdd, None));
+            }),
+        ));
+    }
     rows.push((
         "forward dynamics, fast path",
         time_per_call(s, |i| {
@@ -119,13 +128,15 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             _ = black_box(forward_dynamics_fast(&model, x, xd, &taus[pick(i)], None));
         }),
     ));
-    rows.push((
-        "forward dynamics, matrix form",
-        time_per_call(s, |i| {
-            let (x, xd, _) = &states[pick(i)];
-            _ = black_box(forward_dynamics(&model, &mut ws, x, xd, &taus[pick(i)], None));
-        }),
-    ));
+    if pus {
+        rows.push((
+            "forward dynamics, the paper's matrix form",
+            time_per_call(s, |i| {
+                let (x, xd, _) = &states[pick(i)];
+                _ = black_box(paper::forward_dynamics(&model, x, xd, &taus[pick(i)], None));
+            }),
+        ));
+    }
     rows.push((
         "RK4 step (fast forward dynamics x 4)",
         time_per_call(s, |i| {
@@ -135,7 +146,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     ));
 
     let mut out = args.io.writer()?;
-    writeln!(out, "pardyn bench: ns per call, median of 5 rounds, {} states of the workspace", states.len())?;
+    writeln!(
+        out,
+        "pardyn bench ({}): ns per call, median of 5 rounds, {} states of the task workspace",
+        model.kind().name(),
+        states.len()
+    )?;
     writeln!(out, "| call | ns |\n|---|---:|")?;
     for (name, ns) in &rows {
         writeln!(out, "| {name} | {ns:.0} |")?;

@@ -5,7 +5,7 @@ use std::io::Write;
 use anyhow::Result;
 use clap::Args;
 
-use pardyn::effort::{OpsTable, PaperCounts, Row, generic_state, operation_table};
+use pardyn::effort::{OpsTable, PaperCounts, Row, fast_path_rows, generic_state, operation_table};
 use pardyn::scalar::{OpCounts, Tally};
 
 use super::Io;
@@ -125,13 +125,42 @@ pub fn render(t: &OpsTable, executed: bool) -> String {
     out
 }
 
+/// The fast path's counts on every preset, and on the model when it is not one of them.
+pub fn render_family(rows: &[(String, Vec<Row>)], executed: bool) -> String {
+    let mut out = String::from(
+        "\nThe fast path on each leg type (pardyn only; counted at a state of each task workspace):\n",
+    );
+    for (name, r) in rows {
+        out += &format!("\n{name}:\n\n");
+        out += &table(r, executed, false);
+    }
+    out
+}
+
 /// Runs the subcommand.
 pub fn run(args: &OpsArgs) -> Result<()> {
     let model = args.io.model()?;
-    let (x, xd, xdd) = generic_state(&model);
-    let t = operation_table(&model, &x, &xd, &xdd)?;
+    let mut text = String::new();
+    if model.kind() == pardyn::LegKind::Pus {
+        let (x, xd, xdd) = generic_state(&model);
+        text += &render(&operation_table(&model, &x, &xd, &xdd)?, args.executed);
+    } else {
+        text += &format!(
+            "The paper's Table 2 is for the RCID's 6-PUS matrix form; this model is a {}.\n",
+            model.kind().name()
+        );
+    }
+    let mut family = vec![];
+    if args.io.model.model.is_some() {
+        family.push((format!("this model ({})", model.kind().name()), fast_path_rows(&model)?));
+    }
+    for (name, _) in pardyn::model::PRESETS {
+        let m = pardyn::Model::preset(name)?;
+        family.push((format!("{name} ({})", m.kind().name()), fast_path_rows(&m)?));
+    }
+    text += &render_family(&family, args.executed);
     let mut out = args.io.writer()?;
-    out.write_all(render(&t, args.executed).as_bytes())?;
+    out.write_all(text.as_bytes())?;
     out.flush()?;
     Ok(())
 }

@@ -105,8 +105,10 @@ impl<S: Real> PoseKinematics<S> {
     }
 
     /// The kinematics of six legs of one type (`scale` = 1/ℓ, ℓ the characteristic length): the
-    /// monomorphic core of [`PoseKinematics::new`].
-    #[inline]
+    /// monomorphic core of [`PoseKinematics::new`]. Inlined into its callers so that the large
+    /// result is built in place rather than copied out (measured: ~700 instructions of memcpy per
+    /// fast inverse-dynamics call otherwise).
+    #[inline(always)]
     pub fn of_legs<L: Leg>(legs: &[L; 6], scale: f64, x: &Vector6<S>, check_stroke: bool) -> Result<Self> {
         check_finite("pose", x)?;
         let trig = orientation::EulerTrig::new(x[3], x[4], x[5]);

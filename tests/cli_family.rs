@@ -1,0 +1,161 @@
+//! Every subcommand on every preset and on an edited `[[legs]]` file of each type, through the
+//! real binary: the pose → actuator → pose chain, inverse → forward dynamics, the breakdown columns
+//! of the type, trajectories, simulation, export, counts.
+
+mod common;
+
+use std::collections::HashMap;
+
+use assert_cmd::Command;
+use common::rel_diff;
+use nalgebra::Vector6;
+use tempfile::TempDir;
+
+/// Forward kinematics through text files, relative to the model's size: Newton to 1e-12 of it.
+const FK_RELATIVE: f64 = 1e-9;
+/// Forward∘inverse dynamics through text files: two 6×6 solves.
+const ROUND_TRIP_RELATIVE: f64 = 1e-9;
+
+fn pardyn() -> Command {
+    Command::cargo_bin("pardyn").expect("the binary is built")
+}
+
+fn rows(text: &str) -> Vec<HashMap<String, f64>> {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
+    r.records()
+        .map(|rec| header.iter().cloned().zip(rec.unwrap().iter().map(|v| v.parse().unwrap())).collect())
+        .collect()
+}
+
+fn run(args: &[&str], stdin: &str) -> String {
+    let out =
+        pardyn().args(args).write_stdin(stdin.to_string()).assert().success().get_output().stdout.clone();
+    String::from_utf8(out).unwrap()
+}
+
+fn six(row: &HashMap<String, f64>, prefix: &[&str]) -> Vector6<f64> {
+    Vector6::from_fn(|k, _| row[prefix[k]])
+}
+
+const POSE: [&str; 6] = ["x", "y", "z", "psi", "theta", "phi"];
+
+/// The model arguments of every case: the presets, and each preset's printed file with its first
+/// leg's base moved by 2 mm (a measured, non-symmetric `[[legs]]` file of each type).
+fn cases(dir: &TempDir) -> Vec<(String, String)> {
+    let mut out = vec![];
+    for name in ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"] {
+        out.push((name.to_string(), format!("preset:{name}")));
+        let text = run(&["model", "--preset", name], "");
+        // Move leg 1's base: edit its first coordinate.
+        let start = text.find("base = [").unwrap() + "base = [".len();
+        let end = start + text[start..].find(',').unwrap();
+        let moved: f64 = text[start..end].trim().parse::<f64>().unwrap() + 0.002;
+        let edited = format!("{}{moved}{}", &text[..start], &text[end..]);
+        let path = dir.path().join(format!("{name}-edited.toml"));
+        std::fs::write(&path, edited).unwrap();
+        out.push((format!("{name} (edited)"), path.to_str().unwrap().to_string()));
+    }
+    out
+}
+
+#[test]
+fn every_subcommand_works_on_every_type() {
+    let dir = TempDir::new().unwrap();
+    for (name, model) in cases(&dir) {
+        let m = ["--model", model.as_str()];
+        // The printed model reads back.
+        let printed = run(&["model", m[0], m[1]], "");
+        assert!(pardyn::Model::from_toml(&printed).is_ok(), "{name}: the printed model reads back");
+        // A trajectory of the task workspace (every 10th sample), its inverse kinematics and back.
+        let traj = run(&["trajectory", "--builtin", "tour", "--rate", "10", m[0], m[1]], "");
+        let tour = rows(&traj);
+        assert!(tour.len() > 50, "{name}: {} samples", tour.len());
+        let ik = rows(&run(&["inverse-kinematics", m[0], m[1]], &traj));
+        let ls: String = {
+            let mut s = String::from("l1,l2,l3,l4,l5,l6\n");
+            for r in &ik {
+                let v: Vec<String> = (1..=6).map(|i| r[&format!("l{i}")].to_string()).collect();
+                s += &(v.join(",") + "\n");
+            }
+            s
+        };
+        let fk = rows(&run(&["forward-kinematics", m[0], m[1]], &ls));
+        let model_obj = if let Some(p) = model.strip_prefix("preset:") {
+            pardyn::Model::preset(p).unwrap()
+        } else {
+            pardyn::Model::from_toml(&std::fs::read_to_string(&model).unwrap()).unwrap()
+        };
+        let ell = model_obj.mechanism().characteristic_length;
+        for (a, b) in tour.iter().zip(&fk) {
+            let mut d = six(a, &POSE) - six(b, &POSE);
+            for k in 0..3 {
+                d[k] /= ell;
+            }
+            assert!(d.amax() < FK_RELATIVE, "{name}: FK(IK(x)) off by {d}");
+        }
+        // Inverse dynamics with the breakdown: the type's groups, adding up to tau.
+        let id_text = run(&["inverse-dynamics", "--breakdown", m[0], m[1]], &traj);
+        let id = rows(&id_text);
+        let header = id_text.lines().next().unwrap();
+        let groups = model_obj.mechanism().groups();
+        for g in groups {
+            assert!(header.contains(&format!("tau_{g}1")), "{name}: tau_{g} in {header}");
+        }
+        for r in &id {
+            for i in 1..=6 {
+                let parts: f64 = ["platform", "gravity", "wrench"]
+                    .iter()
+                    .chain(groups)
+                    .map(|g| r[&format!("tau_{g}{i}")])
+                    .sum();
+                let tau = r[&format!("tau{i}")];
+                assert!((parts - tau).abs() <= 1e-9 * (1.0 + tau.abs()), "{name}: breakdown of tau{i}");
+            }
+        }
+        // Forward dynamics gives the accelerations back.
+        let fd = rows(&run(&["forward-dynamics", m[0], m[1]], &id_text));
+        for (a, b) in id.iter().zip(&fd) {
+            let acc = |r: &HashMap<String, f64>| Vector6::from_fn(|k, _| r[&format!("dd{}", POSE[k])]);
+            let d = rel_diff(acc(b).as_slice(), acc(a).as_slice(), 1.0);
+            assert!(d < ROUND_TRIP_RELATIVE, "{name}: FD(ID) off by {d:e}");
+        }
+        // Simulation, export, counts.
+        let out = dir.path().join(format!("sim-{}", name.replace([' ', '(', ')'], "")));
+        run(
+            &[
+                "simulate",
+                m[0],
+                m[1],
+                "--quiet",
+                "--builtin",
+                "oscillation",
+                "--duration",
+                "0.3",
+                "--output-dir",
+                out.to_str().unwrap(),
+            ],
+            "",
+        );
+        let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
+        assert!(!summary.contains("STOPPED"), "{name}: {summary}");
+        let xml = run(&["export-mjcf", m[0], m[1]], "");
+        assert_eq!(xml.matches("<connect ").count(), 6, "{name}");
+        assert_eq!(xml.matches("<motor ").count(), 6, "{name}");
+        assert!(xml.contains(model_obj.kind().name()), "{name}");
+    }
+}
+
+#[test]
+fn ops_counts_every_type() {
+    let text = run(&["ops", "--model", "preset:gough-stewart"], "");
+    assert!(text.contains("this model (6-UPS)") && text.contains("servo-hexapod (6-RUS)"), "{text}");
+    assert!(text.contains("Table 2 is for the RCID"), "{text}");
+}
+
+#[test]
+fn an_unknown_preset_lists_the_presets() {
+    let out = pardyn().args(["model", "--preset", "tripod"]).assert().failure().get_output().stderr.clone();
+    let err = String::from_utf8(out).unwrap();
+    assert!(err.contains("tripod") && err.contains("gough-stewart"), "{err}");
+}
