@@ -23,7 +23,10 @@ const FK_RELATIVE: f64 = 1e-9;
 const POWER_RELATIVE: f64 = 1e-9;
 
 /// The presets and the skewed models, with 16 states each over their task workspace.
-fn cases() -> Vec<(String, Model, Vec<(Vector6<f64>, Vector6<f64>, Vector6<f64>)>)> {
+/// A state (x, ẋ, ẍ).
+type State = (Vector6<f64>, Vector6<f64>, Vector6<f64>);
+
+fn cases() -> Vec<(String, Model, Vec<State>)> {
     let mut out = vec![];
     for (name, model) in family() {
         let states = sample_states(&model, 16);
@@ -105,7 +108,7 @@ fn actuator_power_is_the_rate_of_the_lagrange_energy() {
     // time by a dual number.
     for (name, model, states) in cases() {
         let ell = model.mechanism().characteristic_length;
-        let w = Vector6::new(20.0, -10.0, 30.0, 2.0 * ell, -1.0 * ell, 1.5 * ell) * model.moving_mass();
+        let w = Vector6::new(20.0, -10.0, 30.0, 2.0 * ell, -ell, 1.5 * ell) * model.moving_mass();
         for (x, xd, xdd) in states {
             let tau = inverse_dynamics_fast(&model, &x, &xd, &xdd, Some(&w)).unwrap();
             let pk = PoseKinematics::new(&model, &x).unwrap();
