@@ -96,12 +96,21 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let name = args.model.model.as_ref().map_or("the RCID".to_string(), |p| p.display().to_string());
     let mut text = format!(
         "pardyn demo: task-workspace tour of {name}, a {} ({} moves of {MOVE_TIME} s, {:.1} s: +-{:.1} mm along x, y, z and +-{:.1} deg about x, y, z)\n\
+         task workspace {}\n\
          control at {:.0} Hz, RK4 step {:.2} ms; results in {}\n\n",
         model.kind().name(),
         24,
         tour.duration(),
         radius * 1e3,
         angle.to_degrees(),
+        if model.workspace().is_some() {
+            "from the model file ([mechanism] workspace)".to_string()
+        } else {
+            format!(
+                "found by pardyn (the file gives none): [{radius:.6}, {angle:.6}], {:.0} % of the probed limits",
+                pardyn::task_space::MARGIN * 100.0
+            )
+        },
         1.0 / CONTROL_PERIOD,
         STEP * 1e3,
         dir.display()
