@@ -43,12 +43,6 @@ fn single_calls(c: &mut Criterion) {
     g.bench_function("jacobian_j_e (pose kinematics)", |b| {
         b.iter(|| PoseKinematics::new(&model, black_box(&states[next()].0)).unwrap().j_e)
     });
-    g.bench_function("inverse_dynamics_fast", |b| {
-        b.iter(|| {
-            let (x, xd, xdd) = &states[next()];
-            inverse_dynamics_fast(&model, black_box(x), black_box(xd), black_box(xdd), None).unwrap()
-        })
-    });
     let mut ws = Workspace::new(&model);
     g.bench_function("inverse_dynamics_breakdown", |b| {
         b.iter(|| {
@@ -68,13 +62,6 @@ fn single_calls(c: &mut Criterion) {
             koditschek::inverse_dynamics(&model, black_box(x), black_box(xd), black_box(xdd), None).unwrap()
         })
     });
-    g.bench_function("forward_dynamics_fast", |b| {
-        b.iter(|| {
-            let i = next();
-            let (x, xd, _) = &states[i];
-            forward_dynamics_fast(&model, black_box(x), black_box(xd), black_box(&taus[i]), None).unwrap()
-        })
-    });
     g.bench_function("forward_dynamics_matrix_form", |b| {
         b.iter(|| {
             let i = next();
@@ -82,22 +69,17 @@ fn single_calls(c: &mut Criterion) {
             paper::forward_dynamics(&model, black_box(x), black_box(xd), black_box(&taus[i]), None).unwrap()
         })
     });
-    g.bench_function("rk4_step_1ms", |b| {
-        b.iter(|| {
-            let i = next();
-            let (x, xd, _) = &states[i];
-            let s = State { x: *x, x_dot: *xd };
-            rk4_step(&model, black_box(&s), black_box(&taus[i]), None, 1e-3).unwrap()
-        })
-    });
     g.finish();
 }
 
-/// The fast calls on every preset of the family (issue 8's targets: inverse dynamics ≤ 0.6 µs,
-/// forward dynamics ≤ 1.2 µs, an RK4 step ≤ 5 µs).
+/// The fast calls on the `[geometry]` RCID and every preset of the family (issue 8's targets:
+/// inverse dynamics ≤ 0.6 µs, forward dynamics ≤ 1.2 µs, an RK4 step ≤ 5 µs).
 fn family(c: &mut Criterion) {
+    let mut models = vec![("rcid [geometry]".to_string(), Model::rcid())];
     for (name, _) in pardyn::model::PRESETS {
-        let model = Model::preset(name).unwrap();
+        models.push((name.to_string(), Model::preset(name).unwrap()));
+    }
+    for (name, model) in models {
         let states = sample_states(&model, N);
         let taus: Vec<Vector6<f64>> = states
             .iter()
