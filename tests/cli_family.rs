@@ -159,3 +159,40 @@ fn an_unknown_preset_lists_the_presets() {
     let err = String::from_utf8(out).unwrap();
     assert!(err.contains("tripod") && err.contains("gough-stewart"), "{err}");
 }
+
+#[test]
+fn unreachable_and_out_of_stroke_rows_fail_naming_the_leg() {
+    // The servo hexapod's platform 0.2 m above home: no crank reaches (leg 1 is the first).
+    let out = pardyn()
+        .args(["inverse-kinematics", "--model", "preset:servo-hexapod"])
+        .write_stdin("x,y,z,psi,theta,phi\n0,0,0.33,0,0,0\n")
+        .assert()
+        .failure()
+        .get_output()
+        .stderr
+        .clone();
+    let err = String::from_utf8(out).unwrap();
+    assert!(err.contains("line 2") && err.contains("leg 1") && err.contains("unreachable"), "{err}");
+    // The Gough–Stewart platform 1 m above home: every leg beyond its stroke, leg 1 named.
+    let out = pardyn()
+        .args(["inverse-dynamics", "--model", "preset:gough-stewart"])
+        .write_stdin(
+            "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,ddx,ddy,ddz,ddpsi,ddtheta,ddphi\n0,0,2.6,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n",
+        )
+        .assert()
+        .failure()
+        .get_output()
+        .stderr
+        .clone();
+    let err = String::from_utf8(out).unwrap();
+    assert!(err.contains("leg 1") && err.contains("stroke") && !err.contains("NaN"), "{err}");
+}
+
+#[test]
+fn the_paper_matrix_form_refuses_other_types_by_name() {
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    match pardyn::dynamics::paper::PaperModel::new(&model) {
+        Err(pardyn::Error::Unsupported { kind: "6-UPS", supported: "6-PUS", .. }) => {}
+        other => panic!("{other:?}"),
+    }
+}
