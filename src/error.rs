@@ -6,6 +6,37 @@
 
 use thiserror::Error;
 
+use crate::number::readable;
+
+/// `value` with an SI prefix chosen for its size (`5.2 µm`, `0.3 mrad`), six digits at most.
+pub fn with_prefix(value: f64, unit: &str) -> String {
+    let a = value.abs();
+    let (scale, prefix) = match a {
+        a if a >= 1.0 || a == 0.0 || !a.is_finite() => (1.0, ""),
+        a if a >= 1e-3 => (1e3, "m"),
+        a if a >= 1e-6 => (1e6, "µ"),
+        a if a >= 1e-9 => (1e9, "n"),
+        a if a >= 1e-12 => (1e12, "p"),
+        _ => (1e15, "f"),
+    };
+    format!("{} {prefix}{unit}", readable(value * scale))
+}
+
+/// `leg 1: q = 0.0700052 m, 5.2 µm above the stroke [0, 0.07] m`.
+fn stroke_message(leg: usize, q: f64, min: f64, max: f64, angular: bool) -> String {
+    let unit = if angular { "rad" } else { "m" };
+    let (excess, side) = if q > max { (q - max, "above") } else { (min - q, "below") };
+    format!(
+        "pose outside the stroke: leg {leg}: q = {} {unit}, {} {side} the stroke [{}, {}] {unit} \
+         (limits are met within {:e} of the span)",
+        readable(q),
+        with_prefix(excess, unit),
+        readable(min),
+        readable(max),
+        crate::kinematics::STROKE_RELATIVE_TOLERANCE
+    )
+}
+
 /// Result alias of the library.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -38,8 +69,9 @@ pub enum Error {
     /// The link of a leg cannot close it: no position of the actuated joint lies at the link
     /// length L from the spherical joint, so inverse kinematics has no real root (6-PUS, 6-RUS).
     #[error(
-        "pose unreachable: leg {leg}: the link (L = {link_length:.6} m) misses the path of its actuated joint \
-         by {excess:.6} m (the platform joint is {distance:.6} m from that path)"
+        "pose unreachable: leg {leg}: the link (L = {} m) misses the path of its actuated joint by {} \
+         (the platform joint is {} m from that path)",
+        readable(*link_length), with_prefix(*excess, "m"), readable(*distance)
     )]
     Unreachable {
         /// Leg 1..6.
@@ -71,12 +103,12 @@ pub enum Error {
     },
 
     /// A leg's actuator coordinate falls outside the stroke.
-    #[error(
-        "pose outside the stroke: leg {leg}: q = {length:.6} is outside [{min:.6}, {max:.6}] (m, or rad for 6-RUS)"
-    )]
+    #[error("{}", stroke_message(*leg, *length, *min, *max, *angular))]
     OutsideStroke {
         /// Leg 1..6.
         leg: usize,
+        /// The coordinate is an angle (6-RUS: rad), else a length (m).
+        angular: bool,
         /// q_i (m, or rad for 6-RUS).
         length: f64,
         /// Stroke start, m.
@@ -126,6 +158,17 @@ pub enum Error {
         supported: &'static str,
         /// The model's type.
         kind: &'static str,
+    },
+
+    /// A quantity of the computation overflows f64 (an input far beyond any mechanism's size).
+    #[error("overflow: leg {leg}: {quantity} is {value} (an input is too large for the computation in f64)")]
+    Overflow {
+        /// Leg 1..6.
+        leg: usize,
+        /// What overflowed.
+        quantity: &'static str,
+        /// Its value (infinite or NaN).
+        value: f64,
     },
 
     /// Forward kinematics did not converge.

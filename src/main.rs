@@ -8,7 +8,12 @@ use clap::{Parser, Subcommand};
 
 /// Kinematics and dynamics of 6-dof parallel manipulators of the RCID family (Lopes & Almeida,
 /// 2008). All values SI: m, rad, kg, s, N. Tables are CSV with a header row; columns are found by
-/// name and input columns a command does not write are copied through.
+/// name and input columns a command does not write are copied through; `-` is standard input or
+/// output. A file output is replaced only when the command succeeds.
+///
+/// Exit status: 0 success; 1 an error (the message says what and where: the line, the column,
+/// the leg); 2 a wrong command line; 3 `--on-error skip` skipped rows (all others written);
+/// 130 a simulation stopped by Ctrl-C (its results so far written, marked as interrupted).
 #[derive(Debug, Parser)]
 #[command(name = "pardyn", version, about, long_about = None)]
 struct Cli {
@@ -76,6 +81,14 @@ fn main() -> ExitCode {
     match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<cli::run::Interrupted>().is_some() => {
+            eprintln!("pardyn: {e:#}");
+            ExitCode::from(130)
+        }
+        Err(e) if e.downcast_ref::<cli::table::SkippedRows>().is_some() => {
+            eprintln!("pardyn: {e:#}");
+            ExitCode::from(3)
+        }
         Err(e) => {
             eprintln!("pardyn: error: {e:#}");
             ExitCode::FAILURE

@@ -7,8 +7,44 @@
 /// is the usual reading. Non-finite values are never produced by pardyn's outputs (they are
 /// errors upstream), but are written as `NaN`/`inf` rather than panicking.
 pub fn shortest(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || (1e-5..1e16).contains(&a) || !x.is_finite() { format!("{x}") } else { format!("{x:e}") }
+    let mut out = Vec::with_capacity(24);
+    write_shortest(&mut out, x);
+    String::from_utf8(out).expect("ASCII")
+}
+
+/// [`shortest`], appended to a byte buffer (the CSV writers' hot path: no allocation, no
+/// formatting machinery). The digits are Ryū's (the `ryu` crate: shortest round-trip, the
+/// nearest when several are shortest, as Rust's own formatting), which already switches to
+/// exponent notation outside 1e-5 ≤ |x| < 1e16; an integral value loses Ryū's `.0`.
+pub fn write_shortest(out: &mut Vec<u8>, x: f64) {
+    if !x.is_finite() {
+        out.extend_from_slice(if x.is_nan() { b"NaN" } else if x > 0.0 { b"inf" } else { b"-inf" });
+        return;
+    }
+    let mut buffer = ryu::Buffer::new();
+    let s = buffer.format_finite(x).as_bytes();
+    out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+}
+
+/// A number for a message to a person: six significant digits, positional for 1e-4 ≤ |x| < 1e6,
+/// exponent notation otherwise (so `1e308` is written `1e308`, not 309 digits), trailing zeros
+/// dropped.
+pub fn readable(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    let trim = |s: String| -> String {
+        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+    };
+    if (-4..6).contains(&e) {
+        let decimals = (5 - e).max(0) as usize;
+        trim(format!("{x:.decimals$}"))
+    } else {
+        let s = format!("{x:.5e}");
+        let (mantissa, exponent) = s.split_once('e').expect("exponent notation");
+        format!("{}e{exponent}", trim(mantissa.to_string()))
+    }
 }
 
 /// [`shortest`], as a TOML float literal: an integral value keeps a `.0` so it reads as a float.
@@ -32,5 +68,44 @@ mod tests {
         assert_eq!(shortest(2.0), "2");
         assert_eq!(toml_float(2.0), "2.0");
         assert_eq!(toml_float(1e-7), "1e-7");
+    }
+
+    /// The standard library's choice: shortest digits, positional for 1e-5 ≤ |x| < 1e16.
+    fn std_shortest(x: f64) -> String {
+        let a = x.abs();
+        if x == 0.0 || (1e-5..1e16).contains(&a) { format!("{x}") } else { format!("{x:e}") }
+    }
+
+    #[test]
+    fn fast_digits_match_the_standard_library_choice() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..200_000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let x = f64::from_bits(seed);
+            if !x.is_finite() {
+                continue;
+            }
+            assert_eq!(shortest(x), std_shortest(x), "{x:e}");
+            // And ordinary magnitudes, where the two notations meet.
+            let y = (seed % 1_000_000) as f64 * 10f64.powi((seed >> 40) as i32 % 40 - 20);
+            assert_eq!(shortest(y), std_shortest(y), "{y:e}");
+        }
+        for x in [1e-5, 9.999999999999999e-6, 1e16, 9999999999999998.0, -0.0, 2.0, 1e15] {
+            assert_eq!(shortest(x), std_shortest(x), "{x:e}");
+        }
+    }
+
+    #[test]
+    fn readable_numbers_have_six_digits_and_no_runaway_length() {
+        use super::readable;
+        assert_eq!(readable(0.0700052), "0.0700052");
+        assert_eq!(readable(0.07), "0.07");
+        assert_eq!(readable(1e308), "1e308");
+        assert_eq!(readable(-1.234567e-7), "-1.23457e-7");
+        assert_eq!(readable(123456.7), "123457");
+        assert_eq!(readable(1234567.0), "1.23457e6");
+        assert_eq!(readable(5.2e-6), "5.2e-6");
     }
 }

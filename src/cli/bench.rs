@@ -17,13 +17,13 @@ use pardyn::lagrange::koditschek;
 use pardyn::simulate::{State, rk4_step};
 use pardyn::{Workspace, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast, inverse_kinematics};
 
-use super::Io;
+use super::OutputArg;
 
 /// Arguments of `pardyn bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     #[command(flatten)]
-    io: Io,
+    io: OutputArg,
     /// Seconds to spend on each measurement (split into 5 rounds; the median round is reported).
     #[arg(long, default_value_t = 0.5)]
     seconds: f64,
@@ -145,7 +145,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }),
     ));
 
-    let mut out = args.io.writer()?;
+    let mut out = Vec::<u8>::new();
     writeln!(
         out,
         "pardyn bench ({}): ns per call, median of 5 rounds, {} states of the task workspace",
@@ -174,6 +174,5 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if let [(_, one), (_, all)] = per_thread[..] {
         writeln!(out, "  speed-up on {cores} cores: {:.2}x", all / one)?;
     }
-    out.flush()?;
-    Ok(())
+    args.io.write(|sink| Ok(sink.write_all(&out)?))
 }

@@ -15,7 +15,7 @@ use pardyn::simulate::{ActuatorPd, ComputedTorque, Config, FreeSpace, Integrator
 use pardyn::trajectory::{Trajectory, check_reachable, workspace_tour};
 
 use super::run::{
-    metrics, plan, plot_planned_forces, plot_runs, results_dir, run_simulation, summary_of, write_records,
+    Interrupted, catch_interrupts, plan, plot_planned_forces, plot_runs, results_dir, run_simulation, summary_of,
     write_text,
 };
 
@@ -83,13 +83,30 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let scale = actuator_inertia(&model) / actuator_inertia(&pardyn::Model::rcid());
     let (kp, kd) = (PD_GAINS_RCID[0] * scale, PD_GAINS_RCID[1] * scale);
     let mut pd = ActuatorPd { model: model.clone(), kp, kd };
-    let (ct_out, ct_wall) =
-        run_simulation("computed torque", &model, &tour, &mut ct, &FreeSpace, initial, &config, args.quiet);
-    let (pd_out, pd_wall) =
-        run_simulation("actuator PD", &model, &tour, &mut pd, &FreeSpace, initial, &config, args.quiet);
-    write_records(&dir.join("simulation_computed_torque.csv"), &ct_out)?;
-    write_records(&dir.join("simulation_actuator_pd.csv"), &pd_out)?;
-    plot_runs(&dir, &[("computed torque", &ct_out), ("actuator PD", &pd_out)], &model)?;
+    catch_interrupts();
+    let ct_run = run_simulation(
+        "computed torque",
+        &model,
+        &tour,
+        &mut ct,
+        &FreeSpace,
+        initial,
+        &config,
+        args.quiet,
+        &dir.join("simulation_computed_torque.csv"),
+    )?;
+    let pd_run = run_simulation(
+        "actuator PD",
+        &model,
+        &tour,
+        &mut pd,
+        &FreeSpace,
+        initial,
+        &config,
+        args.quiet,
+        &dir.join("simulation_actuator_pd.csv"),
+    )?;
+    plot_runs(&dir, &[("computed torque", &ct_run.outcome), ("actuator PD", &pd_run.outcome)], &model)?;
 
     let planned_peak =
         planned.forces.iter().fold(Vector6::<f64>::zeros(), |p, f| p.zip_map(&f.tau, |a, b| a.max(b.abs())));
@@ -120,20 +137,13 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         "planned (inverse dynamics): peak |tau| per actuator ({unit}): {}\n\n",
         planned_peak.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", ")
     );
-    text += &summary_of(
-        "computed torque (Kp 400 1/s^2, Kd 40 1/s)",
-        &ct_out,
-        &metrics(&ct_out, CONTROL_PERIOD),
-        ct_wall,
-    );
+    text += &summary_of("computed torque (Kp 400 1/s^2, Kd 40 1/s)", &ct_run);
     let q_unit = model.kind().coordinate_unit();
     text += &summary_of(
         &format!(
             "actuator PD + gravity compensation (Kp {kp:.4} {unit}/{q_unit}, Kd {kd:.4} {unit} s/{q_unit})"
         ),
-        &pd_out,
-        &metrics(&pd_out, CONTROL_PERIOD),
-        pd_wall,
+        &pd_run,
     );
     text += &format!(
         "\nfiles: planned_forces.csv, simulation_computed_torque.csv, simulation_actuator_pd.csv, summary.txt,\n\
@@ -143,5 +153,9 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     );
     write_text(&dir.join("summary.txt"), &text)?;
     print!("{text}");
+    let interrupted = |r: &super::run::RunResult| matches!(r.outcome.stop, Some(pardyn::simulate::Stop::Interrupted { .. }));
+    if interrupted(&ct_run) || interrupted(&pd_run) {
+        return Err(Interrupted(dir.display().to_string()).into());
+    }
     Ok(())
 }

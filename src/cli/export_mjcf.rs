@@ -5,20 +5,17 @@ use std::io::Write;
 use anyhow::Result;
 use clap::Args;
 
-use super::Io;
+use super::OutputArg;
 
 /// Arguments of `pardyn export-mjcf`.
 #[derive(Debug, Args)]
 pub struct ExportMjcfArgs {
     #[command(flatten)]
-    io: Io,
+    io: OutputArg,
 }
 
 /// Runs the subcommand.
 pub fn run(args: &ExportMjcfArgs) -> Result<()> {
     let model = args.io.model()?;
-    let mut out = args.io.writer()?;
-    out.write_all(pardyn::mjcf::to_mjcf(&model).as_bytes())?;
-    out.flush()?;
-    Ok(())
+    args.io.write(|out| Ok(out.write_all(pardyn::mjcf::to_mjcf(&model).as_bytes())?))
 }

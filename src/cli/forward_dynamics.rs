@@ -6,19 +6,19 @@ use clap::Args;
 
 use pardyn::{Workspace, forward_dynamics};
 
-use super::table::{ACCEL, Layout, POSE, RATE, WRENCH, numbered, process};
-use super::{Io, six};
+use super::table::{ACCEL, Layout, POSE, RATE, WRENCH, numbered};
+use super::{RowIo, six};
 
 /// Arguments of `pardyn forward-dynamics`.
 #[derive(Debug, Args)]
 pub struct ForwardDynamicsArgs {
     #[command(flatten)]
-    io: Io,
+    io: RowIo,
 }
 
 /// Runs the subcommand.
 pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
-    let model = args.io.model()?;
+    let model = args.io.model.load()?;
     let tau = numbered("tau");
     let mut required = [POSE, RATE].concat();
     required.extend(tau.iter().map(String::as_str));
@@ -27,11 +27,15 @@ pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
         optional: vec![WRENCH.to_vec()],
         outputs: ACCEL.iter().map(|s| s.to_string()).collect(),
     };
-    let mut ws = Workspace::new(&model);
-    process(args.io.reader()?, args.io.writer()?, &layout, |row| {
-        let v = row.values();
-        let wrench = row.group(0).map(|w| six(w, 0));
-        let x_ddot = forward_dynamics(&model, &mut ws, &six(v, 0), &six(v, 6), &six(v, 12), wrench.as_ref())?;
-        Ok(x_ddot.as_slice().to_vec())
-    })
+    args.io.run(
+        &layout,
+        || Workspace::new(&model),
+        |ws, row, out| {
+            let v = row.values();
+            let wrench = row.group(0).map(|w| six(w, 0));
+            let x_ddot = forward_dynamics(&model, ws, &six(v, 0), &six(v, 6), &six(v, 12), wrench.as_ref())?;
+            out.copy_from_slice(x_ddot.as_slice());
+            Ok(())
+        },
+    )
 }

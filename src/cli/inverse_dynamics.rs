@@ -5,16 +5,17 @@
 use anyhow::Result;
 use clap::Args;
 
+use pardyn::dynamics::fast::inverse_dynamics_with_motion;
 use pardyn::{Workspace, inverse_dynamics};
 
-use super::table::{ACCEL, Layout, POSE, RATE, WRENCH, numbered, process};
-use super::{Io, six};
+use super::table::{ACCEL, Layout, POSE, RATE, WRENCH, numbered};
+use super::{RowIo, six};
 
 /// Arguments of `pardyn inverse-dynamics`.
 #[derive(Debug, Args)]
 pub struct InverseDynamicsArgs {
     #[command(flatten)]
-    io: Io,
+    io: RowIo,
     /// Also write the share of each part of the model: tau_platform1..6, then the inertial share
     /// of each leg body group of the type (6-PUS tau_actuators, tau_links_translation,
     /// tau_links_rotation; 6-UPS tau_cylinders, tau_pistons; 6-RUS tau_cranks,
@@ -33,7 +34,7 @@ pub fn breakdown_columns(groups: &[&str]) -> Vec<String> {
 
 /// Runs the subcommand.
 pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
-    let model = args.io.model()?;
+    let model = args.io.model.load()?;
     let mut outputs = numbered("tau");
     for prefix in ["l", "dl", "ddl"] {
         outputs.extend(numbered(prefix));
@@ -45,23 +46,28 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
         }
     }
     let layout = Layout { required: [POSE, RATE, ACCEL].concat(), optional: vec![WRENCH.to_vec()], outputs };
-    let mut ws = Workspace::new(&model);
-    process(args.io.reader()?, args.io.writer()?, &layout, |row| {
-        let v = row.values();
-        let wrench = row.group(0).map(|w| six(w, 0));
-        let f = *inverse_dynamics(&model, &mut ws, &six(v, 0), &six(v, 6), &six(v, 12), wrench.as_ref())?;
-        let mut out = Vec::with_capacity(60);
-        for part in [&f.tau, &ws.pose.l, &ws.rates.l_dot, &ws.l_ddot] {
-            out.extend_from_slice(part.as_slice());
-        }
-        if args.breakdown {
-            out.extend_from_slice(f.platform.as_slice());
-            for part in &f.legs[..groups.len()] {
-                out.extend_from_slice(part.as_slice());
+    args.io.run(
+        &layout,
+        || Workspace::new(&model),
+        |ws, row, out| {
+            let v = row.values();
+            let wrench = row.group(0).map(|w| six(w, 0));
+            let (x, x_dot, x_ddot) = (six(v, 0), six(v, 6), six(v, 12));
+            if !args.breakdown {
+                // The fast path, with the actuators' motion it computes on its way.
+                let (tau, m) = inverse_dynamics_with_motion(&model, &x, &x_dot, &x_ddot, wrench.as_ref())?;
+                for (slot, part) in out.chunks_exact_mut(6).zip([&tau, &m.q, &m.q_dot, &m.q_ddot]) {
+                    slot.copy_from_slice(part.as_slice());
+                }
+                return Ok(());
             }
-            out.extend_from_slice(f.gravity.as_slice());
-            out.extend_from_slice(f.wrench.as_slice());
-        }
-        Ok(out)
-    })
+            let f = *inverse_dynamics(&model, ws, &x, &x_dot, &x_ddot, wrench.as_ref())?;
+            let parts = [&f.tau, &ws.pose.l, &ws.rates.l_dot, &ws.l_ddot];
+            let breakdown = [&f.platform].into_iter().chain(&f.legs[..groups.len()]).chain([&f.gravity, &f.wrench]);
+            for (slot, part) in out.chunks_exact_mut(6).zip(parts.into_iter().chain(breakdown)) {
+                slot.copy_from_slice(part.as_slice());
+            }
+            Ok(())
+        },
+    )
 }

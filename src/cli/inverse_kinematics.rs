@@ -3,22 +3,27 @@
 use anyhow::Result;
 use clap::Args;
 
-use super::table::{Layout, POSE, numbered, process};
-use super::{Io, six};
+use super::table::{Layout, POSE, numbered};
+use super::{RowIo, six};
 
 /// Arguments of `pardyn inverse-kinematics`.
 #[derive(Debug, Args)]
 pub struct InverseKinematicsArgs {
     #[command(flatten)]
-    io: Io,
+    io: RowIo,
 }
 
 /// Runs the subcommand.
 pub fn run(args: &InverseKinematicsArgs) -> Result<()> {
-    let model = args.io.model()?;
+    let model = args.io.model.load()?;
     let layout = Layout { required: POSE.to_vec(), optional: vec![], outputs: numbered("l") };
-    process(args.io.reader()?, args.io.writer()?, &layout, |row| {
-        let l = pardyn::inverse_kinematics(&model, &six(row.values(), 0))?;
-        Ok(l.as_slice().to_vec())
-    })
+    args.io.run(
+        &layout,
+        || (),
+        |_, row, out| {
+            let l = pardyn::inverse_kinematics(&model, &six(row.values(), 0))?;
+            out.copy_from_slice(l.as_slice());
+            Ok(())
+        },
+    )
 }

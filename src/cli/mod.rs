@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod demo;
 pub mod export_mjcf;
+pub mod files;
 pub mod forward_dynamics;
 pub mod forward_kinematics;
 pub mod inverse_dynamics;
@@ -15,23 +16,43 @@ pub mod simulate;
 pub mod table;
 pub mod trajectory;
 
-use std::fs::File;
-use std::io::{self, BufReader, BufWriter, Read, Write};
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector6;
 
 use pardyn::Model;
 
-/// Options shared by every subcommand.
+use files::Sink;
+use table::{Layout, OnError, Row, SkippedRows};
+
+/// Input, output and model of the row commands (one output row per input row).
 #[derive(Debug, Args)]
-pub struct Io {
-    /// Input CSV file (default: standard input).
+pub struct RowIo {
+    /// Input CSV file; `-` or omitted: standard input.
     #[arg(long, short, value_name = "FILE")]
     pub input: Option<PathBuf>,
-    /// Output file (default: standard output).
+    /// Output CSV file, replaced only when the command succeeds (a failed run leaves it as it
+    /// was); `-` or omitted: standard output, where rows stream and a failure ends the stream
+    /// with a non-zero exit status. The input itself is refused.
+    #[arg(long, short, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// What to do with a row that cannot be computed: `stop` (exit status 1) or `skip` it,
+    /// writing every good row, reporting each bad one on standard error and exiting with status
+    /// 3 if any was skipped.
+    #[arg(long, value_enum, default_value = "stop")]
+    pub on_error: OnError,
+    #[command(flatten)]
+    pub model: ModelArg,
+}
+
+/// Output and model of the commands that write one file.
+#[derive(Debug, Args)]
+pub struct OutputArg {
+    /// Output file, replaced only when the command succeeds; `-` or omitted: standard output.
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
     #[command(flatten)]
@@ -45,13 +66,6 @@ pub struct ModelArg {
     /// servo-hexapod); default: the built-in RCID. `pardyn model --preset NAME` prints one to edit.
     #[arg(long, short, value_name = "FILE.toml")]
     pub model: Option<PathBuf>,
-}
-
-impl Io {
-    /// The model named by `--model`, validated, or the built-in RCID.
-    pub fn model(&self) -> Result<Model> {
-        self.model.load()
-    }
 }
 
 impl ModelArg {
@@ -70,27 +84,69 @@ impl ModelArg {
             }
         }
     }
+
+    /// The model file, when it is one (not a preset).
+    pub fn path(&self) -> Option<&std::path::Path> {
+        self.model.as_deref().filter(|p| !p.to_str().is_some_and(|p| p.starts_with("preset:")))
+    }
 }
 
-impl Io {
-    /// The input stream.
-    pub fn reader(&self) -> Result<Box<dyn Read>> {
-        Ok(match &self.input {
-            None => Box::new(io::stdin().lock()),
-            Some(path) => Box::new(BufReader::new(
-                File::open(path).with_context(|| format!("cannot open the input {}", path.display()))?,
-            )),
-        })
+impl OutputArg {
+    /// The model named by `--model`.
+    pub fn model(&self) -> Result<Model> {
+        self.model.load()
     }
 
-    /// The output stream.
-    pub fn writer(&self) -> Result<Box<dyn Write>> {
-        Ok(match &self.output {
-            None => Box::new(io::stdout().lock()),
-            Some(path) => Box::new(BufWriter::new(
-                File::create(path).with_context(|| format!("cannot create the output {}", path.display()))?,
-            )),
-        })
+    /// Writes the whole output with `write`, atomically when it is a file (never over the model file).
+    pub fn write(&self, write: impl FnOnce(&mut Sink) -> Result<()>) -> Result<()> {
+        let inputs: Vec<&std::path::Path> = self.model.path().into_iter().collect();
+        let mut sink = Sink::open(self.output.as_deref(), &inputs)?;
+        write(&mut sink)?;
+        sink.commit()
+    }
+}
+
+impl RowIo {
+    /// Streams the input through `compute` (see [`table::process`]) into the output, which is put
+    /// in place only if the run succeeds (or, with `--on-error skip`, when it ends).
+    pub fn run<S>(
+        &self,
+        layout: &Layout,
+        scratch: impl Fn() -> S + Sync,
+        compute: impl Fn(&mut S, &Row, &mut [f64]) -> Result<()> + Sync,
+    ) -> Result<()> {
+        let mut inputs: Vec<&std::path::Path> = self.input.as_deref().into_iter().collect();
+        inputs.extend(self.model.path());
+        // Refused before the input is opened and before anything is created.
+        let mut sink = Sink::open(self.output.as_deref(), &inputs)?;
+        let source = files::source(self.input.as_deref())?;
+        let bar = match files::source_len(self.input.as_deref()) {
+            Some(len) if len > (32 << 20) && std::io::stderr().is_terminal() => {
+                let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+                bar.set_style(
+                    ProgressStyle::with_template("[{bar:40}] {bytes}/{total_bytes} ({eta} left)")
+                        .expect("valid template")
+                        .progress_chars("=> "),
+                );
+                bar
+            }
+            _ => ProgressBar::hidden(),
+        };
+        let mut report = |message: &str| {
+            bar.suspend(|| {
+                let mut err = std::io::stderr().lock();
+                writeln!(err, "pardyn: skipped: {message}").ok();
+            })
+        };
+        let progress = |bytes: u64| bar.set_position(bytes);
+        let counts = table::process(source, &mut sink, layout, self.on_error, &mut report, &progress, scratch, compute);
+        bar.finish_and_clear();
+        let counts = counts?;
+        sink.commit()?;
+        if counts.skipped > 0 {
+            return Err(SkippedRows { skipped: counts.skipped, rows: counts.rows, written: counts.written }.into());
+        }
+        Ok(())
     }
 }
 

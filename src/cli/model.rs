@@ -8,13 +8,13 @@ use std::io::Write;
 use anyhow::Result;
 use clap::Args;
 
-use super::Io;
+use super::OutputArg;
 
 /// Arguments of `pardyn model`.
 #[derive(Debug, Args)]
 pub struct ModelArgs {
     #[command(flatten)]
-    io: Io,
+    io: OutputArg,
     /// A built-in model: rcid, hexaglide, gough-stewart (6-UPS motion simulator), servo-hexapod
     /// (6-RUS).
     #[arg(long, value_name = "NAME", conflicts_with = "model")]
@@ -27,8 +27,5 @@ pub fn run(args: &ModelArgs) -> Result<()> {
         Some(name) => pardyn::model::preset_text(name)?.to_string(),
         None => args.io.model()?.spec().to_toml(),
     };
-    let mut out = args.io.writer()?;
-    out.write_all(text.as_bytes())?;
-    out.flush()?;
-    Ok(())
+    args.io.write(|out| Ok(out.write_all(text.as_bytes())?))
 }

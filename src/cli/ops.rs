@@ -8,13 +8,13 @@ use clap::Args;
 use pardyn::effort::{OpsTable, PaperCounts, Row, fast_path_rows, generic_state, operation_table};
 use pardyn::scalar::{OpCounts, Tally};
 
-use super::Io;
+use super::OutputArg;
 
 /// Arguments of `pardyn ops`.
 #[derive(Debug, Args)]
 pub struct OpsArgs {
     #[command(flatten)]
-    io: Io,
+    io: OutputArg,
     /// Show every operation executed, including those constant folding would remove (operations on
     /// the structural zeros and units of the generic matrix code, which a computer-algebra count omits).
     #[arg(long)]
@@ -159,8 +159,5 @@ pub fn run(args: &OpsArgs) -> Result<()> {
         family.push((format!("{name} ({})", m.kind().name()), fast_path_rows(&m)?));
     }
     text += &render_family(&family, args.executed);
-    let mut out = args.io.writer()?;
-    out.write_all(text.as_bytes())?;
-    out.flush()?;
-    Ok(())
+    args.io.write(|out| Ok(out.write_all(text.as_bytes())?))
 }

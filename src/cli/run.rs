@@ -1,65 +1,114 @@
 //! What `pardyn demo` and `pardyn simulate` share: reading trajectories, running a simulation with
 //! a progress bar, the result files, the plots and the summary.
 
-use std::fs::File;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::{IsTerminal, Write};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector6;
 
-use pardyn::number::shortest;
-use pardyn::simulate::{Config, Controller, Environment, Outcome, State, simulate};
+use pardyn::number::{shortest, write_shortest};
+use pardyn::simulate::{Config, Controller, Environment, Outcome, Record, State, Stop, simulate_streaming};
 use pardyn::trajectory::{Table, Trajectory};
 use pardyn::{ActuatorForces, Model, Workspace, inverse_dynamics};
 
+use super::files::{Sink, write_file};
 use super::plots::{PALETTE, Panel, Series, figure};
-use super::table::{ACCEL, POSE, RATE, numbered, parse_field};
+use super::table::{ACCEL, Layout, POSE, RATE, numbered, read_table};
 
 /// Reads a trajectory table: `t` and the pose columns, optionally `dx..dphi` and `ddx..ddphi`
-/// (both or neither). Errors name the line and the column.
+/// (both or neither). Errors name the file, the line and the column.
 pub fn read_trajectory(path: &Path) -> Result<Table> {
-    let mut reader =
-        csv::Reader::from_path(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let headers = reader.headers()?.clone();
-    let names: Vec<&str> = headers.iter().map(str::trim).collect();
-    let find = |c: &str| names.iter().position(|n| *n == c);
-    let need: Vec<&str> = std::iter::once("t").chain(POSE).collect();
-    let missing: Vec<&str> = need.iter().copied().filter(|c| find(c).is_none()).collect();
-    if !missing.is_empty() {
-        bail!("{}: missing column(s) {}", path.display(), missing.join(", "));
-    }
-    let rates: Vec<Option<usize>> = RATE.iter().chain(ACCEL.iter()).map(|c| find(c)).collect();
-    let with_derivatives = rates.iter().all(Option::is_some);
-    if !with_derivatives && rates.iter().any(Option::is_some) {
-        bail!("{}: give all of dx..dphi and ddx..ddphi, or none", path.display());
-    }
+    let file = std::fs::File::open(path).with_context(|| format!("cannot open the trajectory {}", path.display()))?;
+    let layout = Layout {
+        required: std::iter::once("t").chain(POSE).collect(),
+        optional: vec![RATE.iter().chain(ACCEL.iter()).copied().collect()],
+        outputs: vec![],
+    };
     let (mut t, mut x, mut xd, mut xdd) = (vec![], vec![], vec![], vec![]);
-    for record in reader.records() {
-        let record = record.map_err(|e| anyhow!("{}: malformed CSV: {e}", path.display()))?;
-        let line = record.position().map_or(0, |p| p.line());
-        let get = |k: usize| parse_field(&record[k], line, names[k]);
-        t.push(get(find("t").expect("checked"))?);
-        let six = |cols: &[&str]| -> Result<Vector6<f64>> {
-            let mut v = Vector6::zeros();
-            for (i, c) in cols.iter().enumerate() {
-                v[i] = get(find(c).expect("checked"))?;
-            }
-            Ok(v)
-        };
-        x.push(six(&POSE)?);
-        if with_derivatives {
-            xd.push(six(&RATE)?);
-            xdd.push(six(&ACCEL)?);
+    let mut with_derivatives = false;
+    read_table(file, &layout, |_, row| {
+        let v = row.values();
+        t.push(v[0]);
+        x.push(Vector6::from_column_slice(&v[1..7]));
+        if let Some(d) = row.group(0) {
+            with_derivatives = true;
+            xd.push(Vector6::from_column_slice(&d[..6]));
+            xdd.push(Vector6::from_column_slice(&d[6..]));
         }
-    }
+        Ok(())
+    })
+    .with_context(|| format!("trajectory file {}", path.display()))?;
     Table::new(t, x, with_derivatives.then_some((xd, xdd))).map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
-/// Runs a simulation with a progress bar on standard error when that is a terminal and the run
-/// is long enough to matter (and `quiet` is off).
+/// Set by Ctrl-C: a running simulation stops at its next tick and keeps what it computed.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Makes Ctrl-C stop simulations cleanly (a second Ctrl-C ends the program at once).
+pub fn catch_interrupts() {
+    // An error means a handler is already installed, which is what is wanted.
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+}
+
+/// A run ended by Ctrl-C: its results were written, marked as interrupted.
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted by Ctrl-C: the results computed so far are in {0}, marked as interrupted")]
+pub struct Interrupted(pub String);
+
+/// Records kept for the plots: at most about this many per run (evenly thinned, the last kept).
+pub const PLOT_POINTS: u64 = 20_000;
+
+/// A simulation's results: the metrics of every record, the thinned records for the plots.
+pub struct RunResult {
+    /// The thinned records (at most [`PLOT_POINTS`] + 1), the stop and the integrator's steps.
+    pub outcome: Outcome,
+    /// Tracking and effort figures over every record.
+    pub metrics: Metrics,
+    /// Records made (control ticks run).
+    pub records: u64,
+    /// Wall time, s.
+    pub wall: f64,
+}
+
+/// The header of a records file.
+fn records_header() -> Vec<String> {
+    let mut header = vec!["t".to_string()];
+    header.extend(POSE.iter().map(|s| s.to_string()));
+    header.extend(RATE.iter().map(|s| s.to_string()));
+    header.extend(POSE.iter().map(|s| format!("ref_{s}")));
+    header.extend(POSE.iter().map(|s| format!("err_{s}")));
+    for p in ["tau", "l", "dl"] {
+        header.extend(numbered(p));
+    }
+    header.extend(["fx", "fy", "fz", "mx", "my", "mz"].map(String::from));
+    header
+}
+
+/// One records row: state, reference, error, τ, l, l̇, contact wrench.
+fn write_record(out: &mut Vec<u8>, r: &Record) {
+    write_shortest(out, r.t);
+    let error = r.state.x - r.reference.x;
+    for v in [&r.state.x, &r.state.x_dot, &r.reference.x, &error, &r.tau, &r.l, &r.l_dot, &r.wrench] {
+        for &x in v.iter() {
+            out.push(b',');
+            write_shortest(out, x);
+        }
+    }
+    out.push(b'\n');
+}
+
+/// Runs a simulation, streaming its records to `records_path` (CSV, put in place when the run
+/// ends, also when it stops early or is interrupted), with a progress bar on standard error when
+/// that is a terminal (and `quiet` is off). Memory does not grow with the duration.
 #[allow(clippy::too_many_arguments)]
 pub fn run_simulation(
     label: &str,
@@ -70,7 +119,8 @@ pub fn run_simulation(
     initial: State,
     config: &Config,
     quiet: bool,
-) -> (Outcome, f64) {
+    records_path: &Path,
+) -> Result<RunResult> {
     let ticks = (config.duration / config.control_period).round() as u64;
     let bar = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
@@ -84,59 +134,53 @@ pub fn run_simulation(
         bar.set_prefix(label.to_owned());
         bar
     };
+    let mut sink = Sink::open(Some(records_path), &[])?;
+    let mut line = records_header().join(",").into_bytes();
+    line.push(b'\n');
+    sink.write_all(&line)?;
+    let stride = (ticks + 1).div_ceil(PLOT_POINTS).max(1);
+    let mut kept: Vec<Record> = Vec::with_capacity((ticks / stride + 2).min(PLOT_POINTS + 2) as usize);
+    let mut sums = MetricsSum::new(config.control_period);
+    let mut failure: Option<std::io::Error> = None;
+    let mut last: Option<Record> = None;
     let start = Instant::now();
-    let mut count = 0u64;
-    let outcome = simulate(plant, trajectory, controller, environment, initial, config, &mut |t| {
-        count += 1;
-        if count.is_multiple_of(64) {
-            bar.set_position(count);
-            bar.set_message(format!("{t:.2} s"));
+    let run = simulate_streaming(plant, trajectory, controller, environment, initial, config, &mut |r| {
+        line.clear();
+        write_record(&mut line, r);
+        if let Err(e) = sink.write_all(&line) {
+            failure = Some(e);
+            return ControlFlow::Break(());
         }
+        sums.add(r);
+        // Every stride-th record for the plots, and whichever is the last.
+        if (sums.count - 1).is_multiple_of(stride) {
+            kept.push(*r);
+            last = None;
+        } else {
+            last = Some(*r);
+        }
+        if sums.count.is_multiple_of(64) {
+            bar.set_position(sums.count);
+            bar.set_message(format!("{:.2} s", r.t));
+        }
+        if INTERRUPTED.load(Ordering::Relaxed) { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
     });
     bar.finish_and_clear();
-    (outcome, start.elapsed().as_secs_f64())
-}
-
-fn writer(path: &Path) -> Result<csv::Writer<BufWriter<File>>> {
-    let f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    Ok(csv::Writer::from_writer(BufWriter::new(f)))
+    if let Some(e) = failure {
+        return Err(e).with_context(|| format!("cannot write {}", records_path.display()));
+    }
+    sink.commit()?;
+    kept.extend(last);
+    Ok(RunResult {
+        outcome: Outcome { records: kept, stop: run.stop, stats: run.stats },
+        metrics: sums.finish(),
+        records: run.records,
+        wall: start.elapsed().as_secs_f64(),
+    })
 }
 
 fn push6(row: &mut Vec<String>, v: &Vector6<f64>) {
     row.extend(v.iter().map(|&x| shortest(x)));
-}
-
-/// Writes the time histories of a run: state, reference, error, τ, l, l̇, contact wrench.
-pub fn write_records(path: &Path, outcome: &Outcome) -> Result<()> {
-    let mut w = writer(path)?;
-    let mut header = vec!["t".to_string()];
-    header.extend(POSE.iter().map(|s| s.to_string()));
-    header.extend(RATE.iter().map(|s| s.to_string()));
-    header.extend(POSE.iter().map(|s| format!("ref_{s}")));
-    header.extend(POSE.iter().map(|s| format!("err_{s}")));
-    for p in ["tau", "l", "dl"] {
-        header.extend(numbered(p));
-    }
-    header.extend(["fx", "fy", "fz", "mx", "my", "mz"].map(String::from));
-    w.write_record(&header)?;
-    for r in &outcome.records {
-        let mut row = vec![shortest(r.t)];
-        for v in [
-            &r.state.x,
-            &r.state.x_dot,
-            &r.reference.x,
-            &(r.state.x - r.reference.x),
-            &r.tau,
-            &r.l,
-            &r.l_dot,
-            &r.wrench,
-        ] {
-            push6(&mut row, v);
-        }
-        w.write_record(&row)?;
-    }
-    w.flush()?;
-    Ok(())
 }
 
 /// The planned motion: the trajectory sampled every `dt` with its inverse dynamics.
@@ -156,7 +200,7 @@ pub fn plan(model: &Model, trajectory: &dyn Trajectory, dt: f64, path: &Path) ->
     let n = (trajectory.duration() / dt).round() as usize;
     let mut ws = Workspace::new(model);
     let mut planned = Planned { t: vec![], forces: vec![], l: vec![], l_dot: vec![] };
-    let mut w = writer(path)?;
+    let mut w = csv::Writer::from_writer(Sink::open(Some(path), &[])?);
     let mut header = vec!["t".to_string()];
     for names in [&POSE, &RATE, &ACCEL] {
         header.extend(names.iter().map(|s| s.to_string()));
@@ -188,6 +232,7 @@ pub fn plan(model: &Model, trajectory: &dyn Trajectory, dt: f64, path: &Path) ->
         planned.l_dot.push(ws.rates.l_dot);
     }
     w.flush()?;
+    w.into_inner().map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?.commit()?;
     Ok(planned)
 }
 
@@ -208,36 +253,86 @@ pub struct Metrics {
     pub energy: f64,
 }
 
-/// Metrics of a run from its records.
-pub fn metrics(outcome: &Outcome, dt: f64) -> Metrics {
-    let n = outcome.records.len().max(1) as f64;
-    let (mut sp, mut so, mut mp, mut work, mut energy) = (0.0, 0.0, 0.0f64, 0.0, 0.0);
-    let mut peak = Vector6::zeros();
-    for r in &outcome.records {
+/// The running sums behind [`Metrics`], one record at a time.
+struct MetricsSum {
+    dt: f64,
+    count: u64,
+    position2: f64,
+    orientation2: f64,
+    max_position: f64,
+    peak: Vector6<f64>,
+    work: f64,
+    energy: f64,
+}
+
+impl MetricsSum {
+    fn new(dt: f64) -> MetricsSum {
+        MetricsSum {
+            dt,
+            count: 0,
+            position2: 0.0,
+            orientation2: 0.0,
+            max_position: 0.0,
+            peak: Vector6::zeros(),
+            work: 0.0,
+            energy: 0.0,
+        }
+    }
+
+    fn add(&mut self, r: &Record) {
         let e = r.state.x - r.reference.x;
         let ep = e.fixed_rows::<3>(0).norm();
         let eo = e.fixed_rows::<3>(3).amax();
-        sp += ep * ep;
-        so += eo * eo;
-        mp = mp.max(ep);
-        peak = peak.zip_map(&r.tau, |p: f64, t: f64| p.max(t.abs()));
+        self.count += 1;
+        self.position2 += ep * ep;
+        self.orientation2 += eo * eo;
+        self.max_position = self.max_position.max(ep);
+        self.peak = self.peak.zip_map(&r.tau, |p: f64, t: f64| p.max(t.abs()));
         let p = r.tau.component_mul(&r.l_dot);
-        work += p.sum() * dt;
-        energy += p.abs().sum() * dt;
+        self.work += p.sum() * self.dt;
+        self.energy += p.abs().sum() * self.dt;
     }
-    Metrics {
-        rms_position: (sp / n).sqrt(),
-        max_position: mp,
-        rms_orientation: (so / n).sqrt(),
-        peak_tau: peak,
-        work,
-        energy,
+
+    fn finish(&self) -> Metrics {
+        let n = self.count.max(1) as f64;
+        Metrics {
+            rms_position: (self.position2 / n).sqrt(),
+            max_position: self.max_position,
+            rms_orientation: (self.orientation2 / n).sqrt(),
+            peak_tau: self.peak,
+            work: self.work,
+            energy: self.energy,
+        }
     }
 }
 
-/// Makes (or reuses) the results folder.
+/// Every file a demo or a simulation writes in its results folder.
+pub const RESULT_FILES: &[&str] = &[
+    "summary.txt",
+    "simulation.csv",
+    "planned_forces.csv",
+    "simulation_computed_torque.csv",
+    "simulation_actuator_pd.csv",
+];
+
+/// Every figure (each as .png and .svg).
+pub const RESULT_FIGURES: &[&str] =
+    &["pose", "tracking_error", "actuator_positions", "actuator_forces", "actuator_forces_inertial"];
+
+/// Makes (or reuses) the results folder, removing the files an earlier run left there (only
+/// pardyn's own: [`RESULT_FILES`] and [`RESULT_FIGURES`]), so that a failed run never leaves
+/// stale plots beside new results.
 pub fn results_dir(dir: &Path) -> Result<PathBuf> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create the folder {}", dir.display()))?;
+    let figures = RESULT_FIGURES.iter().flat_map(|f| [format!("{f}.png"), format!("{f}.svg")]);
+    for name in RESULT_FILES.iter().map(|f| f.to_string()).chain(figures) {
+        let path = dir.join(&name);
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e).with_context(|| format!("cannot remove the earlier {}", path.display())),
+        }
+    }
     Ok(dir.to_path_buf())
 }
 
@@ -356,13 +451,12 @@ pub fn plot_planned_forces(dir: &Path, planned: &Planned, model: &Model) -> Resu
 
 /// Writes `text` to `path` and returns it.
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    let mut f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    f.write_all(text.as_bytes())?;
-    Ok(())
+    write_file(path, |f| Ok(f.write_all(text.as_bytes())?))
 }
 
 /// One summary block for a run.
-pub fn summary_of(name: &str, outcome: &Outcome, m: &Metrics, wall: f64) -> String {
+pub fn summary_of(name: &str, run: &RunResult) -> String {
+    let m = &run.metrics;
     let mut s = format!(
         "{name}:\n  RMS position error {:.4} mm (max {:.4} mm), RMS orientation error {:.4} deg\n  peak |tau| per actuator (N): {}\n  actuator work {:.4} J net, {:.4} J delivered or absorbed\n  wall time {:.3} s for {} control ticks",
         m.rms_position * 1e3,
@@ -371,11 +465,15 @@ pub fn summary_of(name: &str, outcome: &Outcome, m: &Metrics, wall: f64) -> Stri
         m.peak_tau.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", "),
         m.work,
         m.energy,
-        wall,
-        outcome.records.len()
+        run.wall,
+        run.records
     );
-    if let Some(stop) = &outcome.stop {
-        s += &format!("\n  STOPPED EARLY: {stop}");
+    match &run.outcome.stop {
+        Some(stop @ Stop::Interrupted { .. }) => {
+            s += &format!("\n  INTERRUPTED (Ctrl-C): {stop}; the figures cover the run up to there")
+        }
+        Some(stop) => s += &format!("\n  STOPPED EARLY: {stop}"),
+        None => {}
     }
     s + "\n"
 }

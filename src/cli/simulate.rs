@@ -9,13 +9,13 @@ use nalgebra::{Vector3, Vector6};
 
 use pardyn::simulate::{
     ActuatorPd, ComputedTorque, Config, Controller, Environment, Feedforward, FreeSpace, Impedance,
-    Integrator, State, Tolerances, Wall,
+    Integrator, State, Stop, Tolerances, Wall,
 };
-use pardyn::trajectory::{Circle, Oscillation, Trajectory, Waypoints, check_reachable, workspace_tour};
+use pardyn::trajectory::{Circle, Oscillation, Trajectory, Waypoints, workspace_tour};
 
-use super::Io;
+use super::ModelArg;
 use super::run::{
-    metrics, plot_runs, read_trajectory, results_dir, run_simulation, summary_of, write_records, write_text,
+    Interrupted, catch_interrupts, plot_runs, read_trajectory, results_dir, run_simulation, summary_of, write_text,
 };
 
 /// The controllers.
@@ -58,56 +58,59 @@ pub enum IntegratorKind {
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
-    io: Io,
-    /// Trajectory CSV (t and x..phi, optionally dx..dphi and ddx..ddphi); overrides --builtin.
-    #[arg(long, value_name = "FILE.csv")]
+    model: ModelArg,
+    /// Trajectory CSV (t and x..phi, optionally dx..dphi and ddx..ddphi). Past its end (with a
+    /// longer --duration) the reference holds the final pose at rest.
+    #[arg(long, value_name = "FILE.csv", conflicts_with = "builtin")]
     trajectory: Option<PathBuf>,
-    /// Built-in trajectory when no file is given.
-    #[arg(long, value_enum, default_value = "tour")]
-    builtin: Builtin,
-    /// z offset of the `hold` trajectory from home, m.
-    #[arg(long, default_value_t = 0.0)]
-    hold_offset: f64,
+    /// Built-in trajectory when no file is given [default: tour].
+    #[arg(long, value_enum)]
+    builtin: Option<Builtin>,
+    /// z offset of the `hold` trajectory from home, m [default: 0; only with --builtin hold].
+    #[arg(long)]
+    hold_offset: Option<f64>,
     /// Controller.
     #[arg(long, value_enum, default_value = "computed-torque")]
     controller: ControllerKind,
-    /// Proportional gain (computed torque: 1/s²; actuator PD: N/m).
+    /// Proportional gain (computed torque: 1/s² [default: 400]; actuator PD: N/m [default: 3000]).
     #[arg(long)]
     kp: Option<f64>,
-    /// Derivative gain (computed torque: 1/s; actuator PD: N·s/m).
+    /// Derivative gain (computed torque: 1/s [default: 40]; actuator PD: N·s/m [default: 60]).
     #[arg(long)]
     kd: Option<f64>,
-    /// Impedance stiffness along x, y, z, N/m (about the axes: times r_P², N·m/rad).
-    #[arg(long, default_value_t = 1500.0)]
-    stiffness: f64,
-    /// Impedance damping, N·s/m (about the axes: times r_P²).
-    #[arg(long, default_value_t = 110.0)]
-    damping: f64,
-    /// Impedance apparent mass, kg (about the axes: times r_P²).
-    #[arg(long, default_value_t = 2.0)]
-    mass: f64,
+    /// Impedance stiffness along x, y, z, N/m (about the axes: times r_P², N·m/rad) [default: 1500].
+    #[arg(long)]
+    stiffness: Option<f64>,
+    /// Impedance damping, N·s/m (about the axes: times r_P²) [default: 110].
+    #[arg(long)]
+    damping: Option<f64>,
+    /// Impedance apparent mass, kg (about the axes: times r_P²) [default: 2].
+    #[arg(long)]
+    mass: Option<f64>,
     /// A ceiling (normal −z_B) at this height above the home position of P, m.
     #[arg(long)]
     wall_height: Option<f64>,
-    /// Wall stiffness, N/m.
-    #[arg(long, default_value_t = 2.0e4)]
-    wall_stiffness: f64,
-    /// Wall damping, N·s/m.
-    #[arg(long, default_value_t = 20.0)]
-    wall_damping: f64,
+    /// Wall stiffness, N/m [default: 20000; only with --wall-height].
+    #[arg(long, requires = "wall_height")]
+    wall_stiffness: Option<f64>,
+    /// Wall damping, N·s/m [default: 20; only with --wall-height].
+    #[arg(long, requires = "wall_height")]
+    wall_damping: Option<f64>,
     /// Control rate, Hz.
     #[arg(long, default_value_t = 1000.0)]
     rate: f64,
     /// Integrator.
     #[arg(long, value_enum, default_value = "rk4")]
     integrator: IntegratorKind,
-    /// RK4 step, s (default: a quarter of the control period).
+    /// RK4 step, s [default: a quarter of the control period; only with --integrator rk4].
     #[arg(long)]
     step: Option<f64>,
-    /// Dopri5 relative tolerance.
-    #[arg(long, default_value_t = 1e-8)]
-    rtol: f64,
-    /// Simulated time, s (default: the trajectory's duration).
+    /// Dopri5 relative tolerance [default: 1e-8; only with --integrator dopri5].
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// Simulated time, s [default: the trajectory's duration]. Past the trajectory's end the
+    /// reference holds its final pose at rest. Records stream to disk: any duration runs in
+    /// bounded memory, and Ctrl-C stops the run keeping what was computed.
     #[arg(long)]
     duration: Option<f64>,
     /// Actuator force limit, N: a command above it stops the run.
@@ -172,18 +175,53 @@ fn positive(name: &str, v: f64) -> Result<f64> {
     if v.is_finite() && v > 0.0 { Ok(v) } else { bail!("{name} must be a finite positive number, got {v}") }
 }
 
+/// Refuses an option that the chosen setting does not use (it would be silently ignored).
+fn unused(given: bool, option: &str, why: &str) -> Result<()> {
+    if given {
+        bail!("{option} does not apply: {why}");
+    }
+    Ok(())
+}
+
+/// Checks that every option given is used by the chosen controller, integrator and trajectory.
+fn check_options(args: &SimulateArgs) -> Result<()> {
+    let c = args.controller;
+    let gains = matches!(c, ControllerKind::ComputedTorque | ControllerKind::ActuatorPd);
+    let name = c.to_possible_value().map_or(String::new(), |v| v.get_name().to_string());
+    let gain_why = format!("the {name} controller has no such gain");
+    unused(!gains && args.kp.is_some(), "--kp", &gain_why)?;
+    unused(!gains && args.kd.is_some(), "--kd", &gain_why)?;
+    let impedance = c == ControllerKind::Impedance;
+    unused(!impedance && args.stiffness.is_some(), "--stiffness", &gain_why)?;
+    unused(!impedance && args.damping.is_some(), "--damping", &gain_why)?;
+    unused(!impedance && args.mass.is_some(), "--mass", &gain_why)?;
+    unused(args.integrator != IntegratorKind::Rk4 && args.step.is_some(), "--step", "it sets the RK4 step")?;
+    unused(
+        args.integrator != IntegratorKind::Dopri5 && args.rtol.is_some(),
+        "--rtol",
+        "it sets the Dopri5 tolerance",
+    )?;
+    unused(
+        args.hold_offset.is_some() && args.builtin != Some(Builtin::Hold),
+        "--hold-offset",
+        "it offsets the `--builtin hold` trajectory",
+    )
+}
+
 /// Runs the subcommand.
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let model = args.io.model()?;
+    check_options(args)?;
+    let model = args.model.load()?;
     let home = model.home_pose();
     let rate = positive("--rate", args.rate)?;
     let period = 1.0 / rate;
     non_negative("--payload-mismatch", args.payload_mismatch)?;
+    // The reference is sampled and checked as the run goes (no pre-pass over the trajectory): an
+    // unreachable reference stops the run at its time.
     let trajectory: Box<dyn Trajectory> = match &args.trajectory {
         Some(path) => Box::new(read_trajectory(path)?),
-        None => builtin_trajectory(&model, args.builtin, args.hold_offset)?,
+        None => builtin_trajectory(&model, args.builtin.unwrap_or(Builtin::Tour), args.hold_offset.unwrap_or(0.0))?,
     };
-    check_reachable(&model, trajectory.as_ref(), period).map_err(|e| anyhow!("{e}"))?;
 
     // The plant may carry an unmodelled payload; the controller keeps `model`.
     let plant = model.with_platform_scaled(1.0 + args.payload_mismatch)?;
@@ -203,9 +241,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }),
         ControllerKind::Impedance => Box::new(Impedance {
             model: model.clone(),
-            mass: per_axis(positive("--mass", args.mass)?),
-            damping: per_axis(non_negative("--damping", args.damping)?),
-            stiffness: per_axis(non_negative("--stiffness", args.stiffness)?),
+            mass: per_axis(positive("--mass", args.mass.unwrap_or(2.0))?),
+            damping: per_axis(non_negative("--damping", args.damping.unwrap_or(110.0))?),
+            stiffness: per_axis(non_negative("--stiffness", args.stiffness.unwrap_or(1500.0))?),
         }),
         ControllerKind::Feedforward => Box::new(Feedforward { model: model.clone() }),
     };
@@ -213,8 +251,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         Some(h) => Some(Wall {
             point: Vector3::new(0.0, 0.0, home[2] + h),
             normal: Vector3::new(0.0, 0.0, -1.0),
-            stiffness: non_negative("--wall-stiffness", args.wall_stiffness)?,
-            damping: non_negative("--wall-damping", args.wall_damping)?,
+            stiffness: non_negative("--wall-stiffness", args.wall_stiffness.unwrap_or(2.0e4))?,
+            damping: non_negative("--wall-damping", args.wall_damping.unwrap_or(20.0))?,
         }),
         None => None,
     };
@@ -231,7 +269,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             Integrator::Rk4 { step }
         }
         IntegratorKind::Dopri5 => {
-            Integrator::Dopri5(Tolerances { relative: positive("--rtol", args.rtol)?, absolute: 1e-12 })
+            Integrator::Dopri5(Tolerances { relative: positive("--rtol", args.rtol.unwrap_or(1e-8))?, absolute: 1e-12 })
         }
     };
     let duration = positive("--duration", args.duration.unwrap_or(trajectory.duration()))?;
@@ -246,7 +284,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
 
     let dir = results_dir(&args.output_dir)?;
     let name = controller.name();
-    let (outcome, wall_time) = run_simulation(
+    catch_interrupts();
+    let records = dir.join("simulation.csv");
+    let run = run_simulation(
         name,
         &plant,
         trajectory.as_ref(),
@@ -255,10 +295,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         initial,
         &config,
         args.quiet,
-    );
-    write_records(&dir.join("simulation.csv"), &outcome)?;
-    if !outcome.records.is_empty() {
-        plot_runs(&dir, &[(name, &outcome)], &plant)?;
+        &records,
+    )?;
+    if !run.outcome.records.is_empty() {
+        plot_runs(&dir, &[(name, &run.outcome)], &plant)?;
     }
     let mut text = format!(
         "pardyn simulate: {name}, {:.3} s at {rate:.0} Hz, {}; payload mismatch {:+.0} %\n",
@@ -269,15 +309,23 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         },
         args.payload_mismatch * 100.0
     );
-    text += &summary_of(name, &outcome, &metrics(&outcome, period), wall_time);
-    if let (Some(last), Some(_)) = (outcome.records.last(), &wall) {
+    if duration > trajectory.duration() {
+        text += &format!(
+            "  the trajectory ends at {:.3} s; from there the reference holds its final pose at rest\n",
+            trajectory.duration()
+        );
+    }
+    text += &summary_of(name, &run);
+    if let (Some(last), Some(_)) = (run.outcome.records.last(), &wall) {
         text += &format!("  final contact force {:.4} N along -z_B\n", -last.wrench[2]);
     }
     text += &format!("results in {}\n", dir.display());
     write_text(&dir.join("summary.txt"), &text)?;
     print!("{text}");
-    if let Some(stop) = &outcome.stop {
-        bail!("{stop} (the records up to that point are in {})", dir.join("simulation.csv").display());
+    match &run.outcome.stop {
+        Some(Stop::Interrupted { .. }) => return Err(Interrupted(dir.display().to_string()).into()),
+        Some(stop) => bail!("{stop} (the records up to that point are in {})", records.display()),
+        None => {}
     }
     Ok(())
 }

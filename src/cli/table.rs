@@ -1,18 +1,33 @@
-//! CSV in and out for the row-wise subcommands.
+//! CSV in and out for the row-wise subcommands, streamed.
 //!
 //! Columns are found by name. Input columns that a command does not overwrite are copied through
 //! unchanged (so a `t` column survives); the command's own columns are appended. Numbers are
 //! written in the shortest form that reads back to the same `f64`. Every numeric input is checked:
 //! a missing column, an empty or non-numeric field, or NaN/infinity is an error naming the line and
-//! the column. Results are written only once every row has succeeded, so a failed run leaves no
-//! partial output.
+//! the column.
+//!
+//! The input is streamed in blocks of whole records; the records of a batch of blocks are parsed,
+//! computed and formatted in parallel, written in their input order while the next batch is read.
+//! Memory is bounded by the batch ([`BLOCK_BYTES`] × [`BATCH_BLOCKS`] of input, about as much
+//! output), whatever the length of the input.
+//!
+//! Line numbers are those of the file as an editor shows them: every line feed counts (CRLF is one
+//! line ending), blank and whitespace-only lines are skipped but counted.
+//!
+//! The records are split here rather than by the `csv` crate's reader, which is serial (one core
+//! parses every field) and whose line numbers drift after CRLF endings and blank lines. The split
+//! honours RFC 4180 quotes (a quoted field may hold commas and line breaks); a record that holds a
+//! quote is then parsed by the `csv` crate itself.
 
+use std::collections::HashMap;
 use std::io::{Read, Write};
+use std::ops::Range;
 
-use anyhow::{Context, Result, anyhow, bail};
-use csv::{ReaderBuilder, StringRecord, WriterBuilder};
+use anyhow::{Result, anyhow, bail};
+use clap::ValueEnum;
+use rayon::prelude::*;
 
-use pardyn::number::shortest;
+use pardyn::number::write_shortest;
 
 /// The six pose columns.
 pub const POSE: [&str; 6] = ["x", "y", "z", "psi", "theta", "phi"];
@@ -23,9 +38,39 @@ pub const ACCEL: [&str; 6] = ["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"];
 /// The optional external wrench on the platform (force, moment; in {B}, at P).
 pub const WRENCH: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
 
+/// Input bytes per parallel task (a block ends at a record end; a longer record makes its block
+/// longer).
+pub const BLOCK_BYTES: usize = 1 << 17;
+/// Blocks computed in parallel while the next batch is read.
+pub const BATCH_BLOCKS: usize = 16;
+
 /// `prefix1..prefix6`.
 pub fn numbered(prefix: &str) -> Vec<String> {
     (1..=6).map(|i| format!("{prefix}{i}")).collect()
+}
+
+/// What a row command does with a row it cannot compute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum OnError {
+    /// Stop at the first bad row: a file output is left as it was; on standard output the rows
+    /// before it have been written.
+    #[default]
+    Stop,
+    /// Write every good row, report each bad one on standard error (line, column or leg, reason)
+    /// with a count at the end, and exit with status 3 if any row was skipped.
+    Skip,
+}
+
+/// Rows a `--on-error skip` run could not compute (the run wrote all the others).
+#[derive(Debug, thiserror::Error)]
+#[error("{skipped} of {rows} rows skipped (each is reported above); the {written} others were written")]
+pub struct SkippedRows {
+    /// Rows skipped.
+    pub skipped: u64,
+    /// Data rows in the input.
+    pub rows: u64,
+    /// Rows written.
+    pub written: u64,
 }
 
 /// Which columns a command reads.
@@ -55,110 +100,567 @@ impl Row<'_> {
     }
 }
 
-pub fn parse_field(text: &str, line: u64, column: &str) -> Result<f64> {
-    let t = text.trim();
+/// The text of a field in a message: at most 40 characters.
+fn quote_text(t: &[u8]) -> String {
+    let s = String::from_utf8_lossy(t);
+    if s.chars().count() > 40 { format!("{}…", s.chars().take(40).collect::<String>()) } else { s.into_owned() }
+}
+
+/// Parses one numeric field; errors name the line and the column.
+fn parse_bytes(text: &[u8], line: u64, column: &str) -> Result<f64> {
+    let t = text.trim_ascii();
     if t.is_empty() {
         bail!("line {line}, column `{column}`: empty value");
     }
-    let v: f64 = t.parse().map_err(|_| anyhow!("line {line}, column `{column}`: `{t}` is not a number"))?;
+    let v: f64 =
+        fast_float2::parse(t).map_err(|_| anyhow!("line {line}, column `{column}`: `{}` is not a number", quote_text(t)))?;
     if !v.is_finite() {
-        bail!("line {line}, column `{column}`: `{t}` is not a finite number");
+        bail!("line {line}, column `{column}`: `{}` is not a finite number", quote_text(t));
     }
     Ok(v)
 }
 
-/// Reads all rows from `input`, computes each with `compute`, and writes the table to `output`.
-/// `compute` returns the output values of a row, in the order of `layout.outputs`.
-pub fn process(
-    input: impl Read,
-    output: impl Write,
-    layout: &Layout,
-    mut compute: impl FnMut(&Row) -> Result<Vec<f64>>,
-) -> Result<()> {
-    let mut reader = ReaderBuilder::new().has_headers(true).from_reader(input);
-    let headers = reader.headers().context("cannot read the CSV header")?.clone();
-    let names: Vec<&str> = headers.iter().map(str::trim).collect();
-    for (k, name) in names.iter().enumerate() {
-        if names[..k].contains(name) {
-            bail!("the CSV header names column `{name}` twice");
+/// The end (one past the line feed) of the last complete record of `buf`, which starts at a
+/// record start; `None` if `buf` holds no line feed outside quotes.
+fn last_record_end(buf: &[u8]) -> Option<usize> {
+    if memchr::memchr(b'"', buf).is_none() {
+        return memchr::memrchr(b'\n', buf).map(|k| k + 1);
+    }
+    let (mut quoted, mut end) = (false, None);
+    for k in memchr::memchr2_iter(b'"', b'\n', buf) {
+        match buf[k] {
+            b'"' => quoted = !quoted,
+            _ if !quoted => end = Some(k + 1),
+            _ => {}
         }
     }
-    let find = |c: &str| names.iter().position(|n| *n == c);
-    let missing: Vec<&str> = layout.required.iter().copied().filter(|c| find(c).is_none()).collect();
-    if !missing.is_empty() {
-        bail!(
-            "missing column(s) {} (found: {})",
-            missing.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "),
-            names.join(", ")
-        );
-    }
-    let required: Vec<usize> = layout.required.iter().map(|c| find(c).expect("checked above")).collect();
-    let mut optional: Vec<Option<Vec<usize>>> = Vec::new();
-    for group in &layout.optional {
-        let found: Vec<Option<usize>> = group.iter().map(|c| find(c)).collect();
-        if found.iter().all(Option::is_some) {
-            optional.push(Some(found.into_iter().flatten().collect()));
-        } else if found.iter().any(Option::is_some) {
-            let absent: Vec<&str> =
-                group.iter().zip(&found).filter(|(_, f)| f.is_none()).map(|(c, _)| *c).collect();
-            bail!(
-                "the optional columns {} go together, but {} missing",
-                group.join(", "),
-                absent.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ") + " are"
-            );
-        } else {
-            optional.push(None);
-        }
-    }
-    // Input columns copied through: all but those the command writes.
-    let kept: Vec<usize> =
-        (0..names.len()).filter(|&k| !layout.outputs.iter().any(|o| o == names[k])).collect();
+    end
+}
 
-    let mut out_rows: Vec<(StringRecord, Vec<f64>)> = Vec::new();
-    let mut record = StringRecord::new();
-    let mut required_values = vec![0.0; required.len()];
+/// Calls `f(line, record, end)` for each record of `buf` (which starts at a record start on line
+/// `first_line`): the record without its line ending, `end` one past its line feed. Stops when `f`
+/// returns false. Returns the line after the last record seen.
+fn for_each_record(buf: &[u8], first_line: u64, mut f: impl FnMut(u64, &[u8], usize) -> bool) -> u64 {
+    let strip = |r: &'_ [u8]| -> usize { if r.last() == Some(&b'\r') { r.len() - 1 } else { r.len() } };
+    let mut line = first_line;
+    let mut start = 0;
+    if memchr::memchr(b'"', buf).is_none() {
+        for k in memchr::memchr_iter(b'\n', buf) {
+            let r = &buf[start..k];
+            if !f(line, &r[..strip(r)], k + 1) {
+                return line;
+            }
+            line += 1;
+            start = k + 1;
+        }
+    } else {
+        let (mut quoted, mut breaks) = (false, 0);
+        for k in memchr::memchr2_iter(b'"', b'\n', buf) {
+            match buf[k] {
+                b'"' => quoted = !quoted,
+                _ if quoted => breaks += 1,
+                _ => {
+                    let r = &buf[start..k];
+                    if !f(line, &r[..strip(r)], k + 1) {
+                        return line;
+                    }
+                    line += 1 + breaks;
+                    breaks = 0;
+                    start = k + 1;
+                }
+            }
+        }
+    }
+    if start < buf.len() {
+        f(line, &buf[start..], buf.len());
+        line += 1;
+    }
+    line
+}
+
+/// The fields of a record: ranges into `source` (the record itself, or its parsed form when it
+/// holds quotes, then `quoted` is set).
+struct Fields {
+    parsed: csv::ByteRecord,
+    ranges: Vec<Range<usize>>,
+    quoted: bool,
+}
+
+impl Fields {
+    fn new() -> Fields {
+        Fields { parsed: csv::ByteRecord::new(), ranges: Vec::new(), quoted: false }
+    }
+
+    /// Splits `record`; an error for a malformed quoted record.
+    fn split(&mut self, record: &[u8]) -> Result<()> {
+        self.ranges.clear();
+        self.quoted = memchr::memchr(b'"', record).is_some();
+        if !self.quoted {
+            let mut start = 0;
+            for k in memchr::memchr_iter(b',', record) {
+                self.ranges.push(start..k);
+                start = k + 1;
+            }
+            self.ranges.push(start..record.len());
+            return Ok(());
+        }
+        let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(record);
+        if !reader.read_byte_record(&mut self.parsed).map_err(|e| anyhow!("malformed CSV: {e}"))? {
+            self.parsed.clear();
+        }
+        self.ranges.extend((0..self.parsed.len()).map(|i| self.parsed.range(i).expect("in range")));
+        Ok(())
+    }
+
+    fn len(&self) -> usize {
+        self.ranges.len()
+    }
+
+    fn get<'a>(&'a self, record: &'a [u8], k: usize) -> &'a [u8] {
+        let source = if self.quoted { self.parsed.as_slice() } else { record };
+        &source[self.ranges[k].clone()]
+    }
+}
+
+/// Writes a field as CSV, quoted when it must be.
+fn write_field(out: &mut Vec<u8>, field: &[u8]) {
+    if !field.iter().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) {
+        out.extend_from_slice(field);
+    } else {
+        out.push(b'"');
+        for &b in field {
+            if b == b'"' {
+                out.push(b'"');
+            }
+            out.push(b);
+        }
+        out.push(b'"');
+    }
+}
+
+/// A bad row: what is wrong, beginning with its line.
+struct BadRow {
+    message: String,
+}
+
+/// What one block gave.
+struct BlockOut {
+    bytes: Vec<u8>,
+    rows: u64,
+    bad: Vec<BadRow>,
+}
+
+/// The columns a run reads and keeps, from the header.
+struct Columns<'l> {
+    names: Vec<String>,
+    required: Vec<usize>,
+    optional: Vec<Option<Vec<usize>>>,
+    kept: Vec<usize>,
+    /// `Some(m)` when the kept columns are the first m.
+    kept_prefix: Option<usize>,
+    layout: &'l Layout<'l>,
+}
+
+impl<'l> Columns<'l> {
+    fn new(header: &[u8], header_line: u64, layout: &'l Layout<'l>) -> Result<Columns<'l>> {
+        let mut fields = Fields::new();
+        fields.split(header).map_err(|e| anyhow!("line {header_line} (the header): {e}"))?;
+        let names: Vec<String> = (0..fields.len())
+            .map(|k| String::from_utf8_lossy(fields.get(header, k)).trim().to_string())
+            .collect();
+        let mut index: HashMap<&str, usize> = HashMap::with_capacity(names.len());
+        for (k, name) in names.iter().enumerate() {
+            if index.insert(name.as_str(), k).is_some() {
+                bail!("line {header_line} (the header) names column `{name}` twice");
+            }
+        }
+        let find = |c: &str| index.get(c).copied();
+        let missing: Vec<&str> = layout.required.iter().copied().filter(|c| find(c).is_none()).collect();
+        if !missing.is_empty() {
+            let shown: Vec<&str> = names.iter().map(String::as_str).take(20).collect();
+            bail!(
+                "missing column(s) {} (the header on line {header_line} has {}{})",
+                missing.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "),
+                shown.join(", "),
+                if names.len() > shown.len() { format!(", … {} columns in all", names.len()) } else { String::new() }
+            );
+        }
+        let required: Vec<usize> = layout.required.iter().map(|c| find(c).expect("checked above")).collect();
+        let mut optional = Vec::new();
+        for group in &layout.optional {
+            let found: Vec<Option<usize>> = group.iter().map(|c| find(c)).collect();
+            if found.iter().all(Option::is_some) {
+                optional.push(Some(found.into_iter().flatten().collect()));
+            } else if found.iter().any(Option::is_some) {
+                let absent: Vec<String> =
+                    group.iter().zip(&found).filter(|(_, f)| f.is_none()).map(|(c, _)| format!("`{c}`")).collect();
+                bail!("the optional columns {} go together, but {} missing", group.join(", "), absent.join(", ") + " are");
+            } else {
+                optional.push(None);
+            }
+        }
+        let outputs: std::collections::HashSet<&str> = layout.outputs.iter().map(String::as_str).collect();
+        let kept: Vec<usize> = (0..names.len()).filter(|&k| !outputs.contains(names[k].as_str())).collect();
+        let kept_prefix = kept.iter().enumerate().all(|(i, &k)| i == k).then_some(kept.len());
+        Ok(Columns { names, required, optional, kept, kept_prefix, layout })
+    }
+
+    fn header(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        let mut first = true;
+        for name in self.kept.iter().map(|&k| self.names[k].as_str()).chain(self.layout.outputs.iter().map(String::as_str)) {
+            if !first {
+                out.push(b',');
+            }
+            first = false;
+            write_field(&mut out, name.as_bytes());
+        }
+        out.push(b'\n');
+        out
+    }
+}
+
+/// Splits and parses records into the numbers a layout asks for.
+struct RowParser {
+    fields: Fields,
+    required: Vec<f64>,
+    optional: Vec<Option<Vec<f64>>>,
+}
+
+impl RowParser {
+    fn new(columns: &Columns) -> RowParser {
+        RowParser {
+            fields: Fields::new(),
+            required: vec![0.0; columns.required.len()],
+            optional: columns.optional.iter().map(|g| g.as_ref().map(|g| vec![0.0; g.len()])).collect(),
+        }
+    }
+
+    /// The numbers of `record` (on `line`); errors name the line and the column.
+    fn parse(&mut self, columns: &Columns, record: &[u8], line: u64) -> Result<Row<'_>> {
+        let fields = &mut self.fields;
+        fields.split(record).map_err(|e| anyhow!("line {line}: {e}"))?;
+        if fields.len() != columns.names.len() {
+            bail!("line {line}: {} fields, but the header has {} columns", fields.len(), columns.names.len());
+        }
+        for (slot, &k) in self.required.iter_mut().zip(&columns.required) {
+            *slot = parse_bytes(fields.get(record, k), line, &columns.names[k])?;
+        }
+        for (slots, group) in self.optional.iter_mut().zip(&columns.optional) {
+            if let (Some(slots), Some(group)) = (slots, group) {
+                for (slot, &k) in slots.iter_mut().zip(group) {
+                    *slot = parse_bytes(fields.get(record, k), line, &columns.names[k])?;
+                }
+            }
+        }
+        Ok(Row { required: &self.required, optional: &self.optional })
+    }
+}
+
+/// Computes one block: every record, in order, into CSV bytes. With `Stop`, the block ends at its
+/// first bad row.
+fn compute_block<S>(
+    block: &Block,
+    columns: &Columns,
+    on_error: OnError,
+    scratch: &mut S,
+    compute: &(impl Fn(&mut S, &Row, &mut [f64]) -> Result<()> + Sync),
+) -> BlockOut {
+    let mut out = BlockOut { bytes: Vec::with_capacity(block.bytes.len() * 2), rows: 0, bad: Vec::new() };
+    let mut parser = RowParser::new(columns);
+    let mut values = vec![0.0; columns.layout.outputs.len()];
+    for_each_record(&block.bytes, block.line, |line, record, _| {
+        if record.trim_ascii().is_empty() {
+            return true;
+        }
+        out.rows += 1;
+        let result = (|| -> Result<()> {
+            let row = parser.parse(columns, record, line)?;
+            compute(scratch, &row, &mut values).map_err(|e| anyhow!("line {line}: {e:#}"))?;
+            if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                bail!(
+                    "line {line}: column `{}` came out as {v} (an overflow of the inputs of this row); \
+                     refusing to write a non-finite value",
+                    columns.layout.outputs[k]
+                );
+            }
+            Ok(())
+        })();
+        match result {
+            Ok(()) => {
+                let mut first = true;
+                let fields = &parser.fields;
+                match columns.kept_prefix {
+                    // The usual case: the kept columns lead, unquoted: one copy.
+                    Some(m) if !fields.quoted => {
+                        if m > 0 {
+                            out.bytes.extend_from_slice(&record[..fields.ranges[m - 1].end]);
+                            first = false;
+                        }
+                    }
+                    _ => {
+                        for &k in &columns.kept {
+                            if !first {
+                                out.bytes.push(b',');
+                            }
+                            first = false;
+                            write_field(&mut out.bytes, fields.get(record, k));
+                        }
+                    }
+                }
+                for &v in &values {
+                    if !first {
+                        out.bytes.push(b',');
+                    }
+                    first = false;
+                    write_shortest(&mut out.bytes, v);
+                }
+                out.bytes.push(b'\n');
+                true
+            }
+            Err(e) => {
+                out.bad.push(BadRow { message: format!("{e:#}") });
+                on_error == OnError::Skip
+            }
+        }
+    });
+    out
+}
+
+/// Whole records of the input, from line `line`.
+struct Block {
+    line: u64,
+    bytes: Vec<u8>,
+}
+
+/// Reads the input in blocks of whole records.
+struct Blocks<R> {
+    input: R,
+    carry: Vec<u8>,
+    line: u64,
+    eof: bool,
+    read_bytes: u64,
+}
+
+impl<R: Read> Blocks<R> {
+    fn new(input: R) -> Blocks<R> {
+        Blocks { input, carry: Vec::new(), line: 1, eof: false, read_bytes: 0 }
+    }
+
+    /// The next block, `None` at the end of the input.
+    fn next_block(&mut self) -> Result<Option<Block>> {
+        loop {
+            if !self.eof {
+                let have = self.carry.len();
+                self.carry.resize(have + BLOCK_BYTES, 0);
+                let n = loop {
+                    match self.input.read(&mut self.carry[have..]) {
+                        Ok(n) => break n,
+                        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                        Err(e) => return Err(anyhow!("cannot read the input: {e}")),
+                    }
+                };
+                self.carry.truncate(have + n);
+                self.read_bytes += n as u64;
+                self.eof = n == 0;
+            }
+            let end = if self.eof {
+                if self.carry.is_empty() {
+                    return Ok(None);
+                }
+                self.carry.len()
+            } else {
+                // Wait for a fair amount of input before cutting, so blocks are not tiny.
+                if self.carry.len() < BLOCK_BYTES / 2 {
+                    continue;
+                }
+                match last_record_end(&self.carry) {
+                    Some(end) => end,
+                    None => continue,
+                }
+            };
+            let rest = self.carry.split_off(end);
+            let bytes = std::mem::replace(&mut self.carry, rest);
+            let line = self.line;
+            self.line += memchr::memchr_iter(b'\n', &bytes).count() as u64;
+            if bytes.last() != Some(&b'\n') {
+                self.line += 1;
+            }
+            return Ok(Some(Block { line, bytes }));
+        }
+    }
+
+    fn next_batch(&mut self) -> Result<Vec<Block>> {
+        let mut batch = Vec::with_capacity(BATCH_BLOCKS);
+        while batch.len() < BATCH_BLOCKS {
+            match self.next_block()? {
+                Some(b) => batch.push(b),
+                None => break,
+            }
+        }
+        Ok(batch)
+    }
+}
+
+/// How a run went.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct Counts {
+    /// Data rows read.
+    pub rows: u64,
+    /// Rows written.
+    pub written: u64,
+    /// Rows skipped (`--on-error skip`).
+    pub skipped: u64,
+}
+
+/// Streams `input` through `compute` into `output`. Each worker has its own scratch from
+/// `scratch()`; `compute(scratch, row, out)` fills the output values of a row, in the order of
+/// `layout.outputs`. Bad rows stop the run or are reported on `report` and skipped.
+/// `progress(bytes)` is told how much input has been read.
+pub fn process<S>(
+    input: impl Read + Send,
+    output: &mut (impl Write + Send),
+    layout: &Layout,
+    on_error: OnError,
+    report: &mut (dyn FnMut(&str) + Send),
+    progress: &(dyn Fn(u64) + Sync),
+    scratch: impl Fn() -> S + Sync,
+    compute: impl Fn(&mut S, &Row, &mut [f64]) -> Result<()> + Sync,
+) -> Result<Counts> {
+    let mut blocks = Blocks::new(input);
+    let (columns, rest) = read_header(&mut blocks, layout)?;
+    output.write_all(&columns.header())?;
+
+
+    // Three stages overlap: batch k + 1 is read while batch k is computed and batch k − 1 written.
+    let mut counts = Counts::default();
+    let mut batch = vec![rest];
+    let mut computed: Vec<BlockOut> = Vec::new();
     loop {
-        let more = reader.read_record(&mut record).map_err(|e| anyhow!("malformed CSV: {e}"))?;
-        if !more {
+        let finished = batch.is_empty();
+        let (next, (outs, written)) = rayon::join(
+            || if finished { Ok(Vec::new()) } else { blocks.next_batch() },
+            || {
+                rayon::join(
+                    || -> Vec<BlockOut> {
+                        batch
+                            .par_iter()
+                            .map_init(&scratch, |s, block| compute_block(block, &columns, on_error, s, &compute))
+                            .collect()
+                    },
+                    || write_outputs(std::mem::take(&mut computed), output, on_error, &mut counts, report),
+                )
+            },
+        );
+        if let Some(e) = written? {
+            output.flush().ok();
+            return Err(e);
+        }
+        if finished {
             break;
         }
-        let line = record.position().map_or(0, |p| p.line());
-        for (slot, &k) in required_values.iter_mut().zip(&required) {
-            *slot = parse_field(&record[k], line, names[k])?;
+        progress(blocks.read_bytes);
+        computed = outs;
+        batch = next?;
+    }
+    output.flush()?;
+    Ok(counts)
+}
+
+/// The header (the first record that is not blank) and the rest of its block.
+fn read_header<'l, R: Read>(blocks: &mut Blocks<R>, layout: &'l Layout<'l>) -> Result<(Columns<'l>, Block)> {
+    Ok(loop {
+        let Some(mut block) = blocks.next_block()? else {
+            bail!("the input is empty: expected a CSV header naming the columns, then one row per line");
+        };
+        let mut header = None;
+        for_each_record(&block.bytes, block.line, |line, record, end| {
+            if record.trim_ascii().is_empty() {
+                return true;
+            }
+            header = Some((line, record.to_vec(), end));
+            false
+        });
+        if let Some((line, record, end)) = header {
+            let columns = Columns::new(&record, line, layout)?;
+            let next_line = line + 1 + memchr::memchr_iter(b'\n', &record).count() as u64;
+            break (columns, Block { line: next_line, bytes: block.bytes.split_off(end) });
         }
-        let mut optional_values = Vec::with_capacity(optional.len());
-        for group in &optional {
-            optional_values.push(match group {
-                Some(cols) => Some(
-                    cols.iter()
-                        .map(|&k| parse_field(&record[k], line, names[k]))
-                        .collect::<Result<Vec<f64>>>()?,
-                ),
-                None => None,
-            });
+    })
+}
+
+/// Reads a whole table serially: `each(line, row)` for every data row (for small inputs such as
+/// a trajectory file; the row commands stream with [`process`]).
+pub fn read_table(input: impl Read, layout: &Layout, mut each: impl FnMut(u64, &Row) -> Result<()>) -> Result<()> {
+    let mut blocks = Blocks::new(input);
+    let (columns, rest) = read_header(&mut blocks, layout)?;
+    let mut parser = RowParser::new(&columns);
+    let mut block = Some(rest);
+    while let Some(b) = block {
+        let mut result = Ok(());
+        for_each_record(&b.bytes, b.line, |line, record, _| {
+            if record.trim_ascii().is_empty() {
+                return true;
+            }
+            result = parser.parse(&columns, record, line).and_then(|row| each(line, &row));
+            result.is_ok()
+        });
+        result?;
+        block = blocks.next_block()?;
+    }
+    Ok(())
+}
+
+/// Writes computed blocks in order; with `Stop`, returns the first bad row's error after
+/// writing the rows before it.
+fn write_outputs(
+    outs: Vec<BlockOut>,
+    output: &mut (impl Write + Send),
+    on_error: OnError,
+    counts: &mut Counts,
+    report: &mut (dyn FnMut(&str) + Send),
+) -> Result<Option<anyhow::Error>> {
+    for out in outs {
+        output.write_all(&out.bytes)?;
+        counts.rows += out.rows;
+        counts.written += out.rows - out.bad.len() as u64;
+        for bad in &out.bad {
+            if on_error == OnError::Stop {
+                return Ok(Some(anyhow!("{}", bad.message)));
+            }
+            counts.skipped += 1;
+            report(&bad.message);
         }
-        let row = Row { required: &required_values, optional: &optional_values };
-        let values = compute(&row).with_context(|| format!("line {line}"))?;
-        if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            bail!(
-                "line {line}: column `{}` came out as {v}; refusing to write a non-finite value",
-                layout.outputs[k]
-            );
-        }
-        out_rows.push((kept.iter().map(|&k| &record[k]).collect(), values));
+    }
+    Ok(None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lines(text: &[u8]) -> Vec<(u64, String)> {
+        let mut out = vec![];
+        for_each_record(text, 1, |l, r, _| {
+            out.push((l, String::from_utf8_lossy(r).into_owned()));
+            true
+        });
+        out
     }
 
-    let mut writer = WriterBuilder::new().from_writer(output);
-    let mut header: Vec<&str> = kept.iter().map(|&k| &headers[k]).collect();
-    header.extend(layout.outputs.iter().map(String::as_str));
-    writer.write_record(&header)?;
-    let mut fields: Vec<String> = Vec::new();
-    for (passthrough, values) in &out_rows {
-        fields.clear();
-        fields.extend(passthrough.iter().map(str::to_owned));
-        fields.extend(values.iter().map(|&v| shortest(v)));
-        writer.write_record(&fields)?;
+    #[test]
+    fn records_keep_the_editor_line_numbers() {
+        assert_eq!(lines(b"a\r\n\r\nb\r\n"), vec![(1, "a".into()), (2, "".into()), (3, "b".into())]);
+        assert_eq!(lines(b"a\n\"x\ny\",1\nc"), vec![(1, "a".into()), (2, "\"x\ny\",1".into()), (4, "c".into())]);
+        assert_eq!(last_record_end(b"a\n\"x\ny"), Some(2));
+        assert_eq!(last_record_end(b"a\nb"), Some(2));
+        assert_eq!(last_record_end(b"ab"), None);
     }
-    writer.flush()?;
-    Ok(())
+
+    #[test]
+    fn quoted_fields_are_written_back_quoted() {
+        let mut out = vec![];
+        write_field(&mut out, b"a,\"b\"");
+        assert_eq!(out, b"\"a,\"\"b\"\"\"");
+    }
 }

@@ -9,7 +9,7 @@ use clap::Args;
 use pardyn::number::shortest;
 use pardyn::trajectory::check_reachable;
 
-use super::Io;
+use super::OutputArg;
 use super::simulate::{Builtin, builtin_trajectory};
 use super::table::{ACCEL, POSE, RATE};
 
@@ -17,7 +17,7 @@ use super::table::{ACCEL, POSE, RATE};
 #[derive(Debug, Args)]
 pub struct TrajectoryArgs {
     #[command(flatten)]
-    io: Io,
+    io: OutputArg,
     /// Which trajectory.
     #[arg(long, value_enum, default_value = "tour")]
     builtin: Builtin,
@@ -37,15 +37,20 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
     let model = args.io.model()?;
     let trajectory = builtin_trajectory(&model, args.builtin, args.hold_offset)?;
     check_reachable(&model, trajectory.as_ref(), 1.0 / args.rate).map_err(|e| anyhow!("{e}"))?;
-    let mut out = csv::Writer::from_writer(args.io.writer()?);
+    args.io.write(|sink| write_trajectory(sink, trajectory.as_ref(), args.rate))
+}
+
+/// The samples of `trajectory` every 1/`rate` s, as CSV.
+fn write_trajectory(sink: &mut impl Write, trajectory: &dyn pardyn::trajectory::Trajectory, rate: f64) -> Result<()> {
+    let mut out = csv::Writer::from_writer(sink);
     let mut header = vec!["t".to_string()];
     for names in [&POSE, &RATE, &ACCEL] {
         header.extend(names.iter().map(|s| s.to_string()));
     }
     out.write_record(&header)?;
-    let n = (trajectory.duration() * args.rate).round() as usize;
+    let n = (trajectory.duration() * rate).round() as usize;
     for k in 0..=n {
-        let t = k as f64 / args.rate;
+        let t = k as f64 / rate;
         let s = trajectory.sample(t);
         let mut row = vec![shortest(t)];
         for v in [&s.x, &s.x_dot, &s.x_ddot] {
@@ -54,6 +59,5 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
         out.write_record(&row)?;
     }
     out.flush()?;
-    out.into_inner().map_err(|e| anyhow!("{e}"))?.flush()?;
     Ok(())
 }

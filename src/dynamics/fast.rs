@@ -27,7 +27,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 use super::INERTIA_SINGULARITY_PIVOT_RATIO;
 use crate::error::{Error, Result};
 use crate::kinematics::{PoseKinematics, check_inputs};
-use crate::legs::{BodyForce, Leg};
+use crate::legs::{BodyForce, Leg, LegMotion};
 use crate::linalg::{cholesky_solve, skew};
 use crate::model::Model;
 use crate::scalar::Real;
@@ -45,8 +45,8 @@ pub(crate) fn stack<S: Real>(a: &Vector3<S>, b: &Vector3<S>) -> Vector6<S> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
-/// Each leg's body loads at twist u and twist rate u̇ under gravity g: `sink(leg, group, load)`
-/// for every leg and body group.
+/// Each leg's body loads at twist u and twist rate u̇ under gravity g: `sink(leg, group, load,
+/// motion)` for every leg and body group, with the leg's motion (q̇_i, q̈_i, …).
 #[inline(always)]
 pub(crate) fn leg_loads<S: Real, L: Leg>(
     legs: &[L; 6],
@@ -54,7 +54,7 @@ pub(crate) fn leg_loads<S: Real, L: Leg>(
     u: &Vector6<S>,
     u_dot: &Vector6<S>,
     g: &Vector3<S>,
-    mut sink: impl FnMut(usize, usize, &BodyForce<S>),
+    mut sink: impl FnMut(usize, usize, &BodyForce<S>, &LegMotion<S>),
 ) {
     let (v, w) = (head(u), tail(u));
     let (v_dot, w_dot) = (head(u_dot), tail(u_dot));
@@ -66,7 +66,7 @@ pub(crate) fn leg_loads<S: Real, L: Leg>(
         let lp = &pk.legs[i];
         let m = leg.motion(lp, &s_dot, &s_ddot);
         for (k, load) in leg.forces(lp, &m, &s_ddot, g).iter().enumerate().take(L::GROUPS.len()) {
-            sink(i, k, load);
+            sink(i, k, load, &m);
         }
     }
 }
@@ -80,12 +80,16 @@ fn projected_forces<S: Real, L: Leg>(
     pk: &PoseKinematics<S>,
     u: &Vector6<S>,
     u_dot: &Vector6<S>,
+    mut on_motion: impl FnMut(usize, &LegMotion<S>),
 ) -> (Vector6<S>, Vector6<S>) {
     let g = model.gravity().map(S::constant);
     let mut f_b = model.platform().forces(&pk.b_r_p, &tail(u), &head(u_dot), &tail(u_dot), &g);
     let mut f_joint = [Vector3::zeros(); 6];
     let mut tau_direct = Vector6::zeros();
-    leg_loads(legs, pk, u, u_dot, &g, |i, _, load| {
+    leg_loads(legs, pk, u, u_dot, &g, |i, k, load, m| {
+        if k == 0 {
+            on_motion(i, m);
+        }
         f_joint[i] += load.f;
         tau_direct[i] += load.tau;
     });
@@ -138,12 +142,58 @@ pub fn inverse_dynamics_of<S: Real, L: Leg>(
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<Vector6<S>> {
+    inverse_dynamics_core(model, legs, x, x_dot, x_ddot, wrench, |_, _, _| {})
+}
+
+/// The actuators' motion at a state: q, q̇, q̈ (m, m/s, m/s²; rad, rad/s, rad/s² for 6-RUS).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActuatorMotion<S: Real> {
+    /// Actuator coordinates q_i.
+    pub q: Vector6<S>,
+    /// Their rates q̇_i.
+    pub q_dot: Vector6<S>,
+    /// Their accelerations q̈_i.
+    pub q_ddot: Vector6<S>,
+}
+
+/// [`inverse_dynamics_fast`] that also gives the actuators' motion, which the fast path computes
+/// on its way (each leg's q̇_i and q̈_i from its motion, eq. 21): the row commands' call.
+pub fn inverse_dynamics_with_motion<S: Real>(
+    model: &Model,
+    x: &Vector6<S>,
+    x_dot: &Vector6<S>,
+    x_ddot: &Vector6<S>,
+    wrench: Option<&Vector6<S>>,
+) -> Result<(Vector6<S>, ActuatorMotion<S>)> {
+    let mut motion = ActuatorMotion { q: Vector6::zeros(), q_dot: Vector6::zeros(), q_ddot: Vector6::zeros() };
+    let tau = with_legs!(&model.mechanism().legs, legs => inverse_dynamics_core(
+        model, legs, x, x_dot, x_ddot, wrench,
+        |i, pk: &PoseKinematics<S>, m: &LegMotion<S>| {
+            motion.q[i] = pk.l[i];
+            motion.q_dot[i] = m.q_dot;
+            motion.q_ddot[i] = m.q_ddot;
+        }
+    ))?;
+    Ok((tau, motion))
+}
+
+/// The fast inverse dynamics, telling `on_motion(leg, pose, motion)` each leg's motion.
+#[inline(always)]
+fn inverse_dynamics_core<S: Real, L: Leg>(
+    model: &Model,
+    legs: &[L; 6],
+    x: &Vector6<S>,
+    x_dot: &Vector6<S>,
+    x_ddot: &Vector6<S>,
+    wrench: Option<&Vector6<S>>,
+    mut on_motion: impl FnMut(usize, &PoseKinematics<S>, &LegMotion<S>),
+) -> Result<Vector6<S>> {
     check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
     let m = model.mechanism();
     let pk = PoseKinematics::of_legs(legs, 1.0 / m.characteristic_length, x, true)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     let u_dot = twist_rate(&pk, &bias, x_ddot);
-    let (mut f_b, tau_direct) = projected_forces(model, legs, &pk, &u, &u_dot);
+    let (mut f_b, tau_direct) = projected_forces(model, legs, &pk, &u, &u_dot, |i, lm| on_motion(i, &pk, lm));
     if let Some(w) = wrench {
         f_b -= w;
     }
@@ -211,7 +261,7 @@ pub fn forward_dynamics_of<S: Real, L: Leg>(
     let pk = PoseKinematics::of_legs(legs, 1.0 / model.mechanism().characteristic_length, x, true)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     // b: the projected forces at u̇ = 0 (velocity products and gravity).
-    let (f0, tau0) = projected_forces(model, legs, &pk, &u, &Vector6::zeros());
+    let (f0, tau0) = projected_forces(model, legs, &pk, &u, &Vector6::zeros(), |_, _| {});
     let mut rhs = pk.j_c.tr_mul(&(tau - tau0)) - f0;
     if let Some(w) = wrench {
         rhs += w;

@@ -133,7 +133,7 @@ fn breakdown<'w, S: Real, L: Leg>(
     );
     let mut group_f = [Vector6::zeros(); 3];
     let mut group_direct = [Vector6::zeros(); 3];
-    fast::leg_loads(legs, pk, &u, &u_dot, &zero3, |i, k, load| {
+    fast::leg_loads(legs, pk, &u, &u_dot, &zero3, |i, k, load, _| {
         group_f[k] += fast::stack(&load.f, &pk.b_p_i[i].cross(&load.f));
         group_direct[k][i] += load.tau;
     });
@@ -141,7 +141,7 @@ fn breakdown<'w, S: Real, L: Leg>(
     let zero6 = Vector6::zeros();
     let mut grav_f = p.forces(&pk.b_r_p, &zero3, &zero3, &zero3, &g);
     let mut grav_direct = Vector6::zeros();
-    fast::leg_loads(legs, pk, &zero6, &zero6, &g, |i, _, load| {
+    fast::leg_loads(legs, pk, &zero6, &zero6, &g, |i, _, load, _| {
         grav_f += fast::stack(&load.f, &pk.b_p_i[i].cross(&load.f));
         grav_direct[i] += load.tau;
     });

@@ -46,7 +46,13 @@ pub fn forward_kinematics_from<M: AsRef<Mechanism> + ?Sized>(
     let mechanism = model.as_ref();
     if let Some(i) = (0..6).find(|&i| !in_stroke(l[i], mechanism.stroke(i))) {
         let [min, max] = mechanism.stroke(i);
-        return Err(Error::OutsideStroke { leg: i + 1, length: l[i], min, max });
+        return Err(Error::OutsideStroke {
+            leg: i + 1,
+            angular: mechanism.kind() == crate::LegKind::Rus,
+            length: l[i],
+            min,
+            max,
+        });
     }
     let mut x = *guess;
     let mut pk = PoseKinematics::new_ignoring_stroke(mechanism, &x)?;

@@ -18,7 +18,7 @@ use nalgebra::{Matrix3, Matrix6, RowVector6, Vector3, Vector6};
 
 use crate::error::{Error, Result};
 pub use crate::legs::LEG_SINGULARITY_MEASURE as LEG_SINGULARITY_ELEVATION;
-use crate::legs::{Leg, LegPose, Mechanism};
+use crate::legs::{Leg, LegKind, LegPose, Mechanism};
 use crate::linalg::Lu;
 use crate::scalar::Real;
 use crate::with_legs;
@@ -329,7 +329,7 @@ pub(crate) fn check_stroke_of<S: Real, L: Leg>(legs: &[L; 6], q: &Vector6<S>) ->
         let value = q[i].value();
         let [min, max] = leg.stroke();
         if !in_stroke(value, [min, max]) {
-            return Err(Error::OutsideStroke { leg: i + 1, length: value, min, max });
+            return Err(Error::OutsideStroke { leg: i + 1, angular: L::KIND == LegKind::Rus, length: value, min, max });
         }
     }
     Ok(())

@@ -84,6 +84,9 @@ impl Leg for UpsLeg {
         let u = self.base.map(S::constant);
         let a = b_s_i - u;
         let q = a.dot(&a).sqrt();
+        if !q.value().is_finite() {
+            return Err(Error::Overflow { leg, quantity: "the leg length", value: q.value() });
+        }
         let measure = q.value() / self.stroke[1];
         if !(measure >= LEG_SINGULARITY_MEASURE) {
             return Err(Error::LegSingular { leg, elevation: measure, limit: LEG_SINGULARITY_MEASURE });

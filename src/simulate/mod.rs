@@ -3,6 +3,12 @@
 //! environment wrench evaluated continuously. A run that meets an end-stop, a singularity or an
 //! actuator force above the limit stops there with a message, and keeps what was computed.
 //!
+//! The reference is sampled as the run goes and checked at each tick (an unreachable reference
+//! stops the run at that time). Past the end of the trajectory it holds the final pose at rest
+//! (zero velocity and acceleration), so that a run longer than its trajectory settles there.
+//! [`simulate_streaming`] hands each record to the caller as it is made (bounded memory for any
+//! duration, and a way to stop); [`simulate`] collects them.
+//!
 //! Know the plant: under constant actuator forces the RCID is open-loop unstable about its
 //! balanced home pose (disturbances grow with e-folding times of roughly 80–200 ms), so forces
 //! replayed open loop track a trajectory only over a short horizon; longer runs need feedback.
@@ -14,6 +20,8 @@ pub mod integrators;
 pub use contact::{Environment, FreeSpace, Wall};
 pub use control::{ActuatorPd, ComputedTorque, Controller, Feedforward, Impedance, Measurement};
 pub use integrators::{State, StepStats, Tolerances, rk4_step};
+
+use std::ops::ControlFlow;
 
 use nalgebra::{SVector, Vector6};
 
@@ -86,6 +94,20 @@ pub enum Stop {
         /// What happened.
         error: Error,
     },
+    /// The reference itself is out of reach (outside the stroke, unreachable or singular).
+    #[error("the reference is out of reach at t = {time:.4} s: {error}")]
+    Reference {
+        /// Time, s.
+        time: f64,
+        /// What happened (names the leg).
+        error: Error,
+    },
+    /// The caller stopped the run (Ctrl-C at the command line).
+    #[error("interrupted at t = {time:.4} s")]
+    Interrupted {
+        /// Time of the last record, s.
+        time: f64,
+    },
     /// An actuator was commanded above its force limit.
     #[error("actuator {actuator} saturated at t = {time:.4} s: commanded {force:.3} N, limit {limit:.3} N")]
     Saturation {
@@ -111,8 +133,29 @@ pub struct Outcome {
     pub stats: StepStats,
 }
 
-/// Runs the closed loop from `initial` for `config.duration` s. `progress` is called after each
-/// tick with the simulated time.
+/// How a streamed run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// `None` when the run reached its duration.
+    pub stop: Option<Stop>,
+    /// Steps of the adaptive integrator (zero for RK4).
+    pub stats: StepStats,
+    /// Records made.
+    pub records: u64,
+}
+
+/// The reference at time t: the trajectory's sample, or past its end its final pose at rest.
+pub fn reference_at(trajectory: &dyn Trajectory, t: f64) -> Sample {
+    let end = trajectory.duration();
+    if t <= end {
+        trajectory.sample(t)
+    } else {
+        Sample { x: trajectory.sample(end).x, x_dot: Vector6::zeros(), x_ddot: Vector6::zeros() }
+    }
+}
+
+/// Runs the closed loop from `initial` for `config.duration` s, collecting the records.
+/// `progress` is called after each tick with the simulated time.
 pub fn simulate(
     plant: &Model,
     trajectory: &dyn Trajectory,
@@ -126,6 +169,27 @@ pub fn simulate(
     // Reserve for the run, but never more than a million records up front (a huge duration must
     // not abort on allocation before the first step).
     let mut records = Vec::with_capacity(ticks.saturating_add(1).min(1 << 20));
+    let run = simulate_streaming(plant, trajectory, controller, environment, initial, config, &mut |r| {
+        records.push(*r);
+        progress(r.t);
+        ControlFlow::Continue(())
+    });
+    Outcome { records, stop: run.stop, stats: run.stats }
+}
+
+/// Runs the closed loop from `initial` for `config.duration` s, handing each record to
+/// `on_record` as it is made; `ControlFlow::Break` stops the run ([`Stop::Interrupted`]).
+pub fn simulate_streaming(
+    plant: &Model,
+    trajectory: &dyn Trajectory,
+    controller: &mut dyn Controller,
+    environment: &dyn Environment,
+    initial: State,
+    config: &Config,
+    on_record: &mut dyn FnMut(&Record) -> ControlFlow<()>,
+) -> Run {
+    let ticks = (config.duration / config.control_period).round() as u64;
+    let mut made = 0u64;
     let mut stats = StepStats::default();
     let mut state = initial;
     let mut h = config.control_period / 4.0;
@@ -137,18 +201,25 @@ pub fn simulate(
                 Err(error) => break 'run Some(Stop::Plant { time: t, error }),
             };
             let wrench = environment.wrench(&state.x, &state.x_dot);
-            let reference = trajectory.sample(t);
+            let reference = reference_at(trajectory, t);
+            if let Err(error) = PoseKinematics::new(plant, &reference.x) {
+                break 'run Some(Stop::Reference { time: t, error });
+            }
             let m = Measurement { t, state: &state, reference: &reference, wrench: &wrench };
             let tau = match controller.control(&m) {
                 Ok(tau) => tau,
                 Err(error) => break 'run Some(Stop::Controller { time: t, error }),
             };
-            records.push(Record { t, state, reference, tau, l: pk.l, l_dot: pk.j_e * state.x_dot, wrench });
+            let record = Record { t, state, reference, tau, l: pk.l, l_dot: pk.j_e * state.x_dot, wrench };
+            made += 1;
+            let wanted = on_record(&record);
             let limit = config.force_limit.unwrap_or(f64::INFINITY);
             if let Some(i) = (0..6).find(|&i| tau[i].abs() > limit) {
                 break 'run Some(Stop::Saturation { time: t, actuator: i + 1, force: tau[i], limit });
             }
-            progress(t);
+            if wanted.is_break() {
+                break 'run Some(Stop::Interrupted { time: t });
+            }
             if k == ticks {
                 break;
             }
@@ -176,5 +247,5 @@ pub fn simulate(
         }
         None
     };
-    Outcome { records, stop, stats }
+    Run { stop, stats, records: made }
 }
