@@ -18,7 +18,13 @@ pub fn shortest(x: f64) -> String {
 /// exponent notation outside 1e-5 ≤ |x| < 1e16; an integral value loses Ryū's `.0`.
 pub fn write_shortest(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() {
-        out.extend_from_slice(if x.is_nan() { b"NaN" } else if x > 0.0 { b"inf" } else { b"-inf" });
+        out.extend_from_slice(if x.is_nan() {
+            b"NaN"
+        } else if x > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        });
         return;
     }
     let mut buffer = ryu::Buffer::new();
@@ -76,6 +82,20 @@ mod tests {
         if x == 0.0 || (1e-5..1e16).contains(&a) { format!("{x}") } else { format!("{x:e}") }
     }
 
+    /// Same notation, same length as the standard library, and the exact value back. (The digits
+    /// themselves may differ in the last place where two shortest strings are equally near, as
+    /// for −1149636667324797.25, written …797.2 by Ryū and …797.3 by std: both round-trip.)
+    fn agrees(x: f64) {
+        let (ours, std) = (shortest(x), std_shortest(x));
+        assert_eq!(ours.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{ours} does not read back as {x:e}");
+        assert_eq!(ours.len(), std.len(), "{ours} against {std}");
+        assert_eq!(ours.contains('e'), std.contains('e'), "{ours} against {std}");
+        if ours != std {
+            let (a, b) = (ours.parse::<f64>().unwrap(), std.parse::<f64>().unwrap());
+            assert_eq!(a.to_bits(), b.to_bits(), "{ours} against {std}");
+        }
+    }
+
     #[test]
     fn fast_digits_match_the_standard_library_choice() {
         let mut seed = 0x2545_f491_4f6c_dd1du64;
@@ -87,10 +107,9 @@ mod tests {
             if !x.is_finite() {
                 continue;
             }
-            assert_eq!(shortest(x), std_shortest(x), "{x:e}");
+            agrees(x);
             // And ordinary magnitudes, where the two notations meet.
-            let y = (seed % 1_000_000) as f64 * 10f64.powi((seed >> 40) as i32 % 40 - 20);
-            assert_eq!(shortest(y), std_shortest(y), "{y:e}");
+            agrees((seed % 1_000_000) as f64 * 10f64.powi((seed >> 40) as i32 % 40 - 20));
         }
         for x in [1e-5, 9.999999999999999e-6, 1e16, 9999999999999998.0, -0.0, 2.0, 1e15] {
             assert_eq!(shortest(x), std_shortest(x), "{x:e}");

@@ -248,10 +248,20 @@ fn kinematics_round_trip_through_the_binary() {
     }
 }
 
+/// Runs `sub` on `input` expecting a failure; returns the message. On standard output rows stream,
+/// so the rows before the bad one may be there, but never the bad row or any after it.
 fn failure(sub: &str, input: &str) -> String {
     let out = pardyn().arg(sub).write_stdin(input.to_owned()).assert().failure().get_output().clone();
-    assert!(out.stdout.is_empty(), "no partial output on failure");
-    String::from_utf8(out.stderr).unwrap()
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    let written = String::from_utf8(out.stdout).unwrap().lines().count();
+    let bad_line = stderr
+        .split("line ")
+        .nth(1)
+        .and_then(|rest| rest.split(|c: char| !c.is_ascii_digit()).next()?.parse::<usize>().ok());
+    if let Some(bad) = bad_line {
+        assert!(written < bad, "{written} lines written for a failure on line {bad}: {stderr}");
+    }
+    stderr
 }
 
 #[test]

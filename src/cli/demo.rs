@@ -15,8 +15,8 @@ use pardyn::simulate::{ActuatorPd, ComputedTorque, Config, FreeSpace, Integrator
 use pardyn::trajectory::{Trajectory, check_reachable, workspace_tour};
 
 use super::run::{
-    Interrupted, catch_interrupts, plan, plot_planned_forces, plot_runs, results_dir, run_simulation, summary_of,
-    write_text,
+    Interrupted, catch_interrupts, plan, plot_planned_forces, plot_runs, results_dir, run_simulation,
+    summary_of, write_text,
 };
 
 /// Arguments of `pardyn demo`.
@@ -153,7 +153,9 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     );
     write_text(&dir.join("summary.txt"), &text)?;
     print!("{text}");
-    let interrupted = |r: &super::run::RunResult| matches!(r.outcome.stop, Some(pardyn::simulate::Stop::Interrupted { .. }));
+    let interrupted = |r: &super::run::RunResult| {
+        matches!(r.outcome.stop, Some(pardyn::simulate::Stop::Interrupted { .. }))
+    };
     if interrupted(&ct_run) || interrupted(&pd_run) {
         return Err(Interrupted(dir.display().to_string()).into());
     }

@@ -23,7 +23,9 @@ fn is_standard(path: Option<&Path>) -> bool {
 pub fn source(path: Option<&Path>) -> Result<Box<dyn Read + Send>> {
     match path {
         p if is_standard(p) => Ok(Box::new(io::stdin())),
-        Some(p) => Ok(Box::new(File::open(p).with_context(|| format!("cannot open the input {}", p.display()))?)),
+        Some(p) => {
+            Ok(Box::new(File::open(p).with_context(|| format!("cannot open the input {}", p.display()))?))
+        }
         None => unreachable!("is_standard covers None"),
     }
 }
@@ -96,10 +98,10 @@ impl Sink {
             _ => Path::new("."),
         };
         let name = target.file_name().map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
-        let temp = tempfile::Builder::new()
-            .prefix(&format!(".{name}.pardyn-"))
-            .tempfile_in(dir)
-            .with_context(|| format!("cannot create a temporary file in {} for {}", dir.display(), target.display()))?;
+        let temp =
+            tempfile::Builder::new().prefix(&format!(".{name}.pardyn-")).tempfile_in(dir).with_context(
+                || format!("cannot create a temporary file in {} for {}", dir.display(), target.display()),
+            )?;
         // Blocks of rows larger than the buffer go straight to the file.
         Ok(Sink::File { temp: BufWriter::with_capacity(1 << 16, temp), target: target.to_path_buf() })
     }
@@ -119,7 +121,9 @@ impl Sink {
                 if let Some(p) = permissions {
                     temp.as_file().set_permissions(p).ok();
                 }
-                temp.persist(&target).map_err(|e| e.error).with_context(|| format!("cannot write {}", target.display()))?;
+                temp.persist(&target)
+                    .map_err(|e| e.error)
+                    .with_context(|| format!("cannot write {}", target.display()))?;
                 Ok(())
             }
         }

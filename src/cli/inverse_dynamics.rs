@@ -63,7 +63,8 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
             }
             let f = *inverse_dynamics(&model, ws, &x, &x_dot, &x_ddot, wrench.as_ref())?;
             let parts = [&f.tau, &ws.pose.l, &ws.rates.l_dot, &ws.l_ddot];
-            let breakdown = [&f.platform].into_iter().chain(&f.legs[..groups.len()]).chain([&f.gravity, &f.wrench]);
+            let breakdown =
+                [&f.platform].into_iter().chain(&f.legs[..groups.len()]).chain([&f.gravity, &f.wrench]);
             for (slot, part) in out.chunks_exact_mut(6).zip(parts.into_iter().chain(breakdown)) {
                 slot.copy_from_slice(part.as_slice());
             }

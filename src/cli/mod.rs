@@ -139,12 +139,23 @@ impl RowIo {
             })
         };
         let progress = |bytes: u64| bar.set_position(bytes);
-        let counts = table::process(source, &mut sink, layout, self.on_error, &mut report, &progress, scratch, compute);
+        let counts = table::process(
+            source,
+            &mut sink,
+            layout,
+            self.on_error,
+            &mut report,
+            &progress,
+            scratch,
+            compute,
+        );
         bar.finish_and_clear();
         let counts = counts?;
         sink.commit()?;
         if counts.skipped > 0 {
-            return Err(SkippedRows { skipped: counts.skipped, rows: counts.rows, written: counts.written }.into());
+            return Err(
+                SkippedRows { skipped: counts.skipped, rows: counts.rows, written: counts.written }.into()
+            );
         }
         Ok(())
     }

@@ -23,7 +23,8 @@ use super::table::{ACCEL, Layout, POSE, RATE, numbered, read_table};
 /// Reads a trajectory table: `t` and the pose columns, optionally `dx..dphi` and `ddx..ddphi`
 /// (both or neither). Errors name the file, the line and the column.
 pub fn read_trajectory(path: &Path) -> Result<Table> {
-    let file = std::fs::File::open(path).with_context(|| format!("cannot open the trajectory {}", path.display()))?;
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot open the trajectory {}", path.display()))?;
     let layout = Layout {
         required: std::iter::once("t").chain(POSE).collect(),
         optional: vec![RATE.iter().chain(ACCEL.iter()).copied().collect()],

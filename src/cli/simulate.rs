@@ -15,7 +15,8 @@ use pardyn::trajectory::{Circle, Oscillation, Trajectory, Waypoints, workspace_t
 
 use super::ModelArg;
 use super::run::{
-    Interrupted, catch_interrupts, plot_runs, read_trajectory, results_dir, run_simulation, summary_of, write_text,
+    Interrupted, catch_interrupts, plot_runs, read_trajectory, results_dir, run_simulation, summary_of,
+    write_text,
 };
 
 /// The controllers.
@@ -220,7 +221,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     // unreachable reference stops the run at its time.
     let trajectory: Box<dyn Trajectory> = match &args.trajectory {
         Some(path) => Box::new(read_trajectory(path)?),
-        None => builtin_trajectory(&model, args.builtin.unwrap_or(Builtin::Tour), args.hold_offset.unwrap_or(0.0))?,
+        None => builtin_trajectory(
+            &model,
+            args.builtin.unwrap_or(Builtin::Tour),
+            args.hold_offset.unwrap_or(0.0),
+        )?,
     };
 
     // The plant may carry an unmodelled payload; the controller keeps `model`.
@@ -268,9 +273,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             }
             Integrator::Rk4 { step }
         }
-        IntegratorKind::Dopri5 => {
-            Integrator::Dopri5(Tolerances { relative: positive("--rtol", args.rtol.unwrap_or(1e-8))?, absolute: 1e-12 })
-        }
+        IntegratorKind::Dopri5 => Integrator::Dopri5(Tolerances {
+            relative: positive("--rtol", args.rtol.unwrap_or(1e-8))?,
+            absolute: 1e-12,
+        }),
     };
     let duration = positive("--duration", args.duration.unwrap_or(trajectory.duration()))?;
     if let Some(limit) = args.force_limit {

@@ -103,7 +103,11 @@ impl Row<'_> {
 /// The text of a field in a message: at most 40 characters.
 fn quote_text(t: &[u8]) -> String {
     let s = String::from_utf8_lossy(t);
-    if s.chars().count() > 40 { format!("{}…", s.chars().take(40).collect::<String>()) } else { s.into_owned() }
+    if s.chars().count() > 40 {
+        format!("{}…", s.chars().take(40).collect::<String>())
+    } else {
+        s.into_owned()
+    }
 }
 
 /// Parses one numeric field; errors name the line and the column.
@@ -112,8 +116,8 @@ fn parse_bytes(text: &[u8], line: u64, column: &str) -> Result<f64> {
     if t.is_empty() {
         bail!("line {line}, column `{column}`: empty value");
     }
-    let v: f64 =
-        fast_float2::parse(t).map_err(|_| anyhow!("line {line}, column `{column}`: `{}` is not a number", quote_text(t)))?;
+    let v: f64 = fast_float2::parse(t)
+        .map_err(|_| anyhow!("line {line}, column `{column}`: `{}` is not a number", quote_text(t)))?;
     if !v.is_finite() {
         bail!("line {line}, column `{column}`: `{}` is not a finite number", quote_text(t));
     }
@@ -282,7 +286,11 @@ impl<'l> Columns<'l> {
                 "missing column(s) {} (the header on line {header_line} has {}{})",
                 missing.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "),
                 shown.join(", "),
-                if names.len() > shown.len() { format!(", … {} columns in all", names.len()) } else { String::new() }
+                if names.len() > shown.len() {
+                    format!(", … {} columns in all", names.len())
+                } else {
+                    String::new()
+                }
             );
         }
         let required: Vec<usize> = layout.required.iter().map(|c| find(c).expect("checked above")).collect();
@@ -292,9 +300,17 @@ impl<'l> Columns<'l> {
             if found.iter().all(Option::is_some) {
                 optional.push(Some(found.into_iter().flatten().collect()));
             } else if found.iter().any(Option::is_some) {
-                let absent: Vec<String> =
-                    group.iter().zip(&found).filter(|(_, f)| f.is_none()).map(|(c, _)| format!("`{c}`")).collect();
-                bail!("the optional columns {} go together, but {} missing", group.join(", "), absent.join(", ") + " are");
+                let absent: Vec<String> = group
+                    .iter()
+                    .zip(&found)
+                    .filter(|(_, f)| f.is_none())
+                    .map(|(c, _)| format!("`{c}`"))
+                    .collect();
+                bail!(
+                    "the optional columns {} go together, but {} missing",
+                    group.join(", "),
+                    absent.join(", ") + " are"
+                );
             } else {
                 optional.push(None);
             }
@@ -308,7 +324,12 @@ impl<'l> Columns<'l> {
     fn header(&self) -> Vec<u8> {
         let mut out = Vec::new();
         let mut first = true;
-        for name in self.kept.iter().map(|&k| self.names[k].as_str()).chain(self.layout.outputs.iter().map(String::as_str)) {
+        for name in self
+            .kept
+            .iter()
+            .map(|&k| self.names[k].as_str())
+            .chain(self.layout.outputs.iter().map(String::as_str))
+        {
             if !first {
                 out.push(b',');
             }
@@ -531,7 +552,6 @@ pub fn process<S>(
     let (columns, rest) = read_header(&mut blocks, layout)?;
     output.write_all(&columns.header())?;
 
-
     // Three stages overlap: batch k + 1 is read while batch k is computed and batch k − 1 written.
     let mut counts = Counts::default();
     let mut batch = vec![rest];
@@ -545,7 +565,9 @@ pub fn process<S>(
                     || -> Vec<BlockOut> {
                         batch
                             .par_iter()
-                            .map_init(&scratch, |s, block| compute_block(block, &columns, on_error, s, &compute))
+                            .map_init(&scratch, |s, block| {
+                                compute_block(block, &columns, on_error, s, &compute)
+                            })
                             .collect()
                     },
                     || write_outputs(std::mem::take(&mut computed), output, on_error, &mut counts, report),
@@ -591,7 +613,11 @@ fn read_header<'l, R: Read>(blocks: &mut Blocks<R>, layout: &'l Layout<'l>) -> R
 
 /// Reads a whole table serially: `each(line, row)` for every data row (for small inputs such as
 /// a trajectory file; the row commands stream with [`process`]).
-pub fn read_table(input: impl Read, layout: &Layout, mut each: impl FnMut(u64, &Row) -> Result<()>) -> Result<()> {
+pub fn read_table(
+    input: impl Read,
+    layout: &Layout,
+    mut each: impl FnMut(u64, &Row) -> Result<()>,
+) -> Result<()> {
     let mut blocks = Blocks::new(input);
     let (columns, rest) = read_header(&mut blocks, layout)?;
     let mut parser = RowParser::new(&columns);
@@ -651,7 +677,10 @@ mod tests {
     #[test]
     fn records_keep_the_editor_line_numbers() {
         assert_eq!(lines(b"a\r\n\r\nb\r\n"), vec![(1, "a".into()), (2, "".into()), (3, "b".into())]);
-        assert_eq!(lines(b"a\n\"x\ny\",1\nc"), vec![(1, "a".into()), (2, "\"x\ny\",1".into()), (4, "c".into())]);
+        assert_eq!(
+            lines(b"a\n\"x\ny\",1\nc"),
+            vec![(1, "a".into()), (2, "\"x\ny\",1".into()), (4, "c".into())]
+        );
         assert_eq!(last_record_end(b"a\n\"x\ny"), Some(2));
         assert_eq!(last_record_end(b"a\nb"), Some(2));
         assert_eq!(last_record_end(b"ab"), None);

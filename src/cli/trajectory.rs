@@ -41,7 +41,11 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
 }
 
 /// The samples of `trajectory` every 1/`rate` s, as CSV.
-fn write_trajectory(sink: &mut impl Write, trajectory: &dyn pardyn::trajectory::Trajectory, rate: f64) -> Result<()> {
+fn write_trajectory(
+    sink: &mut impl Write,
+    trajectory: &dyn pardyn::trajectory::Trajectory,
+    rate: f64,
+) -> Result<()> {
     let mut out = csv::Writer::from_writer(sink);
     let mut header = vec!["t".to_string()];
     for names in [&POSE, &RATE, &ACCEL] {

@@ -165,7 +165,8 @@ pub fn inverse_dynamics_with_motion<S: Real>(
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<(Vector6<S>, ActuatorMotion<S>)> {
-    let mut motion = ActuatorMotion { q: Vector6::zeros(), q_dot: Vector6::zeros(), q_ddot: Vector6::zeros() };
+    let mut motion =
+        ActuatorMotion { q: Vector6::zeros(), q_dot: Vector6::zeros(), q_ddot: Vector6::zeros() };
     let tau = with_legs!(&model.mechanism().legs, legs => inverse_dynamics_core(
         model, legs, x, x_dot, x_ddot, wrench,
         |i, pk: &PoseKinematics<S>, m: &LegMotion<S>| {

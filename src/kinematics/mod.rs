@@ -329,7 +329,13 @@ pub(crate) fn check_stroke_of<S: Real, L: Leg>(legs: &[L; 6], q: &Vector6<S>) ->
         let value = q[i].value();
         let [min, max] = leg.stroke();
         if !in_stroke(value, [min, max]) {
-            return Err(Error::OutsideStroke { leg: i + 1, angular: L::KIND == LegKind::Rus, length: value, min, max });
+            return Err(Error::OutsideStroke {
+                leg: i + 1,
+                angular: L::KIND == LegKind::Rus,
+                length: value,
+                min,
+                max,
+            });
         }
     }
     Ok(())

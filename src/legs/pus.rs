@@ -60,7 +60,11 @@ impl Leg for PusLeg {
         let dw = d.dot(&w);
         let disc = dw * dw - w.dot(&w) + S::constant(big_l * big_l);
         if !disc.value().is_finite() {
-            return Err(Error::Overflow { leg, quantity: "the discriminant of the link's closure", value: disc.value() });
+            return Err(Error::Overflow {
+                leg,
+                quantity: "the discriminant of the link's closure",
+                value: disc.value(),
+            });
         }
         if !(disc.value() >= 0.0) {
             let wv = super::norm_value(&w);

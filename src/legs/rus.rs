@@ -111,7 +111,11 @@ impl Leg for RusLeg {
         let r2 = a_ * a_ + b_ * b_;
         let disc = r2 - c_ * c_;
         if !disc.value().is_finite() {
-            return Err(Error::Overflow { leg, quantity: "the discriminant of the link's closure", value: disc.value() });
+            return Err(Error::Overflow {
+                leg,
+                quantity: "the discriminant of the link's closure",
+                value: disc.value(),
+            });
         }
         if !(disc.value() >= 0.0) {
             // The circle of the crank end is out of the link's reach: too far (C > R) or too close
