@@ -139,16 +139,8 @@ impl RowIo {
             })
         };
         let progress = |bytes: u64| bar.set_position(bytes);
-        let counts = table::process(
-            source,
-            &mut sink,
-            layout,
-            self.on_error,
-            &mut report,
-            &progress,
-            scratch,
-            compute,
-        );
+        let handling = table::Handling { on_error: self.on_error, report: &mut report, progress: &progress };
+        let counts = table::process(source, &mut sink, layout, handling, scratch, compute);
         bar.finish_and_clear();
         let counts = counts?;
         sink.commit()?;

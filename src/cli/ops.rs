@@ -63,6 +63,11 @@ fn table(rows: &[Row], executed: bool, with_paper: bool) -> String {
     );
     let mut lines: Vec<Vec<String>> = vec![header];
     for r in rows {
+        if r.label == "total"
+            && let Some(assembly) = assembly_row(rows, executed, with_paper)
+        {
+            lines.push(assembly);
+        }
         let mut line = vec![r.label.to_string()];
         if with_paper {
             line.extend(paper_cells(r.paper_lagrange));
@@ -91,6 +96,40 @@ fn table(rows: &[Row], executed: bool, with_paper: bool) -> String {
     out
 }
 
+/// How many times the total counts a row: 6 for the per-link rows, once for the others.
+fn multiplicity(label: &str) -> i64 {
+    if label.starts_with("one ") { 6 } else { 1 }
+}
+
+/// The total less the rows (with their multiplicity), signed: what the whole computation adds
+/// (summing the bodies' matrices) or saves (work the per-body rows repeat). `None` for a table
+/// without a total.
+fn assembly_row(rows: &[Row], executed: bool, with_paper: bool) -> Option<Vec<String>> {
+    let total = rows.iter().find(|r| r.label == "total")?;
+    let parts: Vec<&Row> = rows.iter().filter(|r| r.label != "total").collect();
+    let signed = |c: OpCounts| [c.add as i64, c.mul as i64, c.div as i64, (c.sqrt + c.sin + c.cos) as i64];
+    let rest = |t: &Tally, of: &dyn Fn(&Row) -> Option<Tally>| -> [String; 4] {
+        let mut d = signed(pick(t, executed));
+        for r in &parts {
+            let part = of(r).map_or([0; 4], |p| signed(pick(&p, executed)));
+            for (x, y) in d.iter_mut().zip(part) {
+                *x -= multiplicity(r.label) * y;
+            }
+        }
+        d.map(|v| if v > 0 { format!("+{v}") } else { v.to_string() })
+    };
+    let mut line = vec!["assembly (total - rows)".to_string()];
+    if with_paper {
+        line.extend(std::iter::repeat_n(String::new(), 6));
+    }
+    match &total.lagrange {
+        Some(l) => line.extend(rest(l, &|r| r.lagrange)),
+        None => line.extend(std::iter::repeat_n(String::new(), 4)),
+    }
+    line.extend(rest(&total.momentum, &|r| Some(r.momentum)));
+    Some(line)
+}
+
 fn arithmetic(c: OpCounts) -> u64 {
     c.add + c.mul + c.div
 }
@@ -106,8 +145,15 @@ pub fn render(t: &OpsTable, executed: bool) -> String {
     out += "Coriolis and centripetal matrices V: the paper's Table 2 (Lopes & Almeida 2008, counted with Maple,\n";
     out += "quoted from the paper) against pardyn's code counted with its operation-counting scalar.\n";
     out += &format!("pardyn counts: {kind}.\n");
-    out += "The paper's total is platform + actuators + 6 x translating link + 6 x rotating link; pardyn's\n";
-    out += "total also includes the shared kinematics row, which the paper's rows contain implicitly.\n\n";
+    out += "The paper's total is platform + actuators + 6 x translating link + 6 x rotating link. pardyn's\n";
+    out +=
+        "total is one whole computation: those rows, the shared kinematics (which the paper's rows contain\n";
+    out += "implicitly) and the assembly row, the total less the rows: the additions that sum the bodies'\n";
+    out +=
+        "matrices, less the work the whole computation does once where the per-body rows each do it (the\n";
+    out +=
+        "Lagrange form's Christoffel step runs once on the summed partials, so its assembly is negative).\n";
+    out += "Every column adds up: rows (6 x each link row) + assembly = total.\n\n";
     out += &table(&t.coriolis, executed, true);
     let total = t.coriolis.iter().find(|r| r.label == "total");
     if let Some(Row {

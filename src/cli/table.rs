@@ -534,20 +534,28 @@ pub struct Counts {
     pub skipped: u64,
 }
 
+/// How a streamed run treats bad rows and tells its progress.
+pub struct Handling<'a> {
+    /// Stop at the first bad row, or skip bad rows.
+    pub on_error: OnError,
+    /// Told each skipped row's message.
+    pub report: &'a mut (dyn FnMut(&str) + Send),
+    /// Told how many bytes of input have been read.
+    pub progress: &'a (dyn Fn(u64) + Sync),
+}
+
 /// Streams `input` through `compute` into `output`. Each worker has its own scratch from
 /// `scratch()`; `compute(scratch, row, out)` fills the output values of a row, in the order of
-/// `layout.outputs`. Bad rows stop the run or are reported on `report` and skipped.
-/// `progress(bytes)` is told how much input has been read.
+/// `layout.outputs`. Bad rows stop the run or are reported and skipped (`handling`).
 pub fn process<S>(
     input: impl Read + Send,
     output: &mut (impl Write + Send),
     layout: &Layout,
-    on_error: OnError,
-    report: &mut (dyn FnMut(&str) + Send),
-    progress: &(dyn Fn(u64) + Sync),
+    handling: Handling,
     scratch: impl Fn() -> S + Sync,
     compute: impl Fn(&mut S, &Row, &mut [f64]) -> Result<()> + Sync,
 ) -> Result<Counts> {
+    let Handling { on_error, report, progress } = handling;
     let mut blocks = Blocks::new(input);
     let (columns, rest) = read_header(&mut blocks, layout)?;
     output.write_all(&columns.header())?;
