@@ -4,7 +4,7 @@
 use anyhow::Result;
 use clap::Args;
 
-use pardyn::{Workspace, forward_dynamics};
+use pardyn::forward_dynamics_fast;
 
 use super::table::{ACCEL, Layout, POSE, RATE, WRENCH, numbered};
 use super::{RowIo, six};
@@ -29,11 +29,11 @@ pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
     };
     args.io.run(
         &layout,
-        || Workspace::new(&model),
-        |ws, row, out| {
+        || (),
+        |_, row, out| {
             let v = row.values();
             let wrench = row.group(0).map(|w| six(w, 0));
-            let x_ddot = forward_dynamics(&model, ws, &six(v, 0), &six(v, 6), &six(v, 12), wrench.as_ref())?;
+            let x_ddot = forward_dynamics_fast(&model, &six(v, 0), &six(v, 6), &six(v, 12), wrench.as_ref())?;
             out.copy_from_slice(x_ddot.as_slice());
             Ok(())
         },

@@ -40,9 +40,9 @@ pub const WRENCH: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
 
 /// Input bytes per parallel task (a block ends at a record end; a longer record makes its block
 /// longer).
-pub const BLOCK_BYTES: usize = 1 << 17;
+pub const BLOCK_BYTES: usize = 1 << 16;
 /// Blocks computed in parallel while the next batch is read.
-pub const BATCH_BLOCKS: usize = 16;
+pub const BATCH_BLOCKS: usize = 8;
 
 /// `prefix1..prefix6`.
 pub fn numbered(prefix: &str) -> Vec<String> {
@@ -200,10 +200,13 @@ impl Fields {
         self.ranges.clear();
         self.quoted = memchr::memchr(b'"', record).is_some();
         if !self.quoted {
+            // A plain scan: numeric fields are short, shorter than a vectorized search pays for.
             let mut start = 0;
-            for k in memchr::memchr_iter(b',', record) {
-                self.ranges.push(start..k);
-                start = k + 1;
+            for (k, &b) in record.iter().enumerate() {
+                if b == b',' {
+                    self.ranges.push(start..k);
+                    start = k + 1;
+                }
             }
             self.ranges.push(start..record.len());
             return Ok(());

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# End-to-end throughput and peak memory of the row commands on a generated million-row file:
+# parse, compute and write, in parallel blocks, through the real release binary.
+#   benches/cli_throughput.sh [ROWS_DIR]     (figures in BENCHMARKS.md)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --quiet
+bin="$PWD/target/release/pardyn"
+dir="${1:-$(mktemp -d)}"
+mkdir -p "$dir"
+# The workspace tour (9.6 s) sampled at 104 167 Hz: 1 000 003 rows of t, pose, rates, accelerations.
+"$bin" trajectory --rate 104167 --output "$dir/trajectory.csv"
+"$bin" inverse-dynamics --input "$dir/trajectory.csv" --output "$dir/forces.csv"
+rows=$(($(wc -l < "$dir/trajectory.csv") - 1))
+echo "rows: $rows; cores: $(nproc)"
+printf '| command | input | wall s | CPU s | rows/s (wall) | peak RSS MB |\n|---|---|---:|---:|---:|---:|\n'
+run() {
+  local name="$1" input="$2" output="$3"; shift 3
+  local t
+  t=$( { /usr/bin/time -f "%e %U %S %M" "$bin" "$name" "$@" --input "$dir/$input" --output "$output" > /dev/null; } 2>&1 | tail -1)
+  read -r wall user sys rss <<< "$t"
+  awk -v n="$name $*" -v i="$input" -v o="$output" -v w="$wall" -v u="$user" -v s="$sys" -v m="$rss" -v r="$rows" \
+    'BEGIN { printf "| %s → %s | %s | %.2f | %.2f | %.0f | %.1f |\n", n, (o == "/dev/null" ? "null" : "file"), i, w, u + s, r / w, m / 1024 }'
+}
+for out in /dev/null "$dir/out.csv"; do
+  run inverse-dynamics trajectory.csv "$out"
+  run inverse-dynamics trajectory.csv "$out" --breakdown
+  run inverse-kinematics trajectory.csv "$out"
+  run forward-kinematics forces.csv "$out"
+  run forward-dynamics forces.csv "$out"
+done
