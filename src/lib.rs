@@ -67,6 +67,7 @@ pub mod model;
 pub mod number;
 pub mod platform;
 pub mod scalar;
+pub mod scene;
 pub mod simulate;
 pub mod task_space;
 pub mod trajectory;

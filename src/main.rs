@@ -43,6 +43,9 @@ enum Command {
     /// Write the model as a MuJoCo MJCF file (slide actuators, universal joints, free platform,
     /// spherical joints as connect constraints).
     ExportMjcf(cli::export_mjcf::ExportMjcfArgs),
+    /// The robot in 3D in one self-contained HTML page (three.js): at a pose, along a simulation
+    /// (time slider, play/pause, q and tau), over a workspace map.
+    View(cli::view::ViewArgs),
     /// Operation counts: the paper's Table 2 next to pardyn's measured counts.
     Ops(cli::ops::OpsArgs),
     /// Time the main calls on this machine (ns per call) and the batch throughput.
@@ -60,6 +63,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::InverseDynamics(a) => cli::inverse_dynamics::run(a),
         Command::ForwardDynamics(a) => cli::forward_dynamics::run(a),
         Command::ExportMjcf(a) => cli::export_mjcf::run(a),
+        Command::View(a) => cli::view::run(a),
         Command::Ops(a) => cli::ops::run(a),
         Command::Bench(a) => cli::bench::run(a),
     }

@@ -107,6 +107,14 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         &dir.join("simulation_actuator_pd.csv"),
     )?;
     plot_runs(&dir, &[("computed torque", &ct_run.outcome), ("actuator PD", &pd_run.outcome)], &model)?;
+    for (file, label, run) in [
+        ("view_computed_torque.html", "computed torque", &ct_run),
+        ("view_actuator_pd.html", "actuator PD", &pd_run),
+    ] {
+        let title = format!("{}, {label}: the demo's tour", model.kind().name());
+        let html = super::view::run_page(&model, &run.outcome.records, &title)?;
+        write_text(&dir.join(file), &html)?;
+    }
 
     let planned_peak =
         planned.forces.iter().fold(Vector6::<f64>::zeros(), |p, f| p.zip_map(&f.tau, |a, b| a.max(b.abs())));
@@ -148,6 +156,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     text += &format!(
         "\nfiles: planned_forces.csv, simulation_computed_torque.csv, simulation_actuator_pd.csv, summary.txt,\n\
          plots (png and svg): pose, tracking_error, actuator_forces, actuator_forces_inertial, actuator_positions\n\
+         3D views (open in a browser): view_computed_torque.html, view_actuator_pd.html\n\
          total wall time {:.2} s\n",
         start.elapsed().as_secs_f64()
     );

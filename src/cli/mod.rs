@@ -15,6 +15,7 @@ pub mod run;
 pub mod simulate;
 pub mod table;
 pub mod trajectory;
+pub mod view;
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;

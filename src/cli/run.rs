@@ -32,7 +32,7 @@ pub fn read_trajectory(path: &Path) -> Result<Table> {
     };
     let (mut t, mut x, mut xd, mut xdd) = (vec![], vec![], vec![], vec![]);
     let mut with_derivatives = false;
-    read_table(file, &layout, |_, row| {
+    read_table(file, &layout, None, |_, row, _| {
         let v = row.values();
         t.push(v[0]);
         x.push(Vector6::from_column_slice(&v[1..7]));
@@ -314,6 +314,9 @@ pub const RESULT_FILES: &[&str] = &[
     "planned_forces.csv",
     "simulation_computed_torque.csv",
     "simulation_actuator_pd.csv",
+    "view_computed_torque.html",
+    "view_actuator_pd.html",
+    "view.html",
 ];
 
 /// Every figure (each as .png and .svg).

@@ -622,16 +622,25 @@ fn read_header<'l, R: Read>(blocks: &mut Blocks<R>, layout: &'l Layout<'l>) -> R
     })
 }
 
-/// Reads a whole table serially: `each(line, row)` for every data row (for small inputs such as
-/// a trajectory file; the row commands stream with [`process`]).
+/// Reads a whole table serially: `each(line, row, text)` for every data row, `text` the field of
+/// the column named `text_column` when one is asked for (for small inputs such as a trajectory
+/// file; the row commands stream with [`process`]).
 pub fn read_table(
     input: impl Read,
     layout: &Layout,
-    mut each: impl FnMut(u64, &Row) -> Result<()>,
+    text_column: Option<&str>,
+    mut each: impl FnMut(u64, &Row, Option<&str>) -> Result<()>,
 ) -> Result<()> {
     let mut blocks = Blocks::new(input);
     let (columns, rest) = read_header(&mut blocks, layout)?;
+    let text = match text_column {
+        Some(name) => Some(
+            columns.names.iter().position(|n| n == name).ok_or_else(|| anyhow!("missing column `{name}`"))?,
+        ),
+        None => None,
+    };
     let mut parser = RowParser::new(&columns);
+    let mut text_fields = Fields::new();
     let mut block = Some(rest);
     while let Some(b) = block {
         let mut result = Ok(());
@@ -639,7 +648,16 @@ pub fn read_table(
             if record.trim_ascii().is_empty() {
                 return true;
             }
-            result = parser.parse(&columns, record, line).and_then(|row| each(line, &row));
+            result = parser.parse(&columns, record, line).and_then(|row| {
+                let label = match text {
+                    Some(k) => {
+                        text_fields.split(record)?;
+                        Some(String::from_utf8_lossy(text_fields.get(record, k).trim_ascii()).into_owned())
+                    }
+                    None => None,
+                };
+                each(line, &row, label.as_deref())
+            });
             result.is_ok()
         });
         result?;
