@@ -58,6 +58,7 @@
 pub mod dynamics;
 pub mod effort;
 pub mod error;
+pub mod friction;
 pub mod kinematics;
 pub mod lagrange;
 pub mod legs;

@@ -16,6 +16,11 @@
 //! - 6-UPS: `link{i}` is the cylinder, on the universal joint at b_i; `piston{i}` slides in it
 //!   along the leg (`q{i}`).
 //!
+//! Actuator friction ([`crate::friction`]): the viscous term is the joint's `damping`, the offset
+//! an affine bias of the actuator (a `general` actuator, force = control − offset), and the
+//! Coulomb term MuJoCo's `frictionloss`, its dry friction, which is a constraint rather than
+//! pardyn's tanh: the two agree only where |q̇| is well above the velocity scale.
+//!
 //! Differences from pardyn's model: MuJoCo's equality constraints are soft (set here as stiff as
 //! MuJoCo allows: `solimp` 0.9999 is its largest impedance, `solref` time constant 2 ms), so its
 //! accelerations differ from the exact ones by the constraint regularization (about 1e-4 of the
@@ -25,6 +30,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::friction::Friction;
 use crate::kinematics::PoseKinematics;
 use crate::legs::{LegPose, Legs, Link};
 use crate::model::Model;
@@ -143,7 +149,7 @@ pub fn to_mjcf(model: &Model) -> String {
             for (i, leg) in legs.iter().enumerate() {
                 let (n, lp) = (i + 1, &pk.legs[i]);
                 out += &format!("    <body name=\"actuator{n}\" pos=\"{}\">\n", v3(&lp.u));
-                out += &joint(n, "slide", &leg.rail, lp.q, leg.stroke);
+                out += &joint(n, "slide", &leg.rail, lp.q, leg.stroke, model.friction());
                 out += &format!("      {}\n", inertial(&Vector3::zeros(), leg.slider_mass, &point));
                 out += &link_body(n, lp, &leg.link, &Vector3::zeros(), "      ");
                 out += "    </body>\n";
@@ -155,7 +161,7 @@ pub fn to_mjcf(model: &Model) -> String {
                 let (n, lp) = (i + 1, &pk.legs[i]);
                 let rho = lp.u - leg.base;
                 out += &format!("    <body name=\"crank{n}\" pos=\"{}\">\n", v3(&leg.base));
-                out += &joint(n, "hinge", &leg.axis, lp.q, leg.stroke);
+                out += &joint(n, "hinge", &leg.axis, lp.q, leg.stroke, model.friction());
                 // J about the axis = I_c + m e_c² with an isotropic I_c about the centre of mass
                 // (only the axial moment acts: the crank turns about a fixed axis).
                 let e_c = leg.crank_com_offset;
@@ -196,7 +202,7 @@ pub fn to_mjcf(model: &Model) -> String {
                     shortest(ell * 0.05)
                 );
                 out += &format!("      <body name=\"piston{n}\" pos=\"0 0 0\">\n");
-                out += &joint(n, "slide", &d0, lp.q, leg.stroke).replace("      <joint", "        <joint");
+                out += &joint(n, "slide", &d0, lp.q, leg.stroke, model.friction()).replace("      <joint", "        <joint");
                 out += &format!(
                     "        {}\n",
                     inertial(
@@ -233,16 +239,45 @@ pub fn to_mjcf(model: &Model) -> String {
     }
     out += "  </equality>\n  <actuator>\n";
     for i in 0..6 {
-        out += &format!("    <motor name=\"tau{n}\" joint=\"q{n}\" gear=\"1\"/>\n", n = i + 1);
+        let n = i + 1;
+        match model.friction().map(|f| f.offset[i]).filter(|&o| o != 0.0) {
+            // The offset is a constant the actuator spends: the force on the joint is ctrl − offset.
+            Some(offset) => {
+                out += &format!(
+                    "    <general name=\"tau{n}\" joint=\"q{n}\" gear=\"1\" biastype=\"affine\" biasprm=\"{} 0 0\"/>\n",
+                    shortest(-offset)
+                )
+            }
+            None => out += &format!("    <motor name=\"tau{n}\" joint=\"q{n}\" gear=\"1\"/>\n"),
+        }
     }
     out += "  </actuator>\n</mujoco>\n";
     out
 }
 
-/// The actuated joint `q{n}` with its home value as `ref` (so that MuJoCo's coordinate is q_i).
-fn joint(n: usize, kind: &str, axis: &Vector3<f64>, q0: f64, [qmin, qmax]: [f64; 2]) -> String {
+/// The actuated joint `q{n}` with its home value as `ref` (so that MuJoCo's coordinate is q_i),
+/// and the actuator's friction: `damping` is the viscous term exactly; `frictionloss` is MuJoCo's
+/// dry friction, a constraint bounded by the Coulomb force rather than pardyn's tanh.
+fn joint(
+    n: usize,
+    kind: &str,
+    axis: &Vector3<f64>,
+    q0: f64,
+    [qmin, qmax]: [f64; 2],
+    friction: Option<&Friction>,
+) -> String {
+    let friction = friction.map_or(String::new(), |f| {
+        let mut attrs = String::new();
+        if f.viscous[n - 1] != 0.0 {
+            attrs += &format!(" damping=\"{}\"", shortest(f.viscous[n - 1]));
+        }
+        if f.coulomb[n - 1] != 0.0 {
+            attrs += &format!(" frictionloss=\"{}\"", shortest(f.coulomb[n - 1]));
+        }
+        attrs
+    });
     format!(
-        "      <joint name=\"q{n}\" type=\"{kind}\" axis=\"{}\" ref=\"{}\" range=\"{} {}\" limited=\"false\"/>\n",
+        "      <joint name=\"q{n}\" type=\"{kind}\" axis=\"{}\" ref=\"{}\" range=\"{} {}\" limited=\"false\"{friction}/>\n",
         v3(axis),
         shortest(q0),
         shortest(qmin),

@@ -19,17 +19,10 @@ pub struct InverseDynamicsArgs {
     /// Also write the share of each part of the model: tau_platform1..6, then the inertial share
     /// of each leg body group of the type (6-PUS tau_actuators, tau_links_translation,
     /// tau_links_rotation; 6-UPS tau_cylinders, tau_pistons; 6-RUS tau_cranks,
-    /// tau_links_translation, tau_links_rotation), tau_gravity1..6, tau_wrench1..6.
+    /// tau_links_translation, tau_links_rotation), tau_gravity1..6, tau_wrench1..6 and, where the
+    /// model has a [friction] section, tau_friction1..6.
     #[arg(long)]
     breakdown: bool,
-}
-
-/// The column prefixes written by `--breakdown` for a model whose leg body groups are `groups`.
-pub fn breakdown_columns(groups: &[&str]) -> Vec<String> {
-    let mut out = vec!["tau_platform".to_string()];
-    out.extend(groups.iter().map(|g| format!("tau_{g}")));
-    out.extend(["tau_gravity".to_string(), "tau_wrench".to_string()]);
-    out
 }
 
 /// Runs the subcommand.
@@ -40,9 +33,11 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
         outputs.extend(numbered(prefix));
     }
     let groups = model.mechanism().groups();
+    let friction = model.friction().is_some();
     if args.breakdown {
-        for prefix in breakdown_columns(groups) {
-            outputs.extend(numbered(&prefix));
+        let zero = pardyn::ActuatorForces::<f64>::default();
+        for (name, _) in zero.shares(groups, friction) {
+            outputs.extend(numbered(&format!("tau_{name}")));
         }
     }
     let layout = Layout { required: [POSE, RATE, ACCEL].concat(), optional: vec![WRENCH.to_vec()], outputs };
@@ -63,8 +58,7 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
             }
             let f = *inverse_dynamics(&model, ws, &x, &x_dot, &x_ddot, wrench.as_ref())?;
             let parts = [&f.tau, &ws.pose.l, &ws.rates.l_dot, &ws.l_ddot];
-            let breakdown =
-                [&f.platform].into_iter().chain(&f.legs[..groups.len()]).chain([&f.gravity, &f.wrench]);
+            let breakdown = f.shares(groups, friction).map(|(_, share)| share);
             for (slot, part) in out.chunks_exact_mut(6).zip(parts.into_iter().chain(breakdown)) {
                 slot.copy_from_slice(part.as_slice());
             }

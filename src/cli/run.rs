@@ -207,9 +207,14 @@ pub fn plan(model: &Model, trajectory: &dyn Trajectory, dt: f64, path: &Path) ->
         header.extend(names.iter().map(|s| s.to_string()));
     }
     let groups = model.mechanism().groups();
-    let mut prefixes = vec!["tau".to_string(), "tau_platform".to_string()];
-    prefixes.extend(groups.iter().map(|g| format!("tau_{g}")));
-    prefixes.extend(["tau_gravity", "l", "dl"].map(String::from));
+    let friction = model.friction().is_some();
+    // Free motion: every share but the wrench's.
+    let shares = |f: &ActuatorForces<f64>| -> Vec<(&'static str, Vector6<f64>)> {
+        f.shares(groups, friction).filter(|(name, _)| *name != "wrench").map(|(n, v)| (n, *v)).collect()
+    };
+    let mut prefixes = vec!["tau".to_string()];
+    prefixes.extend(shares(&ActuatorForces::default()).iter().map(|(name, _)| format!("tau_{name}")));
+    prefixes.extend(["l", "dl"].map(String::from));
     for p in &prefixes {
         header.extend(numbered(p));
     }
@@ -220,10 +225,13 @@ pub fn plan(model: &Model, trajectory: &dyn Trajectory, dt: f64, path: &Path) ->
         let f = *inverse_dynamics(model, &mut ws, &s.x, &s.x_dot, &s.x_ddot, None)
             .map_err(|e| anyhow!("inverse dynamics of the trajectory at t = {t:.4} s: {e}"))?;
         let mut row = vec![shortest(t)];
-        for v in [&s.x, &s.x_dot, &s.x_ddot, &f.tau, &f.platform].into_iter().chain(&f.legs[..groups.len()]) {
+        for v in [&s.x, &s.x_dot, &s.x_ddot, &f.tau] {
             push6(&mut row, v);
         }
-        for v in [&f.gravity, &ws.pose.l, &ws.rates.l_dot] {
+        for (_, v) in shares(&f) {
+            push6(&mut row, &v);
+        }
+        for v in [&ws.pose.l, &ws.rates.l_dot] {
             push6(&mut row, v);
         }
         w.write_record(&row)?;

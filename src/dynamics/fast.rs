@@ -72,7 +72,8 @@ pub(crate) fn leg_loads<S: Real, L: Leg>(
 }
 
 /// The load of every body at (u, u̇), gravity included: (f_B, τ_direct) with
-/// J_Cᵀ τ = f_B + J_Cᵀ τ_direct for free motion.
+/// J_Cᵀ τ = f_B + J_Cᵀ τ_direct for free motion; τ_direct includes the actuators' friction
+/// ([`crate::friction`]), which depends on q̇ alone.
 #[inline(always)]
 fn projected_forces<S: Real, L: Leg>(
     model: &Model,
@@ -86,9 +87,13 @@ fn projected_forces<S: Real, L: Leg>(
     let mut f_b = model.platform().forces(&pk.b_r_p, &tail(u), &head(u_dot), &tail(u_dot), &g);
     let mut f_joint = [Vector3::zeros(); 6];
     let mut tau_direct = Vector6::zeros();
+    let friction = model.friction();
     leg_loads(legs, pk, u, u_dot, &g, |i, k, load, m| {
         if k == 0 {
             on_motion(i, m);
+            if let Some(f) = friction {
+                tau_direct[i] += f.force(i, m.q_dot);
+            }
         }
         f_joint[i] += load.f;
         tau_direct[i] += load.tau;

@@ -55,14 +55,36 @@ pub struct ActuatorForces<S: Real> {
     pub gravity: Vector6<S>,
     /// Share of the external wrench, −J_E⁻ᵀ Tᵀ w.
     pub wrench: Vector6<S>,
-    /// The generalized force in the Euler system, f_E = J_Eᵀ τ = I_E ẍ + V_E ẋ + G_E − Tᵀ w.
+    /// Share of the actuators' friction, τ_f ([`crate::friction`]; zero without friction).
+    pub friction: Vector6<S>,
+    /// The generalized force the bodies receive in the Euler system,
+    /// f_E = J_Eᵀ (τ − τ_f) = I_E ẍ + V_E ẋ + G_E − Tᵀ w.
     pub f_e: Vector6<S>,
 }
 
 impl<S: Real> ActuatorForces<S> {
-    fn zeros() -> Self {
+    /// The shares that add up to `tau`, named as the breakdown columns name them (`tau_<name>1..6`):
+    /// `platform`, the model's leg body groups (`groups`, [`crate::legs::Mechanism::groups`]),
+    /// `gravity`, `wrench` and, where `friction`, `friction`.
+    pub fn shares<'a>(
+        &'a self,
+        groups: &'static [&'static str],
+        friction: bool,
+    ) -> impl Iterator<Item = (&'static str, &'a Vector6<S>)> + 'a {
+        [("platform", &self.platform)]
+            .into_iter()
+            .chain(groups.iter().copied().zip(&self.legs))
+            .chain([("gravity", &self.gravity), ("wrench", &self.wrench)])
+            .chain(friction.then_some(("friction", &self.friction)))
+    }
+
+}
+
+impl<S: Real> Default for ActuatorForces<S> {
+    /// All zero.
+    fn default() -> Self {
         let z = Vector6::zeros();
-        ActuatorForces { tau: z, platform: z, legs: [z; 3], gravity: z, wrench: z, f_e: z }
+        ActuatorForces { tau: z, platform: z, legs: [z; 3], gravity: z, wrench: z, friction: z, f_e: z }
     }
 }
 
@@ -86,7 +108,7 @@ impl<S: Real> Workspace<S> {
         let home = model.home_pose().map(S::constant);
         let pose = PoseKinematics::new(model, &home).expect("the home pose of a validated model is regular");
         let rates = RateKinematics::new(model, &pose, &Vector6::zeros()).expect("zero velocity is finite");
-        Workspace { pose, rates, forces: ActuatorForces::zeros(), l_ddot: Vector6::zeros() }
+        Workspace { pose, rates, forces: ActuatorForces::default(), l_ddot: Vector6::zeros() }
     }
 }
 
@@ -133,9 +155,14 @@ fn breakdown<'w, S: Real, L: Leg>(
     );
     let mut group_f = [Vector6::zeros(); 3];
     let mut group_direct = [Vector6::zeros(); 3];
-    fast::leg_loads(legs, pk, &u, &u_dot, &zero3, |i, k, load, _| {
+    let mut friction = Vector6::zeros();
+    let model_friction = model.friction();
+    fast::leg_loads(legs, pk, &u, &u_dot, &zero3, |i, k, load, m| {
         group_f[k] += fast::stack(&load.f, &pk.b_p_i[i].cross(&load.f));
         group_direct[k][i] += load.tau;
+        if let (0, Some(f)) = (k, model_friction) {
+            friction[i] = f.force(i, m.q_dot);
+        }
     });
     // Gravity: every body at rest under g (the loads are linear in g and independent of motion).
     let zero6 = Vector6::zeros();
@@ -148,20 +175,22 @@ fn breakdown<'w, S: Real, L: Leg>(
     let gravity = to_tau(&grav_f, &grav_direct);
     let wrench_share = wrench.map_or_else(Vector6::zeros, |w| -pk.actuator_forces_from_wrench(w));
     let legs_share: [Vector6<S>; 3] = std::array::from_fn(|k| to_tau(&group_f[k], &group_direct[k]));
-    let tau = platform + legs_share[0] + legs_share[1] + legs_share[2] + gravity + wrench_share;
+    let rigid = platform + legs_share[0] + legs_share[1] + legs_share[2] + gravity + wrench_share;
     ws.forces = ActuatorForces {
-        tau,
+        tau: rigid + friction,
         platform,
         legs: legs_share,
         gravity,
         wrench: wrench_share,
-        f_e: pk.j_e.tr_mul(&tau),
+        friction,
+        f_e: pk.j_e.tr_mul(&rigid),
     };
     ws.l_ddot = kinematics::actuator_acceleration(pk, &ws.rates, x_ddot);
     Ok(&ws.forces)
 }
 
-/// Forward dynamics: ẍ = I_E⁻¹ (J_Eᵀ τ + Tᵀ w − V_E ẋ − G_E) at (x, ẋ) under actuator forces τ
+/// Forward dynamics: ẍ = I_E⁻¹ (J_Eᵀ (τ − τ_f) + Tᵀ w − V_E ẋ − G_E) at (x, ẋ) under actuator
+/// forces τ (less the friction τ_f(q̇) where the model has one)
 /// and the external wrench `wrench` (as in [`inverse_dynamics`]); fills the kinematics of the
 /// workspace. Does not allocate.
 pub fn forward_dynamics<S: Real>(

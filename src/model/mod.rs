@@ -10,13 +10,14 @@ mod spec;
 
 pub use presets::{PRESETS, text as preset_text};
 pub use spec::{
-    ActuatorSpec, CrankSpec, EnvironmentSpec, GeometrySpec, KindSpec, LegBodySpec, LegSpec, LinkSpec,
-    MechanismSpec, ModelSpec, PlatformSpec,
+    ActuatorSpec, CrankSpec, EnvironmentSpec, FrictionSpec, GeometrySpec, KindSpec, LegBodySpec, LegSpec,
+    LinkSpec, MechanismSpec, ModelSpec, PerActuator, PlatformSpec,
 };
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::error::{Error, Result};
+use crate::friction::Friction;
 use crate::kinematics::PoseKinematics;
 use crate::legs::ups::LegBody;
 use crate::legs::{LegKind, Legs, Link, Mechanism, PusLeg, RusLeg, UpsLeg};
@@ -44,6 +45,8 @@ pub struct Model {
     gravity: Vector3<f64>,
     /// The task workspace [radius (m), angle (rad)], where the file gives one.
     workspace: Option<[f64; 2]>,
+    /// Actuator friction, where the file gives a `[friction]` section.
+    friction: Option<Friction>,
 }
 
 impl Default for Model {
@@ -255,6 +258,7 @@ impl Model {
             }
             None => None,
         };
+        let friction = friction(spec, &mut resolved)?;
         let ell = (0..6).map(|i| crate::with_legs!(&legs, l => l[i].platform.norm())).sum::<f64>() / 6.0;
         if ell <= 0.0 {
             return Err(invalid("legs", "every platform joint is at P: the platform has no extent".into()));
@@ -264,7 +268,7 @@ impl Model {
             let field = if spec.legs.is_some() { "mechanism.home" } else { "geometry.home_height" };
             return Err(invalid(field, format!("the home pose {:?} is not usable: {e}", home.as_slice())));
         }
-        Ok(Model { spec: resolved, mechanism, platform, gravity, workspace })
+        Ok(Model { spec: resolved, mechanism, platform, gravity, workspace, friction })
     }
 
     /// The resolved description (every key filled in); `spec().to_toml()` is a model file.
@@ -303,6 +307,10 @@ impl Model {
     /// `[geometry]` RCID), or `None` where the file gives none.
     pub fn workspace(&self) -> Option<[f64; 2]> {
         self.workspace
+    }
+    /// The actuators' friction, `None` where the model file has no `[friction]` section.
+    pub fn friction(&self) -> Option<&Friction> {
+        self.friction.as_ref()
     }
     /// g in {B}, m/s².
     pub fn gravity(&self) -> Vector3<f64> {
@@ -465,6 +473,38 @@ fn platform(spec: &ModelSpec, resolved: &mut ModelSpec) -> Result<Platform> {
     resolved.platform =
         Some(PlatformSpec { mass: Some(mass), com: p.com.map(|_| com), inertia: Some(inertia) });
     Ok(Platform { mass, com: Vector3::from(com), inertia: tensor })
+}
+
+/// Default of `[friction] velocity_scale`, m/s (rad/s): the Coulomb term reaches 76 % of its
+/// value at 1 mm/s, far below the speeds a trajectory moves at.
+pub const FRICTION_VELOCITY_SCALE: f64 = 1e-3;
+
+/// The `[friction]` section, validated: every coefficient finite, viscous and Coulomb ≥ 0, the
+/// velocity scale > 0.
+fn friction(spec: &ModelSpec, resolved: &mut ModelSpec) -> Result<Option<Friction>> {
+    let Some(f) = &spec.friction else { return Ok(None) };
+    let values = |key: &str, v: Option<PerActuator>, signed: bool| -> Result<[f64; 6]> {
+        let field = format!("friction.{key}");
+        let values = finite(&field, v.map_or([0.0; 6], PerActuator::values))?;
+        if let Some(i) = values.iter().position(|&x| !signed && x < 0.0) {
+            return Err(invalid(
+                field,
+                format!("must be >= 0 (friction takes power), got {} for actuator {}", values[i], i + 1),
+            ));
+        }
+        Ok(values)
+    };
+    let friction = Friction {
+        viscous: values("viscous", f.viscous, false)?,
+        coulomb: values("coulomb", f.coulomb, false)?,
+        offset: values("offset", f.offset, true)?,
+        velocity_scale: positive(
+            "friction.velocity_scale",
+            f.velocity_scale.unwrap_or(FRICTION_VELOCITY_SCALE),
+        )?,
+    };
+    resolved.friction = Some(FrictionSpec { velocity_scale: Some(friction.velocity_scale), ..f.clone() });
+    Ok(Some(friction))
 }
 
 /// Fails when a section that does not belong to the type is present.

@@ -38,6 +38,8 @@ pub struct ModelSpec {
     pub piston: Option<LegBodySpec>,
     /// `[crank]` (6-RUS).
     pub crank: Option<CrankSpec>,
+    /// `[friction]`: actuator friction (omitted: none).
+    pub friction: Option<FrictionSpec>,
     /// `[environment]`.
     pub environment: Option<EnvironmentSpec>,
 }
@@ -185,6 +187,45 @@ pub struct CrankSpec {
     pub inertia: Option<f64>,
 }
 
+/// A per-actuator value: one for all six actuators, or six in leg order.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerActuator {
+    /// The same value for every actuator.
+    All(f64),
+    /// One value per actuator, legs 1..6.
+    Each([f64; 6]),
+}
+
+impl PerActuator {
+    /// The six values.
+    pub fn values(self) -> [f64; 6] {
+        match self {
+            PerActuator::All(v) => [v; 6],
+            PerActuator::Each(v) => v,
+        }
+    }
+    /// One value where all six are equal, else six.
+    pub fn compact(values: [f64; 6]) -> Self {
+        if values.iter().all(|&v| v == values[0]) { PerActuator::All(values[0]) } else { PerActuator::Each(values) }
+    }
+}
+
+/// `[friction]`: τ_f,i = viscous_i q̇_i + coulomb_i tanh(q̇_i / velocity_scale) + offset_i
+/// ([`crate::friction`]).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionSpec {
+    /// N·s/m (N·m·s/rad for 6-RUS), ≥ 0; default 0.
+    pub viscous: Option<PerActuator>,
+    /// N (N·m), ≥ 0; default 0.
+    pub coulomb: Option<PerActuator>,
+    /// N (N·m), a constant bias; default 0.
+    pub offset: Option<PerActuator>,
+    /// m/s (rad/s), > 0: the Coulomb term's smoothing; default 1e-3.
+    pub velocity_scale: Option<f64>,
+}
+
 /// `[environment]`: the gravity vector.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -305,6 +346,19 @@ impl ModelSpec {
                 );
                 out.push('\n');
             }
+        }
+        if let Some(f) = &self.friction {
+            out.push_str("[friction]\n");
+            let per = |out: &mut String, key: &str, v: Option<PerActuator>, comment: &str| match v {
+                Some(PerActuator::All(x)) => opt_num(out, key, Some(x), comment),
+                Some(PerActuator::Each(x)) => opt_arr(out, key, Some(&x[..]), comment),
+                None => {}
+            };
+            per(&mut out, "viscous", f.viscous, "N s/m (N m s/rad for 6-RUS), per actuator or one for all");
+            per(&mut out, "coulomb", f.coulomb, "N (N m): coulomb * tanh(q_dot / velocity_scale)");
+            per(&mut out, "offset", f.offset, "N (N m), a constant bias");
+            opt_num(&mut out, "velocity_scale", f.velocity_scale, "m/s (rad/s for 6-RUS)");
+            out.push('\n');
         }
         if let Some(e) = &self.environment {
             out.push_str("[environment]\n");

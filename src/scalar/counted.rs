@@ -35,6 +35,8 @@ pub struct OpCounts {
     pub cos: u64,
     /// Four-quadrant arctangents.
     pub atan2: u64,
+    /// Hyperbolic tangents (friction).
+    pub tanh: u64,
 }
 
 impl OpCounts {
@@ -49,6 +51,7 @@ impl OpCounts {
             sin: self.sin + o.sin,
             cos: self.cos + o.cos,
             atan2: self.atan2 + o.atan2,
+            tanh: self.tanh + o.tanh,
         }
     }
     /// Component-wise `self · k`.
@@ -62,6 +65,7 @@ impl OpCounts {
             sin: self.sin * k,
             cos: self.cos * k,
             atan2: self.atan2 * k,
+            tanh: self.tanh * k,
         }
     }
 }
@@ -88,8 +92,8 @@ impl Tally {
 
 thread_local! {
     static TALLY: Cell<Tally> = const { Cell::new(Tally {
-        executed: OpCounts { add: 0, mul: 0, div: 0, neg: 0, sqrt: 0, sin: 0, cos: 0, atan2: 0 },
-        nontrivial: OpCounts { add: 0, mul: 0, div: 0, neg: 0, sqrt: 0, sin: 0, cos: 0, atan2: 0 },
+        executed: OpCounts { add: 0, mul: 0, div: 0, neg: 0, sqrt: 0, sin: 0, cos: 0, atan2: 0, tanh: 0 },
+        nontrivial: OpCounts { add: 0, mul: 0, div: 0, neg: 0, sqrt: 0, sin: 0, cos: 0, atan2: 0, tanh: 0 },
     }) };
 }
 
@@ -275,6 +279,10 @@ impl Real for Counted {
         record(fixed, |c| c.atan2 += 1);
         Counted { v: self.v.atan2(x.v), fixed }
     }
+    fn tanh(self) -> Self {
+        record(self.fixed, |c| c.tanh += 1);
+        Counted { v: self.v.tanh(), fixed: self.fixed }
+    }
 }
 
 #[cfg(test)]
@@ -301,12 +309,13 @@ mod tests {
                 sqrt: 1,
                 sin: 0,
                 cos: 0,
-                atan2: 0
+                atan2: 0,
+                tanh: 0
             }
         );
         assert_eq!(
             t.nontrivial,
-            OpCounts { add: 1, mul: 1, div: 0, neg: 1, sqrt: 1, sin: 0, cos: 0, atan2: 0 }
+            OpCounts { add: 1, mul: 1, div: 0, neg: 1, sqrt: 1, sin: 0, cos: 0, atan2: 0, tanh: 0 }
         );
         // Outside `count` the tally of the enclosing scope includes the inner one.
         let (_, outer) = count(|| {

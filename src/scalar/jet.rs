@@ -134,6 +134,10 @@ impl<S: Real, const N: usize> Real for Jet<S, N> {
         let (s, c) = self.re.sin_cos();
         (self.chain(s, c), self.chain(c, -s))
     }
+    fn tanh(self) -> Self {
+        let t = self.re.tanh();
+        self.chain(t, S::one() - t * t)
+    }
     fn atan2(self, x: Self) -> Self {
         // d atan2(y, x) = (x dy − y dx) / (x² + y²)
         let inv = S::one() / (x.re * x.re + self.re * self.re);

@@ -53,6 +53,8 @@ pub trait Real:
     fn sin_cos(self) -> (Self, Self);
     /// The four-quadrant arctangent of `self / x` (the angle of the point (x, self)), in (−π, π].
     fn atan2(self, x: Self) -> Self;
+    /// Hyperbolic tangent (the smoothed Coulomb friction, [`crate::friction`]).
+    fn tanh(self) -> Self;
 }
 
 /// `f64` directly through std (so the production path needs no cross-crate inlining).
@@ -76,6 +78,10 @@ impl Real for f64 {
     #[inline(always)]
     fn atan2(self, x: Self) -> Self {
         f64::atan2(self, x)
+    }
+    #[inline(always)]
+    fn tanh(self) -> Self {
+        f64::tanh(self)
     }
 }
 
@@ -102,6 +108,10 @@ macro_rules! real_for_dual {
             #[inline(always)]
             fn atan2(self, x: Self) -> Self {
                 DualNum::atan2(&self, x)
+            }
+            #[inline(always)]
+            fn tanh(self) -> Self {
+                DualNum::tanh(&self)
             }
         }
     )*};
