@@ -48,6 +48,12 @@ impl Friction {
         [q_dot, (q_dot * S::constant(1.0 / self.velocity_scale)).tanh(), S::one()]
     }
 
+    /// No friction, with the velocity scale `velocity_scale` (the regressor's friction terms for
+    /// a model without a `[friction]` section).
+    pub fn none(velocity_scale: f64) -> Self {
+        Friction { viscous: [0.0; 6], coulomb: [0.0; 6], offset: [0.0; 6], velocity_scale }
+    }
+
     /// The power the friction takes from the actuators, Σ τ_f,i q̇_i, W (≥ 0 without offsets).
     pub fn power(&self, q_dot: &Vector6<f64>) -> f64 {
         self.forces(q_dot).dot(q_dot)

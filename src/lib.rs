@@ -59,6 +59,7 @@ pub mod dynamics;
 pub mod effort;
 pub mod error;
 pub mod friction;
+pub mod identification;
 pub mod kinematics;
 pub mod lagrange;
 pub mod legs;

@@ -202,7 +202,8 @@ pub fn to_mjcf(model: &Model) -> String {
                     shortest(ell * 0.05)
                 );
                 out += &format!("      <body name=\"piston{n}\" pos=\"0 0 0\">\n");
-                out += &joint(n, "slide", &d0, lp.q, leg.stroke, model.friction()).replace("      <joint", "        <joint");
+                out += &joint(n, "slide", &d0, lp.q, leg.stroke, model.friction())
+                    .replace("      <joint", "        <joint");
                 out += &format!(
                     "        {}\n",
                     inertial(

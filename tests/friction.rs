@@ -10,7 +10,9 @@ use num_dual::Dual64;
 use pardyn::effort::sample_states;
 use pardyn::kinematics::PoseKinematics;
 use pardyn::model::{FrictionSpec, ModelSpec, PerActuator};
-use pardyn::{Error, Model, Workspace, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast, lagrange};
+use pardyn::{
+    Error, Model, Workspace, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast, lagrange,
+};
 
 /// The friction share against the closed form: both exact; the difference of two τ of size up
 /// to ~10³ N is rounded to ~1e-13 of them.
@@ -117,7 +119,8 @@ fn friction_takes_the_power_the_bodies_do_not_receive() {
             let d = (bodies - de_dt).abs() / scale;
             assert!(d < POWER_RELATIVE, "{name}: power balance off by {d:e}");
             let (v, c, _, vs) = coefficients(model.moving_mass());
-            let dissipated: f64 = (0..6).map(|i| (v[i] * q_dot[i] + c[i] * (q_dot[i] / vs).tanh()) * q_dot[i]).sum();
+            let dissipated: f64 =
+                (0..6).map(|i| (v[i] * q_dot[i] + c[i] * (q_dot[i] / vs).tanh()) * q_dot[i]).sum();
             assert!(dissipated > 0.0, "{name}: friction without offset takes power");
         }
     }

@@ -36,7 +36,12 @@ fn ours_cells(t: Option<&Tally>, executed: bool) -> [String; 4] {
     match t {
         Some(t) => {
             let c = pick(t, executed);
-            [c.add.to_string(), c.mul.to_string(), c.div.to_string(), (c.sqrt + c.sin + c.cos + c.tanh).to_string()]
+            [
+                c.add.to_string(),
+                c.mul.to_string(),
+                c.div.to_string(),
+                (c.sqrt + c.sin + c.cos + c.tanh).to_string(),
+            ]
         }
         None => ["".into(), "".into(), "".into(), "".into()],
     }
@@ -107,7 +112,8 @@ fn multiplicity(label: &str) -> i64 {
 fn assembly_row(rows: &[Row], executed: bool, with_paper: bool) -> Option<Vec<String>> {
     let total = rows.iter().find(|r| r.label == "total")?;
     let parts: Vec<&Row> = rows.iter().filter(|r| r.label != "total").collect();
-    let signed = |c: OpCounts| [c.add as i64, c.mul as i64, c.div as i64, (c.sqrt + c.sin + c.cos + c.tanh) as i64];
+    let signed =
+        |c: OpCounts| [c.add as i64, c.mul as i64, c.div as i64, (c.sqrt + c.sin + c.cos + c.tanh) as i64];
     let rest = |t: &Tally, of: &dyn Fn(&Row) -> Option<Tally>| -> [String; 4] {
         let mut d = signed(pick(t, executed));
         for r in &parts {

@@ -45,6 +45,28 @@ pub(crate) fn stack<S: Real>(a: &Vector3<S>, b: &Vector3<S>) -> Vector6<S> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
+/// Each leg's motion at twist u and twist rate u̇: `sink(leg index, leg, motion, s̈_i)` with the
+/// leg's q̇_i, q̈_i, ȧ_i, ä_i and its platform joint's acceleration.
+#[inline(always)]
+pub(crate) fn leg_motions<S: Real, L: Leg>(
+    legs: &[L; 6],
+    pk: &PoseKinematics<S>,
+    u: &Vector6<S>,
+    u_dot: &Vector6<S>,
+    mut sink: impl FnMut(usize, &L, &LegMotion<S>, &Vector3<S>),
+) {
+    let (v, w) = (head(u), tail(u));
+    let (v_dot, w_dot) = (head(u_dot), tail(u_dot));
+    for (i, leg) in legs.iter().enumerate() {
+        let r = &pk.b_p_i[i];
+        let r_dot = w.cross(r);
+        let s_dot = v + r_dot;
+        let s_ddot = v_dot + w_dot.cross(r) + w.cross(&r_dot);
+        let m = leg.motion(&pk.legs[i], &s_dot, &s_ddot);
+        sink(i, leg, &m, &s_ddot);
+    }
+}
+
 /// Each leg's body loads at twist u and twist rate u̇ under gravity g: `sink(leg, group, load,
 /// motion)` for every leg and body group, with the leg's motion (q̇_i, q̈_i, …).
 #[inline(always)]
@@ -56,19 +78,11 @@ pub(crate) fn leg_loads<S: Real, L: Leg>(
     g: &Vector3<S>,
     mut sink: impl FnMut(usize, usize, &BodyForce<S>, &LegMotion<S>),
 ) {
-    let (v, w) = (head(u), tail(u));
-    let (v_dot, w_dot) = (head(u_dot), tail(u_dot));
-    for (i, leg) in legs.iter().enumerate() {
-        let r = &pk.b_p_i[i];
-        let r_dot = w.cross(r);
-        let s_dot = v + r_dot;
-        let s_ddot = v_dot + w_dot.cross(r) + w.cross(&r_dot);
-        let lp = &pk.legs[i];
-        let m = leg.motion(lp, &s_dot, &s_ddot);
-        for (k, load) in leg.forces(lp, &m, &s_ddot, g).iter().enumerate().take(L::GROUPS.len()) {
-            sink(i, k, load, &m);
+    leg_motions(legs, pk, u, u_dot, |i, leg, m, s_ddot| {
+        for (k, load) in leg.forces(&pk.legs[i], m, s_ddot, g).iter().enumerate().take(L::GROUPS.len()) {
+            sink(i, k, load, m);
         }
-    }
+    });
 }
 
 /// The load of every body at (u, u̇), gravity included: (f_B, τ_direct) with

@@ -77,7 +77,6 @@ impl<S: Real> ActuatorForces<S> {
             .chain([("gravity", &self.gravity), ("wrench", &self.wrench)])
             .chain(friction.then_some(("friction", &self.friction)))
     }
-
 }
 
 impl<S: Real> Default for ActuatorForces<S> {

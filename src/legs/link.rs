@@ -126,6 +126,36 @@ impl Link {
         (translation, rotation)
     }
 
+    /// Per unit of (m_L, h_L = m_L b_cm, J_L = I⊥ + m_L b_cm²), the link's load. A point at
+    /// s − λ a moves by (1 − λ) δs + λ t δq, so the inertia and weight of the mass distribution,
+    /// (s̈ − λ ä − g) dm, do the virtual work
+    /// μ₀ (s̈ − g)·δs + μ₁ [t·(s̈ − g) δq − (s̈ − g + ä)·δs] + μ₂ [ä·δs − t·ä δq]
+    /// with μ₀ = m_L, μ₁ = h_L/L, μ₂ = J_L/L² (the rotation about the link axis does no work:
+    /// no spin, eq. 64).
+    #[inline(always)]
+    pub(crate) fn regressor_loads<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        m: &LegMotion<S>,
+        s_ddot: &Vector3<S>,
+        g: &Vector3<S>,
+    ) -> [BodyForce<S>; 3] {
+        let acc = s_ddot - g;
+        let inv_l = S::constant(1.0 / self.length);
+        let inv_l2 = S::constant(self.inv_l2);
+        [
+            BodyForce { f: acc, tau: S::zero() },
+            BodyForce { f: -(acc + m.a_ddot) * inv_l, tau: lp.t.dot(&acc) * inv_l },
+            BodyForce { f: m.a_ddot * inv_l2, tau: -lp.t.dot(&m.a_ddot) * inv_l2 },
+        ]
+    }
+
+    /// (m_L, h_L = m_L b_cm, J_L = I⊥ + m_L b_cm²): the parameters of [`Link::regressor_loads`].
+    pub(crate) fn parameters(&self) -> [f64; 3] {
+        let b = self.com_offset;
+        [self.mass, self.mass * b, self.inertia_perp + self.mass * b * b]
+    }
+
     /// The link's kinetic energy in (ṡ, q̇): velocity (1 − k) ṡ + k q̇ t and
     /// ½ β (ṡ − q̇ t)ᵀ P⊥ (ṡ − q̇ t) for the rotation.
     #[inline(always)]

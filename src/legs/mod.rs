@@ -181,7 +181,28 @@ pub trait Leg: Clone + Debug + PartialEq + Send + Sync + 'static {
     ) -> [BodyForce<S>; 3];
     /// The bodies' kinetic energy as a quadratic form in (ṡ_i, q̇_i).
     fn inertia<S: Real>(&self, lp: &LegPose<S>) -> LegInertia<S>;
+
+    /// Names of the leg bodies' inertial parameters, the leg part of the identification's
+    /// parameter vector ([`crate::identification`]): the combinations the dynamics is linear in
+    /// (a mass, a first moment m·e, a moment of inertia about the body's joint).
+    const PARAMETERS: &'static [&'static str];
+    /// The values of [`Leg::PARAMETERS`] (unused slots zero).
+    fn parameters(&self) -> [f64; MAX_LEG_PARAMETERS];
+    /// The load of each parameter per unit of it, in the order of [`Leg::PARAMETERS`] (unused
+    /// slots zero): the sum of these weighted by [`Leg::parameters`] loads the mechanism as the
+    /// groups of [`Leg::forces`] do, up to loads along the link or leg that do no work (and so
+    /// give no actuator force).
+    fn regressor_loads<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        m: &LegMotion<S>,
+        s_ddot: &Vector3<S>,
+        g: &Vector3<S>,
+    ) -> [BodyForce<S>; MAX_LEG_PARAMETERS];
 }
+
+/// The most inertial parameters a leg type has ([`Leg::PARAMETERS`]).
+pub const MAX_LEG_PARAMETERS: usize = 5;
 
 /// P⊥ = 𝟙 − n nᵀ/|n|² (`inv_n2` = 1/|n|²): the projection onto the plane normal to n.
 #[inline(always)]

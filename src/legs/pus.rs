@@ -12,7 +12,10 @@
 
 use nalgebra::Vector3;
 
-use super::{BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link};
+use super::{
+    BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link,
+    MAX_LEG_PARAMETERS,
+};
 use crate::error::{Error, Result};
 use crate::scalar::Real;
 
@@ -113,5 +116,27 @@ impl Leg for PusLeg {
         let mut i = self.link.inertia(lp);
         i.qq += S::constant(self.slider_mass);
         i
+    }
+
+    const PARAMETERS: &'static [&'static str] =
+        &["actuator.mass", "link.mass", "link.first_moment", "link.inertia_about_joint"];
+
+    fn parameters(&self) -> [f64; MAX_LEG_PARAMETERS] {
+        let [m, h, j] = self.link.parameters();
+        [self.slider_mass, m, h, j, 0.0]
+    }
+
+    #[inline(always)]
+    fn regressor_loads<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        m: &LegMotion<S>,
+        s_ddot: &Vector3<S>,
+        g: &Vector3<S>,
+    ) -> [BodyForce<S>; MAX_LEG_PARAMETERS] {
+        // The slider: m_A (q̈ − g·d) along the rail.
+        let slider = BodyForce { f: Vector3::zeros(), tau: m.q_ddot - lp.t.dot(g) };
+        let [lm, lh, lj] = self.link.regressor_loads(lp, m, s_ddot, g);
+        [slider, lm, lh, lj, BodyForce::zero()]
     }
 }

@@ -17,7 +17,10 @@
 
 use nalgebra::Vector3;
 
-use super::{BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link};
+use super::{
+    BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link,
+    MAX_LEG_PARAMETERS,
+};
 use crate::error::{Error, Result};
 use crate::scalar::Real;
 
@@ -185,5 +188,34 @@ impl Leg for RusLeg {
         let mut i = self.link.inertia(lp);
         i.qq += S::constant(self.crank_inertia);
         i
+    }
+
+    const PARAMETERS: &'static [&'static str] = &[
+        "crank.inertia",
+        "crank.first_moment",
+        "link.mass",
+        "link.first_moment",
+        "link.inertia_about_joint",
+    ];
+
+    fn parameters(&self) -> [f64; MAX_LEG_PARAMETERS] {
+        let [m, h, j] = self.link.parameters();
+        [self.crank_inertia, self.crank_mass * self.crank_com_offset, m, h, j]
+    }
+
+    #[inline(always)]
+    fn regressor_loads<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        m: &LegMotion<S>,
+        s_ddot: &Vector3<S>,
+        g: &Vector3<S>,
+    ) -> [BodyForce<S>; MAX_LEG_PARAMETERS] {
+        // The crank: J q̈ about the axis, and the weight of its first moment m_c e_c, −g·t / h.
+        let z = Vector3::zeros();
+        let inertia = BodyForce { f: z, tau: m.q_ddot };
+        let weight = BodyForce { f: z, tau: -lp.t.dot(g) * S::constant(1.0 / self.crank_length) };
+        let [lm, lh, lj] = self.link.regressor_loads(lp, m, s_ddot, g);
+        [inertia, weight, lm, lh, lj]
     }
 }

@@ -18,7 +18,10 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, reject};
+use super::{
+    BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, MAX_LEG_PARAMETERS,
+    reject,
+};
 use crate::error::{Error, Result};
 use crate::scalar::Real;
 
@@ -147,5 +150,53 @@ impl Leg for UpsLeg {
             + S::constant(p.mass) * one_ep * one_ep
             + S::constant(c.inertia_perp + p.inertia_perp) * inv_q * inv_q;
         LegInertia { ss: perp * coef + nn * S::constant(p.mass), sq: Vector3::zeros(), qq: S::zero() }
+    }
+
+    const PARAMETERS: &'static [&'static str] = &[
+        "cylinder.first_moment",
+        "cylinder.inertia_about_joint",
+        "piston.mass",
+        "piston.first_moment",
+        "piston.inertia_about_joint",
+    ];
+
+    fn parameters(&self) -> [f64; MAX_LEG_PARAMETERS] {
+        let (c, p) = (&self.cylinder, &self.piston);
+        [
+            c.mass * c.com_offset,
+            c.inertia_perp + c.mass * c.com_offset * c.com_offset,
+            p.mass,
+            p.mass * p.com_offset,
+            p.inertia_perp + p.mass * p.com_offset * p.com_offset,
+        ]
+    }
+
+    /// The cylinder turns about b (its mass alone never enters): a point at b + λ n moves by
+    /// λ P⊥ δs / q, so its first moment h_c and its moment of inertia about the base joint J_c
+    /// load the joint with P⊥ (J_c n̈ − h_c g)/q. A piston point at s − λ n moves by
+    /// (𝟙 − (λ/q) P⊥) δs: m_p loads it with s̈ − g, h_p with −n̈ − P⊥ (s̈ − g)/q and J_p (about the
+    /// platform joint) with P⊥ n̈ / q.
+    #[inline(always)]
+    fn regressor_loads<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        m: &LegMotion<S>,
+        s_ddot: &Vector3<S>,
+        g: &Vector3<S>,
+    ) -> [BodyForce<S>; MAX_LEG_PARAMETERS] {
+        let n = &lp.w;
+        let inv_q = S::one() / lp.q;
+        let (_, n_ddot) = Self::n_rates(lp, m);
+        let turn = reject(&n_ddot, n, S::one()) * inv_q;
+        let acc = s_ddot - g;
+        let z = S::zero();
+        let load = |f: Vector3<S>| BodyForce { f, tau: z };
+        [
+            load(-reject(g, n, S::one()) * inv_q),
+            load(turn),
+            load(acc),
+            load(-(n_ddot + reject(&acc, n, S::one()) * inv_q)),
+            load(turn),
+        ]
     }
 }

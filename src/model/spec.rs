@@ -207,7 +207,11 @@ impl PerActuator {
     }
     /// One value where all six are equal, else six.
     pub fn compact(values: [f64; 6]) -> Self {
-        if values.iter().all(|&v| v == values[0]) { PerActuator::All(values[0]) } else { PerActuator::Each(values) }
+        if values.iter().all(|&v| v == values[0]) {
+            PerActuator::All(values[0])
+        } else {
+            PerActuator::Each(values)
+        }
     }
 }
 

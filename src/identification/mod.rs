@@ -1,0 +1,18 @@
+//! Identification of a robot's dynamic parameters from its measured motion.
+//!
+//! The generalized-momentum dynamics is linear in the inertial parameters of every body and in
+//! the friction coefficients, τ = Y(x, ẋ, ẍ) π, so identifying the parameters of a real robot is
+//! a least-squares problem on stacked regressors:
+//! - [`parameters`]: the standard parameter vector π of a model (names, units, the model back
+//!   from a π);
+//! - [`regressor`]: Y, exact, for every leg type;
+//! - [`base`]: the base parameters, the combinations of π that the actuator forces determine
+//!   (found numerically from stacked regressors).
+
+pub mod base;
+pub mod parameters;
+pub mod regressor;
+
+pub use base::{BaseParameters, base_parameters};
+pub use parameters::{model_with_parameters, names, standard_parameters};
+pub use regressor::{Regression, regressor};

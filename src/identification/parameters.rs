@@ -1,0 +1,184 @@
+//! The standard parameter vector π of a model: what the actuator forces are linear in,
+//! τ = Y(x, ẋ, ẍ) π ([`super::regressor`]).
+//!
+//! In this order:
+//! 1. the platform's ten inertial parameters about P in the axes of {P}: the mass m, the first
+//!    moments m·c (c the centre of mass), and the inertia tensor about P,
+//!    I_P = I_c + m (|c|² 𝟙 − c cᵀ), as [xx, yy, zz, xy, xz, yz] (entries of the tensor, so
+//!    I_xy = −∫xy dm as in the model file);
+//! 2. the leg bodies' parameters of the type ([`crate::legs::Leg::PARAMETERS`]), one set shared by
+//!    the six legs as in the model file: a mass, a first moment m·e about the body's joint and a
+//!    moment of inertia about that joint, normal to the body's axis (J = I⊥ + m e²); a body that
+//!    turns about a fixed point has no mass parameter (it moves no mass centre but through m·e);
+//! 3. the friction of each actuator ([`crate::friction`]): viscous 1..6, Coulomb 1..6, offset 1..6,
+//!    at the model's velocity scale.
+
+use nalgebra::{DVector, Matrix3, Vector3};
+
+use crate::error::Result;
+use crate::friction::Friction;
+use crate::legs::{Leg, LegKind};
+use crate::model::{
+    ActuatorSpec, CrankSpec, FrictionSpec, LegBodySpec, LinkSpec, Model, ModelSpec, PerActuator, PlatformSpec,
+};
+use crate::with_legs;
+
+/// The platform's parameters, in the order of π.
+pub const PLATFORM_PARAMETERS: [&str; 10] = [
+    "platform.mass",
+    "platform.first_moment_x",
+    "platform.first_moment_y",
+    "platform.first_moment_z",
+    "platform.inertia_xx",
+    "platform.inertia_yy",
+    "platform.inertia_zz",
+    "platform.inertia_xy",
+    "platform.inertia_xz",
+    "platform.inertia_yz",
+];
+
+/// Number of friction parameters: viscous, Coulomb and offset of each of the six actuators.
+pub const FRICTION_PARAMETERS: usize = 18;
+
+/// The names of π for a model of type `kind`, in order (friction `friction.viscous1` …).
+pub fn names(kind: LegKind) -> Vec<String> {
+    let mut out: Vec<String> = PLATFORM_PARAMETERS.iter().map(|s| s.to_string()).collect();
+    out.extend(leg_parameters(kind).iter().map(|s| s.to_string()));
+    for term in ["viscous", "coulomb", "offset"] {
+        out.extend((1..=6).map(|i| format!("friction.{term}{i}")));
+    }
+    out
+}
+
+/// The leg part of π's names for a type.
+pub fn leg_parameters(kind: LegKind) -> &'static [&'static str] {
+    match kind {
+        LegKind::Pus => crate::legs::PusLeg::PARAMETERS,
+        LegKind::Ups => crate::legs::UpsLeg::PARAMETERS,
+        LegKind::Rus => crate::legs::RusLeg::PARAMETERS,
+    }
+}
+
+/// The SI unit of the parameter `name` in a model of type `kind`.
+pub fn unit(name: &str, kind: LegKind) -> &'static str {
+    let rotary = kind == LegKind::Rus;
+    if name.starts_with("friction.viscous") {
+        if rotary { "N·m·s/rad" } else { "N·s/m" }
+    } else if name.starts_with("friction.") {
+        kind.force_unit()
+    } else if name.ends_with("mass") {
+        "kg"
+    } else if name.contains("first_moment") {
+        "kg·m"
+    } else {
+        "kg·m²"
+    }
+}
+
+/// π of a model (friction zero where the model has none).
+pub fn standard_parameters(model: &Model) -> DVector<f64> {
+    let p = model.platform();
+    let first = p.com * p.mass;
+    let about_p = inertia_about_p(&p.inertia, p.mass, &p.com);
+    let mut out = vec![
+        p.mass,
+        first.x,
+        first.y,
+        first.z,
+        about_p[(0, 0)],
+        about_p[(1, 1)],
+        about_p[(2, 2)],
+        about_p[(0, 1)],
+        about_p[(0, 2)],
+        about_p[(1, 2)],
+    ];
+    with_legs!(&model.mechanism().legs, legs => {
+        out.extend_from_slice(&legs[0].parameters()[..leg_parameters(model.kind()).len()]);
+    });
+    let f = model.friction().cloned().unwrap_or_else(|| Friction::none(1.0));
+    for v in [f.viscous, f.coulomb, f.offset] {
+        out.extend_from_slice(&v);
+    }
+    DVector::from_vec(out)
+}
+
+/// I_P = I_c + m (|c|² 𝟙 − c cᵀ): the inertia tensor about P from the one about the centre of mass.
+fn inertia_about_p(i_c: &Matrix3<f64>, m: f64, c: &Vector3<f64>) -> Matrix3<f64> {
+    i_c + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m
+}
+
+/// The model with parameters π, everything else (geometry, the link's axial inertia, the
+/// masses that never enter the dynamics, the friction's velocity scale) taken from `nominal`.
+/// The model's validation refuses a π that no rigid body has (a negative mass, a centre of mass
+/// off its link, an inertia that breaks the triangle inequality), naming the model-file key.
+pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
+    let kind = nominal.kind();
+    let n_leg = leg_parameters(kind).len();
+    assert_eq!(pi.len(), 10 + n_leg + FRICTION_PARAMETERS, "π of a {} model", kind.name());
+    let mut spec: ModelSpec = nominal.spec().clone();
+    // The platform: c = (m c)/m, I_c = I_P − m (|c|² 𝟙 − c cᵀ).
+    let m = pi[0];
+    let c = Vector3::new(pi[1], pi[2], pi[3]) / m;
+    let i_p = Matrix3::new(pi[4], pi[7], pi[8], pi[7], pi[5], pi[9], pi[8], pi[9], pi[6]);
+    let i_c = inertia_about_p(&i_p, -m, &c);
+    spec.platform = Some(PlatformSpec {
+        mass: Some(m),
+        com: Some(c.into()),
+        inertia: Some(vec![i_c[(0, 0)], i_c[(1, 1)], i_c[(2, 2)], i_c[(0, 1)], i_c[(0, 2)], i_c[(1, 2)]]),
+    });
+    let leg = &pi[10..10 + n_leg];
+    // A body from (mass, first moment, inertia about its joint): e = h/m, I⊥ = J − m e². Its
+    // axial moment never enters the dynamics (no spin, eq. 64): the nominal one is kept unless
+    // the new I⊥ makes it break the triangle inequality I_xx ≤ 2 I⊥.
+    let body = |mass: f64, h: f64, j: f64, axial: f64| {
+        let e = h / mass;
+        let perp = j - mass * e * e;
+        (e, [axial.min(2.0 * perp).max(0.0), perp, perp])
+    };
+    let link = |spec: &ModelSpec, [mass, h, j]: [f64; 3]| -> LinkSpec {
+        let axial = spec.link.as_ref().and_then(|l| l.inertia).map_or(0.0, |i| i[0]);
+        let (e, inertia) = body(mass, h, j, axial);
+        LinkSpec { mass: Some(mass), com_offset: Some(e), inertia: Some(inertia) }
+    };
+    match kind {
+        LegKind::Pus => {
+            spec.actuator = Some(ActuatorSpec { mass: Some(leg[0]) });
+            spec.link = Some(link(&spec, [leg[1], leg[2], leg[3]]));
+        }
+        LegKind::Rus => {
+            // The crank's mass enters only through m_c e_c: the nominal offset is kept (or, if it
+            // is zero, half the shortest crank) and the mass follows.
+            let nominal_crank = spec.crank.clone().unwrap_or_default();
+            let shortest = (0..6)
+                .map(|i| spec.legs.as_ref().and_then(|l| l[i].crank_length).unwrap_or(f64::INFINITY))
+                .fold(f64::INFINITY, f64::min);
+            let e = nominal_crank.com_offset.filter(|&e| e > 0.0).unwrap_or(0.5 * shortest);
+            spec.crank =
+                Some(CrankSpec { inertia: Some(leg[0]), mass: Some(leg[1] / e), com_offset: Some(e) });
+            spec.link = Some(link(&spec, [leg[2], leg[3], leg[4]]));
+        }
+        LegKind::Ups => {
+            // The cylinder's mass never enters (it turns about b): the nominal one is kept.
+            let cyl = spec.cylinder.clone().unwrap_or_default();
+            let mass = cyl.mass.unwrap_or(1.0);
+            let axial = cyl.inertia.map_or(0.0, |i| i[0]);
+            let (e, inertia) = body(mass, leg[0], leg[1], axial);
+            spec.cylinder =
+                Some(LegBodySpec { mass: Some(mass), com_offset: Some(e), inertia: Some(inertia) });
+            let axial = spec.piston.as_ref().and_then(|p| p.inertia).map_or(0.0, |i| i[0]);
+            let (e, inertia) = body(leg[2], leg[3], leg[4], axial);
+            spec.piston =
+                Some(LegBodySpec { mass: Some(leg[2]), com_offset: Some(e), inertia: Some(inertia) });
+        }
+    }
+    let f = &pi[10 + n_leg..];
+    let six = |k: usize| -> [f64; 6] { std::array::from_fn(|i| f[6 * k + i]) };
+    let velocity_scale = nominal.friction().map(|f| f.velocity_scale);
+    spec.friction = Some(FrictionSpec {
+        viscous: Some(PerActuator::compact(six(0))),
+        coulomb: Some(PerActuator::compact(six(1))),
+        offset: Some(PerActuator::compact(six(2))),
+        velocity_scale,
+    });
+    Model::from_spec(&spec)
+}

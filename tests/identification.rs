@@ -1,0 +1,237 @@
+//! The identification regressor on every leg type: τ = Y π + τ_w against the inverse dynamics
+//! and against the Lagrange formulation for models with other inertial parameters and friction;
+//! π and the model file; the base parameters and the combinations they must contain.
+
+mod common;
+
+use common::*;
+use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3, Vector6};
+use pardyn::effort::sample_states;
+use pardyn::identification::{base_parameters, model_with_parameters, names, regressor, standard_parameters};
+use pardyn::kinematics::PoseKinematics;
+use pardyn::model::{FrictionSpec, PerActuator};
+use pardyn::{Model, inverse_dynamics_fast, lagrange};
+
+/// Y π against the inverse dynamics: two different sums of the same exact terms, rounded over
+/// ~10³ operations on forces up to ~10³ N.
+const REGRESSOR_RELATIVE: f64 = 1e-10;
+/// Against the Lagrange formulation: second derivatives of the energies by dual numbers, then a
+/// J_E solve; ~1e-13 observed.
+const LAGRANGE_RELATIVE: f64 = 1e-9;
+
+/// `model` with other inertial parameters (index `k` picks the variation) and friction: masses
+/// scaled by 0.6–1.4, centres of mass moved, the platform's inertia rotated and scaled, the
+/// leg bodies' moments scaled up by up to 50 %.
+fn perturbed(model: &Model, k: usize) -> Model {
+    let f = |a: f64| 1.0 + 0.4 * (a * (k as f64 + 1.0)).sin();
+    let mut spec = model.spec().clone();
+    let ell = model.mechanism().characteristic_length;
+    let p = spec.platform.as_mut().unwrap();
+    p.mass = p.mass.map(|m| m * f(0.7));
+    p.com = Some([0.2 * ell * (f(1.1) - 1.0), -0.15 * ell * (f(1.9) - 1.0), 0.1 * ell * f(0.3)]);
+    let i = model.platform().inertia;
+    let r = Rotation3::from_euler_angles(0.3 * f(2.3), -0.2 * f(0.9), 0.5 * f(1.7));
+    let i: Matrix3<f64> = r.matrix() * i * r.matrix().transpose() * f(1.3);
+    p.inertia = Some(vec![i[(0, 0)], i[(1, 1)], i[(2, 2)], i[(0, 1)], i[(0, 2)], i[(1, 2)]]);
+    let scale_inertia = |i: Option<[f64; 3]>, s: f64| i.map(|[a, b, c]| [a, b * s, c * s]);
+    if let Some(a) = spec.actuator.as_mut() {
+        a.mass = a.mass.map(|m| m * f(2.9));
+    }
+    if let Some(l) = spec.link.as_mut() {
+        l.mass = l.mass.map(|m| m * f(3.1));
+        l.com_offset = l.com_offset.map(|b| b * (0.5 + 0.4 * f(0.5)));
+        l.inertia = scale_inertia(l.inertia, 1.0 + 0.5 * (f(0.8) - 0.6));
+    }
+    for body in [spec.cylinder.as_mut(), spec.piston.as_mut()].into_iter().flatten() {
+        body.mass = body.mass.map(|m| m * f(1.5));
+        body.com_offset = body.com_offset.map(|e| e * f(2.1));
+        body.inertia = scale_inertia(body.inertia, 1.0 + 0.5 * (f(0.6) - 0.6));
+    }
+    if let Some(c) = spec.crank.as_mut() {
+        c.mass = c.mass.map(|m| m * f(1.2));
+        c.inertia = c.inertia.map(|j| j * (1.0 + 0.5 * (f(2.7) - 0.6)));
+    }
+    let m = model.moving_mass();
+    spec.friction = Some(FrictionSpec {
+        viscous: Some(PerActuator::Each([2.0, 2.5, 1.5, 3.0, 2.2, 1.8].map(|v| v * m * f(0.4)))),
+        coulomb: Some(PerActuator::Each([0.8, 0.8, 0.9, 0.7, 0.8, 0.85].map(|v| v * m))),
+        offset: Some(PerActuator::Each([0.1, -0.2, 0.05, 0.0, 0.3, -0.1].map(|v| v * m))),
+        velocity_scale: Some(0.01),
+    });
+    Model::from_spec(&spec).unwrap_or_else(|e| panic!("variation {k} is a valid model: {e}"))
+}
+
+fn every_type() -> Vec<(String, Model)> {
+    let mut out: Vec<(String, Model)> = family().into_iter().map(|(n, m)| (n.to_string(), m)).collect();
+    out.push(("rcid".into(), Model::rcid()));
+    for name in ["hexaglide", "gough-stewart", "servo-hexapod"] {
+        out.push((name.into(), Model::preset(name).unwrap()));
+    }
+    out
+}
+
+#[test]
+fn the_regressor_times_the_parameters_is_the_inverse_dynamics_on_every_type() {
+    for (name, nominal) in every_type() {
+        for k in 0..3 {
+            let model = perturbed(&nominal, k);
+            let pi = standard_parameters(&model);
+            assert_eq!(pi.len(), names(model.kind()).len(), "{name}");
+            let ell = model.mechanism().characteristic_length;
+            let w = Vector6::new(20.0, -10.0, 30.0, 2.0 * ell, -ell, 1.5 * ell) * model.moving_mass();
+            for (x, xd, xdd) in sample_states(&nominal, 8) {
+                for wrench in [None, Some(&w)] {
+                    let r = regressor(&model, &x, &xd, &xdd, wrench).unwrap();
+                    let tau = inverse_dynamics_fast(&model, &x, &xd, &xdd, wrench).unwrap();
+                    let y_pi = &r.y * &pi;
+                    let predicted = Vector6::from_fn(|i, _| y_pi[i]) + r.tau_wrench;
+                    let d = (predicted - tau).abs().max() / tau.abs().max();
+                    assert!(d < REGRESSOR_RELATIVE, "{name}, variation {k}: Y π off by {d:e}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_regressor_agrees_with_the_lagrange_formulation() {
+    // Without friction (the Lagrange formulation has none): τ = J_E⁻ᵀ (d/dt ∂ℒ/∂ẋ − ∂ℒ/∂x).
+    for (name, nominal) in every_type() {
+        let mut spec = perturbed(&nominal, 1).spec().clone();
+        spec.friction = None;
+        let model = Model::from_spec(&spec).unwrap();
+        let pi = standard_parameters(&model);
+        for (x, xd, xdd) in sample_states(&nominal, 6) {
+            let r = regressor(&model, &x, &xd, &xdd, None).unwrap();
+            let f_e = lagrange::dynamics(&model, &x, &xd, &xdd).unwrap().force;
+            let tau = PoseKinematics::new(&model, &x).unwrap().actuator_forces(&f_e);
+            let y_pi = &r.y * &pi;
+            let d = (Vector6::from_fn(|i, _| y_pi[i]) - tau).abs().max() / tau.abs().max();
+            assert!(d < LAGRANGE_RELATIVE, "{name}: Y π against Lagrange off by {d:e}");
+        }
+    }
+}
+
+#[test]
+fn a_model_built_from_its_parameters_has_the_same_dynamics() {
+    for (name, nominal) in every_type() {
+        let model = perturbed(&nominal, 2);
+        let pi = standard_parameters(&model);
+        // The nominal model lends what π does not hold: here the friction's velocity scale.
+        let mut spec = nominal.spec().clone();
+        spec.friction = Some(FrictionSpec { velocity_scale: Some(0.01), ..FrictionSpec::default() });
+        let nominal = Model::from_spec(&spec).unwrap();
+        let back = model_with_parameters(&nominal, pi.as_slice()).unwrap();
+        let pi_back = standard_parameters(&back);
+        let d = (&pi_back - &pi).abs().max() / pi.abs().max();
+        assert!(d < REGRESSOR_RELATIVE, "{name}: π → model → π off by {d:e}");
+        // The model file it writes reads back to the same model.
+        let again = Model::from_toml(&back.spec().to_toml()).unwrap();
+        assert_eq!(again.spec(), back.spec(), "{name}");
+        for (x, xd, xdd) in sample_states(&nominal, 4) {
+            let a = inverse_dynamics_fast(&model, &x, &xd, &xdd, None).unwrap();
+            let b = inverse_dynamics_fast(&back, &x, &xd, &xdd, None).unwrap();
+            let d = (a - b).abs().max() / a.abs().max();
+            assert!(d < REGRESSOR_RELATIVE, "{name}: the model from π moves otherwise, by {d:e}");
+        }
+    }
+}
+
+#[test]
+fn parameters_no_rigid_body_has_are_refused() {
+    let nominal = Model::preset("gough-stewart").unwrap();
+    let mut pi = standard_parameters(&nominal);
+    pi[0] = -1.0;
+    assert!(model_with_parameters(&nominal, pi.as_slice()).is_err(), "a negative platform mass");
+}
+
+/// The index of a parameter by name.
+fn index(names: &[String], name: &str) -> usize {
+    names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no parameter {name}"))
+}
+
+#[test]
+fn the_base_parameters_reproduce_the_forces_and_hold_the_known_combinations() {
+    for (name, nominal) in every_type() {
+        let model = perturbed(&nominal, 0);
+        let states = sample_states(&nominal, 60);
+        let base = base_parameters(&model, &states).unwrap();
+        let n = base.names.len();
+        assert_eq!(base.len() + base.dependent.len(), n, "{name}");
+        // Every platform parameter and every friction term is identifiable.
+        for i in (0..10).chain(n - 18..n) {
+            assert!(base.independent.contains(&i), "{name}: {} should be identifiable", base.names[i]);
+        }
+        // Stacked: W π = W₁ π_b at states the base set was not found from.
+        let pi = standard_parameters(&model);
+        let pi_b = base.of(&pi);
+        for (x, xd, xdd) in sample_states(&nominal, 67).into_iter().skip(60) {
+            let y = regressor(&model, &x, &xd, &xdd, None).unwrap().y;
+            let full = &y * &pi;
+            let reduced = base.columns(&y) * &pi_b;
+            let d = (&full - &reduced).abs().max() / full.abs().max();
+            assert!(d < REGRESSOR_RELATIVE, "{name}: W₁ π_b off by {d:e}");
+        }
+        // A mass at each platform joint is a point mass of the platform: the link's (6-PUS,
+        // 6-RUS) or the piston's (6-UPS) mass adds six times to the platform's.
+        let joint_mass = match model.kind() {
+            pardyn::LegKind::Ups => "piston.mass",
+            _ => "link.mass",
+        };
+        let j = index(&base.names, joint_mass);
+        let d = base.dependent.iter().position(|&k| k == j).unwrap_or_else(|| panic!("{name}: {joint_mass}"));
+        let coefficient = base.k[(0, d)];
+        assert!((coefficient - 6.0).abs() < 1e-9, "{name}: platform.mass + {coefficient} {joint_mass}");
+        // Its first moment: Σ p_i, and the inertia: Σ (|p_i|² 𝟙 − p_i p_iᵀ), the same point masses.
+        let sum_p: Vector3<f64> = (0..6).map(|i| model.platform_point(i)).sum();
+        for (axis, value) in sum_p.iter().enumerate() {
+            let c = base.k[(1 + axis, d)];
+            assert!(
+                (c - value).abs() < 1e-9 * sum_p.norm().max(1.0),
+                "{name}: first moment {axis}: {c} vs {value}"
+            );
+        }
+        let tensor: Matrix3<f64> = (0..6)
+            .map(|i| {
+                let p = model.platform_point(i);
+                Matrix3::identity() * p.norm_squared() - p * p.transpose()
+            })
+            .sum();
+        let c = base.k[(4, d)];
+        assert!(
+            (c - tensor[(0, 0)]).abs() < 1e-9 * tensor.norm(),
+            "{name}: inertia_xx {c} vs {}",
+            tensor[(0, 0)]
+        );
+        // And the expression the program prints names it.
+        assert!(base.expression(0).contains(&format!("+ 6 {joint_mass}")), "{}", base.expression(0));
+    }
+}
+
+#[test]
+fn a_cylinder_turning_about_its_base_joint_has_no_mass_parameter() {
+    // A 6-UPS cylinder moves its centre of mass only through its first moment: changing its
+    // mass alone (first moment and inertia about the joint fixed) leaves τ unchanged.
+    let nominal = Model::preset("gough-stewart").unwrap();
+    let mut spec = nominal.spec().clone();
+    let c = spec.cylinder.as_mut().unwrap();
+    let (m, e, i) = (c.mass.unwrap(), c.com_offset.unwrap(), c.inertia.unwrap());
+    let (h, j) = (m * e, i[1] + m * e * e);
+    let m2 = 2.0 * m;
+    let e2 = h / m2;
+    let perp = j - m2 * e2 * e2;
+    c.mass = Some(m2);
+    c.com_offset = Some(e2);
+    c.inertia = Some([i[0], perp, perp]);
+    let other = Model::from_spec(&spec).unwrap();
+    let pi = standard_parameters(&other);
+    let names = names(other.kind());
+    assert!(!names.iter().any(|n| n == "cylinder.mass"));
+    let y = DMatrix::from_iterator(1, 1, [pi[index(&names, "cylinder.first_moment")]].into_iter());
+    assert!((y[(0, 0)] - h).abs() < 1e-15 * h.abs().max(1.0));
+    for (x, xd, xdd) in sample_states(&nominal, 6) {
+        let a = inverse_dynamics_fast(&nominal, &x, &xd, &xdd, None).unwrap();
+        let b = inverse_dynamics_fast(&other, &x, &xd, &xdd, None).unwrap();
+        assert!((a - b).abs().max() / a.abs().max() < REGRESSOR_RELATIVE);
+    }
+}
