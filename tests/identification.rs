@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3, Vector6};
+use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use pardyn::effort::sample_states;
 use pardyn::identification::{base_parameters, model_with_parameters, names, regressor, standard_parameters};
 use pardyn::kinematics::PoseKinematics;
@@ -169,7 +169,7 @@ fn the_base_parameters_reproduce_the_forces_and_hold_the_known_combinations() {
             let y = regressor(&model, &x, &xd, &xdd, None).unwrap().y;
             let full = &y * &pi;
             let reduced = base.columns(&y) * &pi_b;
-            let d = (&full - &reduced).abs().max() / full.abs().max();
+            let d = (&full - reduced).abs().max() / full.abs().max();
             assert!(d < REGRESSOR_RELATIVE, "{name}: W₁ π_b off by {d:e}");
         }
         // A mass at each platform joint is a point mass of the platform: the link's (6-PUS,
@@ -227,8 +227,8 @@ fn a_cylinder_turning_about_its_base_joint_has_no_mass_parameter() {
     let pi = standard_parameters(&other);
     let names = names(other.kind());
     assert!(!names.iter().any(|n| n == "cylinder.mass"));
-    let y = DMatrix::from_iterator(1, 1, [pi[index(&names, "cylinder.first_moment")]].into_iter());
-    assert!((y[(0, 0)] - h).abs() < 1e-15 * h.abs().max(1.0));
+    let first_moment = pi[index(&names, "cylinder.first_moment")];
+    assert!((first_moment - h).abs() < 1e-15 * h.abs().max(1.0));
     for (x, xd, xdd) in sample_states(&nominal, 6) {
         let a = inverse_dynamics_fast(&nominal, &x, &xd, &xdd, None).unwrap();
         let b = inverse_dynamics_fast(&other, &x, &xd, &xdd, None).unwrap();
