@@ -169,7 +169,8 @@ fn the_base_parameters_reproduce_the_forces_and_hold_the_known_combinations() {
             let y = regressor(&model, &x, &xd, &xdd, None).unwrap().y;
             let full = &y * &pi;
             let reduced = base.columns(&y) * &pi_b;
-            let d = (&full - reduced).abs().max() / full.abs().max();
+            let scale = full.abs().max();
+            let d = (full - reduced).abs().max() / scale;
             assert!(d < REGRESSOR_RELATIVE, "{name}: W₁ π_b off by {d:e}");
         }
         // A mass at each platform joint is a point mass of the platform: the link's (6-PUS,
