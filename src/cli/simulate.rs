@@ -3,13 +3,13 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, ValueEnum};
 use nalgebra::{Vector3, Vector6};
 
 use pardyn::simulate::{
-    ActuatorPd, ComputedTorque, Config, Controller, Environment, Feedforward, FreeSpace, Impedance,
-    Integrator, State, Stop, Tolerances, Wall,
+    ActuatorPd, ComputedTorque, Config, Controller, Environment, Feedforward, ForceTable, FreeSpace,
+    Impedance, Integrator, State, Stop, Tolerances, Wall,
 };
 use pardyn::trajectory::{Circle, Oscillation, Trajectory, Waypoints, workspace_tour};
 
@@ -18,6 +18,7 @@ use super::run::{
     Interrupted, catch_interrupts, plot_runs, read_trajectory, results_dir, run_simulation, summary_of,
     write_text,
 };
+use super::table::{Layout, TAU, read_table};
 
 /// The controllers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -73,6 +74,13 @@ pub struct SimulateArgs {
     /// Controller.
     #[arg(long, value_enum, default_value = "computed-torque")]
     controller: ControllerKind,
+    /// Replay this force table open loop instead of a controller: a CSV with t (s) and
+    /// tau1..tau6 (N, or N·m for 6-RUS), each row held until the next. The run starts from the
+    /// trajectory's first pose (--trajectory or --builtin; without either, home at rest), which
+    /// stays the reference the tracking error is measured against, and lasts until the table's
+    /// last time unless --duration says otherwise.
+    #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["controller", "kp", "kd", "stiffness", "damping", "mass"])]
+    forces: Option<PathBuf>,
     /// Proportional gain (computed torque: 1/s² [default: 400]; actuator PD: N/m [default: 3000]).
     #[arg(long)]
     kp: Option<f64>,
@@ -209,6 +217,28 @@ fn check_options(args: &SimulateArgs) -> Result<()> {
     )
 }
 
+/// Reads a force table: t and tau1..tau6, times increasing.
+fn read_force_table(path: &std::path::Path) -> Result<ForceTable> {
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot open the force table {}", path.display()))?;
+    let layout =
+        Layout { required: std::iter::once("t").chain(TAU).collect(), optional: vec![], outputs: vec![] };
+    let (mut t, mut tau) = (vec![], vec![]);
+    read_table(file, &layout, None, |line, row, _| {
+        let v = row.values();
+        if let Some(&last) = t.last()
+            && v[0] <= last
+        {
+            bail!("line {line}: t = {} s does not increase (the row before is at {last} s)", v[0]);
+        }
+        t.push(v[0]);
+        tau.push(Vector6::from_column_slice(&v[1..7]));
+        Ok(())
+    })
+    .with_context(|| format!("force table {}", path.display()))?;
+    ForceTable::new(t, tau).map_err(|e| anyhow!("force table {}: {e}", path.display()))
+}
+
 /// Runs the subcommand.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     check_options(args)?;
@@ -219,13 +249,19 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     non_negative("--payload-mismatch", args.payload_mismatch)?;
     // The reference is sampled and checked as the run goes (no pre-pass over the trajectory): an
     // unreachable reference stops the run at its time.
-    let trajectory: Box<dyn Trajectory> = match &args.trajectory {
-        Some(path) => Box::new(read_trajectory(path)?),
-        None => builtin_trajectory(
-            &model,
-            args.builtin.unwrap_or(Builtin::Tour),
-            args.hold_offset.unwrap_or(0.0),
-        )?,
+    let table = args.forces.as_deref().map(read_force_table).transpose()?;
+    let trajectory: Box<dyn Trajectory> = match (&args.trajectory, args.builtin, &table) {
+        (Some(path), ..) => Box::new(read_trajectory(path)?),
+        // A force table without a trajectory starts from home at rest and holds it as reference.
+        (None, None, Some(table)) => {
+            let home = model.home_pose();
+            Box::new(
+                Waypoints::new(vec![(0.0, home), (table.end().max(1e-3), home)]).map_err(|e| anyhow!(e))?,
+            )
+        }
+        (None, builtin, _) => {
+            builtin_trajectory(&model, builtin.unwrap_or(Builtin::Tour), args.hold_offset.unwrap_or(0.0))?
+        }
     };
 
     // The plant may carry an unmodelled payload; the controller keeps `model`.
@@ -233,24 +269,27 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
 
     let r2 = model.mechanism().characteristic_length.powi(2);
     let per_axis = |v: f64| Vector6::new(v, v, v, v * r2, v * r2, v * r2);
-    let mut controller: Box<dyn Controller> = match args.controller {
-        ControllerKind::ComputedTorque => Box::new(ComputedTorque {
-            model: model.clone(),
-            kp: Vector6::repeat(non_negative("--kp", args.kp.unwrap_or(400.0))?),
-            kd: Vector6::repeat(non_negative("--kd", args.kd.unwrap_or(40.0))?),
-        }),
-        ControllerKind::ActuatorPd => Box::new(ActuatorPd {
-            model: model.clone(),
-            kp: non_negative("--kp", args.kp.unwrap_or(3000.0))?,
-            kd: non_negative("--kd", args.kd.unwrap_or(60.0))?,
-        }),
-        ControllerKind::Impedance => Box::new(Impedance {
-            model: model.clone(),
-            mass: per_axis(positive("--mass", args.mass.unwrap_or(2.0))?),
-            damping: per_axis(non_negative("--damping", args.damping.unwrap_or(110.0))?),
-            stiffness: per_axis(non_negative("--stiffness", args.stiffness.unwrap_or(1500.0))?),
-        }),
-        ControllerKind::Feedforward => Box::new(Feedforward { model: model.clone() }),
+    let mut controller: Box<dyn Controller> = match (table.clone(), args.controller) {
+        (Some(table), _) => Box::new(table),
+        (None, controller) => match controller {
+            ControllerKind::ComputedTorque => Box::new(ComputedTorque {
+                model: model.clone(),
+                kp: Vector6::repeat(non_negative("--kp", args.kp.unwrap_or(400.0))?),
+                kd: Vector6::repeat(non_negative("--kd", args.kd.unwrap_or(40.0))?),
+            }),
+            ControllerKind::ActuatorPd => Box::new(ActuatorPd {
+                model: model.clone(),
+                kp: non_negative("--kp", args.kp.unwrap_or(3000.0))?,
+                kd: non_negative("--kd", args.kd.unwrap_or(60.0))?,
+            }),
+            ControllerKind::Impedance => Box::new(Impedance {
+                model: model.clone(),
+                mass: per_axis(positive("--mass", args.mass.unwrap_or(2.0))?),
+                damping: per_axis(non_negative("--damping", args.damping.unwrap_or(110.0))?),
+                stiffness: per_axis(non_negative("--stiffness", args.stiffness.unwrap_or(1500.0))?),
+            }),
+            ControllerKind::Feedforward => Box::new(Feedforward { model: model.clone() }),
+        },
     };
     let wall = match args.wall_height {
         Some(h) => Some(Wall {
@@ -278,7 +317,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             absolute: 1e-12,
         }),
     };
-    let duration = positive("--duration", args.duration.unwrap_or(trajectory.duration()))?;
+    let default_duration = table.as_ref().map_or(trajectory.duration(), |t| t.end());
+    let duration = positive("--duration", args.duration.unwrap_or(default_duration))?;
     if let Some(limit) = args.force_limit {
         positive("--force-limit", limit)?;
     }

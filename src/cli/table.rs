@@ -35,6 +35,8 @@ pub const POSE: [&str; 6] = ["x", "y", "z", "psi", "theta", "phi"];
 pub const RATE: [&str; 6] = ["dx", "dy", "dz", "dpsi", "dtheta", "dphi"];
 /// The six pose-acceleration columns.
 pub const ACCEL: [&str; 6] = ["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"];
+/// The actuator forces (N, or N·m for 6-RUS).
+pub const TAU: [&str; 6] = ["tau1", "tau2", "tau3", "tau4", "tau5", "tau6"];
 /// The optional external wrench on the platform (force, moment; in {B}, at P).
 pub const WRENCH: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
 

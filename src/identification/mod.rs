@@ -7,12 +7,16 @@
 //!   from a π);
 //! - [`regressor`]: Y, exact, for every leg type;
 //! - [`base`]: the base parameters, the combinations of π that the actuator forces determine
-//!   (found numerically from stacked regressors).
+//!   (found numerically from stacked regressors);
+//! - [`estimate`]: from a log (encoder positions and forces) to the base parameters with their
+//!   standard deviations and a physically consistent identified model.
 
 pub mod base;
+pub mod estimate;
 pub mod parameters;
 pub mod regressor;
 
 pub use base::{BaseParameters, base_parameters};
+pub use estimate::{Identification, IdentificationError, Log, Samples, Settings, identify, prepare};
 pub use parameters::{model_with_parameters, names, standard_parameters};
 pub use regressor::{Regression, regressor};

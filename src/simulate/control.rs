@@ -48,6 +48,68 @@ impl Controller for Feedforward {
     }
 }
 
+/// Times within this of a table sample count as at it (s): a control tick at k/rate computed in
+/// floating point lands within ~1e-12 s of the sample it is meant to meet.
+pub const TABLE_TIME_TOLERANCE: f64 = 1e-9;
+
+/// Replays a table of actuator forces open loop (a recorded or planned force history): τ(t) is
+/// the sample at the latest t_k ≤ t, held until the next one; before the first sample the first,
+/// after the last the last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceTable {
+    times: Vec<f64>,
+    forces: Vec<Vector6<f64>>,
+}
+
+impl ForceTable {
+    /// A table from its times (s, strictly increasing, finite) and forces (finite, N or N·m).
+    /// The error names the first offending row (1-based).
+    pub fn new(times: Vec<f64>, forces: Vec<Vector6<f64>>) -> std::result::Result<Self, String> {
+        if times.is_empty() || times.len() != forces.len() {
+            return Err(format!(
+                "{} times for {} force rows: give at least one row",
+                times.len(),
+                forces.len()
+            ));
+        }
+        for (k, (t, f)) in times.iter().zip(&forces).enumerate() {
+            if !t.is_finite() || f.iter().any(|v| !v.is_finite()) {
+                return Err(format!("row {}: times and forces must be finite", k + 1));
+            }
+            if k > 0 && !(*t > times[k - 1]) {
+                return Err(format!(
+                    "row {}: t = {t} s does not increase (previous {} s)",
+                    k + 1,
+                    times[k - 1]
+                ));
+            }
+        }
+        Ok(ForceTable { times, forces })
+    }
+    /// The time of the last sample, s.
+    pub fn end(&self) -> f64 {
+        *self.times.last().expect("a table has a row")
+    }
+    /// The time of the first sample, s.
+    pub fn start(&self) -> f64 {
+        self.times[0]
+    }
+    /// τ at time t (zero-order hold).
+    pub fn at(&self, t: f64) -> Vector6<f64> {
+        let k = self.times.partition_point(|&tk| tk <= t + TABLE_TIME_TOLERANCE);
+        self.forces[k.saturating_sub(1)]
+    }
+}
+
+impl Controller for ForceTable {
+    fn name(&self) -> &'static str {
+        "force-table"
+    }
+    fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
+        Ok(self.at(m.t))
+    }
+}
+
 /// Computed-torque control in the task space:
 /// ẍ_c = ẍ_r + K_d (ẋ_r − ẋ) + K_p (x_r − x), τ = ID(x, ẋ, ẍ_c, w_measured).
 /// With a perfect model every pose coordinate's error obeys ë + k_d ė + k_p e = 0.

@@ -18,7 +18,7 @@ pub mod control;
 pub mod integrators;
 
 pub use contact::{Environment, FreeSpace, Wall};
-pub use control::{ActuatorPd, ComputedTorque, Controller, Feedforward, Impedance, Measurement};
+pub use control::{ActuatorPd, ComputedTorque, Controller, Feedforward, ForceTable, Impedance, Measurement};
 pub use integrators::{State, StepStats, Tolerances, rk4_step};
 
 use std::ops::ControlFlow;

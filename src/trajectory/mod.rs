@@ -6,8 +6,10 @@
 //! tables read from CSV ([`Table`]). [`check_reachable`] rejects a trajectory that leaves the
 //! reachable set or the stroke before anything runs, naming the time and the leg.
 
+mod fourier;
 mod table;
 
+pub use fourier::Fourier;
 pub use table::Table;
 
 use std::f64::consts::PI;

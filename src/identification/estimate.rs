@@ -1,0 +1,407 @@
+//! From a robot's log to its parameters: forward kinematics per sample, zero-phase filtering and
+//! differentiation, the stacked base regressor, weighted least squares with the standard
+//! deviation of every base parameter, and a physically consistent model as close to the nominal
+//! one as the data allow.
+//!
+//! 1. **Motion.** The encoder positions q_k give the pose x_k by forward kinematics (each sample
+//!    from the one before). x is filtered by a zero-phase Butterworth low-pass (forwards and
+//!    backwards, the `butterworth` crate's `filtfilt`) and ẋ, ẍ are central differences of the
+//!    filtered x. The forces are not filtered: the Coulomb term jumps where an actuator reverses,
+//!    and a filtered τ no longer equals Y π at the filtered motion (filtering both sides biased
+//!    the friction estimates by 5–15 % in the tests); their noise is on the output side of the
+//!    least squares, where it leaves the estimate unbiased. The first and last two cutoff periods
+//!    (the filter's start-up) are dropped, and a log longer than [`MAX_SAMPLES`] is decimated.
+//! 2. **Base parameters** ([`super::base`]): structural, from the nominal model's regressors
+//!    over its workspace.
+//! 3. **Weighted least squares**: an ordinary fit gives each actuator's residual standard
+//!    deviation σ_i; rows are weighted by 1/σ_i and the fit repeated. The covariance of the base
+//!    parameters is s² (W̃ᵀW̃)⁻¹ (s² the weighted residual variance): their standard deviations.
+//!    A base parameter whose relative standard deviation exceeds [`UNDETERMINED_RELATIVE_STD`] is
+//!    reported as not determined by the data.
+//! 4. **A physical model**: the full π minimizing ‖W̃ π − τ̃‖² + λ ‖D (π − π_nom)‖², D the
+//!    parameters' scales, with the smallest λ (from [`REGULARIZATION_START`], ×10 each try) for
+//!    which the model is one a rigid body has (positive masses, positive-definite inertias obeying
+//!    the triangle inequality, centres of mass on their bodies) and friction ≥ 0 (negative
+//!    viscous or Coulomb estimates are set to zero). Directions the data determine follow the
+//!    data; the others stay at the nominal values.
+
+use nalgebra::{DMatrix, DVector, Vector6};
+
+use super::base::{BaseParameters, base_parameters};
+use super::parameters::{names, standard_parameters, unit};
+use super::regressor::regressor;
+use crate::effort::sample_states;
+use crate::kinematics::{ForwardKinematicsOptions, forward_kinematics_from};
+use crate::model::Model;
+
+/// Relative standard deviation above which a base parameter counts as not determined by the data.
+pub const UNDETERMINED_RELATIVE_STD: f64 = 0.1;
+/// The first regularization tried, relative to the mean squared column norm of the scaled,
+/// weighted regressor: small enough that every determined direction follows the data.
+pub const REGULARIZATION_START: f64 = 1e-9;
+/// The largest regularization tried before giving up on a physical model (then the nominal
+/// parameters are kept where the data disagree with physics).
+pub const REGULARIZATION_END: f64 = 1e3;
+/// Relative spread of the sample interval accepted (the filter needs a uniform rate).
+pub const SAMPLE_INTERVAL_SPREAD: f64 = 0.01;
+/// The most samples the fit uses (a longer log is decimated evenly): 20 000 samples make a
+/// stacked regressor of 120 000 rows, about 30 MB.
+pub const MAX_SAMPLES: usize = 20_000;
+/// States over the workspace used to find the structural base parameters.
+const BASE_STATES: usize = 60;
+
+/// What can go wrong in an identification.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IdentificationError {
+    /// Too few samples for the filter and the fit.
+    #[error(
+        "{samples} samples are too few: the filter and the fit of {parameters} base parameters need {needed}"
+    )]
+    TooFewSamples {
+        /// Samples given.
+        samples: usize,
+        /// Base parameters.
+        parameters: usize,
+        /// Samples needed.
+        needed: usize,
+    },
+    /// The sampling is not uniform.
+    #[error(
+        "sample {sample} (t = {t} s): the interval {dt} s differs from the log's {expected} s by more than 1 %"
+    )]
+    NonUniform {
+        /// Sample index, 1-based.
+        sample: usize,
+        /// Its time, s.
+        t: f64,
+        /// Its interval, s.
+        dt: f64,
+        /// The log's median interval, s.
+        expected: f64,
+    },
+    /// A setting is out of range.
+    #[error("{0}")]
+    Setting(String),
+    /// Forward kinematics failed at a sample.
+    #[error("sample {sample} (t = {t} s): {error}")]
+    Kinematics {
+        /// Sample index, 1-based.
+        sample: usize,
+        /// Its time, s.
+        t: f64,
+        /// The failure (names the leg).
+        error: crate::Error,
+    },
+}
+
+/// A robot's log: times, encoder positions, actuator forces and optionally the wrench a
+/// force/torque sensor measured on the platform ([F; M] in {B} at P).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Log {
+    /// t, s, uniformly sampled.
+    pub t: Vec<f64>,
+    /// q (m, or rad for 6-RUS).
+    pub q: Vec<Vector6<f64>>,
+    /// τ (N, or N·m).
+    pub tau: Vec<Vector6<f64>>,
+    /// The external wrench, if measured.
+    pub wrench: Option<Vec<Vector6<f64>>>,
+}
+
+/// Settings of an identification.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Cutoff of the zero-phase low-pass, Hz.
+    pub cutoff: f64,
+    /// Order of the Butterworth filter (each pass).
+    pub order: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings { cutoff: 40.0, order: 4 }
+    }
+}
+
+/// The motion and forces the fit uses, after filtering, differentiation and decimation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Samples {
+    /// t, s.
+    pub t: Vec<f64>,
+    /// (x, ẋ, ẍ).
+    pub states: Vec<(Vector6<f64>, Vector6<f64>, Vector6<f64>)>,
+    /// Filtered τ.
+    pub tau: Vec<Vector6<f64>>,
+    /// Filtered wrench.
+    pub wrench: Option<Vec<Vector6<f64>>>,
+}
+
+/// One base parameter's estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseEstimate {
+    /// Its expression in the standard parameters.
+    pub expression: String,
+    /// The unit of its leading parameter.
+    pub unit: &'static str,
+    /// Its value in the nominal model.
+    pub nominal: f64,
+    /// The least-squares estimate.
+    pub estimate: f64,
+    /// Its standard deviation.
+    pub std: f64,
+    /// Whether the data determine it (relative standard deviation ≤ [`UNDETERMINED_RELATIVE_STD`]).
+    pub determined: bool,
+}
+
+/// The result of an identification.
+#[derive(Debug, Clone)]
+pub struct Identification {
+    /// The base parameters.
+    pub base: BaseParameters,
+    /// Their estimates, in the order of `base.independent`.
+    pub estimates: Vec<BaseEstimate>,
+    /// The standard parameters of the nominal model.
+    pub nominal: DVector<f64>,
+    /// The identified standard parameters (those of `model`).
+    pub identified: DVector<f64>,
+    /// The identified, physically consistent model.
+    pub model: Model,
+    /// The regularization that made it physical (relative, see the module docs).
+    pub regularization: f64,
+    /// Friction coefficients the fit made negative and that were set to zero (names).
+    pub clamped: Vec<String>,
+    /// The samples the fit used.
+    pub samples: Samples,
+    /// Forces the identified model predicts at those samples.
+    pub predicted: Vec<Vector6<f64>>,
+    /// RMS of measured − predicted per actuator (N, or N·m).
+    pub residual_rms: Vector6<f64>,
+}
+
+fn median_interval(t: &[f64]) -> f64 {
+    let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2]
+}
+
+/// Step 1: the motion and forces of the log, filtered, differentiated, trimmed and decimated.
+pub fn prepare(model: &Model, log: &Log, settings: &Settings) -> Result<Samples, IdentificationError> {
+    let n = log.t.len();
+    if !(settings.cutoff.is_finite() && settings.cutoff > 0.0) || settings.order == 0 {
+        return Err(IdentificationError::Setting(format!(
+            "the filter needs a positive cutoff and order, got {} Hz, order {}",
+            settings.cutoff, settings.order
+        )));
+    }
+    if n < 16 {
+        return Err(IdentificationError::TooFewSamples { samples: n, parameters: 0, needed: 16 });
+    }
+    let dt = median_interval(&log.t);
+    for (k, w) in log.t.windows(2).enumerate() {
+        let d = w[1] - w[0];
+        if !((d - dt).abs() <= SAMPLE_INTERVAL_SPREAD * dt) {
+            return Err(IdentificationError::NonUniform { sample: k + 2, t: w[1], dt: d, expected: dt });
+        }
+    }
+    let rate = 1.0 / dt;
+    if settings.cutoff >= 0.25 * rate {
+        return Err(IdentificationError::Setting(format!(
+            "the cutoff {} Hz must be below a quarter of the sample rate ({} Hz)",
+            settings.cutoff, rate
+        )));
+    }
+    // Forward kinematics, each sample from the one before.
+    let options = ForwardKinematicsOptions::default();
+    let mut x = Vec::with_capacity(n);
+    let mut guess = model.home_pose();
+    for (k, q) in log.q.iter().enumerate() {
+        let xk = forward_kinematics_from(model, q, &guess, &options)
+            .map_err(|error| IdentificationError::Kinematics { sample: k + 1, t: log.t[k], error })?;
+        x.push(xk);
+        guess = xk;
+    }
+    let trim = (2.0 * rate / settings.cutoff).ceil() as usize;
+    let step = (n / MAX_SAMPLES).max(1);
+    if n <= 2 * trim + 2 {
+        return Err(IdentificationError::TooFewSamples { samples: n, parameters: 0, needed: 2 * trim + 3 });
+    }
+    let filter =
+        butterworth::Filter::new(settings.order, rate, butterworth::Cutoff::LowPass(settings.cutoff))
+            .map_err(|e| IdentificationError::Setting(format!("the low-pass filter: {e}")))?;
+    let smooth = |series: &[Vector6<f64>]| -> Result<Vec<Vector6<f64>>, IdentificationError> {
+        let mut out = vec![Vector6::zeros(); series.len()];
+        for c in 0..6 {
+            let column: Vec<f64> = series.iter().map(|v| v[c]).collect();
+            let filtered = filter
+                .bidirectional(&column)
+                .map_err(|e| IdentificationError::Setting(format!("the low-pass filter: {e}")))?;
+            for (o, f) in out.iter_mut().zip(filtered) {
+                o[c] = f;
+            }
+        }
+        Ok(out)
+    };
+    let xf = smooth(&x)?;
+    let mut samples =
+        Samples { t: vec![], states: vec![], tau: vec![], wrench: log.wrench.as_ref().map(|_| vec![]) };
+    let mut k = trim;
+    while k < n - trim {
+        let xd = (xf[k + 1] - xf[k - 1]) / (2.0 * dt);
+        let xdd = (xf[k + 1] - xf[k] * 2.0 + xf[k - 1]) / (dt * dt);
+        samples.t.push(log.t[k]);
+        samples.states.push((xf[k], xd, xdd));
+        samples.tau.push(log.tau[k]);
+        if let (Some(out), Some(w)) = (samples.wrench.as_mut(), log.wrench.as_ref()) {
+            out.push(w[k]);
+        }
+        k += step;
+    }
+    Ok(samples)
+}
+
+/// The scale of each parameter for the regularization: its nominal magnitude, or where that is
+/// small a hundredth of what the model's size makes typical for its unit.
+fn scales(model: &Model, nominal: &DVector<f64>) -> DVector<f64> {
+    let mass = model.moving_mass();
+    let ell = model.mechanism().characteristic_length;
+    let force = mass * model.gravity().norm().max(1.0);
+    // An actuator's typical force (N, or N·m with the lever ℓ) and speed (ℓ per second, or 1 rad/s).
+    let (actuator_force, speed) =
+        if model.kind() == crate::LegKind::Rus { (force * ell, 1.0) } else { (force, ell) };
+    let names = names(model.kind());
+    DVector::from_fn(nominal.len(), |j, _| {
+        let name = &names[j];
+        let typical = if name.starts_with("friction.viscous") {
+            actuator_force / speed
+        } else if name.starts_with("friction.") {
+            actuator_force
+        } else {
+            match unit(name, model.kind()) {
+                "kg" => mass,
+                "kg·m" => mass * ell,
+                _ => mass * ell * ell,
+            }
+        };
+        nominal[j].abs().max(0.01 * typical)
+    })
+}
+
+/// Steps 2–4: the base parameters, their weighted least-squares estimates and the identified model.
+pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, IdentificationError> {
+    let base = base_parameters(nominal, &sample_states(nominal, BASE_STATES))
+        .map_err(|error| IdentificationError::Kinematics { sample: 0, t: 0.0, error })?;
+    let n_rows = samples.states.len();
+    let r = base.len();
+    if 6 * n_rows < 2 * r + 12 {
+        return Err(IdentificationError::TooFewSamples {
+            samples: n_rows,
+            parameters: r,
+            needed: (2 * r + 12) / 6 + 1,
+        });
+    }
+    let n = base.names.len();
+    let mut w = DMatrix::zeros(6 * n_rows, n);
+    let mut y = DVector::zeros(6 * n_rows);
+    for (k, (x, xd, xdd)) in samples.states.iter().enumerate() {
+        let wrench = samples.wrench.as_ref().map(|w| &w[k]);
+        let reg = regressor(nominal, x, xd, xdd, wrench)
+            .map_err(|error| IdentificationError::Kinematics { sample: k + 1, t: samples.t[k], error })?;
+        w.view_mut((6 * k, 0), (6, n)).copy_from(&reg.y);
+        for i in 0..6 {
+            y[6 * k + i] = samples.tau[k][i] - reg.tau_wrench[i];
+        }
+    }
+    let wb = base.columns(&w);
+    // Ordinary least squares, then each actuator's residual standard deviation.
+    let ols = solve(&wb, &y);
+    let res = &y - &wb * &ols;
+    let dof = (6 * n_rows - r) as f64 / 6.0;
+    let sigma = Vector6::from_fn(|i, _| {
+        let s2: f64 = (0..n_rows).map(|k| res[6 * k + i].powi(2)).sum::<f64>() / dof;
+        s2.sqrt().max(f64::MIN_POSITIVE)
+    });
+    let weight =
+        |m: &DMatrix<f64>| DMatrix::from_fn(m.nrows(), m.ncols(), |row, c| m[(row, c)] / sigma[row % 6]);
+    let (wbw, yw) = (weight(&wb), DVector::from_fn(y.len(), |row, _| y[row] / sigma[row % 6]));
+    let estimate = solve(&wbw, &yw);
+    let rw = &yw - &wbw * &estimate;
+    let s2 = rw.norm_squared() / (6 * n_rows - r) as f64;
+    let covariance =
+        (wbw.transpose() * &wbw).try_inverse().unwrap_or_else(|| DMatrix::from_element(r, r, f64::INFINITY))
+            * s2;
+    let pi_nom = standard_parameters(nominal);
+    let nominal_base = base.of(&pi_nom);
+    let estimates = (0..r)
+        .map(|j| {
+            let std = covariance[(j, j)].max(0.0).sqrt();
+            BaseEstimate {
+                expression: base.expression(j),
+                unit: unit(&base.names[base.independent[j]], nominal.kind()),
+                nominal: nominal_base[j],
+                estimate: estimate[j],
+                std,
+                determined: std <= UNDETERMINED_RELATIVE_STD * estimate[j].abs(),
+            }
+        })
+        .collect();
+    // The physical model: regularized towards the nominal in scaled coordinates z = D (π − π_nom).
+    let d = scales(nominal, &pi_nom);
+    let ww = weight(&w);
+    let a = DMatrix::from_fn(ww.nrows(), n, |row, c| ww[(row, c)] * d[c]);
+    let b = &yw - &ww * &pi_nom;
+    let ata = a.transpose() * &a;
+    let atb = a.transpose() * &b;
+    let mean = ata.trace() / n as f64;
+    let names_all = names(nominal.kind());
+    let mut lambda = REGULARIZATION_START;
+    let (model, identified, clamped) = loop {
+        let m = &ata + DMatrix::identity(n, n) * (lambda * mean);
+        let z = m.cholesky().map(|c| c.solve(&atb)).unwrap_or_else(|| DVector::zeros(n));
+        let mut pi = &pi_nom + z.component_mul(&d);
+        let mut clamped = vec![];
+        for (j, name) in names_all.iter().enumerate() {
+            let non_negative = name.starts_with("friction.viscous") || name.starts_with("friction.coulomb");
+            if non_negative && pi[j] < 0.0 {
+                pi[j] = 0.0;
+                clamped.push(name.clone());
+            }
+        }
+        match super::parameters::model_with_parameters(nominal, pi.as_slice()) {
+            Ok(model) => break (model, pi, clamped),
+            Err(_) if lambda < REGULARIZATION_END => lambda *= 10.0,
+            Err(_) => {
+                let model = super::parameters::model_with_parameters(nominal, pi_nom.as_slice())
+                    .expect("the nominal parameters make the nominal model");
+                break (model, pi_nom.clone(), vec![]);
+            }
+        }
+    };
+    let predicted_all = &w * &identified;
+    let predicted: Vec<Vector6<f64>> = (0..n_rows)
+        .map(|k| {
+            let reg_wrench = Vector6::from_fn(|i, _| samples.tau[k][i] - y[6 * k + i]);
+            Vector6::from_fn(|i, _| predicted_all[6 * k + i]) + reg_wrench
+        })
+        .collect();
+    let residual_rms = Vector6::from_fn(|i, _| {
+        ((0..n_rows).map(|k| (samples.tau[k][i] - predicted[k][i]).powi(2)).sum::<f64>() / n_rows as f64)
+            .sqrt()
+    });
+    Ok(Identification {
+        base,
+        estimates,
+        nominal: pi_nom,
+        identified,
+        model,
+        regularization: lambda,
+        clamped,
+        samples,
+        predicted,
+        residual_rms,
+    })
+}
+
+/// Least squares by SVD (W has full column rank for a base regressor over an exciting motion).
+fn solve(w: &DMatrix<f64>, y: &DVector<f64>) -> DVector<f64> {
+    w.clone().svd(true, true).solve(y, 0.0).expect("the SVD was computed with both factors")
+}

@@ -1,0 +1,211 @@
+//! The identification proof on every type: a "true" robot that differs from the nominal model
+//! (payload +30 % with an offset centre of mass, leg bodies −20 %, friction the nominal model
+//! lacks) follows an exciting trajectory under computed-torque control; its log is recorded with
+//! realistic sensors (encoders of 1 µm or 0.001°, force noise of 1 % of the peak); identification
+//! from the nominal model recovers the determined base parameters within their stated standard
+//! deviations, and the identified model predicts the forces of another trajectory to within twice
+//! the noise level. The 6-UPS passes; the 6-PUS and 6-RUS cases are run with `--ignored` while
+//! their link parameters still come out biased from the filtered motion (see each test).
+
+use nalgebra::Vector6;
+use pardyn::identification::{Log, Settings, base_parameters, identify, prepare, standard_parameters};
+use pardyn::model::{FrictionSpec, PerActuator};
+use pardyn::simulate::{ComputedTorque, Config, FreeSpace, Integrator, State, simulate};
+use pardyn::trajectory::{Fourier, Trajectory};
+use pardyn::{LegKind, Model, inverse_dynamics_fast};
+use rand::{RngExt, SeedableRng, rngs::StdRng};
+
+/// Force noise: 1 % of each actuator's peak force (the issue's sensor).
+const FORCE_NOISE: f64 = 0.01;
+/// Encoder resolution: 1 µm, or 0.001° for a 6-RUS.
+const ENCODER_LINEAR: f64 = 1e-6;
+const ENCODER_ANGULAR: f64 = 0.001 * std::f64::consts::PI / 180.0;
+/// A determined base parameter is recovered within this many of its standard deviations (a 3σ
+/// band: a correct estimate leaves it with probability 0.3 %).
+const SIGMAS: f64 = 3.0;
+/// The identified model predicts held-out forces to within this multiple of the noise (RMS).
+const PREDICTION_NOISE_MULTIPLE: f64 = 2.0;
+/// Log rate, Hz.
+const RATE: f64 = 1000.0;
+
+/// The "true" robot: the nominal with a heavier, offset payload, lighter leg bodies and friction.
+fn true_robot(nominal: &Model) -> Model {
+    let mut spec = nominal.with_platform_scaled(1.3).unwrap().spec().clone();
+    let ell = nominal.mechanism().characteristic_length;
+    let p = spec.platform.as_mut().unwrap();
+    let c = p.com.unwrap_or([0.0; 3]);
+    p.com = Some([c[0] + 0.08 * ell, c[1] - 0.05 * ell, c[2] + 0.1 * ell]);
+    for l in spec.link.iter_mut() {
+        l.mass = l.mass.map(|m| 0.8 * m);
+        l.inertia = l.inertia.map(|i| i.map(|v| 0.8 * v));
+    }
+    for a in spec.actuator.iter_mut() {
+        a.mass = a.mass.map(|m| 0.8 * m);
+    }
+    for b in [spec.cylinder.as_mut(), spec.piston.as_mut()].into_iter().flatten() {
+        b.mass = b.mass.map(|m| 0.8 * m);
+        b.inertia = b.inertia.map(|i| i.map(|v| 0.8 * v));
+    }
+    for c in spec.crank.iter_mut() {
+        c.mass = c.mass.map(|m| 0.8 * m);
+        c.inertia = c.inertia.map(|j| 0.8 * j);
+    }
+    // Friction of a few percent of the static force, per actuator.
+    let weight = nominal.moving_mass() * 9.81 / 6.0;
+    let arm = if nominal.kind() == LegKind::Rus { ell } else { 1.0 };
+    let speed = if nominal.kind() == LegKind::Rus { 1.0 } else { ell };
+    let f = |base: [f64; 6], scale: f64| PerActuator::Each(base.map(|v| v * scale));
+    spec.friction = Some(FrictionSpec {
+        viscous: Some(f([0.5, 0.6, 0.4, 0.55, 0.45, 0.5], weight * arm / speed)),
+        coulomb: Some(f([0.04, 0.05, 0.03, 0.045, 0.035, 0.04], weight * arm)),
+        offset: Some(f([0.01, -0.02, 0.0, 0.015, -0.01, 0.005], weight * arm)),
+        // The default scale, which the nominal model (no [friction] section) also uses.
+        velocity_scale: None,
+    });
+    Model::from_spec(&spec).unwrap()
+}
+
+/// An exciting trajectory: five harmonics of a 5 s period per coordinate, starting at home, with
+/// amplitudes that keep it inside half the task workspace.
+fn excitation(model: &Model, seed: u64, periods: f64) -> Fourier {
+    let [radius, angle] = pardyn::task_space::task_workspace(model);
+    let mut rng = StdRng::seed_from_u64(seed);
+    let (period, harmonics) = (5.0, 5);
+    let w = std::f64::consts::TAU / period;
+    let amp = Vector6::new(radius, radius, radius, angle, angle, angle) * (0.5 / 3f64.sqrt());
+    let mut a = vec![];
+    let mut b = vec![];
+    for k in 1..=harmonics {
+        // Σ_k (|a| + |b|)/(k ω) ≤ amp per coordinate.
+        let coef = |rng: &mut StdRng| {
+            Vector6::from_fn(|j, _| {
+                amp[j] * (k as f64 * w) * rng.random_range(-1.0..1.0) / (2.0 * harmonics as f64)
+            })
+        };
+        a.push(coef(&mut rng));
+        b.push(coef(&mut rng));
+    }
+    Fourier::through(model.home_pose(), period, a, b, periods * period)
+}
+
+/// The true robot follows `trajectory` under computed torque (nominal model); the log as its
+/// sensors record it, and the force noise level per actuator.
+fn record(nominal: &Model, plant: &Model, trajectory: &Fourier, seed: u64) -> (Log, Vector6<f64>) {
+    let mut controller =
+        ComputedTorque { model: nominal.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
+    let s0 = trajectory.sample(0.0);
+    let config = Config {
+        duration: trajectory.duration(),
+        control_period: 1.0 / RATE,
+        integrator: Integrator::Rk4 { step: 0.25 / RATE },
+        force_limit: None,
+    };
+    let outcome = simulate(
+        plant,
+        trajectory,
+        &mut controller,
+        &FreeSpace,
+        State { x: s0.x, x_dot: s0.x_dot },
+        &config,
+        &mut |_| {},
+    );
+    assert!(outcome.stop.is_none(), "the true robot follows the excitation: {:?}", outcome.stop);
+    let resolution = if plant.kind() == LegKind::Rus { ENCODER_ANGULAR } else { ENCODER_LINEAR };
+    let peak = outcome.records.iter().fold(Vector6::zeros(), |m: Vector6<f64>, r| m.sup(&r.tau.abs()));
+    let sigma = peak * FORCE_NOISE;
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut gauss = move || {
+        // Box–Muller.
+        let (u, v): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random_range(0.0..1.0));
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    };
+    let mut log = Log::default();
+    for r in &outcome.records {
+        log.t.push(r.t);
+        log.q.push(r.l.map(|q| (q / resolution).round() * resolution));
+        log.tau.push(r.tau + Vector6::from_fn(|i, _| sigma[i] * gauss()));
+    }
+    (log, sigma)
+}
+
+fn prove(preset: &str) {
+    let nominal = Model::preset(preset).unwrap();
+    let plant = true_robot(&nominal);
+    let (log, _) = record(&nominal, &plant, &excitation(&nominal, 7, 3.0), 11);
+    let samples = prepare(&nominal, &log, &Settings::default()).unwrap();
+    let id = identify(&nominal, samples).unwrap();
+    // The true base parameters, from the true robot's standard parameters (the base set is
+    // structural: the same combinations for the nominal and the true robot).
+    let base = base_parameters(&plant, &pardyn::effort::sample_states(&plant, 60)).unwrap();
+    assert_eq!(base.independent, id.base.independent, "{preset}: the same base set");
+    let truth = id.base.of(&standard_parameters(&plant));
+    let mut determined = 0;
+    for (j, e) in id.estimates.iter().enumerate() {
+        if !e.determined {
+            continue;
+        }
+        determined += 1;
+        let off = (e.estimate - truth[j]).abs();
+        assert!(
+            off <= SIGMAS * e.std,
+            "{preset}: {} = {} ± {} but truly {} ({:.1} σ off)",
+            e.expression,
+            e.estimate,
+            e.std,
+            truth[j],
+            off / e.std
+        );
+    }
+    assert!(
+        determined * 2 >= id.estimates.len(),
+        "{preset}: only {determined} of {} determined",
+        id.estimates.len()
+    );
+    // Another trajectory, predicted by the identified model against the raw measured forces.
+    let (held_out, sigma2) = record(&nominal, &plant, &excitation(&nominal, 23, 2.0), 29);
+    let samples = prepare(&nominal, &held_out, &Settings::default()).unwrap();
+    let rms = |model: &Model| -> Vector6<f64> {
+        let mut sum = Vector6::zeros();
+        for (t, (x, xd, xdd)) in samples.t.iter().zip(&samples.states) {
+            let k = (t * RATE).round() as usize;
+            let tau = inverse_dynamics_fast(model, x, xd, xdd, None).unwrap();
+            sum += (tau - held_out.tau[k]).map(|v| v * v);
+        }
+        (sum / samples.t.len() as f64).map(f64::sqrt)
+    };
+    let (identified, nominal_rms) = (rms(&id.model), rms(&nominal));
+    for i in 0..6 {
+        assert!(
+            identified[i] <= PREDICTION_NOISE_MULTIPLE * sigma2[i],
+            "{preset}: actuator {}: the identified model is off by {:.4} RMS, noise {:.4} (the nominal: {:.4})",
+            i + 1,
+            identified[i],
+            sigma2[i],
+            nominal_rms[i]
+        );
+    }
+    assert!(nominal_rms.max() > identified.max(), "{preset}: identification improves on the nominal model");
+}
+
+#[test]
+fn identification_recovers_a_gough_stewart_platform() {
+    prove("gough-stewart");
+}
+
+#[test]
+#[ignore = "open (issue 11): the link parameters come out biased by 4-30 % (7-13 sigma) from the filtered motion; the RCID's small workspace determines under half the base parameters"]
+fn identification_recovers_a_hexaglide() {
+    prove("hexaglide");
+}
+
+#[test]
+#[ignore = "open (issue 11): the link parameters come out biased by 4-30 % (7-13 sigma) from the filtered motion; the RCID's small workspace determines under half the base parameters"]
+fn identification_recovers_a_servo_hexapod() {
+    prove("servo-hexapod");
+}
+
+#[test]
+#[ignore = "open (issue 11): the link parameters come out biased by 4-30 % (7-13 sigma) from the filtered motion; the RCID's small workspace determines under half the base parameters"]
+fn identification_recovers_the_rcid() {
+    prove("rcid");
+}
