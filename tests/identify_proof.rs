@@ -5,7 +5,7 @@
 //! from the nominal model recovers the determined base parameters within their stated standard
 //! deviations, and the identified model predicts the forces of another trajectory to within twice
 //! the noise level. The 6-UPS passes; the 6-PUS and 6-RUS cases are run with `--ignored` while
-//! their link parameters still come out biased from the filtered motion (see each test).
+//! their link parameters still come out biased by the quantized encoders (see each test).
 
 use nalgebra::Vector6;
 use pardyn::identification::{Log, Settings, base_parameters, identify, prepare, standard_parameters};
@@ -193,19 +193,19 @@ fn identification_recovers_a_gough_stewart_platform() {
 }
 
 #[test]
-#[ignore = "open (issue 11): the link parameters come out biased by 4-30 % (7-13 sigma) from the filtered motion; the RCID's small workspace determines under half the base parameters"]
+#[ignore = "open (issue 11): encoders quantized to 1 µm or 0.001° bias the link parameters through the second derivative (errors in variables: the hexaglide's mass combination by 4 %, 7 sigma; the servo-hexapod's by 25 %), and the RCID's small workspace determines under half its base parameters"]
 fn identification_recovers_a_hexaglide() {
     prove("hexaglide");
 }
 
 #[test]
-#[ignore = "open (issue 11): the link parameters come out biased by 4-30 % (7-13 sigma) from the filtered motion; the RCID's small workspace determines under half the base parameters"]
+#[ignore = "open (issue 11): encoders quantized to 1 µm or 0.001° bias the link parameters through the second derivative (errors in variables: the hexaglide's mass combination by 4 %, 7 sigma; the servo-hexapod's by 25 %), and the RCID's small workspace determines under half its base parameters"]
 fn identification_recovers_a_servo_hexapod() {
     prove("servo-hexapod");
 }
 
 #[test]
-#[ignore = "open (issue 11): the link parameters come out biased by 4-30 % (7-13 sigma) from the filtered motion; the RCID's small workspace determines under half the base parameters"]
+#[ignore = "open (issue 11): encoders quantized to 1 µm or 0.001° bias the link parameters through the second derivative (errors in variables: the hexaglide's mass combination by 4 %, 7 sigma; the servo-hexapod's by 25 %), and the RCID's small workspace determines under half its base parameters"]
 fn identification_recovers_the_rcid() {
     prove("rcid");
 }

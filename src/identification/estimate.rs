@@ -9,7 +9,10 @@
 //!    filtered x. The forces are not filtered: the Coulomb term jumps where an actuator reverses,
 //!    and a filtered τ no longer equals Y π at the filtered motion (filtering both sides biased
 //!    the friction estimates by 5–15 % in the tests); their noise is on the output side of the
-//!    least squares, where it leaves the estimate unbiased. The first and last two cutoff periods
+//!    least squares, where it leaves the estimate unbiased. A digital controller's command is
+//!    held between samples, so the force over the central difference's window is the mean of two
+//!    consecutive commands ([`ForceTiming::Held`]; taking the command itself biased the link
+//!    parameters by 5 % in the tests). The first and last two cutoff periods
 //!    (the filter's start-up) are dropped, and a log longer than [`MAX_SAMPLES`] is decimated.
 //! 2. **Base parameters** ([`super::base`]): structural, from the nominal model's regressors
 //!    over its workspace.
@@ -108,6 +111,18 @@ pub struct Log {
     pub wrench: Option<Vec<Vector6<f64>>>,
 }
 
+/// What the log's force at t_k is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ForceTiming {
+    /// The command of a digital controller, held from t_k until t_{k+1} (as `pardyn simulate`
+    /// records it): the force over the window [t_{k−1}, t_{k+1}] of the central difference is
+    /// (τ_{k−1} + τ_k)/2, which is what the fit uses.
+    #[default]
+    Held,
+    /// A measurement at the instant t_k (a load cell, a current sensor sampled with the encoders).
+    Sampled,
+}
+
 /// Settings of an identification.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
@@ -115,11 +130,16 @@ pub struct Settings {
     pub cutoff: f64,
     /// Order of the Butterworth filter (each pass).
     pub order: usize,
+    /// What the log's forces are.
+    pub forces: ForceTiming,
 }
 
 impl Default for Settings {
+    /// A 40 Hz, fourth-order low-pass (far above the motion of an exciting trajectory, whose
+    /// harmonics stay below a few hertz, and low enough that 1 µm encoders give accelerations
+    /// to ~10⁻³ m/s²), forces held between samples.
     fn default() -> Self {
-        Settings { cutoff: 40.0, order: 4 }
+        Settings { cutoff: 40.0, order: 4, forces: ForceTiming::Held }
     }
 }
 
@@ -130,10 +150,13 @@ pub struct Samples {
     pub t: Vec<f64>,
     /// (x, ẋ, ẍ).
     pub states: Vec<(Vector6<f64>, Vector6<f64>, Vector6<f64>)>,
-    /// Filtered τ.
+    /// τ at those samples (the mean of two held commands, or the sampled value).
     pub tau: Vec<Vector6<f64>>,
-    /// Filtered wrench.
+    /// The measured wrench at those samples.
     pub wrench: Option<Vec<Vector6<f64>>>,
+    /// Over how many consecutive samples the errors of the filtered motion stay correlated
+    /// (two cutoff periods): the lag window of the standard deviations.
+    pub correlation: usize,
 }
 
 /// One base parameter's estimate.
@@ -242,15 +265,24 @@ pub fn prepare(model: &Model, log: &Log, settings: &Settings) -> Result<Samples,
         Ok(out)
     };
     let xf = smooth(&x)?;
-    let mut samples =
-        Samples { t: vec![], states: vec![], tau: vec![], wrench: log.wrench.as_ref().map(|_| vec![]) };
+    let correlation = ((2.0 * rate / settings.cutoff) / step as f64).ceil() as usize;
+    let mut samples = Samples {
+        t: vec![],
+        states: vec![],
+        tau: vec![],
+        wrench: log.wrench.as_ref().map(|_| vec![]),
+        correlation,
+    };
     let mut k = trim;
     while k < n - trim {
         let xd = (xf[k + 1] - xf[k - 1]) / (2.0 * dt);
         let xdd = (xf[k + 1] - xf[k] * 2.0 + xf[k - 1]) / (dt * dt);
         samples.t.push(log.t[k]);
         samples.states.push((xf[k], xd, xdd));
-        samples.tau.push(log.tau[k]);
+        samples.tau.push(match settings.forces {
+            ForceTiming::Held => (log.tau[k - 1] + log.tau[k]) * 0.5,
+            ForceTiming::Sampled => log.tau[k],
+        });
         if let (Some(out), Some(w)) = (samples.wrench.as_mut(), log.wrench.as_ref()) {
             out.push(w[k]);
         }
@@ -325,10 +357,7 @@ pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, Ide
     let (wbw, yw) = (weight(&wb), DVector::from_fn(y.len(), |row, _| y[row] / sigma[row % 6]));
     let estimate = solve(&wbw, &yw);
     let rw = &yw - &wbw * &estimate;
-    let s2 = rw.norm_squared() / (6 * n_rows - r) as f64;
-    let covariance =
-        (wbw.transpose() * &wbw).try_inverse().unwrap_or_else(|| DMatrix::from_element(r, r, f64::INFINITY))
-            * s2;
+    let covariance = hac_covariance(&wbw, &rw, samples.correlation);
     let pi_nom = standard_parameters(nominal);
     let nominal_base = base.of(&pi_nom);
     let estimates = (0..r)
@@ -399,6 +428,32 @@ pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, Ide
         predicted,
         residual_rms,
     })
+}
+
+/// The covariance of a least-squares estimate whose residuals are correlated in time: the
+/// sandwich (W̃ᵀW̃)⁻¹ S (W̃ᵀW̃)⁻¹ with S the Newey–West sum of the samples' scores
+/// g_k = W̃_kᵀ r̃_k (the six rows of sample k) over lags up to `lags`, with Bartlett weights.
+/// The force noise is white, but the errors of the filtered, differentiated motion (the
+/// encoders' quantization through two derivatives) are correlated over the filter's memory; the
+/// white-noise formula s² (W̃ᵀW̃)⁻¹ leaves them out and states deviations too small.
+fn hac_covariance(w: &DMatrix<f64>, res: &DVector<f64>, lags: usize) -> DMatrix<f64> {
+    let (rows, r) = (w.nrows() / 6, w.ncols());
+    let scores: Vec<DVector<f64>> =
+        (0..rows).map(|k| w.rows(6 * k, 6).transpose() * res.rows(6 * k, 6)).collect();
+    let mut s = DMatrix::zeros(r, r);
+    for (k, g) in scores.iter().enumerate() {
+        s += g * g.transpose();
+        for l in 1..=lags {
+            let Some(h) = scores.get(k + l) else { break };
+            let cross = g * h.transpose() * (1.0 - l as f64 / (lags + 1) as f64);
+            s += &cross + cross.transpose();
+        }
+    }
+    let dof = (6 * rows) as f64 / (6 * rows - r) as f64;
+    match (w.transpose() * w).try_inverse() {
+        Some(inv) => &inv * s * &inv * dof,
+        None => DMatrix::from_element(r, r, f64::INFINITY),
+    }
 }
 
 /// Least squares by SVD (W has full column rank for a base regressor over an exciting motion).

@@ -17,6 +17,8 @@ pub mod parameters;
 pub mod regressor;
 
 pub use base::{BaseParameters, base_parameters};
-pub use estimate::{Identification, IdentificationError, Log, Samples, Settings, identify, prepare};
+pub use estimate::{
+    ForceTiming, Identification, IdentificationError, Log, Samples, Settings, identify, prepare,
+};
 pub use parameters::{model_with_parameters, names, standard_parameters};
 pub use regressor::{Regression, regressor};
