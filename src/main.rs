@@ -28,6 +28,12 @@ enum Command {
     Demo(cli::demo::DemoArgs),
     /// Simulate the manipulator under a controller along a trajectory (the general demo).
     Simulate(Box<cli::simulate::SimulateArgs>),
+    /// An exciting trajectory for identification: a Fourier series optimized for the condition
+    /// number of the base regressor, inside the workspace, the strokes and the limits.
+    Excite(cli::excite::ExciteArgs),
+    /// Identify the robot's dynamic parameters (inertias, friction) from its log of encoder
+    /// positions and actuator forces, and write the identified model file.
+    Identify(Box<cli::identify::IdentifyArgs>),
     /// Write a built-in trajectory (tour, circle, oscillation, hold) as CSV with its derivatives.
     Trajectory(cli::trajectory::TrajectoryArgs),
     /// Print a model file (the built-in RCID, or the validated --model): a template to edit.
@@ -56,6 +62,8 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     match &cli.command {
         Command::Demo(a) => cli::demo::run(a),
         Command::Simulate(a) => cli::simulate::run(a),
+        Command::Excite(a) => cli::excite::run(a),
+        Command::Identify(a) => cli::identify::run(a),
         Command::Trajectory(a) => cli::trajectory::run(a),
         Command::Model(a) => cli::model::run(a),
         Command::InverseKinematics(a) => cli::inverse_kinematics::run(a),

@@ -2,10 +2,12 @@
 
 pub mod bench;
 pub mod demo;
+pub mod excite;
 pub mod export_mjcf;
 pub mod files;
 pub mod forward_dynamics;
 pub mod forward_kinematics;
+pub mod identify;
 pub mod inverse_dynamics;
 pub mod inverse_kinematics;
 pub mod model;

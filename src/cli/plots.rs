@@ -42,6 +42,11 @@ pub struct Panel {
     pub series: Vec<Series>,
 }
 
+/// A line named `name` in colour `color` of the [`PALETTE`].
+pub fn series(name: &str, color: usize, points: Vec<(f64, f64)>, dashed: bool) -> Series {
+    Series { name: name.to_string(), color: PALETTE[color % PALETTE.len()], points, dashed }
+}
+
 /// Colours for up to eight series.
 pub const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),

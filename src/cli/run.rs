@@ -17,7 +17,7 @@ use pardyn::trajectory::{Table, Trajectory};
 use pardyn::{ActuatorForces, Model, Workspace, inverse_dynamics};
 
 use super::files::{Sink, write_file};
-use super::plots::{PALETTE, Panel, Series, figure};
+use super::plots::{Panel, Series, figure, series};
 use super::table::{ACCEL, Layout, POSE, RATE, numbered, read_table};
 
 /// Reads a trajectory table: `t` and the pose columns, optionally `dx..dphi` and `ddx..ddphi`
@@ -346,10 +346,6 @@ pub fn results_dir(dir: &Path) -> Result<PathBuf> {
         }
     }
     Ok(dir.to_path_buf())
-}
-
-fn series(name: &str, color: usize, points: Vec<(f64, f64)>, dashed: bool) -> Series {
-    Series { name: name.to_string(), color: PALETTE[color % PALETTE.len()], points, dashed }
 }
 
 /// Figures of one or more runs against their reference: pose, tracking error, actuator positions.

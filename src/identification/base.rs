@@ -21,8 +21,8 @@ use crate::model::Model;
 /// ~1e-14; an identifiable parameter over a spread of states leaves ≳ 1e-4.
 pub const INDEPENDENCE: f64 = 1e-8;
 
-/// Coefficients of K below this (relative to the largest of its row) are rounding of a zero and
-/// are dropped from the expressions.
+/// Coefficients of K below this (relative to the largest of its row, or to 1) are rounding of a
+/// zero and are set to zero.
 pub const NEGLIGIBLE_COEFFICIENT: f64 = 1e-9;
 
 /// The base parameters of a model: π_b = π₁ + K π₂.
@@ -64,10 +64,8 @@ impl BaseParameters {
     /// `platform.mass + 6 link.mass + …`.
     pub fn expression(&self, j: usize) -> String {
         let mut out = self.names[self.independent[j]].clone();
-        let row = self.k.row(j);
-        let largest = row.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-        for (k, &c) in row.iter().enumerate() {
-            if c.abs() <= NEGLIGIBLE_COEFFICIENT * largest {
+        for (k, &c) in self.k.row(j).iter().enumerate() {
+            if c == 0.0 {
                 continue;
             }
             let sign = if c < 0.0 { '-' } else { '+' };
@@ -136,5 +134,16 @@ pub fn from_stacked(names: Vec<String>, w: &DMatrix<f64>) -> BaseParameters {
         // W₁ has full column rank by construction: the SVD's least squares is the exact K.
         w1.svd(true, true).solve(&w2, 0.0).expect("the SVD was computed with both factors")
     };
+    // Coefficients that are rounding of a structural zero are zero (so that a base parameter
+    // without contributions is exactly its leading parameter).
+    let mut k = k;
+    for mut row in k.row_iter_mut() {
+        let largest = row.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+        for v in row.iter_mut() {
+            if v.abs() <= NEGLIGIBLE_COEFFICIENT * largest {
+                *v = 0.0;
+            }
+        }
+    }
     BaseParameters { names, independent, dependent, k }
 }

@@ -8,11 +8,13 @@
 //! - [`regressor`]: Y, exact, for every leg type;
 //! - [`base`]: the base parameters, the combinations of π that the actuator forces determine
 //!   (found numerically from stacked regressors);
+//! - [`excite`]: an exciting trajectory (a Fourier series) with a well-conditioned regressor;
 //! - [`estimate`]: from a log (encoder positions and forces) to the base parameters with their
 //!   standard deviations and a physically consistent identified model.
 
 pub mod base;
 pub mod estimate;
+pub mod excite;
 pub mod parameters;
 pub mod regressor;
 
@@ -20,5 +22,6 @@ pub use base::{BaseParameters, base_parameters};
 pub use estimate::{
     ForceTiming, Identification, IdentificationError, Log, Samples, Settings, identify, prepare,
 };
+pub use excite::{Excitation, ExciteError, ExciteSettings, excite};
 pub use parameters::{model_with_parameters, names, standard_parameters};
 pub use regressor::{Regression, regressor};
