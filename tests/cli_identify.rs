@@ -9,6 +9,8 @@ use tempfile::TempDir;
 
 /// The true robot's platform mass (the nominal's 600 kg plus 30 %), kg.
 const TRUE_PLATFORM_MASS: f64 = 780.0;
+/// Its pistons' mass (the nominal's), kg.
+const TRUE_PISTON_MASS: f64 = 9.0;
 /// Its viscous friction, N·s/m (the nominal model has none).
 const TRUE_VISCOUS: f64 = 300.0;
 /// From a noise-free log (the simulation's exact encoders and forces) the estimates are limited
@@ -99,11 +101,11 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
     // The identified model file is complete: every command loads it.
     let identified =
         pardyn::Model::from_toml(&std::fs::read_to_string(d.join("identified.toml")).unwrap()).unwrap();
-    let mass = identified.platform().mass;
-    assert!(
-        (mass - TRUE_PLATFORM_MASS).abs() < NOISE_FREE_RELATIVE * TRUE_PLATFORM_MASS,
-        "platform mass {mass}"
-    );
+    // The platform's mass is determined with the pistons' (point masses at its joints).
+    let piston = identified.spec().piston.as_ref().and_then(|p| p.mass).unwrap();
+    let mass = identified.platform().mass + 6.0 * piston;
+    let truth = TRUE_PLATFORM_MASS + 6.0 * TRUE_PISTON_MASS;
+    assert!((mass - truth).abs() < NOISE_FREE_RELATIVE * truth, "platform.mass + 6 piston.mass = {mass}");
     let f = identified.friction().expect("friction identified");
     for v in f.viscous {
         assert!((v - TRUE_VISCOUS).abs() < NOISE_FREE_RELATIVE * TRUE_VISCOUS, "viscous {v}");
