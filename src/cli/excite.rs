@@ -7,11 +7,10 @@ use anyhow::{Result, anyhow, bail};
 use clap::Args;
 
 use pardyn::identification::{ExciteSettings, excite};
-use pardyn::number::{readable, shortest};
-use pardyn::trajectory::Trajectory;
+use pardyn::number::readable;
 
 use super::OutputArg;
-use super::table::{ACCEL, POSE, RATE};
+use super::trajectory::write_trajectory;
 
 /// Arguments of `pardyn excite`.
 #[derive(Debug, Args)]
@@ -71,26 +70,7 @@ pub fn run(args: &ExciteArgs) -> Result<()> {
     let mut found = excite(&model, &settings).map_err(|e| anyhow!(e))?;
     found.trajectory.duration = args.periods as f64 * args.period;
     let f = &found.trajectory;
-    args.io.write(|sink| {
-        let mut out = csv::Writer::from_writer(sink);
-        let mut header = vec!["t".to_string()];
-        for names in [&POSE, &RATE, &ACCEL] {
-            header.extend(names.iter().map(|s| s.to_string()));
-        }
-        out.write_record(&header)?;
-        let n = (f.duration() * args.rate).round() as usize;
-        for k in 0..=n {
-            let t = k as f64 / args.rate;
-            let s = f.sample(t);
-            let mut row = vec![shortest(t)];
-            for v in [&s.x, &s.x_dot, &s.x_ddot] {
-                row.extend(v.iter().map(|&x| shortest(x + 0.0)));
-            }
-            out.write_record(&row)?;
-        }
-        out.flush()?;
-        Ok(())
-    })?;
+    args.io.write(|sink| write_trajectory(sink, f, args.rate))?;
     let unit = model.kind();
     let mut err = std::io::stderr();
     writeln!(

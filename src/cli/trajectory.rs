@@ -40,8 +40,8 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
     args.io.write(|sink| write_trajectory(sink, trajectory.as_ref(), args.rate))
 }
 
-/// The samples of `trajectory` every 1/`rate` s, as CSV.
-fn write_trajectory(
+/// The samples of `trajectory` every 1/`rate` s, as CSV (t, pose, rates, accelerations).
+pub fn write_trajectory(
     sink: &mut impl Write,
     trajectory: &dyn pardyn::trajectory::Trajectory,
     rate: f64,
