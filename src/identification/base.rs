@@ -34,7 +34,7 @@ pub struct BaseParameters {
     pub independent: Vec<usize>,
     /// Indices in π of the parameters that only enter through combinations (π₂), increasing.
     pub dependent: Vec<usize>,
-    /// K: base parameter j is π[independent[j]] + Σ_k K[(j, k)] π[dependent[k]].
+    /// K: base parameter j is `π[independent[j]] + Σ_k K[(j, k)] π[dependent[k]]`.
     pub k: DMatrix<f64>,
 }
 

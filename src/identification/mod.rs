@@ -3,13 +3,13 @@
 //! The generalized-momentum dynamics is linear in the inertial parameters of every body and in
 //! the friction coefficients, τ = Y(x, ẋ, ẍ) π, so identifying the parameters of a real robot is
 //! a least-squares problem on stacked regressors:
-//! - [`parameters`]: the standard parameter vector π of a model (names, units, the model back
+//! - [`parameters`](mod@parameters): the standard parameter vector π of a model (names, units, the model back
 //!   from a π);
-//! - [`regressor`]: Y, exact, for every leg type;
-//! - [`base`]: the base parameters, the combinations of π that the actuator forces determine
+//! - [`regressor`](mod@regressor): Y, exact, for every leg type;
+//! - [`base`](mod@base): the base parameters, the combinations of π that the actuator forces determine
 //!   (found numerically from stacked regressors);
-//! - [`excite`]: an exciting trajectory (a Fourier series) with a well-conditioned regressor;
-//! - [`estimate`]: from a log (encoder positions and forces) to the base parameters with their
+//! - [`excite`](mod@excite): an exciting trajectory (a Fourier series) with a well-conditioned regressor;
+//! - [`estimate`](mod@estimate): from a log (encoder positions and forces) to the base parameters with their
 //!   standard deviations and a physically consistent identified model.
 
 pub mod base;

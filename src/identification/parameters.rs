@@ -1,5 +1,5 @@
 //! The standard parameter vector π of a model: what the actuator forces are linear in,
-//! τ = Y(x, ẋ, ẍ) π ([`super::regressor`]).
+//! τ = Y(x, ẋ, ẍ) π ([`super::regressor()`]).
 //!
 //! In this order:
 //! 1. the platform's ten inertial parameters about P in the axes of {P}: the mass m, the first
