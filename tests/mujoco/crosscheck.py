@@ -1,7 +1,8 @@
 """Cross-check of pardyn against MuJoCo on the model pardyn exports (run by .ci/run).
 
-For the built-in RCID, a second, different RCID-family model and every preset (6-PUS hexaglide,
-6-UPS Gough-Stewart, 6-RUS servo hexapod): export the MJCF with `pardyn export-mjcf`,
+For the built-in RCID, a second, different RCID-family model, every preset (6-PUS hexaglide,
+6-UPS Gough-Stewart, 6-RUS servo hexapod) and the Gough-Stewart with viscous friction and force
+offsets: export the MJCF with `pardyn export-mjcf`,
 draw 24 states over part of the workspace with velocities and accelerations, get the actuator forces
 from `pardyn inverse-dynamics` and the platform accelerations back from `pardyn
 forward-dynamics`, put MuJoCo in the same states (legs assembled, joint rates consistent) with
@@ -323,6 +324,14 @@ def main():
         ("gough-stewart", "preset:gough-stewart", 0.10, 6, TOLERANCE, EXTRAPOLATED_TOLERANCE),
         ("servo-hexapod", "preset:servo-hexapod", 0.005, 5, 1e-2, EXTRAPOLATED_TOLERANCE),
     ]
+    # Actuator friction as MuJoCo can say it exactly: viscous (the joint's damping) and a
+    # constant offset (the actuator's affine bias); pardyn's tanh Coulomb term is not MuJoCo's
+    # frictionloss, so it is left out here.
+    friction = workdir / "gough-stewart-friction.toml"
+    friction.write_text(pardyn(binary, ["model", "--model", "preset:gough-stewart"], "")
+                        + "\n[friction]\nviscous = [300.0, 280.0, 320.0, 300.0, 250.0, 310.0]\n"
+                        + "offset = [5.0, -4.0, 3.0, 0.0, 2.0, -1.0]\n")
+    models.append(("gough-stewart-friction", friction, 0.10, 6, TOLERANCE, EXTRAPOLATED_TOLERANCE))
     worst, extrapolated = 0.0, 0.0
     for name, model, radius, angle, bound, bound_extrapolated in models:
         raw, ext = check(binary, workdir, name, model, radius, angle)
