@@ -46,8 +46,12 @@ pub struct IdentifyArgs {
     #[arg(long, value_name = "DIR")]
     report: Option<PathBuf>,
     /// Cutoff of the zero-phase low-pass applied to the motion, Hz.
-    #[arg(long, default_value_t = 40.0)]
+    #[arg(long, default_value_t = 20.0)]
     cutoff: f64,
+    /// Leave out the samples where an actuator moves at less than this fraction of its RMS
+    /// speed (near a reversal the Coulomb jump kinks the motion); 0 keeps every sample.
+    #[arg(long, default_value_t = 0.15)]
+    reversal_band: f64,
     /// What the force columns are.
     #[arg(long, value_enum, default_value = "held")]
     forces: Forces,
@@ -99,7 +103,11 @@ pub fn run(args: &IdentifyArgs) -> Result<()> {
         Forces::Held => ForceTiming::Held,
         Forces::Sampled => ForceTiming::Sampled,
     };
-    let settings = Settings { cutoff: args.cutoff, forces, ..Settings::default() };
+    if !(args.reversal_band.is_finite() && (0.0..1.0).contains(&args.reversal_band)) {
+        bail!("--reversal-band must be in [0, 1), got {}", args.reversal_band);
+    }
+    let settings =
+        Settings { cutoff: args.cutoff, forces, reversal_band: args.reversal_band, ..Settings::default() };
     let samples = prepare(&nominal, &log, &settings).map_err(|e| anyhow!("{}: {e}", args.input.display()))?;
     let id = identify(&nominal, samples).map_err(|e| anyhow!("{}: {e}", args.input.display()))?;
     let mut sink = sink;

@@ -13,7 +13,9 @@
 //!    held between samples, so the force over the central difference's window is the mean of two
 //!    consecutive commands ([`ForceTiming::Held`]; taking the command itself biased the link
 //!    parameters by 5 % in the tests). The first and last two cutoff periods
-//!    (the filter's start-up) are dropped, and a log longer than [`MAX_SAMPLES`] is decimated.
+//!    (the filter's start-up) are dropped, as are the samples where an actuator is near a
+//!    reversal (its speed below a fraction of its RMS speed, [`Settings::reversal_band`]: the
+//!    Coulomb jump kinks the motion there), and a log longer than [`MAX_SAMPLES`] is decimated.
 //! 2. **Base parameters** ([`super::base`]): structural, from the nominal model's regressors
 //!    over its workspace.
 //! 3. **Weighted least squares**: an ordinary fit gives each actuator's residual standard
@@ -132,14 +134,19 @@ pub struct Settings {
     pub order: usize,
     /// What the log's forces are.
     pub forces: ForceTiming,
+    /// Samples where an actuator's speed is below this fraction of its RMS speed are left out.
+    pub reversal_band: f64,
 }
 
 impl Default for Settings {
-    /// A 40 Hz, fourth-order low-pass (far above the motion of an exciting trajectory, whose
-    /// harmonics stay below a few hertz, and low enough that 1 µm encoders give accelerations
-    /// to ~10⁻³ m/s²), forces held between samples.
+    /// A 20 Hz, fourth-order low-pass (far above the harmonics of an exciting trajectory, a few
+    /// hertz, and low enough that 1 µm encoders twice differentiated do not bias the inertial
+    /// parameters: at 40 Hz the hexaglide's mass combination came out 4 % high), forces held
+    /// between samples, and the samples where an actuator moves at less than 15 % of its RMS
+    /// speed left out (there the Coulomb jump puts a kink in the motion that a 20 Hz filter
+    /// smears: with them the friction estimates were 3–4σ off).
     fn default() -> Self {
-        Settings { cutoff: 40.0, order: 4, forces: ForceTiming::Held }
+        Settings { cutoff: 20.0, order: 4, forces: ForceTiming::Held, reversal_band: 0.15 }
     }
 }
 
@@ -273,8 +280,21 @@ pub fn prepare(model: &Model, log: &Log, settings: &Settings) -> Result<Samples,
         wrench: log.wrench.as_ref().map(|_| vec![]),
         correlation,
     };
+    // Actuator rates from the filtered motion, to leave out the samples near a reversal.
+    let rates: Vec<Vector6<f64>> = (trim..n - trim)
+        .map(|k| {
+            let xd = (xf[k + 1] - xf[k - 1]) / (2.0 * dt);
+            crate::kinematics::PoseKinematics::new(model, &xf[k]).map_or(Vector6::zeros(), |pk| pk.j_e * xd)
+        })
+        .collect();
+    let rms = (rates.iter().fold(Vector6::zeros(), |s, r| s + r.component_mul(r)) / rates.len() as f64)
+        .map(f64::sqrt);
     let mut k = trim;
     while k < n - trim {
+        if (0..6).any(|i| rates[k - trim][i].abs() < settings.reversal_band * rms[i]) {
+            k += step;
+            continue;
+        }
         let xd = (xf[k + 1] - xf[k - 1]) / (2.0 * dt);
         let xdd = (xf[k + 1] - xf[k] * 2.0 + xf[k - 1]) / (dt * dt);
         samples.t.push(log.t[k]);
