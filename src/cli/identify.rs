@@ -16,7 +16,7 @@ use pardyn::number::readable;
 use super::ModelArg;
 use super::files::{Sink, write_file};
 use super::plots::{Panel, figure, series};
-use super::table::{Layout, TAU, WRENCH, read_table};
+use super::table::{Layout, TAU, WRENCH, increasing, read_table};
 
 /// What the log's force columns are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -71,11 +71,7 @@ fn read_log(path: &Path) -> Result<Log> {
     let mut wrench = vec![];
     read_table(file, &layout, None, |line, row, _| {
         let v = row.values();
-        if let Some(&last) = log.t.last()
-            && v[0] <= last
-        {
-            bail!("line {line}: t = {} s does not increase (the row before is at {last} s)", v[0]);
-        }
+        increasing(line, v[0], log.t.last())?;
         log.t.push(v[0]);
         log.q.push(Vector6::from_column_slice(&v[1..7]));
         log.tau.push(Vector6::from_column_slice(&v[7..13]));
@@ -97,7 +93,7 @@ pub fn run(args: &IdentifyArgs) -> Result<()> {
     let mut inputs: Vec<&Path> = vec![&args.input];
     inputs.extend(args.model.path());
     // Refused before anything is read or written: the output may not be the log or the model.
-    let sink = Sink::open(Some(&args.output), &inputs)?;
+    let mut sink = Sink::open(Some(&args.output), &inputs)?;
     let log = read_log(&args.input)?;
     let forces = match args.forces {
         Forces::Held => ForceTiming::Held,
@@ -110,7 +106,6 @@ pub fn run(args: &IdentifyArgs) -> Result<()> {
         Settings { cutoff: args.cutoff, forces, reversal_band: args.reversal_band, ..Settings::default() };
     let samples = prepare(&nominal, &log, &settings).map_err(|e| anyhow!("{}: {e}", args.input.display()))?;
     let id = identify(&nominal, samples).map_err(|e| anyhow!("{}: {e}", args.input.display()))?;
-    let mut sink = sink;
     let header = format!(
         "# identified by pardyn identify from {} ({} samples used, cutoff {} Hz)\n",
         args.input.display(),

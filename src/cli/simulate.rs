@@ -18,7 +18,7 @@ use super::run::{
     Interrupted, catch_interrupts, plot_runs, read_trajectory, results_dir, run_simulation, summary_of,
     write_text,
 };
-use super::table::{Layout, TAU, read_table};
+use super::table::{Layout, TAU, increasing, read_table};
 
 /// The controllers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -226,11 +226,7 @@ fn read_force_table(path: &std::path::Path) -> Result<ForceTable> {
     let (mut t, mut tau) = (vec![], vec![]);
     read_table(file, &layout, None, |line, row, _| {
         let v = row.values();
-        if let Some(&last) = t.last()
-            && v[0] <= last
-        {
-            bail!("line {line}: t = {} s does not increase (the row before is at {last} s)", v[0]);
-        }
+        increasing(line, v[0], t.last())?;
         t.push(v[0]);
         tau.push(Vector6::from_column_slice(&v[1..7]));
         Ok(())

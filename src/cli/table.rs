@@ -51,6 +51,16 @@ pub fn numbered(prefix: &str) -> Vec<String> {
     (1..=6).map(|i| format!("{prefix}{i}")).collect()
 }
 
+/// Fails unless the time `t` on line `line` comes after the previous row's (`last`).
+pub fn increasing(line: u64, t: f64, last: Option<&f64>) -> Result<()> {
+    match last {
+        Some(&last) if t <= last => {
+            bail!("line {line}: t = {t} s does not increase (the row before is at {last} s)")
+        }
+        _ => Ok(()),
+    }
+}
+
 /// What a row command does with a row it cannot compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
 pub enum OnError {

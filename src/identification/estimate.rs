@@ -87,6 +87,9 @@ pub enum IdentificationError {
     /// A setting is out of range.
     #[error("{0}")]
     Setting(String),
+    /// The nominal model's regressors over its workspace could not be formed.
+    #[error("the nominal model's base parameters: {0}")]
+    Model(crate::Error),
     /// Forward kinematics failed at a sample.
     #[error("sample {sample} (t = {t} s): {error}")]
     Kinematics {
@@ -340,8 +343,8 @@ fn scales(model: &Model, nominal: &DVector<f64>) -> DVector<f64> {
 
 /// Steps 2–4: the base parameters, their weighted least-squares estimates and the identified model.
 pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, IdentificationError> {
-    let base = base_parameters(nominal, &sample_states(nominal, BASE_STATES))
-        .map_err(|error| IdentificationError::Kinematics { sample: 0, t: 0.0, error })?;
+    let base =
+        base_parameters(nominal, &sample_states(nominal, BASE_STATES)).map_err(IdentificationError::Model)?;
     let n_rows = samples.states.len();
     let r = base.len();
     if 6 * n_rows < 2 * r + 12 {
