@@ -55,6 +55,7 @@
 // `!(x >= limit)` is how the checks reject NaN along with values below the limit.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod analysis;
 pub mod dynamics;
 pub mod effort;
 pub mod error;

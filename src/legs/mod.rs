@@ -257,7 +257,7 @@ pub struct Mechanism {
     /// The six legs.
     pub legs: Legs,
     /// ℓ, the characteristic length (the mean distance of the platform joints from P), m: the
-    /// angular columns of J_C are multiplied by ℓ in the conditioning checks.
+    /// angular columns of J_C are divided by ℓ in the conditioning checks.
     pub characteristic_length: f64,
     /// The home pose: the workspace centre and the start of forward kinematics (m, rad).
     pub home: nalgebra::Vector6<f64>,

@@ -1,0 +1,418 @@
+//! Analysis against independent references: the workspace volume of a mechanism whose workspace
+//! has a closed form, the capabilities against a linear program and finite differences of the
+//! inverse kinematics, the resolution against forward kinematics, the conditioning index against
+//! a Jacobian built by finite differences.
+
+use microlp::{ComparisonOp, OptimizationDirection, Problem};
+use nalgebra::{Matrix6, Vector3, Vector6};
+use pardyn::analysis::workspace::{self, Grid, tilted_pose};
+use pardyn::analysis::{self, ActuatorLimits, Assessment, Criteria, Limit, assess};
+use pardyn::kinematics::{ForwardKinematicsOptions, forward_kinematics_from, inverse_kinematics};
+use pardyn::{Model, PoseKinematics};
+use rand::{RngExt, SeedableRng, rngs::StdRng};
+
+/// The linear program and the closed form solve the same problem in f64; the simplex's own
+/// tolerances are about 1e-9 of the largest coefficient.
+const LP_AGREEMENT: f64 = 1e-7;
+
+/// Central differences of the inverse kinematics with a step of 1e-6 of the model's size carry
+/// a truncation error of order (1e-6)² and a rounding error of order 1e-16 / 1e-6.
+const FD_AGREEMENT: f64 = 1e-6;
+
+/// Forward kinematics of a displacement of r = 1e-7 of the stroke differs from the linear map
+/// J_C⁻¹ δq by O(r): the relative second-order term, well under 1e-4.
+const LINEARIZATION: f64 = 1e-4;
+
+fn presets() -> Vec<(&'static str, Model)> {
+    ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"]
+        .into_iter()
+        .map(|n| (n, Model::preset(n).expect("presets are valid")))
+        .collect()
+}
+
+/// A pose in the model's task workspace, drawn from `rng`.
+fn random_pose(model: &Model, rng: &mut StdRng) -> Vector6<f64> {
+    let [r, a] = pardyn::task_space::task_workspace(model);
+    let home = model.home_pose();
+    let d =
+        Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+    let axis =
+        Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+    let p = Vector3::new(home[0], home[1], home[2]) + d * (0.5 * r);
+    tilted_pose(&p, &Vector3::new(home[3], home[4], home[5]), &axis, 0.5 * a * rng.random_range(0.0..1.0))
+}
+
+fn random_unit(rng: &mut StdRng) -> Vector3<f64> {
+    loop {
+        let v = Vector3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        if v.norm() > 0.1 && v.norm() <= 1.0 {
+            return v.normalize();
+        }
+    }
+}
+
+/// The volume of the intersection of two balls of radii r1, r2 whose centres are d apart.
+fn lens(r1: f64, r2: f64, d: f64) -> f64 {
+    use std::f64::consts::PI;
+    if d >= r1 + r2 {
+        0.0
+    } else if d <= (r1 - r2).abs() {
+        4.0 / 3.0 * PI * r1.min(r2).powi(3)
+    } else {
+        PI * (r1 + r2 - d).powi(2) * (d * d + 2.0 * d * (r1 + r2) - 3.0 * (r1 - r2).powi(2)) / (12.0 * d)
+    }
+}
+
+/// A Gough–Stewart whose legs 3..6 have strokes too long to limit ([0.01, 5] m, against joint
+/// distances of 1.6–3.8 m): at the home orientation its workspace is the intersection of the two
+/// spherical shells of legs 1 and 2 about c_i = b_i − p_i, radii in their strokes, whose volume is
+/// four lens volumes by inclusion–exclusion, less at most the four balls of 1 cm about c_3..c_6
+/// where those legs would be too short.
+#[test]
+fn constant_orientation_volume_converges_to_the_closed_form() {
+    const SHORT: f64 = 0.01;
+    let base = Model::preset("gough-stewart").unwrap();
+    let mut spec = base.spec().clone();
+    let legs = spec.legs.as_mut().unwrap();
+    for leg in legs.iter_mut().skip(2) {
+        leg.stroke = Some([SHORT, 5.0]);
+    }
+    let model = Model::from_spec(&spec).unwrap();
+    let c = |i: usize| model.base_point(i) - model.platform_point(i);
+    let [lo1, hi1] = model.stroke(0);
+    let [lo2, hi2] = model.stroke(1);
+    let d = (c(0) - c(1)).norm();
+    for j in 2..6 {
+        assert!((c(j) - c(0)).norm() + hi1 < 5.0, "leg {} would limit at its long end", j + 1);
+    }
+    let short_ends = 4.0 * 4.0 / 3.0 * std::f64::consts::PI * SHORT.powi(3);
+    let exact = lens(hi1, hi2, d) - lens(lo1, hi2, d) - lens(hi1, lo2, d) + lens(lo1, lo2, d);
+    let criteria = Criteria { max_condition: f64::INFINITY, strokes: true };
+    let home = model.home_pose();
+    let orientation = [Vector3::new(home[3], home[4], home[5])];
+    let mut grid = Grid::covering(&(c(0) - Vector3::repeat(hi1)), &(c(0) + Vector3::repeat(hi1)), 0.1);
+    let mut bounds = Vec::new();
+    for _ in 0..2 {
+        let map = workspace::map(&model, &grid, &orientation, &criteria).unwrap();
+        let (volume, bound) = (map.volume(), map.boundary_volume());
+        assert!(
+            (volume - exact).abs() <= bound + short_ends,
+            "step {}: volume {volume} m³ against the closed form {exact} m³, beyond the bound {bound}",
+            grid.step
+        );
+        for (limit, _) in map.limit_counts() {
+            assert!(
+                matches!(limit, Limit::Stroke(_) | Limit::LegSingularity(_) | Limit::PlatformSingularity),
+                "step {}: a cell limited by {limit}",
+                grid.step
+            );
+        }
+        assert!(map.limit_counts().iter().any(|(l, _)| *l == Limit::Stroke(1)));
+        assert!(map.limit_counts().iter().any(|(l, _)| *l == Limit::Stroke(2)));
+        bounds.push(bound);
+        grid = grid.refined();
+    }
+    let ratio = bounds[1] / bounds[0];
+    assert!((0.4..0.6).contains(&ratio), "halving the step scaled the error bound by {ratio}, not about 1/2");
+}
+
+/// A cone of zero half-angle is the constant-orientation workspace, and a wider cone keeps only
+/// positions of it.
+#[test]
+fn the_total_orientation_workspace_lies_inside_the_constant_orientation_one() {
+    for (name, model) in presets() {
+        let home = model.home_pose();
+        let base = Vector3::new(home[3], home[4], home[5]);
+        let criteria = Criteria::default();
+        let step = model.mechanism().characteristic_length / 6.0;
+        let grid = workspace::auto_grid(&model, &[base], &criteria, step).unwrap();
+        let constant = workspace::map(&model, &grid, &[base], &criteria).unwrap();
+        assert!(!constant.clipped(), "{name}: the automatic grid clips the workspace");
+        let zero =
+            workspace::map(&model, &grid, &workspace::cone_orientations(&base, 0.0), &criteria).unwrap();
+        assert_eq!(zero, constant, "{name}");
+        let cone =
+            workspace::map(&model, &grid, &workspace::cone_orientations(&base, 0.15), &criteria).unwrap();
+        assert!(cone.volume() > 0.0 && cone.volume() < constant.volume(), "{name}");
+        for n in 0..grid.len() {
+            assert!(!cone.usable(n) || constant.usable(n), "{name}: cell {n}");
+        }
+    }
+}
+
+/// κ of J_C D against the Jacobian built column by column from central differences of the
+/// inverse kinematics (translations by h, rotations by h about each axis of {B}).
+#[test]
+fn the_conditioning_index_matches_a_finite_difference_jacobian() {
+    let mut rng = StdRng::seed_from_u64(14);
+    for (name, model) in presets() {
+        let ell = model.mechanism().characteristic_length;
+        for _ in 0..10 {
+            let x = random_pose(&model, &mut rng);
+            let pk = PoseKinematics::new(&model, &x).unwrap();
+            let c = analysis::conditioning(&model, &pk);
+            let h = 1e-6 * ell;
+            let p = Vector3::new(x[0], x[1], x[2]);
+            let o = Vector3::new(x[3], x[4], x[5]);
+            let ik = |x: Vector6<f64>| inverse_kinematics(&model, &x).unwrap();
+            let mut j = Matrix6::zeros();
+            for k in 0..3 {
+                let e = Vector3::ith(k, 1.0);
+                let dp = (ik(tilted_pose(&(p + e * h), &o, &e, 0.0))
+                    - ik(tilted_pose(&(p - e * h), &o, &e, 0.0)))
+                    / (2.0 * h);
+                j.set_column(k, &dp);
+                // Rotation by h/ℓ rad: the column of ω scaled by ℓ.
+                let a = h / ell;
+                let dr = (ik(tilted_pose(&p, &o, &e, a)) - ik(tilted_pose(&p, &o, &e, -a))) / (2.0 * a) / ell;
+                j.set_column(3 + k, &dr);
+            }
+            let s = j.singular_values();
+            let kappa = s.max() / s.min();
+            assert!(
+                (c.condition - kappa).abs() <= FD_AGREEMENT * kappa,
+                "{name}: kappa {} against {kappa} from differences",
+                c.condition
+            );
+            // Rows of unit lines: the same matrix with each row over |w_i| = its translation part.
+            let mut lines = j;
+            for r in 0..6 {
+                let n = lines.fixed_view::<1, 3>(r, 0).norm();
+                for col in 0..6 {
+                    lines[(r, col)] /= n;
+                }
+            }
+            let s = lines.singular_values();
+            let kappa_lines = s.max() / s.min();
+            assert!(
+                (c.line_condition - kappa_lines).abs() <= FD_AGREEMENT * kappa_lines,
+                "{name}: line conditioning {} against {kappa_lines}",
+                c.line_condition
+            );
+        }
+    }
+}
+
+/// The RCID's platform singularity at the home position near θ = −61.8° (the kinematics'
+/// documented example) is found as a Type-II limit with the legs' own measures far from zero, and
+/// a tilt that turns one link horizontal is a Type-I limit naming a leg.
+#[test]
+fn type_one_and_type_two_singularities_are_told_apart() {
+    let model = Model::rcid();
+    let home = model.home_pose();
+    let criteria = Criteria { max_condition: 1e4, strokes: false };
+    let mut theta = 0.0;
+    let mut limit = None;
+    while theta > -1.2 {
+        theta -= 1e-3;
+        let x = Vector6::new(home[0], home[1], home[2], 0.0, theta, 0.0);
+        match assess(&model, &x, &criteria).unwrap() {
+            Assessment::Usable { .. } => {}
+            Assessment::Limited(l) => {
+                limit = Some(l);
+                break;
+            }
+        }
+    }
+    assert_eq!(limit, Some(Limit::PlatformSingularity), "at theta = {theta}");
+    assert!((theta + 1.0786).abs() < 0.02, "the singularity at theta = {theta} rad, not near -61.8 deg");
+    let before = PoseKinematics::new_ignoring_stroke(
+        &model,
+        &Vector6::new(home[0], home[1], home[2], 0.0, theta + 0.01, 0.0),
+    )
+    .unwrap();
+    let c = analysis::conditioning(&model, &before);
+    assert!(c.weakest_leg().1 > 0.1, "the legs are far from their own singularity: {:?}", c.leg_measure);
+    assert!(c.line_condition > 100.0, "the lines are nearly dependent: {}", c.line_condition);
+    // Moving P sideways stretches the links towards the horizontal until one cannot follow.
+    let mut y = 0.0;
+    let limit = loop {
+        y += 1e-4;
+        let x = Vector6::new(home[0], home[1] + y, home[2], 0.0, 0.0, 0.0);
+        if let Some(l) =
+            assess(&model, &x, &Criteria { max_condition: f64::INFINITY, strokes: false }).unwrap().limit()
+        {
+            break l;
+        }
+    };
+    assert!(matches!(limit, Limit::LegSingularity(_) | Limit::Reach(_)), "{limit}");
+    let last = PoseKinematics::new_ignoring_stroke(
+        &model,
+        &Vector6::new(home[0], home[1] + y - 2e-4, home[2], 0.0, 0.0, 0.0),
+    )
+    .unwrap();
+    let (leg, mu) = analysis::conditioning(&model, &last).weakest_leg();
+    assert_eq!(Some(leg), limit.leg(), "the leg nearest its singularity is the one that fails");
+    assert!(mu < 0.05, "leg {leg} at mu = {mu}");
+}
+
+/// max α with J_Cᵀ τ = α w and |τ_i| ≤ τ_max,i, by the simplex method.
+fn lp_wrench(pk: &PoseKinematics<f64>, limit: &[f64; 6], w: &Vector6<f64>) -> f64 {
+    let mut p = Problem::new(OptimizationDirection::Maximize);
+    let alpha = p.add_var(1.0, (0.0, f64::INFINITY));
+    let tau: Vec<_> = (0..6).map(|i| p.add_var(0.0, (-limit[i], limit[i]))).collect();
+    for r in 0..6 {
+        let mut expr: Vec<_> = (0..6).map(|i| (tau[i], pk.j_c[(i, r)])).collect();
+        expr.push((alpha, -w[r]));
+        p.add_constraint(expr.as_slice(), ComparisonOp::Eq, 0.0);
+    }
+    match p.solve().expect("the program is feasible and bounded") {
+        microlp::SolveOutcome::Solution(s) => s.objective(),
+        other => panic!("the simplex did not finish: {other:?}"),
+    }
+}
+
+#[test]
+fn force_and_moment_capabilities_match_a_linear_program() {
+    let mut rng = StdRng::seed_from_u64(2008);
+    for (name, model) in presets() {
+        let limits = [900.0, 1000.0, 1100.0, 950.0, 1050.0, 1000.0];
+        for _ in 0..4 {
+            let x = random_pose(&model, &mut rng);
+            let pk = PoseKinematics::new(&model, &x).unwrap();
+            let cap =
+                analysis::capability(&pk, &ActuatorLimits { force: Some(limits), ..Default::default() });
+            for (extreme, offset) in [(cap.force.unwrap(), 0), (cap.moment.unwrap(), 3)] {
+                let embed = |u: &Vector3<f64>| {
+                    let mut w = Vector6::zeros();
+                    w.fixed_rows_mut::<3>(offset).copy_from(u);
+                    w
+                };
+                let worst_lp = lp_wrench(&pk, &limits, &embed(&extreme.direction));
+                assert!(
+                    (worst_lp - extreme.value).abs() <= LP_AGREEMENT * extreme.value,
+                    "{name}: worst {} against the program's {worst_lp}",
+                    extreme.value
+                );
+                for _ in 0..40 {
+                    let u = random_unit(&mut rng);
+                    let lp = lp_wrench(&pk, &limits, &embed(&u));
+                    let (closed, _) = analysis::capability::wrench_along(&pk, &limits, &embed(&u));
+                    assert!((lp - closed).abs() <= LP_AGREEMENT * lp, "{name}: {closed} against {lp}");
+                    assert!(
+                        lp >= extreme.value * (1.0 - LP_AGREEMENT),
+                        "{name}: a direction worse than the worst"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn speed_capabilities_match_differences_of_the_inverse_kinematics() {
+    let mut rng = StdRng::seed_from_u64(61);
+    for (name, model) in presets() {
+        let ell = model.mechanism().characteristic_length;
+        let limits = [0.3, 0.25, 0.3, 0.35, 0.3, 0.28];
+        for _ in 0..4 {
+            let x = random_pose(&model, &mut rng);
+            let pk = PoseKinematics::new(&model, &x).unwrap();
+            let cap =
+                analysis::capability(&pk, &ActuatorLimits { speed: Some(limits), ..Default::default() });
+            let p = Vector3::new(x[0], x[1], x[2]);
+            let o = Vector3::new(x[3], x[4], x[5]);
+            let ik = |x: Vector6<f64>| inverse_kinematics(&model, &x).unwrap();
+            let h = 1e-6 * ell;
+            // The largest α with |q̇_i| ≤ limit_i along a unit translation u or rotation about u.
+            let translation = |u: &Vector3<f64>| {
+                let qd = (ik(tilted_pose(&(p + u * h), &o, u, 0.0))
+                    - ik(tilted_pose(&(p - u * h), &o, u, 0.0)))
+                    / (2.0 * h);
+                (0..6).map(|i| limits[i] / qd[i].abs()).fold(f64::INFINITY, f64::min)
+            };
+            let rotation = |u: &Vector3<f64>| {
+                let a = h / ell;
+                let qd = (ik(tilted_pose(&p, &o, u, a)) - ik(tilted_pose(&p, &o, u, -a))) / (2.0 * a);
+                (0..6).map(|i| limits[i] / qd[i].abs()).fold(f64::INFINITY, f64::min)
+            };
+            for (extreme, along) in [
+                (cap.speed.unwrap(), &translation as &dyn Fn(&Vector3<f64>) -> f64),
+                (cap.angular_speed.unwrap(), &rotation),
+            ] {
+                let at_worst = along(&extreme.direction);
+                assert!(
+                    (at_worst - extreme.value).abs() <= FD_AGREEMENT * extreme.value,
+                    "{name}: worst {} against {at_worst} from differences",
+                    extreme.value
+                );
+                for _ in 0..40 {
+                    assert!(along(&random_unit(&mut rng)) >= extreme.value * (1.0 - FD_AGREEMENT), "{name}");
+                }
+            }
+        }
+    }
+}
+
+/// The worst position and orientation error over the box of actuator errors, against forward
+/// kinematics of every vertex of the box.
+#[test]
+fn resolution_errors_match_forward_kinematics_of_the_box_vertices() {
+    let mut rng = StdRng::seed_from_u64(7);
+    for (name, model) in presets() {
+        let span = model.stroke(0)[1] - model.stroke(0)[0];
+        let r: [f64; 6] = std::array::from_fn(|i| 1e-7 * span * (1.0 + 0.1 * i as f64));
+        // Forward kinematics converged to 1e-6 of the displacement.
+        let options = ForwardKinematicsOptions { tolerance: 1e-6 * r[0], ..Default::default() };
+        let x = random_pose(&model, &mut rng);
+        let pk = PoseKinematics::new(&model, &x).unwrap();
+        let cap = analysis::capability(&pk, &ActuatorLimits { resolution: Some(r), ..Default::default() });
+        let (mut position, mut orientation) = (0.0f64, 0.0f64);
+        let r0 = pardyn::kinematics::rotation(x[3], x[4], x[5]);
+        for signs in 0..64u32 {
+            let dq = Vector6::from_fn(|k, _| if signs & (1 << k) != 0 { r[k] } else { -r[k] });
+            let y = forward_kinematics_from(&model, &(pk.l + dq), &x, &options).unwrap();
+            position = position.max((y.fixed_rows::<3>(0) - x.fixed_rows::<3>(0)).norm());
+            let dr = pardyn::kinematics::rotation(y[3], y[4], y[5]) * r0.transpose();
+            // sin of the angle from the skew part: acos of the trace loses digits at small angles.
+            let v = Vector3::new(dr[(2, 1)] - dr[(1, 2)], dr[(0, 2)] - dr[(2, 0)], dr[(1, 0)] - dr[(0, 1)]);
+            orientation = orientation.max((0.5 * v.norm()).asin());
+        }
+        let (p, o) = (cap.position_error.unwrap(), cap.orientation_error.unwrap());
+        assert!((p - position).abs() <= LINEARIZATION * position, "{name}: {p} m against {position} m");
+        assert!(
+            (o - orientation).abs() <= LINEARIZATION * orientation,
+            "{name}: {o} rad against {orientation} rad"
+        );
+    }
+}
+
+/// Every tilt below the reported one is usable and the reported limit is met just beyond it.
+#[test]
+fn tilt_limits_are_the_first_failing_tilt() {
+    for (name, model) in presets() {
+        let home = model.home_pose();
+        let p = Vector3::new(home[0], home[1], home[2]);
+        let o = Vector3::new(home[3], home[4], home[5]);
+        let criteria = Criteria::default();
+        let tilts = workspace::tilt_limits(&model, &p, &o, 12, &criteria).unwrap();
+        assert_eq!(tilts.len(), 12);
+        for t in &tilts {
+            let axis = workspace::tilt_axis(t.azimuth);
+            assert!(t.tilt > 0.0, "{name}: no tilt at all towards {}", t.azimuth);
+            for k in 0..=50 {
+                let a = t.tilt * k as f64 / 50.0;
+                assert!(
+                    assess(&model, &tilted_pose(&p, &o, &axis, a), &criteria).unwrap().limit().is_none(),
+                    "{name}"
+                );
+            }
+            if t.limit.is_none() {
+                assert_eq!(t.tilt, workspace::MAX_TILT, "{name}");
+                continue;
+            }
+            // Just beyond, the pose fails; where the reported limit is a stroke, that leg is out.
+            let beyond = tilted_pose(&p, &o, &axis, t.tilt + 1e-6);
+            assert!(assess(&model, &beyond, &criteria).unwrap().limit().is_some(), "{name}: {}", t.azimuth);
+            if let Some(Limit::Stroke(leg)) = t.limit {
+                let q = PoseKinematics::new_ignoring_stroke(&model, &beyond).unwrap().l[leg - 1];
+                let [lo, hi] = model.stroke(leg - 1);
+                assert!(q < lo || q > hi, "{name}: leg {leg} at q = {q} inside [{lo}, {hi}]");
+            }
+        }
+    }
+}
