@@ -52,6 +52,9 @@ enum Command {
     /// The robot in 3D in one self-contained HTML page (three.js): at a pose, along a simulation
     /// (time slider, play/pause, q and tau), over a workspace map.
     View(cli::view::ViewArgs),
+    /// The workspace on a grid (constant orientation or a tilt cone): volume and its convergence,
+    /// what limits each boundary cell, slices as heat maps, the reachable tilt per direction.
+    Workspace(cli::workspace::WorkspaceArgs),
     /// Operation counts: the paper's Table 2 next to pardyn's measured counts.
     Ops(cli::ops::OpsArgs),
     /// Time the main calls on this machine (ns per call) and the batch throughput.
@@ -72,6 +75,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::ForwardDynamics(a) => cli::forward_dynamics::run(a),
         Command::ExportMjcf(a) => cli::export_mjcf::run(a),
         Command::View(a) => cli::view::run(a),
+        Command::Workspace(a) => cli::workspace::run(a),
         Command::Ops(a) => cli::ops::run(a),
         Command::Bench(a) => cli::bench::run(a),
     }

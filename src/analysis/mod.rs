@@ -38,6 +38,9 @@ pub enum Limit {
     /// The conditioning index is worse than the criterion asks, with the legs' lines themselves
     /// well conditioned: the actuators transmit poorly (legs near a Type-I singularity).
     Conditioning,
+    /// The pose itself is usable, but no path of usable poses joins it to home (a region of
+    /// another assembly, such as the mirror image of the platform through the base).
+    Unconnected,
 }
 
 impl Limit {
@@ -70,6 +73,7 @@ impl Limit {
             Limit::EulerSingularity => "Euler singularity",
             Limit::PlatformSingularity => "platform singularity",
             Limit::Conditioning => "conditioning",
+            Limit::Unconnected => "not connected to home",
         }
     }
 }

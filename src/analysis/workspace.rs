@@ -152,6 +152,54 @@ impl Map {
             self.usable(n) && (0..3).any(|k| c[k] == 0 || c[k] + 1 == self.grid.counts[k])
         })
     }
+    /// The cell that holds position `p`, if the grid does.
+    pub fn cell_of(&self, p: &Vector3<f64>) -> Option<usize> {
+        let g = &self.grid;
+        let mut c = [0; 3];
+        for k in 0..3 {
+            let v = ((p[k] - g.min[k]) / g.step).floor();
+            if !(v >= 0.0 && v < g.counts[k] as f64) {
+                return None;
+            }
+            c[k] = v as usize;
+        }
+        Some(g.index(c))
+    }
+
+    /// The map with only the usable cells joined through faces to the cell at `seed` kept; the
+    /// other usable cells become [`Limit::Unconnected`]. Returns the map unchanged, and `false`,
+    /// when that cell is not usable.
+    pub fn connected_to(mut self, seed: &Vector3<f64>) -> (Map, bool) {
+        let Some(start) = self.cell_of(seed).filter(|&n| self.usable(n)) else { return (self, false) };
+        let mut reached = vec![false; self.cells.len()];
+        let mut stack = vec![start];
+        reached[start] = true;
+        while let Some(n) = stack.pop() {
+            let c = self.grid.cell(n);
+            for axis in 0..3 {
+                for step in [-1isize, 1] {
+                    let v = c[axis] as isize + step;
+                    if v < 0 || v >= self.grid.counts[axis] as isize {
+                        continue;
+                    }
+                    let mut d = c;
+                    d[axis] = v as usize;
+                    let m = self.grid.index(d);
+                    if !reached[m] && self.usable(m) {
+                        reached[m] = true;
+                        stack.push(m);
+                    }
+                }
+            }
+        }
+        for (n, cell) in self.cells.iter_mut().enumerate() {
+            if cell.limit.is_none() && !reached[n] {
+                *cell = Cell { limit: Some(Limit::Unconnected), condition: None };
+            }
+        }
+        (self, true)
+    }
+
     /// The usable cells' range of the conditioning index, `None` when no cell is usable.
     pub fn condition_range(&self) -> Option<(f64, f64)> {
         self.cells.iter().filter_map(|c| c.condition).fold(None, |r, k| match r {
@@ -234,7 +282,8 @@ pub fn map(model: &Model, grid: &Grid, orientations: &[Vector3<f64>], criteria: 
     Ok(Map { grid: *grid, cells })
 }
 
-/// A grid of cells of edge `step` that holds the whole workspace of `orientations`: a coarse scan
+/// A grid of cells of edge `step` that holds the workspace of `orientations` connected to home
+/// (the whole of it when home is not usable): a coarse scan
 /// of a box about home sized by the legs' spans, narrowed to its usable cells plus one coarse cell and two cells,
 /// then widened while usable cells touch its edge.
 pub fn auto_grid(
@@ -255,7 +304,7 @@ pub fn auto_grid(
         &(centre + Vector3::repeat(half)),
         2.0 * half / COARSE_CELLS as f64,
     );
-    let scan = map(model, &coarse, orientations, criteria)?;
+    let scan = map(model, &coarse, orientations, criteria)?.connected_to(&centre).0;
     let (mut lo, mut hi) = (centre, centre);
     for n in 0..scan.cells.len() {
         if scan.usable(n) {
@@ -269,7 +318,7 @@ pub fn auto_grid(
     let margin = Vector3::repeat(coarse.step + 2.0 * step);
     coarse = Grid::covering(&(lo - margin), &(hi + margin), step);
     for _ in 0..WIDENINGS {
-        let m = map(model, &coarse, orientations, criteria)?;
+        let m = map(model, &coarse, orientations, criteria)?.connected_to(&centre).0;
         if !m.clipped() {
             break;
         }

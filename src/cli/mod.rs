@@ -18,6 +18,7 @@ pub mod simulate;
 pub mod table;
 pub mod trajectory;
 pub mod view;
+pub mod workspace;
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -159,4 +160,46 @@ impl RowIo {
 /// Six consecutive values of a slice as a vector.
 pub fn six(values: &[f64], start: usize) -> Vector6<f64> {
     Vector6::from_column_slice(&values[start..start + 6])
+}
+
+/// The comma-separated numbers of option `option`, one per name of `names` (for messages: which
+/// value is wrong).
+pub fn parse_numbers(option: &str, text: &str, names: &[&str]) -> Result<Vec<f64>> {
+    let values: Vec<&str> = text.split(',').map(str::trim).collect();
+    if values.len() != names.len() {
+        anyhow::bail!(
+            "{option} takes {} values {}; got {}: `{text}`",
+            names.len(),
+            names.join(","),
+            values.len()
+        );
+    }
+    values
+        .iter()
+        .zip(names)
+        .map(|(v, name)| {
+            v.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| anyhow::anyhow!("{option}: {name} = `{v}` is not a finite number"))
+        })
+        .collect()
+}
+
+/// An actuator rating: one positive value for all six actuators, or six comma-separated ones.
+pub fn parse_per_actuator(option: &str, text: &str) -> Result<[f64; 6]> {
+    let names = table::numbered("actuator ");
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let values = if text.contains(',') {
+        parse_numbers(option, text, &names)?
+    } else {
+        parse_numbers(option, text, &names[..1])?
+    };
+    if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !(**v > 0.0)) {
+        anyhow::bail!("{option}: {} = {v} must be positive", names[k]);
+    }
+    Ok(match values.len() {
+        1 => [values[0]; 6],
+        _ => std::array::from_fn(|k| values[k]),
+    })
 }

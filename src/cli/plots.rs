@@ -85,6 +85,7 @@ fn draw<DB: DrawingBackend>(
     title: &str,
     panels: &[Panel],
     cols: usize,
+    x_label: &str,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -104,7 +105,7 @@ where
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .configure_mesh()
-            .x_desc("time (s)")
+            .x_desc(x_label)
             .y_desc(panel.y_label.as_str())
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 14))
@@ -139,16 +140,132 @@ where
     Ok(())
 }
 
-/// Writes `stem.png` and `stem.svg` in `dir`: the panels in a grid of `cols` columns.
+/// Writes `stem.png` and `stem.svg` in `dir`: the panels (time histories) in a grid of `cols`
+/// columns.
 pub fn figure(dir: &Path, stem: &str, title: &str, panels: &[Panel], cols: usize) -> Result<()> {
+    figure_over(dir, stem, title, panels, cols, "time (s)")
+}
+
+/// As [`figure`], over another abscissa than time.
+pub fn figure_over(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    panels: &[Panel],
+    cols: usize,
+    x_label: &str,
+) -> Result<()> {
     register_font();
     let rows = panels.len().div_ceil(cols) as u32;
     let size = (620 * cols as u32, 90 + 330 * rows);
     let png = dir.join(format!("{stem}.png"));
-    draw(BitMapBackend::new(&png, size).into_drawing_area(), title, panels, cols)
+    draw(BitMapBackend::new(&png, size).into_drawing_area(), title, panels, cols, x_label)
         .with_context(|| format!("cannot draw {}", png.display()))?;
     let svg = dir.join(format!("{stem}.svg"));
-    draw(SVGBackend::new(&svg, size).into_drawing_area(), title, panels, cols)
+    draw(SVGBackend::new(&svg, size).into_drawing_area(), title, panels, cols, x_label)
         .with_context(|| format!("cannot draw {}", svg.display()))?;
     Ok(())
+}
+
+/// One heat map: filled rectangles over a plane, with a legend of colours.
+pub struct MapPanel {
+    /// Panel title.
+    pub title: String,
+    /// Axis labels with their units.
+    pub x_label: String,
+    /// Ordinate label.
+    pub y_label: String,
+    /// The cells: (x0, y0, x1, y1) and colour.
+    pub cells: Vec<([f64; 4], RGBColor)>,
+    /// Legend entries: name and colour.
+    pub legend: Vec<(String, RGBColor)>,
+}
+
+fn draw_maps<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &[MapPanel]) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+    let root = root.titled(title, ("sans-serif", 24)).map_err(|e| anyhow!("{e}"))?;
+    let areas = root.split_evenly((1, panels.len().max(1)));
+    for (area, panel) in areas.iter().zip(panels) {
+        let (mut x0, mut x1, mut y0, mut y1) =
+            (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for (r, _) in &panel.cells {
+            x0 = x0.min(r[0]);
+            y0 = y0.min(r[1]);
+            x1 = x1.max(r[2]);
+            y1 = y1.max(r[3]);
+        }
+        if !(x0 < x1 && y0 < y1) {
+            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+        }
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 17))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| anyhow!("{e}"))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(panel.x_label.as_str())
+            .y_desc(panel.y_label.as_str())
+            .label_style(("sans-serif", 12))
+            .axis_desc_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        chart
+            .draw_series(
+                panel.cells.iter().map(|(r, c)| Rectangle::new([(r[0], r[1]), (r[2], r[3])], c.filled())),
+            )
+            .map_err(|e| anyhow!("{e}"))?;
+        for (name, color) in &panel.legend {
+            let color = *color;
+            chart
+                .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+                .map_err(|e| anyhow!("{e}"))?
+                .label(name.as_str())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.filled()));
+        }
+        if !panel.legend.is_empty() {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(200, 200, 200))
+                .label_font(("sans-serif", 11))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| anyhow!("{e}"))?;
+        }
+    }
+    root.present().map_err(|e| anyhow!("{e}"))?;
+    Ok(())
+}
+
+/// Writes `stem.png` and `stem.svg` in `dir`: heat maps side by side.
+pub fn heat_maps(dir: &Path, stem: &str, title: &str, panels: &[MapPanel]) -> Result<()> {
+    register_font();
+    let size = (560 * panels.len().max(1) as u32, 600);
+    let png = dir.join(format!("{stem}.png"));
+    draw_maps(BitMapBackend::new(&png, size).into_drawing_area(), title, panels)
+        .with_context(|| format!("cannot draw {}", png.display()))?;
+    let svg = dir.join(format!("{stem}.svg"));
+    draw_maps(SVGBackend::new(&svg, size).into_drawing_area(), title, panels)
+        .with_context(|| format!("cannot draw {}", svg.display()))?;
+    Ok(())
+}
+
+/// A colour on a blue (t = 0) to yellow (t = 1) scale, for a value mapped to [0, 1].
+pub fn scale_color(t: f64) -> RGBColor {
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 1.0 };
+    // Three stops: dark blue, teal, yellow.
+    let (from, to, s) = if t < 0.5 {
+        ([48.0, 18.0, 140.0], [33.0, 145.0, 140.0], 2.0 * t)
+    } else {
+        ([33.0, 145.0, 140.0], [253.0, 231.0, 37.0], 2.0 * t - 1.0)
+    };
+    let l = |k: usize| (from[k] + (to[k] - from[k]) * s).round() as u8;
+    RGBColor(l(0), l(1), l(2))
 }

@@ -148,19 +148,7 @@ fn workspace_map(path: &Path, color_by: Option<&str>, label_by: Option<&str>) ->
 
 /// `x,y,z,psi,theta,phi` as a pose; errors name the value.
 fn parse_pose(text: &str) -> Result<Vector6<f64>> {
-    let values: Vec<&str> = text.split(',').map(str::trim).collect();
-    if values.len() != 6 {
-        bail!("--pose takes six values x,y,z,psi,theta,phi (m, rad); got {}: `{text}`", values.len());
-    }
-    let mut x = Vector6::zeros();
-    for (k, (v, name)) in values.iter().zip(POSE).enumerate() {
-        x[k] = v
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| anyhow::anyhow!("--pose: {name} = `{v}` is not a finite number"))?;
-    }
-    Ok(x)
+    Ok(Vector6::from_column_slice(&super::parse_numbers("--pose", text, &POSE)?))
 }
 
 /// Runs the subcommand.
