@@ -1,5 +1,8 @@
 //! `pardyn`: kinematics and dynamics of RCID-type 6-dof parallel manipulators from the command line.
 
+// `!(x >= limit)` is how the checks reject NaN along with values below the limit.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod cli;
 
 use std::process::ExitCode;
@@ -55,6 +58,12 @@ enum Command {
     /// The workspace on a grid (constant orientation or a tilt cone): volume and its convergence,
     /// what limits each boundary cell, slices as heat maps, the reachable tilt per direction.
     Workspace(cli::workspace::WorkspaceArgs),
+    /// Per pose: the conditioning index, the singularity measures, and the worst-direction
+    /// force, moment, speeds and resolution errors for the actuator ratings given.
+    Capability(cli::capability::CapabilityArgs),
+    /// A trajectory against every limit: reach, strokes (each leg's margin), singularities (the
+    /// worst conditioning and where), actuator speeds and forces; fails when one is exceeded.
+    Check(cli::check::CheckArgs),
     /// Operation counts: the paper's Table 2 next to pardyn's measured counts.
     Ops(cli::ops::OpsArgs),
     /// Time the main calls on this machine (ns per call) and the batch throughput.
@@ -76,6 +85,8 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::ExportMjcf(a) => cli::export_mjcf::run(a),
         Command::View(a) => cli::view::run(a),
         Command::Workspace(a) => cli::workspace::run(a),
+        Command::Capability(a) => cli::capability::run(a),
+        Command::Check(a) => cli::check::run(a),
         Command::Ops(a) => cli::ops::run(a),
         Command::Bench(a) => cli::bench::run(a),
     }

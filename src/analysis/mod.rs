@@ -1,6 +1,6 @@
 //! Analysis of a model over its poses: what limits a pose ([`Limit`]), its conditioning and
-//! singularity measures ([`conditioning`]), what force and speed the platform has there
-//! ([`capability`]), and where the platform can go ([`workspace`]).
+//! singularity measures ([`mod@conditioning`]), what force and speed the platform has there
+//! ([`mod@capability`]), and where the platform can go ([`workspace`]).
 //!
 //! Everything here works on any leg type through the kinematics of [`crate::kinematics`]: the
 //! Jacobian J_C (q̇ = J_C [v; ω]) and each leg's inverse kinematics.

@@ -1,6 +1,8 @@
 //! The command-line program: a thin layer over the library, one module per subcommand.
 
 pub mod bench;
+pub mod capability;
+pub mod check;
 pub mod demo;
 pub mod excite;
 pub mod export_mjcf;
@@ -167,9 +169,11 @@ pub fn six(values: &[f64], start: usize) -> Vector6<f64> {
 pub fn parse_numbers(option: &str, text: &str, names: &[&str]) -> Result<Vec<f64>> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();
     if values.len() != names.len() {
+        const COUNTS: [&str; 7] = ["no", "one", "two", "three", "four", "five", "six"];
         anyhow::bail!(
-            "{option} takes {} values {}; got {}: `{text}`",
-            names.len(),
+            "{option} takes {} value{} {}; got {}: `{text}`",
+            COUNTS.get(names.len()).copied().unwrap_or("several"),
+            if names.len() == 1 { "" } else { "s" },
             names.join(","),
             values.len()
         );

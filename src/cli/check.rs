@@ -1,0 +1,222 @@
+//! `pardyn check`: a trajectory (`x..phi`, optionally `t`, `dx..dphi`, `ddx..ddphi`) against every
+//! limit: reach, strokes (the margin of each leg), leg and platform singularities (the worst
+//! conditioning and where), and, with actuator ratings, the speeds and forces it needs. It prints
+//! the report and fails (exit status 1) when the trajectory leaves a limit.
+
+use std::fmt::Write as _;
+
+use anyhow::{Result, bail};
+use clap::Args;
+
+use pardyn::analysis::{self, MAX_CONDITION};
+use pardyn::number::readable;
+use pardyn::{PoseKinematics, Workspace, inverse_dynamics};
+
+use super::table::{ACCEL, Layout, POSE, RATE, read_table};
+use super::{ModelArg, parse_per_actuator, six};
+
+/// Arguments of `pardyn check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    model: ModelArg,
+    /// The trajectory CSV (`pardyn trajectory` writes one); `-` or omitted: standard input.
+    #[arg(long, short)]
+    input: Option<std::path::PathBuf>,
+    /// The largest conditioning index κ accepted.
+    #[arg(long, default_value_t = MAX_CONDITION)]
+    max_condition: f64,
+    /// Actuator force limit (N, or N·m for 6-RUS), one value or six; needs dx..dphi and
+    /// ddx..ddphi (the forces are the inverse dynamics).
+    #[arg(long, value_name = "TAU")]
+    force_limit: Option<String>,
+    /// Actuator speed limit (m/s, or rad/s for 6-RUS), one value or six; needs dx..dphi.
+    #[arg(long, value_name = "QDOT")]
+    speed_limit: Option<String>,
+}
+
+/// The worst value of a quantity along the trajectory and where.
+#[derive(Debug, Clone, Copy)]
+struct Worst {
+    value: f64,
+    line: u64,
+    t: Option<f64>,
+    leg: usize,
+}
+
+impl Worst {
+    fn new(start: f64) -> Self {
+        Worst { value: start, line: 0, t: None, leg: 0 }
+    }
+    /// Raises the worst ratio to the largest |values_i| / limit_i of this row if it is larger.
+    fn raise(&mut self, values: &nalgebra::Vector6<f64>, limit: &[f64; 6], line: u64, t: Option<f64>) {
+        for (i, (v, l)) in values.iter().zip(limit).enumerate() {
+            let r = v.abs() / l;
+            if r > self.value {
+                *self = Worst { value: r, line, t, leg: i + 1 };
+            }
+        }
+    }
+    fn where_(&self) -> String {
+        match self.t {
+            Some(t) => format!("line {} (t = {} s)", self.line, readable(t)),
+            None => format!("line {}", self.line),
+        }
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: &CheckArgs) -> Result<()> {
+    let model = args.model.load()?;
+    super::workspace::criteria(args.max_condition, false)?;
+    let force = args.force_limit.as_deref().map(|t| parse_per_actuator("--force-limit", t)).transpose()?;
+    let speed = args.speed_limit.as_deref().map(|t| parse_per_actuator("--speed-limit", t)).transpose()?;
+    let layout = Layout {
+        required: POSE.to_vec(),
+        optional: vec![vec!["t"], RATE.to_vec(), ACCEL.to_vec()],
+        outputs: vec![],
+    };
+    let unit = model.kind().coordinate_unit();
+    let strokes: Vec<[f64; 2]> = (0..6).map(|i| model.stroke(i)).collect();
+    let mut rows = 0u64;
+    let mut failures: Vec<String> = Vec::new();
+    let mut condition = Worst::new(0.0);
+    let mut measure = Worst::new(f64::INFINITY);
+    let mut margin = [Worst::new(f64::INFINITY); 6];
+    let mut speed_ratio = Worst::new(0.0);
+    let mut force_ratio = Worst::new(0.0);
+    let (mut has_rates, mut has_accel) = (true, true);
+    let mut ws = Workspace::<f64>::new(&model);
+    let source = super::files::source(args.input.as_deref())?;
+    read_table(source, &layout, None, |line, row, _| {
+        rows += 1;
+        let t = row.group(0).map(|g| g[0]);
+        let x = six(row.values(), 0);
+        let at = |value: f64, leg: usize| Worst { value, line, t, leg };
+        let pk = match PoseKinematics::new_ignoring_stroke(&model, &x) {
+            Ok(pk) => pk,
+            Err(e) => {
+                if failures.len() < 10 {
+                    failures.push(format!("line {line}: {e}"));
+                }
+                return Ok(());
+            }
+        };
+        let c = analysis::conditioning(&model, &pk);
+        if c.condition > condition.value {
+            condition = at(c.condition, 0);
+        }
+        let (leg, mu) = c.weakest_leg();
+        if mu < measure.value {
+            measure = at(mu, leg);
+        }
+        for (i, (&[lo, hi], worst)) in strokes.iter().zip(margin.iter_mut()).enumerate() {
+            let m = (pk.l[i] - lo).min(hi - pk.l[i]);
+            if m < worst.value {
+                *worst = at(m, i + 1);
+            }
+        }
+        has_rates &= row.group(1).is_some();
+        has_accel &= row.group(2).is_some();
+        if let (Some(limit), Some(rate)) = (speed, row.group(1)) {
+            let q_dot = pk.j_e * six(rate, 0);
+            speed_ratio.raise(&q_dot, &limit, line, t);
+        }
+        if let (Some(limit), Some(rate), Some(accel)) = (force, row.group(1), row.group(2)) {
+            let f = inverse_dynamics(&model, &mut ws, &x, &six(rate, 0), &six(accel, 0), None)?;
+            force_ratio.raise(&f.tau, &limit, line, t);
+        }
+        Ok(())
+    })?;
+    if rows == 0 {
+        bail!("the trajectory has no rows");
+    }
+    let mut report = String::new();
+    writeln!(report, "pardyn check: {rows} poses of a {} model", model.kind().name())?;
+    if !failures.is_empty() {
+        writeln!(report, "poses the mechanism cannot take:")?;
+        for f in &failures {
+            writeln!(report, "  {f}")?;
+        }
+    }
+    writeln!(
+        report,
+        "worst conditioning index: {} at {} (limit {})",
+        readable(condition.value),
+        condition.where_(),
+        readable(args.max_condition)
+    )?;
+    if condition.value > args.max_condition {
+        failures.push(format!(
+            "the conditioning index reaches {} at {}",
+            readable(condition.value),
+            condition.where_()
+        ));
+    }
+    writeln!(
+        report,
+        "nearest leg singularity: leg {}, measure {} at {}",
+        measure.leg,
+        readable(measure.value),
+        measure.where_()
+    )?;
+    writeln!(report, "stroke margins (distance to the nearer end):")?;
+    for (i, m) in margin.iter().enumerate() {
+        let [lo, hi] = strokes[i];
+        writeln!(
+            report,
+            "  leg {}: {} {unit} ({:.1} % of the stroke) at {}",
+            i + 1,
+            readable(m.value),
+            100.0 * m.value / (hi - lo),
+            m.where_()
+        )?;
+        if m.value < -pardyn::kinematics::STROKE_RELATIVE_TOLERANCE * (hi - lo) {
+            failures.push(format!(
+                "leg {} leaves its stroke by {} {unit} at {}",
+                i + 1,
+                readable(-m.value),
+                m.where_()
+            ));
+        }
+    }
+    for (name, limit, ratio, needs, has, unit) in [
+        ("speed", speed, speed_ratio, "dx..dphi", has_rates, format!("{unit}/s")),
+        (
+            "force",
+            force,
+            force_ratio,
+            "dx..dphi and ddx..ddphi",
+            has_rates && has_accel,
+            model.kind().force_unit().into(),
+        ),
+    ] {
+        let Some(limit) = limit else { continue };
+        if !has {
+            bail!("--{name}-limit needs the columns {needs} in every row");
+        }
+        writeln!(
+            report,
+            "largest {name}: leg {}, {} {unit}, {:.1} % of its limit at {}",
+            ratio.leg,
+            readable(ratio.value * limit[ratio.leg.max(1) - 1]),
+            100.0 * ratio.value,
+            ratio.where_()
+        )?;
+        if ratio.value > 1.0 {
+            failures.push(format!(
+                "leg {} needs {:.1} % of its {name} limit at {}",
+                ratio.leg,
+                100.0 * ratio.value,
+                ratio.where_()
+            ));
+        }
+    }
+    print!("{report}");
+    if failures.is_empty() {
+        println!("verdict: within every limit");
+        Ok(())
+    } else {
+        bail!("the trajectory leaves its limits: {}", failures.join("; "))
+    }
+}

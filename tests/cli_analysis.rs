@@ -1,0 +1,227 @@
+//! The analysis commands through the real binary on every preset: `workspace` (files, the volume
+//! against its own cells, the limits named), `capability` (the worst-direction force against the
+//! inverse dynamics under that wrench), `check` (a trajectory within and beyond its limits, the
+//! reported speed against differences of the inverse kinematics).
+
+use std::collections::HashMap;
+
+use assert_cmd::Command;
+use tempfile::TempDir;
+
+const PRESETS: [&str; 4] = ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"];
+
+/// The capability and the inverse dynamics each solve with J_C once, through text: 1e-9 of the
+/// force.
+const SOLVES: f64 = 1e-9;
+
+/// Central differences of the actuator positions at the trajectory's 10 ms sampling of smooth
+/// quintic moves: a truncation error far below 1 % of the peak speed.
+const SAMPLED_SPEED: f64 = 1e-2;
+
+fn pardyn() -> Command {
+    Command::cargo_bin("pardyn").expect("the binary is built")
+}
+
+fn rows(text: &str) -> Vec<HashMap<String, String>> {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
+    r.records()
+        .map(|rec| header.iter().cloned().zip(rec.unwrap().iter().map(str::to_owned)).collect())
+        .collect()
+}
+
+fn num(row: &HashMap<String, String>, key: &str) -> f64 {
+    row[key].parse().unwrap_or_else(|_| panic!("`{key}` = `{}` is a number", row[key]))
+}
+
+fn value_after(summary: &str, key: &str) -> f64 {
+    let line =
+        summary.lines().find(|l| l.starts_with(key)).unwrap_or_else(|| panic!("no `{key}` in {summary}"));
+    line[key.len()..].split_whitespace().next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn workspace_writes_its_maps_on_every_preset() {
+    let dir = TempDir::new().unwrap();
+    for preset in PRESETS {
+        let out = dir.path().join(preset);
+        let step = pardyn::Model::preset(preset).unwrap().mechanism().characteristic_length / 5.0;
+        pardyn()
+            .args(["workspace", "--model", &format!("preset:{preset}"), "-o", out.to_str().unwrap()])
+            .args(["--step", &step.to_string(), "--force-limit", "1000", "--tilt-at"])
+            .arg({
+                let h = pardyn::Model::preset(preset).unwrap().home_pose();
+                format!("{},{},{}", h[0], h[1], h[2])
+            })
+            .assert()
+            .success();
+        for f in [
+            "workspace.csv",
+            "summary.txt",
+            "slices.png",
+            "slices.svg",
+            "capability.png",
+            "tilt.csv",
+            "tilt.png",
+        ] {
+            assert!(std::fs::metadata(out.join(f)).map(|m| m.len() > 0).unwrap_or(false), "{preset}: {f}");
+        }
+        let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
+        let cells = rows(&std::fs::read_to_string(out.join("workspace.csv")).unwrap());
+        let usable = cells.iter().filter(|c| c["usable"] == "1").count();
+        let volume = value_after(&summary, "volume:");
+        let from_cells = usable as f64 * step.powi(3);
+        assert!((volume - from_cells).abs() <= 1e-5 * from_cells, "{preset}: {volume} against {from_cells}");
+        let kinds = [
+            "none",
+            "reach",
+            "stroke",
+            "leg singularity",
+            "Euler singularity",
+            "platform singularity",
+            "conditioning",
+            "not connected to home",
+        ];
+        for c in &cells {
+            assert!(kinds.contains(&c["limit"].as_str()), "{preset}: limit `{}`", c["limit"]);
+            assert_eq!(c["usable"] == "1", c["limit"] == "none", "{preset}");
+            let legged = ["reach", "stroke", "leg singularity"].contains(&c["limit"].as_str());
+            assert_eq!(legged, !c["limit_leg"].is_empty(), "{preset}: {c:?}");
+            if c["usable"] == "1" {
+                assert!(num(c, "condition") >= 1.0 && num(c, "force") > 0.0, "{preset}: {c:?}");
+            }
+        }
+        assert!(cells.iter().any(|c| c["usable"] == "0"), "{preset}: the boundary cells outside are written");
+    }
+}
+
+/// The worst-direction force, applied as a wrench, needs exactly the limit at the named actuator
+/// and no more elsewhere: the difference of the inverse dynamics with and without it.
+#[test]
+fn capability_force_saturates_the_named_actuator() {
+    for preset in PRESETS {
+        let model = pardyn::Model::preset(preset).unwrap();
+        let h = model.home_pose();
+        let pose = format!("x,y,z,psi,theta,phi\n{},{},{},{},{},{}\n", h[0], h[1], h[2], h[3], h[4], h[5]);
+        let out = pardyn()
+            .args(["capability", "--model", &format!("preset:{preset}"), "--force-limit", "500"])
+            .write_stdin(pose)
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let row = &rows(&String::from_utf8(out).unwrap())[0];
+        let f = num(row, "force");
+        let u = [num(row, "force_ux"), num(row, "force_uy"), num(row, "force_uz")];
+        let leg = num(row, "force_leg") as usize;
+        let zeros = "0,0,0,0,0,0";
+        let input = format!(
+            "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,ddx,ddy,ddz,ddpsi,ddtheta,ddphi,fx,fy,fz,mx,my,mz\n\
+             {},{},{},{},{},{},{zeros},{zeros},0,0,0,0,0,0\n{},{},{},{},{},{},{zeros},{zeros},{},{},{},0,0,0\n",
+            h[0],
+            h[1],
+            h[2],
+            h[3],
+            h[4],
+            h[5],
+            h[0],
+            h[1],
+            h[2],
+            h[3],
+            h[4],
+            h[5],
+            f * u[0],
+            f * u[1],
+            f * u[2]
+        );
+        let out = pardyn()
+            .args(["inverse-dynamics", "--model", &format!("preset:{preset}")])
+            .write_stdin(input)
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let r = rows(&String::from_utf8(out).unwrap());
+        let dtau: Vec<f64> = (1..=6)
+            .map(|i| (num(&r[1], &format!("tau{i}")) - num(&r[0], &format!("tau{i}"))).abs())
+            .collect();
+        assert!(
+            (dtau[leg - 1] - 500.0).abs() <= SOLVES * 500.0,
+            "{preset}: actuator {leg} needs {}",
+            dtau[leg - 1]
+        );
+        for (i, d) in dtau.iter().enumerate() {
+            assert!(*d <= 500.0 * (1.0 + SOLVES), "{preset}: actuator {} needs {d} > 500", i + 1);
+        }
+        assert!(num(row, "condition") >= 1.0 && num(row, "leg_measure") > 0.0);
+    }
+}
+
+#[test]
+fn check_passes_a_tour_and_names_the_speed_it_exceeds() {
+    let dir = TempDir::new().unwrap();
+    for preset in ["gough-stewart", "servo-hexapod"] {
+        let model = format!("preset:{preset}");
+        let tour = dir.path().join(format!("{preset}.csv"));
+        pardyn().args(["trajectory", "--model", &model, "-o", tour.to_str().unwrap()]).assert().success();
+        let ok = pardyn()
+            .args(["check", "--model", &model, "-i", tour.to_str().unwrap(), "--speed-limit", "1000"])
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let report = String::from_utf8(ok).unwrap();
+        assert!(report.contains("verdict: within every limit"), "{report}");
+        // "largest speed: leg 4, 0.622 m/s, 0.1 % of its limit at line …"
+        let reported: f64 = report
+            .lines()
+            .find(|l| l.starts_with("largest speed"))
+            .and_then(|l| l.split(", ").nth(1))
+            .and_then(|s| s.split_whitespace().next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("{report}"));
+        // The peak |q̇| by central differences of the actuator positions along the tour.
+        let l = pardyn()
+            .args(["inverse-kinematics", "--model", &model, "-i", tour.to_str().unwrap()])
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let l = rows(&String::from_utf8(l).unwrap());
+        let mut peak: f64 = 0.0;
+        for k in 1..l.len() - 1 {
+            let dt = num(&l[k + 1], "t") - num(&l[k - 1], "t");
+            for i in 1..=6 {
+                let key = format!("l{i}");
+                peak = peak.max(((num(&l[k + 1], &key) - num(&l[k - 1], &key)) / dt).abs());
+            }
+        }
+        assert!(
+            (reported - peak).abs() <= SAMPLED_SPEED * peak,
+            "{preset}: {reported} against {peak} from differences"
+        );
+        // A limit just under the peak fails, naming the leg and the line.
+        let limit = 0.9 * peak;
+        let failed = pardyn()
+            .args([
+                "check",
+                "--model",
+                &model,
+                "-i",
+                tour.to_str().unwrap(),
+                "--speed-limit",
+                &limit.to_string(),
+            ])
+            .assert()
+            .failure()
+            .get_output()
+            .stderr
+            .clone();
+        let message = String::from_utf8(failed).unwrap();
+        assert!(message.contains("of its speed limit at line"), "{message}");
+    }
+}
