@@ -134,5 +134,50 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, single_calls, family, batch);
+/// All assembly modes of Dietmaier's 6-6 platform (40 real) and of a preset at home, and one
+/// constant-orientation workspace map.
+fn analysis(c: &mut Criterion) {
+    use pardyn::analysis::{Criteria, workspace};
+    use pardyn::kinematics::assembly::{self, SixSix};
+    let v = |a: [f64; 3]| nalgebra::Vector3::from(a);
+    let dietmaier = SixSix {
+        base: [
+            [0.0, 0.0, 0.0],
+            [1.107915, 0.0, 0.0],
+            [0.549094, 0.756063, 0.0],
+            [0.735077, -0.223935, 0.525991],
+            [0.514188, -0.526063, -0.368418],
+            [0.590473, 0.094733, -0.205018],
+        ]
+        .map(v),
+        platform: [
+            [0.0, 0.0, 0.0],
+            [0.542805, 0.0, 0.0],
+            [0.956919, -0.528915, 0.0],
+            [0.665885, -0.353482, 1.402538],
+            [0.478359, 1.158742, 0.107672],
+            [-0.137087, -0.235121, 0.353913],
+        ]
+        .map(v),
+        lengths: [1.0, 0.645275, 1.086284, 1.503439, 1.281933, 0.771071],
+    };
+    assembly::start_solution_count();
+    let mut g = c.benchmark_group("analysis");
+    g.sample_size(10);
+    g.bench_function("assembly_modes_dietmaier", |b| b.iter(|| assembly::six_six(black_box(&dietmaier))));
+    let gs = Model::preset("gough-stewart").unwrap();
+    let q = pardyn::inverse_kinematics(&gs, &gs.home_pose()).unwrap();
+    g.bench_function("assembly_modes_gough_stewart_home", |b| {
+        b.iter(|| assembly::assembly_modes(&gs, black_box(&q)).unwrap())
+    });
+    let home = gs.home_pose();
+    let o = [nalgebra::Vector3::new(home[3], home[4], home[5])];
+    let grid = workspace::auto_grid(&gs, &o, &Criteria::default(), 0.05).unwrap();
+    g.bench_function(format!("workspace_map_gough_stewart_{}_cells", grid.len()), |b| {
+        b.iter(|| workspace::map(&gs, black_box(&grid), &o, &Criteria::default()).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, single_calls, family, batch, analysis);
 criterion_main!(benches);

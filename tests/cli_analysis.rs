@@ -225,3 +225,57 @@ fn check_passes_a_tour_and_names_the_speed_it_exceeds() {
         assert!(message.contains("of its speed limit at line"), "{message}");
     }
 }
+
+/// `forward-kinematics --all` through the binary: home is solution 1 on the model's branch, every
+/// row on the branch gives the input back through `inverse-kinematics`, and the input columns
+/// pass through on every row.
+#[test]
+fn forward_kinematics_all_writes_every_mode() {
+    for preset in PRESETS {
+        let model = pardyn::Model::preset(preset).unwrap();
+        let h = model.home_pose();
+        let q = pardyn::inverse_kinematics(&model, &h).unwrap();
+        let input =
+            format!("id,l1,l2,l3,l4,l5,l6\nhome,{},{},{},{},{},{}\n", q[0], q[1], q[2], q[3], q[4], q[5]);
+        let out = pardyn()
+            .args(["forward-kinematics", "--all", "--model", &format!("preset:{preset}")])
+            .write_stdin(input)
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let text = String::from_utf8(out).unwrap();
+        let modes = rows(&text);
+        assert!(modes.len() >= 2, "{preset}: {text}");
+        assert!(modes.iter().all(|m| m["id"] == "home"), "{preset}: the input columns pass through");
+        let first = &modes[0];
+        assert_eq!((num(first, "solution"), num(first, "branch_ok")), (1.0, 1.0), "{preset}");
+        for (k, name) in ["x", "y", "z", "psi", "theta", "phi"].iter().enumerate() {
+            assert!((num(first, name) - h[k]).abs() < 1e-9, "{preset}: solution 1 is home");
+        }
+        let on_branch: Vec<&HashMap<String, String>> =
+            modes.iter().filter(|m| m["branch_ok"] == "1").collect();
+        let poses: String = std::iter::once("x,y,z,psi,theta,phi\n".to_string())
+            .chain(on_branch.iter().map(|m| {
+                format!("{},{},{},{},{},{}\n", m["x"], m["y"], m["z"], m["psi"], m["theta"], m["phi"])
+            }))
+            .collect();
+        let back = pardyn()
+            .args(["inverse-kinematics", "--model", &format!("preset:{preset}"), "--on-error", "skip"])
+            .write_stdin(poses)
+            .output()
+            .unwrap();
+        for row in rows(&String::from_utf8(back.stdout).unwrap()) {
+            for i in 0..6 {
+                let l = num(&row, &format!("l{}", i + 1));
+                assert!(
+                    (l - q[i]).abs() <= 1e-8 * q[i].abs().max(1.0),
+                    "{preset}: l{} = {l}, not {}",
+                    i + 1,
+                    q[i]
+                );
+            }
+        }
+    }
+}

@@ -113,13 +113,27 @@ impl OutputArg {
 }
 
 impl RowIo {
-    /// Streams the input through `compute` (see [`table::process`]) into the output, which is put
+    /// Streams the input through `compute` (see [`table::process_rows`]) into the output, which is put
     /// in place only if the run succeeds (or, with `--on-error skip`, when it ends).
     pub fn run<S>(
         &self,
         layout: &Layout,
         scratch: impl Fn() -> S + Sync,
         compute: impl Fn(&mut S, &Row, &mut [f64]) -> Result<()> + Sync,
+    ) -> Result<()> {
+        let width = layout.outputs.len();
+        self.run_rows(layout, scratch, |s, row, values| {
+            values.resize(width, 0.0);
+            compute(s, row, values)
+        })
+    }
+
+    /// As [`RowIo::run`], with any number of output rows per input row ([`table::process_rows`]).
+    pub fn run_rows<S>(
+        &self,
+        layout: &Layout,
+        scratch: impl Fn() -> S + Sync,
+        compute: impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync,
     ) -> Result<()> {
         let mut inputs: Vec<&std::path::Path> = self.input.as_deref().into_iter().collect();
         inputs.extend(self.model.path());
@@ -146,7 +160,7 @@ impl RowIo {
         };
         let progress = |bytes: u64| bar.set_position(bytes);
         let handling = table::Handling { on_error: self.on_error, report: &mut report, progress: &progress };
-        let counts = table::process(source, &mut sink, layout, handling, scratch, compute);
+        let counts = table::process_rows(source, &mut sink, layout, handling, scratch, compute);
         bar.finish_and_clear();
         let counts = counts?;
         sink.commit()?;

@@ -393,18 +393,20 @@ impl RowParser {
     }
 }
 
-/// Computes one block: every record, in order, into CSV bytes. With `Stop`, the block ends at its
-/// first bad row.
+/// Computes one block: every record, in order, into CSV bytes: `compute` gives the output values
+/// of any number of output rows (a multiple of the outputs), each written after the record's
+/// kept fields. With `Stop`, the block ends at its first bad row.
 fn compute_block<S>(
     block: &Block,
     columns: &Columns,
     on_error: OnError,
     scratch: &mut S,
-    compute: &(impl Fn(&mut S, &Row, &mut [f64]) -> Result<()> + Sync),
+    compute: &(impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync),
 ) -> BlockOut {
     let mut out = BlockOut { bytes: Vec::with_capacity(block.bytes.len() * 2), rows: 0, bad: Vec::new() };
     let mut parser = RowParser::new(columns);
-    let mut values = vec![0.0; columns.layout.outputs.len()];
+    let width = columns.layout.outputs.len();
+    let mut values = Vec::with_capacity(width);
     for_each_record(&block.bytes, block.line, |line, record, _| {
         if record.trim_ascii().is_empty() {
             return true;
@@ -412,46 +414,51 @@ fn compute_block<S>(
         out.rows += 1;
         let result = (|| -> Result<()> {
             let row = parser.parse(columns, record, line)?;
+            values.clear();
             compute(scratch, &row, &mut values).map_err(|e| anyhow!("line {line}: {e:#}"))?;
+            debug_assert!(values.len() % width.max(1) == 0, "whole output rows");
             if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
                 bail!(
                     "line {line}: column `{}` came out as {v} (an overflow of the inputs of this row); \
                      refusing to write a non-finite value",
-                    columns.layout.outputs[k]
+                    columns.layout.outputs[k % width]
                 );
             }
             Ok(())
         })();
         match result {
             Ok(()) => {
-                let mut first = true;
-                let fields = &parser.fields;
-                match columns.kept_prefix {
-                    // The usual case: the kept columns lead, unquoted: one copy.
-                    Some(m) if !fields.quoted => {
-                        if m > 0 {
-                            out.bytes.extend_from_slice(&record[..fields.ranges[m - 1].end]);
-                            first = false;
-                        }
-                    }
-                    _ => {
-                        for &k in &columns.kept {
-                            if !first {
-                                out.bytes.push(b',');
+                let rows = values.len().checked_div(width).unwrap_or(1);
+                for r in 0..rows {
+                    let mut first = true;
+                    let fields = &parser.fields;
+                    match columns.kept_prefix {
+                        // The usual case: the kept columns lead, unquoted: one copy.
+                        Some(m) if !fields.quoted => {
+                            if m > 0 {
+                                out.bytes.extend_from_slice(&record[..fields.ranges[m - 1].end]);
+                                first = false;
                             }
-                            first = false;
-                            write_field(&mut out.bytes, fields.get(record, k));
+                        }
+                        _ => {
+                            for &k in &columns.kept {
+                                if !first {
+                                    out.bytes.push(b',');
+                                }
+                                first = false;
+                                write_field(&mut out.bytes, fields.get(record, k));
+                            }
                         }
                     }
-                }
-                for &v in &values {
-                    if !first {
-                        out.bytes.push(b',');
+                    for &v in &values[r * width..(r + 1) * width] {
+                        if !first {
+                            out.bytes.push(b',');
+                        }
+                        first = false;
+                        write_shortest(&mut out.bytes, v);
                     }
-                    first = false;
-                    write_shortest(&mut out.bytes, v);
+                    out.bytes.push(b'\n');
                 }
-                out.bytes.push(b'\n');
                 true
             }
             Err(e) => {
@@ -560,15 +567,17 @@ pub struct Handling<'a> {
 }
 
 /// Streams `input` through `compute` into `output`. Each worker has its own scratch from
-/// `scratch()`; `compute(scratch, row, out)` fills the output values of a row, in the order of
-/// `layout.outputs`. Bad rows stop the run or are reported and skipped (`handling`).
-pub fn process<S>(
+/// `scratch()`; `compute(scratch, row, values)` pushes the output values of the row's output rows
+/// (a multiple of `layout.outputs`, in their order: one row for most commands, none or several
+/// for `forward-kinematics --all`). Bad rows stop the run or are reported and skipped
+/// (`handling`).
+pub fn process_rows<S>(
     input: impl Read + Send,
     output: &mut (impl Write + Send),
     layout: &Layout,
     handling: Handling,
     scratch: impl Fn() -> S + Sync,
-    compute: impl Fn(&mut S, &Row, &mut [f64]) -> Result<()> + Sync,
+    compute: impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync,
 ) -> Result<Counts> {
     let Handling { on_error, report, progress } = handling;
     let mut blocks = Blocks::new(input);

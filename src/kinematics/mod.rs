@@ -8,6 +8,7 @@
 //! [`PoseKinematics`] depends on the pose x only, [`RateKinematics`] on x and ẋ. This module
 //! knows the legs ([`crate::legs`]), not the model: a model validates itself through it.
 
+pub mod assembly;
 mod forward;
 pub mod orientation;
 

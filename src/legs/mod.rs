@@ -163,6 +163,11 @@ pub trait Leg: Clone + Debug + PartialEq + Send + Sync + 'static {
     /// The mass the leg's bodies add to what the actuators carry, kg.
     fn moving_mass(&self) -> f64;
 
+    /// The base-side joint centre u_i at actuator coordinate `q` (in {B}, m) and the distance
+    /// |s_i − u_i| the leg holds there (L_i for 6-PUS and 6-RUS, q itself for 6-UPS): with every
+    /// q fixed, the mechanism is a 6-6 platform of these points and distances
+    /// ([`crate::kinematics::assembly`]).
+    fn base_side(&self, q: f64) -> (Vector3<f64>, f64);
     /// Inverse kinematics of leg `leg` (1..6, for messages) with its platform joint at `b_s_i`:
     /// q_i on the model's branch, and errors for an unreachable joint or a leg singularity.
     fn pose<S: Real>(&self, leg: usize, b_s_i: &Vector3<S>) -> Result<LegPose<S>>;

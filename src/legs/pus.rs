@@ -55,6 +55,10 @@ impl Leg for PusLeg {
         self.slider_mass + self.link.mass
     }
 
+    fn base_side(&self, q: f64) -> (Vector3<f64>, f64) {
+        (self.base + self.rail * q, self.link.length)
+    }
+
     #[inline(always)]
     fn pose<S: Real>(&self, leg: usize, b_s_i: &Vector3<S>) -> Result<LegPose<S>> {
         let d = self.rail.map(S::constant);

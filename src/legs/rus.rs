@@ -102,6 +102,11 @@ impl Leg for RusLeg {
         self.link.mass
     }
 
+    fn base_side(&self, q: f64) -> (Vector3<f64>, f64) {
+        let rho = (self.crank_zero * q.cos() + self.crank_normal * q.sin()) * self.crank_length;
+        (self.base + rho, self.link.length)
+    }
+
     #[inline(always)]
     fn pose<S: Real>(&self, leg: usize, b_s_i: &Vector3<S>) -> Result<LegPose<S>> {
         let h = self.crank_length;

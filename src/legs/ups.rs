@@ -82,6 +82,10 @@ impl Leg for UpsLeg {
         self.cylinder.mass + self.piston.mass
     }
 
+    fn base_side(&self, q: f64) -> (Vector3<f64>, f64) {
+        (self.base, q)
+    }
+
     #[inline(always)]
     fn pose<S: Real>(&self, leg: usize, b_s_i: &Vector3<S>) -> Result<LegPose<S>> {
         let u = self.base.map(S::constant);

@@ -1,0 +1,165 @@
+//! A predictor–corrector path tracker for square polynomial systems over ℂ⁸, and the two
+//! homotopies the assembly modes use: total degree (from x_k² = 1) and parameter (from a generic
+//! instance whose 40 solutions are known).
+//!
+//! No crate offers homotopy continuation for Rust (the field's tools are Bertini, HomotopyContinuation.jl
+//! and PHCpack, none callable from here), so the tracker is written for this one job: a fourth-order
+//! Runge–Kutta predictor on dx/ds = −H_x⁻¹ H_s, Newton correctors, a step halved on failure and
+//! doubled after three successes.
+
+use nalgebra::{Complex, SMatrix, SVector};
+
+/// ℂ.
+pub type C = Complex<f64>;
+/// A point of ℂ⁸.
+pub type Point = SVector<C, 8>;
+/// An 8 × 8 complex matrix.
+pub type Jac = SMatrix<C, 8, 8>;
+
+/// A homotopy H(x, s), s ∈ [0, 1]: its value, its Jacobian in x, and ∂H/∂s.
+pub trait Homotopy {
+    /// (H, H_x, H_s) at (x, s).
+    fn eval(&self, x: &Point, s: f64) -> (Point, Jac, Point);
+}
+
+/// The largest step in s.
+const MAX_STEP: f64 = 0.3;
+/// The first step in s.
+const FIRST_STEP: f64 = 0.1;
+/// The smallest step in s before a path is given up.
+const MIN_STEP: f64 = 1e-11;
+/// Newton iterations of a corrector.
+const CORRECTOR_ITERATIONS: usize = 3;
+/// A corrector converges when its step is below this fraction of 1 + |x|.
+const CORRECTOR_TOLERANCE: f64 = 1e-8;
+/// A path whose point grows past this norm is diverging (a solution at infinity).
+const DIVERGENCE: f64 = 1e7;
+/// Newton iterations at s = 1.
+const FINAL_ITERATIONS: usize = 12;
+
+/// Where a path ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum End {
+    /// At a finite point at s = 1.
+    Finite(Point),
+    /// It went to infinity, or its step collapsed within [`END_ZONE`] of s = 1 (a solution at
+    /// infinity or a multiple root of a special instance).
+    Infinite,
+    /// Its step collapsed before the end zone (it came too near another path).
+    Failed,
+}
+
+/// The last stretch of s where a collapsing step means the path's end is at infinity or
+/// singular, not a tracking failure.
+pub const END_ZONE: f64 = 1e-4;
+
+/// J⁻¹ b by Gaussian elimination with partial pivoting on |re| + |im| (nalgebra's LU pivots on
+/// the modulus, a square root per candidate, and costs twice as much here); `None` when J is
+/// singular to working precision.
+fn solve(j: &Jac, b: &Point) -> Option<Point> {
+    let mut a = *j;
+    let mut x = *b;
+    let size = |c: C| c.re.abs() + c.im.abs();
+    let scale = a.iter().fold(0.0f64, |m, &c| m.max(size(c)));
+    for k in 0..8 {
+        let p = (k..8).max_by(|&r, &q| size(a[(r, k)]).total_cmp(&size(a[(q, k)]))).expect("rows left");
+        if !(size(a[(p, k)]) > 1e-300 + 1e-15 * scale) {
+            return None;
+        }
+        if p != k {
+            a.swap_rows(p, k);
+            x.swap_rows(p, k);
+        }
+        let inv = C::from(1.0) / a[(k, k)];
+        for r in k + 1..8 {
+            let f = a[(r, k)] * inv;
+            if f != C::from(0.0) {
+                for c in k + 1..8 {
+                    let v = a[(k, c)];
+                    a[(r, c)] -= f * v;
+                }
+                let v = x[k];
+                x[r] -= f * v;
+            }
+        }
+    }
+    for k in (0..8).rev() {
+        let mut v = x[k];
+        for c in k + 1..8 {
+            v -= a[(k, c)] * x[c];
+        }
+        x[k] = v / a[(k, k)];
+    }
+    Some(x)
+}
+
+fn norm(x: &Point) -> f64 {
+    x.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt()
+}
+
+/// The tangent dx/ds = −H_x⁻¹ H_s.
+fn tangent(h: &impl Homotopy, x: &Point, s: f64) -> Option<Point> {
+    let (_, j, hs) = h.eval(x, s);
+    solve(&j, &hs).map(|v| -v)
+}
+
+/// Newton at fixed s: the corrected point if it converges within `iterations`.
+fn correct(h: &impl Homotopy, x: &Point, s: f64, iterations: usize, tolerance: f64) -> Option<Point> {
+    let mut x = *x;
+    for _ in 0..iterations {
+        let (f, j, _) = h.eval(&x, s);
+        let dx = solve(&j, &f)?;
+        x -= dx;
+        if norm(&dx) <= tolerance * (1.0 + norm(&x)) {
+            return Some(x);
+        }
+    }
+    None
+}
+
+/// Tracks the path of H from `start` at s = 0 to s = 1, with at most `max_step` in s.
+pub fn track(h: &impl Homotopy, start: &Point, max_step: f64) -> End {
+    let mut x = *start;
+    let mut s = 0.0;
+    let mut ds = FIRST_STEP.min(max_step);
+    let mut successes = 0;
+    while s < 1.0 {
+        let step = ds.min(1.0 - s);
+        let predicted = (|| {
+            let k1 = tangent(h, &x, s)?;
+            let k2 = tangent(h, &(x + k1 * C::from(step / 2.0)), s + step / 2.0)?;
+            let k3 = tangent(h, &(x + k2 * C::from(step / 2.0)), s + step / 2.0)?;
+            let k4 = tangent(h, &(x + k3 * C::from(step)), s + step)?;
+            Some(x + (k1 + k2 * C::from(2.0) + k3 * C::from(2.0) + k4) * C::from(step / 6.0))
+        })();
+        match predicted.and_then(|p| correct(h, &p, s + step, CORRECTOR_ITERATIONS, CORRECTOR_TOLERANCE)) {
+            Some(next) => {
+                x = next;
+                s += step;
+                successes += 1;
+                if successes >= 3 {
+                    ds = (ds * 2.0).min(max_step);
+                    successes = 0;
+                }
+                if norm(&x) > DIVERGENCE {
+                    return End::Infinite;
+                }
+            }
+            None => {
+                ds /= 2.0;
+                successes = 0;
+                if ds < MIN_STEP {
+                    return if s > 1.0 - END_ZONE { End::Infinite } else { End::Failed };
+                }
+            }
+        }
+    }
+    // Where the last Newton iterations stall (a near-singular end), the tracked point stands and
+    // the caller's refinement and certification decide.
+    End::Finite(correct(h, &x, 1.0, FINAL_ITERATIONS, 1e-14).unwrap_or(x))
+}
+
+/// The default largest step in s.
+pub fn default_max_step() -> f64 {
+    MAX_STEP
+}

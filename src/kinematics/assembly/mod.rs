@@ -1,0 +1,706 @@
+//! Every assembly mode: all solutions of the forward kinematics at given actuator coordinates.
+//!
+//! With every q_i fixed, each type of the family is a 6-6 platform: leg i holds the platform
+//! joint s_i = R p_i + t at the distance d_i from a base-side point u_i ([`crate::legs::Leg::base_side`]:
+//! the U-joint centre or crank end, d_i = L_i; for 6-UPS the base joint, d_i = q_i). In Study's
+//! coordinates (e, g) ∈ ℙ⁷, with R = e x ē / |e|² and t = 2 g ē / |e|² (quaternion products), the
+//! constraints are seven quadrics:
+//!
+//! - Study's quadric e · g = 0 (t is a pure vector);
+//! - for each leg, F_i = |e p_i − u_i e + 2 g|² − d_i² |e|² = 0, since R p_i + t − u_i =
+//!   (e p_i + 2 g − u_i e) ē / |e|².
+//!
+//! A general instance has 40 complex solutions (Raghavan; Wampler's soma count), every other of the
+//! 2⁷ = 128 Bézout paths ending on e = 0, the exceptional generator at infinity. The solver:
+//!
+//! 1. **Parameter homotopy** from a fixed generic complex instance whose 40 solutions are found
+//!    once, at first use, by a total-degree homotopy ([`total_degree`]); the 40 paths to the
+//!    instance (scaled to unit size) avoid the discriminant with probability one, since the start
+//!    parameters are complex.
+//! 2. Each end is made real when it is a complex multiple of a real point (relative imaginary part
+//!    below [`REAL_TOLERANCE`]), then **refined** by real Newton iterations on the quadrics with
+//!    the chart a·e = 1, a = e/|e|², to the rounding level.
+//! 3. It is **certified** by Smale's α-test: the system is quadratic, so γ ≤ ‖J⁻¹‖ ‖D²F‖ / 2 holds
+//!    with the constant second derivative, and α = β γ < α₀ = (13 − 3√17)/4 proves that Newton's
+//!    method converges from the point to a unique root within 2β (β the Newton step), a real root
+//!    since the iteration stays real. Roots are **distinct** when their points are farther apart
+//!    than the sum of those radii; duplicates from path jumping are re-tracked with smaller steps.
+//!    The test is evaluated in floating point, not interval arithmetic.
+//!
+//! [`six_six`] solves a bare 6-6 instance; [`assembly_modes`] a model at its actuator coordinates.
+
+pub mod homotopy;
+
+use std::sync::OnceLock;
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
+
+use homotopy::{C, End, Homotopy, Jac, Point, track};
+
+use crate::error::{Error, Result};
+use crate::legs::Leg;
+use crate::model::Model;
+use crate::with_legs;
+
+/// Relative imaginary part below which an end is taken as real (before real refinement).
+pub const REAL_TOLERANCE: f64 = 1e-6;
+
+/// α₀ = (13 − 3√17)/4: below it Smale's α-test certifies a root.
+pub const ALPHA_0: f64 = 0.157_670_780_786_754_6;
+
+/// An end whose Jacobian's singular values differ by more than this factor is a multiple root.
+const MULTIPLE_ROOT: f64 = 1e-7;
+
+/// Two certified roots closer than this (in the unit-size instance's pose) are one root found
+/// twice.
+const SAME_ROOT: f64 = 1e-8;
+
+/// A 6-6 platform: leg i joins the base-side point `base[i]` to the platform point `platform[i]`
+/// (in the moving frame) at the distance `lengths[i]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SixSix {
+    /// u_i, in the fixed frame, m.
+    pub base: [Vector3<f64>; 6],
+    /// p_i, in the moving frame, m.
+    pub platform: [Vector3<f64>; 6],
+    /// d_i = |R p_i + t − u_i|, m.
+    pub lengths: [f64; 6],
+}
+
+/// One real assembly mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Assembly {
+    /// R, the platform's rotation.
+    pub rotation: Matrix3<f64>,
+    /// t, the position of the moving frame's origin, m.
+    pub position: Vector3<f64>,
+    /// max_i | |R p_i + t − u_i| − d_i |, m.
+    pub residual: f64,
+    /// Smale's α at the refined point (certified below [`ALPHA_0`]).
+    pub alpha: f64,
+    /// 2β: the root lies within this distance of the point, in the unit instance's Study
+    /// coordinates.
+    pub radius: f64,
+}
+
+/// All real assembly modes of an instance, and what became of the other paths.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solutions {
+    /// The certified, distinct real solutions.
+    pub real: Vec<Assembly>,
+    /// Paths that ended at non-real points.
+    pub complex: usize,
+    /// Paths that diverged or failed (a general instance has none in the parameter homotopy; the
+    /// total-degree homotopy loses its 88 paths to infinity here).
+    pub lost: usize,
+    /// Real ends the α-test did not certify (none expected; they are not in `real`).
+    pub uncertified: usize,
+}
+
+/// The parameters of the quadrics: p_i, u_i (unit-size) and c_i = d_i².
+#[derive(Debug, Clone, Copy)]
+struct Params {
+    p: [[C; 3]; 6],
+    u: [[C; 3]; 6],
+    c: [C; 6],
+}
+
+impl Params {
+    fn of(six: &SixSix, scale: f64) -> Params {
+        let v = |a: &Vector3<f64>| [C::from(a.x / scale), C::from(a.y / scale), C::from(a.z / scale)];
+        Params {
+            p: std::array::from_fn(|i| v(&six.platform[i])),
+            u: std::array::from_fn(|i| v(&six.base[i])),
+            c: std::array::from_fn(|i| C::from((six.lengths[i] / scale).powi(2))),
+        }
+    }
+    fn minus(&self, other: &Params) -> Params {
+        Params {
+            p: std::array::from_fn(|i| std::array::from_fn(|k| self.p[i][k] - other.p[i][k])),
+            u: std::array::from_fn(|i| std::array::from_fn(|k| self.u[i][k] - other.u[i][k])),
+            c: std::array::from_fn(|i| self.c[i] - other.c[i]),
+        }
+    }
+}
+
+/// The quaternion product a b.
+fn qmul(a: &[C; 4], b: &[C; 4]) -> [C; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+fn pure(v: &[C; 3]) -> [C; 4] {
+    [C::from(0.0), v[0], v[1], v[2]]
+}
+
+/// M(p, u), the 4 × 4 matrix of the linear map e ↦ e p − u e.
+fn leg_map(p: &[C; 3], u: &[C; 3]) -> SMatrix<C, 4, 4> {
+    let (p, u) = (pure(p), pure(u));
+    let mut m = SMatrix::<C, 4, 4>::zeros();
+    for k in 0..4 {
+        let mut e = [C::from(0.0); 4];
+        e[k] = C::from(1.0);
+        let (a, b) = (qmul(&e, &p), qmul(&u, &e));
+        for r in 0..4 {
+            m[(r, k)] = a[r] - b[r];
+        }
+    }
+    m
+}
+
+fn split(x: &Point) -> (SVector<C, 4>, SVector<C, 4>) {
+    (x.fixed_rows::<4>(0).into_owned(), x.fixed_rows::<4>(4).into_owned())
+}
+
+/// The system F(x; P) = [e·g, F_1..F_6, a·e − 1] and its Jacobian, with the chart vector `a`.
+fn system(x: &Point, p: &Params, a: &SVector<C, 4>) -> (Point, Jac) {
+    let (e, g) = split(x);
+    let mut f = Point::zeros();
+    let mut j = Jac::zeros();
+    f[0] = e.dot(&g);
+    for k in 0..4 {
+        j[(0, k)] = g[k];
+        j[(0, 4 + k)] = e[k];
+    }
+    for i in 0..6 {
+        let m = leg_map(&p.p[i], &p.u[i]);
+        let w = m * e + g * C::from(2.0);
+        f[1 + i] = w.dot(&w) - p.c[i] * e.dot(&e);
+        let de = m.transpose() * w * C::from(2.0) - e * (p.c[i] * 2.0);
+        for k in 0..4 {
+            j[(1 + i, k)] = de[k];
+            j[(1 + i, 4 + k)] = w[k] * C::from(4.0);
+        }
+    }
+    f[7] = a.dot(&e) - C::from(1.0);
+    for k in 0..4 {
+        j[(7, k)] = a[k];
+    }
+    (f, j)
+}
+
+/// F(x; P(τ(s))), P(τ) = P₀ + τ (P₁ − P₀), τ(s) = s / (s + γ (1 − s)): for γ = 1 the straight
+/// segment, for other unit γ a complex arc between the same ends (the gamma trick), which a path
+/// that comes near the discriminant on one arc avoids on another. The leg maps M_i are linear in
+/// the parameters, so they are M_i(P₀) + τ ΔM_i, precomputed.
+struct ParameterHomotopy {
+    m0: [SMatrix<C, 4, 4>; 6],
+    dm: [SMatrix<C, 4, 4>; 6],
+    c0: [C; 6],
+    dc: [C; 6],
+    chart: SVector<C, 4>,
+    gamma: C,
+}
+
+impl ParameterHomotopy {
+    fn new(from: &Params, to: &Params, chart: SVector<C, 4>, gamma: C) -> Self {
+        let d = to.minus(from);
+        ParameterHomotopy {
+            m0: std::array::from_fn(|i| leg_map(&from.p[i], &from.u[i])),
+            dm: std::array::from_fn(|i| leg_map(&d.p[i], &d.u[i])),
+            c0: from.c,
+            dc: d.c,
+            chart,
+            gamma,
+        }
+    }
+}
+
+impl Homotopy for ParameterHomotopy {
+    fn eval(&self, x: &Point, s: f64) -> (Point, Jac, Point) {
+        let (e, g) = split(x);
+        let mut f = Point::zeros();
+        let mut j = Jac::zeros();
+        let mut hs = Point::zeros();
+        f[0] = e.dot(&g);
+        for k in 0..4 {
+            j[(0, k)] = g[k];
+            j[(0, 4 + k)] = e[k];
+        }
+        let ee = e.dot(&e);
+        let den = C::from(s) + self.gamma * (1.0 - s);
+        let tau = C::from(s) / den;
+        let tau_rate = self.gamma / (den * den);
+        for i in 0..6 {
+            let m = self.m0[i] + self.dm[i] * tau;
+            let c = self.c0[i] + self.dc[i] * tau;
+            let w = m * e + g * C::from(2.0);
+            f[1 + i] = w.dot(&w) - c * ee;
+            let de = m.transpose() * w * C::from(2.0) - e * (c * 2.0);
+            for k in 0..4 {
+                j[(1 + i, k)] = de[k];
+                j[(1 + i, 4 + k)] = w[k] * C::from(4.0);
+            }
+            hs[1 + i] = (w.dot(&(self.dm[i] * e)) * C::from(2.0) - self.dc[i] * ee) * tau_rate;
+        }
+        f[7] = self.chart.dot(&e) - C::from(1.0);
+        for k in 0..4 {
+            j[(7, k)] = self.chart[k];
+        }
+        (f, j, hs)
+    }
+}
+
+/// (1 − s) γ G(x) + s F(x; P), G = [x_k² − 1 (k < 7), x_7 − 1].
+struct TotalDegree {
+    target: Params,
+    chart: SVector<C, 4>,
+    gamma: C,
+}
+
+impl TotalDegree {
+    fn start(x: &Point) -> (Point, Jac) {
+        let mut g = Point::zeros();
+        let mut j = Jac::zeros();
+        for k in 0..7 {
+            g[k] = x[k] * x[k] - C::from(1.0);
+            j[(k, k)] = x[k] * C::from(2.0);
+        }
+        g[7] = x[7] - C::from(1.0);
+        j[(7, 7)] = C::from(1.0);
+        (g, j)
+    }
+}
+
+impl Homotopy for TotalDegree {
+    fn eval(&self, x: &Point, s: f64) -> (Point, Jac, Point) {
+        let (f, jf) = system(x, &self.target, &self.chart);
+        let (g, jg) = Self::start(x);
+        let (a, b) = (self.gamma * (1.0 - s), C::from(s));
+        (g * a + f * b, jg * a + jf * b, f - g * self.gamma)
+    }
+}
+
+/// A fixed complex chart vector (a·e = 1 never holds at a real e times a real scalar alone).
+fn chart() -> SVector<C, 4> {
+    SVector::<C, 4>::new(C::new(0.61, 0.23), C::new(-0.37, 0.52), C::new(0.44, -0.31), C::new(0.29, 0.47))
+}
+
+/// A small deterministic generator for the fixed generic start instance (a splitmix64).
+struct Draw(u64);
+
+impl Draw {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+    fn complex(&mut self) -> C {
+        C::new(self.next(), self.next())
+    }
+}
+
+/// The generic complex start instance.
+fn start_params() -> Params {
+    let mut d = Draw(0x5717_d1e7_0000_0040);
+    Params {
+        p: std::array::from_fn(|_| std::array::from_fn(|_| d.complex())),
+        u: std::array::from_fn(|_| std::array::from_fn(|_| d.complex())),
+        c: std::array::from_fn(|_| d.complex() + C::from(1.5)),
+    }
+}
+
+/// Whether two points of ℂ⁸ are within `tol` (relative to their size).
+fn close(a: &Point, b: &Point, tol: f64) -> bool {
+    let d: f64 = (a - b).iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+    let n: f64 = a.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+    d <= tol * (1.0 + n)
+}
+
+/// The finite, distinct ends of the total-degree homotopy towards `target`, and the count of
+/// paths lost.
+fn total_degree_ends(target: &Params) -> (Vec<Point>, usize) {
+    let h = TotalDegree { target: *target, chart: chart(), gamma: C::new(0.8123, 0.5833) };
+    let mut ends: Vec<Point> = Vec::new();
+    let mut lost = 0;
+    for n in 0..128u32 {
+        let start =
+            Point::from_fn(|k, _| if k == 7 || n & (1 << k) == 0 { C::from(1.0) } else { C::from(-1.0) });
+        match track(&h, &start, homotopy::default_max_step()) {
+            End::Finite(x) => {
+                let (f, _) = system(&x, target, &h.chart);
+                let residual: f64 = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
+                if residual < 1e-8 && !ends.iter().any(|y| close(y, &x, 1e-6)) {
+                    ends.push(x);
+                } else if residual >= 1e-8 {
+                    lost += 1;
+                }
+            }
+            End::Infinite | End::Failed => lost += 1,
+        }
+    }
+    (ends, lost)
+}
+
+/// The 40 solutions of the start instance (found once).
+fn start_solutions() -> &'static (Params, Vec<Point>) {
+    static START: OnceLock<(Params, Vec<Point>)> = OnceLock::new();
+    START.get_or_init(|| {
+        let p = start_params();
+        let (ends, _) = total_degree_ends(&p);
+        (p, ends)
+    })
+}
+
+/// How many solutions the generic start instance has as found (40 when the tracker worked).
+pub fn start_solution_count() -> usize {
+    start_solutions().1.len()
+}
+
+/// The size that scales an instance to unit size.
+fn scale_of(six: &SixSix) -> f64 {
+    let mut s: f64 = 0.0;
+    for i in 0..6 {
+        s = s.max(six.base[i].norm()).max(six.platform[i].norm()).max(six.lengths[i]);
+    }
+    if s > 0.0 { s } else { 1.0 }
+}
+
+/// The real system at a real point (e, g) with the chart a·e = 1: the Newton step and J⁻¹.
+fn real_newton(
+    x: &SVector<f64, 8>,
+    p: &Params,
+    a: &SVector<f64, 4>,
+) -> Option<(SVector<f64, 8>, SMatrix<f64, 8, 8>)> {
+    let (f, j) = system(&x.map(C::from), p, &a.map(C::from));
+    let inv = j.map(|c| c.re).try_inverse()?;
+    Some((inv * f.map(|c| c.re), inv))
+}
+
+/// γ ≤ ‖J⁻¹‖ ‖D²F‖ / 2 with ‖D²F‖ ≤ sqrt(Σ_k ‖H_k‖²) over the equations' constant Hessians
+/// (H_S = [[0, I], [I, 0]], of norm 1; H_i = 2 [[MᵢᵀMᵢ − cᵢ I, 2Mᵢᵀ], [2Mᵢ, 4I]]; the chart's is
+/// zero), each norm bounded by the Frobenius norm.
+fn gamma_bound(inv: &SMatrix<f64, 8, 8>, p: &Params) -> f64 {
+    let mut h2 = 1.0;
+    for i in 0..6 {
+        let m = leg_map(&p.p[i], &p.u[i]).map(|c| c.re);
+        let mtm = m.transpose() * m - SMatrix::<f64, 4, 4>::identity() * p.c[i].re;
+        // ‖H_i‖_F² = 4 (‖MᵀM − c I‖² + 8 ‖M‖² + 16 · 4)
+        h2 += 4.0 * (mtm.norm_squared() + 8.0 * m.norm_squared() + 64.0);
+    }
+    inv.norm() * h2.sqrt() / 2.0
+}
+
+/// What [`certify`] makes of an end.
+enum Verdict {
+    /// Not real.
+    Complex,
+    /// Real, but the α-test does not certify it.
+    Uncertified,
+    /// The refined real point, its α and 2β.
+    Certified(SVector<f64, 8>, f64, f64),
+}
+
+/// Makes an end real, refines it and certifies it.
+fn certify(x: &Point, p: &Params) -> Verdict {
+    let k = (0..8).max_by(|&a, &b| x[a].norm().total_cmp(&x[b].norm())).expect("eight entries");
+    let phase = x[k] / x[k].norm();
+    let y = x.map(|c| c / phase);
+    let (re, im): (f64, f64) = y.iter().fold((0.0, 0.0), |(r, i), c| (r + c.re * c.re, i + c.im * c.im));
+    if im.sqrt() > REAL_TOLERANCE * re.sqrt() {
+        return Verdict::Complex;
+    }
+    let mut r = y.map(|c| c.re);
+    let e = r.fixed_rows::<4>(0).into_owned();
+    let scale = e.norm_squared();
+    r /= scale.sqrt();
+    let a = r.fixed_rows::<4>(0).into_owned() / r.fixed_rows::<4>(0).norm_squared();
+    for _ in 0..8 {
+        let Some((dx, _)) = real_newton(&r, p, &a) else { return Verdict::Uncertified };
+        r -= dx;
+        if dx.norm() <= 4.0 * f64::EPSILON * r.norm() {
+            break;
+        }
+    }
+    let Some((dx, inv)) = real_newton(&r, p, &a) else { return Verdict::Uncertified };
+    let beta = dx.norm();
+    let alpha = beta * gamma_bound(&inv, p);
+    if alpha < ALPHA_0 { Verdict::Certified(r, alpha, 2.0 * beta) } else { Verdict::Uncertified }
+}
+
+/// The pose of a real Study point, in the unit instance.
+fn pose_of(x: &SVector<f64, 8>) -> (Matrix3<f64>, Vector3<f64>) {
+    let e = nalgebra::Quaternion::new(x[0], x[1], x[2], x[3]);
+    let g = nalgebra::Quaternion::new(x[4], x[5], x[6], x[7]);
+    let n = e.norm_squared();
+    let r = nalgebra::UnitQuaternion::from_quaternion(e).to_rotation_matrix().into_inner();
+    let t = (g * e.conjugate()) * (2.0 / n);
+    (r, Vector3::new(t.i, t.j, t.k))
+}
+
+/// The arcs γ tried in turn ([`ParameterHomotopy`]): every path of one solve follows the same
+/// arc, since paths along different arcs may end permuted (monodromy).
+fn arcs() -> [C; 3] {
+    [C::from(1.0), C::from_polar(1.0, 0.9), C::from_polar(1.0, -1.3)]
+}
+
+/// How a path is tracked along an arc: the chart a·e = 1 and the largest step. A path is tracked
+/// by the first that brings it to an end; a lost path (its point grows where a·e → 0, or its step
+/// collapses) and the paths whose ends coincide (one jumped) go on to the next ones.
+fn attempts() -> [(SVector<C, 4>, f64); 4] {
+    let other = SVector::<C, 4>::new(
+        C::new(-0.27, 0.58),
+        C::new(0.49, 0.18),
+        C::new(0.33, 0.41),
+        C::new(-0.52, -0.22),
+    );
+    [(chart(), homotopy::default_max_step()), (other, 0.05), (chart(), 0.01), (other, 0.002)]
+}
+
+/// `x` moved to the chart a·e = 1 (Study coordinates are homogeneous).
+fn in_chart(x: &Point, a: &SVector<C, 4>) -> Point {
+    let e = x.fixed_rows::<4>(0).into_owned();
+    x / a.dot(&e)
+}
+
+/// Tracks the start instance's 40 solutions to `target` along the first arc on which no path
+/// fails and no two ends coincide ([`arcs`], [`attempts`]); if none is, the arc with the fewest
+/// paths lost. Paths that go to infinity (a special instance has fewer than 40 finite solutions)
+/// do not count against an arc.
+fn parameter_ends(target: &Params) -> (Vec<Point>, usize) {
+    let mut best: Option<(Vec<Point>, usize)> = None;
+    for gamma in arcs() {
+        let (ends, lost, clean) = along_arc(target, gamma);
+        if clean {
+            return (ends, lost);
+        }
+        if best.as_ref().is_none_or(|b| lost < b.1) {
+            best = Some((ends, lost));
+        }
+    }
+    best.expect("three arcs")
+}
+
+/// A path's state along one arc: its end and the attempt that gave it, or how it was lost.
+#[derive(Clone, Copy)]
+enum Tracked {
+    Ended(Point, usize),
+    Infinite,
+    Failed,
+}
+
+/// The ends along one arc, the count lost, and whether no path failed and every path ended at
+/// its own point.
+fn along_arc(target: &Params, gamma: C) -> (Vec<Point>, usize, bool) {
+    let (start, starts) = start_solutions();
+    let home = chart();
+    let plan = attempts();
+    let run = |n: usize, k: usize| {
+        let (a, max_step) = plan[k];
+        let h = ParameterHomotopy::new(start, target, a, gamma);
+        match track(&h, &in_chart(&starts[n], &a), max_step) {
+            End::Finite(x) => Tracked::Ended(in_chart(&x, &home), k),
+            End::Infinite => Tracked::Infinite,
+            End::Failed => Tracked::Failed,
+        }
+    };
+    // From attempt `k` on: the first end; a path at infinity is tried in one more chart only.
+    let from = |n: usize, k: usize| {
+        let mut infinite = 0;
+        for k in k..plan.len() {
+            match run(n, k) {
+                t @ Tracked::Ended(..) => return t,
+                Tracked::Infinite => {
+                    infinite += 1;
+                    if infinite == 2 {
+                        return Tracked::Infinite;
+                    }
+                }
+                Tracked::Failed => {}
+            }
+        }
+        if infinite > 0 { Tracked::Infinite } else { Tracked::Failed }
+    };
+    let mut ends: Vec<Tracked> = (0..starts.len()).map(|n| from(n, 0)).collect();
+    // Paths that meet at a singular end meet at a multiple root of a special instance (not a
+    // jump): they are left as they are.
+    let singular = |x: &Point| {
+        let (_, j) = system(x, target, &home);
+        let s = j.singular_values();
+        s.min() <= MULTIPLE_ROOT * s.max()
+    };
+    let duplicates = |ends: &[Tracked]| {
+        let mut again = vec![];
+        for a in 0..ends.len() {
+            for b in 0..a {
+                if let (Tracked::Ended(x, _), Tracked::Ended(y, _)) = (&ends[a], &ends[b])
+                    && close(x, y, 1e-6)
+                    && !singular(x)
+                {
+                    again.extend([a, b]);
+                }
+            }
+        }
+        again.sort_unstable();
+        again.dedup();
+        again
+    };
+    for _ in 0..plan.len() {
+        let again = duplicates(&ends);
+        if again.is_empty() {
+            break;
+        }
+        for n in again {
+            if let Tracked::Ended(_, k) = ends[n] {
+                ends[n] = if k + 1 < plan.len() { from(n, (k + 1).max(2)) } else { Tracked::Failed };
+            }
+        }
+    }
+    let failed = ends.iter().any(|e| matches!(e, Tracked::Failed));
+    let clean = !failed && duplicates(&ends).is_empty();
+    let lost = ends.iter().filter(|e| !matches!(e, Tracked::Ended(..))).count();
+    let points = ends
+        .into_iter()
+        .filter_map(|e| match e {
+            Tracked::Ended(x, _) => Some(x),
+            _ => None,
+        })
+        .collect();
+    (points, lost, clean)
+}
+
+fn solutions_from(six: &SixSix, scale: f64, params: &Params, ends: Vec<Point>, lost: usize) -> Solutions {
+    let mut out = Solutions { real: vec![], complex: 0, lost, uncertified: 0 };
+    let mut points: Vec<(SVector<f64, 8>, f64)> = vec![];
+    for x in ends {
+        match certify(&x, params) {
+            Verdict::Complex => out.complex += 1,
+            Verdict::Uncertified => out.uncertified += 1,
+            Verdict::Certified(r, alpha, radius) => {
+                let (rot, t) = pose_of(&r);
+                if points.iter().any(|(q, rad)| {
+                    let (rq, tq) = pose_of(q);
+                    (rq - rot).norm() + (tq - t).norm() <= SAME_ROOT.max(2.0 * (radius + rad))
+                }) {
+                    continue;
+                }
+                points.push((r, radius));
+                let position = t * scale;
+                let residual = (0..6)
+                    .map(|i| ((rot * six.platform[i] + position - six.base[i]).norm() - six.lengths[i]).abs())
+                    .fold(0.0, f64::max);
+                out.real.push(Assembly { rotation: rot, position, residual, alpha, radius });
+            }
+        }
+    }
+    out
+}
+
+/// Every real assembly mode of a 6-6 instance, by the parameter homotopy.
+pub fn six_six(six: &SixSix) -> Solutions {
+    let scale = scale_of(six);
+    let params = Params::of(six, scale);
+    let (ends, lost) = parameter_ends(&params);
+    solutions_from(six, scale, &params, ends, lost)
+}
+
+/// Every real assembly mode of a 6-6 instance by the 128-path total-degree homotopy: slower, and
+/// independent of the start instance (the check of [`six_six`]).
+pub fn total_degree(six: &SixSix) -> Solutions {
+    let scale = scale_of(six);
+    let params = Params::of(six, scale);
+    let (ends, lost) = total_degree_ends(&params);
+    solutions_from(six, scale, &params, ends, lost)
+}
+
+/// One assembly mode of a model at its actuator coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelAssembly {
+    /// The pose x = [x, y, z, ψ, θ, φ] (m, rad).
+    pub x: Vector6<f64>,
+    /// Whether every leg's inverse kinematics on the model's branch gives the input q back (the
+    /// elbows match the model).
+    pub branch_ok: bool,
+    /// The conditioning index: of J_C D where the branch matches and the kinematics accepts
+    /// the pose, else of the legs' unit lines of action (both with the model's ℓ).
+    pub condition: f64,
+    /// The 6-6 solution.
+    pub assembly: Assembly,
+}
+
+/// The 6-6 platform of a model at actuator coordinates `q`.
+pub fn six_six_of(model: &Model, q: &Vector6<f64>) -> SixSix {
+    with_legs!(&model.mechanism().legs, legs => six_six_of_legs(legs, q))
+}
+
+fn six_six_of_legs<L: Leg>(legs: &[L; 6], q: &Vector6<f64>) -> SixSix {
+    let sides: [(Vector3<f64>, f64); 6] = std::array::from_fn(|i| legs[i].base_side(q[i]));
+    SixSix {
+        base: std::array::from_fn(|i| sides[i].0),
+        platform: std::array::from_fn(|i| *legs[i].platform_point()),
+        lengths: std::array::from_fn(|i| sides[i].1),
+    }
+}
+
+/// Relative agreement of the branch's q with the input for `branch_ok`.
+const BRANCH_AGREEMENT: f64 = 1e-9;
+
+/// Every real assembly mode of `model` at actuator coordinates `q` (m, or rad for 6-RUS), in
+/// order of their distance from the home pose.
+pub fn assembly_modes(model: &Model, q: &Vector6<f64>) -> Result<(Vec<ModelAssembly>, Solutions)> {
+    super::check_finite("actuator positions", q)?;
+    if let Some(i) = (0..6).find(|&i| matches!(model.kind(), crate::LegKind::Ups) && !(q[i] > 0.0)) {
+        return Err(Error::OutsideStroke {
+            leg: i + 1,
+            angular: false,
+            length: q[i],
+            min: model.stroke(i)[0],
+            max: model.stroke(i)[1],
+        });
+    }
+    let six = six_six_of(model, q);
+    let solutions = six_six(&six);
+    let ell = model.mechanism().characteristic_length;
+    let home = model.home_pose();
+    let mut out: Vec<ModelAssembly> = solutions
+        .real
+        .iter()
+        .map(|a| {
+            let e = super::euler_angles(&a.rotation);
+            let x = Vector6::new(a.position.x, a.position.y, a.position.z, e.x, e.y, e.z);
+            let branch = with_legs!(&model.mechanism().legs, legs => branch_matches(legs, &a.rotation, &a.position, q));
+            let condition = match super::PoseKinematics::new_ignoring_stroke(model, &x) {
+                Ok(pk) if branch => crate::analysis::conditioning(model, &pk).condition,
+                _ => line_condition(&six, a, ell),
+            };
+            ModelAssembly { x, branch_ok: branch, condition, assembly: *a }
+        })
+        .collect();
+    out.sort_by(|a, b| (a.x - home).norm().total_cmp(&(b.x - home).norm()));
+    Ok((out, solutions))
+}
+
+fn branch_matches<L: Leg>(legs: &[L; 6], r: &Matrix3<f64>, t: &Vector3<f64>, q: &Vector6<f64>) -> bool {
+    legs.iter().enumerate().all(|(i, leg)| {
+        let s = r * leg.platform_point() + t;
+        let [lo, hi] = leg.stroke();
+        leg.pose(i + 1, &s).is_ok_and(|lp| {
+            (lp.q - q[i]).abs() <= BRANCH_AGREEMENT * (hi - lo).abs().max(q[i].abs()).max(1e-300)
+        })
+    })
+}
+
+/// κ of the unit lines of action [â_i; (R p_i) × â_i] with the angular columns over ℓ.
+fn line_condition(six: &SixSix, a: &Assembly, ell: f64) -> f64 {
+    let mut m = nalgebra::Matrix6::<f64>::zeros();
+    for i in 0..6 {
+        let rp = a.rotation * six.platform[i];
+        let d = rp + a.position - six.base[i];
+        let n = d.norm();
+        if n == 0.0 {
+            return f64::INFINITY;
+        }
+        let u = d / n;
+        let mom = rp.cross(&u) / ell;
+        m.set_row(i, &nalgebra::RowVector6::new(u.x, u.y, u.z, mom.x, mom.y, mom.z));
+    }
+    let s = m.singular_values();
+    if s.min() > 0.0 { s.max() / s.min() } else { f64::INFINITY }
+}
