@@ -64,6 +64,9 @@ enum Command {
     /// A trajectory against every limit: reach, strokes (each leg's margin), singularities (the
     /// worst conditioning and where), actuator speeds and forces; fails when one is exceeded.
     Check(cli::check::CheckArgs),
+    /// A design sweep: the workspace volume, conditioning and force capability over a grid of
+    /// geometric parameters (radii, half-angles, link length, rail inclination), on every core.
+    Sweep(cli::sweep::SweepArgs),
     /// Operation counts: the paper's Table 2 next to pardyn's measured counts.
     Ops(cli::ops::OpsArgs),
     /// Time the main calls on this machine (ns per call) and the batch throughput.
@@ -87,6 +90,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Workspace(a) => cli::workspace::run(a),
         Command::Capability(a) => cli::capability::run(a),
         Command::Check(a) => cli::check::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
         Command::Ops(a) => cli::ops::run(a),
         Command::Bench(a) => cli::bench::run(a),
     }

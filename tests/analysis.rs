@@ -416,3 +416,51 @@ fn tilt_limits_are_the_first_failing_tilt() {
         }
     }
 }
+
+/// The design parameters change the model file as documented, checked on the file's numbers.
+#[test]
+fn design_parameters_change_the_geometry_as_documented() {
+    use pardyn::analysis::sweep::{Parameter, apply};
+    let gs = Model::preset("gough-stewart").unwrap();
+    let spec = gs.spec();
+    let neutral: Vec<(Parameter, f64)> = [
+        Parameter::BaseRadius,
+        Parameter::PlatformRadius,
+        Parameter::BaseHalfAngle,
+        Parameter::PlatformHalfAngle,
+    ]
+    .map(|p| (p, p.neutral()))
+    .to_vec();
+    assert_eq!(&apply(spec, &neutral).unwrap(), spec, "neutral values leave the design as built");
+    let wider = apply(spec, &[(Parameter::BaseRadius, 1.25), (Parameter::PlatformHalfAngle, 0.05)]).unwrap();
+    let (before, after) = (spec.legs.as_ref().unwrap(), wider.legs.as_ref().unwrap());
+    for i in 0..6 {
+        let (b0, b1) = (before[i].base.unwrap(), after[i].base.unwrap());
+        assert!((b1[0].hypot(b1[1]) - 1.25 * b0[0].hypot(b0[1])).abs() < 1e-12, "leg {}", i + 1);
+        assert_eq!(b1[2], b0[2]);
+        let (p0, p1) = (before[i].platform.unwrap(), after[i].platform.unwrap());
+        let turned = p1[1].atan2(p1[0]) - p0[1].atan2(p0[0]);
+        let expected = if i % 2 == 0 { -0.05 } else { 0.05 };
+        let d = (turned - expected + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(d.abs() < 1e-12, "leg {}: turned by {turned}", i + 1);
+        assert!((p1[0].hypot(p1[1]) - p0[0].hypot(p0[1])).abs() < 1e-12);
+    }
+    let hg = Model::preset("hexaglide").unwrap();
+    let tilted =
+        apply(hg.spec(), &[(Parameter::RailInclination, 0.1), (Parameter::LinkLength, 1.1)]).unwrap();
+    for (a, b) in hg.spec().legs.as_ref().unwrap().iter().zip(tilted.legs.as_ref().unwrap()) {
+        let (r0, r1) = (Vector3::from(a.rail.unwrap()), Vector3::from(b.rail.unwrap()));
+        assert!((r0.angle(&r1) - 0.1).abs() < 1e-12, "the rail turns by the inclination");
+        assert!((b.link_length.unwrap() - 1.1 * a.link_length.unwrap()).abs() < 1e-12);
+    }
+    assert!(apply(gs.spec(), &[(Parameter::LinkLength, 1.1)]).is_err(), "a 6-UPS has no link");
+    assert!(apply(Model::rcid().spec(), &[(Parameter::RailInclination, 0.1)]).is_err());
+    let rcid = apply(Model::rcid().spec(), &[(Parameter::LinkLength, 1.2)]).unwrap();
+    assert!(
+        (rcid.geometry.unwrap().link_length.unwrap()
+            - 1.2 * Model::rcid().spec().geometry.as_ref().unwrap().link_length.unwrap())
+        .abs()
+            < 1e-15
+    );
+}

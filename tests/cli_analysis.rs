@@ -279,3 +279,65 @@ fn forward_kinematics_all_writes_every_mode() {
         }
     }
 }
+
+/// A two-parameter sweep through the binary: one row per design of the grid in order, the
+/// as-built design's volume against `pardyn workspace` at a like grid, and the plots.
+#[test]
+fn sweep_writes_every_design_of_the_grid() {
+    let dir = TempDir::new().unwrap();
+    let out = dir.path().join("sweep");
+    pardyn()
+        .args(["sweep", "--model", "preset:gough-stewart", "--cells", "8000", "-o", out.to_str().unwrap()])
+        .args([
+            "--vary",
+            "base_radius=0.9:1.1:3",
+            "--vary",
+            "platform_radius=1:1.2:2",
+            "--force-limit",
+            "8000",
+        ])
+        .assert()
+        .success();
+    let designs = rows(&std::fs::read_to_string(out.join("sweep.csv")).unwrap());
+    assert_eq!(designs.len(), 6);
+    let expected = [(0.9, 1.0), (0.9, 1.2), (1.0, 1.0), (1.0, 1.2), (1.1, 1.0), (1.1, 1.2)];
+    for (d, (b, p)) in designs.iter().zip(expected) {
+        assert!((num(d, "base_radius") - b).abs() < 1e-12 && (num(d, "platform_radius") - p).abs() < 1e-12);
+        assert_eq!(d["valid"], "1", "{d:?}");
+        assert!(
+            num(d, "volume") > 0.0
+                && num(d, "force_min") > 0.0
+                && num(d, "condition_worst") >= num(d, "condition_home")
+        );
+        assert!(num(d, "volume_bound") > 0.0);
+    }
+    for f in ["sweep.png", "sweep.svg", "summary.txt"] {
+        assert!(std::fs::metadata(out.join(f)).map(|m| m.len() > 0).unwrap_or(false), "{f}");
+    }
+    // The as-built design (1, 1) against the workspace command: within both bounds.
+    let built = &designs[2];
+    let ws = dir.path().join("ws");
+    pardyn()
+        .args(["workspace", "--model", "preset:gough-stewart", "-o", ws.to_str().unwrap()])
+        .assert()
+        .success();
+    let summary = std::fs::read_to_string(ws.join("summary.txt")).unwrap();
+    let volume = value_after(&summary, "volume:");
+    let bound: f64 = summary
+        .lines()
+        .find(|l| l.starts_with("volume:"))
+        .unwrap()
+        .split("boundary cells ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (num(built, "volume") - volume).abs() <= num(built, "volume_bound") + bound,
+        "{} against {volume}",
+        num(built, "volume")
+    );
+}

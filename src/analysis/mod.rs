@@ -7,6 +7,7 @@
 
 pub mod capability;
 pub mod conditioning;
+pub mod sweep;
 pub mod workspace;
 
 use std::fmt;

@@ -17,6 +17,7 @@ pub mod ops;
 pub mod plots;
 pub mod run;
 pub mod simulate;
+pub mod sweep;
 pub mod table;
 pub mod trajectory;
 pub mod view;
