@@ -139,28 +139,7 @@ fn batch(c: &mut Criterion) {
 fn analysis(c: &mut Criterion) {
     use pardyn::analysis::{Criteria, workspace};
     use pardyn::kinematics::assembly::{self, SixSix};
-    let v = |a: [f64; 3]| nalgebra::Vector3::from(a);
-    let dietmaier = SixSix {
-        base: [
-            [0.0, 0.0, 0.0],
-            [1.107915, 0.0, 0.0],
-            [0.549094, 0.756063, 0.0],
-            [0.735077, -0.223935, 0.525991],
-            [0.514188, -0.526063, -0.368418],
-            [0.590473, 0.094733, -0.205018],
-        ]
-        .map(v),
-        platform: [
-            [0.0, 0.0, 0.0],
-            [0.542805, 0.0, 0.0],
-            [0.956919, -0.528915, 0.0],
-            [0.665885, -0.353482, 1.402538],
-            [0.478359, 1.158742, 0.107672],
-            [-0.137087, -0.235121, 0.353913],
-        ]
-        .map(v),
-        lengths: [1.0, 0.645275, 1.086284, 1.503439, 1.281933, 0.771071],
-    };
+    let dietmaier = SixSix::dietmaier();
     assembly::start_solution_count();
     let mut g = c.benchmark_group("analysis");
     g.sample_size(10);

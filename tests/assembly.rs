@@ -16,30 +16,6 @@ const SAME_POSE: f64 = 1e-8;
 /// Distinct roots of these instances lie far further apart than this.
 const DISTINCT: f64 = 1e-6;
 
-fn dietmaier() -> SixSix {
-    let b = [
-        [0.0, 0.0, 0.0],
-        [1.107915, 0.0, 0.0],
-        [0.549094, 0.756063, 0.0],
-        [0.735077, -0.223935, 0.525991],
-        [0.514188, -0.526063, -0.368418],
-        [0.590473, 0.094733, -0.205018],
-    ];
-    let p = [
-        [0.0, 0.0, 0.0],
-        [0.542805, 0.0, 0.0],
-        [0.956919, -0.528915, 0.0],
-        [0.665885, -0.353482, 1.402538],
-        [0.478359, 1.158742, 0.107672],
-        [-0.137087, -0.235121, 0.353913],
-    ];
-    SixSix {
-        base: b.map(Vector3::from),
-        platform: p.map(Vector3::from),
-        lengths: [1.0, 0.645275, 1.086284, 1.503439, 1.281933, 0.771071],
-    }
-}
-
 /// max_i | |R p_i + t − u_i| − d_i |, computed here from the instance.
 fn residual(six: &SixSix, r: &Matrix3<f64>, t: &Vector3<f64>) -> f64 {
     (0..6)
@@ -67,7 +43,7 @@ fn assert_certified_and_distinct(name: &str, six: &SixSix, modes: &[Assembly]) {
 #[test]
 fn dietmaier_platform_has_forty_certified_real_modes() {
     assert_eq!(assembly::start_solution_count(), 40, "the generic start instance has 40 solutions");
-    let six = dietmaier();
+    let six = SixSix::dietmaier();
     let s = assembly::six_six(&six);
     assert_eq!(
         s.real.len(),

@@ -22,6 +22,12 @@ fn pardyn() -> Command {
     Command::cargo_bin("pardyn").expect("the binary is built")
 }
 
+/// The standard output of a successful run with `stdin`.
+fn stdout_of(args: &[&str], stdin: String) -> String {
+    let out = pardyn().args(args).write_stdin(stdin).assert().success().get_output().stdout.clone();
+    String::from_utf8(out).unwrap()
+}
+
 fn rows(text: &str) -> Vec<HashMap<String, String>> {
     let mut r = csv::Reader::from_reader(text.as_bytes());
     let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
@@ -92,6 +98,21 @@ fn workspace_writes_its_maps_on_every_preset() {
             }
         }
         assert!(cells.iter().any(|c| c["usable"] == "0"), "{preset}: the boundary cells outside are written");
+        // The map shows in the 3D view by its limits and by κ (the cells outside have none).
+        for colour in [&[][..], &["--color-by", "condition"][..]] {
+            let page = out.join("map.html");
+            let csv = out.join("workspace.csv");
+            let mut args = vec!["view", "--model", &format!("preset:{preset}")]
+                .into_iter()
+                .map(String::from)
+                .collect::<Vec<_>>();
+            args.extend(
+                ["--workspace", csv.to_str().unwrap(), "-o", page.to_str().unwrap()].map(String::from),
+            );
+            args.extend(colour.iter().map(|s| s.to_string()));
+            pardyn().args(&args).assert().success();
+            assert!(std::fs::metadata(&page).unwrap().len() > 0);
+        }
     }
 }
 
@@ -103,15 +124,10 @@ fn capability_force_saturates_the_named_actuator() {
         let model = pardyn::Model::preset(preset).unwrap();
         let h = model.home_pose();
         let pose = format!("x,y,z,psi,theta,phi\n{},{},{},{},{},{}\n", h[0], h[1], h[2], h[3], h[4], h[5]);
-        let out = pardyn()
-            .args(["capability", "--model", &format!("preset:{preset}"), "--force-limit", "500"])
-            .write_stdin(pose)
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
-        let row = &rows(&String::from_utf8(out).unwrap())[0];
+        let row = &rows(&stdout_of(
+            &["capability", "--model", &format!("preset:{preset}"), "--force-limit", "500"],
+            pose,
+        ))[0];
         let f = num(row, "force");
         let u = [num(row, "force_ux"), num(row, "force_uy"), num(row, "force_uz")];
         let leg = num(row, "force_leg") as usize;
@@ -135,15 +151,7 @@ fn capability_force_saturates_the_named_actuator() {
             f * u[1],
             f * u[2]
         );
-        let out = pardyn()
-            .args(["inverse-dynamics", "--model", &format!("preset:{preset}")])
-            .write_stdin(input)
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
-        let r = rows(&String::from_utf8(out).unwrap());
+        let r = rows(&stdout_of(&["inverse-dynamics", "--model", &format!("preset:{preset}")], input));
         let dtau: Vec<f64> = (1..=6)
             .map(|i| (num(&r[1], &format!("tau{i}")) - num(&r[0], &format!("tau{i}"))).abs())
             .collect();
@@ -166,14 +174,10 @@ fn check_passes_a_tour_and_names_the_speed_it_exceeds() {
         let model = format!("preset:{preset}");
         let tour = dir.path().join(format!("{preset}.csv"));
         pardyn().args(["trajectory", "--model", &model, "-o", tour.to_str().unwrap()]).assert().success();
-        let ok = pardyn()
-            .args(["check", "--model", &model, "-i", tour.to_str().unwrap(), "--speed-limit", "1000"])
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
-        let report = String::from_utf8(ok).unwrap();
+        let report = stdout_of(
+            &["check", "--model", &model, "-i", tour.to_str().unwrap(), "--speed-limit", "1000"],
+            String::new(),
+        );
         assert!(report.contains("verdict: within every limit"), "{report}");
         // "largest speed: leg 4, 0.622 m/s, 0.1 % of its limit at line …"
         let reported: f64 = report
@@ -184,14 +188,10 @@ fn check_passes_a_tour_and_names_the_speed_it_exceeds() {
             .and_then(|v| v.parse().ok())
             .unwrap_or_else(|| panic!("{report}"));
         // The peak |q̇| by central differences of the actuator positions along the tour.
-        let l = pardyn()
-            .args(["inverse-kinematics", "--model", &model, "-i", tour.to_str().unwrap()])
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
-        let l = rows(&String::from_utf8(l).unwrap());
+        let l = rows(&stdout_of(
+            &["inverse-kinematics", "--model", &model, "-i", tour.to_str().unwrap()],
+            String::new(),
+        ));
         let mut peak: f64 = 0.0;
         for k in 1..l.len() - 1 {
             let dt = num(&l[k + 1], "t") - num(&l[k - 1], "t");
@@ -237,15 +237,7 @@ fn forward_kinematics_all_writes_every_mode() {
         let q = pardyn::inverse_kinematics(&model, &h).unwrap();
         let input =
             format!("id,l1,l2,l3,l4,l5,l6\nhome,{},{},{},{},{},{}\n", q[0], q[1], q[2], q[3], q[4], q[5]);
-        let out = pardyn()
-            .args(["forward-kinematics", "--all", "--model", &format!("preset:{preset}")])
-            .write_stdin(input)
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
-        let text = String::from_utf8(out).unwrap();
+        let text = stdout_of(&["forward-kinematics", "--all", "--model", &format!("preset:{preset}")], input);
         let modes = rows(&text);
         assert!(modes.len() >= 2, "{preset}: {text}");
         assert!(modes.iter().all(|m| m["id"] == "home"), "{preset}: the input columns pass through");

@@ -109,29 +109,41 @@ pub fn thin<T>(items: Vec<T>, max: usize) -> Vec<T> {
     items.into_iter().enumerate().filter(|(k, _)| k % stride == 0 || *k == n - 1).map(|(_, t)| t).collect()
 }
 
-/// A workspace map from a CSV of `x,y,z` and the column to colour by.
+/// A workspace map from a CSV of `x,y,z` and the column to colour by. Rows whose colour value is
+/// empty (such as the cells outside a workspace, which have no conditioning) are left out.
 fn workspace_map(path: &Path, color_by: Option<&str>, label_by: Option<&str>) -> Result<WorkspaceMap> {
     let read = |label: Option<&str>| -> Result<WorkspaceMap> {
         let file = std::fs::File::open(path)
             .with_context(|| format!("cannot open the workspace {}", path.display()))?;
-        let mut required = vec!["x", "y", "z"];
-        required.extend(color_by);
-        let layout = Layout { required, optional: vec![], outputs: vec![] };
+        let layout = Layout { required: vec!["x", "y", "z"], optional: vec![], outputs: vec![] };
         let mut map = WorkspaceMap {
             points: vec![],
             value_name: color_by.map(String::from),
             values: color_by.map(|_| vec![]),
             labels: label.map(|_| vec![]),
         };
-        read_table(file, &layout, label, |_, row, text| {
+        read_table(file, &layout, color_by.or(label), |line, row, text| {
             let v = row.values();
+            match (&mut map.values, text) {
+                (Some(values), Some(t)) => {
+                    if t.is_empty() {
+                        return Ok(());
+                    }
+                    let value = t.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "line {line}, column `{}`: `{t}` is not a finite number",
+                            color_by.unwrap_or("")
+                        )
+                    })?;
+                    values.push(value);
+                }
+                _ => {
+                    if let (Some(labels), Some(t)) = (&mut map.labels, text) {
+                        labels.push(t.to_string());
+                    }
+                }
+            }
             map.points.push([v[0], v[1], v[2]]);
-            if let Some(values) = &mut map.values {
-                values.push(v[3]);
-            }
-            if let (Some(labels), Some(t)) = (&mut map.labels, text) {
-                labels.push(t.to_string());
-            }
             Ok(())
         })
         .with_context(|| format!("workspace file {}", path.display()))?;

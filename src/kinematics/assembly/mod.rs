@@ -67,6 +67,36 @@ pub struct SixSix {
     pub lengths: [f64; 6],
 }
 
+impl SixSix {
+    /// Dietmaier's (1998) 6-6 platform with 40 real assembly modes, as published with
+    /// martyushev/fkSGP (a 6-UPS, leg i from base point B_i to platform point P_i): the standard
+    /// test of a complete forward-kinematics solver.
+    pub fn dietmaier() -> SixSix {
+        let v = |a: [f64; 3]| Vector3::from(a);
+        SixSix {
+            base: [
+                [0.0, 0.0, 0.0],
+                [1.107915, 0.0, 0.0],
+                [0.549094, 0.756063, 0.0],
+                [0.735077, -0.223935, 0.525991],
+                [0.514188, -0.526063, -0.368418],
+                [0.590473, 0.094733, -0.205018],
+            ]
+            .map(v),
+            platform: [
+                [0.0, 0.0, 0.0],
+                [0.542805, 0.0, 0.0],
+                [0.956919, -0.528915, 0.0],
+                [0.665885, -0.353482, 1.402538],
+                [0.478359, 1.158742, 0.107672],
+                [-0.137087, -0.235121, 0.353913],
+            ]
+            .map(v),
+            lengths: [1.0, 0.645275, 1.086284, 1.503439, 1.281933, 0.771071],
+        }
+    }
+}
+
 /// One real assembly mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Assembly {
@@ -156,16 +186,23 @@ fn split(x: &Point) -> (SVector<C, 4>, SVector<C, 4>) {
     (x.fixed_rows::<4>(0).into_owned(), x.fixed_rows::<4>(4).into_owned())
 }
 
+/// The rows of Study's quadric (row 0) and of the chart (row 7) in F and its Jacobian.
+fn study_and_chart(e: &SVector<C, 4>, g: &SVector<C, 4>, a: &SVector<C, 4>, f: &mut Point, j: &mut Jac) {
+    f[0] = e.dot(g);
+    f[7] = a.dot(e) - C::from(1.0);
+    for k in 0..4 {
+        j[(0, k)] = g[k];
+        j[(0, 4 + k)] = e[k];
+        j[(7, k)] = a[k];
+    }
+}
+
 /// The system F(x; P) = [e·g, F_1..F_6, a·e − 1] and its Jacobian, with the chart vector `a`.
 fn system(x: &Point, p: &Params, a: &SVector<C, 4>) -> (Point, Jac) {
     let (e, g) = split(x);
     let mut f = Point::zeros();
     let mut j = Jac::zeros();
-    f[0] = e.dot(&g);
-    for k in 0..4 {
-        j[(0, k)] = g[k];
-        j[(0, 4 + k)] = e[k];
-    }
+    study_and_chart(&e, &g, a, &mut f, &mut j);
     for i in 0..6 {
         let m = leg_map(&p.p[i], &p.u[i]);
         let w = m * e + g * C::from(2.0);
@@ -175,10 +212,6 @@ fn system(x: &Point, p: &Params, a: &SVector<C, 4>) -> (Point, Jac) {
             j[(1 + i, k)] = de[k];
             j[(1 + i, 4 + k)] = w[k] * C::from(4.0);
         }
-    }
-    f[7] = a.dot(&e) - C::from(1.0);
-    for k in 0..4 {
-        j[(7, k)] = a[k];
     }
     (f, j)
 }
@@ -216,11 +249,7 @@ impl Homotopy for ParameterHomotopy {
         let mut f = Point::zeros();
         let mut j = Jac::zeros();
         let mut hs = Point::zeros();
-        f[0] = e.dot(&g);
-        for k in 0..4 {
-            j[(0, k)] = g[k];
-            j[(0, 4 + k)] = e[k];
-        }
+        study_and_chart(&e, &g, &self.chart, &mut f, &mut j);
         let ee = e.dot(&e);
         let den = C::from(s) + self.gamma * (1.0 - s);
         let tau = C::from(s) / den;
@@ -236,10 +265,6 @@ impl Homotopy for ParameterHomotopy {
                 j[(1 + i, 4 + k)] = w[k] * C::from(4.0);
             }
             hs[1 + i] = (w.dot(&(self.dm[i] * e)) * C::from(2.0) - self.dc[i] * ee) * tau_rate;
-        }
-        f[7] = self.chart.dot(&e) - C::from(1.0);
-        for k in 0..4 {
-            j[(7, k)] = self.chart[k];
         }
         (f, j, hs)
     }
