@@ -11,7 +11,7 @@ use nalgebra::{Rotation3, Vector3};
 use rayon::prelude::*;
 
 use super::workspace::{self, Map};
-use super::{ActuatorLimits, Assessment, Criteria, assess, capability};
+use super::{ActuatorLimits, Assessment, Criteria, assess};
 use crate::error::{Error, Result};
 use crate::model::{Model, ModelSpec};
 
@@ -188,11 +188,7 @@ pub type Outcome = std::result::Result<Metrics, String>;
 pub fn metrics(model: &Model, cells: f64, criteria: &Criteria, limits: &ActuatorLimits) -> Result<Metrics> {
     let home = model.home_pose();
     let o = [Vector3::new(home[3], home[4], home[5])];
-    let ell = model.mechanism().characteristic_length;
-    let rough = workspace::auto_grid(model, &o, criteria, ell / 4.0)?;
-    let size = rough.max() - rough.min;
-    let step = (size.x * size.y * size.z / cells).cbrt();
-    let grid = workspace::auto_grid(model, &o, criteria, step)?;
+    let grid = workspace::grid_of_about(model, &o, criteria, cells)?;
     let p = Vector3::new(home[0], home[1], home[2]);
     let (map, _): (Map, bool) = workspace::map(model, &grid, &o, criteria)?.connected_to(&p);
     let condition_home = match assess(model, &home, &Criteria { max_condition: f64::INFINITY, ..*criteria })?
@@ -207,18 +203,10 @@ pub fn metrics(model: &Model, cells: f64, criteria: &Criteria, limits: &Actuator
     };
     let condition_worst = map.condition_range().map_or(condition_home, |(_, hi)| hi);
     let force_min = limits.force.map(|_| {
-        (0..map.cells.len())
-            .into_par_iter()
-            .filter(|&n| map.usable(n))
-            .filter_map(|n| {
-                let c = grid.centre(grid.cell(n));
-                let x = nalgebra::Vector6::new(c.x, c.y, c.z, home[3], home[4], home[5]);
-                match assess(model, &x, criteria) {
-                    Ok(Assessment::Usable { pk, .. }) => capability(&pk, limits).force.map(|e| e.value),
-                    _ => None,
-                }
-            })
-            .reduce(|| f64::INFINITY, f64::min)
+        workspace::capabilities(model, &map, &o[0], criteria, limits)
+            .iter()
+            .filter_map(|c| c.and_then(|c| c.force).map(|e| e.value))
+            .fold(f64::INFINITY, f64::min)
     });
     Ok(Metrics {
         volume: map.volume(),

@@ -328,6 +328,44 @@ pub fn auto_grid(
     Ok(coarse)
 }
 
+/// A grid holding the workspace of `orientations` with about `cells` cells: [`auto_grid`] at a
+/// rough step (a quarter of ℓ) sizes the box, then again at the step that divides it into
+/// `cells`.
+pub fn grid_of_about(
+    model: &Model,
+    orientations: &[Vector3<f64>],
+    criteria: &Criteria,
+    cells: f64,
+) -> Result<Grid> {
+    let rough = auto_grid(model, orientations, criteria, model.mechanism().characteristic_length / 4.0)?;
+    let size = rough.max() - rough.min;
+    auto_grid(model, orientations, criteria, (size.x * size.y * size.z / cells).cbrt())
+}
+
+/// The capabilities at every usable cell of `map` with the platform at orientation `base`
+/// (ψ, θ, φ), `None` elsewhere; in parallel.
+pub fn capabilities(
+    model: &Model,
+    map: &Map,
+    base: &Vector3<f64>,
+    criteria: &Criteria,
+    limits: &super::ActuatorLimits,
+) -> Vec<Option<super::Capability>> {
+    (0..map.cells.len())
+        .into_par_iter()
+        .map(|n| {
+            if !map.usable(n) {
+                return None;
+            }
+            let c = map.grid.centre(map.grid.cell(n));
+            match assess(model, &Vector6::new(c.x, c.y, c.z, base.x, base.y, base.z), criteria) {
+                Ok(Assessment::Usable { pk, .. }) => Some(super::capability(&pk, limits)),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
 /// The reachable tilt in one direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TiltLimit {

@@ -13,7 +13,7 @@ use plotters::style::RGBColor;
 
 use pardyn::Model;
 use pardyn::analysis::workspace::{self, Grid, Map};
-use pardyn::analysis::{self, ActuatorLimits, Assessment, Criteria, Limit, MAX_CONDITION};
+use pardyn::analysis::{self, ActuatorLimits, Criteria, Limit, MAX_CONDITION};
 
 use super::files::write_file;
 use super::plots::{self, MapPanel, Panel};
@@ -128,33 +128,33 @@ pub fn run(args: &WorkspaceArgs) -> Result<()> {
 
     let orientations = workspace::cone_orientations(&base, tilt);
     let started = Instant::now();
-    let ell = model.mechanism().characteristic_length;
-    let step = match args.step {
-        Some(s) => s,
-        None => {
-            let rough = workspace::auto_grid(&model, &orientations, &criteria, ell / 4.0)?;
-            let size = rough.max() - rough.min;
-            (size.x * size.y * size.z / DEFAULT_CELLS).cbrt()
-        }
+    let fine = match args.step {
+        Some(s) => workspace::auto_grid(&model, &orientations, &criteria, s)?,
+        None => workspace::grid_of_about(&model, &orientations, &criteria, DEFAULT_CELLS)?,
     };
-    let fine = workspace::auto_grid(&model, &orientations, &criteria, step)?;
-    let coarse = Grid { min: fine.min, step: 2.0 * step, counts: fine.counts.map(|n| n.div_ceil(2)) };
+    let coarse = Grid { min: fine.min, step: 2.0 * fine.step, counts: fine.counts.map(|n| n.div_ceil(2)) };
     let home_position = Vector3::new(home[0], home[1], home[2]);
     let region = |m: Map| if args.all_regions { (m, false) } else { m.connected_to(&home_position) };
     let (coarse_map, _) = region(workspace::map(&model, &coarse, &orientations, &criteria)?);
     let (map, connected) = region(workspace::map(&model, &fine, &orientations, &criteria)?);
     let elapsed = started.elapsed();
-    let pose_at = |p: &Vector3<f64>| Vector6::new(p.x, p.y, p.z, base.x, base.y, base.z);
+    // The capabilities once per usable cell, for the table and the force map.
+    let caps = if limits.force.is_some() || limits.speed.is_some() {
+        Some(workspace::capabilities(&model, &map, &base, &criteria, &limits))
+    } else {
+        None
+    };
 
-    write_file(&dir.join("workspace.csv"), |f| write_cells(f, &model, &map, &limits, &pose_at, &criteria))?;
+    write_file(&dir.join("workspace.csv"), |f| write_cells(f, &map, &limits, caps.as_deref()))?;
     plots::heat_maps(
         dir,
         "slices",
         &slices_title(&model, tilt),
         &slices(&map, &home, &usable_label(&map), |c| cell_color(c, &map)),
     )?;
-    if limits.force.is_some() {
-        let values = force_values(&model, &map, &limits, &pose_at, &criteria);
+    if let (Some(caps), true) = (&caps, limits.force.is_some()) {
+        let values: Vec<Option<f64>> =
+            caps.iter().map(|c| c.and_then(|c| c.force).map(|e| e.value)).collect();
         let (lo, hi) =
             values.iter().flatten().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
         plots::heat_maps(
@@ -221,38 +221,13 @@ fn remove_earlier(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The worst-direction force at each usable cell (at the cell's base orientation).
-fn force_values(
-    model: &Model,
-    map: &Map,
-    limits: &ActuatorLimits,
-    pose_at: &(dyn Fn(&Vector3<f64>) -> Vector6<f64> + Sync),
-    criteria: &Criteria,
-) -> Vec<Option<f64>> {
-    use rayon::prelude::*;
-    (0..map.cells.len())
-        .into_par_iter()
-        .map(|n| {
-            if !map.usable(n) {
-                return None;
-            }
-            match analysis::assess(model, &pose_at(&map.grid.centre(map.grid.cell(n))), criteria) {
-                Ok(Assessment::Usable { pk, .. }) => analysis::capability(&pk, limits).force.map(|e| e.value),
-                _ => None,
-            }
-        })
-        .collect()
-}
-
 /// The usable cells and the boundary cells that are not: `x,y,z,usable,limit,condition` and,
 /// with ratings, the worst-direction capabilities at the base orientation.
 fn write_cells(
     f: &mut super::files::Sink,
-    model: &Model,
     map: &Map,
     limits: &ActuatorLimits,
-    pose_at: &(dyn Fn(&Vector3<f64>) -> Vector6<f64> + Sync),
-    criteria: &Criteria,
+    caps: Option<&[Option<analysis::Capability>]>,
 ) -> Result<()> {
     let mut header = String::from("x,y,z,usable,boundary,limit,limit_leg,condition");
     if limits.force.is_some() {
@@ -278,11 +253,8 @@ fn write_cells(
             "{},{},{},{},{},{limit},{leg},{condition}",
             p.x, p.y, p.z, usable as u8, boundary as u8
         ));
-        if limits.force.is_some() || limits.speed.is_some() {
-            let cap = match analysis::assess(model, &pose_at(&p), criteria) {
-                Ok(Assessment::Usable { pk, .. }) if usable => Some(analysis::capability(&pk, limits)),
-                _ => None,
-            };
+        if let Some(caps) = caps {
+            let cap = caps[n];
             let value = |e: Option<analysis::Extreme>| e.map_or(String::new(), |e| e.value.to_string());
             if limits.force.is_some() {
                 line.push_str(&format!(
