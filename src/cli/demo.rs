@@ -39,7 +39,7 @@ const CONTROL_PERIOD: f64 = 1e-3;
 /// Integration step, s.
 const STEP: f64 = 2.5e-4;
 /// The PD baseline's gains on the RCID: 3000 N/m and 60 N·s/m on about 0.3 kg per actuator.
-const PD_GAINS_RCID: [f64; 2] = [3000.0, 60.0];
+const PD_GAINS_RCID: [f64; 2] = [ActuatorPd::DEFAULT_KP, ActuatorPd::DEFAULT_KD];
 
 /// The geometric mean of the smallest and the largest eigenvalue of the actuator-space inertia
 /// J_C⁻ᵀ M J_C⁻¹ at home (kg, or kg·m² for 6-RUS): gains scaled by it keep the lightest mode stable
@@ -77,7 +77,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     };
     // Critically damped task-space poles at 20 rad/s.
     let mut ct =
-        ComputedTorque { model: model.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
+        ComputedTorque { model: model.clone(), kp: Vector6::repeat(ComputedTorque::DEFAULT_KP), kd: Vector6::repeat(ComputedTorque::DEFAULT_KD) };
     // Each actuator's PD about its planned position: the RCID's gains, scaled by the actuator-space
     // inertia so that every model's loop has the same bandwidth.
     let scale = actuator_inertia(&model) / actuator_inertia(&pardyn::Model::rcid());

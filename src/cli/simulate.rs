@@ -270,13 +270,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         (None, controller) => match controller {
             ControllerKind::ComputedTorque => Box::new(ComputedTorque {
                 model: model.clone(),
-                kp: Vector6::repeat(non_negative("--kp", args.kp.unwrap_or(400.0))?),
-                kd: Vector6::repeat(non_negative("--kd", args.kd.unwrap_or(40.0))?),
+                kp: Vector6::repeat(non_negative("--kp", args.kp.unwrap_or(ComputedTorque::DEFAULT_KP))?),
+                kd: Vector6::repeat(non_negative("--kd", args.kd.unwrap_or(ComputedTorque::DEFAULT_KD))?),
             }),
             ControllerKind::ActuatorPd => Box::new(ActuatorPd {
                 model: model.clone(),
-                kp: non_negative("--kp", args.kp.unwrap_or(3000.0))?,
-                kd: non_negative("--kd", args.kd.unwrap_or(60.0))?,
+                kp: non_negative("--kp", args.kp.unwrap_or(ActuatorPd::DEFAULT_KP))?,
+                kd: non_negative("--kd", args.kd.unwrap_or(ActuatorPd::DEFAULT_KD))?,
             }),
             ControllerKind::Impedance => Box::new(Impedance {
                 model: model.clone(),

@@ -5,7 +5,7 @@
 //! home pose through the kinematics, once. Algorithms never modify the model; their scratch lives
 //! in a [`crate::Workspace`]. The layering is one way: legs → kinematics → model → dynamics.
 
-mod presets;
+pub mod presets;
 mod spec;
 
 pub use presets::{PRESETS, text as preset_text};

@@ -123,6 +123,14 @@ pub struct ComputedTorque {
     pub kd: Vector6<f64>,
 }
 
+impl ComputedTorque {
+    /// The default K_p, 1/s²: every coordinate's error decays with ω_n = 20 rad/s, critically
+    /// damped with [`Self::DEFAULT_KD`].
+    pub const DEFAULT_KP: f64 = 400.0;
+    /// The default K_d, 1/s (2 ω_n).
+    pub const DEFAULT_KD: f64 = 40.0;
+}
+
 impl Controller for ComputedTorque {
     fn name(&self) -> &'static str {
         "computed-torque"
@@ -145,6 +153,13 @@ pub struct ActuatorPd {
     pub kp: f64,
     /// Damping, N·s/m.
     pub kd: f64,
+}
+
+impl ActuatorPd {
+    /// The default stiffness, N/m (tuned on the RCID).
+    pub const DEFAULT_KP: f64 = 3000.0;
+    /// The default damping, N·s/m (tuned on the RCID).
+    pub const DEFAULT_KD: f64 = 60.0;
 }
 
 impl Controller for ActuatorPd {

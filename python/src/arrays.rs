@@ -1,0 +1,151 @@
+//! numpy in and out: one state of shape (6,) or many of shape (N, 6), and the parallel loop over
+//! rows that every batch uses.
+
+use numpy::ndarray::{Array, IxDyn};
+use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pardyn::Error;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+use crate::errors;
+
+/// Rows per parallel task; below two of them a batch runs on the calling thread.
+const CHUNK: usize = 256;
+
+/// An input of rows of `width` numbers: a float64 array of shape (width,) (one row) or
+/// (N, width), or anything `numpy.ascontiguousarray(…, float64)` turns into one.
+pub struct Rows<'py> {
+    array: PyReadonlyArrayDyn<'py, f64>,
+    /// Number of rows.
+    pub n: usize,
+    /// One row given as shape (width,).
+    pub single: bool,
+    width: usize,
+}
+
+impl<'py> Rows<'py> {
+    /// Reads `obj` (the argument `name`) as rows of `width` numbers.
+    pub fn new(obj: &Bound<'py, PyAny>, name: &str, width: usize) -> PyResult<Self> {
+        let py = obj.py();
+        let contiguous = |a: &PyReadonlyArrayDyn<'py, f64>| a.as_slice().is_ok();
+        let array = match obj.extract::<PyReadonlyArrayDyn<'py, f64>>() {
+            Ok(a) if contiguous(&a) => a,
+            _ => {
+                let converted = py
+                    .import("numpy")?
+                    .call_method1("ascontiguousarray", (obj, "float64"))
+                    .map_err(|e| errors::input(py, format!("`{name}` is not an array of numbers: {e}")))?;
+                converted.extract::<PyReadonlyArrayDyn<'py, f64>>()?
+            }
+        };
+        let shape = array.shape().to_vec();
+        let (n, single) = match shape.as_slice() {
+            [w] if *w == width => (1, true),
+            [n, w] if *w == width => (*n, false),
+            _ => {
+                return Err(errors::input(
+                    py,
+                    format!("`{name}` must have shape ({width},) or (N, {width}); it has shape {shape:?}"),
+                ));
+            }
+        };
+        Ok(Rows { array, n, single, width })
+    }
+
+    /// The numbers, which batch threads can read.
+    pub fn slab(&self) -> Slab<'_> {
+        let data = self.array.as_slice().expect("made contiguous in `new`");
+        Slab { data, n: self.n, single: self.single, width: self.width }
+    }
+}
+
+/// The numbers of a [`Rows`], row after row: plain data that batch threads share.
+#[derive(Clone, Copy)]
+pub struct Slab<'a> {
+    /// The numbers.
+    pub data: &'a [f64],
+    /// Number of rows.
+    pub n: usize,
+    /// One row given as shape (width,).
+    pub single: bool,
+    width: usize,
+}
+
+impl Slab<'_> {
+    /// Row `r`.
+    pub fn row(&self, r: usize) -> &[f64] {
+        &self.data[r * self.width..(r + 1) * self.width]
+    }
+
+    /// Row `r`, or the only row of a single one (an argument broadcast over a batch).
+    pub fn row_or_only(&self, r: usize) -> &[f64] {
+        if self.single { self.row(0) } else { self.row(r) }
+    }
+
+    /// Every row as a vector of six (for width 6).
+    pub fn vectors(&self) -> Vec<nalgebra::Vector6<f64>> {
+        (0..self.n).map(|r| vector6(self.row(r))).collect()
+    }
+}
+
+/// Checks that the inputs `(name, rows)` agree in shape with the first.
+pub fn same_shape(py: Python<'_>, inputs: &[(&str, Slab)]) -> PyResult<()> {
+    let (first, a) = inputs[0];
+    for (name, b) in &inputs[1..] {
+        if b.n != a.n || b.single != a.single {
+            return Err(errors::input(
+                py,
+                format!("`{name}` must have the shape of `{first}` ({} rows); it has {}", a.n, b.n),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Six numbers as a vector (the caller has checked the length).
+pub fn vector6(s: &[f64]) -> nalgebra::Vector6<f64> {
+    nalgebra::Vector6::from_column_slice(s)
+}
+
+/// Runs `f(row, out_row)` for rows 0..n, `out_row` having `width` numbers, in parallel without
+/// the GIL when there are many rows. Returns the numbers row after row, or the error of the
+/// lowest failing row (named in the exception unless the input was one state, `single`).
+pub fn map_rows<F>(py: Python<'_>, n: usize, single: bool, width: usize, f: F) -> PyResult<Vec<f64>>
+where
+    F: Fn(usize, &mut [f64]) -> Result<(), Error> + Sync,
+{
+    let mut out = vec![0.0; n * width];
+    let run_chunk = |c: usize, chunk: &mut [f64]| -> Option<(usize, Error)> {
+        chunk.chunks_mut(width).enumerate().find_map(|(k, o)| {
+            let r = c * CHUNK + k;
+            f(r, o).err().map(|e| (r, e))
+        })
+    };
+    let failed = if n < 2 * CHUNK || width == 0 {
+        run_chunk(0, &mut out)
+    } else {
+        py.detach(|| {
+            out.par_chunks_mut(CHUNK * width)
+                .enumerate()
+                .filter_map(|(c, chunk)| run_chunk(c, chunk))
+                .min_by_key(|(r, _)| *r)
+        })
+    };
+    match failed {
+        // A batch names its row; one state given as (6,) has none.
+        Some((r, e)) => Err(errors::to_py(py, &e, (!single).then_some(r))),
+        None => Ok(out),
+    }
+}
+
+/// The numbers of `rows` rows of shape `row_shape` as an array: shape `row_shape` for one row
+/// given as a single state, else (rows, *row_shape).
+pub fn output<'py>(py: Python<'py>, data: Vec<f64>, rows: usize, single: bool, row_shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+    let mut shape = Vec::with_capacity(row_shape.len() + 1);
+    if !single {
+        shape.push(rows);
+    }
+    shape.extend_from_slice(row_shape);
+    let array = Array::from_shape_vec(IxDyn(&shape), data).expect("the data has rows × row_shape numbers");
+    PyArrayDyn::from_owned_array(py, array)
+}
