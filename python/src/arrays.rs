@@ -27,7 +27,8 @@ impl<'py> Rows<'py> {
     /// Reads `obj` (the argument `name`) as rows of `width` numbers.
     pub fn new(obj: &Bound<'py, PyAny>, name: &str, width: usize) -> PyResult<Self> {
         let py = obj.py();
-        let contiguous = |a: &PyReadonlyArrayDyn<'py, f64>| a.as_slice().is_ok();
+        // Row-major: `as_slice` also accepts Fortran order, whose numbers are column after column.
+        let contiguous = |a: &PyReadonlyArrayDyn<'py, f64>| a.is_c_contiguous();
         let array = match obj.extract::<PyReadonlyArrayDyn<'py, f64>>() {
             Ok(a) if contiguous(&a) => a,
             _ => {
