@@ -70,7 +70,7 @@ def design_sweep(model, parameters, *, client=None, cells=20000.0, max_condition
     ``client`` is a ``distributed.Client``, a scheduler address (``"tcp://host:8786"``), or
     None for the current client; without any, the designs run here one after another (each one's
     workspace still in parallel on every core). Each design is one task; the model travels to the
-    workers once, as its model file.
+    workers as its model file.
     """
     import pandas as pd
 
@@ -84,8 +84,8 @@ def design_sweep(model, parameters, *, client=None, cells=20000.0, max_condition
     if client is None:
         rows = [evaluate(model, d, **kwargs) for d in grid]
     else:
-        shared = client.scatter(model, broadcast=True)
-        futures = client.map(evaluate, [shared] * len(grid), grid, pure=False, **kwargs)
+        # The model travels with each task (pickled as its model file, a few kB).
+        futures = client.map(evaluate, [model] * len(grid), grid, pure=False, **kwargs)
         rows = client.gather(futures)
     columns = list(parameters) + ["valid"] + METRICS[:4] + (["force_min"] if force_limit is not None else []) + ["reason"]
     return pd.DataFrame(rows, columns=columns)

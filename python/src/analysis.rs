@@ -5,7 +5,9 @@ use numpy::PyArray1;
 use pardyn::PoseKinematics;
 use pardyn::analysis::sweep::metrics;
 use pardyn::analysis::workspace::{self as library_workspace, cone_orientations};
-use pardyn::analysis::{ActuatorLimits, Criteria, Extreme, capability as library_capability, conditioning as library_conditioning};
+use pardyn::analysis::{
+    ActuatorLimits, Criteria, Extreme, capability as library_capability, conditioning as library_conditioning,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -19,7 +21,11 @@ use crate::model::PyModel;
 /// from the leg's singularity, 0 at it) and `characteristic_length` (ℓ, m). Raises where the pose
 /// is unreachable or singular.
 #[pyfunction]
-pub fn conditioning<'py>(py: Python<'py>, model: &PyModel, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+pub fn conditioning<'py>(
+    py: Python<'py>,
+    model: &PyModel,
+    x: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
     let x = Rows::new(x, "x", 6)?;
     let x = x.slab();
     let m = &*model.inner;
@@ -45,7 +51,9 @@ fn per_actuator(py: Python<'_>, v: Option<&Bound<'_, PyAny>>, name: &str) -> PyR
     let Some(v) = v else { return Ok(None) };
     let values = match v.extract::<f64>() {
         Ok(one) => [one; 6],
-        Err(_) => v.extract::<[f64; 6]>().map_err(|_| errors::input(py, format!("`{name}` must be one number or six")))?,
+        Err(_) => v
+            .extract::<[f64; 6]>()
+            .map_err(|_| errors::input(py, format!("`{name}` must be one number or six")))?,
     };
     if let Some(bad) = values.iter().find(|&&a| !(a > 0.0 && a.is_finite())) {
         return Err(errors::input(py, format!("`{name}` must be positive and finite; it has {bad}")));
@@ -96,7 +104,8 @@ pub fn capability<'py>(
     let d = PyDict::new(py);
     let rows = || out.chunks(WIDTH);
     let names = ["force", "moment", "speed", "angular_speed"];
-    let given = [limits.force.is_some(), limits.force.is_some(), limits.speed.is_some(), limits.speed.is_some()];
+    let given =
+        [limits.force.is_some(), limits.force.is_some(), limits.speed.is_some(), limits.speed.is_some()];
     for (k, name) in names.iter().enumerate().filter(|(k, _)| given[*k]) {
         d.set_item(*name, output(py, rows().map(|row| row[5 * k]).collect(), x.n, x.single, &[]))?;
         let dir: Vec<f64> = rows().flat_map(|row| row[5 * k + 1..5 * k + 4].iter().copied()).collect();
@@ -159,9 +168,12 @@ pub fn workspace<'py>(
         })
         .map_err(|e| errors::to_py(py, &e, None))?;
     let usable: Vec<usize> = (0..map.cells.len()).filter(|&n| map.usable(n)).collect();
-    let points: Vec<f64> =
-        usable.iter().flat_map(|&n| map.grid.centre(map.grid.cell(n)).iter().copied().collect::<Vec<_>>()).collect();
-    let condition: Vec<f64> = usable.iter().map(|&n| map.cells[n].condition.unwrap_or(f64::INFINITY)).collect();
+    let points: Vec<f64> = usable
+        .iter()
+        .flat_map(|&n| map.grid.centre(map.grid.cell(n)).iter().copied().collect::<Vec<_>>())
+        .collect();
+    let condition: Vec<f64> =
+        usable.iter().map(|&n| map.cells[n].condition.unwrap_or(f64::INFINITY)).collect();
     let d = PyDict::new(py);
     d.set_item("volume", map.volume())?;
     d.set_item("volume_bound", map.boundary_volume())?;
@@ -186,7 +198,8 @@ pub fn design_metrics<'py>(
     force_limit: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let criteria = criteria(py, max_condition, true)?;
-    let limits = ActuatorLimits { force: per_actuator(py, force_limit, "force_limit")?, ..Default::default() };
+    let limits =
+        ActuatorLimits { force: per_actuator(py, force_limit, "force_limit")?, ..Default::default() };
     let m = model.inner.clone();
     let r = py.detach(|| metrics(&m, cells, &criteria, &limits)).map_err(|e| errors::to_py(py, &e, None))?;
     let d = PyDict::new(py);

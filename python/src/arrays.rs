@@ -2,7 +2,7 @@
 //! rows that every batch uses.
 
 use numpy::ndarray::{Array, IxDyn};
-use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pardyn::Error;
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -89,6 +89,71 @@ impl Slab<'_> {
     }
 }
 
+/// The six numbers of a float64 array of shape (6,) in row-major order, copied at once; `None`
+/// for any other input (which [`Rows`] then reads). This is the single call's fast path: it
+/// skips the borrow bookkeeping of [`Rows`], worth a few hundred ns per argument.
+pub fn single6(obj: &Bound<'_, PyAny>) -> Option<[f64; 6]> {
+    let a = obj.cast::<PyArray1<f64>>().ok()?;
+    if a.len() != 6 || !a.is_c_contiguous() {
+        return None;
+    }
+    // SAFETY: the GIL is held and no Python code runs until the six numbers are copied, so
+    // nothing can write to the array meanwhile.
+    let s = unsafe { a.as_slice() }.ok()?;
+    s.try_into().ok()
+}
+
+/// Writes `data` into the caller's array `out` (float64, C order, of the result's shape, not
+/// read-only) and returns it, or returns a new array of `data` made by `make`.
+pub fn into_out<'py>(
+    py: Python<'py>,
+    out: Option<&Bound<'py, PyAny>>,
+    data: Vec<f64>,
+    make: impl FnOnce(Vec<f64>) -> Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let Some(out) = out else { return Ok(make(data)) };
+    let bad = || {
+        errors::input(
+            py,
+            format!("`out` must be a writable float64 array in C order with {} numbers", data.len()),
+        )
+    };
+    let a = out.cast::<PyArrayDyn<f64>>().map_err(|_| bad())?;
+    if a.len() != data.len() || !a.is_c_contiguous() {
+        return Err(bad());
+    }
+    let mut w = a.try_readwrite().map_err(|_| bad())?;
+    w.as_slice_mut().map_err(|_| bad())?.copy_from_slice(&data);
+    Ok(out.clone())
+}
+
+/// Writes one state's six numbers into `out` (as [`into_out`]) under the GIL without the borrow
+/// bookkeeping, or returns them as a new array of shape (6,): the single call's fast path.
+pub fn out6<'py>(
+    py: Python<'py>,
+    out: Option<&Bound<'py, PyAny>>,
+    v: &nalgebra::Vector6<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    if let Some(a) = out.and_then(|o| o.cast::<PyArray1<f64>>().ok()) {
+        // SAFETY: reads the flags of a live array object.
+        let writeable = unsafe { (*a.as_array_ptr()).flags & numpy::npyffi::flags::NPY_ARRAY_WRITEABLE != 0 };
+        if a.len() == 6 && a.is_c_contiguous() && writeable {
+            // SAFETY: the GIL is held and no Python code runs while the six numbers are written;
+            // no Rust borrow of a Python array outlives a call of this module.
+            if let Ok(s) = unsafe { a.as_slice_mut() } {
+                s.copy_from_slice(v.as_slice());
+                return Ok(a.clone().into_any());
+            }
+        }
+    }
+    into_out(py, out, v.as_slice().to_vec(), |_| array6(py, v))
+}
+
+/// One state's six numbers out, shape (6,).
+pub fn array6<'py>(py: Python<'py>, v: &nalgebra::Vector6<f64>) -> Bound<'py, PyAny> {
+    PyArray1::from_slice(py, v.as_slice()).into_any()
+}
+
 /// Checks that the inputs `(name, rows)` agree in shape with the first.
 pub fn same_shape(py: Python<'_>, inputs: &[(&str, Slab)]) -> PyResult<()> {
     let (first, a) = inputs[0];
@@ -141,7 +206,13 @@ where
 
 /// The numbers of `rows` rows of shape `row_shape` as an array: shape `row_shape` for one row
 /// given as a single state, else (rows, *row_shape).
-pub fn output<'py>(py: Python<'py>, data: Vec<f64>, rows: usize, single: bool, row_shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+pub fn output<'py>(
+    py: Python<'py>,
+    data: Vec<f64>,
+    rows: usize,
+    single: bool,
+    row_shape: &[usize],
+) -> Bound<'py, PyArrayDyn<f64>> {
     let mut shape = Vec::with_capacity(row_shape.len() + 1);
     if !single {
         shape.push(rows);

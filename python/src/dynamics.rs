@@ -1,12 +1,13 @@
 //! Inverse dynamics (with the share of every body group) and forward dynamics, one state or many.
 
 use nalgebra::Vector6;
-use numpy::PyArrayDyn;
-use pardyn::{Workspace, forward_dynamics_fast, inverse_dynamics as library_breakdown, inverse_dynamics_fast};
+use pardyn::{
+    Workspace, forward_dynamics_fast, inverse_dynamics as library_breakdown, inverse_dynamics_fast,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{Rows, Slab, map_rows, output, vector6};
+use crate::arrays::{Rows, Slab, into_out, map_rows, out6, output, single6, vector6};
 use crate::errors;
 use crate::kinematics::states;
 use crate::model::PyModel;
@@ -36,8 +37,11 @@ fn wrench_at(w: Option<Slab>, r: usize) -> Option<Vector6<f64>> {
 /// With `breakdown=True` it returns a dict of arrays of τ's shape: `tau`, and the shares that
 /// add up to it: `platform`, the type's leg body groups (`Model.groups`), `gravity`, `wrench` and,
 /// with friction, `friction`.
+///
+/// `out`, a float64 array of τ's shape in C order, receives τ in place of a new array (no
+/// allocation in a control loop); it is returned.
 #[pyfunction]
-#[pyo3(signature = (model, x, x_dot, x_ddot, wrench = None, breakdown = false))]
+#[pyo3(signature = (model, x, x_dot, x_ddot, wrench = None, breakdown = false, out = None))]
 pub fn inverse_dynamics<'py>(
     py: Python<'py>,
     model: &PyModel,
@@ -46,20 +50,31 @@ pub fn inverse_dynamics<'py>(
     x_ddot: &Bound<'py, PyAny>,
     wrench: Option<&Bound<'py, PyAny>>,
     breakdown: bool,
+    out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    if let (false, None, Some(a), Some(b), Some(c)) =
+        (breakdown, wrench, single6(x), single6(x_dot), single6(x_ddot))
+    {
+        let tau = inverse_dynamics_fast(&model.inner, &a.into(), &b.into(), &c.into(), None);
+        return out6(py, out, &tau.map_err(|e| errors::to_py(py, &e, None))?);
+    }
+    if breakdown && out.is_some() {
+        return Err(errors::input(py, "`out` receives τ alone: give it without `breakdown`".into()));
+    }
     let rows = states(py, [("x", x), ("x_dot", x_dot), ("x_ddot", x_ddot)])?;
     let [x, xd, xdd] = [rows[0].slab(), rows[1].slab(), rows[2].slab()];
     let w = wrench_rows(py, wrench, &x)?;
     let w = w.as_ref().map(Rows::slab);
     let m = &*model.inner;
     if !breakdown {
-        let out = map_rows(py, x.n, x.single, 6, |r, o| {
+        let data = map_rows(py, x.n, x.single, 6, |r, o| {
             let (a, b, c) = (vector6(x.row(r)), vector6(xd.row(r)), vector6(xdd.row(r)));
             let tau = inverse_dynamics_fast(m, &a, &b, &c, wrench_at(w, r).as_ref())?;
             o.copy_from_slice(tau.as_slice());
             Ok(())
         })?;
-        return Ok(output(py, out, x.n, x.single, &[6]).into_any());
+        let (n, single) = (x.n, x.single);
+        return into_out(py, out, data, |d| output(py, d, n, single, &[6]).into_any());
     }
     let groups = m.mechanism().groups();
     let friction = m.friction().is_some();
@@ -80,7 +95,8 @@ pub fn inverse_dynamics<'py>(
     })?;
     let d = PyDict::new(py);
     for (k, name) in names.iter().enumerate() {
-        let column: Vec<f64> = out.chunks(width).flat_map(|row| row[6 * k..6 * (k + 1)].iter().copied()).collect();
+        let column: Vec<f64> =
+            out.chunks(width).flat_map(|row| row[6 * k..6 * (k + 1)].iter().copied()).collect();
         d.set_item(*name, output(py, column, x.n, x.single, &[6]))?;
     }
     Ok(d.into_any())
@@ -88,9 +104,9 @@ pub fn inverse_dynamics<'py>(
 
 /// Forward dynamics: the pose acceleration ẍ (m/s², rad/s²) at pose `x` and rate `x_dot` under
 /// actuator forces `tau` (N, or N·m for 6-RUS, less the model's friction) and the external
-/// `wrench` (as in `inverse_dynamics`). Shapes (6,) or (N, 6).
+/// `wrench` (as in `inverse_dynamics`). Shapes (6,) or (N, 6). `out` as in `inverse_dynamics`.
 #[pyfunction]
-#[pyo3(signature = (model, x, x_dot, tau, wrench = None))]
+#[pyo3(signature = (model, x, x_dot, tau, wrench = None, out = None))]
 pub fn forward_dynamics<'py>(
     py: Python<'py>,
     model: &PyModel,
@@ -98,16 +114,22 @@ pub fn forward_dynamics<'py>(
     x_dot: &Bound<'py, PyAny>,
     tau: &Bound<'py, PyAny>,
     wrench: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    if let (None, Some(a), Some(b), Some(c)) = (wrench, single6(x), single6(x_dot), single6(tau)) {
+        let x_ddot = forward_dynamics_fast(&model.inner, &a.into(), &b.into(), &c.into(), None);
+        return out6(py, out, &x_ddot.map_err(|e| errors::to_py(py, &e, None))?);
+    }
     let rows = states(py, [("x", x), ("x_dot", x_dot), ("tau", tau)])?;
     let [x, xd, tau] = [rows[0].slab(), rows[1].slab(), rows[2].slab()];
     let w = wrench_rows(py, wrench, &x)?;
     let w = w.as_ref().map(Rows::slab);
     let m = &*model.inner;
-    let out = map_rows(py, x.n, x.single, 6, |r, o| {
+    let data = map_rows(py, x.n, x.single, 6, |r, o| {
         let (a, b, c) = (vector6(x.row(r)), vector6(xd.row(r)), vector6(tau.row(r)));
         o.copy_from_slice(forward_dynamics_fast(m, &a, &b, &c, wrench_at(w, r).as_ref())?.as_slice());
         Ok(())
     })?;
-    Ok(output(py, out, x.n, x.single, &[6]))
+    let (n, single) = (x.n, x.single);
+    into_out(py, out, data, |d| output(py, d, n, single, &[6]).into_any())
 }

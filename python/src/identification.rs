@@ -3,8 +3,8 @@
 
 use numpy::PyArray1;
 use pardyn::identification::{
-    ForceTiming, IdentificationError, Log, Settings, identify as library_identify, model_with_parameters, names,
-    prepare, regressor as library_regressor, standard_parameters,
+    ForceTiming, IdentificationError, Log, Settings, identify as library_identify, model_with_parameters,
+    names, prepare, regressor as library_regressor, standard_parameters,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -116,12 +116,7 @@ pub fn identify<'py>(
         "sampled" => ForceTiming::Sampled,
         other => return Err(errors::input(py, format!("no force timing `{other}` (held, sampled)"))),
     };
-    let log = Log {
-        t,
-        q: q.vectors(),
-        tau: tau.vectors(),
-        wrench,
-    };
+    let log = Log { t, q: q.vectors(), tau: tau.vectors(), wrench };
     let settings = Settings { cutoff, order, forces, ..Settings::default() };
     let nominal = model.inner.clone();
     let result = py

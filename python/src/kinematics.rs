@@ -8,7 +8,7 @@ use pardyn::{PoseKinematics, inverse_kinematics as library_ik};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{Rows, map_rows, output, same_shape, vector6};
+use crate::arrays::{Rows, array6, map_rows, output, same_shape, single6, vector6};
 use crate::errors;
 use crate::model::PyModel;
 
@@ -20,7 +20,12 @@ pub fn inverse_kinematics<'py>(
     py: Python<'py>,
     model: &PyModel,
     x: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
+    if let Some(one) = single6(x) {
+        return library_ik(&*model.inner, &one.into())
+            .map(|q| array6(py, &q))
+            .map_err(|e| errors::to_py(py, &e, None));
+    }
     let x = Rows::new(x, "x", 6)?;
     let x = x.slab();
     let m = &*model.inner;
@@ -28,7 +33,7 @@ pub fn inverse_kinematics<'py>(
         o.copy_from_slice(library_ik(m, &vector6(x.row(r)))?.as_slice());
         Ok(())
     })?;
-    Ok(output(py, out, x.n, x.single, &[6]))
+    Ok(output(py, out, x.n, x.single, &[6]).into_any())
 }
 
 /// Forward kinematics: the pose x (m, rad) with actuator coordinates q, by Newton's method from

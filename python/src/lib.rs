@@ -7,6 +7,7 @@
 
 mod analysis;
 mod arrays;
+mod bench;
 mod dynamics;
 mod errors;
 mod identification;
@@ -29,6 +30,7 @@ fn _pardyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     simulate::register(m)?;
     analysis::register(m)?;
     identification::register(m)?;
+    bench::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

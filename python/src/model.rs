@@ -215,4 +215,3 @@ impl PyModel {
 pub fn presets() -> Vec<&'static str> {
     pardyn::model::presets::PRESETS.iter().map(|(n, _)| *n).collect()
 }
-

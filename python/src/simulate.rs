@@ -33,7 +33,8 @@ fn positive(py: Python<'_>, name: &str, v: f64) -> PyResult<f64> {
 }
 
 fn times(py: Python<'_>, t: &Bound<'_, PyAny>, rows: usize, name: &str) -> PyResult<Vec<f64>> {
-    let t: Vec<f64> = t.extract().map_err(|_| errors::input(py, format!("`{name}` must be a 1-d array of times")))?;
+    let t: Vec<f64> =
+        t.extract().map_err(|_| errors::input(py, format!("`{name}` must be a 1-d array of times")))?;
     if t.len() != rows {
         return Err(errors::input(py, format!("`{name}` has {} times for {rows} rows", t.len())));
     }
@@ -56,11 +57,16 @@ impl Settings {
             "rk4" => {
                 let step = positive(py, "step", self.step.unwrap_or(period / 4.0))?;
                 if step > period {
-                    return Err(errors::input(py, format!("`step` ({step} s) exceeds the control period ({period} s)")));
+                    return Err(errors::input(
+                        py,
+                        format!("`step` ({step} s) exceeds the control period ({period} s)"),
+                    ));
                 }
                 Integrator::Rk4 { step }
             }
-            "dopri5" => Integrator::Dopri5(Tolerances { relative: positive(py, "rtol", self.rtol)?, absolute: 1e-12 }),
+            "dopri5" => {
+                Integrator::Dopri5(Tolerances { relative: positive(py, "rtol", self.rtol)?, absolute: 1e-12 })
+            }
             other => return Err(errors::input(py, format!("no integrator `{other}` (rk4, dopri5)"))),
         };
         if let Some(l) = self.force_limit {
@@ -171,7 +177,11 @@ pub fn simulate<'py>(
     let m = (*model.inner).clone();
     let gain = |v: Option<f64>, default: f64, name: &str| -> PyResult<f64> {
         let v = v.unwrap_or(default);
-        if v >= 0.0 && v.is_finite() { Ok(v) } else { Err(errors::input(py, format!("`{name}` must be ≥ 0; it is {v}"))) }
+        if v >= 0.0 && v.is_finite() {
+            Ok(v)
+        } else {
+            Err(errors::input(py, format!("`{name}` must be ≥ 0; it is {v}")))
+        }
     };
     let mut law: Box<dyn Controller> = match controller {
         "computed-torque" => Box::new(ComputedTorque {

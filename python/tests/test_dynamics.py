@@ -101,3 +101,28 @@ def test_shapes_dtypes_and_inputs():
     wide = np.hstack([x, xd])
     np.testing.assert_array_equal(pardyn.inverse_dynamics(m, wide[:, :6], wide[:, 6:], xdd), many)
     assert pardyn.inverse_dynamics(m, np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 6))).shape == (0, 6)
+
+
+def test_out_receives_the_result_in_place():
+    m = pardyn.Model.preset("servo-hexapod")
+    x, xd, xdd = random_states(m, 600, seed=15)
+    want = pardyn.inverse_dynamics(m, x, xd, xdd)
+    one = np.full(6, -1.0)
+    got = pardyn.inverse_dynamics(m, x[5], xd[5], xdd[5], out=one)
+    assert got is one
+    np.testing.assert_array_equal(one, want[5])
+    many = np.empty((600, 6))
+    assert pardyn.inverse_dynamics(m, x, xd, xdd, out=many) is many
+    np.testing.assert_array_equal(many, want)
+    acc = np.empty(6)
+    pardyn.forward_dynamics(m, x[5], xd[5], want[5], out=acc)
+    np.testing.assert_array_equal(acc, pardyn.forward_dynamics(m, x[5], xd[5], want[5]))
+    for bad in [np.empty(5), np.empty(6, dtype=np.float32), np.empty((6, 2))[:, 0]]:
+        with pytest.raises(pardyn.InputError, match="`out`"):
+            pardyn.inverse_dynamics(m, x[5], xd[5], xdd[5], out=bad)
+    frozen = np.empty(6)
+    frozen.flags.writeable = False
+    with pytest.raises(pardyn.InputError, match="writable"):
+        pardyn.inverse_dynamics(m, x[5], xd[5], xdd[5], out=frozen)
+    with pytest.raises(pardyn.InputError, match="without `breakdown`"):
+        pardyn.inverse_dynamics(m, x, xd, xdd, breakdown=True, out=many)
