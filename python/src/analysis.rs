@@ -149,7 +149,7 @@ pub fn workspace<'py>(
     strokes: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let criteria = criteria(py, max_condition, strokes)?;
-    if !(cells >= 1.0 && cells <= 1e9) {
+    if !(1.0..=1e9).contains(&cells) {
         return Err(errors::input(py, format!("`cells` must be in [1, 1e9]; it is {cells}")));
     }
     let m = model.inner.clone();

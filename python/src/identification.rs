@@ -85,7 +85,6 @@ fn identification_error(py: Python<'_>, e: IdentificationError) -> PyErr {
 /// set to zero).
 #[pyfunction]
 #[pyo3(signature = (model, t, q, tau, wrench = None, *, forces = "held", cutoff = 20.0, order = 4))]
-#[allow(clippy::too_many_arguments)]
 pub fn identify<'py>(
     py: Python<'py>,
     model: &PyModel,

@@ -53,10 +53,10 @@ pub fn forward_kinematics<'py>(
     let q = q.slab();
     let guess = guess.map(|g| Rows::new(g, "guess", 6)).transpose()?;
     let guess = guess.as_ref().map(Rows::slab);
-    if let Some(g) = &guess {
-        if !(g.single || (g.n == q.n && !q.single)) {
-            return Err(errors::input(py, format!("`guess` must have shape (6,) or ({}, 6)", q.n)));
-        }
+    if let Some(g) = &guess
+        && !(g.single || (g.n == q.n && !q.single))
+    {
+        return Err(errors::input(py, format!("`guess` must have shape (6,) or ({}, 6)", q.n)));
     }
     if !(tolerance > 0.0) {
         return Err(errors::input(py, format!("`tolerance` must be positive; it is {tolerance}")));
@@ -93,6 +93,9 @@ pub fn assembly_modes<'py>(py: Python<'py>, model: &PyModel, q: [f64; 6]) -> PyR
     Ok(d)
 }
 
+/// A float64 array of any shape.
+type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
+
 /// The Jacobians at pose x: `(j_c, j_e)`, with q̇ = J_C [v; ω] (v, ω the platform's velocity
 /// and angular velocity in {B}) and q̇ = J_E ẋ (eqs. 5–6). Shape (6, 6) each for one pose, else
 /// (N, 6, 6).
@@ -101,7 +104,7 @@ pub fn jacobians<'py>(
     py: Python<'py>,
     model: &PyModel,
     x: &Bound<'py, PyAny>,
-) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+) -> PyResult<(Array<'py>, Array<'py>)> {
     let x = Rows::new(x, "x", 6)?;
     let x = x.slab();
     let m = &*model.inner;

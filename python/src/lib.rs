@@ -5,6 +5,10 @@
 //! The Python package (`pardyn/`) re-exports this extension module (`pardyn._pardyn`) and adds
 //! the exceptions and the Dask design sweep.
 
+// Python-facing functions take many keyword arguments (numpy style), and `!(x >= limit)` is how
+// the checks reject NaN along with values below the limit.
+#![allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord)]
+
 mod analysis;
 mod arrays;
 mod bench;

@@ -95,11 +95,11 @@ fn run<'py>(
     let outcome = py.detach(|| {
         simulate_streaming(plant, trajectory, controller, &FreeSpace, initial, config, &mut |r| {
             records.push(*r);
-            if records.len() as u64 % SIGNAL_CHECK_RECORDS == 0 {
-                if let Err(e) = Python::attach(|py| py.check_signals()) {
-                    interrupted = Some(e);
-                    return ControlFlow::Break(());
-                }
+            if (records.len() as u64).is_multiple_of(SIGNAL_CHECK_RECORDS)
+                && let Err(e) = Python::attach(|py| py.check_signals())
+            {
+                interrupted = Some(e);
+                return ControlFlow::Break(());
             }
             ControlFlow::Continue(())
         })
@@ -110,7 +110,8 @@ fn run<'py>(
     let d = PyDict::new(py);
     let n = records.len();
     d.set_item("t", PyArray1::from_vec(py, records.iter().map(|r| r.t).collect()))?;
-    let columns: [(&str, fn(&Record) -> Vector6<f64>); 7] = [
+    type Column = (&'static str, fn(&Record) -> Vector6<f64>);
+    let columns: [Column; 7] = [
         ("x", |r| r.state.x),
         ("x_dot", |r| r.state.x_dot),
         ("x_ref", |r| r.reference.x),
@@ -142,7 +143,6 @@ fn run<'py>(
 #[pyo3(signature = (model, t, x, x_dot = None, x_ddot = None, *, controller = "computed-torque",
     kp = None, kd = None, plant = None, duration = None, rate = 1000.0, integrator = "rk4", step = None,
     rtol = 1e-8, force_limit = None))]
-#[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     model: &PyModel,
@@ -216,7 +216,6 @@ pub fn simulate<'py>(
 #[pyfunction]
 #[pyo3(signature = (model, t, tau, x0 = None, x_dot0 = None, *, duration = None, rate = 1000.0,
     integrator = "rk4", step = None, rtol = 1e-8))]
-#[allow(clippy::too_many_arguments)]
 pub fn simulate_forces<'py>(
     py: Python<'py>,
     model: &PyModel,
