@@ -119,14 +119,30 @@ pub fn to_mjcf(model: &Model) -> String {
     );
     out += &format!("  <custom>\n    <text name=\"pardyn_type\" data=\"{kind}\"/>\n  </custom>\n");
     out += "  <default>\n    <equality solref=\"0.002 1\" solimp=\"0.9999 0.9999 0.001\"/>\n  </default>\n";
-    out += "  <worldbody>\n";
+    // Everything hangs from one static root body, `base`: Pinocchio's importer reads the first
+    // body of <worldbody> only. The platform's free motion is three slides along x_B, y_B, z_B
+    // (their coordinates are P's position in {B}: `ref` is home's) and a ball joint (its
+    // quaternion is the rotation from home's orientation, its rate ω in {P}): the same
+    // coordinates as a free joint, which MuJoCo allows only in children of the world body.
+    let header = std::mem::take(&mut out);
     let r = pk.b_r_p;
     out += &format!(
-        "    <body name=\"platform\" pos=\"{}\" xyaxes=\"{} {}\">\n      <freejoint name=\"platform\"/>\n",
+        "    <body name=\"platform\" pos=\"{}\" xyaxes=\"{} {}\">\n",
         v3(&Vector3::new(home[0], home[1], home[2])),
         v3(&r.column(0).into_owned()),
         v3(&r.column(1).into_owned())
     );
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        let mut a = Vector3::zeros();
+        a[k] = 1.0;
+        // The slide axes are in the body's frame; with a rotated home they are turned back to {B}.
+        out += &format!(
+            "      <joint name=\"platform_{axis}\" type=\"slide\" axis=\"{}\" ref=\"{}\"/>\n",
+            v3(&(r.transpose() * a)),
+            shortest(home[k])
+        );
+    }
+    out += "      <joint name=\"platform_rotation\" type=\"ball\"/>\n";
     let p = model.platform();
     out += &format!("      {}\n", inertial(&p.com, p.mass, &p.inertia));
     for i in 0..6 {
@@ -228,7 +244,12 @@ pub fn to_mjcf(model: &Model) -> String {
             }
         }
     }
-    out += "  </worldbody>\n  <equality>\n";
+    let bodies = std::mem::replace(&mut out, header);
+    out += "  <worldbody>\n    <body name=\"base\">\n";
+    for line in bodies.lines() {
+        out += &format!("  {line}\n");
+    }
+    out += "    </body>\n  </worldbody>\n  <equality>\n";
     for (i, body) in end_body.iter().enumerate() {
         // The anchor is the end site, a_i in the end body's frame (aligned with {B} at home).
         let anchor = pk.legs[i].a;

@@ -496,7 +496,7 @@ fn export_mjcf_writes_the_closed_chain() {
     let xml = String::from_utf8(out).unwrap();
     assert!(xml.starts_with("<!--") && xml.trim_end().ends_with("</mujoco>"));
     for (tag, n) in
-        [("<connect ", 6), ("<motor ", 6), ("type=\"slide\"", 6), ("type=\"hinge\"", 12), ("<freejoint", 1)]
+        [("<connect ", 6), ("<motor ", 6), ("type=\"slide\"", 9), ("type=\"hinge\"", 12), ("type=\"ball\"", 1)]
     {
         assert_eq!(xml.matches(tag).count(), n, "{tag}");
     }

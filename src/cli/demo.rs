@@ -76,8 +76,11 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         force_limit: None,
     };
     // Critically damped task-space poles at 20 rad/s.
-    let mut ct =
-        ComputedTorque { model: model.clone(), kp: Vector6::repeat(ComputedTorque::DEFAULT_KP), kd: Vector6::repeat(ComputedTorque::DEFAULT_KD) };
+    let mut ct = ComputedTorque {
+        model: model.clone(),
+        kp: Vector6::repeat(ComputedTorque::DEFAULT_KP),
+        kd: Vector6::repeat(ComputedTorque::DEFAULT_KD),
+    };
     // Each actuator's PD about its planned position: the RCID's gains, scaled by the actuator-space
     // inertia so that every model's loop has the same bandwidth.
     let scale = actuator_inertia(&model) / actuator_inertia(&pardyn::Model::rcid());

@@ -97,14 +97,18 @@ def set_state(m, d, x, xd, q, dq):
     """
     r = rotation(*x[3:])
     omega = euler_rate_jacobian(x[3], x[4]) @ xd[3:]
-    free = m.joint("platform")
+    # The platform's three slides (P's position in {B}) and ball joint (the rotation from the
+    # body's home orientation; its rate is omega in the body frame), in that order.
+    free = m.joint("platform_x")
     qa, va = free.qposadr[0], free.dofadr[0]
-    quat = np.zeros(4)
+    quat, home_inverse, relative = np.zeros(4), np.zeros(4), np.zeros(4)
     mujoco.mju_mat2Quat(quat, r.flatten())
+    mujoco.mju_negQuat(home_inverse, m.body("platform").quat)
+    mujoco.mju_mulQuat(relative, home_inverse, quat)
     d.qpos[qa : qa + 3] = x[:3]
-    d.qpos[qa + 3 : qa + 7] = quat
+    d.qpos[qa + 3 : qa + 7] = relative
     d.qvel[va : va + 3] = xd[:3]
-    d.qvel[va + 3 : va + 6] = r.T @ omega  # free-joint angular velocity is in the body frame
+    d.qvel[va + 3 : va + 6] = r.T @ omega
     for i in range(6):
         act = m.joint(f"q{i + 1}")
         d.qpos[act.qposadr[0]] = q[i]
@@ -154,8 +158,8 @@ def set_state(m, d, x, xd, q, dq):
 
 
 def platform_acceleration(m, d, x, xd, r):
-    """pardyn's xddot from MuJoCo's qacc of the free joint (v-dot in {B}, omega-dot in the body)."""
-    va = m.joint("platform").dofadr[0]
+    """pardyn's xddot from MuJoCo's qacc of the platform's joints (v-dot in {B}, omega-dot in the body)."""
+    va = m.joint("platform_x").dofadr[0]
     v_dot = d.qacc[va : va + 3].copy()
     w_dot = r @ d.qacc[va + 3 : va + 6]
     j_a = euler_rate_jacobian(x[3], x[4])
@@ -290,7 +294,7 @@ def run_both(binary, workdir, name, model_file):
     set_state(m, d, x0, np.zeros(6), l0, np.zeros(6))
     m.opt.timestep = 0.00025
     m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    free = m.joint("platform").qposadr[0]
+    free = m.joint("platform_x").qposadr[0]
     worst = 0.0
     travelled = 0.0
     for k in range(1, 2001):
