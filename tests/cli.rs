@@ -495,9 +495,13 @@ fn export_mjcf_writes_the_closed_chain() {
     let out = pardyn().arg("export-mjcf").assert().success().get_output().stdout.clone();
     let xml = String::from_utf8(out).unwrap();
     assert!(xml.starts_with("<!--") && xml.trim_end().ends_with("</mujoco>"));
-    for (tag, n) in
-        [("<connect ", 6), ("<motor ", 6), ("type=\"slide\"", 9), ("type=\"hinge\"", 12), ("type=\"ball\"", 1)]
-    {
+    for (tag, n) in [
+        ("<connect ", 6),
+        ("<motor ", 6),
+        ("type=\"slide\"", 9),
+        ("type=\"hinge\"", 12),
+        ("type=\"ball\"", 1),
+    ] {
         assert_eq!(xml.matches(tag).count(), n, "{tag}");
     }
     // The model's masses and gravity are in the file (the MuJoCo cross-check in .ci/run loads it).

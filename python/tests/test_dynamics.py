@@ -126,3 +126,33 @@ def test_out_receives_the_result_in_place():
         pardyn.inverse_dynamics(m, x[5], xd[5], xdd[5], out=frozen)
     with pytest.raises(pardyn.InputError, match="without `breakdown`"):
         pardyn.inverse_dynamics(m, x, xd, xdd, breakdown=True, out=many)
+
+
+def test_batches_release_the_gil():
+    """While a large batch runs in another thread, this thread keeps running Python code."""
+    import threading
+    import time
+
+    m = pardyn.Model.preset("gough-stewart")
+    x, xd, xdd = random_states(m, 1000, seed=17)
+    x, xd, xdd = (np.tile(a, (400, 1)) for a in (x, xd, xdd))  # 400 000 states: about 0.5 s
+    span = []
+
+    def batch():
+        t0 = time.perf_counter()
+        pardyn.inverse_dynamics(m, x, xd, xdd)
+        span.extend([t0, time.perf_counter()])
+
+    worker = threading.Thread(target=batch)
+    ticks = []
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+    worker.join()
+    t0, t1 = span
+    # Python hands the GIL over every 5 ms: away from both ends of the call by more than that,
+    # this loop can run only if the call released the GIL.
+    margin = 0.02
+    assert t1 - t0 > 4 * margin, "the batch is too short to tell"
+    inside = sum(t0 + margin < t < t1 - margin for t in ticks)
+    assert inside > 1000, inside

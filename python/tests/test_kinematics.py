@@ -33,7 +33,8 @@ def test_forward_kinematics_inverts_inverse_kinematics(binary, name):
     q = pardyn.inverse_kinematics(m, x)
     np.testing.assert_allclose(pardyn.forward_kinematics(m, q), x, rtol=0, atol=FK_POSE_TOLERANCE)
     header, out = run_cli(binary, ["forward-kinematics", "--model", f"preset:{name}"], q, Q)
-    np.testing.assert_allclose(columns(header, out, POSE), x, rtol=0, atol=FK_POSE_TOLERANCE)
+    # Both start Newton from home: the same iterates, the same numbers.
+    np.testing.assert_array_equal(columns(header, out, POSE), pardyn.forward_kinematics(m, q))
 
 
 def test_forward_kinematics_follows_the_guess():
@@ -78,3 +79,15 @@ def test_dietmaiers_mode_count_through_a_model():
             except pardyn.PoseError:
                 pass  # a mode may lie outside the strokes or near a singularity: still a solution
     assert np.all(modes["residual"] <= 1e-12)
+
+
+def test_assembly_modes_match_the_cli_bit_for_bit(binary):
+    m = pardyn.Model.preset("hexaglide")
+    q = pardyn.inverse_kinematics(m, m.home_pose + [0.01, -0.02, 0.01, 0.02, 0.0, -0.03])
+    modes = pardyn.assembly_modes(m, q)
+    header, out = run_cli(binary, ["forward-kinematics", "--all", "--model", "preset:hexaglide"], [q], Q)
+    np.testing.assert_array_equal(columns(header, out, POSE), modes["x"])
+    np.testing.assert_array_equal(columns(header, out, ["branch_ok"])[:, 0], modes["branch_ok"])
+    np.testing.assert_array_equal(columns(header, out, ["condition"])[:, 0], modes["condition"])
+    np.testing.assert_array_equal(columns(header, out, ["residual"])[:, 0], modes["residual"])
+    assert modes["branch_ok"][0]
