@@ -156,6 +156,12 @@ def parameters(model: Model) -> Array:
 def with_parameters(model: Model, pi: Sequence[float]) -> Model: ...
 def regressor(model: Model, x: ArrayLike, x_dot: ArrayLike, x_ddot: ArrayLike) -> Array:
     """Y with τ = Y π; (6, P) or (N, 6, P)."""
+def excite(
+    model: Model, *, period: float = 10.0, harmonics: int = 5, periods: int = 2, amplitude: float = 0.8,
+    speed_limit: Optional[float] = None, force_limit: Optional[float] = None, candidates: int = 100, seed: int = 1,
+    rate: float = 1000.0,
+) -> dict[str, Any]:
+    """An exciting trajectory (t, x, x_dot, x_ddot at `rate` Hz) and its condition number."""
 def identify(
     model: Model, t: Sequence[float], q: ArrayLike, tau: ArrayLike, wrench: Optional[ArrayLike] = None, *,
     forces: str = "held", cutoff: float = 20.0, order: int = 4,

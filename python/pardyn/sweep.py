@@ -46,19 +46,20 @@ def evaluate(model, design, cells=20000.0, max_condition=1e3, force_limit=None):
 
 
 def _client(client):
-    """The Dask client: the one given, one connected to an address, the current one, or None."""
+    """The Dask client and whether it was made here (to be closed): the one given, a new one
+    connected to an address, the current one, or None."""
     if client is None:
         try:
             from distributed import get_client
 
-            return get_client()
+            return get_client(), False
         except (ImportError, ValueError):
-            return None
+            return None, False
     if isinstance(client, str):
         from distributed import Client
 
-        return Client(client)
-    return client
+        return Client(client), True
+    return client, False
 
 
 def design_sweep(model, parameters, *, client=None, cells=20000.0, max_condition=1e3, force_limit=None):
@@ -79,13 +80,17 @@ def design_sweep(model, parameters, *, client=None, cells=20000.0, max_condition
     grid = designs(parameters)
     if not all(isinstance(v, (int, float)) and math.isfinite(v) for d in grid for v in d.values()):
         raise ValueError("design parameters must be finite numbers")
-    client = _client(client)
+    client, made_here = _client(client)
     kwargs = dict(cells=cells, max_condition=max_condition, force_limit=force_limit)
     if client is None:
         rows = [evaluate(model, d, **kwargs) for d in grid]
     else:
-        # The model travels with each task (pickled as its model file, a few kB).
-        futures = client.map(evaluate, [model] * len(grid), grid, pure=False, **kwargs)
-        rows = client.gather(futures)
+        try:
+            # The model travels with each task (pickled as its model file, a few kB).
+            futures = client.map(evaluate, [model] * len(grid), grid, pure=False, **kwargs)
+            rows = client.gather(futures)
+        finally:
+            if made_here:
+                client.close()
     columns = list(parameters) + ["valid"] + METRICS[:4] + (["force_min"] if force_limit is not None else []) + ["reason"]
     return pd.DataFrame(rows, columns=columns)

@@ -1,11 +1,13 @@
-//! The regressor τ = Y π, the standard parameters π of a model, and the identification of a
-//! robot's parameters from its log.
+//! The regressor τ = Y π, the standard parameters π of a model, exciting trajectories, and the
+//! identification of a robot's parameters from its log.
 
 use numpy::PyArray1;
 use pardyn::identification::{
-    ForceTiming, IdentificationError, Log, Settings, identify as library_identify, model_with_parameters,
-    names, prepare, regressor as library_regressor, standard_parameters,
+    ExciteError, ExciteSettings, ForceTiming, IdentificationError, Log, Settings, excite as library_excite,
+    identify as library_identify, model_with_parameters, names, prepare, regressor as library_regressor,
+    standard_parameters,
 };
+use pardyn::trajectory::sampled;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -142,6 +144,77 @@ pub fn identify<'py>(
     Ok(d)
 }
 
+/// An exciting trajectory for identifying `model` (as `pardyn excite`): a Fourier series of
+/// `harmonics` harmonics per pose coordinate with period `period` (s), within `amplitude` (a
+/// fraction, in (0, 1]) of the task workspace, inside the strokes and under `speed_limit`
+/// (m/s or rad/s) and `force_limit` (N or N·m, the nominal model's forces), chosen among
+/// `candidates` random ones (and twice as many refinements of the best) for the condition number
+/// of the stacked base regressor; `seed` fixes the search.
+///
+/// Returns a dict: `t`, `x`, `x_dot`, `x_ddot` sampled at `rate` Hz over `periods` periods
+/// (exact derivatives of the series; `simulate` follows it), `condition`, `peak_speed`,
+/// `peak_force` and `feasible` (the candidates that met every limit).
+#[pyfunction]
+#[pyo3(signature = (model, *, period = 10.0, harmonics = 5, periods = 2, amplitude = 0.8, speed_limit = None,
+    force_limit = None, candidates = 100, seed = 1, rate = 1000.0))]
+pub fn excite<'py>(
+    py: Python<'py>,
+    model: &PyModel,
+    period: f64,
+    harmonics: usize,
+    periods: usize,
+    amplitude: f64,
+    speed_limit: Option<f64>,
+    force_limit: Option<f64>,
+    candidates: usize,
+    seed: u64,
+    rate: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !(rate.is_finite() && rate > 0.0) || periods == 0 {
+        return Err(errors::input(
+            py,
+            format!("`rate` must be positive and `periods` at least 1; got {rate} and {periods}"),
+        ));
+    }
+    for (name, v) in [("speed_limit", speed_limit), ("force_limit", force_limit)] {
+        if v.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+            return Err(errors::input(py, format!("`{name}` must be a positive number")));
+        }
+    }
+    let settings = ExciteSettings {
+        period,
+        harmonics,
+        amplitude,
+        speed_limit,
+        force_limit,
+        candidates,
+        refinements: 2 * candidates,
+        seed,
+    };
+    let m = model.inner.clone();
+    let mut found = py.detach(|| library_excite(&m, &settings)).map_err(|e| match e {
+        ExciteError::Setting(s) => errors::input(py, s),
+        other => errors::raise(py, "IdentificationError", other.to_string(), None, None),
+    })?;
+    found.trajectory.duration = periods as f64 * period;
+    let samples: Vec<_> = sampled(&found.trajectory, rate).collect();
+    let n = samples.len();
+    let d = PyDict::new(py);
+    d.set_item("t", PyArray1::from_vec(py, samples.iter().map(|(t, _)| *t).collect()))?;
+    type Part = fn(&pardyn::trajectory::Sample) -> nalgebra::Vector6<f64>;
+    let parts: [(&str, Part); 3] = [("x", |s| s.x), ("x_dot", |s| s.x_dot), ("x_ddot", |s| s.x_ddot)];
+    for (name, part) in parts {
+        let data: Vec<f64> =
+            samples.iter().flat_map(|(_, s)| part(s).iter().copied().collect::<Vec<_>>()).collect();
+        d.set_item(name, output(py, data, n, false, &[6]))?;
+    }
+    d.set_item("condition", found.condition)?;
+    d.set_item("peak_speed", found.peak_speed)?;
+    d.set_item("peak_force", found.peak_force)?;
+    d.set_item("feasible", found.feasible)?;
+    Ok(d)
+}
+
 /// Adds the functions of this module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(parameter_names, m)?)?;
@@ -149,5 +222,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(with_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(regressor, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(excite, m)?)?;
     Ok(())
 }

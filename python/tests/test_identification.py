@@ -37,6 +37,23 @@ def test_regressor_times_parameters_is_the_inverse_dynamics(name):
                                    atol=REGRESSOR_RELATIVE * np.abs(tau_other).max())
 
 
+def test_excite_matches_the_cli_bit_for_bit(binary, tmp_path):
+    out = tmp_path / "excite.csv"
+    subprocess.run([str(binary), "excite", "--model", "preset:gough-stewart", "--period", "4", "--periods", "1",
+                    "--candidates", "4", "--seed", "7", "--rate", "250", "-o", str(out)], check=True, capture_output=True)
+    data = np.genfromtxt(out, delimiter=",", names=True)
+    e = pardyn.excite(pardyn.Model.preset("gough-stewart"), period=4.0, periods=1, candidates=4, seed=7, rate=250.0)
+    pose = ["x", "y", "z", "psi", "theta", "phi"]
+    np.testing.assert_array_equal(e["t"], data["t"])
+    for key, names in [("x", pose), ("x_dot", ["d" + n for n in pose]), ("x_ddot", ["dd" + n for n in pose])]:
+        np.testing.assert_array_equal(e[key], np.column_stack([data[n] for n in names]), key)
+    assert e["t"][-1] == 4.0 and e["condition"] >= 1 and 1 <= e["feasible"] <= 4
+    # One period of a Fourier series: it ends where it starts.
+    np.testing.assert_allclose(e["x"][-1], e["x"][0], atol=1e-12)
+    with pytest.raises(pardyn.InputError, match="`rate`"):
+        pardyn.excite(pardyn.Model.preset("rcid"), rate=0.0)
+
+
 def test_identify_matches_the_cli_on_the_same_log(binary, tmp_path):
     nominal = pardyn.Model.preset("hexaglide")
     (tmp_path / "nominal.toml").write_text(nominal.to_toml())

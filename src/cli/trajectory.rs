@@ -52,10 +52,7 @@ pub fn write_trajectory(
         header.extend(names.iter().map(|s| s.to_string()));
     }
     out.write_record(&header)?;
-    let n = (trajectory.duration() * rate).round() as usize;
-    for k in 0..=n {
-        let t = k as f64 / rate;
-        let s = trajectory.sample(t);
+    for (t, s) in pardyn::trajectory::sampled(trajectory, rate) {
         let mut row = vec![shortest(t)];
         for v in [&s.x, &s.x_dot, &s.x_ddot] {
             row.extend(v.iter().map(|&x| shortest(x + 0.0)));

@@ -41,6 +41,17 @@ pub trait Trajectory: Send + Sync {
     fn sample(&self, t: f64) -> Sample;
 }
 
+/// The samples of `trajectory` at `rate` Hz over [0, duration]: t_k = k / rate for
+/// k = 0 ..= round(duration · rate), the times exact multiples of the period (no accumulated
+/// rounding).
+pub fn sampled(trajectory: &dyn Trajectory, rate: f64) -> impl Iterator<Item = (f64, Sample)> + '_ {
+    let n = (trajectory.duration() * rate).round() as usize;
+    (0..=n).map(move |k| {
+        let t = k as f64 / rate;
+        (t, trajectory.sample(t))
+    })
+}
+
 /// s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ and its first two derivatives: the minimum-jerk profile.
 fn min_jerk(tau: f64) -> (f64, f64, f64) {
     let t = tau.clamp(0.0, 1.0);
