@@ -143,9 +143,11 @@ def capability(
     """Worst-direction force, moment, speeds (with direction and leg) and resolution errors."""
 def workspace(
     model: Model, cells: float = 20000.0, orientation: Optional[Sequence[float]] = None, tilt: Optional[float] = None,
-    max_condition: float = 1e3, strokes: bool = True,
+    max_condition: float = 1e3, strokes: bool = True, force_limit: Optional[Rating] = None,
+    speed_limit: Optional[Rating] = None,
 ) -> dict[str, Any]:
-    """volume, volume_bound (m³), step (m), points (M, 3), condition (M,)."""
+    """volume, volume_bound (m³), step (m), points (M, 3), condition (M,); with ratings the
+    worst-direction force, moment, speed, angular_speed (M,) per point."""
 def design_metrics(
     model: Model, cells: float = 20000.0, max_condition: float = 1e3, force_limit: Optional[Rating] = None
 ) -> dict[str, float]:

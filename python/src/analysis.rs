@@ -137,8 +137,13 @@ fn criteria(py: Python<'_>, max_condition: f64, strokes: bool) -> PyResult<Crite
 /// Returns a dict: `volume` (m³), `volume_bound` (the volume of the boundary cells, a bound of
 /// the volume's error, m³), `step` (the cell edge, m), `points` (M, 3) the usable cells' centres
 /// in {B} (m) and `condition` (M,) their (worst) κ.
+///
+/// With actuator ratings (`force_limit`, `speed_limit`: one number or six) it maps the
+/// capabilities over the usable cells at the base orientation: `force`, `moment`, `speed` and
+/// `angular_speed` (M,), the worst-direction values of `capability`.
 #[pyfunction]
-#[pyo3(signature = (model, cells = 20000.0, orientation = None, tilt = None, max_condition = 1e3, strokes = true))]
+#[pyo3(signature = (model, cells = 20000.0, orientation = None, tilt = None, max_condition = 1e3, strokes = true,
+    force_limit = None, speed_limit = None))]
 pub fn workspace<'py>(
     py: Python<'py>,
     model: &PyModel,
@@ -147,8 +152,15 @@ pub fn workspace<'py>(
     tilt: Option<f64>,
     max_condition: f64,
     strokes: bool,
+    force_limit: Option<&Bound<'py, PyAny>>,
+    speed_limit: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let criteria = criteria(py, max_condition, strokes)?;
+    let limits = ActuatorLimits {
+        force: per_actuator(py, force_limit, "force_limit")?,
+        speed: per_actuator(py, speed_limit, "speed_limit")?,
+        resolution: None,
+    };
     if !(1.0..=1e9).contains(&cells) {
         return Err(errors::input(py, format!("`cells` must be in [1, 1e9]; it is {cells}")));
     }
@@ -180,6 +192,27 @@ pub fn workspace<'py>(
     d.set_item("step", map.grid.step)?;
     d.set_item("points", output(py, points, usable.len(), false, &[3]))?;
     d.set_item("condition", PyArray1::from_vec(py, condition))?;
+    if limits.force.is_some() || limits.speed.is_some() {
+        let caps = py.detach(|| library_workspace::capabilities(&m, &map, &base, &criteria, &limits));
+        // Every usable cell is usable at the base orientation, so each has its capabilities.
+        let usable_caps: Option<Vec<_>> = usable.iter().map(|&n| caps[n]).collect();
+        let usable_caps = usable_caps.ok_or_else(|| {
+            errors::raise(py, "PardynError", "a usable cell has no capabilities".into(), None, None)
+        })?;
+        type Pick = fn(&pardyn::analysis::Capability) -> Option<Extreme>;
+        let picks: [(&str, Pick); 4] = [
+            ("force", |c| c.force),
+            ("moment", |c| c.moment),
+            ("speed", |c| c.speed),
+            ("angular_speed", |c| c.angular_speed),
+        ];
+        for (name, pick) in picks {
+            let values: Option<Vec<f64>> = usable_caps.iter().map(|c| pick(c).map(|e| e.value)).collect();
+            if let Some(values) = values {
+                d.set_item(name, PyArray1::from_vec(py, values))?;
+            }
+        }
+    }
     Ok(d)
 }
 

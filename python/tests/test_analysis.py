@@ -96,3 +96,15 @@ def test_workspace_volume_converges_and_holds_only_usable_points():
     assert fine["volume"] == pytest.approx(len(pts) * fine["step"] ** 3, rel=1e-12)
     tilted = pardyn.workspace(m, cells=4000, tilt=0.1)
     assert tilted["volume"] < coarse["volume"]
+
+
+def test_workspace_maps_the_capabilities_of_every_point():
+    m = pardyn.Model.preset("gough-stewart")
+    w = pardyn.workspace(m, cells=3000, force_limit=2000.0, speed_limit=0.3)
+    pts = w["points"]
+    poses = np.hstack([pts, np.tile(m.home_pose[3:], (len(pts), 1))])
+    c = pardyn.capability(m, poses, force_limit=2000.0, speed_limit=0.3)
+    for k in ["force", "moment", "speed", "angular_speed"]:
+        np.testing.assert_array_equal(w[k], c[k], k)
+    assert np.all(w["force"] > 0)
+    assert "speed" not in pardyn.workspace(m, cells=3000, force_limit=2000.0)
