@@ -168,6 +168,28 @@ fn capability_force_saturates_the_named_actuator() {
 }
 
 #[test]
+fn check_plots_the_margins_of_a_run_that_fails() {
+    let dir = TempDir::new().unwrap();
+    let tour = dir.path().join("tour.csv");
+    let model = "preset:gough-stewart";
+    pardyn().args(["trajectory", "--model", model, "-o", tour.to_str().unwrap()]).assert().success();
+    let plots = dir.path().join("plots");
+    // The tour needs 0.62 m/s: a 0.5 m/s rating fails the check, and the plot is still drawn.
+    pardyn()
+        .args(["check", "--model", model, "-i", tour.to_str().unwrap(), "--speed-limit", "0.5"])
+        .args(["--force-limit", "8000", "--plot", plots.to_str().unwrap()])
+        .assert()
+        .failure();
+    let png = std::fs::read(plots.join("check.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let svg = std::fs::read_to_string(plots.join("check.svg")).unwrap();
+    for panel in ["conditioning index", "place in the stroke", "speed over its limit", "force over its limit"]
+    {
+        assert!(svg.contains(panel), "{panel}");
+    }
+}
+
+#[test]
 fn check_passes_a_tour_and_names_the_speed_it_exceeds() {
     let dir = TempDir::new().unwrap();
     for preset in ["gough-stewart", "servo-hexapod"] {

@@ -33,6 +33,78 @@ pub struct CheckArgs {
     /// Actuator speed limit (m/s, or rad/s for 6-RUS), one value or six; needs dx..dphi.
     #[arg(long, value_name = "QDOT")]
     speed_limit: Option<String>,
+    /// Also draw the margins along the trajectory in this folder (check.png and check.svg): the
+    /// conditioning index, the nearest leg singularity, each leg's place in its stroke and, with
+    /// ratings, each actuator's speed and force over its limit, against t (or the row).
+    #[arg(long, value_name = "DIR")]
+    plot: Option<std::path::PathBuf>,
+}
+
+/// The quantities of every row, for the plot.
+#[derive(Default)]
+struct History {
+    /// t, or the row number where the trajectory has no t.
+    at: Vec<f64>,
+    condition: Vec<f64>,
+    measure: Vec<f64>,
+    /// (q_i − q_min) / (q_max − q_min) per leg.
+    stroke: [Vec<f64>; 6],
+    speed: [Vec<f64>; 6],
+    force: [Vec<f64>; 6],
+}
+
+impl History {
+    fn draw(&self, dir: &std::path::Path, model_kind: &str, max_condition: f64, timed: bool) -> Result<()> {
+        use super::plots::{Panel, figure_over, series};
+        std::fs::create_dir_all(dir)?;
+        let line = |v: &[f64]| self.at.iter().copied().zip(v.iter().copied()).collect::<Vec<_>>();
+        let flat = |y: f64| vec![(self.at[0], y), (*self.at.last().expect("rows"), y)];
+        let per_leg = |title: &str, y_label: &str, v: &[Vec<f64>; 6], bounds: &[f64]| {
+            let mut series_: Vec<_> =
+                (0..6).map(|i| series(&format!("leg {}", i + 1), i, line(&v[i]), false)).collect();
+            series_.extend(bounds.iter().map(|&b| series("limit", 7, flat(b), true)));
+            Panel { title: title.into(), y_label: y_label.into(), series: series_ }
+        };
+        let mut condition = vec![series("κ", 0, line(&self.condition), false)];
+        // The limit is drawn where κ comes near it (a line at 1000 would flatten κ ≈ 3).
+        let peak = self.condition.iter().fold(0.0_f64, |a, &b| a.max(b));
+        if peak > 0.5 * max_condition {
+            condition.push(series("limit", 7, flat(max_condition), true));
+        }
+        let mut panels = vec![
+            Panel {
+                title: format!("conditioning index κ of J_C D (limit {})", readable(max_condition)),
+                y_label: "κ".into(),
+                series: condition,
+            },
+            Panel {
+                title: "nearest leg singularity (1 far, 0 at it)".into(),
+                y_label: "smallest μ_i".into(),
+                series: vec![series("min μ_i", 1, line(&self.measure), false)],
+            },
+            per_leg(
+                "place in the stroke (0: start, 1: end)",
+                "fraction of the stroke",
+                &self.stroke,
+                &[0.0, 1.0],
+            ),
+        ];
+        if !self.speed[0].is_empty() {
+            panels.push(per_leg("actuator speed over its limit", "|q̇_i| / limit", &self.speed, &[1.0]));
+        }
+        if !self.force[0].is_empty() {
+            panels.push(per_leg("actuator force over its limit", "|τ_i| / limit", &self.force, &[1.0]));
+        }
+        let x_label = if timed { "time (s)" } else { "row" };
+        figure_over(
+            dir,
+            "check",
+            &format!("pardyn check: a {model_kind} trajectory against its limits"),
+            &panels,
+            2,
+            x_label,
+        )
+    }
 }
 
 /// The worst value of a quantity along the trajectory and where.
@@ -87,10 +159,13 @@ pub fn run(args: &CheckArgs) -> Result<()> {
     let mut force_ratio = Worst::new(0.0);
     let (mut has_rates, mut has_accel) = (true, true);
     let mut ws = Workspace::<f64>::new(&model);
+    let mut history = History::default();
+    let mut timed = true;
     let source = super::files::source(args.input.as_deref())?;
     read_table(source, &layout, None, |line, row, _| {
         rows += 1;
         let t = row.group(0).map(|g| g[0]);
+        timed &= t.is_some();
         let x = six(row.values(), 0);
         let at = |value: f64, leg: usize| Worst { value, line, t, leg };
         let pk = match PoseKinematics::new_ignoring_stroke(&model, &x) {
@@ -103,6 +178,14 @@ pub fn run(args: &CheckArgs) -> Result<()> {
             }
         };
         let c = analysis::conditioning(&model, &pk);
+        if args.plot.is_some() {
+            history.at.push(t.unwrap_or(rows as f64));
+            history.condition.push(c.condition);
+            history.measure.push(c.weakest_leg().1);
+            for (i, &[lo, hi]) in strokes.iter().enumerate() {
+                history.stroke[i].push((pk.l[i] - lo) / (hi - lo));
+            }
+        }
         if c.condition > condition.value {
             condition = at(c.condition, 0);
         }
@@ -121,16 +204,23 @@ pub fn run(args: &CheckArgs) -> Result<()> {
         if let (Some(limit), Some(rate)) = (speed, row.group(1)) {
             let q_dot = pk.j_e * six(rate, 0);
             speed_ratio.raise(&q_dot, &limit, line, t);
+            if args.plot.is_some() {
+                (0..6).for_each(|i| history.speed[i].push(q_dot[i].abs() / limit[i]));
+            }
         }
         if let (Some(limit), Some(rate), Some(accel)) = (force, row.group(1), row.group(2)) {
             let f = inverse_dynamics(&model, &mut ws, &x, &six(rate, 0), &six(accel, 0), None)?;
             force_ratio.raise(&f.tau, &limit, line, t);
+            if args.plot.is_some() {
+                (0..6).for_each(|i| history.force[i].push(f.tau[i].abs() / limit[i]));
+            }
         }
         Ok(())
     })?;
     if rows == 0 {
         bail!("the trajectory has no rows");
     }
+
     let mut report = String::new();
     writeln!(report, "pardyn check: {rows} poses of a {} model", model.kind().name())?;
     if !failures.is_empty() {
@@ -210,6 +300,12 @@ pub fn run(args: &CheckArgs) -> Result<()> {
                 100.0 * ratio.value,
                 ratio.where_()
             ));
+        }
+    }
+    if let Some(dir) = &args.plot {
+        // Rows the mechanism cannot take have no values: the plot shows the rows it can.
+        if !history.at.is_empty() {
+            history.draw(dir, model.kind().name(), args.max_condition, timed)?;
         }
     }
     print!("{report}");
