@@ -30,3 +30,14 @@ def test_the_example_plots_the_inverse_dynamics(tmp_path):
     assert run.returncode == 0, run.stderr
     assert "201 rows" in run.stdout
     assert out.stat().st_size > 10_000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_assembly_modes_example_draws_every_mode(tmp_path):
+    out = tmp_path / "modes.png"
+    run = subprocess.run([sys.executable, str(REPO / "python" / "examples" / "assembly_modes.py"), "-o", str(out)],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    m = pardyn.Model.preset("gough-stewart")
+    q = pardyn.inverse_kinematics(m, m.home_pose + [0.05, -0.03, 0.02, 0.05, 0.03, 0.1])
+    assert run.stdout.startswith(f"{len(pardyn.assembly_modes(m, q)['condition'])} real assembly modes")
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
