@@ -152,7 +152,13 @@ fn check_exact_rates(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result
         prop_assert!(close(i_l_dot.as_slice(), i_l_d.map(|e| e.eps).as_slice()), "I_L{} rate", i + 1);
         // a_i moves with ȧ_i, which J_D ω-maps consistently: ω_L × a_i = ȧ_i and ω_L ⊥ a_i (eqs. 63–64).
         let a_dot = pkd.legs[i].a.map(|e| e.eps);
-        prop_assert!(close(rk.b_a_i_dot[i].as_slice(), a_dot.as_slice()), "a{} rate", i + 1);
+        // ȧ_i is of the size |a_i| |ẋ| for a generic motion; for a motion that leaves this leg
+        // nearly still (ẋ = (0, 0, 0, 0, 0, −1.0996) at home: rounding gives ȧ_z = −1.4e-17
+        // against 0), a floor of 1e-6 would make that rounding a 1.4e-11 relative error. The
+        // floor is the size of the state's rates instead.
+        let rate_floor = pk.legs[i].a.norm() * xd.amax();
+        let d = rel_diff(rk.b_a_i_dot[i].as_slice(), a_dot.as_slice(), rate_floor.max(1e-300));
+        prop_assert!(d < DUAL_RELATIVE, "a{} rate: {d:e}", i + 1);
         let twist = pk.t() * xd;
         let w_l = links_rotation::angular_velocity_jacobian(pm, &pk, i) * twist;
         prop_assert!(close(w_l.cross(&pk.legs[i].a).as_slice(), a_dot.as_slice()), "eq. 63, leg {}", i + 1);
@@ -167,6 +173,15 @@ fn check_exact_rates(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result
         prop_assert!(close((j_b * twist).as_slice(), v_l.as_slice()), "J_B{}", i + 1);
     }
     Ok(())
+}
+
+/// A state like the one the shrinker found (issue 10): a pure yaw rate at home leaves the legs' ȧ at
+/// the rounding level (ȧ_z = ∓1.4e-17 against an exact 0), which a fixed floor of 1e-6 read as a
+/// 1.4e-11 relative error.
+#[test]
+fn analytic_rates_hold_where_a_leg_barely_moves() {
+    let xd = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, -1.099600011);
+    check_exact_rates(&rcid(), rcid().home_pose(), xd).unwrap();
 }
 
 proptest! {
