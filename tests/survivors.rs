@@ -1,0 +1,193 @@
+//! Tests for the bugs that once survived the suite (issue 10), each through the public surface
+//! where a user would meet it: the leg an error message names, strokes inclusive at both ends,
+//! the public RK4 step's order and its agreement with the simulator, and the exported MJCF
+//! closing every leg.
+
+mod common;
+
+use assert_cmd::Command;
+use common::*;
+use nalgebra::{Vector3, Vector6};
+use pardyn::kinematics::{ForwardKinematicsOptions, forward_kinematics_from};
+use pardyn::simulate::{Config, ForceTable, FreeSpace, Integrator, State, rk4_step, simulate};
+use pardyn::trajectory::Waypoints;
+use pardyn::{Error, Model, forward_kinematics, inverse_kinematics};
+
+/// One period of RK4 with steps h and h/2: a fourth-order method divides the global error by
+/// 2⁴ = 16; a second-order one (the planted weights) by 4. The ratio is read within [12, 20]
+/// (the error's next term and rounding move it by a few percent at these steps).
+const RK4_RATIO: [f64; 2] = [12.0, 20.0];
+
+/// The exported MJCF writes its numbers in shortest round-trip form: the loop closes to the
+/// rounding of the sums, in m.
+const MJCF_CLOSURE: f64 = 1e-12;
+
+fn pardyn() -> Command {
+    Command::cargo_bin("pardyn").expect("the binary is built")
+}
+
+/// The legs of the RCID (vertical rails through b_i) whose platform joint is farther than L from
+/// its rail's line at pose x, found from the geometry.
+fn legs_out_of_reach(model: &Model, x: &Vector6<f64>, link: f64) -> Vec<usize> {
+    let r = nalgebra::Rotation3::from_euler_angles(x[5], x[4], x[3]);
+    (0..6)
+        .filter(|&i| {
+            let s = Vector3::new(x[0], x[1], x[2]) + r * model.platform_point(i);
+            let b = model.base_point(i);
+            (s.xy() - b.xy()).norm() > link
+        })
+        .collect()
+}
+
+#[test]
+fn the_unreachable_message_names_the_leg_that_misses() {
+    let model = Model::rcid();
+    let link = model.spec().geometry.as_ref().and_then(|g| g.link_length).expect("the RCID's L");
+    let mut named = std::collections::BTreeSet::new();
+    for k in 0..720 {
+        // Sideways by 60 to 100 mm in every direction, with a yaw: where exactly one leg is out
+        // of reach, the error must name it.
+        let angle = k as f64 * std::f64::consts::TAU / 720.0;
+        let d = 0.06 + 0.04 * (k % 5) as f64 / 4.0;
+        let mut x = model.home_pose();
+        x[0] += d * angle.cos();
+        x[1] += d * angle.sin();
+        x[3] = 0.3 * ((k % 7) as f64 / 3.0 - 1.0);
+        let [leg] = legs_out_of_reach(&model, &x, link)[..] else { continue };
+        let err = inverse_kinematics(&model, &x).unwrap_err();
+        assert!(matches!(err, Error::Unreachable { leg: l, .. } if l == leg + 1), "{err:?} at {x:?}");
+        // The command line says the same leg.
+        let csv = format!("x,y,z,psi,theta,phi\n{},{},{},{},0,0\n", x[0], x[1], x[2], x[3]);
+        let out = pardyn().arg("inverse-kinematics").write_stdin(csv).assert().failure();
+        let stderr = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+        assert!(stderr.contains(&format!("pose unreachable: leg {}:", leg + 1)), "{stderr}");
+        named.insert(leg + 1);
+    }
+    assert_eq!(named.len(), 6, "every leg alone out of reach somewhere: {named:?}");
+}
+
+#[test]
+fn strokes_include_both_ends() {
+    for (name, model) in family() {
+        let home = model.home_pose();
+        let q_home = inverse_kinematics(&model, &home).unwrap();
+        for i in 0..6 {
+            for end in model.stroke(i) {
+                // Actuator i exactly at its end, the others at home: forward kinematics accepts it.
+                let mut q = q_home;
+                q[i] = end;
+                let options = ForwardKinematicsOptions::default();
+                match forward_kinematics_from(&model, &q, &home, &options) {
+                    Ok(x) => {
+                        // And inverse kinematics of that pose (q_i at the end to rounding) too.
+                        let back = inverse_kinematics(&model, &x).unwrap();
+                        assert!((back[i] - end).abs() < 1e-9, "{name}: leg {}", i + 1);
+                    }
+                    Err(Error::OutsideStroke { .. }) => {
+                        panic!("{name}: leg {} refused at its end {end}", i + 1)
+                    }
+                    // An end the mechanism cannot reach with the other legs at home is no stroke matter.
+                    Err(_) => {}
+                }
+                // Past the end by more than the tolerance it is refused, naming the leg.
+                let span = model.stroke(i)[1] - model.stroke(i)[0];
+                let beyond = end + (end - q_home[i]).signum() * 1e-9 * span;
+                q[i] = beyond;
+                let err = forward_kinematics(&model, &q).unwrap_err();
+                assert!(matches!(err, Error::OutsideStroke { leg, .. } if leg == i + 1), "{name}: {err:?}");
+            }
+        }
+    }
+}
+
+/// The state after `t` under constant `tau` with `n` public RK4 steps.
+fn rk4_run(model: &Model, s0: &State, tau: &Vector6<f64>, t: f64, n: usize) -> State {
+    (0..n).fold(*s0, |s, _| rk4_step(model, &s, tau, None, t / n as f64).unwrap())
+}
+
+#[test]
+fn rk4_step_converges_at_fourth_order_and_is_the_simulators_step() {
+    for (name, model) in family() {
+        let home = model.home_pose();
+        let z = Vector6::zeros();
+        // Forces that hold home, plus a push: the platform moves a few percent of ℓ in 0.2 s.
+        let hold = pardyn::inverse_dynamics_fast(&model, &home, &z, &z, None).unwrap();
+        let tau = hold + Vector6::from_fn(|i, _| 0.05 * hold.amax() * if i % 2 == 0 { 1.0 } else { -0.5 });
+        let s0 = State { x: home, x_dot: z };
+        let t = 0.2;
+        let reference = rk4_run(&model, &s0, &tau, t, 1600);
+        let err = |n| (rk4_run(&model, &s0, &tau, t, n).x - reference.x).amax();
+        let (e1, e2) = (err(50), err(100));
+        let ratio = e1 / e2;
+        assert!(ratio > RK4_RATIO[0] && ratio < RK4_RATIO[1], "{name}: error ratio {ratio} ({e1:e}, {e2:e})");
+        // The simulator with an RK4 step of h under the same held forces gives the same states.
+        let table = ForceTable::new(vec![0.0], vec![tau]).unwrap();
+        let hold_ref = Waypoints::new(vec![(0.0, home), (t, home)]).unwrap();
+        let config = Config {
+            duration: t,
+            control_period: t / 10.0,
+            integrator: Integrator::Rk4 { step: t / 100.0 },
+            force_limit: None,
+        };
+        let mut controller = table;
+        let run = simulate(&model, &hold_ref, &mut controller, &FreeSpace, s0, &config, &mut |_| {});
+        assert!(run.stop.is_none(), "{name}: {:?}", run.stop);
+        let last = run.records.last().unwrap();
+        let own = rk4_run(&model, &s0, &tau, t, 100);
+        assert!(
+            (last.state.x - own.x).amax() <= 1e-12 * own.x.amax(),
+            "{name}: {} vs {}",
+            last.state.x,
+            own.x
+        );
+    }
+}
+
+fn attribute<'a>(tag: &'a str, name: &str) -> &'a str {
+    let key = format!(" {name}=\"");
+    let start = tag.find(&key).unwrap_or_else(|| panic!("no {name} in {tag}")) + key.len();
+    &tag[start..start + tag[start..].find('"').unwrap()]
+}
+
+fn vector(text: &str) -> Vector3<f64> {
+    let v: Vec<f64> = text.split_whitespace().map(|s| s.parse().unwrap()).collect();
+    Vector3::new(v[0], v[1], v[2])
+}
+
+/// The `pos` of the element `<kind name="name" …>`.
+fn position(xml: &str, kind: &str, name: &str) -> Vector3<f64> {
+    let start = xml.find(&format!("<{kind} name=\"{name}\"")).unwrap_or_else(|| panic!("no {kind} {name}"));
+    let tag = &xml[start..start + xml[start..].find('>').unwrap()];
+    vector(attribute(tag, "pos"))
+}
+
+#[test]
+fn every_exported_6pus_leg_closes_at_home() {
+    for (name, model) in [("rcid", Model::rcid()), ("hexaglide", Model::preset("hexaglide").unwrap())] {
+        let out = pardyn().args(["export-mjcf", "--model", &format!("preset:{name}")]).assert().success();
+        let xml = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+        let platform = position(&xml, "body", "platform");
+        let pk = pardyn::PoseKinematics::new(&model, &model.home_pose()).unwrap();
+        for i in 1..=6 {
+            // Slider body at u_i; the link body at its origin; the link's end site e_i; the
+            // platform's site s_i (the platform body at home orientation, here the identity).
+            let actuator = position(&xml, "body", &format!("actuator{i}"));
+            let end = position(&xml, "site", &format!("e{i}"));
+            let site = position(&xml, "site", &format!("s{i}"));
+            let closure = (actuator + end - (platform + site)).norm();
+            assert!(closure < MJCF_CLOSURE, "{name}: leg {i} open by {closure:e} m");
+            let link = pk.legs[i - 1].a.norm();
+            assert!(
+                (end.norm() - link).abs() < MJCF_CLOSURE,
+                "{name}: leg {i}: |anchor| = {} for L = {link}",
+                end.norm()
+            );
+            let tag_start = xml.find(&format!("<connect name=\"sph{i}\"")).unwrap();
+            let anchor = vector(attribute(&xml[tag_start..], "anchor"));
+            assert!(
+                (anchor - end).norm() < MJCF_CLOSURE,
+                "{name}: leg {i}: the connect anchor is not the end site"
+            );
+        }
+    }
+}
