@@ -25,6 +25,11 @@ const POWER_RELATIVE: f64 = 1e-10;
 /// is 1.5 Hz: the quadrature error ~ (Δt)⁴ f⁗ / 180 is < 1e-12 J; the energy change is ~1e-2 J.
 const WORK_ENERGY_TOLERANCE: f64 = 1e-10;
 
+/// Each share of the breakdown against the Lagrange formulation (second-order dual numbers on
+/// the energies): both exact, so rounding only (the τ check of tests/lagrange_vs_momentum.rs
+/// observes ≤ 6e-16); the bar is that suite's 1e-9.
+const LAGRANGE_RELATIVE: f64 = 1e-9;
+
 /// Symmetry and the energy identity ẋᵀ(İ_E − 2 V_E)ẋ = 0 hold to rounding.
 const STRUCTURE_RELATIVE: f64 = 1e-12;
 
@@ -80,12 +85,26 @@ proptest! {
 
     #[test]
     fn contributions_add_up_to_tau((x, xd, xdd) in state(rcid().home_pose()), w in wrench()) {
-        let model = rcid();
-        let f = forces(&model, &x, &xd, &xdd, Some(&w));
-        // The shares are projected group by group; the fast path projects everything at once.
-        let sum = f.platform + f.legs[0] + f.legs[1] + f.legs[2] + f.gravity + f.wrench;
-        let tau = pardyn::inverse_dynamics_fast(&model, &x, &xd, &xdd, Some(&w)).unwrap();
-        prop_assert!(rel_diff(sum.as_slice(), tau.as_slice(), 1.0) < ROUND_TRIP_RELATIVE);
+        for (name, model) in models() {
+            let x = x + (model.home_pose() - rcid().home_pose());
+            let f = forces(&model, &x, &xd, &xdd, Some(&w));
+            // Each share against an independent expectation, mapped to the Euler system by J_Eᵀ:
+            // gravity's is Lagrange's ∂U/∂x; the inertial shares together are Lagrange's
+            // d/dt(∂K/∂ẋ) − ∂K/∂x; the wrench's is −Tᵀ w (virtual work).
+            let pk = pardyn::PoseKinematics::new(&model, &x).unwrap();
+            let lag = lagrange::dynamics(&model, &x, &xd, &xdd).unwrap();
+            let scale = lag.force.amax().max(lag.gravity.amax());
+            let close = |a: &Vector6<f64>, b: &Vector6<f64>| (a - b).amax() <= LAGRANGE_RELATIVE * scale;
+            prop_assert!(close(&pk.j_e.tr_mul(&f.gravity), &lag.gravity), "{name}: gravity share");
+            let inertial = f.platform + f.legs[0] + f.legs[1] + f.legs[2];
+            prop_assert!(close(&pk.j_e.tr_mul(&inertial), &(lag.force - lag.gravity)), "{name}: inertial shares");
+            let t_w = pk.t().tr_mul(&w);
+            prop_assert!((pk.j_e.tr_mul(&f.wrench) + t_w).amax() <= LAGRANGE_RELATIVE * t_w.amax().max(1.0), "{name}: wrench share");
+            // And they add up to the fast path's τ, which projects everything at once.
+            let sum = inertial + f.gravity + f.wrench;
+            let tau = pardyn::inverse_dynamics_fast(&model, &x, &xd, &xdd, Some(&w)).unwrap();
+            prop_assert!(rel_diff(sum.as_slice(), tau.as_slice(), 1.0) < ROUND_TRIP_RELATIVE, "{name}");
+        }
     }
 
     #[test]
