@@ -11,7 +11,7 @@ use pardyn::analysis::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{Rows, map_rows, output, vector6};
+use crate::arrays::{Rows, flat, map_rows, output, vector6};
 use crate::errors;
 use crate::model::PyModel;
 
@@ -180,10 +180,7 @@ pub fn workspace<'py>(
         })
         .map_err(|e| errors::to_py(py, &e, None))?;
     let usable: Vec<usize> = (0..map.cells.len()).filter(|&n| map.usable(n)).collect();
-    let points: Vec<f64> = usable
-        .iter()
-        .flat_map(|&n| map.grid.centre(map.grid.cell(n)).iter().copied().collect::<Vec<_>>())
-        .collect();
+    let points = flat(usable.iter().map(|&n| map.grid.centre(map.grid.cell(n))));
     let condition: Vec<f64> =
         usable.iter().map(|&n| map.cells[n].condition.unwrap_or(f64::INFINITY)).collect();
     let d = PyDict::new(py);

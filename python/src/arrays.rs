@@ -173,6 +173,15 @@ pub fn vector6(s: &[f64]) -> nalgebra::Vector6<f64> {
     nalgebra::Vector6::from_column_slice(s)
 }
 
+/// The numbers of fixed-size vectors, one after another (the data of an (N, D) array).
+pub fn flat<const D: usize>(vectors: impl IntoIterator<Item = nalgebra::SVector<f64, D>>) -> Vec<f64> {
+    let mut out = Vec::new();
+    for v in vectors {
+        out.extend_from_slice(v.as_slice());
+    }
+    out
+}
+
 /// Runs `f(row, out_row)` for rows 0..n, `out_row` having `width` numbers, in parallel without
 /// the GIL when there are many rows. Returns the numbers row after row, or the error of the
 /// lowest failing row (named in the exception unless the input was one state, `single`).

@@ -13,6 +13,18 @@ use crate::errors;
 use crate::kinematics::states;
 use crate::model::PyModel;
 
+/// The states as the library's batch takes them, copied into Rust memory.
+fn queries(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    x_dot: &Bound<'_, PyAny>,
+    x_ddot: &Bound<'_, PyAny>,
+) -> PyResult<Vec<Query>> {
+    let rows = states(py, [("x", x), ("x_dot", x_dot), ("x_ddot", x_ddot)])?;
+    let [a, b, c] = [rows[0].slab(), rows[1].slab(), rows[2].slab()];
+    Ok((0..a.n).map(|r| (vector6(a.row(r)), vector6(b.row(r)), vector6(c.row(r)))).collect())
+}
+
 /// Seconds per call of the library's parallel batch (`inverse_dynamics_batch`) on the states
 /// given, the queries and the output already in Rust memory: the median of `rounds` calls.
 #[pyfunction]
@@ -24,11 +36,8 @@ pub fn rust_batch_seconds(
     x_ddot: &Bound<'_, PyAny>,
     rounds: usize,
 ) -> PyResult<f64> {
-    let rows = states(py, [("x", x), ("x_dot", x_dot), ("x_ddot", x_ddot)])?;
-    let [a, b, c] = [rows[0].slab(), rows[1].slab(), rows[2].slab()];
-    let queries: Vec<Query> =
-        (0..a.n).map(|r| (vector6(a.row(r)), vector6(b.row(r)), vector6(c.row(r)))).collect();
-    let mut out = vec![nalgebra::Vector6::zeros(); a.n];
+    let queries = queries(py, x, x_dot, x_ddot)?;
+    let mut out = vec![nalgebra::Vector6::zeros(); queries.len()];
     let m = &*model.inner;
     let mut times = Vec::with_capacity(rounds.max(1));
     for _ in 0..rounds.max(1) {
@@ -52,10 +61,7 @@ pub fn rust_single_seconds(
     x_ddot: &Bound<'_, PyAny>,
     calls: usize,
 ) -> PyResult<f64> {
-    let rows = states(py, [("x", x), ("x_dot", x_dot), ("x_ddot", x_ddot)])?;
-    let [a, b, c] = [rows[0].slab(), rows[1].slab(), rows[2].slab()];
-    let queries: Vec<Query> =
-        (0..a.n).map(|r| (vector6(a.row(r)), vector6(b.row(r)), vector6(c.row(r)))).collect();
+    let queries = queries(py, x, x_dot, x_ddot)?;
     if queries.is_empty() {
         return Err(errors::input(py, "give at least one state".into()));
     }

@@ -83,8 +83,10 @@ pub fn inverse_dynamics<'py>(
         .chain(pardyn::ActuatorForces::<f64>::default().shares(groups, friction).map(|(n, _)| n))
         .collect();
     let width = 6 * names.len();
+    // Made once (it solves home's kinematics) and copied per row: plain stack data.
+    let fresh = Workspace::<f64>::new(m);
     let out = map_rows(py, x.n, x.single, width, |r, o| {
-        let mut ws = Workspace::<f64>::new(m);
+        let mut ws = fresh;
         let (a, b, c) = (vector6(x.row(r)), vector6(xd.row(r)), vector6(xdd.row(r)));
         let f = library_breakdown(m, &mut ws, &a, &b, &c, wrench_at(w, r).as_ref())?;
         o[..6].copy_from_slice(f.tau.as_slice());

@@ -11,7 +11,7 @@ use pardyn::trajectory::sampled;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{Rows, map_rows, output, vector6};
+use crate::arrays::{Rows, flat, map_rows, output, vector6};
 use crate::errors;
 use crate::kinematics::states;
 use crate::model::PyModel;
@@ -204,8 +204,7 @@ pub fn excite<'py>(
     type Part = fn(&pardyn::trajectory::Sample) -> nalgebra::Vector6<f64>;
     let parts: [(&str, Part); 3] = [("x", |s| s.x), ("x_dot", |s| s.x_dot), ("x_ddot", |s| s.x_ddot)];
     for (name, part) in parts {
-        let data: Vec<f64> =
-            samples.iter().flat_map(|(_, s)| part(s).iter().copied().collect::<Vec<_>>()).collect();
+        let data = flat(samples.iter().map(|(_, s)| part(s)));
         d.set_item(name, output(py, data, n, false, &[6]))?;
     }
     d.set_item("condition", found.condition)?;

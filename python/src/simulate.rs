@@ -13,7 +13,7 @@ use pardyn::trajectory::{Table, Trajectory, Waypoints};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{Rows, output};
+use crate::arrays::{Rows, flat, output};
 use crate::errors;
 use crate::model::PyModel;
 
@@ -121,7 +121,7 @@ fn run<'py>(
         ("wrench", |r| r.wrench),
     ];
     for (name, f) in columns {
-        let data: Vec<f64> = records.iter().flat_map(|r| f(r).iter().copied().collect::<Vec<_>>()).collect();
+        let data = flat(records.iter().map(f));
         d.set_item(name, output(py, data, n, false, &[6]))?;
     }
     d.set_item("stop", outcome.stop.as_ref().map(|s| s.to_string()))?;

@@ -64,22 +64,26 @@ def test_jacobians_are_the_derivatives_of_the_inverse_kinematics(name):
     np.testing.assert_array_equal(one_c, j_c[0])
 
 
-def test_dietmaiers_mode_count_through_a_model():
-    """The presets' assembly modes: every one reproduces q, home's comes first."""
+def test_every_assembly_mode_of_a_preset_reproduces_q():
+    """The presets' assembly modes: home's comes first, and each mode the kinematics accepts
+    gives the input q back by inverse kinematics."""
     m = pardyn.Model.preset("gough-stewart")
     q = pardyn.inverse_kinematics(m, m.home_pose)
     modes = pardyn.assembly_modes(m, q)
     n = len(modes["condition"])
     assert n >= 2 and modes["x"].shape == (n, 6) and modes["branch_ok"].dtype == bool
     np.testing.assert_allclose(modes["x"][0], m.home_pose, atol=FK_POSE_TOLERANCE)
+    checked = 0
     for x, ok in zip(modes["x"], modes["branch_ok"]):
-        if ok and abs(np.cos(x[4])) > 1e-3:
-            try:
-                np.testing.assert_allclose(pardyn.inverse_kinematics(m, x), q, atol=1e-11)
-            except pardyn.PoseError:
-                pass  # a mode may lie outside the strokes or near a singularity: still a solution
+        try:
+            back = pardyn.inverse_kinematics(m, x)
+        except pardyn.PoseError:
+            continue  # a mode may lie near a singularity that the ordinary commands refuse
+        assert ok
+        np.testing.assert_allclose(back, q, rtol=0, atol=1e-11)
+        checked += 1
+    assert checked >= 2, f"only {checked} of {n} modes could be checked"
     assert np.all(modes["residual"] <= 1e-12)
-
 
 def test_assembly_modes_match_the_cli_bit_for_bit(binary):
     m = pardyn.Model.preset("hexaglide")
