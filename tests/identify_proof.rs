@@ -4,8 +4,7 @@
 //! realistic sensors (encoders of 1 µm or 0.001°, force noise of 1 % of the peak); identification
 //! from the nominal model recovers the determined base parameters within their stated standard
 //! deviations, and the identified model predicts the forces of another trajectory to within twice
-//! the noise level. The 6-UPS, the 6-PUS (hexaglide) and the RCID pass it whole; the 6-RUS servo
-//! hexapod passes the parameter half, and its prediction is still 3× the noise (see its test).
+//! the noise level. Every type passes it whole.
 
 use nalgebra::Vector6;
 use pardyn::identification::{Log, Settings, base_parameters, identify, prepare, standard_parameters};
@@ -214,22 +213,9 @@ fn identification_recovers_a_hexaglide() {
     prove("hexaglide");
 }
 
-/// The servo hexapod meets the parameter half of the proof and improves on the nominal model,
-/// but its held-out forces come within 3× the noise, not 2× (0.0003 N·m RMS against 0.0001 N·m
-/// noise; the nominal model 0.0021 N·m): open in issue 11, so the 2× bar is not asserted here.
 #[test]
-fn identification_recovers_a_servo_hexapods_determined_parameters() {
-    let (nominal, plant, identified) = recover("servo-hexapod");
-    let (identified, nominal_rms, _) = held_out(&nominal, &plant, &identified);
-    for i in 0..6 {
-        assert!(
-            identified[i] < nominal_rms[i],
-            "actuator {}: {} vs the nominal's {}",
-            i + 1,
-            identified[i],
-            nominal_rms[i]
-        );
-    }
+fn identification_recovers_a_servo_hexapod() {
+    prove("servo-hexapod");
 }
 
 #[test]

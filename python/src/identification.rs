@@ -84,7 +84,7 @@ fn identification_error(py: Python<'_>, e: IdentificationError) -> PyErr {
 /// Returns a dict: `model` (the identified, physically consistent `Model`), `nominal` and
 /// `identified` (standard parameters), `base` (a list of dicts per base parameter: expression,
 /// unit, nominal, estimate, std, determined), `residual_rms` (6,) and `clamped` (friction terms
-/// set to zero).
+/// the fit holds at zero, which an unconstrained fit makes negative).
 #[pyfunction]
 #[pyo3(signature = (model, t, q, tau, wrench = None, *, forces = "held", cutoff = 20.0, order = 4))]
 pub fn identify<'py>(

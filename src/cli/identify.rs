@@ -161,7 +161,11 @@ fn summary(id: &Identification, output: &Path) -> String {
         let _ = writeln!(out, "  enter only through the combinations above: {}", never.join(", "));
     }
     if !id.clamped.is_empty() {
-        let _ = writeln!(out, "  set to zero (the fit made them negative): {}", id.clamped.join(", "));
+        let _ = writeln!(
+            out,
+            "  held at zero (an unconstrained fit makes them negative): {}",
+            id.clamped.join(", ")
+        );
     }
     let _ = writeln!(out, "identified model written to {}", output.display());
     out

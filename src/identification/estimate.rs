@@ -23,17 +23,17 @@
 //!    parameters is s² (W̃ᵀW̃)⁻¹ (s² the weighted residual variance): their standard deviations.
 //!    A base parameter whose relative standard deviation exceeds [`UNDETERMINED_RELATIVE_STD`] is
 //!    reported as not determined by the data.
-//! 4. **A physical model**: the full π minimizing ‖W̃ π − τ̃‖² + λ ‖D (π − π_nom)‖², D the
-//!    parameters' scales, with the smallest λ (from [`REGULARIZATION_START`], ×10 each try) for
-//!    which the model is one a rigid body has (positive masses, positive-definite inertias obeying
-//!    the triangle inequality, centres of mass on their bodies) and friction ≥ 0 (negative
-//!    viscous or Coulomb estimates are set to zero). Directions the data determine follow the
-//!    data; the others stay at the nominal values.
+//! 4. **A physical model** (the `physical` module): the full π minimizing
+//!    ‖W̃ π − τ̃‖² + ε ‖D⁻¹ (π − π_nom)‖² (D the parameters' scales, ε [`REGULARIZATION`] of the
+//!    data's curvature) over the parameters a rigid body has (positive masses, inertias obeying
+//!    the triangle inequality, centres of mass on their links) with friction ≥ 0. Directions the
+//!    data determine follow the data; the others stay at the nominal values.
 
 use nalgebra::{DMatrix, DVector, Vector6};
 
 use super::base::{BaseParameters, base_parameters};
 use super::parameters::{names, standard_parameters, unit};
+use super::physical::{Physical, fit};
 use super::regressor::regressor;
 use crate::effort::sample_states;
 use crate::kinematics::{ForwardKinematicsOptions, forward_kinematics_from};
@@ -41,12 +41,12 @@ use crate::model::Model;
 
 /// Relative standard deviation above which a base parameter counts as not determined by the data.
 pub const UNDETERMINED_RELATIVE_STD: f64 = 0.1;
-/// The first regularization tried, relative to the mean squared column norm of the scaled,
-/// weighted regressor: small enough that every determined direction follows the data.
-pub const REGULARIZATION_START: f64 = 1e-9;
-/// The largest regularization tried before giving up on a physical model (then the nominal
-/// parameters are kept where the data disagree with physics).
-pub const REGULARIZATION_END: f64 = 1e3;
+/// The pull towards the nominal parameters, ε relative to the mean squared column norm of the
+/// scaled, weighted regressor: small enough that every determined direction follows the data,
+/// and enough to fix the directions the data leave free.
+pub const REGULARIZATION: f64 = 1e-9;
+/// A friction coefficient below this fraction of its scale counts as held at zero.
+const AT_ZERO: f64 = 1e-6;
 /// Relative spread of the sample interval accepted (the filter needs a uniform rate).
 pub const SAMPLE_INTERVAL_SPREAD: f64 = 0.01;
 /// The most samples the fit uses (a longer log is decimated evenly): 20 000 samples make a
@@ -90,6 +90,9 @@ pub enum IdentificationError {
     /// The nominal model's regressors over its workspace could not be formed.
     #[error("the nominal model's base parameters: {0}")]
     Model(crate::Error),
+    /// The identified parameters make no valid model (a rounding at the edge of the physical set).
+    #[error("the identified parameters: {0}")]
+    Physical(crate::Error),
     /// Forward kinematics failed at a sample.
     #[error("sample {sample} (t = {t} s): {error}")]
     Kinematics {
@@ -199,9 +202,8 @@ pub struct Identification {
     pub identified: DVector<f64>,
     /// The identified, physically consistent model.
     pub model: Model,
-    /// The regularization that made it physical (relative, see the module docs).
-    pub regularization: f64,
-    /// Friction coefficients the fit made negative and that were set to zero (names).
+    /// Friction coefficients that an unconstrained fit makes negative and the physical fit holds
+    /// at zero (names).
     pub clamped: Vec<String>,
     /// The samples the fit used.
     pub samples: Samples,
@@ -316,7 +318,7 @@ pub fn prepare(model: &Model, log: &Log, settings: &Settings) -> Result<Samples,
 
 /// The scale of each parameter for the regularization: its nominal magnitude, or where that is
 /// small a hundredth of what the model's size makes typical for its unit.
-fn scales(model: &Model, nominal: &DVector<f64>) -> DVector<f64> {
+pub(super) fn scales(model: &Model, nominal: &DVector<f64>) -> DVector<f64> {
     let mass = model.moving_mass();
     let ell = model.mechanism().characteristic_length;
     let force = mass * model.gravity().norm().max(1.0);
@@ -396,38 +398,37 @@ pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, Ide
             }
         })
         .collect();
-    // The physical model: regularized towards the nominal in scaled coordinates z = D (π − π_nom).
+    // The physical model: the fit over physically consistent parameters (super::physical),
+    // pulled towards the nominal by ε ‖D⁻¹ (π − π_nom)‖² in the directions the data leave free.
     let d = scales(nominal, &pi_nom);
     let ww = weight(&w);
+    let mean = (0..n).map(|c| (ww.column(c).norm() * d[c]).powi(2)).sum::<f64>() / n as f64;
+    let epsilon = REGULARIZATION * mean;
+    // The unconstrained regularized solution starts the fit (its bodies that are physical).
     let a = DMatrix::from_fn(ww.nrows(), n, |row, c| ww[(row, c)] * d[c]);
-    let b = &yw - &ww * &pi_nom;
-    let ata = a.transpose() * &a;
-    let atb = a.transpose() * &b;
-    let mean = ata.trace() / n as f64;
+    let ata = a.transpose() * &a + DMatrix::identity(n, n) * epsilon;
+    let start = ata
+        .cholesky()
+        .map(|c| &pi_nom + c.solve(&(a.transpose() * (&yw - &ww * &pi_nom))).component_mul(&d))
+        .unwrap_or_else(|| pi_nom.clone());
+    let qr = ww.clone().qr();
+    let mut z = yw.clone();
+    qr.q_tr_mul(&mut z);
+    let r_factor = qr.r();
+    let z = z.rows(0, r_factor.nrows()).into_owned();
+    let physical = Physical::new(nominal);
+    let identified = fit(&physical, &r_factor, &z, epsilon, &d, &pi_nom, &start);
+    let model = super::parameters::model_with_parameters(nominal, identified.as_slice())
+        .map_err(IdentificationError::Physical)?;
     let names_all = names(nominal.kind());
-    let mut lambda = REGULARIZATION_START;
-    let (model, identified, clamped) = loop {
-        let m = &ata + DMatrix::identity(n, n) * (lambda * mean);
-        let z = m.cholesky().map(|c| c.solve(&atb)).unwrap_or_else(|| DVector::zeros(n));
-        let mut pi = &pi_nom + z.component_mul(&d);
-        let mut clamped = vec![];
-        for (j, name) in names_all.iter().enumerate() {
-            let non_negative = name.starts_with("friction.viscous") || name.starts_with("friction.coulomb");
-            if non_negative && pi[j] < 0.0 {
-                pi[j] = 0.0;
-                clamped.push(name.clone());
-            }
-        }
-        match super::parameters::model_with_parameters(nominal, pi.as_slice()) {
-            Ok(model) => break (model, pi, clamped),
-            Err(_) if lambda < REGULARIZATION_END => lambda *= 10.0,
-            Err(_) => {
-                let model = super::parameters::model_with_parameters(nominal, pi_nom.as_slice())
-                    .expect("the nominal parameters make the nominal model");
-                break (model, pi_nom.clone(), vec![]);
-            }
-        }
-    };
+    let clamped = (0..n)
+        .filter(|&j| {
+            let non_negative =
+                names_all[j].starts_with("friction.viscous") || names_all[j].starts_with("friction.coulomb");
+            non_negative && start[j] < 0.0 && identified[j] <= AT_ZERO * d[j]
+        })
+        .map(|j| names_all[j].clone())
+        .collect();
     let predicted_all = &w * &identified;
     let predicted: Vec<Vector6<f64>> = (0..n_rows)
         .map(|k| {
@@ -445,7 +446,6 @@ pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, Ide
         nominal: pi_nom,
         identified,
         model,
-        regularization: lambda,
         clamped,
         samples,
         predicted,

@@ -16,6 +16,7 @@ pub mod base;
 pub mod estimate;
 pub mod excite;
 pub mod parameters;
+mod physical;
 pub mod regressor;
 
 pub use base::{BaseParameters, base_parameters};

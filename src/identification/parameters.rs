@@ -107,6 +107,41 @@ fn inertia_about_p(i_c: &Matrix3<f64>, m: f64, c: &Vector3<f64>) -> Matrix3<f64>
     i_c + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m
 }
 
+/// What π leaves at the nominal model's values.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Held {
+    /// The crank's centre-of-mass offset e_c, m: its mass enters only through m_c e_c, so the
+    /// nominal offset is kept (or, if it is zero, half the shortest crank) and the mass follows.
+    pub crank_offset: f64,
+    /// The cylinder's mass, kg: it never enters (the cylinder turns about b).
+    pub cylinder_mass: f64,
+    /// The shortest link, m: a link's centre of mass lies on it.
+    pub link_reach: f64,
+}
+
+/// [`Held`] of a resolved model description.
+pub(crate) fn held(spec: &ModelSpec) -> Held {
+    let shortest = |f: fn(&crate::model::LegSpec) -> Option<f64>| {
+        (0..6)
+            .map(|i| spec.legs.as_ref().and_then(|l| f(&l[i])).unwrap_or(f64::INFINITY))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let crank = spec.crank.clone().unwrap_or_default();
+    Held {
+        crank_offset: crank
+            .com_offset
+            .filter(|&e| e > 0.0)
+            .unwrap_or_else(|| 0.5 * shortest(|l| l.crank_length)),
+        cylinder_mass: spec.cylinder.as_ref().and_then(|c| c.mass).unwrap_or(1.0),
+        // The `[geometry]` shorthand (the RCID) gives one link length for all six.
+        link_reach: spec
+            .geometry
+            .as_ref()
+            .and_then(|g| g.link_length)
+            .unwrap_or_else(|| shortest(|l| l.link_length)),
+    }
+}
+
 /// The model with parameters π, everything else (geometry, the link's axial inertia, the
 /// masses that never enter the dynamics, the friction's velocity scale) taken from `nominal`.
 /// The model's validation refuses a π that no rigid body has (a negative mass, a centre of mass
@@ -116,6 +151,7 @@ pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
     let n_leg = leg_parameters(kind).len();
     assert_eq!(pi.len(), 10 + n_leg + FRICTION_PARAMETERS, "π of a {} model", kind.name());
     let mut spec: ModelSpec = nominal.spec().clone();
+    let held = held(&spec);
     // The platform: c = (m c)/m, I_c = I_P − m (|c|² 𝟙 − c cᵀ).
     let m = pi[0];
     let c = Vector3::new(pi[1], pi[2], pi[3]) / m;
@@ -146,21 +182,14 @@ pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
             spec.link = Some(link(&spec, [leg[1], leg[2], leg[3]]));
         }
         LegKind::Rus => {
-            // The crank's mass enters only through m_c e_c: the nominal offset is kept (or, if it
-            // is zero, half the shortest crank) and the mass follows.
-            let nominal_crank = spec.crank.clone().unwrap_or_default();
-            let shortest = (0..6)
-                .map(|i| spec.legs.as_ref().and_then(|l| l[i].crank_length).unwrap_or(f64::INFINITY))
-                .fold(f64::INFINITY, f64::min);
-            let e = nominal_crank.com_offset.filter(|&e| e > 0.0).unwrap_or(0.5 * shortest);
+            let e = held.crank_offset;
             spec.crank =
                 Some(CrankSpec { inertia: Some(leg[0]), mass: Some(leg[1] / e), com_offset: Some(e) });
             spec.link = Some(link(&spec, [leg[2], leg[3], leg[4]]));
         }
         LegKind::Ups => {
-            // The cylinder's mass never enters (it turns about b): the nominal one is kept.
             let cyl = spec.cylinder.clone().unwrap_or_default();
-            let mass = cyl.mass.unwrap_or(1.0);
+            let mass = held.cylinder_mass;
             let axial = cyl.inertia.map_or(0.0, |i| i[0]);
             let (e, inertia) = body(mass, leg[0], leg[1], axial);
             spec.cylinder =
