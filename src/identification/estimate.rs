@@ -32,7 +32,7 @@
 use nalgebra::{DMatrix, DVector, Vector6};
 
 use super::base::{BaseParameters, base_parameters};
-use super::parameters::{names, standard_parameters, unit};
+use super::parameters::{Typical, names, standard_parameters, unit};
 use super::physical::{Physical, fit};
 use super::regressor::regressor;
 use crate::effort::sample_states;
@@ -319,24 +319,19 @@ pub fn prepare(model: &Model, log: &Log, settings: &Settings) -> Result<Samples,
 /// The scale of each parameter for the regularization: its nominal magnitude, or where that is
 /// small a hundredth of what the model's size makes typical for its unit.
 pub(super) fn scales(model: &Model, nominal: &DVector<f64>) -> DVector<f64> {
-    let mass = model.moving_mass();
-    let ell = model.mechanism().characteristic_length;
-    let force = mass * model.gravity().norm().max(1.0);
-    // An actuator's typical force (N, or N·m with the lever ℓ) and speed (ℓ per second, or 1 rad/s).
-    let (actuator_force, speed) =
-        if model.kind() == crate::LegKind::Rus { (force * ell, 1.0) } else { (force, ell) };
+    let typical = Typical::of(model);
     let names = names(model.kind());
     DVector::from_fn(nominal.len(), |j, _| {
         let name = &names[j];
         let typical = if name.starts_with("friction.viscous") {
-            actuator_force / speed
+            typical.viscous
         } else if name.starts_with("friction.") {
-            actuator_force
+            typical.force
         } else {
             match unit(name, model.kind()) {
-                "kg" => mass,
-                "kg·m" => mass * ell,
-                _ => mass * ell * ell,
+                "kg" => typical.mass,
+                "kg·m" => typical.mass * typical.length,
+                _ => typical.mass * typical.length * typical.length,
             }
         };
         nominal[j].abs().max(0.01 * typical)

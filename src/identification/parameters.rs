@@ -107,6 +107,30 @@ fn inertia_about_p(i_c: &Matrix3<f64>, m: f64, c: &Vector3<f64>) -> Matrix3<f64>
     i_c + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m
 }
 
+/// The sizes that make a model's parameters typical in their units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Typical {
+    /// The moving mass, kg.
+    pub mass: f64,
+    /// The characteristic length ℓ, m.
+    pub length: f64,
+    /// An actuator's force: the moving weight, N (for a 6-RUS with the lever ℓ, N·m).
+    pub force: f64,
+    /// An actuator's viscous coefficient: that force per ℓ per second (or per rad/s).
+    pub viscous: f64,
+}
+
+impl Typical {
+    pub(crate) fn of(model: &Model) -> Self {
+        let mass = model.moving_mass();
+        let length = model.mechanism().characteristic_length;
+        let weight = mass * model.gravity().norm().max(1.0);
+        let (force, speed) =
+            if model.kind() == LegKind::Rus { (weight * length, 1.0) } else { (weight, length) };
+        Typical { mass, length, force, viscous: force / speed }
+    }
+}
+
 /// What π leaves at the nominal model's values.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Held {

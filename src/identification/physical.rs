@@ -35,7 +35,7 @@ use nalgebra::{DMatrix, DVector, Matrix3};
 use nalgebra_lm as lm;
 use num_dual::{Dual64, DualNum};
 
-use super::parameters::{Held, held};
+use super::parameters::{Held, Typical, held};
 use crate::legs::LegKind;
 use crate::model::Model;
 
@@ -52,13 +52,8 @@ const ACTIVE_SET_ROUNDS: usize = 40;
 #[derive(Debug, Clone)]
 pub(crate) struct Physical {
     kind: LegKind,
-    /// M, kg.
-    mass: f64,
-    /// ℓ, m.
-    ell: f64,
-    /// V (N·s/m or N·m·s/rad) and C (N or N·m).
-    viscous: f64,
-    force: f64,
+    /// M, ℓ, V and C.
+    typical: Typical,
     held: Held,
 }
 
@@ -68,18 +63,7 @@ fn logistic<T: DualNum<Primitive = f64> + Copy>(b: T) -> T {
 
 impl Physical {
     pub(crate) fn new(nominal: &Model) -> Self {
-        let mass = nominal.moving_mass();
-        let ell = nominal.mechanism().characteristic_length;
-        let force = mass * nominal.gravity().norm().max(1.0);
-        let (force, speed) = if nominal.kind() == LegKind::Rus { (force * ell, 1.0) } else { (force, ell) };
-        Physical {
-            kind: nominal.kind(),
-            mass,
-            ell,
-            viscous: force / speed,
-            force,
-            held: held(nominal.spec()),
-        }
+        Physical { kind: nominal.kind(), typical: Typical::of(nominal), held: held(nominal.spec()) }
     }
 
     /// The coordinates of the viscous and Coulomb terms, the ones bounded below by zero (θ and π
@@ -92,7 +76,7 @@ impl Physical {
     /// π(θ), for f64 or a dual number (θ of the viscous and Coulomb terms ≥ 0: [`fit`] keeps
     /// them there).
     pub(crate) fn pi<T: DualNum<Primitive = f64> + Copy>(&self, theta: &[T]) -> Vec<T> {
-        let (m_s, ell) = (self.mass, self.ell);
+        let (m_s, ell) = (self.typical.mass, self.typical.length);
         let mut out = Vec::with_capacity(theta.len());
         // The platform.
         let t = &theta[..10];
@@ -145,8 +129,8 @@ impl Physical {
             }
         };
         let f = &t[used..];
-        out.extend(f[..6].iter().map(|&s| s * self.viscous));
-        out.extend(f[6..18].iter().map(|&s| s * self.force));
+        out.extend(f[..6].iter().map(|&s| s * self.typical.viscous));
+        out.extend(f[6..18].iter().map(|&s| s * self.typical.force));
         out
     }
 
@@ -181,7 +165,7 @@ impl Physical {
         let link = |p: &[f64]| self.body_theta(p, Some(self.held.link_reach));
         let used = match self.kind {
             LegKind::Pus => {
-                out.extend(pick(10..11, &|p| Some(vec![self.log(p[0], self.mass)?])));
+                out.extend(pick(10..11, &|p| Some(vec![self.log(p[0], self.typical.mass)?])));
                 out.extend(pick(11..14, &link));
                 4
             }
@@ -189,10 +173,13 @@ impl Physical {
                 let e_c = self.held.crank_offset;
                 out.extend(pick(10..12, &|p| {
                     let (j, h) = (p[0], p[1]);
-                    let scale = self.mass * e_c;
+                    let scale = self.typical.mass * e_c;
                     let a = self.log(h, scale)?;
                     let h = scale * a.exp();
-                    Some(vec![a, self.log(j - h * e_c, self.mass * self.ell * self.ell)?])
+                    Some(vec![
+                        a,
+                        self.log(j - h * e_c, self.typical.mass * self.typical.length * self.typical.length)?,
+                    ])
                 }));
                 out.extend(pick(12..15, &link));
                 5
@@ -209,8 +196,8 @@ impl Physical {
             }
         };
         let f = &pi[10 + used..];
-        out.extend(f[..6].iter().map(|&v| v / self.viscous));
-        out.extend(f[6..18].iter().map(|&v| v / self.force));
+        out.extend(f[..6].iter().map(|&v| v / self.typical.viscous));
+        out.extend(f[6..18].iter().map(|&v| v / self.typical.force));
         out
     }
 
@@ -228,11 +215,16 @@ impl Physical {
         let i_p = Matrix3::new(p[4], p[7], p[8], p[7], p[5], p[9], p[8], p[9], p[6]);
         let i_c = i_p - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
         let sigma = Matrix3::identity() * (0.5 * i_c.trace()) - i_c;
-        let k = m * self.ell * self.ell;
+        let k = m * self.typical.length * self.typical.length;
         // On the boundary (a flat platform) Σ is singular: moved inside by the floor.
         let floor = Matrix3::identity() * (INTERIOR * sigma.trace().abs().max(f64::MIN_POSITIVE));
         let l = (sigma / k).cholesky().or_else(|| ((sigma + floor) / k).cholesky())?.l();
-        let mut out = vec![(m / self.mass).ln(), c.x / self.ell, c.y / self.ell, c.z / self.ell];
+        let mut out = vec![
+            (m / self.typical.mass).ln(),
+            c.x / self.typical.length,
+            c.y / self.typical.length,
+            c.z / self.typical.length,
+        ];
         out.extend([l[(0, 0)].ln(), l[(1, 0)], l[(1, 1)].ln(), l[(2, 0)], l[(2, 1)], l[(2, 2)].ln()]);
         out.iter().all(|v| v.is_finite()).then_some(out)
     }
@@ -253,14 +245,14 @@ impl Physical {
                 let u = (e / r).clamp(INTERIOR, 1.0 - INTERIOR);
                 (u / (1.0 - u)).ln()
             }
-            None => self.log(e, self.ell)?,
+            None => self.log(e, self.typical.length)?,
         };
         let e = match reach {
             Some(r) => r * logistic(b),
-            None => self.ell * b.exp(),
+            None => self.typical.length * b.exp(),
         };
-        let k = m * self.ell * self.ell;
-        Some(vec![(m / self.mass).ln(), b, self.log(j - m * e * e, k)?])
+        let k = m * self.typical.length * self.typical.length;
+        Some(vec![(m / self.typical.mass).ln(), b, self.log(j - m * e * e, k)?])
     }
 }
 
@@ -395,6 +387,10 @@ mod tests {
     /// order one is about 1e-12, their rounding 1e-10, both relative to the column.
     const FINITE_DIFFERENCE: f64 = 1e-6;
     const DIFFERENCE_AGREEMENT: f64 = 1e-6;
+    /// The nominal π comes back moved inside the physical set by the floors, [`INTERIOR`] of a
+    /// body's own scale: within a hundred times that of the parameter's scale (a hundredth of
+    /// its unit's typical value, or its nominal magnitude).
+    const NOMINAL_MOVED: f64 = 100.0 * INTERIOR;
     /// π(θ(π)) = π up to the rounding of exp/ln and a Cholesky factorization.
     const ROUND_TRIP: f64 = 1e-11;
 
@@ -406,10 +402,9 @@ mod tests {
             let pi_nom = standard_parameters(&nominal);
             let theta = physical.theta(pi_nom.as_slice(), pi_nom.as_slice());
             let back = physical.pi(&theta);
+            let scale = crate::identification::estimate::scales(&nominal, &pi_nom);
             for (j, (a, b)) in back.iter().zip(pi_nom.iter()).enumerate() {
-                // Moved inside by at most the interior floor times the body's scale.
-                let scale = physical.mass * physical.ell.powi(2) + physical.force + physical.viscous;
-                assert!((a - b).abs() <= 10.0 * INTERIOR * scale.max(b.abs()), "{preset} π[{j}]: {a} vs {b}");
+                assert!((a - b).abs() <= NOMINAL_MOVED * scale[j], "{preset} π[{j}]: {a} vs {b}");
             }
             // Far-off coordinates still make rigid bodies that the model file accepts.
             let mut rng = 0x9e37_79b9_7f4a_7c15u64;
@@ -488,8 +483,8 @@ mod tests {
             let viscous2 = names.iter().position(|s| s == "friction.viscous2").unwrap();
             let coulomb5 = names.iter().position(|s| s == "friction.coulomb5").unwrap();
             let mut beyond = physical_target.clone();
-            beyond[viscous2] = -0.2 * physical.viscous;
-            beyond[coulomb5] = -0.1 * physical.force;
+            beyond[viscous2] = -0.2 * physical.typical.viscous;
+            beyond[coulomb5] = -0.1 * physical.typical.force;
             // R = diag(1 / scale), so that every coordinate weighs alike; the pull negligible.
             let scale = crate::identification::estimate::scales(&nominal, &pi_nom);
             let r = DMatrix::from_diagonal(&scale.map(|s| 1.0 / s));
