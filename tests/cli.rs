@@ -7,14 +7,24 @@ use std::path::Path;
 
 use assert_cmd::Command;
 use common::*;
-use nalgebra::Vector6;
-use pardyn::{Model, Workspace, inverse_dynamics};
+use nalgebra::{Rotation3, Vector3, Vector6};
+use num_dual::{Derivative, Dual, Dual64, DualSVec64};
+use pardyn::legs::Legs;
+use pardyn::{Model, PoseKinematics};
 use tempfile::TempDir;
 
-/// Values written by the binary read back exactly (shortest round-trip formatting), and the
-/// library computes them with the same code: only the f64 → text → f64 round trip could differ,
-/// and it must not.
-const EXACT: f64 = 0.0;
+/// The Lagrange formulation against the command's τ (J_Eᵀ τ = f): both exact, so rounding only
+/// (tests/lagrange_vs_momentum.rs observes ≤ 6e-16 relative); the bar is that suite's 1e-9.
+const LAGRANGE_RELATIVE: f64 = 1e-9;
+/// The breakdown's six shares add up to τ up to the rounding of six additions, relative to
+/// max(|τ|, 1 N).
+const BREAKDOWN_SUM: f64 = 1e-12;
+/// A leg's closure |b + l d − p| − L at the written l, relative to L: the inverse kinematics'
+/// rounding (a square root of a difference of squares of order L²).
+const CLOSURE: f64 = 1e-12;
+/// The written l̇, l̈ against dual-number derivatives of the inverse kinematics: both exact, so
+/// rounding, relative to max(|value|, 1 m/s or m/s²).
+const DERIVATIVE: f64 = 1e-11;
 
 /// Forward kinematics through the binary is asked for 1e-12 m in l: the pose is within 1e-10
 /// (see tests/kinematics.rs).
@@ -93,16 +103,55 @@ fn inverse_dynamics_of_the_example_trajectory() {
     assert_eq!(rows.len(), 201);
     assert_eq!(header[0], "t", "input columns are copied through first");
     let model = Model::rcid();
-    let mut ws = Workspace::new(&model);
+    let Legs::Pus(legs) = &model.mechanism().legs else { panic!("the RCID is a 6-PUS") };
     for row in &rows {
         let (x, xd, xdd) = (six(row, &POSE), six(row, &RATE), six(row, &ACCEL));
-        let f = *inverse_dynamics(&model, &mut ws, &x, &xd, &xdd, None).unwrap();
+        // τ against the Lagrange formulation: J_Eᵀ τ = d/dt(∂ℒ/∂ẋ) − ∂ℒ/∂x, with J_E = ∂l/∂x by
+        // dual numbers through the inverse kinematics.
+        let lag = pardyn::lagrange::dynamics(&model, &x, &xd, &xdd).unwrap();
+        let seeded =
+            Vector6::from_fn(|k, _| DualSVec64::<6>::new(x[k], Derivative::some(Vector6::ith(k, 1.0))));
+        let l_x = PoseKinematics::new(&model, &seeded).unwrap().l;
+        let j_e = nalgebra::Matrix6::from_fn(|i, k| l_x[i].eps.unwrap_generic(nalgebra::U6, nalgebra::U1)[k]);
+        let tau = Vector6::from_fn(|i, _| num(row, &format!("tau{}", i + 1)));
+        let generalized = j_e.tr_mul(&tau);
+        assert!(
+            (generalized - lag.force).amax() <= LAGRANGE_RELATIVE * lag.force.amax(),
+            "t = {}: J_Eᵀ τ = {generalized} vs Lagrange's {}",
+            row["t"],
+            lag.force
+        );
+        // dl and ddl: the derivatives of l along x(t) = x + ẋ t + ½ ẍ t², by nested dual numbers
+        // (t = ε₁ + ε₂) through the inverse kinematics, not the analytic rate equations.
+        let curve = Vector6::from_fn(|k, _| Dual::new(Dual64::new(x[k], xd[k]), Dual64::new(xd[k], xdd[k])));
+        let l_t = PoseKinematics::new(&model, &curve).unwrap().l;
+        // The leg closes at the written l: |b + l d − p| = L, with p from elemental rotations.
+        let r = Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), x[5]);
+        for (i, leg) in legs.iter().enumerate() {
+            let l = num(row, &format!("l{}", i + 1));
+            let p = Vector3::new(x[0], x[1], x[2]) + r * leg.platform;
+            let closure = (leg.base + leg.rail * l - p).norm() - leg.link.length;
+            assert!(
+                closure.abs() <= CLOSURE * leg.link.length,
+                "t = {}: leg {} opens by {closure} m",
+                row["t"],
+                i + 1
+            );
+            let dl = num(row, &format!("dl{}", i + 1));
+            let ddl = num(row, &format!("ddl{}", i + 1));
+            let (dl_ad, ddl_ad) = (l_t[i].re.eps, l_t[i].eps.eps);
+            assert!((dl - dl_ad).abs() <= DERIVATIVE * dl_ad.abs().max(1.0), "t = {}: dl{}", row["t"], i + 1);
+            assert!(
+                (ddl - ddl_ad).abs() <= DERIVATIVE * ddl_ad.abs().max(1.0),
+                "t = {}: ddl{}",
+                row["t"],
+                i + 1
+            );
+        }
         for i in 0..6 {
-            let tau = num(row, &format!("tau{}", i + 1));
-            assert!((tau - f.tau[i]).abs() <= EXACT, "t = {}: tau{}", row["t"], i + 1);
-            assert!((num(row, &format!("l{}", i + 1)) - ws.pose.l[i]).abs() <= EXACT);
-            assert!((num(row, &format!("dl{}", i + 1)) - ws.rates.l_dot[i]).abs() <= EXACT);
-            assert!((num(row, &format!("ddl{}", i + 1)) - ws.l_ddot[i]).abs() <= EXACT);
+            let tau = tau[i];
             let parts: f64 = [
                 "tau_platform",
                 "tau_actuators",
@@ -114,7 +163,7 @@ fn inverse_dynamics_of_the_example_trajectory() {
             .iter()
             .map(|p| num(row, &format!("{p}{}", i + 1)))
             .sum();
-            assert!((parts - tau).abs() < 1e-12, "breakdown adds up");
+            assert!((parts - tau).abs() <= BREAKDOWN_SUM * tau.abs().max(1.0), "breakdown adds up");
         }
         assert!(row.values().all(|v| !v.contains("NaN") && !v.contains("inf")));
     }
