@@ -176,3 +176,41 @@ fn the_rcid_written_with_legs_equals_the_geometry_rcid() {
         assert!(d < LEGS_VS_GEOMETRY, "{d:e}");
     }
 }
+
+/// Joint points of the `[geometry]` shorthand against rcid-model.md's table, exact up to the
+/// rounding of a sine or cosine times a radius.
+const JOINT_POINT: f64 = 1e-15;
+
+/// b_i = r_B [cos β_i, sin β_i, 0] with β = [φ_B, 120°−φ_B, 120°+φ_B, 240°−φ_B, 240°+φ_B, −φ_B],
+/// p_i = r_P [cos π_i, sin π_i, 0] with π = [60°−φ_P, 60°+φ_P, 180°−φ_P, 180°+φ_P, 300°−φ_P,
+/// 300°+φ_P], leg by leg, for the RCID and for half-angles of its own (where two swapped angles
+/// or a sign would show): a model with two legs' angles exchanged is not this robot.
+#[test]
+fn the_geometry_shorthand_puts_every_joint_where_the_paper_does() {
+    let custom = Model::from_toml(
+        "[geometry]\nbase_radius = 0.09\nplatform_radius = 0.05\nbase_half_angle = 0.2\nplatform_half_angle = 0.12\n",
+    )
+    .unwrap();
+    for (model, r_b, r_p, phi_b, phi_p) in
+        [(Model::rcid(), 0.08, 0.04, 15f64.to_radians(), 0.0), (custom, 0.09, 0.05, 0.2, 0.12)]
+    {
+        let d = |deg: f64| deg.to_radians();
+        let beta = [phi_b, d(120.0) - phi_b, d(120.0) + phi_b, d(240.0) - phi_b, d(240.0) + phi_b, -phi_b];
+        let pi = [
+            d(60.0) - phi_p,
+            d(60.0) + phi_p,
+            d(180.0) - phi_p,
+            d(180.0) + phi_p,
+            d(300.0) - phi_p,
+            d(300.0) + phi_p,
+        ];
+        let pardyn::legs::Legs::Pus(legs) = &model.mechanism().legs else { panic!("a 6-PUS") };
+        for (i, leg) in legs.iter().enumerate() {
+            let b = nalgebra::Vector3::new(r_b * beta[i].cos(), r_b * beta[i].sin(), 0.0);
+            let p = nalgebra::Vector3::new(r_p * pi[i].cos(), r_p * pi[i].sin(), 0.0);
+            assert!((leg.base - b).amax() <= JOINT_POINT, "leg {}: b = {} vs {b}", i + 1, leg.base);
+            assert!((leg.platform - p).amax() <= JOINT_POINT, "leg {}: p = {} vs {p}", i + 1, leg.platform);
+            assert_eq!(leg.rail, nalgebra::Vector3::z(), "leg {}: a vertical rail", i + 1);
+        }
+    }
+}
