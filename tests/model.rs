@@ -214,3 +214,19 @@ fn the_geometry_shorthand_puts_every_joint_where_the_paper_does() {
         }
     }
 }
+
+/// A crank's inertia J about its motor axis is at least the parallel-axis term m_c e_c²: below
+/// it the model is refused naming `crank.inertia`, and exactly at it (a point-mass horn with no
+/// rotor) it is accepted.
+#[test]
+fn a_crank_inertia_below_its_parallel_axis_term_is_refused() {
+    let from = "inertia = 2.0e-4";
+    let at = 0.006_f64 * 0.008 * 0.008;
+    assert_eq!(
+        field_of(preset_with("servo-hexapod", from, &format!("inertia = {:?}", 0.9 * at))),
+        "crank.inertia"
+    );
+    let model =
+        preset_with("servo-hexapod", from, &format!("inertia = {at:?}")).expect("J = m e² is a crank");
+    assert_eq!(model.spec().crank.as_ref().and_then(|c| c.inertia), Some(at));
+}

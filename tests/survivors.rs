@@ -22,6 +22,10 @@ const RK4_RATIO: [f64; 2] = [12.0, 20.0];
 /// rounding of the sums, in m.
 const MJCF_CLOSURE: f64 = 1e-12;
 
+/// An exported inertia against the model's: the shortest round-trip text of each entry, and the
+/// link direction from the end site's text, so rounding only.
+const MJCF_INERTIA: f64 = 1e-12;
+
 fn pardyn() -> Command {
     Command::cargo_bin("pardyn").expect("the binary is built")
 }
@@ -189,5 +193,40 @@ fn every_exported_6pus_leg_closes_at_home() {
                 "{name}: leg {i}: the connect anchor is not the end site"
             );
         }
+    }
+}
+
+/// The 3×3 tensor of an `<inertial … fullinertia="I_xx I_yy I_zz I_xy I_xz I_yz"/>`.
+fn full_inertia(tag: &str) -> nalgebra::Matrix3<f64> {
+    let v: Vec<f64> = attribute(tag, "fullinertia").split_whitespace().map(|s| s.parse().unwrap()).collect();
+    nalgebra::Matrix3::new(v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2])
+}
+
+/// Each exported link carries its axisymmetric inertia: I_xx along the link (its end site's
+/// direction) and I⊥ across it, so dᵀ I d = I_xx and tr I = I_xx + 2 I⊥.
+#[test]
+fn every_exported_link_carries_its_axisymmetric_inertia() {
+    let model = Model::rcid();
+    let out = pardyn().args(["export-mjcf", "--model", "preset:rcid"]).assert().success();
+    let xml = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let pardyn::legs::Legs::Pus(legs) = &model.mechanism().legs else { panic!("a 6-PUS") };
+    for (i, leg) in legs.iter().enumerate() {
+        let body = xml.find(&format!("<body name=\"link{}\"", i + 1)).unwrap();
+        let start = body + xml[body..].find("<inertial").unwrap();
+        let tag = &xml[start..start + xml[start..].find("/>").unwrap()];
+        let inertia = full_inertia(tag);
+        let d = position(&xml, "site", &format!("e{}", i + 1)).normalize();
+        let (axial, perp) = (leg.link.inertia_axial, leg.link.inertia_perp);
+        let scale = axial.max(perp);
+        assert!(
+            (d.dot(&(inertia * d)) - axial).abs() <= MJCF_INERTIA * scale,
+            "link {}: along {inertia}",
+            i + 1
+        );
+        assert!(
+            (inertia.trace() - axial - 2.0 * perp).abs() <= MJCF_INERTIA * scale,
+            "link {}: trace",
+            i + 1
+        );
     }
 }
