@@ -101,3 +101,33 @@ fn a_force_table_that_does_not_increase_or_a_gain_with_it_is_refused() {
     assert!(e.contains("cannot be used with"), "{e}");
     assert!(!d.join("pardyn-simulation").exists(), "nothing written for a refused run");
 }
+
+/// The last record's time against the table's end: the shortest round trip of a sum of steps.
+const END_TIME: f64 = 1e-12;
+
+/// Without `--duration` a replay runs to the table's last sample, from rest at home: the
+/// static forces at home hold the platform there for the whole table.
+#[test]
+fn a_replay_without_a_duration_runs_to_the_tables_end() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let model = pardyn::Model::rcid();
+    let hold = pardyn::inverse_dynamics_fast(
+        &model,
+        &model.home_pose(),
+        &nalgebra::Vector6::zeros(),
+        &nalgebra::Vector6::zeros(),
+        None,
+    )
+    .unwrap();
+    let row =
+        |t: f64| format!("{t},{}\n", hold.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(","));
+    std::fs::write(d.join("hold.csv"), format!("t,tau1,tau2,tau3,tau4,tau5,tau6\n{}{}", row(0.0), row(0.25)))
+        .unwrap();
+    pardyn(d).args(["simulate", "--forces", "hold.csv", "-q", "--output-dir", "run"]).assert().success();
+    let (header, rows) = table(&d.join("run/simulation.csv"));
+    assert_eq!(header[0], "t");
+    let last = rows.last().unwrap()[0];
+    assert!((last - 0.25).abs() <= END_TIME, "the replay ends at {last} s, the table at 0.25 s");
+    assert!(rows.len() > 10, "{} rows", rows.len());
+}
