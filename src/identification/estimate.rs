@@ -395,33 +395,30 @@ pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, Ide
         .collect();
     // The physical model: the fit over physically consistent parameters (super::physical),
     // pulled towards the nominal by ε ‖D⁻¹ (π − π_nom)‖² in the directions the data leave free.
-    let d = scales(nominal, &pi_nom);
-    let ww = weight(&w);
-    let mean = (0..n).map(|c| (ww.column(c).norm() * d[c]).powi(2)).sum::<f64>() / n as f64;
-    let epsilon = REGULARIZATION * mean;
-    // The unconstrained regularized solution starts the fit (its bodies that are physical).
-    let a = DMatrix::from_fn(ww.nrows(), n, |row, c| ww[(row, c)] * d[c]);
-    let ata = a.transpose() * &a + DMatrix::identity(n, n) * epsilon;
-    let start = ata
-        .cholesky()
-        .map(|c| &pi_nom + c.solve(&(a.transpose() * (&yw - &ww * &pi_nom))).component_mul(&d))
-        .unwrap_or_else(|| pi_nom.clone());
-    let qr = ww.clone().qr();
-    let mut z = yw.clone();
+    // W̃ enters only through its QR factor: ‖W̃ π − τ̃‖² = ‖R π − z‖² + const, R n × n.
+    let qr = weight(&w).qr();
+    let mut z = yw;
     qr.q_tr_mul(&mut z);
     let r_factor = qr.r();
     let z = z.rows(0, r_factor.nrows()).into_owned();
+    // In the scaled coordinates u = D⁻¹ (π − π_nom): A = R D, ε relative to A's mean squared
+    // column norm, and the unconstrained regularized solution, which starts the fit.
+    let d = scales(nominal, &pi_nom);
+    let a = DMatrix::from_fn(r_factor.nrows(), n, |row, c| r_factor[(row, c)] * d[c]);
+    let ata = a.transpose() * &a;
+    let epsilon = REGULARIZATION * ata.trace() / n as f64;
+    let start = (ata + DMatrix::identity(n, n) * epsilon)
+        .cholesky()
+        .map(|c| &pi_nom + c.solve(&(a.transpose() * (&z - &r_factor * &pi_nom))).component_mul(&d))
+        .unwrap_or_else(|| pi_nom.clone());
     let physical = Physical::new(nominal);
     let identified = fit(&physical, &r_factor, &z, epsilon, &d, &pi_nom, &start);
     let model = super::parameters::model_with_parameters(nominal, identified.as_slice())
         .map_err(IdentificationError::Physical)?;
     let names_all = names(nominal.kind());
-    let clamped = (0..n)
-        .filter(|&j| {
-            let non_negative =
-                names_all[j].starts_with("friction.viscous") || names_all[j].starts_with("friction.coulomb");
-            non_negative && start[j] < 0.0 && identified[j] <= AT_ZERO * d[j]
-        })
+    let clamped = physical
+        .bounded()
+        .filter(|&j| start[j] < 0.0 && identified[j] <= AT_ZERO * d[j])
         .map(|j| names_all[j].clone())
         .collect();
     let predicted_all = &w * &identified;

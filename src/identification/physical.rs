@@ -394,6 +394,19 @@ mod tests {
     /// π(θ(π)) = π up to the rounding of exp/ln and a Cholesky factorization.
     const ROUND_TRIP: f64 = 1e-11;
 
+    /// θ moved by `offset(j)` in each coordinate j, its bounded friction terms kept ≥ 0.
+    fn moved(physical: &Physical, theta: &[f64], mut offset: impl FnMut(usize) -> f64) -> Vec<f64> {
+        let bounded = physical.bounded();
+        theta
+            .iter()
+            .enumerate()
+            .map(|(j, t)| {
+                let v = t + offset(j);
+                if bounded.contains(&j) { v.abs() } else { v }
+            })
+            .collect()
+    }
+
     #[test]
     fn every_theta_makes_a_model_and_the_nominal_is_found_again() {
         for preset in ["rcid", "gough-stewart", "servo-hexapod", "hexaglide"] {
@@ -409,17 +422,12 @@ mod tests {
             // Far-off coordinates still make rigid bodies that the model file accepts.
             let mut rng = 0x9e37_79b9_7f4a_7c15u64;
             for _ in 0..200 {
-                let wild: Vec<f64> = theta
-                    .iter()
-                    .map(|t| {
-                        rng ^= rng << 13;
-                        rng ^= rng >> 7;
-                        rng ^= rng << 17;
-                        t + 6.0 * ((rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
-                    })
-                    .enumerate()
-                    .map(|(j, t)| if physical.bounded().contains(&j) { t.abs() } else { t })
-                    .collect();
+                let wild = moved(&physical, &theta, |_| {
+                    rng ^= rng << 13;
+                    rng ^= rng >> 7;
+                    rng ^= rng << 17;
+                    6.0 * ((rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+                });
                 let pi = physical.pi(&wild);
                 model_with_parameters(&nominal, &pi).unwrap_or_else(|e| panic!("{preset}: {e}"));
                 // And θ(π(θ)) = θ.
@@ -471,13 +479,7 @@ mod tests {
             let names = crate::identification::names(nominal.kind());
             // A physical target away from the nominal.
             let theta = physical.theta(pi_nom.as_slice(), pi_nom.as_slice());
-            let shifted: Vec<f64> = theta
-                .iter()
-                .enumerate()
-                .map(|(j, t)| t + 0.3 * ((j % 5) as f64 - 2.0))
-                .enumerate()
-                .map(|(j, t)| if physical.bounded().contains(&j) { t.abs() } else { t })
-                .collect();
+            let shifted = moved(&physical, &theta, |j| 0.3 * ((j % 5) as f64 - 2.0));
             let physical_target = DVector::from_vec(physical.pi(&shifted));
             // The same with negative viscous and Coulomb terms on two actuators.
             let viscous2 = names.iter().position(|s| s == "friction.viscous2").unwrap();
