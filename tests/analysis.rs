@@ -252,13 +252,20 @@ fn type_one_and_type_two_singularities_are_told_apart() {
 
 /// max α with J_Cᵀ τ = α w and |τ_i| ≤ τ_max,i, by the simplex method.
 fn lp_wrench(pk: &PoseKinematics<f64>, limit: &[f64; 6], w: &Vector6<f64>) -> f64 {
+    lp_wrench_under(pk, limit, &Vector6::zeros(), w)
+}
+
+/// max α with J_Cᵀ (τ − τ₀) = α w and |τ_i| ≤ τ_max,i (the actuators already spending τ₀), by
+/// the simplex method.
+fn lp_wrench_under(pk: &PoseKinematics<f64>, limit: &[f64; 6], load: &Vector6<f64>, w: &Vector6<f64>) -> f64 {
     let mut p = Problem::new(OptimizationDirection::Maximize);
     let alpha = p.add_var(1.0, (0.0, f64::INFINITY));
     let tau: Vec<_> = (0..6).map(|i| p.add_var(0.0, (-limit[i], limit[i]))).collect();
     for r in 0..6 {
         let mut expr: Vec<_> = (0..6).map(|i| (tau[i], pk.j_c[(i, r)])).collect();
         expr.push((alpha, -w[r]));
-        p.add_constraint(expr.as_slice(), ComparisonOp::Eq, 0.0);
+        let held: f64 = (0..6).map(|i| pk.j_c[(i, r)] * load[i]).sum();
+        p.add_constraint(expr.as_slice(), ComparisonOp::Eq, held);
     }
     match p.solve().expect("the program is feasible and bounded") {
         microlp::SolveOutcome::Solution(s) => s.objective(),
@@ -274,8 +281,12 @@ fn force_and_moment_capabilities_match_a_linear_program() {
         for _ in 0..4 {
             let x = random_pose(&model, &mut rng);
             let pk = PoseKinematics::new(&model, &x).unwrap();
-            let cap =
-                analysis::capability(&pk, &ActuatorLimits { force: Some(limits), ..Default::default() });
+            let cap = analysis::capability(
+                &model,
+                &pk,
+                &ActuatorLimits { force: Some(limits), ..Default::default() },
+            )
+            .unwrap();
             for (extreme, offset) in [(cap.force.unwrap(), 0), (cap.moment.unwrap(), 3)] {
                 let embed = |u: &Vector3<f64>| {
                     let mut w = Vector6::zeros();
@@ -303,6 +314,74 @@ fn force_and_moment_capabilities_match_a_linear_program() {
     }
 }
 
+/// With the robot's own weight held, the force and moment left, their signed worst directions and
+/// the payload are a linear program's over the shifted actuator box; the ratings are set just
+/// above the weight's largest actuator force, so the shift matters.
+#[test]
+fn capabilities_holding_the_weight_match_a_linear_program() {
+    let mut rng = StdRng::seed_from_u64(2026);
+    for (name, model) in presets() {
+        for _ in 0..3 {
+            let x = random_pose(&model, &mut rng);
+            let pk = PoseKinematics::new(&model, &x).unwrap();
+            let load = analysis::capability::own_weight_load(&model, &x).unwrap();
+            let top = load.amax();
+            assert!(top > 0.0, "{name}: the weight loads the actuators");
+            let limits: [f64; 6] = std::array::from_fn(|i| top * (1.5 + 0.1 * i as f64));
+            let ratings = ActuatorLimits { force: Some(limits), hold_weight: true, ..Default::default() };
+            let cap = analysis::capability(&model, &pk, &ratings).unwrap();
+            let free = analysis::capability(
+                &model,
+                &pk,
+                &ActuatorLimits { force: Some(limits), ..Default::default() },
+            )
+            .unwrap();
+            for (extreme, unloaded, offset) in
+                [(cap.force.unwrap(), free.force.unwrap(), 0), (cap.moment.unwrap(), free.moment.unwrap(), 3)]
+            {
+                assert!(extreme.value < unloaded.value, "{name}: holding the weight costs capability");
+                let embed = |u: &Vector3<f64>| {
+                    let mut w = Vector6::zeros();
+                    w.fixed_rows_mut::<3>(offset).copy_from(u);
+                    w
+                };
+                let worst_lp = lp_wrench_under(&pk, &limits, &load, &embed(&extreme.direction));
+                assert!(
+                    (worst_lp - extreme.value).abs() <= LP_AGREEMENT * extreme.value,
+                    "{name}: worst {} against the program's {worst_lp}",
+                    extreme.value
+                );
+                let opposite = lp_wrench_under(&pk, &limits, &load, &embed(&-extreme.direction));
+                assert!(opposite > extreme.value, "{name}: the opposite of the worst direction is better");
+                for _ in 0..30 {
+                    let u = random_unit(&mut rng);
+                    let lp = lp_wrench_under(&pk, &limits, &load, &embed(&u));
+                    let (closed, _) =
+                        analysis::capability::wrench_along_under(&pk, &limits, &load, &embed(&u));
+                    assert!((lp - closed).abs() <= LP_AGREEMENT * lp, "{name}: {closed} against {lp}");
+                    assert!(
+                        lp >= extreme.value * (1.0 - LP_AGREEMENT),
+                        "{name}: a direction worse than the worst"
+                    );
+                }
+            }
+            let g = model.gravity();
+            let (mass, leg) = cap.payload.unwrap();
+            let lp = lp_wrench_under(&pk, &limits, &load, &embed3(&(-g / g.norm())));
+            assert!(
+                (mass * g.norm() - lp).abs() <= LP_AGREEMENT * lp,
+                "{name}: payload {mass} kg against {lp} N"
+            );
+            assert!((1..=6).contains(&leg));
+        }
+    }
+}
+
+/// [F; 0].
+fn embed3(f: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+}
+
 #[test]
 fn speed_capabilities_match_differences_of_the_inverse_kinematics() {
     let mut rng = StdRng::seed_from_u64(61);
@@ -312,8 +391,12 @@ fn speed_capabilities_match_differences_of_the_inverse_kinematics() {
         for _ in 0..4 {
             let x = random_pose(&model, &mut rng);
             let pk = PoseKinematics::new(&model, &x).unwrap();
-            let cap =
-                analysis::capability(&pk, &ActuatorLimits { speed: Some(limits), ..Default::default() });
+            let cap = analysis::capability(
+                &model,
+                &pk,
+                &ActuatorLimits { speed: Some(limits), ..Default::default() },
+            )
+            .unwrap();
             let p = Vector3::new(x[0], x[1], x[2]);
             let o = Vector3::new(x[3], x[4], x[5]);
             let ik = |x: Vector6<f64>| inverse_kinematics(&model, &x).unwrap();
@@ -360,7 +443,9 @@ fn resolution_errors_match_forward_kinematics_of_the_box_vertices() {
         let options = ForwardKinematicsOptions { tolerance: 1e-6 * r[0], ..Default::default() };
         let x = random_pose(&model, &mut rng);
         let pk = PoseKinematics::new(&model, &x).unwrap();
-        let cap = analysis::capability(&pk, &ActuatorLimits { resolution: Some(r), ..Default::default() });
+        let cap =
+            analysis::capability(&model, &pk, &ActuatorLimits { resolution: Some(r), ..Default::default() })
+                .unwrap();
         let (mut position, mut orientation) = (0.0f64, 0.0f64);
         let r0 = pardyn::kinematics::rotation(x[3], x[4], x[5]);
         for signs in 0..64u32 {

@@ -116,6 +116,74 @@ fn workspace_writes_its_maps_on_every_preset() {
     }
 }
 
+/// `inverse-dynamics` input: the pose `h` at rest, once per external wrench [F; M] on the
+/// platform.
+fn at_rest(h: &nalgebra::Vector6<f64>, wrenches: &[[f64; 6]]) -> String {
+    let pose = h.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+    let mut text = String::from(
+        "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,ddx,ddy,ddz,ddpsi,ddtheta,ddphi,fx,fy,fz,mx,my,mz\n",
+    );
+    for w in wrenches {
+        let w = w.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+        text.push_str(&format!("{pose},0,0,0,0,0,0,0,0,0,0,0,0,{w}\n"));
+    }
+    text
+}
+
+/// The actuator forces of the `inverse-dynamics` output rows.
+fn taus(text: &str) -> Vec<[f64; 6]> {
+    rows(text).iter().map(|r| std::array::from_fn(|i| num(r, &format!("tau{}", i + 1)))).collect()
+}
+
+/// With `--hold-weight` the platform exerting the worst-direction force on its surroundings at
+/// rest (the wrench −F u on the platform), or holding the payload at P, needs exactly the rating
+/// at the named actuator, the weight included, and no more elsewhere; the opposite force needs
+/// less than the rating.
+#[test]
+fn capability_holding_the_weight_saturates_the_named_actuator() {
+    for preset in PRESETS {
+        let model = pardyn::Model::preset(preset).unwrap();
+        let h = model.home_pose();
+        let id = ["inverse-dynamics", "--model", &format!("preset:{preset}")];
+        let weight = taus(&stdout_of(&id, at_rest(&h, &[[0.0; 6]])))[0];
+        let limit = 2.0 * weight.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+        let pose = format!("x,y,z,psi,theta,phi\n{},{},{},{},{},{}\n", h[0], h[1], h[2], h[3], h[4], h[5]);
+        let args = ["capability", "--model", &format!("preset:{preset}"), "--hold-weight", "--force-limit"];
+        let row = &rows(&stdout_of(&[&args[..], &[&limit.to_string()]].concat(), pose))[0];
+        let (f, leg) = (num(row, "force"), num(row, "force_leg") as usize);
+        let u = [num(row, "force_ux"), num(row, "force_uy"), num(row, "force_uz")];
+        let (mass, payload_leg) = (num(row, "payload"), num(row, "payload_leg") as usize);
+        let g = model.gravity();
+        let wrenches = [
+            [-f * u[0], -f * u[1], -f * u[2], 0.0, 0.0, 0.0],
+            [f * u[0], f * u[1], f * u[2], 0.0, 0.0, 0.0],
+            [mass * g.x, mass * g.y, mass * g.z, 0.0, 0.0, 0.0],
+        ];
+        let tau = taus(&stdout_of(&id, at_rest(&h, &wrenches)));
+        for (r, saturated) in [(0, leg), (2, payload_leg)] {
+            let t = tau[r];
+            assert!(
+                (t[saturated - 1].abs() - limit).abs() <= SOLVES * limit,
+                "{preset}: load {r}: actuator {saturated} needs {} of {limit}",
+                t[saturated - 1]
+            );
+            for (i, t) in t.iter().enumerate() {
+                assert!(
+                    t.abs() <= limit * (1.0 + SOLVES),
+                    "{preset}: load {r}: actuator {} needs {t}",
+                    i + 1
+                );
+            }
+        }
+        let opposite = tau[1].iter().fold(0.0f64, |m, t| m.max(t.abs()));
+        assert!(
+            opposite < limit * (1.0 - SOLVES),
+            "{preset}: the opposite force needs {opposite} of {limit}"
+        );
+        assert!(mass > 0.0 && f > 0.0, "{preset}: payload {mass} kg, force {f} N");
+    }
+}
+
 /// The worst-direction force, applied as a wrench, needs exactly the limit at the named actuator
 /// and no more elsewhere: the difference of the inverse dynamics with and without it.
 #[test]
@@ -131,26 +199,7 @@ fn capability_force_saturates_the_named_actuator() {
         let f = num(row, "force");
         let u = [num(row, "force_ux"), num(row, "force_uy"), num(row, "force_uz")];
         let leg = num(row, "force_leg") as usize;
-        let zeros = "0,0,0,0,0,0";
-        let input = format!(
-            "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,ddx,ddy,ddz,ddpsi,ddtheta,ddphi,fx,fy,fz,mx,my,mz\n\
-             {},{},{},{},{},{},{zeros},{zeros},0,0,0,0,0,0\n{},{},{},{},{},{},{zeros},{zeros},{},{},{},0,0,0\n",
-            h[0],
-            h[1],
-            h[2],
-            h[3],
-            h[4],
-            h[5],
-            h[0],
-            h[1],
-            h[2],
-            h[3],
-            h[4],
-            h[5],
-            f * u[0],
-            f * u[1],
-            f * u[2]
-        );
+        let input = at_rest(&h, &[[0.0; 6], [f * u[0], f * u[1], f * u[2], 0.0, 0.0, 0.0]]);
         let r = rows(&stdout_of(&["inverse-dynamics", "--model", &format!("preset:{preset}")], input));
         let dtau: Vec<f64> = (1..=6)
             .map(|i| (num(&r[1], &format!("tau{i}")) - num(&r[0], &format!("tau{i}"))).abs())

@@ -138,16 +138,18 @@ def conditioning(model: Model, x: ArrayLike) -> dict[str, Any]:
     """condition, line_condition, leg_measure, characteristic_length."""
 def capability(
     model: Model, x: ArrayLike, force_limit: Optional[Rating] = None, speed_limit: Optional[Rating] = None,
-    resolution: Optional[Rating] = None,
+    resolution: Optional[Rating] = None, hold_weight: bool = False,
 ) -> dict[str, Any]:
-    """Worst-direction force, moment, speeds (with direction and leg) and resolution errors."""
+    """Worst-direction force, moment, speeds (with direction and leg) and resolution errors;
+    with hold_weight, force and moment after holding the robot's weight, and payload (kg)."""
 def workspace(
     model: Model, cells: float = 20000.0, orientation: Optional[Sequence[float]] = None, tilt: Optional[float] = None,
     max_condition: float = 1e3, strokes: bool = True, force_limit: Optional[Rating] = None,
-    speed_limit: Optional[Rating] = None,
+    speed_limit: Optional[Rating] = None, hold_weight: bool = False,
 ) -> dict[str, Any]:
     """volume, volume_bound (m³), step (m), points (M, 3), condition (M,); with ratings the
-    worst-direction force, moment, speed, angular_speed (M,) per point."""
+    worst-direction force, moment, speed, angular_speed (M,) per point (and with hold_weight,
+    payload (M,) kg)."""
 def design_metrics(
     model: Model, cells: float = 20000.0, max_condition: float = 1e3, force_limit: Optional[Rating] = None
 ) -> dict[str, float]:

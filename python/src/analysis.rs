@@ -67,9 +67,12 @@ fn per_actuator(py: Python<'_>, v: Option<&Bound<'_, PyAny>>, name: &str) -> PyR
 /// and moment about P in the worst direction, N and N·m), `speed`, `angular_speed` (m/s,
 /// rad/s), each with `<name>_direction` (the worst direction, a unit vector in {B}) and
 /// `<name>_leg` (the actuator that saturates first, 1..6); `position_error` (m) and
-/// `orientation_error` (rad), the largest pose errors from the resolution.
+/// `orientation_error` (rad), the largest pose errors from the resolution. With
+/// `hold_weight=True` the force ratings first hold the robot's own weight at rest: `force` and
+/// `moment` are what is left (in a signed worst direction), and under gravity `payload` (kg, the
+/// largest mass at P held at rest) and `payload_leg` are added.
 #[pyfunction]
-#[pyo3(signature = (model, x, force_limit = None, speed_limit = None, resolution = None))]
+#[pyo3(signature = (model, x, force_limit = None, speed_limit = None, resolution = None, hold_weight = false))]
 pub fn capability<'py>(
     py: Python<'py>,
     model: &PyModel,
@@ -77,19 +80,25 @@ pub fn capability<'py>(
     force_limit: Option<&Bound<'py, PyAny>>,
     speed_limit: Option<&Bound<'py, PyAny>>,
     resolution: Option<&Bound<'py, PyAny>>,
+    hold_weight: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let limits = ActuatorLimits {
         force: per_actuator(py, force_limit, "force_limit")?,
         speed: per_actuator(py, speed_limit, "speed_limit")?,
         resolution: per_actuator(py, resolution, "resolution")?,
+        hold_weight,
     };
+    if hold_weight && limits.force.is_none() {
+        return Err(errors::input(py, "`hold_weight` needs a `force_limit`".into()));
+    }
     let x = Rows::new(x, "x", 6)?;
     let x = x.slab();
     let m = &*model.inner;
-    // Per row: four extremes of 5 numbers (value, direction, leg), then the two errors.
-    const WIDTH: usize = 22;
+    // Per row: four extremes of 5 numbers (value, direction, leg), the two errors, the payload
+    // and its actuator.
+    const WIDTH: usize = 24;
     let out = map_rows(py, x.n, x.single, WIDTH, |r, o| {
-        let c = library_capability(&PoseKinematics::new(m, &vector6(x.row(r)))?, &limits);
+        let c = library_capability(m, &PoseKinematics::new(m, &vector6(x.row(r)))?, &limits)?;
         for (k, e) in [c.force, c.moment, c.speed, c.angular_speed].iter().enumerate() {
             if let Some(Extreme { value, direction, leg }) = e {
                 o[5 * k] = *value;
@@ -99,6 +108,10 @@ pub fn capability<'py>(
         }
         o[20] = c.position_error.unwrap_or(0.0);
         o[21] = c.orientation_error.unwrap_or(0.0);
+        if let Some((mass, leg)) = c.payload {
+            o[22] = mass;
+            o[23] = leg as f64;
+        }
         Ok(())
     })?;
     let d = PyDict::new(py);
@@ -117,6 +130,11 @@ pub fn capability<'py>(
     if limits.resolution.is_some() {
         d.set_item("position_error", output(py, rows().map(|row| row[20]).collect(), x.n, x.single, &[]))?;
         d.set_item("orientation_error", output(py, rows().map(|row| row[21]).collect(), x.n, x.single, &[]))?;
+    }
+    if hold_weight && m.gravity().norm() > 0.0 {
+        d.set_item("payload", output(py, rows().map(|row| row[22]).collect(), x.n, x.single, &[]))?;
+        let leg = PyArray1::from_vec(py, rows().map(|row| row[23] as i64).collect());
+        d.set_item("payload_leg", if x.single { leg.get_item(0)? } else { leg.into_any() })?;
     }
     Ok(d)
 }
@@ -140,10 +158,11 @@ fn criteria(py: Python<'_>, max_condition: f64, strokes: bool) -> PyResult<Crite
 ///
 /// With actuator ratings (`force_limit`, `speed_limit`: one number or six) it maps the
 /// capabilities over the usable cells at the base orientation: `force`, `moment`, `speed` and
-/// `angular_speed` (M,), the worst-direction values of `capability`.
+/// `angular_speed` (M,), the worst-direction values of `capability` (with `hold_weight=True`,
+/// after holding the robot's own weight, and `payload` (M,), kg).
 #[pyfunction]
 #[pyo3(signature = (model, cells = 20000.0, orientation = None, tilt = None, max_condition = 1e3, strokes = true,
-    force_limit = None, speed_limit = None))]
+    force_limit = None, speed_limit = None, hold_weight = false))]
 pub fn workspace<'py>(
     py: Python<'py>,
     model: &PyModel,
@@ -154,13 +173,18 @@ pub fn workspace<'py>(
     strokes: bool,
     force_limit: Option<&Bound<'py, PyAny>>,
     speed_limit: Option<&Bound<'py, PyAny>>,
+    hold_weight: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let criteria = criteria(py, max_condition, strokes)?;
     let limits = ActuatorLimits {
         force: per_actuator(py, force_limit, "force_limit")?,
         speed: per_actuator(py, speed_limit, "speed_limit")?,
         resolution: None,
+        hold_weight,
     };
+    if hold_weight && limits.force.is_none() {
+        return Err(errors::input(py, "`hold_weight` needs a `force_limit`".into()));
+    }
     if !(1.0..=1e9).contains(&cells) {
         return Err(errors::input(py, format!("`cells` must be in [1, 1e9]; it is {cells}")));
     }
@@ -208,6 +232,10 @@ pub fn workspace<'py>(
             if let Some(values) = values {
                 d.set_item(name, PyArray1::from_vec(py, values))?;
             }
+        }
+        let payload: Option<Vec<f64>> = usable_caps.iter().map(|c| c.payload.map(|(mass, _)| mass)).collect();
+        if let Some(payload) = payload.filter(|_| hold_weight) {
+            d.set_item("payload", PyArray1::from_vec(py, payload))?;
         }
     }
     Ok(d)

@@ -53,6 +53,31 @@ def test_the_worst_force_saturates_its_actuator(name):
             assert limit / np.abs(other).max() >= c["force"][k] * (1 - SATURATION_RELATIVE)
 
 
+@pytest.mark.parametrize("name", PRESETS)
+def test_holding_the_weight_matches_the_cli_and_saturates_with_the_payload(binary, name):
+    """With hold_weight the numbers are the command line's, and holding the payload at rest (its
+    weight m g on the platform at P) takes exactly the rating at `payload_leg`, the robot's own
+    weight included."""
+    m = pardyn.Model.preset(name)
+    x, _, _ = random_states(m, 8, seed=14)
+    z = np.zeros(6)
+    weight = max(np.abs(pardyn.inverse_dynamics(m, x[k], z, z)).max() for k in range(8))
+    limit = 3.0 * weight
+    args = ["capability", "--model", f"preset:{name}", "--hold-weight", "--force-limit", repr(limit)]
+    header, out = run_cli(binary, args, x, POSE)
+    c = pardyn.capability(m, x, force_limit=limit, hold_weight=True)
+    for name_ in ["force", "moment", "payload", "payload_leg"]:
+        np.testing.assert_array_equal(c[name_], columns(header, out, [name_])[:, 0])
+    g = np.array([0.0, 0.0, -9.81])
+    for k in range(8):
+        w = np.concatenate([c["payload"][k] * g, np.zeros(3)])
+        tau = pardyn.inverse_dynamics(m, x[k], z, z, wrench=w)
+        assert np.abs(tau).max() == pytest.approx(limit, rel=SATURATION_RELATIVE)
+        assert np.argmax(np.abs(tau)) + 1 == c["payload_leg"][k]
+    with pytest.raises(pardyn.InputError, match="force_limit"):
+        pardyn.capability(m, x, speed_limit=1.0, hold_weight=True)
+
+
 def test_single_pose_gives_scalars():
     m = pardyn.Model.preset("rcid")
     c = pardyn.capability(m, m.home_pose, force_limit=[10, 10, 10, 10, 10, 10])

@@ -14,12 +14,22 @@
 //!   position (and orientation) error over that box is at one of its 64 vertices (32 up to sign),
 //!   so it is exact.
 //!
-//! These are static, kinematic capabilities: no gravity, inertia or friction load is taken off
-//! the force ratings.
+//! **Holding the robot's own weight** ([`ActuatorLimits::hold_weight`]): at rest the actuators
+//! already spend τ₀, the inverse dynamics (eq. 27) with ẋ = ẍ = 0 — every body's weight. The
+//! force the platform can add is then bounded by the shifted slabs |τ₀,i + A_i · F| ≤ τ_max,i:
+//! along u, α(u) = min_i (τ_max,i − sgn(A_i · u) τ₀,i) / |A_i · u|. The polytope still contains
+//! the origin when the weight is held, so its nearest face gives the worst value in closed form,
+//! min_i (τ_max,i − |τ₀,i|) / ‖A_i‖, now along sgn(τ₀,i) A_i: a signed direction (its opposite is
+//! better). The **payload** is the largest mass at P the platform holds at rest: the force
+//! α(−ĝ) over |g|. A negative value means the actuators cannot hold the robot there at all.
+//! Inertia and friction, which depend on the motion, are not taken off.
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 
+use crate::dynamics::{Workspace, inverse_dynamics};
+use crate::error::Result;
 use crate::kinematics::PoseKinematics;
+use crate::model::Model;
 
 /// The actuators' ratings (each per actuator, in the actuators' units: N or N·m, m/s or rad/s,
 /// m or rad). Any may be absent; the capabilities that need it are then not computed.
@@ -31,6 +41,9 @@ pub struct ActuatorLimits {
     pub speed: Option<[f64; 6]>,
     /// r_i, the resolution of each actuator's position: |δq_i| ≤ r_i.
     pub resolution: Option<[f64; 6]>,
+    /// Whether the force ratings first hold the robot's own weight at rest (the force, moment and
+    /// payload are then what is left; see the module's documentation).
+    pub hold_weight: bool,
 }
 
 /// The smallest, over all directions, of a largest achievable magnitude.
@@ -38,7 +51,8 @@ pub struct ActuatorLimits {
 pub struct Extreme {
     /// The magnitude in the worst direction (N, N·m, m/s or rad/s).
     pub value: f64,
-    /// The worst direction, a unit vector in {B} (its opposite is as bad).
+    /// The worst direction, a unit vector in {B} (its opposite is as bad, unless the weight is
+    /// held).
     pub direction: Vector3<f64>,
     /// The actuator (1..6) that saturates first in that direction.
     pub leg: usize,
@@ -59,6 +73,9 @@ pub struct Capability {
     pub position_error: Option<f64>,
     /// The largest rotation (angle of the small rotation vector) from the same errors, rad.
     pub orientation_error: Option<f64>,
+    /// The largest mass at P the platform holds at rest with its own weight, kg, and the actuator
+    /// that saturates (with a force rating and [`ActuatorLimits::hold_weight`], under gravity).
+    pub payload: Option<(f64, usize)>,
 }
 
 /// J_C⁻ᵀ: column k is the actuator forces that balance the unit wrench e_k.
@@ -75,35 +92,64 @@ fn inverse(pk: &PoseKinematics<f64>) -> Matrix6<f64> {
     }))
 }
 
-/// The largest α with |(M d)_i| α ≤ limit_i for every i, and the first i to saturate.
-fn along(m: &Matrix6<f64>, limit: &[f64; 6], d: &Vector6<f64>) -> (f64, usize) {
+/// The largest α with |load_i + α (M d)_i| ≤ limit_i for every i, and the first i to saturate
+/// (−∞ when a load alone exceeds its limit and d does not change it).
+fn along(m: &Matrix6<f64>, limit: &[f64; 6], load: &Vector6<f64>, d: &Vector6<f64>) -> (f64, usize) {
     let need = m * d;
     (0..6)
-        .map(|i| (limit[i] / need[i].abs(), i + 1))
+        .map(|i| {
+            let slack = if need[i] >= 0.0 { limit[i] - load[i] } else { limit[i] + load[i] };
+            let alpha = match need[i] {
+                0.0 if slack >= 0.0 => f64::INFINITY,
+                0.0 => f64::NEG_INFINITY,
+                n => slack / n.abs(),
+            };
+            (alpha, i + 1)
+        })
         .fold((f64::INFINITY, 0), |best, c| if c.0 < best.0 { c } else { best })
 }
 
 /// The largest α such that the actuators, within |τ_i| ≤ `force_limit`_i, exert the wrench α w
 /// (w = [F; M] in {B}, force through P), and the actuator that limits it.
 pub fn wrench_along(pk: &PoseKinematics<f64>, force_limit: &[f64; 6], w: &Vector6<f64>) -> (f64, usize) {
-    along(&inverse_transpose(pk), force_limit, w)
+    wrench_along_under(pk, force_limit, &Vector6::zeros(), w)
+}
+
+/// As [`wrench_along`], with the actuators already spending `load` (N or N·m): the largest α with
+/// |load_i + (J_C⁻ᵀ α w)_i| ≤ `force_limit`_i.
+pub fn wrench_along_under(
+    pk: &PoseKinematics<f64>,
+    force_limit: &[f64; 6],
+    load: &Vector6<f64>,
+    w: &Vector6<f64>,
+) -> (f64, usize) {
+    along(&inverse_transpose(pk), force_limit, load, w)
+}
+
+/// The actuator forces that hold the robot's weight at the pose `x`: the gravity share of the
+/// inverse dynamics at rest (every body's weight, no wrench, no friction), N or N·m.
+pub fn own_weight_load(model: &Model, x: &Vector6<f64>) -> Result<Vector6<f64>> {
+    let zero = Vector6::zeros();
+    Ok(inverse_dynamics(model, &mut Workspace::new(model), x, &zero, &zero, None)?.gravity)
 }
 
 /// The largest α such that the platform moves with the twist α t (t = [v; ω] in {B}) within
 /// |q̇_i| ≤ `speed_limit`_i, and the actuator that limits it.
 pub fn twist_along(pk: &PoseKinematics<f64>, speed_limit: &[f64; 6], t: &Vector6<f64>) -> (f64, usize) {
-    along(&pk.j_c, speed_limit, t)
+    along(&pk.j_c, speed_limit, &Vector6::zeros(), t)
 }
 
-/// min_i limit_i / ‖row_i(M[:, cols])‖ and the row's direction: the worst direction of
-/// α(u) = min_i limit_i / |M_i[cols] · u| over unit u.
-fn worst(m: &Matrix6<f64>, limit: &[f64; 6], first_column: usize) -> Extreme {
+/// min_i (limit_i − |load_i|) / ‖row_i(M[:, cols])‖ and the row's direction, signed as the load:
+/// the worst direction of α(u) = min_i (limit_i − sgn(M_i[cols] · u) load_i) / |M_i[cols] · u|
+/// over unit u (the nearest face of the polytope of the slabs |load_i + M_i[cols] · f| ≤ limit_i).
+fn worst(m: &Matrix6<f64>, limit: &[f64; 6], load: &Vector6<f64>, first_column: usize) -> Extreme {
     (0..6)
         .map(|i| {
             let row = Vector3::new(m[(i, first_column)], m[(i, first_column + 1)], m[(i, first_column + 2)]);
             let norm = row.norm();
-            let direction = if norm > 0.0 { row / norm } else { Vector3::z() };
-            Extreme { value: limit[i] / norm, direction, leg: i + 1 }
+            let sign = if load[i] < 0.0 { -1.0 } else { 1.0 };
+            let direction = if norm > 0.0 { row * (sign / norm) } else { Vector3::z() };
+            Extreme { value: (limit[i] - load[i].abs()) / norm, direction, leg: i + 1 }
         })
         .fold(None::<Extreme>, |best, e| match best {
             Some(b) if b.value <= e.value => Some(b),
@@ -127,22 +173,30 @@ fn box_image_radius(m: &Matrix6<f64>, r: &[f64; 6], first_row: usize) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The capabilities at the pose whose kinematics is `pk`, for the ratings `limits` gives.
-pub fn capability(pk: &PoseKinematics<f64>, limits: &ActuatorLimits) -> Capability {
+/// The capabilities of `model` at the pose whose kinematics is `pk`, for the ratings `limits`
+/// gives. Fails only where the inverse dynamics at rest does (with `hold_weight`).
+pub fn capability(model: &Model, pk: &PoseKinematics<f64>, limits: &ActuatorLimits) -> Result<Capability> {
     let mut out = Capability::default();
     if let Some(f) = &limits.force {
         let a = inverse_transpose(pk);
-        out.force = Some(worst(&a, f, 0));
-        out.moment = Some(worst(&a, f, 3));
+        let load = if limits.hold_weight { own_weight_load(model, &pk.x)? } else { Vector6::zeros() };
+        out.force = Some(worst(&a, f, &load, 0));
+        out.moment = Some(worst(&a, f, &load, 3));
+        let g = model.gravity();
+        if limits.hold_weight && g.norm() > 0.0 {
+            let up = -g.normalize();
+            let (alpha, leg) = along(&a, f, &load, &Vector6::new(up.x, up.y, up.z, 0.0, 0.0, 0.0));
+            out.payload = Some((alpha / g.norm(), leg));
+        }
     }
     if let Some(s) = &limits.speed {
-        out.speed = Some(worst(&pk.j_c, s, 0));
-        out.angular_speed = Some(worst(&pk.j_c, s, 3));
+        out.speed = Some(worst(&pk.j_c, s, &Vector6::zeros(), 0));
+        out.angular_speed = Some(worst(&pk.j_c, s, &Vector6::zeros(), 3));
     }
     if let Some(r) = &limits.resolution {
         let b = inverse(pk);
         out.position_error = Some(box_image_radius(&b, r, 0));
         out.orientation_error = Some(box_image_radius(&b, r, 3));
     }
-    out
+    Ok(out)
 }

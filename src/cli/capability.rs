@@ -6,7 +6,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 
 use pardyn::PoseKinematics;
-use pardyn::analysis::{self, ActuatorLimits, Extreme};
+use pardyn::analysis::{self, Extreme};
 
 use super::table::{Layout, POSE};
 use super::{RowIo, parse_per_actuator, six};
@@ -29,6 +29,11 @@ pub struct CapabilityArgs {
     /// position and orientation errors it allows (`position_error` m, `orientation_error` rad).
     #[arg(long, value_name = "DQ")]
     resolution: Option<String>,
+    /// With `--force-limit`: the actuators first hold the robot's own weight at rest, and the
+    /// force and moment are what is left, in a signed worst direction; adds `payload` (kg, the
+    /// largest mass at P held at rest) and `payload_leg`.
+    #[arg(long)]
+    hold_weight: bool,
 }
 
 fn extreme_columns(name: &str) -> Vec<String> {
@@ -44,16 +49,14 @@ fn push_extreme(out: &mut Vec<f64>, e: Option<Extreme>) {
 /// Runs the subcommand.
 pub fn run(args: &CapabilityArgs) -> Result<()> {
     let model = args.io.model.load()?;
-    let parse =
-        |option: &str, v: &Option<String>| v.as_deref().map(|t| parse_per_actuator(option, t)).transpose();
-    let limits = ActuatorLimits {
-        force: parse("--force-limit", &args.force_limit)?,
-        speed: parse("--speed-limit", &args.speed_limit)?,
-        resolution: parse("--resolution", &args.resolution)?,
-    };
-    if limits == ActuatorLimits::default() {
+    let mut limits =
+        super::workspace::limits(args.force_limit.as_deref(), args.speed_limit.as_deref(), args.hold_weight)?;
+    limits.resolution =
+        args.resolution.as_deref().map(|t| parse_per_actuator("--resolution", t)).transpose()?;
+    if limits.force.is_none() && limits.speed.is_none() && limits.resolution.is_none() {
         bail!("give at least one rating: --force-limit, --speed-limit or --resolution");
     }
+    let payload = limits.hold_weight && model.gravity().norm() > 0.0;
     let mut outputs: Vec<String> = ["condition", "line_condition", "leg_measure", "leg_measure_leg"]
         .iter()
         .map(|s| s.to_string())
@@ -61,6 +64,9 @@ pub fn run(args: &CapabilityArgs) -> Result<()> {
     if limits.force.is_some() {
         outputs.extend(extreme_columns("force"));
         outputs.extend(extreme_columns("moment"));
+        if payload {
+            outputs.extend(["payload".to_string(), "payload_leg".to_string()]);
+        }
     }
     if limits.speed.is_some() {
         outputs.extend(extreme_columns("speed"));
@@ -76,12 +82,13 @@ pub fn run(args: &CapabilityArgs) -> Result<()> {
         |values, row, out| {
             let pk = PoseKinematics::new(&model, &six(row.values(), 0))?;
             let c = analysis::conditioning(&model, &pk);
-            let cap = analysis::capability(&pk, &limits);
+            let cap = analysis::capability(&model, &pk, &limits)?;
             let (leg, measure) = c.weakest_leg();
             values.clear();
             values.extend([c.condition, c.line_condition, measure, leg as f64]);
             push_extreme(values, cap.force);
             push_extreme(values, cap.moment);
+            values.extend(cap.payload.iter().flat_map(|&(mass, leg)| [mass, leg as f64]));
             push_extreme(values, cap.speed);
             push_extreme(values, cap.angular_speed);
             values.extend(cap.position_error);

@@ -36,6 +36,10 @@ pub struct SweepArgs {
     /// worst-direction force over its workspace.
     #[arg(long, value_name = "TAU")]
     force_limit: Option<String>,
+    /// With `--force-limit`: the force ratings first hold the robot's own weight at rest (see
+    /// `pardyn capability --hold-weight`).
+    #[arg(long)]
+    hold_weight: bool,
     /// Folder for sweep.csv, sweep.png/svg and summary.txt.
     #[arg(long, short, default_value = "pardyn-sweep")]
     output_dir: PathBuf,
@@ -92,7 +96,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         bail!("--cells must be at least 1000, got {}", args.cells);
     }
     let criteria = super::workspace::criteria(args.max_condition, false)?;
-    let limits = super::workspace::limits(args.force_limit.as_deref(), None)?;
+    let limits = super::workspace::limits(args.force_limit.as_deref(), None, args.hold_weight)?;
     let dir = &args.output_dir;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create the folder {}", dir.display()))?;
     let started = std::time::Instant::now();

@@ -66,6 +66,10 @@ pub struct WorkspaceArgs {
     /// speeds.
     #[arg(long, value_name = "QDOT")]
     speed_limit: Option<String>,
+    /// With `--force-limit`: the force ratings first hold the robot's own weight at rest (see
+    /// `pardyn capability --hold-weight`).
+    #[arg(long)]
+    hold_weight: bool,
 }
 
 /// The output files of the command, removed from the folder before a run.
@@ -82,11 +86,15 @@ const FILES: &[&str] = &[
 ];
 
 /// The limits the command was given.
-pub fn limits(force: Option<&str>, speed: Option<&str>) -> Result<ActuatorLimits> {
+pub fn limits(force: Option<&str>, speed: Option<&str>, hold_weight: bool) -> Result<ActuatorLimits> {
+    if hold_weight && force.is_none() {
+        bail!("--hold-weight takes off the weight from the force ratings: give --force-limit too");
+    }
     Ok(ActuatorLimits {
         force: force.map(|t| parse_per_actuator("--force-limit", t)).transpose()?,
         speed: speed.map(|t| parse_per_actuator("--speed-limit", t)).transpose()?,
         resolution: None,
+        hold_weight,
     })
 }
 
@@ -102,7 +110,7 @@ pub fn criteria(max_condition: f64, ignore_strokes: bool) -> Result<Criteria> {
 pub fn run(args: &WorkspaceArgs) -> Result<()> {
     let model = args.model.load()?;
     let criteria = criteria(args.max_condition, args.ignore_strokes)?;
-    let limits = limits(args.force_limit.as_deref(), args.speed_limit.as_deref())?;
+    let limits = limits(args.force_limit.as_deref(), args.speed_limit.as_deref(), args.hold_weight)?;
     let home = model.home_pose();
     let base = match &args.orientation {
         Some(t) => Vector3::from_column_slice(&parse_numbers("--orientation", t, &["psi", "theta", "phi"])?),
@@ -161,8 +169,9 @@ pub fn run(args: &WorkspaceArgs) -> Result<()> {
             dir,
             "capability",
             &format!(
-                "{}: worst-direction force, {} (blue) to {} N (yellow)",
+                "{}: worst-direction force{}, {} (blue) to {} N (yellow)",
                 model_name(&model),
+                if limits.hold_weight { " with its weight held" } else { "" },
                 pardyn::number::readable(lo),
                 pardyn::number::readable(hi)
             ),
@@ -233,6 +242,10 @@ fn write_cells(
     if limits.force.is_some() {
         header.push_str(",force,moment");
     }
+    let payload = limits.force.is_some() && limits.hold_weight;
+    if payload {
+        header.push_str(",payload");
+    }
     if limits.speed.is_some() {
         header.push_str(",speed,angular_speed");
     }
@@ -262,6 +275,10 @@ fn write_cells(
                     value(cap.and_then(|c| c.force)),
                     value(cap.and_then(|c| c.moment))
                 ));
+            }
+            if payload {
+                let mass = cap.and_then(|c| c.payload).map_or(String::new(), |(m, _)| m.to_string());
+                line.push_str(&format!(",{mass}"));
             }
             if limits.speed.is_some() {
                 line.push_str(&format!(
