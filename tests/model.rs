@@ -127,6 +127,12 @@ fn leg_errors_name_the_leg_and_the_key() {
         field_of(preset_with("servo-hexapod", "crank_length = 0.02", "crank_length = -0.02")),
         "legs[1].crank_length"
     );
+    // The crank's centre of mass on the crank: at its end is accepted, beyond it is not.
+    assert!(preset_with("servo-hexapod", "com_offset = 0.008", "com_offset = 0.02").is_ok());
+    assert_eq!(
+        field_of(preset_with("servo-hexapod", "com_offset = 0.008", "com_offset = 0.021")),
+        "crank.com_offset"
+    );
     assert_eq!(
         field_of(preset_with("servo-hexapod", "[crank]", "[actuator]\nmass = 1.0\n\n[crank]")),
         "actuator"

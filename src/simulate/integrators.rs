@@ -244,6 +244,23 @@ mod tests {
         }
     }
 
+    /// The last step, cut short to land on t1, does not set the next call's step: `h` stays the
+    /// controller's last choice. With y' = 1 every error estimate is (nearly) 0, so each full
+    /// step grows h by the limit 5: from 0.3 over [0, 1], one step of 0.3 (h → 1.5), then the cut
+    /// step of 0.7, after which h is still 1.5 (not 5 × 0.7).
+    #[test]
+    fn dopri5_keeps_the_controllers_step_through_the_final_cut() {
+        let mut f = |_: f64, _: &SVector<f64, 1>| -> std::result::Result<SVector<f64, 1>, ()> {
+            Ok(SVector::<f64, 1>::new(1.0))
+        };
+        let tol = Tolerances { relative: 1e-8, absolute: 1e-10 };
+        let (mut h, mut stats) = (0.3, StepStats::default());
+        let y = dopri5(&mut f, 0.0, 1.0, &SVector::<f64, 1>::new(0.0), &mut h, &tol, &mut stats).unwrap();
+        assert!((y[0] - 1.0).abs() <= 4.0 * f64::EPSILON, "{y}");
+        assert_eq!((stats.accepted, stats.rejected), (2, 0));
+        assert!((h - 1.5).abs() <= 4.0 * f64::EPSILON, "h = {h}");
+    }
+
     #[test]
     fn dopri5_integrates_from_any_start_time() {
         // From t = −π, where the oscillator's y = (cos t, −sin t) is (−1, 0), to 0 and on to π.

@@ -895,4 +895,17 @@ mod tests {
             assert!(lower > 0.0 && bound >= lower, "γ bound {bound:e} below the drawn {lower:e}");
         }
     }
+
+    /// Two paths ending at one root (as at a special instance's meeting paths) give one
+    /// solution: the 40 ends of Dietmaier's platform, each given twice.
+    #[test]
+    fn a_root_two_paths_reach_is_one_solution() {
+        let six = SixSix::dietmaier();
+        let scale = scale_of(&six);
+        let params = Params::of(&six, scale);
+        let (ends, lost) = parameter_ends(&params);
+        let twice: Vec<Point> = ends.iter().chain(ends.iter()).copied().collect();
+        let s = solutions_from(&six, scale, &params, twice, lost);
+        assert_eq!((s.real.len(), s.complex, s.uncertified), (40, 0, 0));
+    }
 }
