@@ -241,6 +241,11 @@ fn line_numbers_are_the_editors_with_crlf_blank_and_whitespace_lines() {
     assert!(stdout.contains("\"two\nlines\""), "a quoted field is written back quoted: {stdout}");
     let msg = String::from_utf8(out.stderr).unwrap();
     assert!(msg.contains("line 4, column `z`"), "{msg}");
+    // So does a quoted header name spanning two lines.
+    let input = format!("\"a\nnote\",{POSE_HEADER}\nq,{h}\nq,0,0,zz,0,0,0\n", h = home_row());
+    let out = pardyn().arg("inverse-kinematics").write_stdin(input).assert().failure().get_output().clone();
+    let msg = String::from_utf8(out.stderr).unwrap();
+    assert!(msg.contains("line 4, column `z`"), "{msg}");
 }
 
 #[test]

@@ -724,6 +724,45 @@ mod tests {
         out
     }
 
+    /// A reader that is interrupted (EINTR) before every read, then gives at most 7 bytes; or
+    /// fails outright.
+    struct Flaky<'a> {
+        text: &'a [u8],
+        interrupted: bool,
+        broken: bool,
+    }
+
+    impl Read for Flaky<'_> {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            if self.broken {
+                return Err(std::io::Error::other("the pipe broke"));
+            }
+            self.interrupted = !self.interrupted;
+            if self.interrupted {
+                return Err(std::io::ErrorKind::Interrupted.into());
+            }
+            let n = buf.len().min(7).min(self.text.len());
+            buf[..n].copy_from_slice(&self.text[..n]);
+            self.text = &self.text[n..];
+            Ok(n)
+        }
+    }
+
+    #[test]
+    fn an_interrupted_read_is_retried_and_a_failed_one_reported() {
+        let text = b"t,x\n1,2\n3,4\n";
+        let mut blocks = Blocks::new(Flaky { text, interrupted: false, broken: false });
+        let mut read = vec![];
+        while let Some(b) = blocks.next_block().unwrap() {
+            assert_eq!(b.line, 1 + memchr::memchr_iter(b'\n', &read).count() as u64);
+            read.extend(b.bytes);
+        }
+        assert_eq!(read, text);
+        let mut blocks = Blocks::new(Flaky { text, interrupted: false, broken: true });
+        let e = blocks.next_block().err().expect("a failed read is an error");
+        assert!(e.to_string().contains("cannot read the input: the pipe broke"), "{e}");
+    }
+
     #[test]
     fn records_keep_the_editor_line_numbers() {
         assert_eq!(lines(b"a\r\n\r\nb\r\n"), vec![(1, "a".into()), (2, "".into()), (3, "b".into())]);
