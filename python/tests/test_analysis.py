@@ -62,7 +62,7 @@ def test_holding_the_weight_matches_the_cli_and_saturates_with_the_payload(binar
     x, _, _ = random_states(m, 8, seed=14)
     z = np.zeros(6)
     weight = max(np.abs(pardyn.inverse_dynamics(m, x[k], z, z)).max() for k in range(8))
-    limit = 3.0 * weight
+    limit = float(3.0 * weight)
     args = ["capability", "--model", f"preset:{name}", "--hold-weight", "--force-limit", repr(limit)]
     header, out = run_cli(binary, args, x, POSE)
     c = pardyn.capability(m, x, force_limit=limit, hold_weight=True)
