@@ -43,7 +43,8 @@ pub enum End {
     /// At a finite point at s = 1.
     Finite(Point),
     /// It went to infinity, or its step collapsed within [`END_ZONE`] of s = 1 (a solution at
-    /// infinity or a multiple root of a special instance).
+    /// infinity or a multiple root of a special instance), or within [`END_GAME`] of it with
+    /// its norm growing at least like (1 − s)^(−[`DIVERGING_POWER`]) (on its way to infinity).
     Infinite,
     /// Its step collapsed before the end zone (it came too near another path).
     Failed,
@@ -52,6 +53,30 @@ pub enum End {
 /// The last stretch of s where a collapsing step means the path's end is at infinity or
 /// singular, not a tracking failure.
 pub const END_ZONE: f64 = 1e-4;
+
+/// The last stretch of s where a path's growth is watched: a path to a finite end barely moves
+/// there (its point is a convergent series in 1 − s), one to infinity grows like (1 − s)^(−k).
+pub const END_GAME: f64 = 1e-2;
+
+/// The power p of a path whose step collapses in the end game, |x| ∝ (1 − s)^(−p) between its
+/// entry and the collapse, from which it counts as going to infinity. A path to a finite end,
+/// even a multiple one, has p → 0; one to infinity has p = k/c ≥ 1/c (c its winding number).
+/// The symmetric presets' paths to infinity collapse at 1 − s ≈ 3e-4 to 3e-3 with p ≈ 1 to 1.5;
+/// a path with a smaller p is not called infinite here, only tracked again.
+pub const DIVERGING_POWER: f64 = 0.5;
+
+/// The factor by which 1 − s must have shrunk since the end game's entry for the power to be
+/// estimated.
+const POWER_SPAN: f64 = 2.0;
+
+/// Whether a path whose step collapsed at (s, |x|) after entering the end game at (s₀, |x₀|)
+/// grows like a path to infinity: log(|x| / |x₀|) ≥ p log((1 − s₀) / (1 − s)).
+fn diverging(entry: Option<(f64, f64)>, s: f64, n: f64) -> bool {
+    entry.is_some_and(|(s0, n0)| {
+        let span = (1.0 - s0) / (1.0 - s);
+        span >= POWER_SPAN && (n / n0).ln() >= DIVERGING_POWER * span.ln()
+    })
+}
 
 /// J⁻¹ b by Gaussian elimination with partial pivoting on |re| + |im| (nalgebra's LU pivots on
 /// the modulus, a square root per candidate, and costs twice as much here); `None` when J is
@@ -133,6 +158,8 @@ pub fn track(h: &impl Homotopy, start: &Point, max_step: f64) -> End {
     let mut s = 0.0;
     let mut ds = FIRST_STEP.min(max_step);
     let mut successes = 0;
+    // Where the path entered the end game, (s, |x|).
+    let mut entry: Option<(f64, f64)> = None;
     while s < 1.0 {
         let step = ds.min(1.0 - s);
         match predict(h, &x, s, step)
@@ -149,12 +176,16 @@ pub fn track(h: &impl Homotopy, start: &Point, max_step: f64) -> End {
                 if norm(&x) > DIVERGENCE {
                     return End::Infinite;
                 }
+                if s >= 1.0 - END_GAME && entry.is_none() {
+                    entry = Some((s, norm(&x)));
+                }
             }
             None => {
                 ds /= 2.0;
                 successes = 0;
                 if ds < MIN_STEP {
-                    return if s > 1.0 - END_ZONE { End::Infinite } else { End::Failed };
+                    let diverging = diverging(entry, s, norm(&x));
+                    return if s > 1.0 - END_ZONE || diverging { End::Infinite } else { End::Failed };
                 }
             }
         }
@@ -226,5 +257,22 @@ mod tests {
         for i in 0..8 {
             assert!((x[i] - C::from((2.0 + i as f64).sqrt())).norm() < 1e-14, "{i}: {}", x[i]);
         }
+    }
+
+    /// The end game's power test on closed-form norms from the entry at 1 − s = 1e-2 to a
+    /// collapse at 1e-3: a path to infinity like 1/(1 − s) (p = 1) or like (1 − s)^(−1/2) (the
+    /// smallest power counted) diverges; a path converging to a finite end, or to a multiple one
+    /// as √(1 − s), does not; nor does anything over too short a span, or before the end game.
+    #[test]
+    fn the_end_game_tells_a_path_to_infinity_from_a_finite_one() {
+        let entry = Some((1.0 - 1e-2, 3.0));
+        let at = |one_minus_s: f64, n: f64| diverging(entry, 1.0 - one_minus_s, n);
+        assert!(at(1e-3, 30.0), "1/(1 - s)");
+        assert!(at(1e-3, 3.0 * 10f64.sqrt() * (1.0 + 1e-9)), "(1 - s)^(-1/2)");
+        assert!(!at(1e-3, 3.0 * 10f64.sqrt() * (1.0 - 1e-9)), "just below the power");
+        assert!(!at(1e-3, 3.0 * (1.0 + 0.05)), "a finite end");
+        assert!(!at(1e-3, 3.0 * (1.0 + (1e-3f64).sqrt())), "a multiple root");
+        assert!(!at(0.6e-2, 300.0), "a span shorter than POWER_SPAN");
+        assert!(!diverging(None, 1.0 - 1e-3, 300.0), "no entry into the end game");
     }
 }
