@@ -271,3 +271,41 @@ proptest! {
         }
     }
 }
+
+/// The breakdown and the fast path refuse the same poses: tilting the RCID (strokes widened so
+/// that only the kinematics can refuse) through its platform singularity near θ = −61.9°, found
+/// where det J_C changes sign, both accept and refuse the same of 2 001 poses 1e-10 rad apart
+/// across it, with the same error.
+#[test]
+fn breakdown_and_fast_path_refuse_the_same_poses_near_a_singularity() {
+    let model = Model::from_toml("[geometry]\nstroke = [-1.0, 1.0]\nhome_height = 0.13").unwrap();
+    let home = model.home_pose();
+    let pose = |theta: f64| Vector6::new(home[0], home[1], home[2], 0.0, theta, 0.0);
+    let det = |theta: f64| {
+        pardyn::PoseKinematics::new_ignoring_stroke(&model, &pose(theta)).map(|pk| pk.j_c.determinant())
+    };
+    let (mut a, mut b) = (-1.075, -1.085);
+    assert!(det(a).unwrap() * det(b).unwrap() < 0.0, "det J_C changes sign between {a} and {b}");
+    while (a - b).abs() > 1e-13 {
+        let m = 0.5 * (a + b);
+        match det(m) {
+            Ok(d) if d * det(a).unwrap() > 0.0 => a = m,
+            _ => b = m,
+        }
+    }
+    let zero = Vector6::zeros();
+    let mut ws = Workspace::new(&model);
+    let mut refused = 0;
+    for k in -1000..=1000 {
+        let x = pose(a + 1e-10 * k as f64);
+        let fast = pardyn::inverse_dynamics_fast(&model, &x, &zero, &zero, None);
+        let breakdown = inverse_dynamics(&model, &mut ws, &x, &zero, &zero, None).map(|f| f.tau);
+        assert_eq!(fast.is_ok(), breakdown.is_ok(), "theta = {}: {fast:?} against {breakdown:?}", x[4]);
+        if let (Err(e), Err(f)) = (&fast, &breakdown) {
+            assert!(matches!(e, pardyn::Error::PlatformSingular { .. }), "{e}");
+            assert_eq!(e.to_string(), f.to_string());
+            refused += 1;
+        }
+    }
+    assert!(refused > 0 && refused < 2001, "the sweep crosses the singularity: {refused} refused");
+}

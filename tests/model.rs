@@ -127,6 +127,13 @@ fn leg_errors_name_the_leg_and_the_key() {
         field_of(preset_with("servo-hexapod", "crank_length = 0.02", "crank_length = -0.02")),
         "legs[1].crank_length"
     );
+    // The link's centre of mass beyond one leg's shorter link names that leg.
+    let text = pardyn::model::preset_text("hexaglide").unwrap();
+    let third = text.match_indices("link_length = 0.5").nth(2).expect("six links").0;
+    let text = format!("{}link_length = 0.2{}", &text[..third], &text[third + "link_length = 0.5".len()..]);
+    let e = Model::from_toml(&text).unwrap_err();
+    assert_eq!(field_of(Err(e.clone())), "link.com_offset");
+    assert!(e.to_string().contains("on the link of leg 3"), "{e}");
     // The crank's centre of mass on the crank: at its end is accepted, beyond it is not.
     assert!(preset_with("servo-hexapod", "com_offset = 0.008", "com_offset = 0.02").is_ok());
     assert_eq!(

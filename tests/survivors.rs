@@ -258,3 +258,36 @@ fn every_exported_crank_has_the_models_moment_about_its_axis() {
         );
     }
 }
+
+/// The parallel batch gives every query the single call's τ, bit for bit (1 000 queries, more
+/// than one chunk of 256 per thread), and a query off the workspace makes it fail with that
+/// query's error.
+#[test]
+fn the_inverse_dynamics_batch_is_the_single_calls() {
+    use pardyn::dynamics::batch::{Query, inverse_dynamics_batch};
+    let model = rcid();
+    let home = model.home_pose();
+    let wave = |k: usize, amplitude: [f64; 6]| {
+        Vector6::from_fn(|i, _| amplitude[i] * ((k * (i + 1)) as f64 * 0.37 + i as f64).sin())
+    };
+    let mut queries: Vec<Query> = (0..1000)
+        .map(|k| {
+            let x = home + wave(k, [4e-3, 4e-3, 3e-3, 0.05, 0.05, 0.05]);
+            (
+                x,
+                wave(k + 7, [0.05, 0.05, 0.05, 0.5, 0.5, 0.5]),
+                wave(k + 13, [1.0, 1.0, 1.0, 10.0, 10.0, 10.0]),
+            )
+        })
+        .collect();
+    let mut out = vec![Vector6::repeat(f64::NAN); queries.len()];
+    inverse_dynamics_batch(&model, &queries, &mut out).unwrap();
+    for ((x, xd, xdd), tau) in queries.iter().zip(&out) {
+        assert_eq!(*tau, pardyn::inverse_dynamics_fast(&model, x, xd, xdd, None).unwrap());
+    }
+    queries[600].0[2] += 1.0;
+    let e = inverse_dynamics_batch(&model, &queries, &mut out).unwrap_err();
+    let single =
+        pardyn::inverse_dynamics_fast(&model, &queries[600].0, &queries[600].1, &queries[600].2, None);
+    assert_eq!(e.to_string(), single.unwrap_err().to_string());
+}
