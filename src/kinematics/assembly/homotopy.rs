@@ -275,4 +275,31 @@ mod tests {
         assert!(!at(0.6e-2, 300.0), "a span shorter than POWER_SPAN");
         assert!(!diverging(None, 1.0 - 1e-3, 300.0), "no entry into the end game");
     }
+
+    /// H(x, s) = x − (1 + s) with H_x singular beyond s = `wall`: the path x = 1 + s is
+    /// smooth, but every step that reaches past the wall fails, so the step collapses just
+    /// before it.
+    struct Wall(f64);
+
+    impl Homotopy for Wall {
+        fn eval(&self, x: &Point, s: f64) -> (Point, Jac, Point) {
+            let j = if s > self.0 { Jac::zeros() } else { Jac::identity() };
+            (x - Point::from_element(C::from(1.0 + s)), j, Point::from_element(C::from(-1.0)))
+        }
+    }
+
+    /// A collapse within the end zone is a path's end at infinity or at a singular root (lost,
+    /// not failed, and not tracked again in every attempt), even where the point does not grow;
+    /// one before it is a failure; with no wall the path ends where it should.
+    #[test]
+    fn a_collapse_in_the_end_zone_is_an_end_and_one_before_it_a_failure() {
+        let start = Point::from_element(C::from(1.0));
+        assert_eq!(track(&Wall(1.0 - END_ZONE / 2.0), &start, default_max_step()), End::Infinite);
+        assert_eq!(track(&Wall(1.0 - 2.0 * END_ZONE), &start, default_max_step()), End::Failed);
+        assert_eq!(track(&Wall(0.5), &start, default_max_step()), End::Failed);
+        match track(&Wall(2.0), &start, default_max_step()) {
+            End::Finite(x) => assert!((x - Point::from_element(C::from(2.0))).norm() < 1e-12, "{x}"),
+            other => panic!("{other:?}"),
+        }
+    }
 }
