@@ -155,8 +155,8 @@ fn last_record_end(buf: &[u8]) -> Option<usize> {
 
 /// Calls `f(line, record, end)` for each record of `buf` (which starts at a record start on line
 /// `first_line`): the record without its line ending, `end` one past its line feed. Stops when `f`
-/// returns false. Returns the line after the last record seen.
-fn for_each_record(buf: &[u8], first_line: u64, mut f: impl FnMut(u64, &[u8], usize) -> bool) -> u64 {
+/// returns false.
+fn for_each_record(buf: &[u8], first_line: u64, mut f: impl FnMut(u64, &[u8], usize) -> bool) {
     let strip = |r: &'_ [u8]| -> usize { if r.last() == Some(&b'\r') { r.len() - 1 } else { r.len() } };
     let mut line = first_line;
     let mut start = 0;
@@ -164,7 +164,7 @@ fn for_each_record(buf: &[u8], first_line: u64, mut f: impl FnMut(u64, &[u8], us
         for k in memchr::memchr_iter(b'\n', buf) {
             let r = &buf[start..k];
             if !f(line, &r[..strip(r)], k + 1) {
-                return line;
+                return;
             }
             line += 1;
             start = k + 1;
@@ -178,7 +178,7 @@ fn for_each_record(buf: &[u8], first_line: u64, mut f: impl FnMut(u64, &[u8], us
                 _ => {
                     let r = &buf[start..k];
                     if !f(line, &r[..strip(r)], k + 1) {
-                        return line;
+                        return;
                     }
                     line += 1 + breaks;
                     breaks = 0;
@@ -189,9 +189,7 @@ fn for_each_record(buf: &[u8], first_line: u64, mut f: impl FnMut(u64, &[u8], us
     }
     if start < buf.len() {
         f(line, &buf[start..], buf.len());
-        line += 1;
     }
-    line
 }
 
 /// The fields of a record: ranges into `source` (the record itself, or its parsed form when it
@@ -525,10 +523,9 @@ impl<R: Read> Blocks<R> {
             let rest = self.carry.split_off(end);
             let bytes = std::mem::replace(&mut self.carry, rest);
             let line = self.line;
+            // A block ends after a line break, but for the input's last one; the count after that
+            // is never read.
             self.line += memchr::memchr_iter(b'\n', &bytes).count() as u64;
-            if bytes.last() != Some(&b'\n') {
-                self.line += 1;
-            }
             return Ok(Some(Block { line, bytes }));
         }
     }
