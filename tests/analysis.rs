@@ -285,8 +285,7 @@ fn force_and_moment_capabilities_match_a_linear_program() {
                 &model,
                 &pk,
                 &ActuatorLimits { force: Some(limits), ..Default::default() },
-            )
-            .unwrap();
+            );
             for (extreme, offset) in [(cap.force.unwrap(), 0), (cap.moment.unwrap(), 3)] {
                 let embed = |u: &Vector3<f64>| {
                     let mut w = Vector6::zeros();
@@ -324,18 +323,17 @@ fn capabilities_holding_the_weight_match_a_linear_program() {
         for _ in 0..3 {
             let x = random_pose(&model, &mut rng);
             let pk = PoseKinematics::new(&model, &x).unwrap();
-            let load = analysis::capability::own_weight_load(&model, &x).unwrap();
+            let load = pardyn::dynamics::gravity_forces(&model, &pk);
             let top = load.amax();
             assert!(top > 0.0, "{name}: the weight loads the actuators");
             let limits: [f64; 6] = std::array::from_fn(|i| top * (1.5 + 0.1 * i as f64));
             let ratings = ActuatorLimits { force: Some(limits), hold_weight: true, ..Default::default() };
-            let cap = analysis::capability(&model, &pk, &ratings).unwrap();
+            let cap = analysis::capability(&model, &pk, &ratings);
             let free = analysis::capability(
                 &model,
                 &pk,
                 &ActuatorLimits { force: Some(limits), ..Default::default() },
-            )
-            .unwrap();
+            );
             for (extreme, unloaded, offset) in
                 [(cap.force.unwrap(), free.force.unwrap(), 0), (cap.moment.unwrap(), free.moment.unwrap(), 3)]
             {
@@ -395,8 +393,7 @@ fn speed_capabilities_match_differences_of_the_inverse_kinematics() {
                 &model,
                 &pk,
                 &ActuatorLimits { speed: Some(limits), ..Default::default() },
-            )
-            .unwrap();
+            );
             let p = Vector3::new(x[0], x[1], x[2]);
             let o = Vector3::new(x[3], x[4], x[5]);
             let ik = |x: Vector6<f64>| inverse_kinematics(&model, &x).unwrap();
@@ -444,8 +441,7 @@ fn resolution_errors_match_forward_kinematics_of_the_box_vertices() {
         let x = random_pose(&model, &mut rng);
         let pk = PoseKinematics::new(&model, &x).unwrap();
         let cap =
-            analysis::capability(&model, &pk, &ActuatorLimits { resolution: Some(r), ..Default::default() })
-                .unwrap();
+            analysis::capability(&model, &pk, &ActuatorLimits { resolution: Some(r), ..Default::default() });
         let (mut position, mut orientation) = (0.0f64, 0.0f64);
         let r0 = pardyn::kinematics::rotation(x[3], x[4], x[5]);
         for signs in 0..64u32 {

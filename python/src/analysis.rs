@@ -98,7 +98,7 @@ pub fn capability<'py>(
     // and its actuator.
     const WIDTH: usize = 24;
     let out = map_rows(py, x.n, x.single, WIDTH, |r, o| {
-        let c = library_capability(m, &PoseKinematics::new(m, &vector6(x.row(r)))?, &limits)?;
+        let c = library_capability(m, &PoseKinematics::new(m, &vector6(x.row(r)))?, &limits);
         for (k, e) in [c.force, c.moment, c.speed, c.angular_speed].iter().enumerate() {
             if let Some(Extreme { value, direction, leg }) = e {
                 o[5 * k] = *value;

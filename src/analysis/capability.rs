@@ -15,10 +15,11 @@
 //!   so it is exact.
 //!
 //! **Holding the robot's own weight** ([`ActuatorLimits::hold_weight`]): at rest the actuators
-//! already spend τ₀, the inverse dynamics (eq. 27) with ẋ = ẍ = 0 — every body's weight. The
-//! force the platform can add is then bounded by the shifted slabs |τ₀,i + A_i · F| ≤ τ_max,i:
-//! along u, α(u) = min_i (τ_max,i − sgn(A_i · u) τ₀,i) / |A_i · u|. The polytope still contains
-//! the origin when the weight is held, so its nearest face gives the worst value in closed form,
+//! already spend τ₀, the gravity share of the inverse dynamics (eq. 27), which is all of it at
+//! rest: every body's weight ([`gravity_forces`]). The force the platform can add is then bounded
+//! by the shifted slabs |τ₀,i + A_i · F| ≤ τ_max,i: along u,
+//! α(u) = min_i (τ_max,i − sgn(A_i · u) τ₀,i) / |A_i · u|. The polytope still contains the origin
+//! when the weight is held, so its nearest face gives the worst value in closed form,
 //! min_i (τ_max,i − |τ₀,i|) / ‖A_i‖, now along sgn(τ₀,i) A_i: a signed direction (its opposite is
 //! better). The **payload** is the largest mass at P the platform holds at rest: the force
 //! α(−ĝ) over |g|. A negative value means the actuators cannot hold the robot there at all.
@@ -26,8 +27,7 @@
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 
-use crate::dynamics::{Workspace, inverse_dynamics};
-use crate::error::Result;
+use crate::dynamics::gravity_forces;
 use crate::kinematics::PoseKinematics;
 use crate::model::Model;
 
@@ -126,13 +126,6 @@ pub fn wrench_along_under(
     along(&inverse_transpose(pk), force_limit, load, w)
 }
 
-/// The actuator forces that hold the robot's weight at the pose `x`: the gravity share of the
-/// inverse dynamics at rest (every body's weight, no wrench, no friction), N or N·m.
-pub fn own_weight_load(model: &Model, x: &Vector6<f64>) -> Result<Vector6<f64>> {
-    let zero = Vector6::zeros();
-    Ok(inverse_dynamics(model, &mut Workspace::new(model), x, &zero, &zero, None)?.gravity)
-}
-
 /// The largest α such that the platform moves with the twist α t (t = [v; ω] in {B}) within
 /// |q̇_i| ≤ `speed_limit`_i, and the actuator that limits it.
 pub fn twist_along(pk: &PoseKinematics<f64>, speed_limit: &[f64; 6], t: &Vector6<f64>) -> (f64, usize) {
@@ -174,12 +167,12 @@ fn box_image_radius(m: &Matrix6<f64>, r: &[f64; 6], first_row: usize) -> f64 {
 }
 
 /// The capabilities of `model` at the pose whose kinematics is `pk`, for the ratings `limits`
-/// gives. Fails only where the inverse dynamics at rest does (with `hold_weight`).
-pub fn capability(model: &Model, pk: &PoseKinematics<f64>, limits: &ActuatorLimits) -> Result<Capability> {
+/// gives.
+pub fn capability(model: &Model, pk: &PoseKinematics<f64>, limits: &ActuatorLimits) -> Capability {
     let mut out = Capability::default();
     if let Some(f) = &limits.force {
         let a = inverse_transpose(pk);
-        let load = if limits.hold_weight { own_weight_load(model, &pk.x)? } else { Vector6::zeros() };
+        let load = if limits.hold_weight { gravity_forces(model, pk) } else { Vector6::zeros() };
         out.force = Some(worst(&a, f, &load, 0));
         out.moment = Some(worst(&a, f, &load, 3));
         let g = model.gravity();
@@ -198,5 +191,5 @@ pub fn capability(model: &Model, pk: &PoseKinematics<f64>, limits: &ActuatorLimi
         out.position_error = Some(box_image_radius(&b, r, 0));
         out.orientation_error = Some(box_image_radius(&b, r, 3));
     }
-    Ok(out)
+    out
 }

@@ -359,8 +359,7 @@ pub fn capabilities(
             }
             let c = map.grid.centre(map.grid.cell(n));
             match assess(model, &Vector6::new(c.x, c.y, c.z, base.x, base.y, base.z), criteria) {
-                // At a usable pose the inverse dynamics at rest has nothing left to refuse.
-                Ok(Assessment::Usable { pk, .. }) => super::capability(model, &pk, limits).ok(),
+                Ok(Assessment::Usable { pk, .. }) => Some(super::capability(model, &pk, limits)),
                 _ => None,
             }
         })

@@ -82,7 +82,7 @@ pub fn run(args: &CapabilityArgs) -> Result<()> {
         |values, row, out| {
             let pk = PoseKinematics::new(&model, &six(row.values(), 0))?;
             let c = analysis::conditioning(&model, &pk);
-            let cap = analysis::capability(&model, &pk, &limits)?;
+            let cap = analysis::capability(&model, &pk, &limits);
             let (leg, measure) = c.weakest_leg();
             values.clear();
             values.extend([c.condition, c.line_condition, measure, leg as f64]);

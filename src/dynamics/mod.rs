@@ -144,7 +144,6 @@ fn breakdown<'w, S: Real, L: Leg>(
     let (u, bias) = fast::twist_and_bias(pk, x_dot);
     let u_dot = fast::twist_rate(pk, &bias, x_ddot);
     let zero3 = Vector3::zeros();
-    let g = model.gravity().map(S::constant);
     let p = model.platform();
     // A load on the platform's twist and a direct part, mapped to actuator forces.
     let to_tau = |f: &Vector6<S>, direct: &Vector6<S>| pk.actuator_forces_from_wrench(f) + direct;
@@ -163,15 +162,7 @@ fn breakdown<'w, S: Real, L: Leg>(
             friction[i] = f.force(i, m.q_dot);
         }
     });
-    // Gravity: every body at rest under g (the loads are linear in g and independent of motion).
-    let zero6 = Vector6::zeros();
-    let mut grav_f = p.forces(&pk.b_r_p, &zero3, &zero3, &zero3, &g);
-    let mut grav_direct = Vector6::zeros();
-    fast::leg_loads(legs, pk, &zero6, &zero6, &g, |i, _, load, _| {
-        grav_f += fast::stack(&load.f, &pk.b_p_i[i].cross(&load.f));
-        grav_direct[i] += load.tau;
-    });
-    let gravity = to_tau(&grav_f, &grav_direct);
+    let gravity = gravity_of(model, legs, pk);
     let wrench_share = wrench.map_or_else(Vector6::zeros, |w| -pk.actuator_forces_from_wrench(w));
     let legs_share: [Vector6<S>; 3] = std::array::from_fn(|k| to_tau(&group_f[k], &group_direct[k]));
     let rigid = platform + legs_share[0] + legs_share[1] + legs_share[2] + gravity + wrench_share;
@@ -186,6 +177,26 @@ fn breakdown<'w, S: Real, L: Leg>(
     };
     ws.l_ddot = kinematics::actuator_acceleration(pk, &ws.rates, x_ddot);
     Ok(&ws.forces)
+}
+
+/// The gravity share of the actuator forces at the pose of `pk` ([`ActuatorForces::gravity`]):
+/// every body's weight at rest, projected onto the actuators. It does not depend on the motion,
+/// and needs no stroke check (the pose kinematics is given).
+pub fn gravity_forces<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Vector6<S> {
+    with_legs!(&model.mechanism().legs, legs => gravity_of(model, legs, pk))
+}
+
+fn gravity_of<S: Real, L: Leg>(model: &Model, legs: &[L; 6], pk: &PoseKinematics<S>) -> Vector6<S> {
+    // Every body at rest under g (the loads are linear in g and independent of motion).
+    let (zero3, zero6) = (Vector3::zeros(), Vector6::zeros());
+    let g = model.gravity().map(S::constant);
+    let mut grav_f = model.platform().forces(&pk.b_r_p, &zero3, &zero3, &zero3, &g);
+    let mut grav_direct = Vector6::zeros();
+    fast::leg_loads(legs, pk, &zero6, &zero6, &g, |i, _, load, _| {
+        grav_f += fast::stack(&load.f, &pk.b_p_i[i].cross(&load.f));
+        grav_direct[i] += load.tau;
+    });
+    pk.actuator_forces_from_wrench(&grav_f) + grav_direct
 }
 
 /// Forward dynamics: ẍ = I_E⁻¹ (J_Eᵀ (τ − τ_f) + Tᵀ w − V_E ẋ − G_E) at (x, ẋ) under actuator
