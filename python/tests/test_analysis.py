@@ -133,3 +133,8 @@ def test_workspace_maps_the_capabilities_of_every_point():
         np.testing.assert_array_equal(w[k], c[k], k)
     assert np.all(w["force"] > 0)
     assert "speed" not in pardyn.workspace(m, cells=3000, force_limit=2000.0)
+    held = pardyn.workspace(m, cells=3000, force_limit=2000.0, hold_weight=True)
+    c = pardyn.capability(m, poses, force_limit=2000.0, hold_weight=True)
+    for k in ["force", "moment", "payload"]:
+        np.testing.assert_array_equal(held[k], c[k], k)
+    assert np.all(held["force"] < w["force"]) and "payload" not in w
