@@ -302,4 +302,27 @@ mod tests {
             other => panic!("{other:?}"),
         }
     }
+
+    /// H(x, s) = x + x³ − (1 − s) at s = 1: the root is the origin, where the corrector's
+    /// tolerance is absolute (1e-8 of 1 + |x|); one Newton step from 1e-9 moves by 1e-9, within
+    /// it, and is accepted, where a purely relative test (1e-8 of |x|, about 0 after the step)
+    /// would ask for another.
+    struct Cubic;
+
+    impl Homotopy for Cubic {
+        fn eval(&self, x: &Point, s: f64) -> (Point, Jac, Point) {
+            let f = Point::from_fn(|i, _| x[i] + x[i] * x[i] * x[i] - C::from(1.0 - s));
+            let j = Jac::from_fn(|r, c| if r == c { C::from(1.0) + x[r] * x[r] * 3.0 } else { C::from(0.0) });
+            (f, j, Point::from_element(C::from(1.0)))
+        }
+    }
+
+    #[test]
+    fn the_corrector_stops_near_the_origin_on_its_absolute_tolerance() {
+        let x = correct(&Cubic, &Point::from_element(C::from(1e-9)), 1.0, 1, CORRECTOR_TOLERANCE)
+            .expect("converged at the first step");
+        assert!(x.norm() < 1e-25, "{x}");
+        let far = correct(&Cubic, &Point::from_element(C::from(0.5)), 1.0, 1, CORRECTOR_TOLERANCE);
+        assert!(far.is_none(), "one step from 0.5 is not converged");
+    }
 }
