@@ -327,6 +327,15 @@ fn euler_angles_of_a_gimbal_lock_rotation_reproduce_it() {
     let r: Matrix3<f64> = rotation(0.4, std::f64::consts::FRAC_PI_2, 0.0);
     let e = euler_angles(&r);
     assert!((rotation(e.x, e.y, e.z) - r).amax() < 1e-12);
+    // The same rotation with the entries that vanish at θ = 90° exactly zero (as a computed
+    // rotation may have them, where cos θ's factor 6e-17 no longer carries ψ and φ).
+    let mut exact = r;
+    for (i, j) in [(0, 0), (1, 0), (2, 1), (2, 2)] {
+        exact[(i, j)] = 0.0;
+    }
+    exact[(2, 0)] = -1.0;
+    let e = euler_angles(&exact);
+    assert!((rotation(e.x, e.y, e.z) - exact).amax() < 1e-12, "{e}");
 }
 
 #[test]
