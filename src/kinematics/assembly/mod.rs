@@ -908,4 +908,50 @@ mod tests {
         let s = solutions_from(&six, scale, &params, twice, lost);
         assert_eq!((s.real.len(), s.complex, s.uncertified), (40, 0, 0));
     }
+
+    /// Dietmaier's platform's 40 ends of the parameter homotopy, and its parameters.
+    fn dietmaier_ends() -> (Params, Vec<Point>) {
+        let six = SixSix::dietmaier();
+        let params = Params::of(&six, scale_of(&six));
+        (params, parameter_ends(&params).0)
+    }
+
+    /// A real end's verdict does not depend on how its homogeneous coordinates are scaled or
+    /// turned in phase (the reality test is relative to the point's size); and a real end moved
+    /// by 1e-5 of its size is refined back to the rounding level before it is certified (the
+    /// same pose, and its next Newton step 2β as small as the unmoved end's; one step from there
+    /// would leave both near 1e-10 times the conditioning).
+    #[test]
+    fn certification_is_scale_free_and_refines_to_the_rounding_level() {
+        // Rounding of a refined pose and of its Newton step: 1e-16 amplified by the conditioning
+        // of Dietmaier's worst modes (κ up to about 1e5; 2β up to 3e-12 of the point measured).
+        const ROUNDING: f64 = 1e-10;
+        let (params, ends) = dietmaier_ends();
+        let same = |q: &SVector<f64, 8>, r: &SVector<f64, 8>| {
+            let ((rq, tq), (rr, tr)) = (pose_of(q), pose_of(r));
+            (rq - rr).norm() + (tq - tr).norm()
+        };
+        for x in &ends {
+            let Verdict::Certified(r, _, radius) = certify(x, &params) else {
+                panic!("Dietmaier's ends are real")
+            };
+            assert!(radius <= ROUNDING * r.norm(), "2 beta = {radius}");
+            for factor in [C::from(1e6), C::from(1e-6), C::from_polar(3.0, 2.1)] {
+                match certify(&(x * factor), &params) {
+                    Verdict::Certified(q, _, _) => {
+                        assert!(same(&q, &r) <= ROUNDING, "{} for {factor}", same(&q, &r))
+                    }
+                    _ => panic!("the end times {factor} is not certified"),
+                }
+            }
+            let moved = Point::from_fn(|i, _| C::from(r[i] + 1e-5 * (i as f64 - 3.5) * r.norm()));
+            match certify(&moved, &params) {
+                Verdict::Certified(q, _, radius) => {
+                    assert!(same(&q, &r) <= ROUNDING, "refined {} off", same(&q, &r));
+                    assert!(radius <= ROUNDING * q.norm(), "2 beta = {radius} after refining");
+                }
+                _ => panic!("a moved end is refined and certified"),
+            }
+        }
+    }
 }
