@@ -134,6 +134,12 @@ fn leg_errors_name_the_leg_and_the_key() {
     let e = Model::from_toml(&text).unwrap_err();
     assert_eq!(field_of(Err(e.clone())), "link.com_offset");
     assert!(e.to_string().contains("on the link of leg 3"), "{e}");
+    // A crank without mass is accepted (a light horn), a negative one is not.
+    assert!(preset_with("servo-hexapod", "mass = 0.006  # kg, the horn", "mass = 0.0").is_ok());
+    assert_eq!(
+        field_of(preset_with("servo-hexapod", "mass = 0.006  # kg, the horn", "mass = -0.006")),
+        "crank.mass"
+    );
     // The crank's centre of mass on the crank: at its end is accepted, beyond it is not.
     assert!(preset_with("servo-hexapod", "com_offset = 0.008", "com_offset = 0.02").is_ok());
     assert_eq!(
