@@ -137,8 +137,9 @@ fn taus(text: &str) -> Vec<[f64; 6]> {
 
 /// With `--hold-weight` the platform exerting the worst-direction force on its surroundings at
 /// rest (the wrench −F u on the platform), or holding the payload at P, needs exactly the rating
-/// at the named actuator, the weight included, and no more elsewhere; the opposite force needs
-/// less than the rating.
+/// at the named actuator, the weight included, and no more elsewhere. On these presets at home,
+/// with ratings twice the weight's largest force, the opposite force stays within the ratings
+/// (the weight helps it); that is a fact of these cases, not of every pose.
 #[test]
 fn capability_holding_the_weight_saturates_the_named_actuator() {
     for preset in PRESETS {
@@ -182,6 +183,15 @@ fn capability_holding_the_weight_saturates_the_named_actuator() {
         );
         assert!(mass > 0.0 && f > 0.0, "{preset}: payload {mass} kg, force {f} N");
     }
+    let out = pardyn()
+        .args(["capability", "--model", "preset:rcid", "--hold-weight", "--speed-limit", "1"])
+        .write_stdin("x,y,z,psi,theta,phi\n0,0,0.1,0,0,0\n")
+        .assert()
+        .failure()
+        .get_output()
+        .clone();
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert!(e.contains("--hold-weight") && e.contains("give --force-limit"), "{e}");
 }
 
 /// The worst-direction force, applied as a wrench, needs exactly the limit at the named actuator

@@ -131,7 +131,7 @@ pub fn capability<'py>(
         d.set_item("position_error", output(py, rows().map(|row| row[20]).collect(), x.n, x.single, &[]))?;
         d.set_item("orientation_error", output(py, rows().map(|row| row[21]).collect(), x.n, x.single, &[]))?;
     }
-    if hold_weight && m.gravity().norm() > 0.0 {
+    if limits.gives_payload(m) {
         d.set_item("payload", output(py, rows().map(|row| row[22]).collect(), x.n, x.single, &[]))?;
         let leg = PyArray1::from_vec(py, rows().map(|row| row[23] as i64).collect());
         d.set_item("payload_leg", if x.single { leg.get_item(0)? } else { leg.into_any() })?;
@@ -233,8 +233,12 @@ pub fn workspace<'py>(
                 d.set_item(name, PyArray1::from_vec(py, values))?;
             }
         }
-        let payload: Option<Vec<f64>> = usable_caps.iter().map(|c| c.payload.map(|(mass, _)| mass)).collect();
-        if let Some(payload) = payload.filter(|_| hold_weight) {
+        if limits.gives_payload(&m) {
+            let payload: Option<Vec<f64>> =
+                usable_caps.iter().map(|c| c.payload.map(|(mass, _)| mass)).collect();
+            let payload = payload.ok_or_else(|| {
+                errors::raise(py, "PardynError", "a usable cell has no payload".into(), None, None)
+            })?;
             d.set_item("payload", PyArray1::from_vec(py, payload))?;
         }
     }

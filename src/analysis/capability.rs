@@ -46,6 +46,14 @@ pub struct ActuatorLimits {
     pub hold_weight: bool,
 }
 
+impl ActuatorLimits {
+    /// Whether [`capability`] gives `model` a payload: with a force rating, the weight held, and
+    /// gravity.
+    pub fn gives_payload(&self, model: &Model) -> bool {
+        self.force.is_some() && self.hold_weight && model.gravity().norm() > 0.0
+    }
+}
+
 /// The smallest, over all directions, of a largest achievable magnitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extreme {
@@ -92,6 +100,16 @@ fn inverse(pk: &PoseKinematics<f64>) -> Matrix6<f64> {
     }))
 }
 
+/// How far a unit of `need` (≥ 0) can go within `slack`: unbounded, either way, when nothing is
+/// needed (never 0/0).
+fn reach(slack: f64, need: f64) -> f64 {
+    match need {
+        0.0 if slack >= 0.0 => f64::INFINITY,
+        0.0 => f64::NEG_INFINITY,
+        n => slack / n,
+    }
+}
+
 /// The largest α with |load_i + α (M d)_i| ≤ limit_i for every i, and the first i to saturate
 /// (−∞ when a load alone exceeds its limit and d does not change it).
 fn along(m: &Matrix6<f64>, limit: &[f64; 6], load: &Vector6<f64>, d: &Vector6<f64>) -> (f64, usize) {
@@ -99,12 +117,7 @@ fn along(m: &Matrix6<f64>, limit: &[f64; 6], load: &Vector6<f64>, d: &Vector6<f6
     (0..6)
         .map(|i| {
             let slack = if need[i] >= 0.0 { limit[i] - load[i] } else { limit[i] + load[i] };
-            let alpha = match need[i] {
-                0.0 if slack >= 0.0 => f64::INFINITY,
-                0.0 => f64::NEG_INFINITY,
-                n => slack / n.abs(),
-            };
-            (alpha, i + 1)
+            (reach(slack, need[i].abs()), i + 1)
         })
         .fold((f64::INFINITY, 0), |best, c| if c.0 < best.0 { c } else { best })
 }
@@ -142,7 +155,7 @@ fn worst(m: &Matrix6<f64>, limit: &[f64; 6], load: &Vector6<f64>, first_column: 
             let norm = row.norm();
             let sign = if load[i] < 0.0 { -1.0 } else { 1.0 };
             let direction = if norm > 0.0 { row * (sign / norm) } else { Vector3::z() };
-            Extreme { value: (limit[i] - load[i].abs()) / norm, direction, leg: i + 1 }
+            Extreme { value: reach(limit[i] - load[i].abs(), norm), direction, leg: i + 1 }
         })
         .fold(None::<Extreme>, |best, e| match best {
             Some(b) if b.value <= e.value => Some(b),
@@ -175,8 +188,8 @@ pub fn capability(model: &Model, pk: &PoseKinematics<f64>, limits: &ActuatorLimi
         let load = if limits.hold_weight { gravity_forces(model, pk) } else { Vector6::zeros() };
         out.force = Some(worst(&a, f, &load, 0));
         out.moment = Some(worst(&a, f, &load, 3));
-        let g = model.gravity();
-        if limits.hold_weight && g.norm() > 0.0 {
+        if limits.gives_payload(model) {
+            let g = model.gravity();
             let up = -g.normalize();
             let (alpha, leg) = along(&a, f, &load, &Vector6::new(up.x, up.y, up.z, 0.0, 0.0, 0.0));
             out.payload = Some((alpha / g.norm(), leg));

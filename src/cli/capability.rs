@@ -9,7 +9,7 @@ use pardyn::PoseKinematics;
 use pardyn::analysis::{self, Extreme};
 
 use super::table::{Layout, POSE};
-use super::{RowIo, parse_per_actuator, six};
+use super::{RowIo, six};
 
 /// Arguments of `pardyn capability`.
 #[derive(Debug, Args)]
@@ -49,14 +49,15 @@ fn push_extreme(out: &mut Vec<f64>, e: Option<Extreme>) {
 /// Runs the subcommand.
 pub fn run(args: &CapabilityArgs) -> Result<()> {
     let model = args.io.model.load()?;
-    let mut limits =
-        super::workspace::limits(args.force_limit.as_deref(), args.speed_limit.as_deref(), args.hold_weight)?;
-    limits.resolution =
-        args.resolution.as_deref().map(|t| parse_per_actuator("--resolution", t)).transpose()?;
+    let limits = super::ratings(
+        args.force_limit.as_deref(),
+        args.speed_limit.as_deref(),
+        args.resolution.as_deref(),
+        args.hold_weight,
+    )?;
     if limits.force.is_none() && limits.speed.is_none() && limits.resolution.is_none() {
         bail!("give at least one rating: --force-limit, --speed-limit or --resolution");
     }
-    let payload = limits.hold_weight && model.gravity().norm() > 0.0;
     let mut outputs: Vec<String> = ["condition", "line_condition", "leg_measure", "leg_measure_leg"]
         .iter()
         .map(|s| s.to_string())
@@ -64,7 +65,7 @@ pub fn run(args: &CapabilityArgs) -> Result<()> {
     if limits.force.is_some() {
         outputs.extend(extreme_columns("force"));
         outputs.extend(extreme_columns("moment"));
-        if payload {
+        if limits.gives_payload(&model) {
             outputs.extend(["payload".to_string(), "payload_leg".to_string()]);
         }
     }

@@ -205,6 +205,26 @@ pub fn parse_numbers(option: &str, text: &str, names: &[&str]) -> Result<Vec<f64
         .collect()
 }
 
+/// The actuator ratings the command was given (`--force-limit`, `--speed-limit`,
+/// `--resolution`, `--hold-weight`).
+pub fn ratings(
+    force: Option<&str>,
+    speed: Option<&str>,
+    resolution: Option<&str>,
+    hold_weight: bool,
+) -> Result<pardyn::analysis::ActuatorLimits> {
+    if hold_weight && force.is_none() {
+        anyhow::bail!("--hold-weight takes off the weight from the force ratings: give --force-limit too");
+    }
+    let parse = |option: &str, v: Option<&str>| v.map(|t| parse_per_actuator(option, t)).transpose();
+    Ok(pardyn::analysis::ActuatorLimits {
+        force: parse("--force-limit", force)?,
+        speed: parse("--speed-limit", speed)?,
+        resolution: parse("--resolution", resolution)?,
+        hold_weight,
+    })
+}
+
 /// An actuator rating: one positive value for all six actuators, or six comma-separated ones.
 pub fn parse_per_actuator(option: &str, text: &str) -> Result<[f64; 6]> {
     let names = table::numbered("actuator ");

@@ -96,7 +96,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         bail!("--cells must be at least 1000, got {}", args.cells);
     }
     let criteria = super::workspace::criteria(args.max_condition, false)?;
-    let limits = super::workspace::limits(args.force_limit.as_deref(), None, args.hold_weight)?;
+    let limits = super::ratings(args.force_limit.as_deref(), None, None, args.hold_weight)?;
     let dir = &args.output_dir;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create the folder {}", dir.display()))?;
     let started = std::time::Instant::now();

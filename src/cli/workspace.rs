@@ -17,7 +17,7 @@ use pardyn::analysis::{self, ActuatorLimits, Criteria, Limit, MAX_CONDITION};
 
 use super::files::write_file;
 use super::plots::{self, MapPanel, Panel};
-use super::{ModelArg, parse_numbers, parse_per_actuator};
+use super::{ModelArg, parse_numbers};
 
 /// Cells the default step aims at in the finer of the two grids.
 const DEFAULT_CELLS: f64 = 150_000.0;
@@ -85,19 +85,6 @@ const FILES: &[&str] = &[
     "tilt.svg",
 ];
 
-/// The limits the command was given.
-pub fn limits(force: Option<&str>, speed: Option<&str>, hold_weight: bool) -> Result<ActuatorLimits> {
-    if hold_weight && force.is_none() {
-        bail!("--hold-weight takes off the weight from the force ratings: give --force-limit too");
-    }
-    Ok(ActuatorLimits {
-        force: force.map(|t| parse_per_actuator("--force-limit", t)).transpose()?,
-        speed: speed.map(|t| parse_per_actuator("--speed-limit", t)).transpose()?,
-        resolution: None,
-        hold_weight,
-    })
-}
-
 /// The criteria of the command line, checked.
 pub fn criteria(max_condition: f64, ignore_strokes: bool) -> Result<Criteria> {
     if !(max_condition >= 1.0) {
@@ -110,7 +97,8 @@ pub fn criteria(max_condition: f64, ignore_strokes: bool) -> Result<Criteria> {
 pub fn run(args: &WorkspaceArgs) -> Result<()> {
     let model = args.model.load()?;
     let criteria = criteria(args.max_condition, args.ignore_strokes)?;
-    let limits = limits(args.force_limit.as_deref(), args.speed_limit.as_deref(), args.hold_weight)?;
+    let limits =
+        super::ratings(args.force_limit.as_deref(), args.speed_limit.as_deref(), None, args.hold_weight)?;
     let home = model.home_pose();
     let base = match &args.orientation {
         Some(t) => Vector3::from_column_slice(&parse_numbers("--orientation", t, &["psi", "theta", "phi"])?),
@@ -153,7 +141,7 @@ pub fn run(args: &WorkspaceArgs) -> Result<()> {
         None
     };
 
-    write_file(&dir.join("workspace.csv"), |f| write_cells(f, &map, &limits, caps.as_deref()))?;
+    write_file(&dir.join("workspace.csv"), |f| write_cells(f, &model, &map, &limits, caps.as_deref()))?;
     plots::heat_maps(
         dir,
         "slices",
@@ -234,6 +222,7 @@ fn remove_earlier(dir: &Path) -> Result<()> {
 /// with ratings, the worst-direction capabilities at the base orientation.
 fn write_cells(
     f: &mut super::files::Sink,
+    model: &Model,
     map: &Map,
     limits: &ActuatorLimits,
     caps: Option<&[Option<analysis::Capability>]>,
@@ -242,7 +231,7 @@ fn write_cells(
     if limits.force.is_some() {
         header.push_str(",force,moment");
     }
-    let payload = limits.force.is_some() && limits.hold_weight;
+    let payload = limits.gives_payload(model);
     if payload {
         header.push_str(",payload");
     }

@@ -900,20 +900,19 @@ mod tests {
     /// solution: the 40 ends of Dietmaier's platform, each given twice.
     #[test]
     fn a_root_two_paths_reach_is_one_solution() {
-        let six = SixSix::dietmaier();
-        let scale = scale_of(&six);
-        let params = Params::of(&six, scale);
-        let (ends, lost) = parameter_ends(&params);
+        let (six, params, ends) = dietmaier_ends();
         let twice: Vec<Point> = ends.iter().chain(ends.iter()).copied().collect();
-        let s = solutions_from(&six, scale, &params, twice, lost);
+        let s = solutions_from(&six, scale_of(&six), &params, twice, 0);
         assert_eq!((s.real.len(), s.complex, s.uncertified), (40, 0, 0));
     }
 
-    /// Dietmaier's platform's 40 ends of the parameter homotopy, and its parameters.
-    fn dietmaier_ends() -> (Params, Vec<Point>) {
+    /// Dietmaier's platform, its parameters and its 40 ends of the parameter homotopy (none lost).
+    fn dietmaier_ends() -> (SixSix, Params, Vec<Point>) {
         let six = SixSix::dietmaier();
         let params = Params::of(&six, scale_of(&six));
-        (params, parameter_ends(&params).0)
+        let (ends, lost) = parameter_ends(&params);
+        assert_eq!((ends.len(), lost), (40, 0), "Dietmaier's paths all end");
+        (six, params, ends)
     }
 
     /// A real end's verdict does not depend on how its homogeneous coordinates are scaled or
@@ -926,7 +925,7 @@ mod tests {
         // Rounding of a refined pose and of its Newton step: 1e-16 amplified by the conditioning
         // of Dietmaier's worst modes (κ up to about 1e5; 2β up to 3e-12 of the point measured).
         const ROUNDING: f64 = 1e-10;
-        let (params, ends) = dietmaier_ends();
+        let (_, params, ends) = dietmaier_ends();
         let same = |q: &SVector<f64, 8>, r: &SVector<f64, 8>| {
             let ((rq, tq), (rr, tr)) = (pose_of(q), pose_of(r));
             (rq - rr).norm() + (tq - tr).norm()
