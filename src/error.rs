@@ -102,6 +102,22 @@ pub enum Error {
         limit: f64,
     },
 
+    /// A leg's universal joint is locked: the leg lies (nearly) along the joint's first axis, where
+    /// the spin it imposes on the leg (`leg_spin = "exact"`) has no finite rate.
+    #[error(
+        "universal-joint lock: leg {leg}: the leg is {:.3} deg from the joint's first axis \
+         (|n x y| = {measure:.3e} < {limit:.1e})",
+        measure.asin().to_degrees()
+    )]
+    JointLock {
+        /// Leg 1..6.
+        leg: usize,
+        /// |n × y|, the sine of the angle between the leg axis n and the joint's first axis y.
+        measure: f64,
+        /// The smallest measure accepted.
+        limit: f64,
+    },
+
     /// A leg's actuator coordinate falls outside the stroke.
     #[error("{}", stroke_message(*leg, *length, *min, *max, *angular))]
     OutsideStroke {

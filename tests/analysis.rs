@@ -71,12 +71,14 @@ fn lens(r1: f64, r2: f64, d: f64) -> f64 {
 /// distances of 1.6–3.8 m): at the home orientation its workspace is the intersection of the two
 /// spherical shells of legs 1 and 2 about c_i = b_i − p_i, radii in their strokes, whose volume is
 /// four lens volumes by inclusion–exclusion, less at most the four balls of 1 cm about c_3..c_6
-/// where those legs would be too short.
+/// where those legs would be too short. The legs are the paper's, without spin: their universal
+/// joints, which lock where a leg lies along a joint's first axis, are not part of the closed form.
 #[test]
 fn constant_orientation_volume_converges_to_the_closed_form() {
     const SHORT: f64 = 0.01;
     let base = Model::preset("gough-stewart").unwrap();
     let mut spec = base.spec().clone();
+    spec.mechanism.as_mut().unwrap().leg_spin = Some(pardyn::model::LegSpin::Neglected);
     let legs = spec.legs.as_mut().unwrap();
     for leg in legs.iter_mut().skip(2) {
         leg.stroke = Some([SHORT, 5.0]);

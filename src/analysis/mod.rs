@@ -29,6 +29,9 @@ pub enum Limit {
     Reach(usize),
     /// Leg `0` is at a leg (Type-I, serial) singularity.
     LegSingularity(usize),
+    /// Leg `0`'s universal joint is locked (the leg along the joint's first axis): a limit of the
+    /// models whose legs spin as their universal joints make them (`leg_spin = "exact"`).
+    JointLock(usize),
     /// Leg `0`'s actuator coordinate is outside its stroke.
     Stroke(usize),
     /// θ = ±90°, where the Euler angles are singular.
@@ -50,6 +53,7 @@ impl Limit {
         match *e {
             Error::Unreachable { leg, .. } => Some(Limit::Reach(leg)),
             Error::LegSingular { leg, .. } => Some(Limit::LegSingularity(leg)),
+            Error::JointLock { leg, .. } => Some(Limit::JointLock(leg)),
             Error::OutsideStroke { leg, .. } => Some(Limit::Stroke(leg)),
             Error::EulerSingular { .. } => Some(Limit::EulerSingularity),
             Error::PlatformSingular { .. } => Some(Limit::PlatformSingularity),
@@ -60,7 +64,7 @@ impl Limit {
     /// The leg (1..6) the limit belongs to, if it is one leg's.
     pub fn leg(&self) -> Option<usize> {
         match *self {
-            Limit::Reach(l) | Limit::LegSingularity(l) | Limit::Stroke(l) => Some(l),
+            Limit::Reach(l) | Limit::LegSingularity(l) | Limit::JointLock(l) | Limit::Stroke(l) => Some(l),
             _ => None,
         }
     }
@@ -70,6 +74,7 @@ impl Limit {
         match self {
             Limit::Reach(_) => "reach",
             Limit::LegSingularity(_) => "leg singularity",
+            Limit::JointLock(_) => "joint lock",
             Limit::Stroke(_) => "stroke",
             Limit::EulerSingularity => "Euler singularity",
             Limit::PlatformSingularity => "platform singularity",

@@ -8,8 +8,10 @@
 //!    I_xy = −∫xy dm as in the model file);
 //! 2. the leg bodies' parameters of the type ([`crate::legs::Leg::PARAMETERS`]), one set shared by
 //!    the six legs as in the model file: a mass, a first moment m·e about the body's joint and a
-//!    moment of inertia about that joint, normal to the body's axis (J = I⊥ + m e²); a body that
-//!    turns about a fixed point has no mass parameter (it moves no mass centre but through m·e);
+//!    moment of inertia about that joint, normal to the body's axis (J = I⊥ + m e²), and the
+//!    axial moment I_xx of the bodies that spin (it enters only where the legs spin,
+//!    `leg_spin = "exact"`; its regressor column is zero otherwise); a body that turns about a
+//!    fixed point has no mass parameter (it moves no mass centre but through m·e);
 //! 3. the friction of each actuator ([`crate::friction`]): viscous 1..6, Coulomb 1..6, offset 1..6,
 //!    at the model's velocity scale.
 
@@ -36,6 +38,9 @@ pub const PLATFORM_PARAMETERS: [&str; 10] = [
     "platform.inertia_xz",
     "platform.inertia_yz",
 ];
+
+/// The relative rounding of a moment of inertia recomputed from π (J − m e² of order 10 ulp of J).
+const ROUNDING: f64 = 1e-14;
 
 /// Number of friction parameters: viscous, Coulomb and offset of each of the six actuators.
 pub const FRICTION_PARAMETERS: usize = 18;
@@ -166,8 +171,26 @@ pub(crate) fn held(spec: &ModelSpec) -> Held {
     }
 }
 
-/// The model with parameters π, everything else (geometry, the link's axial inertia, the
-/// masses that never enter the dynamics, the friction's velocity scale) taken from `nominal`.
+/// The 6-UPS leg's axial moment `axial` (cylinder and piston together: they spin together) split
+/// between the two bodies: in the nominal model's proportion where each stays within its
+/// triangle inequality (I_xx ≤ 2 I⊥), else in proportion to their I⊥ (which keeps both within it
+/// whenever the sum is within 2 (I⊥c + I⊥p)).
+fn split_axial(spec: &ModelSpec, axial: f64, perp_c: f64, perp_p: f64) -> (f64, f64) {
+    let nominal = |b: &Option<LegBodySpec>| b.as_ref().and_then(|b| b.inertia).map_or(0.0, |i| i[0]);
+    let (c, p) = (nominal(&spec.cylinder), nominal(&spec.piston));
+    if c + p > 0.0 {
+        let share = c / (c + p);
+        let (ac, ap) = (axial * share, axial * (1.0 - share));
+        if ac <= 2.0 * perp_c && ap <= 2.0 * perp_p {
+            return (ac, ap);
+        }
+    }
+    let share = perp_c / (perp_c + perp_p);
+    (axial * share, axial * (1.0 - share))
+}
+
+/// The model with parameters π, everything else (geometry, the masses that never enter the
+/// dynamics, the friction's velocity scale) taken from `nominal`.
 /// The model's validation refuses a π that no rigid body has (a negative mass, a centre of mass
 /// off its link, an inertia that breaks the triangle inequality), naming the model-file key.
 pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
@@ -187,41 +210,46 @@ pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
         inertia: Some(vec![i_c[(0, 0)], i_c[(1, 1)], i_c[(2, 2)], i_c[(0, 1)], i_c[(0, 2)], i_c[(1, 2)]]),
     });
     let leg = &pi[10..10 + n_leg];
-    // A body from (mass, first moment, inertia about its joint): e = h/m, I⊥ = J − m e². Its
-    // axial moment never enters the dynamics (no spin, eq. 64): the nominal one is kept unless
-    // the new I⊥ makes it break the triangle inequality I_xx ≤ 2 I⊥.
+    // A body from (mass, first moment, inertia about its joint, axial moment): e = h/m,
+    // I⊥ = J − m e²; the model's validation refuses an axial moment beyond 2 I⊥.
+    // The physical fit's bodies lie inside the physical set, but on its boundary (I⊥ → 0) the
+    // difference J − m e² keeps only the rounding of J: values within it are I⊥ = 0.
     let body = |mass: f64, h: f64, j: f64, axial: f64| {
         let e = h / mass;
         let perp = j - mass * e * e;
-        (e, [axial.min(2.0 * perp).max(0.0), perp, perp])
+        let perp = if perp < 0.0 && -perp <= ROUNDING * j.abs() { 0.0 } else { perp };
+        (e, perp, [axial, perp, perp])
     };
-    let link = |spec: &ModelSpec, [mass, h, j]: [f64; 3]| -> LinkSpec {
-        let axial = spec.link.as_ref().and_then(|l| l.inertia).map_or(0.0, |i| i[0]);
-        let (e, inertia) = body(mass, h, j, axial);
+    let link = |[mass, h, j, axial]: [f64; 4]| -> LinkSpec {
+        let (e, _, inertia) = body(mass, h, j, axial);
         LinkSpec { mass: Some(mass), com_offset: Some(e), inertia: Some(inertia) }
     };
     match kind {
         LegKind::Pus => {
             spec.actuator = Some(ActuatorSpec { mass: Some(leg[0]) });
-            spec.link = Some(link(&spec, [leg[1], leg[2], leg[3]]));
+            spec.link = Some(link([leg[1], leg[2], leg[3], leg[4]]));
         }
         LegKind::Rus => {
             let e = held.crank_offset;
             spec.crank =
                 Some(CrankSpec { inertia: Some(leg[0]), mass: Some(leg[1] / e), com_offset: Some(e) });
-            spec.link = Some(link(&spec, [leg[2], leg[3], leg[4]]));
+            spec.link = Some(link([leg[2], leg[3], leg[4], leg[5]]));
         }
         LegKind::Ups => {
-            let cyl = spec.cylinder.clone().unwrap_or_default();
             let mass = held.cylinder_mass;
-            let axial = cyl.inertia.map_or(0.0, |i| i[0]);
-            let (e, inertia) = body(mass, leg[0], leg[1], axial);
-            spec.cylinder =
-                Some(LegBodySpec { mass: Some(mass), com_offset: Some(e), inertia: Some(inertia) });
-            let axial = spec.piston.as_ref().and_then(|p| p.inertia).map_or(0.0, |i| i[0]);
-            let (e, inertia) = body(leg[2], leg[3], leg[4], axial);
-            spec.piston =
-                Some(LegBodySpec { mass: Some(leg[2]), com_offset: Some(e), inertia: Some(inertia) });
+            let (e_c, perp_c, _) = body(mass, leg[0], leg[1], 0.0);
+            let (e_p, perp_p, _) = body(leg[2], leg[3], leg[4], 0.0);
+            let (axial_c, axial_p) = split_axial(&spec, leg[5], perp_c, perp_p);
+            spec.cylinder = Some(LegBodySpec {
+                mass: Some(mass),
+                com_offset: Some(e_c),
+                inertia: Some([axial_c, perp_c, perp_c]),
+            });
+            spec.piston = Some(LegBodySpec {
+                mass: Some(leg[2]),
+                com_offset: Some(e_p),
+                inertia: Some([axial_p, perp_p, perp_p]),
+            });
         }
     }
     let f = &pi[10 + n_leg..];

@@ -12,9 +12,13 @@
 //!   factor); the inertia I_c = tr(Σ) 𝟙 − Σ then obeys the triangle inequality (Σ ≻ 0 is
 //!   exactly that), and I_P = I_c + m (|c|² 𝟙 − c cᵀ);
 //! - a link: m = M e^a, its centre of mass e = R σ(b) on the shortest link (σ the logistic
-//!   function, R that link's length), I⊥ = m ℓ² e^c; π = (m, m e, I⊥ + m e²);
+//!   function, R that link's length), I⊥ = m ℓ² e^c, and its axial moment I_xx = 2 I⊥ σ(d)
+//!   (the triangle inequality 0 ≤ I_xx ≤ 2 I⊥ of an axisymmetric body); π = (m, m e, I⊥ + m e²,
+//!   I_xx);
 //! - a piston: the same with e = ℓ e^b (its centre of mass anywhere beyond its joint);
-//! - a cylinder, whose mass π leaves at the nominal m₀: e = ℓ e^a, I⊥ = m₀ ℓ² e^b;
+//! - a cylinder, whose mass π leaves at the nominal m₀: e = ℓ e^a, I⊥ = m₀ ℓ² e^b; the 6-UPS
+//!   leg's axial moment (cylinder and piston together, which spin together) is
+//!   I_xx = 2 (I⊥c + I⊥p) σ(d);
 //! - a crank, whose centre-of-mass offset e_c π leaves at the nominal: m_c e_c = M e_c e^a and
 //!   J = m_c e_c² + M ℓ² e^b (J about the motor axis is at least the parallel-axis term);
 //! - an actuator's slider: m = M e^a;
@@ -61,6 +65,16 @@ fn logistic<T: DualNum<Primitive = f64> + Copy>(b: T) -> T {
     ((-b).exp() + 1.0).recip()
 }
 
+/// d with I_xx = 2 I⊥ σ(d) (moved just inside (0, 2 I⊥) on its ends); none outside [0, 2 I⊥].
+fn axial_theta(axial: f64, perp: f64) -> Option<f64> {
+    let bound = 2.0 * perp;
+    if !(bound > 0.0 && (-INTERIOR * bound..=bound * (1.0 + INTERIOR)).contains(&axial)) {
+        return None;
+    }
+    let u = (axial / bound).clamp(INTERIOR, 1.0 - INTERIOR);
+    Some((u / (1.0 - u)).ln())
+}
+
 impl Physical {
     pub(crate) fn new(nominal: &Model) -> Self {
         Physical { kind: nominal.kind(), typical: Typical::of(nominal), held: held(nominal.spec()) }
@@ -103,29 +117,34 @@ impl Physical {
         let body = |m: T, e: T, perp: T| [m, m * e, perp + m * e * e];
         let link = |t: &[T]| {
             let m = t[0].exp() * m_s;
-            body(m, logistic(t[1]) * self.held.link_reach, m * (ell * ell) * t[2].exp())
+            let perp = m * (ell * ell) * t[2].exp();
+            let [m, h, j] = body(m, logistic(t[1]) * self.held.link_reach, perp);
+            [m, h, j, perp * 2.0 * logistic(t[3])]
         };
         let t = &theta[10..];
         let used = match self.kind {
             LegKind::Pus => {
                 out.push(t[0].exp() * m_s);
-                out.extend(link(&t[1..4]));
-                4
+                out.extend(link(&t[1..5]));
+                5
             }
             LegKind::Rus => {
                 let e_c = self.held.crank_offset;
                 let h = t[0].exp() * (m_s * e_c);
                 out.extend([h * e_c + t[1].exp() * (m_s * ell * ell), h]);
-                out.extend(link(&t[2..5]));
-                5
+                out.extend(link(&t[2..6]));
+                6
             }
             LegKind::Ups => {
                 let m0 = self.held.cylinder_mass;
-                let [_, h, j] = body(T::from(m0), t[0].exp() * ell, t[1].exp() * (m0 * ell * ell));
+                let perp_c = t[1].exp() * (m0 * ell * ell);
+                let [_, h, j] = body(T::from(m0), t[0].exp() * ell, perp_c);
                 out.extend([h, j]);
                 let m = t[2].exp() * m_s;
-                out.extend(body(m, t[3].exp() * ell, m * (ell * ell) * t[4].exp()));
-                5
+                let perp_p = m * (ell * ell) * t[4].exp();
+                out.extend(body(m, t[3].exp() * ell, perp_p));
+                out.push((perp_c + perp_p) * 2.0 * logistic(t[5]));
+                6
             }
         };
         let f = &t[used..];
@@ -162,12 +181,17 @@ impl Physical {
                 .expect("the nominal model's bodies are rigid bodies")
         };
         out.extend(pick(0..10, &|p| self.platform_theta(p)));
-        let link = |p: &[f64]| self.body_theta(p, Some(self.held.link_reach));
+        let link = |p: &[f64]| {
+            let mut t = self.body_theta(&p[..3], Some(self.held.link_reach))?;
+            let perp = p[2] - p[1] * p[1] / p[0];
+            t.push(axial_theta(p[3], perp)?);
+            Some(t)
+        };
         let used = match self.kind {
             LegKind::Pus => {
                 out.extend(pick(10..11, &|p| Some(vec![self.log(p[0], self.typical.mass)?])));
-                out.extend(pick(11..14, &link));
-                4
+                out.extend(pick(11..15, &link));
+                5
             }
             LegKind::Rus => {
                 let e_c = self.held.crank_offset;
@@ -181,18 +205,24 @@ impl Physical {
                         self.log(j - h * e_c, self.typical.mass * self.typical.length * self.typical.length)?,
                     ])
                 }));
-                out.extend(pick(12..15, &link));
-                5
+                out.extend(pick(12..16, &link));
+                6
             }
             LegKind::Ups => {
                 let m0 = self.held.cylinder_mass;
-                out.extend(pick(10..12, &|p| {
+                // Cylinder, piston and the leg's axial moment in one block: the axial moment's
+                // bound is the two bodies' I⊥.
+                out.extend(pick(10..16, &|p| {
                     let t = self.body_theta(&[m0, p[0], p[1]], None)?;
-                    // The mass is held: its coordinate is dropped, and I⊥ is relative to m₀.
-                    Some(vec![t[1], t[2]])
+                    let piston = self.body_theta(&p[2..5], None)?;
+                    let perp = (p[1] - p[0] * p[0] / m0) + (p[4] - p[3] * p[3] / p[2]);
+                    // The cylinder's mass is held: its coordinate is dropped, and I⊥ is relative to m₀.
+                    let mut out = vec![t[1], t[2]];
+                    out.extend(piston);
+                    out.push(axial_theta(p[5], perp)?);
+                    Some(out)
                 }));
-                out.extend(pick(12..15, &|p| self.body_theta(p, None)));
-                5
+                6
             }
         };
         let f = &pi[10 + used..];

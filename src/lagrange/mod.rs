@@ -13,10 +13,16 @@
 //! are then evaluated with second-order dual numbers (the gradient and Hessian of ℒ in the 12
 //! variables [x; ẋ]), and ∂²ℒ/∂ẋ² is the inertia matrix I_E.
 //!
-//! Leg bodies turn without spin about their axes (the paper's eq. 64): the link's
-//! ω = a × ȧ / L², a 6-UPS leg's ω = n × ṅ; their inertia in {B} is written with the body frame
-//! of eqs. 58–61 (x along the axis, y horizontal), not with the axisymmetric closed form of the
-//! momentum model.
+//! Leg bodies turn as the model says (`leg_spin`):
+//! - without spin about their axes (the paper's eq. 64): the link's ω = a × ȧ / L², a 6-UPS leg's
+//!   ω = n × ṅ, with the inertia in {B} written in the body frame of eqs. 58–61 (x along the
+//!   axis, y horizontal), not with the axisymmetric closed form of the momentum model;
+//! - with `leg_spin = "exact"`, as the universal joint holds them: the body frame is the joint's,
+//!   (n, z_b × n, z_b) with z_b = (n × y)/|n × y| the joint's second axis, from the leg direction n
+//!   and the joint's first axis y at the configuration (fixed in {B} on a base or a slider; on a
+//!   6-RUS crank, the home axis turned about the motor axis by q − q_home); ω is read from the
+//!   frame's time derivative, [ω]× = Ṙ Rᵀ, so nothing of the momentum model's spin formula
+//!   ([`crate::legs::spin`]) is used.
 
 pub mod koditschek;
 
@@ -69,6 +75,64 @@ fn axial_body_rotation<S: Real + DualNum<Primitive = f64>>(axis: &Vector3<Dual<S
         .fold(S::zero(), |k, (e, i)| k + half * S::constant(*i) * e.dot(&omega) * e.dot(&omega))
 }
 
+/// ½ ωᵀ I ω of a leg body along `axis` held by a universal joint whose first axis is `y` (both
+/// on a dual number, in {B}), with `moments` [I_xx, I_yy, I_zz] in the joint's frame
+/// (n, z_b × n, z_b), z_b = (n × y)/|n × y|: ω from [ω]× = Ṙ Rᵀ.
+fn jointed_body_rotation<S: Real + DualNum<Primitive = f64>>(
+    axis: &Vector3<Dual<S>>,
+    y: &Vector3<Dual<S>>,
+    moments: [f64; 3],
+) -> S {
+    let unit = |v: Vector3<Dual<S>>| v / Real::sqrt(v.dot(&v));
+    let n = unit(*axis);
+    let z = unit(n.cross(y));
+    let frame = Matrix3::from_columns(&[n, z.cross(&n), z]);
+    let (r, r_dot) = (frame.map(|e| e.re), frame.map(|e| e.eps));
+    let omega = vee(&(r_dot * r.transpose()));
+    let half = S::constant(0.5);
+    (0..3).fold(S::zero(), |k, c| {
+        let w = r.column(c).dot(&omega);
+        k + half * S::constant(moments[c]) * w * w
+    })
+}
+
+/// The first axis of leg `i`'s universal joint at the configuration where the leg pose is `lp`,
+/// where the leg spins as that joint makes it: fixed in {B} (6-PUS slider, 6-UPS base), or turned
+/// with the crank (6-RUS with `rus_lower_joint = "universal"`).
+fn joint_axis<S>(model: &Model, i: usize, q: Option<Dual<S>>) -> Option<Vector3<Dual<S>>>
+where
+    S: Real + DualNum<Primitive = f64>,
+{
+    if model.leg_spin() != crate::model::LegSpin::Exact {
+        return None;
+    }
+    let c = |v: f64| Dual::<S>::constant(v);
+    let y0 = model.mechanism().joint_axes[i];
+    match (&model.mechanism().legs, q) {
+        (Legs::Rus(legs), Some(q)) => {
+            let universal = model.spec().mechanism.as_ref().and_then(|m| m.rus_lower_joint)
+                == Some(crate::model::RusLowerJoint::Universal);
+            if !universal {
+                return None;
+            }
+            // Rodrigues: y0 turned about k by q − q_home.
+            let leg = &legs[i];
+            let home = crate::kinematics::PoseKinematics::new(model, &model.home_pose()).ok()?;
+            let (sin, cos) = (q - c(home.legs[i].q)).sin_cos();
+            let k = leg.axis;
+            let y0 = y0.map(c);
+            let kd = k.map(c);
+            Some(
+                y0 * cos
+                    + kd.cross(&y0) * sin
+                    + kd * (c(k.dot(&model.mechanism().joint_axes[i])) * (c(1.0) - cos)),
+            )
+        }
+        (Legs::Rus(_), None) => None,
+        _ => Some(y0.map(c)),
+    }
+}
+
 /// K and U at (x, ẋ) for any dual-number scalar `S` (or `f64`).
 pub fn energies<S>(model: &Model, x: &Vector6<S>, x_dot: &Vector6<S>) -> Result<Energies<S>>
 where
@@ -100,7 +164,11 @@ where
                 let link = spec.link.as_ref().and_then(|l| l.inertia).unwrap_or([0.0; 3]);
                 let (k1, u1) = point_mass(&lp.u, leg.slider_mass, &g);
                 let (k2, u2) = point_mass(&(s - lp.a * c(leg.link.k)), leg.link.mass, &g);
-                (k1 + k2 + axial_body_rotation(&lp.a, link), u1 + u2)
+                let rotation = match joint_axis(model, i, None) {
+                    Some(y) => jointed_body_rotation(&lp.a, &y, link),
+                    None => axial_body_rotation(&lp.a, link),
+                };
+                (k1 + k2 + rotation, u1 + u2)
             }
             Legs::Rus(legs) => {
                 let leg = &legs[i];
@@ -111,7 +179,11 @@ where
                 let (_, u0) = point_mass(&(leg.base.map(c) + crank), leg.crank_mass, &g);
                 let k0 = half * S::constant(leg.crank_inertia) * lp.q.eps * lp.q.eps;
                 let (k2, u2) = point_mass(&(s - lp.a * c(leg.link.k)), leg.link.mass, &g);
-                (k0 + k2 + axial_body_rotation(&lp.a, link), u0 + u2)
+                let rotation = match joint_axis(model, i, Some(lp.q)) {
+                    Some(y) => jointed_body_rotation(&lp.a, &y, link),
+                    None => axial_body_rotation(&lp.a, link),
+                };
+                (k0 + k2 + rotation, u0 + u2)
             }
             Legs::Ups(legs) => {
                 let leg = &legs[i];
@@ -125,7 +197,11 @@ where
                 let (k1, u1) =
                     point_mass(&(leg.base.map(c) + n * c(leg.cylinder.com_offset)), leg.cylinder.mass, &g);
                 let (k2, u2) = point_mass(&(s - n * c(leg.piston.com_offset)), leg.piston.mass, &g);
-                (k1 + k2 + axial_body_rotation(&a, sum), u1 + u2)
+                let rotation = match joint_axis(model, i, None) {
+                    Some(y) => jointed_body_rotation(&a, &y, sum),
+                    None => axial_body_rotation(&a, sum),
+                };
+                (k1 + k2 + rotation, u1 + u2)
             }
         };
         kinetic += k;

@@ -11,15 +11,31 @@
 //! Bodies (the paper's sections 3.3 and 3.4 for a vertical rail, eqs. 42–74): the centre of mass
 //! at p_L = s − k a (k = b_cm/L, b_cm from the spherical joint), so p̈_L = s̈ − k ä and its
 //! velocity is (1 − k) ṡ + k q̇ t: the force f_L = m_L (p̈_L − g) loads the spherical joint with
-//! (1 − k) f_L and the actuator with k t·f_L. The link turns with ω_L = a × ȧ / L² (eq. 64, no
-//! spin about its axis); for the axisymmetric link (I_yy = I_zz = I⊥) the rate of its angular
-//! momentum satisfies Ḣ × a = I⊥ ω̇_L × a, so its power Ḣ·ω_L = ȧ·g with
-//! g = (I⊥/L²)(ä − a (a·ä)/L²): g loads the spherical joint and −t·g the actuator.
+//! (1 − k) f_L and the actuator with k t·f_L. The link turns with ω_L = a × ȧ / L² + σ n
+//! (n = a/L): the paper's eq. 64 has no spin (σ = 0); with a universal joint at the lower end
+//! (`leg_spin = "exact"`) σ is the spin it imposes ([`super::spin`]). For the axisymmetric link
+//! (I_yy = I_zz = I⊥) the rate of its angular momentum does the power Ḣ·δω = δa·g with
+//! g = (I⊥/L²)(ä − a (a·ä)/L²), plus I_xx (l_n·δn + l_Ω·δΩ) with the spin's loads l_n, l_Ω
+//! ([`super::spin::load`]): since δa = δs − t δq, g + I_xx l_n/L loads the spherical joint and
+//! −t·(g + I_xx l_n/L) + I_xx l_Ω·k the actuator (k the crank's axis, where the joint stands on
+//! a crank).
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::spin::{self, BaseTurn};
 use super::{BodyForce, LegInertia, LegMotion, LegPose, normal_projection, reject};
 use crate::scalar::Real;
+
+/// The universal joint at a link's lower end, as a leg gives it at one pose: the joint's first
+/// axis y in {B}, and the axis k of the crank it stands on (`None` on a slider, which does not
+/// turn).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LowerJoint<S: Real> {
+    /// y, unit, in {B}.
+    pub y: Vector3<S>,
+    /// k, the crank's unit axis (6-RUS).
+    pub k: Option<Vector3<S>>,
+}
 
 /// The link of one leg, with the constants its terms use.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,8 +48,9 @@ pub struct Link {
     pub com_offset: f64,
     /// I⊥ = I_yy = I_zz about the centre of mass, kg·m².
     pub inertia_perp: f64,
-    /// I_xx, about the link axis, kg·m² (it never enters the dynamics: the link has no spin,
-    /// eq. 64; the paper's matrix form carries it in eq. 57).
+    /// I_xx, about the link axis, kg·m²: it enters where the link spins (a universal joint at
+    /// its lower end with `leg_spin = "exact"`); without spin (eq. 64) it never does (the paper's
+    /// matrix form carries it in eq. 57).
     pub inertia_axial: f64,
     /// k = b_cm / L.
     pub(crate) k: f64,
@@ -107,7 +124,8 @@ impl Link {
         LegMotion { q_dot, q_ddot, a_dot, a_ddot }
     }
 
-    /// (translation, rotation): the link's momentum rates minus its weight on the two ports.
+    /// (translation, rotation): the link's momentum rates minus its weight on the two ports, the
+    /// rotation with the spin that `joint` imposes (none where it is `None` or I_xx = 0).
     #[inline(always)]
     pub(crate) fn forces<S: Real>(
         &self,
@@ -115,23 +133,43 @@ impl Link {
         m: &LegMotion<S>,
         s_ddot: &Vector3<S>,
         g: &Vector3<S>,
+        joint: Option<&LowerJoint<S>>,
     ) -> (BodyForce<S>, BodyForce<S>) {
         let k = S::constant(self.k);
         // f_L = m_L (s̈ − k ä − g)
         let f_l = (s_ddot - m.a_ddot * k - g) * S::constant(self.mass);
         let translation = BodyForce { f: f_l * S::constant(1.0 - self.k), tau: k * lp.t.dot(&f_l) };
         // g = β (ä − a (a·ä)/L²)
-        let q = reject(&m.a_ddot, &lp.a, S::constant(self.inv_l2)) * S::constant(self.beta);
-        let rotation = BodyForce { f: q, tau: -lp.t.dot(&q) };
+        let mut q = reject(&m.a_ddot, &lp.a, S::constant(self.inv_l2)) * S::constant(self.beta);
+        let mut direct = S::zero();
+        if let Some(j) = joint.filter(|_| self.inertia_axial != 0.0) {
+            let (on_joint, on_actuator) = self.spin_loads(lp, m, j);
+            let i_xx = S::constant(self.inertia_axial);
+            q += on_joint * i_xx;
+            direct = on_actuator * i_xx;
+        }
+        let rotation = BodyForce { f: q, tau: direct - lp.t.dot(&q) };
         (translation, rotation)
     }
 
-    /// Per unit of (m_L, h_L = m_L b_cm, J_L = I⊥ + m_L b_cm²), the link's load. A point at
+    /// The spin's loads per unit I_xx ([`spin::load`]) on the spherical joint, l_n/L, and on the
+    /// actuator beyond −t·(l_n/L): l_Ω·k where the joint stands on a crank.
+    #[inline(always)]
+    fn spin_loads<S: Real>(&self, lp: &LegPose<S>, m: &LegMotion<S>, j: &LowerJoint<S>) -> (Vector3<S>, S) {
+        let inv_l = S::constant(1.0 / self.length);
+        let (n, n_dot, n_ddot) = (lp.a * inv_l, m.a_dot * inv_l, m.a_ddot * inv_l);
+        let turn = j.k.map(|k| BaseTurn { omega: k * m.q_dot, omega_dot: k * m.q_ddot });
+        let l = spin::load(&n, &n_dot, &n_ddot, &j.y, turn.as_ref());
+        let on_actuator = j.k.map_or(S::zero(), |k| l.on_base.dot(&k));
+        (l.on_axis * inv_l, on_actuator)
+    }
+
+    /// Per unit of (m_L, h_L = m_L b_cm, J_L = I⊥ + m_L b_cm², I_xx), the link's load. A point at
     /// s − λ a moves by (1 − λ) δs + λ t δq, so the inertia and weight of the mass distribution,
     /// (s̈ − λ ä − g) dm, do the virtual work
     /// μ₀ (s̈ − g)·δs + μ₁ [t·(s̈ − g) δq − (s̈ − g + ä)·δs] + μ₂ [ä·δs − t·ä δq]
-    /// with μ₀ = m_L, μ₁ = h_L/L, μ₂ = J_L/L² (the rotation about the link axis does no work:
-    /// no spin, eq. 64).
+    /// with μ₀ = m_L, μ₁ = h_L/L, μ₂ = J_L/L²; the rotation about the link axis does work only
+    /// where the link spins (`joint`, [`Link::forces`]), and its load is zero otherwise.
     #[inline(always)]
     pub(crate) fn regressor_loads<S: Real>(
         &self,
@@ -139,34 +177,50 @@ impl Link {
         m: &LegMotion<S>,
         s_ddot: &Vector3<S>,
         g: &Vector3<S>,
-    ) -> [BodyForce<S>; 3] {
+        joint: Option<&LowerJoint<S>>,
+    ) -> [BodyForce<S>; 4] {
         let acc = s_ddot - g;
         let inv_l = S::constant(1.0 / self.length);
         let inv_l2 = S::constant(self.inv_l2);
+        let axial = joint.map_or_else(BodyForce::zero, |j| {
+            let (on_joint, on_actuator) = self.spin_loads(lp, m, j);
+            BodyForce { f: on_joint, tau: on_actuator - lp.t.dot(&on_joint) }
+        });
         [
             BodyForce { f: acc, tau: S::zero() },
             BodyForce { f: -(acc + m.a_ddot) * inv_l, tau: lp.t.dot(&acc) * inv_l },
             BodyForce { f: m.a_ddot * inv_l2, tau: -lp.t.dot(&m.a_ddot) * inv_l2 },
+            axial,
         ]
     }
 
-    /// (m_L, h_L = m_L b_cm, J_L = I⊥ + m_L b_cm²): the parameters of [`Link::regressor_loads`].
-    pub(crate) fn parameters(&self) -> [f64; 3] {
+    /// (m_L, h_L = m_L b_cm, J_L = I⊥ + m_L b_cm², I_xx): the parameters of
+    /// [`Link::regressor_loads`].
+    pub(crate) fn parameters(&self) -> [f64; 4] {
         let b = self.com_offset;
-        [self.mass, self.mass * b, self.inertia_perp + self.mass * b * b]
+        [self.mass, self.mass * b, self.inertia_perp + self.mass * b * b, self.inertia_axial]
     }
 
-    /// The link's kinetic energy in (ṡ, q̇): velocity (1 − k) ṡ + k q̇ t and
-    /// ½ β (ṡ − q̇ t)ᵀ P⊥ (ṡ − q̇ t) for the rotation.
+    /// The link's kinetic energy in (ṡ, q̇): velocity (1 − k) ṡ + k q̇ t,
+    /// ½ β (ṡ − q̇ t)ᵀ P⊥ (ṡ − q̇ t) for the rotation normal to the link and, where the link spins,
+    /// ½ I_xx σ² with σ = Σ_n·(ṡ − q̇ t)/L + q̇ Σ_Ω·k ([`spin::jacobian`]).
     #[inline(always)]
-    pub(crate) fn inertia<S: Real>(&self, lp: &LegPose<S>) -> LegInertia<S> {
+    pub(crate) fn inertia<S: Real>(&self, lp: &LegPose<S>, joint: Option<&LowerJoint<S>>) -> LegInertia<S> {
         let (k, m) = (self.k, self.mass);
         let bp = normal_projection(&lp.a, S::constant(self.inv_l2)) * S::constant(self.beta);
         let bpt = bp * lp.t;
-        LegInertia {
+        let mut out = LegInertia {
             ss: bp + Matrix3::from_diagonal_element(S::constant(m * (1.0 - k) * (1.0 - k))),
             sq: lp.t * S::constant(m * k * (1.0 - k)) - bpt,
             qq: lp.t.dot(&lp.t) * S::constant(m * k * k) + lp.t.dot(&bpt),
+        };
+        if let Some(j) = joint.filter(|_| self.inertia_axial != 0.0) {
+            let inv_l = S::constant(1.0 / self.length);
+            let jac = spin::jacobian(&(lp.a * inv_l), &j.y);
+            let v_s = jac.n * inv_l;
+            let v_q = j.k.map_or(S::zero(), |k| jac.omega.dot(&k)) - v_s.dot(&lp.t);
+            out.add_rank_one(&v_s, v_q, self.inertia_axial);
         }
+        out
     }
 }

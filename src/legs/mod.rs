@@ -29,6 +29,7 @@
 pub mod link;
 pub mod pus;
 pub mod rus;
+pub mod spin;
 pub mod ups;
 
 use std::fmt::Debug;
@@ -145,6 +146,19 @@ pub struct LegInertia<S: Real> {
     pub qq: S,
 }
 
+impl<S: Real> LegInertia<S> {
+    /// Adds ½ I (v_s·ṡ + v_q q̇)²: a body whose spin rate is linear in the leg's rates
+    /// ([`spin::jacobian`]).
+    #[inline(always)]
+    pub(crate) fn add_rank_one(&mut self, v_s: &Vector3<S>, v_q: S, inertia: f64) {
+        let i = S::constant(inertia);
+        let iv = v_s * i;
+        self.ss += iv * v_s.transpose();
+        self.sq += iv * v_q;
+        self.qq += i * v_q * v_q;
+    }
+}
+
 /// A leg type of the family. Implementations are plain data (the leg's geometry and its bodies'
 /// inertial parameters, validated and normalized), and every method is generic over the scalar.
 pub trait Leg: Clone + Debug + PartialEq + Send + Sync + 'static {
@@ -207,7 +221,7 @@ pub trait Leg: Clone + Debug + PartialEq + Send + Sync + 'static {
 }
 
 /// The most inertial parameters a leg type has ([`Leg::PARAMETERS`]).
-pub const MAX_LEG_PARAMETERS: usize = 5;
+pub const MAX_LEG_PARAMETERS: usize = 6;
 
 /// P⊥ = 𝟙 − n nᵀ/|n|² (`inv_n2` = 1/|n|²): the projection onto the plane normal to n.
 #[inline(always)]
@@ -266,6 +280,10 @@ pub struct Mechanism {
     pub characteristic_length: f64,
     /// The home pose: the workspace centre and the start of forward kinematics (m, rad).
     pub home: nalgebra::Vector6<f64>,
+    /// The first axis of each leg's universal joint at home, in {B} (`[[legs]] u_axis`, or
+    /// normalize(z_B × x0) with x0 the leg's direction at home): the axes of the MJCF export's
+    /// universal joints, and the axes the legs spin about where `leg_spin = "exact"`.
+    pub joint_axes: [Vector3<f64>; 6],
 }
 
 impl AsRef<Mechanism> for Mechanism {

@@ -8,10 +8,14 @@
 //! from the rail's line than L_i (unreachable).
 //!
 //! Bodies: the slider, a point mass m_A at u_i (its momentum rate m_A q̈_i d_i less its weight
-//! loads the actuator with m_A (q̈_i − g·d_i)), and the link ([`super::link`]).
+//! loads the actuator with m_A (q̈_i − g·d_i)), and the link ([`super::link`]), which spins as the
+//! universal joint on the slider makes it where the model says so (`leg_spin = "exact"`: the
+//! joint's first axis y_i is fixed in the slider, which does not turn, so y_i is constant in {B}).
 
 use nalgebra::Vector3;
 
+use super::link::LowerJoint;
+use super::spin::{JOINT_LOCK_MEASURE, lock_measure};
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link,
     MAX_LEG_PARAMETERS,
@@ -36,6 +40,18 @@ pub struct PusLeg {
     pub slider_mass: f64,
     /// The link.
     pub link: Link,
+    /// y_i, the first axis of the universal joint on the slider (unit, in {B}), where the link
+    /// spins as the joint makes it (`leg_spin = "exact"`); `None` for the paper's link without
+    /// spin (eq. 64).
+    pub joint_axis: Option<Vector3<f64>>,
+}
+
+impl PusLeg {
+    /// The universal joint as the link's terms take it.
+    #[inline(always)]
+    fn lower_joint<S: Real>(&self) -> Option<LowerJoint<S>> {
+        self.joint_axis.map(|y| LowerJoint { y: y.map(S::constant), k: None })
+    }
 }
 
 impl Leg for PusLeg {
@@ -87,6 +103,12 @@ impl Leg for PusLeg {
         let q = dw - elbow * root;
         let u = b_s_i - w + d * q;
         let a = b_s_i - u;
+        if let Some(y) = &self.joint_axis {
+            let measure = lock_measure(&(a * S::constant(1.0 / big_l)), &y.map(S::constant));
+            if !(measure >= JOINT_LOCK_MEASURE) {
+                return Err(Error::JointLock { leg, measure, limit: JOINT_LOCK_MEASURE });
+            }
+        }
         // a·d = elbow · root
         Ok(Link::pose(q, u, a, d, elbow * root))
     }
@@ -111,23 +133,28 @@ impl Leg for PusLeg {
     ) -> [BodyForce<S>; 3] {
         let slider =
             BodyForce { f: Vector3::zeros(), tau: (m.q_ddot - lp.t.dot(g)) * S::constant(self.slider_mass) };
-        let (translation, rotation) = self.link.forces(lp, m, s_ddot, g);
+        let (translation, rotation) = self.link.forces(lp, m, s_ddot, g, self.lower_joint().as_ref());
         [slider, translation, rotation]
     }
 
     #[inline(always)]
     fn inertia<S: Real>(&self, lp: &LegPose<S>) -> LegInertia<S> {
-        let mut i = self.link.inertia(lp);
+        let mut i = self.link.inertia(lp, self.lower_joint().as_ref());
         i.qq += S::constant(self.slider_mass);
         i
     }
 
-    const PARAMETERS: &'static [&'static str] =
-        &["actuator.mass", "link.mass", "link.first_moment", "link.inertia_about_joint"];
+    const PARAMETERS: &'static [&'static str] = &[
+        "actuator.mass",
+        "link.mass",
+        "link.first_moment",
+        "link.inertia_about_joint",
+        "link.axial_inertia",
+    ];
 
     fn parameters(&self) -> [f64; MAX_LEG_PARAMETERS] {
-        let [m, h, j] = self.link.parameters();
-        [self.slider_mass, m, h, j, 0.0]
+        let [m, h, j, a] = self.link.parameters();
+        [self.slider_mass, m, h, j, a, 0.0]
     }
 
     #[inline(always)]
@@ -140,7 +167,7 @@ impl Leg for PusLeg {
     ) -> [BodyForce<S>; MAX_LEG_PARAMETERS] {
         // The slider: m_A (q̈ − g·d) along the rail.
         let slider = BodyForce { f: Vector3::zeros(), tau: m.q_ddot - lp.t.dot(g) };
-        let [lm, lh, lj] = self.link.regressor_loads(lp, m, s_ddot, g);
-        [slider, lm, lh, lj, BodyForce::zero()]
+        let [lm, lh, lj, la] = self.link.regressor_loads(lp, m, s_ddot, g, self.lower_joint().as_ref());
+        [slider, lm, lh, lj, la, BodyForce::zero()]
     }
 }

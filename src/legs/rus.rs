@@ -13,10 +13,16 @@
 //! Bodies: the crank with everything turning with it, moment of inertia J about the motor axis
 //! (its momentum rate J q̈_i) and weight m_c at e_c from the axis along the crank (its potential
 //! gives −m_c e_c g·(k_i × ρ_i), ρ_i the unit crank direction); and the link ([`super::link`]),
-//! on the path u = c_i(q) with t = k_i × (c_i − b_i) and t′ = −(c_i − b_i).
+//! on the path u = c_i(q) with t = k_i × (c_i − b_i) and t′ = −(c_i − b_i). The link's ball
+//! joints leave its spin free and undriven (it stays zero); with `[mechanism] rus_lower_joint =
+//! "universal"` and `leg_spin = "exact"` the joint at the crank end makes it spin
+//! ([`super::spin`]): its first axis y_i is fixed in the crank, which turns with Ω = q̇_i k_i, so
+//! y_i = α (c_i − b_i) + β t_i + γ k_i with constants α, β, γ.
 
 use nalgebra::Vector3;
 
+use super::link::LowerJoint;
+use super::spin::{JOINT_LOCK_MEASURE, lock_measure};
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link,
     MAX_LEG_PARAMETERS,
@@ -51,6 +57,11 @@ pub struct RusLeg {
     pub crank_com_offset: f64,
     /// The link.
     pub link: Link,
+    /// (α, β, γ): the first axis of a universal joint at the crank end, fixed in the crank,
+    /// y_i = α (c_i − b_i) + β t_i + γ k_i (1/m, 1/m, 1), where the link spins as that joint makes
+    /// it (`rus_lower_joint = "universal"`, `leg_spin = "exact"`); `None` for ball joints at both
+    /// ends (a free spin that nothing drives) or the paper's link without spin.
+    pub joint_axis: Option<Vector3<f64>>,
 }
 
 impl RusLeg {
@@ -81,7 +92,28 @@ impl RusLeg {
             crank_mass,
             crank_com_offset,
             link,
+            joint_axis: None,
         }
+    }
+
+    /// The universal joint's first axis in {B} at the leg pose `lp` (where there is one).
+    #[inline(always)]
+    fn lower_joint<S: Real>(&self, lp: &LegPose<S>) -> Option<LowerJoint<S>> {
+        self.joint_axis.map(|c| {
+            let (alpha, beta, gamma) = (c.x, c.y, c.z);
+            let k = self.axis.map(S::constant);
+            let rho = lp.u - self.base.map(S::constant);
+            LowerJoint {
+                y: rho * S::constant(alpha) + lp.t * S::constant(beta) + k * S::constant(gamma),
+                k: Some(k),
+            }
+        })
+    }
+
+    /// (α, β, γ) of a first axis `y` (unit, normal to the link) at the leg pose `lp` (f64).
+    pub fn joint_axis_coefficients(&self, lp: &LegPose<f64>, y: &Vector3<f64>) -> Vector3<f64> {
+        let h2 = self.crank_length * self.crank_length;
+        Vector3::new(y.dot(&(lp.u - self.base)) / h2, y.dot(&lp.t) / h2, y.dot(&self.axis))
     }
 }
 
@@ -155,7 +187,14 @@ impl Leg for RusLeg {
         let u = self.base.map(S::constant) + rho;
         let a = b_s_i - u;
         // a·t = ε h S
-        Ok(Link::pose(q, u, a, t, eps * hs * root))
+        let lp = Link::pose(q, u, a, t, eps * hs * root);
+        if let Some(j) = self.lower_joint(&lp) {
+            let measure = lock_measure(&(a * S::constant(1.0 / big_l)), &j.y);
+            if !(measure >= JOINT_LOCK_MEASURE) {
+                return Err(Error::JointLock { leg, measure, limit: JOINT_LOCK_MEASURE });
+            }
+        }
+        Ok(lp)
     }
 
     #[inline(always)]
@@ -184,13 +223,13 @@ impl Leg for RusLeg {
             f: Vector3::zeros(),
             tau: m.q_ddot * S::constant(self.crank_inertia) - weight * lp.t.dot(g),
         };
-        let (translation, rotation) = self.link.forces(lp, m, s_ddot, g);
+        let (translation, rotation) = self.link.forces(lp, m, s_ddot, g, self.lower_joint(lp).as_ref());
         [crank, translation, rotation]
     }
 
     #[inline(always)]
     fn inertia<S: Real>(&self, lp: &LegPose<S>) -> LegInertia<S> {
-        let mut i = self.link.inertia(lp);
+        let mut i = self.link.inertia(lp, self.lower_joint(lp).as_ref());
         i.qq += S::constant(self.crank_inertia);
         i
     }
@@ -201,11 +240,12 @@ impl Leg for RusLeg {
         "link.mass",
         "link.first_moment",
         "link.inertia_about_joint",
+        "link.axial_inertia",
     ];
 
     fn parameters(&self) -> [f64; MAX_LEG_PARAMETERS] {
-        let [m, h, j] = self.link.parameters();
-        [self.crank_inertia, self.crank_mass * self.crank_com_offset, m, h, j]
+        let [m, h, j, a] = self.link.parameters();
+        [self.crank_inertia, self.crank_mass * self.crank_com_offset, m, h, j, a]
     }
 
     #[inline(always)]
@@ -220,7 +260,7 @@ impl Leg for RusLeg {
         let z = Vector3::zeros();
         let inertia = BodyForce { f: z, tau: m.q_ddot };
         let weight = BodyForce { f: z, tau: -lp.t.dot(g) * S::constant(1.0 / self.crank_length) };
-        let [lm, lh, lj] = self.link.regressor_loads(lp, m, s_ddot, g);
-        [inertia, weight, lm, lh, lj]
+        let [lm, lh, lj, la] = self.link.regressor_loads(lp, m, s_ddot, g, self.lower_joint(lp).as_ref());
+        [inertia, weight, lm, lh, lj, la]
     }
 }

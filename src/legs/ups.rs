@@ -15,9 +15,15 @@
 //!
 //! Everything moves with ṡ alone: nothing loads the actuator directly (τ_i acts along n_i between
 //! the two bodies, and its power is τ_i q̇_i).
+//!
+//! With `leg_spin = "exact"` both bodies also spin together about n with the rate σ that the
+//! universal joint at the base imposes ([`super::spin`]; its first axis y_i is fixed in {B}):
+//! each adds I_xx (l_n·δn) with δn = P⊥ δs / q, i.e. the load I_xx l_n / q on the spherical joint
+//! (l_n is normal to n), and ½ I_xx σ² to the kinetic energy.
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::spin::{self, JOINT_LOCK_MEASURE, lock_measure};
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, MAX_LEG_PARAMETERS,
     reject,
@@ -35,7 +41,8 @@ pub struct LegBody {
     pub com_offset: f64,
     /// I⊥ = I_yy = I_zz about the centre of mass, kg·m².
     pub inertia_perp: f64,
-    /// I_xx about the leg axis, kg·m² (it never enters: the leg has no spin, as eq. 64's link).
+    /// I_xx about the leg axis, kg·m²: it enters where the leg spins (`leg_spin = "exact"`);
+    /// without spin (as eq. 64's link) it never does.
     pub inertia_axial: f64,
 }
 
@@ -52,6 +59,9 @@ pub struct UpsLeg {
     pub cylinder: LegBody,
     /// The piston (held by the spherical joint).
     pub piston: LegBody,
+    /// y_i, the first axis of the universal joint at the base (unit, in {B}), where the leg spins
+    /// as the joint makes it (`leg_spin = "exact"`); `None` for the paper's leg without spin.
+    pub joint_axis: Option<Vector3<f64>>,
 }
 
 impl UpsLeg {
@@ -62,6 +72,23 @@ impl UpsLeg {
         let n_dot = (m.a_dot - lp.w * m.q_dot) * inv_q;
         let n_ddot = (m.a_ddot - n_dot * (m.q_dot + m.q_dot) - lp.w * m.q_ddot) * inv_q;
         (n_dot, n_ddot)
+    }
+
+    /// The spin's load on the spherical joint per unit I_xx, l_n / q, where the leg spins.
+    #[inline(always)]
+    fn spin_load<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        n_dot: &Vector3<S>,
+        n_ddot: &Vector3<S>,
+    ) -> Option<Vector3<S>> {
+        self.joint_axis
+            .map(|y| spin::load(&lp.w, n_dot, n_ddot, &y.map(S::constant), None).on_axis * (S::one() / lp.q))
+    }
+
+    /// Σ I_xx of the two bodies, which spin together.
+    fn axial_inertia(&self) -> f64 {
+        self.cylinder.inertia_axial + self.piston.inertia_axial
     }
 }
 
@@ -98,7 +125,14 @@ impl Leg for UpsLeg {
         if !(measure >= LEG_SINGULARITY_MEASURE) {
             return Err(Error::LegSingular { leg, elevation: measure, limit: LEG_SINGULARITY_MEASURE });
         }
-        Ok(LegPose { q, u, a, t: Vector3::zeros(), w: a * (S::one() / q) })
+        let n = a * (S::one() / q);
+        if let Some(y) = &self.joint_axis {
+            let measure = lock_measure(&n, &y.map(S::constant));
+            if !(measure >= JOINT_LOCK_MEASURE) {
+                return Err(Error::JointLock { leg, measure, limit: JOINT_LOCK_MEASURE });
+            }
+        }
+        Ok(LegPose { q, u, a, t: Vector3::zeros(), w: n })
     }
 
     #[inline(always)]
@@ -125,17 +159,24 @@ impl Leg for UpsLeg {
     ) -> [BodyForce<S>; 3] {
         let n = &lp.w;
         let inv_q = S::one() / lp.q;
-        let (_, n_ddot) = Self::n_rates(lp, m);
+        let (n_dot, n_ddot) = Self::n_rates(lp, m);
         let pn_ddot = reject(&n_ddot, n, S::one());
         let (c, p) = (&self.cylinder, &self.piston);
         // Cylinder: (e_c/q) P⊥ m_c (e_c n̈ − g) + (I⊥c/q) P⊥ n̈
         let f_c = (n_ddot * S::constant(c.com_offset) - g) * S::constant(c.mass);
-        let cylinder = reject(&f_c, n, S::one()) * (S::constant(c.com_offset) * inv_q)
+        let mut cylinder = reject(&f_c, n, S::one()) * (S::constant(c.com_offset) * inv_q)
             + pn_ddot * (S::constant(c.inertia_perp) * inv_q);
         // Piston: (𝟙 − (e_p/q) P⊥) m_p (s̈ − e_p n̈ − g) + (I⊥p/q) P⊥ n̈
         let f_p = (s_ddot - n_ddot * S::constant(p.com_offset) - g) * S::constant(p.mass);
-        let piston = f_p - reject(&f_p, n, S::one()) * (S::constant(p.com_offset) * inv_q)
+        let mut piston = f_p - reject(&f_p, n, S::one()) * (S::constant(p.com_offset) * inv_q)
             + pn_ddot * (S::constant(p.inertia_perp) * inv_q);
+        // The spin: I_xx l_n / q for each body.
+        if self.axial_inertia() != 0.0
+            && let Some(l) = self.spin_load(lp, &n_dot, &n_ddot)
+        {
+            cylinder += l * S::constant(c.inertia_axial);
+            piston += l * S::constant(p.inertia_axial);
+        }
         let z = S::zero();
         [BodyForce { f: cylinder, tau: z }, BodyForce { f: piston, tau: z }, BodyForce::zero()]
     }
@@ -153,7 +194,14 @@ impl Leg for UpsLeg {
         let coef = S::constant(c.mass) * ec * ec
             + S::constant(p.mass) * one_ep * one_ep
             + S::constant(c.inertia_perp + p.inertia_perp) * inv_q * inv_q;
-        LegInertia { ss: perp * coef + nn * S::constant(p.mass), sq: Vector3::zeros(), qq: S::zero() }
+        let mut out =
+            LegInertia { ss: perp * coef + nn * S::constant(p.mass), sq: Vector3::zeros(), qq: S::zero() };
+        // The spin: σ = Σ_n·ṅ with ṅ = P⊥ ṡ / q and Σ_n normal to n, so σ = (Σ_n / q)·ṡ.
+        if let Some(y) = self.joint_axis.filter(|_| self.axial_inertia() != 0.0) {
+            let jac = spin::jacobian(n, &y.map(S::constant));
+            out.add_rank_one(&(jac.n * inv_q), S::zero(), self.axial_inertia());
+        }
+        out
     }
 
     const PARAMETERS: &'static [&'static str] = &[
@@ -162,6 +210,7 @@ impl Leg for UpsLeg {
         "piston.mass",
         "piston.first_moment",
         "piston.inertia_about_joint",
+        "leg.axial_inertia",
     ];
 
     fn parameters(&self) -> [f64; MAX_LEG_PARAMETERS] {
@@ -172,6 +221,7 @@ impl Leg for UpsLeg {
             p.mass,
             p.mass * p.com_offset,
             p.inertia_perp + p.mass * p.com_offset * p.com_offset,
+            self.axial_inertia(),
         ]
     }
 
@@ -179,7 +229,9 @@ impl Leg for UpsLeg {
     /// λ P⊥ δs / q, so its first moment h_c and its moment of inertia about the base joint J_c
     /// load the joint with P⊥ (J_c n̈ − h_c g)/q. A piston point at s − λ n moves by
     /// (𝟙 − (λ/q) P⊥) δs: m_p loads it with s̈ − g, h_p with −n̈ − P⊥ (s̈ − g)/q and J_p (about the
-    /// platform joint) with P⊥ n̈ / q.
+    /// platform joint) with P⊥ n̈ / q. The two bodies' axial moments I_xx (leg.axial_inertia,
+    /// their sum: they spin together) load it with l_n / q where the leg spins, and not at all
+    /// otherwise.
     #[inline(always)]
     fn regressor_loads<S: Real>(
         &self,
@@ -190,7 +242,7 @@ impl Leg for UpsLeg {
     ) -> [BodyForce<S>; MAX_LEG_PARAMETERS] {
         let n = &lp.w;
         let inv_q = S::one() / lp.q;
-        let (_, n_ddot) = Self::n_rates(lp, m);
+        let (n_dot, n_ddot) = Self::n_rates(lp, m);
         let turn = reject(&n_ddot, n, S::one()) * inv_q;
         let acc = s_ddot - g;
         let z = S::zero();
@@ -201,6 +253,7 @@ impl Leg for UpsLeg {
             load(acc),
             load(-(n_ddot + reject(&acc, n, S::one()) * inv_q)),
             load(turn),
+            load(self.spin_load(lp, &n_dot, &n_ddot).unwrap_or_else(Vector3::zeros)),
         ]
     }
 }

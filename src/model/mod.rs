@@ -11,7 +11,7 @@ mod spec;
 pub use presets::{PRESETS, text as preset_text};
 pub use spec::{
     ActuatorSpec, CrankSpec, EnvironmentSpec, FrictionSpec, GeometrySpec, KindSpec, LegBodySpec, LegSpec,
-    LimitsSpec, LinkSpec, MechanismSpec, ModelSpec, PerActuator, PlatformSpec,
+    LegSpin, LimitsSpec, LinkSpec, MechanismSpec, ModelSpec, PerActuator, PlatformSpec, RusLowerJoint,
 };
 
 use nalgebra::{Matrix3, Vector3, Vector6};
@@ -49,6 +49,8 @@ pub struct Model {
     friction: Option<Friction>,
     /// The actuators' ratings of the `[limits]` section.
     ratings: Ratings,
+    /// How the leg bodies spin about their axes.
+    leg_spin: LegSpin,
 }
 
 impl Default for Model {
@@ -266,12 +268,20 @@ impl Model {
         if ell <= 0.0 {
             return Err(invalid("legs", "every platform joint is at P: the platform has no extent".into()));
         }
-        let mechanism = Mechanism { legs, characteristic_length: ell, home };
-        if let Err(e) = PoseKinematics::new(&mechanism, &home) {
-            let field = if spec.legs.is_some() { "mechanism.home" } else { "geometry.home_height" };
-            return Err(invalid(field, format!("the home pose {:?} is not usable: {e}", home.as_slice())));
-        }
-        Ok(Model { spec: resolved, mechanism, platform, gravity, workspace, friction, ratings })
+        let mut mechanism =
+            Mechanism { legs, characteristic_length: ell, home, joint_axes: [Vector3::zeros(); 6] };
+        let home_pose = match PoseKinematics::new(&mechanism, &home) {
+            Ok(pk) => pk,
+            Err(e) => {
+                let field = if spec.legs.is_some() { "mechanism.home" } else { "geometry.home_height" };
+                return Err(invalid(
+                    field,
+                    format!("the home pose {:?} is not usable: {e}", home.as_slice()),
+                ));
+            }
+        };
+        let leg_spin = universal_joints(spec, &mut resolved, &mut mechanism, &home_pose)?;
+        Ok(Model { spec: resolved, mechanism, platform, gravity, workspace, friction, ratings, leg_spin })
     }
 
     /// The resolved description (every key filled in); `spec().to_toml()` is a model file.
@@ -323,6 +333,10 @@ impl Model {
     /// g in {B}, m/s².
     pub fn gravity(&self) -> Vector3<f64> {
         self.gravity
+    }
+    /// How the leg bodies spin about their own axes (`[mechanism] leg_spin`).
+    pub fn leg_spin(&self) -> LegSpin {
+        self.leg_spin
     }
     /// The platform and all leg bodies: the mass the actuators carry, kg.
     pub fn moving_mass(&self) -> f64 {
@@ -429,6 +443,7 @@ fn geometry_legs(spec: &ModelSpec, resolved: &mut ModelSpec) -> Result<(Legs, Ve
         elbow: 1.0,
         slider_mass,
         link: link.clone(),
+        joint_axis: None,
     });
     resolved.geometry = Some(GeometrySpec {
         base_radius: Some(base_radius),
@@ -446,6 +461,96 @@ fn geometry_legs(spec: &ModelSpec, resolved: &mut ModelSpec) -> Result<(Legs, Ve
         resolved.platform = Some(PlatformSpec::default());
     }
     Ok((Legs::Pus(legs), Vector6::new(0.0, 0.0, home_height, 0.0, 0.0, 0.0)))
+}
+
+/// How far from perpendicular to the leg at home a given `u_axis` may be: |cos| up to 10⁻³
+/// (0.06°, the rounding of an axis typed with four digits) is taken as perpendicular (the component
+/// along the leg is removed); more is an error, since the joint's two axes and the leg are
+/// mutually normal at home by definition.
+const U_AXIS_COSINE_TOLERANCE: f64 = 1e-3;
+
+/// The universal joints: each leg's first axis at home (`[[legs]] u_axis` or
+/// normalize(z_B × x0)), kept in the mechanism for the MJCF export, and, with
+/// `leg_spin = "exact"`, given to the legs whose bodies it makes spin. Returns the spin mode.
+fn universal_joints(
+    spec: &ModelSpec,
+    resolved: &mut ModelSpec,
+    mechanism: &mut Mechanism,
+    home: &PoseKinematics<f64>,
+) -> Result<LegSpin> {
+    let mech = spec.mechanism.clone().unwrap_or_default();
+    let kind = mechanism.kind();
+    let spin = mech.leg_spin.unwrap_or(if spec.legs.is_some() { LegSpin::Exact } else { LegSpin::Neglected });
+    if mech.rus_lower_joint.is_some() && kind != LegKind::Rus {
+        return Err(invalid(
+            "mechanism.rus_lower_joint",
+            format!("is the joint between a 6-RUS crank and its link; this model is a {}", kind.name()),
+        ));
+    }
+    let lower = mech.rus_lower_joint.unwrap_or(RusLowerJoint::Ball);
+    let ball_links = kind == LegKind::Rus && lower == RusLowerJoint::Ball;
+    let given = |i: usize| spec.legs.as_ref().and_then(|l| l[i].u_axis);
+    for i in 0..6 {
+        let field = format!("legs[{}].u_axis", i + 1);
+        let x0 = home.legs[i].a.normalize();
+        let axis = match given(i) {
+            Some(_) if ball_links => {
+                return Err(invalid(
+                    field,
+                    "a 6-RUS link with ball joints at both ends has no universal joint (give [mechanism]                      rus_lower_joint = \"universal\" for one at the crank end)"
+                        .into(),
+                ));
+            }
+            Some(u) => {
+                let u = unit(&field, u)?;
+                let cos = u.dot(&x0);
+                if cos.abs() > U_AXIS_COSINE_TOLERANCE {
+                    return Err(invalid(
+                        field,
+                        format!(
+                            "must be normal to the leg at home (direction {:?}): |cos| = {:.3e} > {U_AXIS_COSINE_TOLERANCE:e}",
+                            x0.as_slice(),
+                            cos.abs()
+                        ),
+                    ));
+                }
+                (u - x0 * cos).normalize()
+            }
+            None => match crate::legs::spin::default_axis(&x0) {
+                Some(y) => y,
+                None if spin == LegSpin::Exact && !ball_links => {
+                    return Err(invalid(
+                        field,
+                        "missing: the leg is along z_B at home, so the default first axis z_B x x0 is \
+                         undefined; give the universal joint's first axis"
+                            .into(),
+                    ));
+                }
+                // Any axis normal to the leg (only the MJCF export uses it).
+                None => x0.cross(&Vector3::x()).normalize(),
+            },
+        };
+        mechanism.joint_axes[i] = axis;
+    }
+    if spin == LegSpin::Exact {
+        let axes = mechanism.joint_axes;
+        match &mut mechanism.legs {
+            Legs::Pus(legs) => legs.iter_mut().zip(axes).for_each(|(l, y)| l.joint_axis = Some(y)),
+            Legs::Ups(legs) => legs.iter_mut().zip(axes).for_each(|(l, y)| l.joint_axis = Some(y)),
+            Legs::Rus(legs) if !ball_links => {
+                for (i, (l, y)) in legs.iter_mut().zip(axes).enumerate() {
+                    l.joint_axis = Some(l.joint_axis_coefficients(&home.legs[i], &y));
+                }
+            }
+            Legs::Rus(_) => {}
+        }
+    }
+    let m = resolved.mechanism.get_or_insert_with(MechanismSpec::default);
+    m.leg_spin = Some(spin);
+    if kind == LegKind::Rus {
+        m.rus_lower_joint = Some(lower);
+    }
+    Ok(spin)
 }
 
 /// b_cm must lie on the link: in [0, L_i] for every leg.
@@ -639,6 +744,7 @@ fn listed_legs(spec: &ModelSpec, legs: &[LegSpec], resolved: &mut ModelSpec) -> 
                     elbow: elbow(&key(i, "elbow"), legs[i].elbow)?,
                     slider_mass: slider,
                     link: link(i)?,
+                    joint_axis: None,
                 });
             }
             Legs::Pus(out.try_into().expect("six legs"))
@@ -674,6 +780,7 @@ fn listed_legs(spec: &ModelSpec, legs: &[LegSpec], resolved: &mut ModelSpec) -> 
                     stroke,
                     cylinder: cylinder.clone(),
                     piston: piston.clone(),
+                    joint_axis: None,
                 });
             }
             Legs::Ups(out.try_into().expect("six legs"))

@@ -83,6 +83,54 @@ pub struct MechanismSpec {
     /// The task workspace: a ball of this radius (m) about home, and any rotation up to this angle
     /// (rad) from the home orientation.
     pub workspace: Option<[f64; 2]>,
+    /// How the leg bodies spin about their own axes: "exact" (the default for `[[legs]]` files)
+    /// or "none" (the paper's eq. 64; the default for the `[geometry]` RCID).
+    pub leg_spin: Option<LegSpin>,
+    /// 6-RUS: the joint at the crank end of each link, "ball" (default) or "universal".
+    pub rus_lower_joint: Option<RusLowerJoint>,
+}
+
+/// `[mechanism] leg_spin`: how a leg body turns about its own axis (`family-model.md`, "Leg spin").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LegSpin {
+    /// The spin that each leg's universal joint imposes: the bodies' axial moments I_xx enter.
+    #[serde(rename = "exact")]
+    Exact,
+    /// No spin about the leg axis (the paper's eq. 64): I_xx never enters; exact only where the
+    /// axial moments vanish.
+    #[serde(rename = "none")]
+    Neglected,
+}
+
+impl LegSpin {
+    /// The name used in model files.
+    pub fn name(self) -> &'static str {
+        match self {
+            LegSpin::Exact => "exact",
+            LegSpin::Neglected => "none",
+        }
+    }
+}
+
+/// `[mechanism] rus_lower_joint`: the joint between a 6-RUS crank and its link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RusLowerJoint {
+    /// A ball joint (servo hexapods): the link's spin is free and undriven.
+    #[serde(rename = "ball")]
+    Ball,
+    /// A universal joint, first axis fixed in the crank: it makes the link spin.
+    #[serde(rename = "universal")]
+    Universal,
+}
+
+impl RusLowerJoint {
+    /// The name used in model files.
+    pub fn name(self) -> &'static str {
+        match self {
+            RusLowerJoint::Ball => "ball",
+            RusLowerJoint::Universal => "universal",
+        }
+    }
 }
 
 /// `[geometry]`: r_B, r_P, φ_B, φ_P, L, stroke, home height (Table 1 of the paper).
@@ -128,6 +176,9 @@ pub struct LegSpec {
     pub crank_zero: Option<[f64; 3]>,
     /// h_i (6-RUS), m.
     pub crank_length: Option<f64>,
+    /// The first axis of the leg's universal joint in {B}, normal to the leg at home (default
+    /// normalize(z_B × x0), x0 the leg's direction at home); fixed in the body the joint stands on.
+    pub u_axis: Option<[f64; 3]>,
 }
 
 /// `[platform]`: mass, centre of mass and inertia tensor.
@@ -279,6 +330,15 @@ impl ModelSpec {
                 m.workspace.as_ref().map(|v| &v[..]),
                 "ball radius about home (m), rotation angle from home (rad)",
             );
+            if let Some(spin) = m.leg_spin {
+                out.push_str(&format!(
+                    "leg_spin = \"{}\"  # \"exact\": the spin the universal joints impose; \"none\": eq. 64\n",
+                    spin.name()
+                ));
+            }
+            if let Some(j) = m.rus_lower_joint {
+                out.push_str(&format!("rus_lower_joint = \"{}\"  # \"ball\" or \"universal\"\n", j.name()));
+            }
             out.push('\n');
         }
         if let Some(g) = &self.geometry {
@@ -313,6 +373,12 @@ impl ModelSpec {
             opt_num(&mut out, "crank_length", leg.crank_length, "h_i, m");
             opt_num(&mut out, "link_length", leg.link_length, "L_i, m");
             opt_num(&mut out, "elbow", leg.elbow, "+1 or -1");
+            opt_arr(
+                &mut out,
+                "u_axis",
+                leg.u_axis.as_ref().map(|v| &v[..]),
+                "first axis of the universal joint, in {B}",
+            );
             out.push('\n');
         }
         if let Some(p) = &self.platform {
