@@ -4,10 +4,12 @@
 //! `platform` on a free joint, with the sites `s{i}` at its joint centres; per leg the actuated
 //! joint `q{i}` (its `ref` is the home value, so MuJoCo's joint coordinate *is* q_i) driven by the
 //! motor `tau{i}` (gear 1: a control value is τ_i in N or N·m); a universal joint (two hinges
-//! `u{i}a`, `u{i}b` through its centre, the first normal to the leg and to the actuated motion at
-//! home, the second normal to the first and to the leg) on the body `link{i}`; and the spherical
-//! joint closed by the `connect` equality `sph{i}` between the site `e{i}` at the end of the leg and
-//! the platform. The reference configuration (qpos0) is the home pose, assembled. The leg type is
+//! `u{i}a`, `u{i}b` through its centre: the first about the joint's first axis y0_i, fixed in the
+//! body below, the second about z0_i = x0_i × y0_i, fixed in the leg body, `family-model.md`
+//! "Leg spin") on the body `link{i}`, or, for a 6-RUS link with ball joints at both ends and an
+//! axial moment, a ball joint `u{i}`; and the spherical joint closed by the `connect` equality
+//! `sph{i}` between the site `e{i}` at the end of the leg and the platform. Every body carries its
+//! true inertia, the legs' axial moments included. The reference configuration (qpos0) is the home pose, assembled. The leg type is
 //! in the custom text `pardyn_type`.
 //! - 6-PUS: `actuator{i}` slides along d_i (`q{i}`) carrying the slider's point mass; `link{i}`
 //!   carries the link.
@@ -27,8 +29,9 @@
 //! MuJoCo allows: `solimp` 0.9999 is its largest impedance, `solref` time constant 2 ms), so its
 //! accelerations differ from the exact ones by the constraint regularization (about 1e-4 of the
 //! constraint forces: at rest under the exact static forces the RCID's platform accelerates at
-//! 1.4e-4 g); and the universal joint lets the link (or leg) spin slightly about its own axis as
-//! the joint angles change, where pardyn's leg bodies (eq. 64) have no spin at all.
+//! 1.4e-4 g). The universal joints make the links (or legs) spin about their axes as
+//! `leg_spin = "exact"` has them; a model with `leg_spin = "none"` (the paper's eq. 64) leaves that
+//! spin out, and differs from the export by it.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -57,31 +60,44 @@ fn inertial(pos: &Vector3<f64>, mass: f64, inertia: &Matrix3<f64>) -> String {
     format!("<inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>", v3(pos), shortest(mass), full(inertia))
 }
 
-/// The two hinges of a universal joint at the body origin, for a leg along `d0` (unit) whose
-/// lower joint moves along `motion` at home (zero for a fixed base point).
-fn universal(n: usize, d0: &Vector3<f64>, motion: &Vector3<f64>, indent: &str) -> String {
-    let h1 = motion.cross(d0);
-    let h1 = if h1.norm() > 1e-9 {
-        h1.normalize()
-    } else {
-        // Any direction normal to the leg: the horizontal one, or x_B for a vertical leg.
-        let h = Vector3::z().cross(d0);
-        if h.norm() > 1e-9 { h.normalize() } else { d0.cross(&Vector3::x()).normalize() }
-    };
-    let h2 = d0.cross(&h1);
+/// The two hinges of a universal joint at the body origin, for a leg along `d0` (unit) at home
+/// whose joint's first axis is `y0` (unit, normal to `d0`, [`crate::legs::Mechanism::joint_axes`]):
+/// `u{n}a` about y0, fixed in the parent, then `u{n}b` about z0 = d0 × y0, fixed in the leg body
+/// (MuJoCo applies a body's joints in order, each turning the ones after it), so that at the
+/// joint angles θ1, θ2 the leg body turns as `family-model.md` ("Leg spin") defines.
+fn universal(n: usize, d0: &Vector3<f64>, y0: &Vector3<f64>, indent: &str) -> String {
+    let z0 = d0.cross(y0);
     format!(
         "{indent}<joint name=\"u{n}a\" type=\"hinge\" axis=\"{}\"/>\n{indent}<joint name=\"u{n}b\" type=\"hinge\" axis=\"{}\"/>\n",
-        v3(&h1),
-        v3(&h2)
+        v3(y0),
+        v3(&z0)
     )
 }
 
-/// The body `link{n}` of a 6-PUS or 6-RUS leg: universal joint, link inertia, geom, end site.
-fn link_body(n: usize, lp: &LegPose<f64>, link: &Link, pos: &Vector3<f64>, indent: &str) -> String {
+/// The joint at a link's lower end: a universal joint about `y0`, or a ball joint `u{n}` (a 6-RUS
+/// link with ball joints at both ends, whose spin is free).
+#[derive(Debug, Clone, Copy)]
+enum LowerEnd {
+    Universal(Vector3<f64>),
+    Ball,
+}
+
+/// The body `link{n}` of a 6-PUS or 6-RUS leg: its lower joint, link inertia, geom, end site.
+fn link_body(
+    n: usize,
+    lp: &LegPose<f64>,
+    link: &Link,
+    pos: &Vector3<f64>,
+    lower: LowerEnd,
+    indent: &str,
+) -> String {
     let d0 = lp.a / link.length;
     let mut out = format!("{indent}<body name=\"link{n}\" pos=\"{}\">\n", v3(pos));
     let inner = format!("{indent}  ");
-    out += &universal(n, &d0, &lp.t, &inner);
+    out += &match lower {
+        LowerEnd::Universal(y0) => universal(n, &d0, &y0, &inner),
+        LowerEnd::Ball => format!("{inner}<joint name=\"u{n}\" type=\"ball\"/>\n"),
+    };
     out += &format!(
         "{inner}{}\n",
         inertial(
@@ -169,12 +185,15 @@ pub fn to_mjcf(model: &Model) -> String {
                 out += &format!("    <body name=\"actuator{n}\" pos=\"{}\">\n", v3(&lp.u));
                 out += &joint(n, "slide", &leg.rail, lp.q, leg.stroke, model.friction());
                 out += &format!("      {}\n", inertial(&Vector3::zeros(), leg.slider_mass, &point));
-                out += &link_body(n, lp, &leg.link, &Vector3::zeros(), "      ");
+                let lower = LowerEnd::Universal(model.mechanism().joint_axes[i]);
+                out += &link_body(n, lp, &leg.link, &Vector3::zeros(), lower, "      ");
                 out += "    </body>\n";
                 end_body.push(format!("link{n}"));
             }
         }
         Legs::Rus(legs) => {
+            let ball_links = model.spec().mechanism.as_ref().and_then(|m| m.rus_lower_joint)
+                != Some(crate::model::RusLowerJoint::Universal);
             for (i, leg) in legs.iter().enumerate() {
                 let (n, lp) = (i + 1, &pk.legs[i]);
                 let rho = lp.u - leg.base;
@@ -194,7 +213,16 @@ pub fn to_mjcf(model: &Model) -> String {
                     v3(&rho),
                     shortest(leg.crank_length * 0.1)
                 );
-                out += &link_body(n, lp, &leg.link, &rho, "      ");
+                // Ball joints at both ends leave the link's spin free: a ball joint where the link
+                // has an axial moment to carry it (a universal joint would drive the spin), two
+                // hinges where it has none (the spin then carries nothing, and the joint stays
+                // regular).
+                let lower = if ball_links && leg.link.inertia_axial > 0.0 {
+                    LowerEnd::Ball
+                } else {
+                    LowerEnd::Universal(model.mechanism().joint_axes[i])
+                };
+                out += &link_body(n, lp, &leg.link, &rho, lower, "      ");
                 out += "    </body>\n";
                 end_body.push(format!("link{n}"));
             }
@@ -205,7 +233,7 @@ pub fn to_mjcf(model: &Model) -> String {
                 let d0 = lp.w;
                 let (c, pi) = (&leg.cylinder, &leg.piston);
                 out += &format!("    <body name=\"link{n}\" pos=\"{}\">\n", v3(&leg.base));
-                out += &universal(n, &d0, &Vector3::zeros(), "      ");
+                out += &universal(n, &d0, &model.mechanism().joint_axes[i], "      ");
                 out += &format!(
                     "      {}\n",
                     inertial(

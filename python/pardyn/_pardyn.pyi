@@ -37,6 +37,12 @@ class Model:
     def kind(self) -> str:
         """`"6-PUS"`, `"6-UPS"` or `"6-RUS"`."""
     @property
+    def leg_spin(self) -> str:
+        """`"exact"` (the spin the universal joints impose) or `"none"` (the paper's eq. 64)."""
+    @property
+    def joint_axes(self) -> Array:
+        """The first axis of each leg's universal joint at home, in {B}, shape (6, 3)."""
+    @property
     def coordinate_unit(self) -> str: ...
     @property
     def force_unit(self) -> str: ...

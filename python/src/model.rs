@@ -92,6 +92,19 @@ impl PyModel {
         self.inner.kind().name()
     }
 
+    /// How the leg bodies spin about their own axes: `"exact"` (the spin each universal joint
+    /// imposes, the default of `[[legs]]` files) or `"none"` (the paper's eq. 64).
+    #[getter]
+    fn leg_spin(&self) -> &'static str {
+        self.inner.leg_spin().name()
+    }
+
+    /// The first axis of each leg's universal joint at home, unit, in {B}, shape (6, 3).
+    #[getter]
+    fn joint_axes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points(py, |i| self.inner.mechanism().joint_axes[i])
+    }
+
     /// Unit of the actuator coordinates q: `"m"`, or `"rad"` for 6-RUS.
     #[getter]
     fn coordinate_unit(&self) -> &'static str {

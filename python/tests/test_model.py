@@ -82,3 +82,23 @@ def test_bad_model_files_raise_model_error(tmp_path):
     bad.write_text("this is not toml")
     with pytest.raises(pardyn.ModelError, match="bad.toml"):
         pardyn.Model.from_file(str(bad))
+
+
+def test_leg_spin_and_joint_axes():
+    # [[legs]] files spin by default; the rcid preset and the [geometry] RCID are the paper's.
+    assert pardyn.Model.preset("gough-stewart").leg_spin == "exact"
+    assert pardyn.Model.preset("rcid").leg_spin == "none"
+    assert pardyn.Model.from_toml("[geometry]\n").leg_spin == "none"
+    m = pardyn.Model.preset("hexaglide")
+    axes = m.joint_axes
+    assert axes.shape == (6, 3)
+    np.testing.assert_allclose(np.linalg.norm(axes, axis=1), 1.0, rtol=0, atol=1e-15)
+    # The default first axis is normalize(z_B x x0), x0 each leg's direction at home: horizontal
+    # and normal to the leg.
+    assert np.abs(axes[:, 2]).max() < 1e-15
+    x = m.home_pose + np.array([0.03, -0.02, 0.01, 0.05, -0.04, 0.03])  # joints bent: at home p = 0, no spin
+    spin = pardyn.Model.from_toml(m.to_toml().replace('leg_spin = "exact"', 'leg_spin = "none"'))
+    xd = np.array([0.2, -0.1, 0.1, 0.5, -0.4, 0.3])
+    a = pardyn.inverse_dynamics(m, x, xd, np.zeros(6))
+    b = pardyn.inverse_dynamics(spin, x, xd, np.zeros(6))
+    assert np.abs(a - b).max() > 1e-9 * np.abs(a).max()

@@ -6,12 +6,12 @@ MuJoCo (with tests/mujoco/crosscheck.py's set_state) puts the legs' universal jo
 assembled configuration of each state; the state then goes joint by joint to Pinocchio's
 coordinates (Pinocchio's q is MuJoCo's qpos, `ref` included; quaternions reordered as x, y, z, w).
 
-A universal joint makes a leg body spin about its own axis as its angles change; pardyn's leg
-model (the paper's eq. 64) has no such spin, so the comparison gives the leg bodies no inertia
-about their axis (which pardyn's dynamics never uses, checked below). With the presets' axial
-inertias the exported mechanism differs from pardyn's model by that spin energy: from 8e-8
-(Gough–Stewart) and 4e-7 (RCID) to 5e-5 (servo hexapod) of the platform's acceleration,
-measured with this test.
+The export carries every body's true inertia, the legs' axial moments included, and its universal
+joints make the leg bodies spin about their axes as pardyn's `leg_spin = "exact"` does (the
+default of `[[legs]]` files; the rcid preset, the paper's model, is made exact here). A 6-RUS link
+with ball joints at both ends hangs on a ball joint, its spin free. The paper's no-spin legs
+(`leg_spin = "none"`, eq. 64) differ from Pinocchio by the spin the joints impose, by far more
+than the bar (measured with this test).
 """
 
 import importlib.util
@@ -38,19 +38,23 @@ crosscheck = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(crosscheck)
 
 
-def without_spin_inertia(model):
-    """The model with its leg bodies' inertia about their own axis set to zero (I_xx of `link`,
-    `cylinder`, `piston`), which pardyn's leg model (eq. 64: ω = a × ȧ / L², no spin about the
-    leg) never excites, and every other number unchanged."""
-    lines, section = [], None
-    for line in model.to_toml().splitlines():
-        if line.startswith("["):
-            section = line.strip("[] ").split("]")[0]
-        if section in ("link", "cylinder", "piston") and line.startswith("inertia = ["):
-            values = line.split("[", 1)[1].split("]", 1)[0].split(",")
-            line = "inertia = [0.0, " + ",".join(values[1:]) + "]"
-        lines.append(line)
-    return pardyn.Model.from_toml("\n".join(lines) + "\n")
+# The no-spin model must be farther from Pinocchio than this, so that the agreement of the exact
+# one (4e-13 to 9e-13 measured) shows the spin: without it, 8.2e-8 (Gough-Stewart, whose cockpit
+# outweighs its legs' axial moments) to 4.4e-5 (servo hexapod with universal lower joints).
+SPIN_EFFECT_MIN = 10 * PINOCCHIO_RELATIVE
+
+
+def with_spin(model, spin):
+    """The model with `[mechanism] leg_spin = spin`, every other number unchanged."""
+    text = model.to_toml()
+    text = "\n".join(l for l in text.splitlines() if not l.startswith("leg_spin ="))
+    return pardyn.Model.from_toml(text.replace("[mechanism]\n", f'[mechanism]\nleg_spin = "{spin}"\n', 1) + "\n")
+
+
+def universal_lower_joints(model):
+    """A 6-RUS model with universal joints at the crank ends (its links then spin)."""
+    text = "\n".join(l for l in model.to_toml().splitlines() if not l.startswith("rus_lower_joint ="))
+    return pardyn.Model.from_toml(text.replace("[mechanism]\n", '[mechanism]\nrus_lower_joint = "universal"\n', 1) + "\n")
 
 
 def to_pinocchio(mj, d, model):
@@ -63,22 +67,21 @@ def to_pinocchio(mj, d, model):
         if first == "platform_x":  # three slides then a ball: MuJoCo's w, x, y, z
             w, x, y, z = d.qpos[adr + 3 : adr + 7]
             qpos[3:] = [x, y, z, w]
+        elif j.nq == 4:  # a ball joint (a 6-RUS link's lower end)
+            w, x, y, z = qpos
+            qpos = np.array([x, y, z, w])
         q[j.idx_q : j.idx_q + j.nq] = qpos
         v[j.idx_v : j.idx_v + j.nv] = d.qvel[vadr : vadr + j.nv]
     return q, v
 
 
-@pytest.mark.parametrize("name", PRESETS)
-def test_constraint_dynamics_agrees_with_pardyn(binary, tmp_path, name):
-    m = without_spin_inertia(pardyn.Model.preset(name))
-    (tmp_path / "model.toml").write_text(m.to_toml())
-    xml = tmp_path / f"{name}.xml"
-    subprocess.run([str(binary), "export-mjcf", "--model", str(tmp_path / "model.toml"), "-o", str(xml)], check=True)
+def constrained_accelerations(binary, tmp_path, m, tag, x, xd, tau):
+    """Pinocchio's platform accelerations under actuator forces `tau` at the states (x, xd), on
+    the MJCF export of `m`."""
+    (tmp_path / f"{tag}.toml").write_text(m.to_toml())
+    xml = tmp_path / f"{tag}.xml"
+    subprocess.run([str(binary), "export-mjcf", "--model", str(tmp_path / f"{tag}.toml"), "-o", str(xml)], check=True)
     model, constraints = pin.buildModelAndLegacyConstraintsFromMJCF(str(xml))
-    # MuJoCo only assembles the legs (kinematics): it needs positive inertias, so it reads the
-    # preset's own export, whose joints are the same.
-    xml = tmp_path / f"{name}-mujoco.xml"
-    subprocess.run([str(binary), "export-mjcf", "--model", f"preset:{name}", "-o", str(xml)], check=True)
     mj = mujoco.MjModel.from_xml_path(str(xml))
     d = mujoco.MjData(mj)
     assert model.nv == mj.nv and len(constraints) == 6
@@ -87,13 +90,9 @@ def test_constraint_dynamics_agrees_with_pardyn(binary, tmp_path, name):
     for c in constraints:
         cdatas.append(c.createData())
     pin.initConstraintDynamics(model, data, constraints, cdatas)
-    x, xd, xdd = random_states(m, 12, seed=16)
-    tau = pardyn.inverse_dynamics(m, x, xd, xdd)
-    # pardyn's dynamics does not see the axial inertia: the preset gives the same forces.
-    np.testing.assert_array_equal(pardyn.inverse_dynamics(pardyn.Model.preset(name), x, xd, xdd), tau)
     q_act = pardyn.inverse_kinematics(m, x)
     q_act_dot = np.einsum("nij,nj->ni", pardyn.jacobians(m, x)[1], xd)
-    worst = 0.0
+    out = []
     for k in range(len(x)):
         r, residual = crosscheck.set_state(mj, d, x[k], xd[k], q_act[k], q_act_dot[k])
         assert residual < ASSEMBLY_RESIDUAL
@@ -103,12 +102,47 @@ def test_constraint_dynamics_agrees_with_pardyn(binary, tmp_path, name):
             u[mj.joint(f"q{i + 1}").dofadr[0]] = tau[k, i]
         a = pin.constraintDynamics(model, data, q, v, u, constraints, cdatas)
         d.qacc[:] = a
-        acc = crosscheck.platform_acceleration(mj, d, x[k], xd[k], r)
-        # pardyn's forward dynamics of the same forces gives back the accelerations asked for.
-        expected = pardyn.forward_dynamics(m, x[k], xd[k], tau[k])
+        out.append(crosscheck.platform_acceleration(mj, d, x[k], xd[k], r))
+    return np.array(out)
+
+
+def worst_relative(acc, expected):
+    """max over states of the translational and rotational parts' max-norm difference, each
+    relative to its own size."""
+    worst = 0.0
+    for a, e in zip(acc, expected):
         for part in (slice(0, 3), slice(3, 6)):
-            scale = max(np.abs(expected[part]).max(), 1e-300)
-            worst = max(worst, np.abs(acc[part] - expected[part]).max() / scale)
-        np.testing.assert_allclose(expected, xdd[k], rtol=0, atol=1e-9 * np.abs(xdd[k]).max())
-    print(f"{name}: Pinocchio constraintDynamics vs pardyn forward dynamics: {worst:.2e} relative")
+            scale = max(np.abs(e[part]).max(), 1e-300)
+            worst = max(worst, np.abs(a[part] - e[part]).max() / scale)
+    return worst
+
+
+CASES = [(name, False) for name in PRESETS] + [("servo-hexapod", True)]
+
+
+@pytest.mark.parametrize("name,universal", CASES, ids=[n + ("-universal" if u else "") for n, u in CASES])
+def test_constraint_dynamics_agrees_with_pardyn(binary, tmp_path, name, universal):
+    m = with_spin(pardyn.Model.preset(name), "exact")
+    if universal:
+        m = universal_lower_joints(m)
+    x, xd, xdd = random_states(m, 12, seed=16)
+    tau = pardyn.inverse_dynamics(m, x, xd, xdd)
+    acc = constrained_accelerations(binary, tmp_path, m, "exact", x, xd, tau)
+    # pardyn's forward dynamics of the same forces gives back the accelerations asked for.
+    expected = np.array([pardyn.forward_dynamics(m, x[k], xd[k], tau[k]) for k in range(len(x))])
+    np.testing.assert_allclose(expected, xdd, rtol=0, atol=1e-9 * np.abs(xdd).max())
+    worst = worst_relative(acc, expected)
+    # The paper's legs without spin, under their own forces for the same motion.
+    none = with_spin(m, "none")
+    tau_none = pardyn.inverse_dynamics(none, x, xd, xdd)
+    acc_none = constrained_accelerations(binary, tmp_path, m, "none", x, xd, tau_none)
+    effect = worst_relative(acc_none, xdd)
+    print(f"{name}{' (universal lower joints)' if universal else ''}: Pinocchio constraintDynamics vs pardyn forward "
+          f"dynamics: {worst:.2e} relative with leg_spin = exact, {effect:.2e} without spin")
     assert worst < PINOCCHIO_RELATIVE, worst
+    balls = pardyn.Model.preset(name).kind == "6-RUS" and not universal
+    if balls:
+        # Ball joints at both ends: the spin is free, and both models are the same dynamics.
+        assert effect < PINOCCHIO_RELATIVE, effect
+    else:
+        assert effect > SPIN_EFFECT_MIN, effect

@@ -113,6 +113,11 @@ def set_state(m, d, x, xd, q, dq):
         act = m.joint(f"q{i + 1}")
         d.qpos[act.qposadr[0]] = q[i]
         d.qvel[act.dofadr[0]] = dq[i]
+        if is_ball(m, i):
+            u = m.joint(f"u{i + 1}")
+            d.qpos[u.qposadr[0] : u.qposadr[0] + 4] = [1.0, 0.0, 0.0, 0.0]
+            d.qvel[u.dofadr[0] : u.dofadr[0] + 3] = 0.0
+            continue
         for h in "ab":
             u = m.joint(f"u{i + 1}{h}")
             d.qpos[u.qposadr[0]] = 0.0
@@ -121,9 +126,6 @@ def set_state(m, d, x, xd, q, dq):
     for i in range(6):
         act = m.joint(f"q{i + 1}")
         link = m.body(f"link{i + 1}")
-        ja, jb = m.joint(f"u{i + 1}a"), m.joint(f"u{i + 1}b")
-        e1, e2 = m.jnt_axis[ja.id], m.jnt_axis[jb.id]
-        e3 = np.cross(e1, e2)
         c = d.xpos[link.id].copy()
         frame = d.xmat[link.id].reshape(3, 3).copy()  # the parent's orientation (U angles zero)
         # Velocity of the U-joint centre and angular velocity of its parent frame.
@@ -144,6 +146,27 @@ def set_state(m, d, x, xd, q, dq):
         dw_dot = (a_dot - dw * (dw @ a_dot)) / length
         dvec = frame.T @ dw
         ddot = frame.T @ (dw_dot - np.cross(w_parent, dw))
+        if is_ball(m, i):
+            # A ball joint (a 6-RUS link with ball joints at both ends): the shortest turn from the
+            # link's home direction to dvec, and an angular velocity without spin about the link
+            # (pardyn's ball-jointed link, whose free spin is zero), relative to the parent, in the
+            # link's frame.
+            u = m.joint(f"u{i + 1}")
+            home = m.site(f"e{i + 1}").pos / np.linalg.norm(m.site(f"e{i + 1}").pos)
+            axis = np.cross(home, dvec)
+            angle = math.atan2(np.linalg.norm(axis), home @ dvec)
+            quat = np.zeros(4)
+            mujoco.mju_axisAngle2Quat(quat, axis / max(np.linalg.norm(axis), 1e-300), angle)
+            turn = np.zeros(9)
+            mujoco.mju_quat2Mat(turn, quat)
+            # The link turns with dw x dw_dot in {B}; relative to the parent, in the parent's frame.
+            w_rel = frame.T @ (np.cross(dw, dw_dot) - w_parent)
+            d.qpos[u.qposadr[0] : u.qposadr[0] + 4] = quat
+            d.qvel[u.dofadr[0] : u.dofadr[0] + 3] = turn.reshape(3, 3).T @ w_rel
+            continue
+        ja, jb = m.joint(f"u{i + 1}a"), m.joint(f"u{i + 1}b")
+        e1, e2 = m.jnt_axis[ja.id], m.jnt_axis[jb.id]
+        e3 = np.cross(e1, e2)
         beta = math.asin(np.clip(dvec @ e1, -1, 1))
         n, mm = -(dvec @ e2), dvec @ e3
         alpha = math.atan2(n, mm)
@@ -155,6 +178,12 @@ def set_state(m, d, x, xd, q, dq):
     mujoco.mj_kinematics(m, d)
     residual = max(np.linalg.norm(d.site(f"s{i + 1}").xpos - d.site(f"e{i + 1}").xpos) for i in range(6))
     return r, residual
+
+
+def is_ball(m, i):
+    """Whether leg i's link hangs on a ball joint `u{i+1}` (a 6-RUS link with ball joints at both
+    ends) rather than the universal joint's two hinges."""
+    return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"u{i + 1}") >= 0
 
 
 def platform_acceleration(m, d, x, xd, r):
@@ -193,18 +222,21 @@ def table(header, data):
     return buf.getvalue()
 
 
-# MuJoCo's regularization is set by the constraint impedance d: the acceleration error is linear
-# in 1 - d (measured: 1.94e-3, 1.94e-2, 1.93e-1 on the RCID for 1 - d = 1e-4, 1e-3, 1e-2). Two
-# solves, at the exported 1 - d = 1e-4 and at 1e-3, extrapolated linearly to d = 1, remove it and
-# leave what really differs between the two models: the universal joint's small spin of the leg
-# about its axis, which pardyn's eq. 64 leaves out (with the second model's I_Lxx set to 1e-13 the
-# extrapolated difference falls from 5.9e-5 to 4.8e-7), and rounding. Measured extrapolated
-# differences: 4.6e-5 (RCID) to 1.7e-4 (servo hexapod); bound 5e-4. Without the spin inertia the
-# bound is 5e-6 (4.8e-7 measured).
+# MuJoCo's regularization is set by the constraint impedance d: the acceleration error is nearly
+# linear in 1 - d (measured: 1.94e-3, 1.94e-2, 1.93e-1 on the RCID for 1 - d = 1e-4, 1e-3, 1e-2).
+# Three solves, at the exported 1 - d = 1e-4 and at 3e-4 and 1e-3, extrapolated by their quadratic
+# to d = 1, remove it and leave what really differs between the two models, and rounding:
+# - models with leg_spin = "exact" (the [[legs]] presets): MuJoCo's universal joints spin the legs
+#   as pardyn's do; measured 3.0e-12 (Gough-Stewart), 7.7e-9 (hexaglide), 9.5e-7 (servo hexapod,
+#   whose light platform on heavy cranks leaves a third-order remainder); bound 5e-6, as for the
+#   second model with spinless links (I_Lxx = 1e-13: 1.6e-9 measured);
+# - models with leg_spin = "none" (the [geometry] RCID and the second model): the legs' spin, which
+#   the paper's eq. 64 leaves out and MuJoCo's universal joints have: 4.6e-5 (RCID), 5.9e-5
+#   (second model); bound 5e-4. The second model with leg_spin = "exact" is checked to the 5e-6.
 IMPEDANCE = ("0.9999 0.9999 0.001", 1e-4)
-IMPEDANCE_COARSE = ("0.999 0.999 0.001", 1e-3)
+IMPEDANCE_COARSE = [("0.9997 0.9997 0.001", 3e-4), ("0.999 0.999 0.001", 1e-3)]
 EXTRAPOLATED_TOLERANCE = 5e-4
-SPINLESS_TOLERANCE = 5e-6
+EXACT_TOLERANCE = 5e-6
 
 
 def error(acc_mj, acc_pd, kind, m):
@@ -226,9 +258,12 @@ def check(binary, workdir, name, model_file, radius, angle):
     pardyn(binary, ["export-mjcf", *margs, "--output", str(xml)], "")
     text = xml.read_text()
     assert f'solimp="{IMPEDANCE[0]}"' in text
-    coarse = workdir / f"{name}-coarse.xml"
-    coarse.write_text(text.replace(f'solimp="{IMPEDANCE[0]}"', f'solimp="{IMPEDANCE_COARSE[0]}"'))
-    models = [mujoco.MjModel.from_xml_path(str(p)) for p in (xml, coarse)]
+    paths = [xml]
+    for k, (solimp, _) in enumerate(IMPEDANCE_COARSE):
+        coarse = workdir / f"{name}-coarse{k}.xml"
+        coarse.write_text(text.replace(f'solimp="{IMPEDANCE[0]}"', f'solimp="{solimp}"'))
+        paths.append(coarse)
+    models = [mujoco.MjModel.from_xml_path(str(p)) for p in paths]
     datas = [mujoco.MjData(m) for m in models]
     m = models[0]
     home = m.body("platform").pos.copy()
@@ -256,8 +291,11 @@ def check(binary, workdir, name, model_file, radius, angle):
                 d.ctrl[:] = tau
                 mujoco.mj_forward(mm, d)
                 acc.append(platform_acceleration(mm, d, x, xd, rot))
-            (e1, e2) = IMPEDANCE[1], IMPEDANCE_COARSE[1]
-            extrapolated = acc[0] + (acc[0] - acc[1]) * e1 / (e2 - e1)
+            # The quadratic through the three solves, at 1 - d = 0 (Lagrange's form).
+            h = [IMPEDANCE[1]] + [e for _, e in IMPEDANCE_COARSE]
+            extrapolated = sum(
+                a * math.prod(h[j] / (h[j] - h[k]) for j in range(3) if j != k) for k, a in enumerate(acc)
+            )
             worst[kind] = max(worst[kind], error(acc[0], acc_pd, kind, m))
             worst["extrapolated"] = max(worst["extrapolated"], error(extrapolated, acc_pd, kind, m))
     tid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TEXT, "pardyn_type")
@@ -318,15 +356,18 @@ def main():
     other = OTHER_MODEL
     spinless = workdir / "other-spinless.toml"
     spinless.write_text(other.read_text().replace("inertia = [2.0e-6, 6.0e-5, 6.0e-5]", "inertia = [1e-13, 6.0e-5, 6.0e-5]"))
+    exact = workdir / "other-exact.toml"
+    exact.write_text(other.read_text() + '\n[mechanism]\nleg_spin = "exact"\n')
     # (name, --model, radius (m), angle (deg)) of the sampled states (part of each task
     # workspace), the raw bound and the extrapolated bound.
     models = [
         ("rcid", None, 0.010, 10, TOLERANCE, EXTRAPOLATED_TOLERANCE),
         ("other", other, 0.010, 10, TOLERANCE, EXTRAPOLATED_TOLERANCE),
-        ("other-spinless", spinless, 0.010, 10, TOLERANCE, SPINLESS_TOLERANCE),
-        ("hexaglide", "preset:hexaglide", 0.05, 10, TOLERANCE, EXTRAPOLATED_TOLERANCE),
-        ("gough-stewart", "preset:gough-stewart", 0.10, 6, TOLERANCE, EXTRAPOLATED_TOLERANCE),
-        ("servo-hexapod", "preset:servo-hexapod", 0.005, 5, 1e-2, EXTRAPOLATED_TOLERANCE),
+        ("other-spinless", spinless, 0.010, 10, TOLERANCE, EXACT_TOLERANCE),
+        ("other-exact", exact, 0.010, 10, TOLERANCE, EXACT_TOLERANCE),
+        ("hexaglide", "preset:hexaglide", 0.05, 10, TOLERANCE, EXACT_TOLERANCE),
+        ("gough-stewart", "preset:gough-stewart", 0.10, 6, TOLERANCE, EXACT_TOLERANCE),
+        ("servo-hexapod", "preset:servo-hexapod", 0.005, 5, 1e-2, EXACT_TOLERANCE),
     ]
     # Actuator friction as MuJoCo can say it exactly: viscous (the joint's damping) and a
     # constant offset (the actuator's affine bias); pardyn's tanh Coulomb term is not MuJoCo's
@@ -335,7 +376,7 @@ def main():
     friction.write_text(pardyn(binary, ["model", "--model", "preset:gough-stewart"], "")
                         + "\n[friction]\nviscous = [300.0, 280.0, 320.0, 300.0, 250.0, 310.0]\n"
                         + "offset = [5.0, -4.0, 3.0, 0.0, 2.0, -1.0]\n")
-    models.append(("gough-stewart-friction", friction, 0.10, 6, TOLERANCE, EXTRAPOLATED_TOLERANCE))
+    models.append(("gough-stewart-friction", friction, 0.10, 6, TOLERANCE, EXACT_TOLERANCE))
     worst, extrapolated = 0.0, 0.0
     for name, model, radius, angle, bound, bound_extrapolated in models:
         raw, ext = check(binary, workdir, name, model, radius, angle)
