@@ -5,7 +5,8 @@
 //! `cargo run --release --example profile_fast_path -- inverse 100000 [PRESET]`
 //! `valgrind --tool=callgrind target/release/examples/profile_fast_path inverse 10000 gough-stewart`
 //!
-//! Without a preset the model is the built-in RCID (`[geometry]`).
+//! Without a preset the model is the built-in RCID (`[geometry]`); a name ending in `.toml` is a
+//! model file.
 
 use std::hint::black_box;
 
@@ -19,10 +20,19 @@ fn main() {
     let call = args.next().unwrap_or_else(|| "inverse".into());
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let model = match args.next() {
-        Some(name) => Model::preset(&name).unwrap_or_else(|e| {
-            eprintln!("{e}");
-            std::process::exit(2)
-        }),
+        Some(name) => {
+            let model = if name.ends_with(".toml") {
+                std::fs::read_to_string(&name)
+                    .map_err(|e| pardyn::Error::ModelFile(format!("{name}: {e}")))
+                    .and_then(|text| Model::from_toml(&text))
+            } else {
+                Model::preset(&name)
+            };
+            model.unwrap_or_else(|e| {
+                eprintln!("{e}");
+                std::process::exit(2)
+            })
+        }
         None => Model::rcid(),
     };
     let states = sample_states(&model, 64);

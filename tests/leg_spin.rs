@@ -345,3 +345,29 @@ fn a_locked_joint_is_an_error_naming_the_leg() {
         Err(Error::JointLock { .. })
     ));
 }
+
+/// The paper's matrix form with the universal joint's angular velocity in place of eq. 64 (its
+/// J_Di extended by the spin column) gives the fast path's forces and accelerations on a spinning
+/// 6-PUS: the generalized momentum approach holds as it stands.
+#[test]
+fn the_matrix_form_carries_the_spin() {
+    // Two exact formulations, LU and Cholesky solves of 6×6 systems: rounding only.
+    const MATRIX_FORM_RELATIVE: f64 = 1e-10;
+    let model = thick("hexaglide");
+    let none = without_spin(&model);
+    let home = model.home_pose();
+    let ell = model.mechanism().characteristic_length;
+    let x = home + Vector6::new(0.05 * ell, -0.04 * ell, 0.03 * ell, 0.06, -0.05, 0.08);
+    let xd = Vector6::new(0.4 * ell, 0.3 * ell, -0.2 * ell, 0.7, -0.5, 0.6);
+    let xdd = Vector6::new(3.0 * ell, -2.0 * ell, 1.5 * ell, 5.0, 4.0, -6.0);
+    let wrench = Vector6::new(10.0, -5.0, 20.0, 1.0, -2.0, 0.5);
+    let fast = inverse_dynamics_fast(&model, &x, &xd, &xdd, Some(&wrench)).unwrap();
+    let paper = pardyn::dynamics::paper::inverse_dynamics(&model, &x, &xd, &xdd, Some(&wrench)).unwrap();
+    let d = rel_diff(paper.as_slice(), fast.as_slice(), 0.0);
+    assert!(d < MATRIX_FORM_RELATIVE, "inverse: the matrix form is {d:e} from the fast path");
+    let spinless = pardyn::dynamics::paper::inverse_dynamics(&none, &x, &xd, &xdd, Some(&wrench)).unwrap();
+    assert!(rel_diff(spinless.as_slice(), fast.as_slice(), 0.0) > SPIN_EFFECT_MIN, "the spin shows");
+    let back = pardyn::dynamics::paper::forward_dynamics(&model, &x, &xd, &fast, Some(&wrench)).unwrap();
+    let d = rel_diff(back.as_slice(), xdd.as_slice(), 0.0);
+    assert!(d < MATRIX_FORM_RELATIVE, "forward: {back} vs {xdd}");
+}

@@ -158,10 +158,9 @@ impl Link {
     fn spin_loads<S: Real>(&self, lp: &LegPose<S>, m: &LegMotion<S>, j: &LowerJoint<S>) -> (Vector3<S>, S) {
         let inv_l = S::constant(1.0 / self.length);
         let (n, n_dot, n_ddot) = (lp.a * inv_l, m.a_dot * inv_l, m.a_ddot * inv_l);
-        let turn = j.k.map(|k| BaseTurn { omega: k * m.q_dot, omega_dot: k * m.q_ddot });
+        let turn = j.k.map(|axis| BaseTurn { axis, q_dot: m.q_dot, q_ddot: m.q_ddot });
         let l = spin::load(&n, &n_dot, &n_ddot, &j.y, turn.as_ref());
-        let on_actuator = j.k.map_or(S::zero(), |k| l.on_base.dot(&k));
-        (l.on_axis * inv_l, on_actuator)
+        (l.on_axis * inv_l, l.on_base)
     }
 
     /// Per unit of (m_L, h_L = m_L b_cm, J_L = I⊥ + m_L b_cm², I_xx), the link's load. A point at

@@ -15,7 +15,7 @@
 use nalgebra::Vector3;
 
 use super::link::LowerJoint;
-use super::spin::{JOINT_LOCK_MEASURE, lock_measure};
+use super::spin::check_lock;
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link,
     MAX_LEG_PARAMETERS,
@@ -104,10 +104,7 @@ impl Leg for PusLeg {
         let u = b_s_i - w + d * q;
         let a = b_s_i - u;
         if let Some(y) = &self.joint_axis {
-            let measure = lock_measure(&(a * S::constant(1.0 / big_l)), &y.map(S::constant));
-            if !(measure >= JOINT_LOCK_MEASURE) {
-                return Err(Error::JointLock { leg, measure, limit: JOINT_LOCK_MEASURE });
-            }
+            check_lock(leg, &(a * S::constant(1.0 / big_l)), &y.map(S::constant))?;
         }
         // a·d = elbow · root
         Ok(Link::pose(q, u, a, d, elbow * root))

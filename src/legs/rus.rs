@@ -22,7 +22,7 @@
 use nalgebra::Vector3;
 
 use super::link::LowerJoint;
-use super::spin::{JOINT_LOCK_MEASURE, lock_measure};
+use super::spin::check_lock;
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link,
     MAX_LEG_PARAMETERS,
@@ -189,10 +189,7 @@ impl Leg for RusLeg {
         // a·t = ε h S
         let lp = Link::pose(q, u, a, t, eps * hs * root);
         if let Some(j) = self.lower_joint(&lp) {
-            let measure = lock_measure(&(a * S::constant(1.0 / big_l)), &j.y);
-            if !(measure >= JOINT_LOCK_MEASURE) {
-                return Err(Error::JointLock { leg, measure, limit: JOINT_LOCK_MEASURE });
-            }
+            check_lock(leg, &(a * S::constant(1.0 / big_l)), &j.y)?;
         }
         Ok(lp)
     }

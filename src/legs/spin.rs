@@ -31,6 +31,7 @@
 
 use nalgebra::Vector3;
 
+use crate::error::{Error, Result};
 use crate::scalar::Real;
 
 /// The joint's lock measure below which a spinning leg is refused: |n × y| = |cos θ2|, the sine of
@@ -56,32 +57,41 @@ pub fn jacobian<S: Real>(n: &Vector3<S>, y: &Vector3<S>) -> SpinJacobian<S> {
     SpinJacobian { n: y.cross(n) * (p * inv_d), omega: (n - y * p) * inv_d }
 }
 
-/// The lock measure |n × y| (see [`JOINT_LOCK_MEASURE`]) as `f64`.
+/// Checks that leg `leg` along `n` (unit) is not locked on a joint whose first axis is `y`:
+/// |n × y| ≥ [`JOINT_LOCK_MEASURE`] (tested as 1 − (n·y)² against its square, the root taken
+/// only for the error's report).
 #[inline(always)]
-pub fn lock_measure<S: Real>(n: &Vector3<S>, y: &Vector3<S>) -> f64 {
+pub fn check_lock<S: Real>(leg: usize, n: &Vector3<S>, y: &Vector3<S>) -> Result<()> {
     let p = n.dot(y).value();
-    (1.0 - p * p).max(0.0).sqrt()
+    let d = 1.0 - p * p;
+    if d >= JOINT_LOCK_MEASURE * JOINT_LOCK_MEASURE {
+        Ok(())
+    } else {
+        Err(Error::JointLock { leg, measure: d.max(0.0).sqrt(), limit: JOINT_LOCK_MEASURE })
+    }
 }
 
-/// The motion of the body the joint's first axis stands on, where it turns (a 6-RUS crank):
-/// its angular velocity Ω = q̇ k and acceleration Ω̇ = q̈ k.
+/// The motion of the body the joint's first axis stands on, where it turns about a fixed axis
+/// (a 6-RUS crank): Ω = q̇ k, Ω̇ = q̈ k.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BaseTurn<S: Real> {
-    /// Ω, rad/s.
-    pub omega: Vector3<S>,
-    /// Ω̇, rad/s².
-    pub omega_dot: Vector3<S>,
+    /// k, the unit axis it turns about.
+    pub axis: Vector3<S>,
+    /// q̇, rad/s.
+    pub q_dot: S,
+    /// q̈, rad/s².
+    pub q_ddot: S,
 }
 
 /// The spin's loads per unit I_xx: Ḣ's spin part does the virtual power
-/// `on_axis`·δn + `on_base`·δΩ.
+/// `on_axis`·δn + `on_base` δq (δΩ = δq k where the base turns).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpinLoad<S: Real> {
     /// σ (ṅ × n) + σ̇ Σ_n, the load on δn (normal to n), 1/s².
     pub on_axis: Vector3<S>,
-    /// σ̇ Σ_Ω, the load on the base body's virtual rotation δΩ (zero where the base does not
+    /// σ̇ Σ_Ω·k, the load on the base body's virtual turn δq (zero where the base does not
     /// turn), 1/s².
-    pub on_base: Vector3<S>,
+    pub on_base: S,
     /// σ, the spin rate, rad/s.
     pub sigma: S,
 }
@@ -89,10 +99,15 @@ pub struct SpinLoad<S: Real> {
 /// The spin's loads per unit I_xx for a leg along `n` (unit) with rates ṅ, n̈, on a joint whose
 /// first axis is `y` (unit, in {B}), fixed (`turn` = `None`) or turning with its body.
 ///
-/// With ṗ = ṅ·y + n·ẏ and ẏ = Ω × y:
-/// Σ̇_n = (ṗ (1 + p²)/D²) (y × n) + (p/D)(ẏ × n + y × ṅ),
-/// Σ̇_Ω = (ṅ − ṗ y − p ẏ)/D + (2 p ṗ/D) Σ_Ω,
-/// σ̇ = Σ̇_n·ṅ + Σ_n·n̈ + Σ̇_Ω·Ω + Σ_Ω·Ω̇.
+/// On a fixed base, with m = (y × n)·ṅ and ṗ = ṅ·y (and (y × ṅ)·ṅ = 0):
+/// σ = (p/D) m,  σ̇ = ṗ (1 + p²)/D² m + (p/D) (y × n)·n̈.
+///
+/// On a turning base the same holds relative to it: with the rates of n seen from the base,
+/// ṅ_r = ṅ − Ω × n and n̈_r = n̈ − 2 Ω × ṅ_r − Ω̇ × n − Ω × (Ω × n), the joint's own spin
+/// σ_r = (p/D) (y × n)·ṅ_r has the rate above in ṅ_r, n̈_r (σ_r is a scalar, its rate is the same
+/// in either frame), and σ = Ω·n + σ_r, σ̇ = Ω̇·n + Ω·ṅ + σ̇_r. The virtual spin is
+/// δσ = δΩ·n + (p/D)(y × n)·(δn − δΩ × n), so the load on δΩ = δq k is
+/// σ̇ (n − (p/D) (n × (y × n)))·k = σ̇ (n − p y)·k/D = σ̇ Σ_Ω·k.
 #[inline(always)]
 pub fn load<S: Real>(
     n: &Vector3<S>,
@@ -106,31 +121,34 @@ pub fn load<S: Real>(
     let c = p * inv_d;
     let y_n = y.cross(n);
     let sigma_n = y_n * c;
-    let gyro = n_dot.cross(n);
+    // The joint's own spin and its rate, from the rates of n relative to the base.
+    let own = |n_dot_r: &Vector3<S>, n_ddot_r: &Vector3<S>| {
+        let m = y_n.dot(n_dot_r);
+        let p_dot = n_dot_r.dot(y);
+        (c * m, p_dot * (S::one() + p * p) * inv_d * inv_d * m + sigma_n.dot(n_ddot_r))
+    };
     match turn {
         None => {
-            // Ω = 0: σ = c (y × n)·ṅ and, since (y × ṅ)·ṅ = 0,
-            // σ̇ = ṗ (1 + p²)/D² (y × n)·ṅ + c (y × n)·n̈.
-            let m = y_n.dot(n_dot);
-            let p_dot = n_dot.dot(y);
-            let sigma = c * m;
-            let sigma_dot = p_dot * (S::one() + p * p) * inv_d * inv_d * m + sigma_n.dot(n_ddot);
-            SpinLoad { on_axis: gyro * sigma + sigma_n * sigma_dot, on_base: Vector3::zeros(), sigma }
+            let (sigma, sigma_dot) = own(n_dot, n_ddot);
+            SpinLoad { on_axis: n_dot.cross(n) * sigma + sigma_n * sigma_dot, on_base: S::zero(), sigma }
         }
         Some(t) => {
-            let sigma_omega = (n - y * p) * inv_d;
-            let sigma = sigma_n.dot(n_dot) + sigma_omega.dot(&t.omega);
-            let y_dot = t.omega.cross(y);
-            let p_dot = n_dot.dot(y) + n.dot(&y_dot);
-            let c_dot = p_dot * (S::one() + p * p) * inv_d * inv_d;
-            let sigma_n_dot = y_n * c_dot + (y_dot.cross(n) + y.cross(n_dot)) * c;
-            let sigma_omega_dot =
-                (n_dot - y * p_dot - y_dot * p) * inv_d + sigma_omega * ((p + p) * p_dot * inv_d);
-            let sigma_dot = sigma_n_dot.dot(n_dot)
-                + sigma_n.dot(n_ddot)
-                + sigma_omega_dot.dot(&t.omega)
-                + sigma_omega.dot(&t.omega_dot);
-            SpinLoad { on_axis: gyro * sigma + sigma_n * sigma_dot, on_base: sigma_omega * sigma_dot, sigma }
+            // Ω = q̇ k, Ω̇ = q̈ k: every cross product with Ω is one with k.
+            let (k, q_dot, q_ddot) = (&t.axis, t.q_dot, t.q_ddot);
+            let k_n = k.cross(n);
+            let n_dot_r = n_dot - k_n * q_dot;
+            let k_kn = k * k.dot(n) - n;
+            let n_ddot_r =
+                n_ddot - k.cross(&n_dot_r) * (q_dot + q_dot) - k_n * q_ddot - k_kn * (q_dot * q_dot);
+            let (sigma_r, sigma_r_dot) = own(&n_dot_r, &n_ddot_r);
+            let k_dot_n = k.dot(n);
+            let sigma = q_dot * k_dot_n + sigma_r;
+            let sigma_dot = q_ddot * k_dot_n + q_dot * k.dot(n_dot) + sigma_r_dot;
+            SpinLoad {
+                on_axis: n_dot.cross(n) * sigma + sigma_n * sigma_dot,
+                on_base: sigma_dot * (k_dot_n - p * y.dot(k)) * inv_d,
+                sigma,
+            }
         }
     }
 }

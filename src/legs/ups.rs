@@ -23,7 +23,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::spin::{self, JOINT_LOCK_MEASURE, lock_measure};
+use super::spin::{self, check_lock};
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, MAX_LEG_PARAMETERS,
     reject,
@@ -127,10 +127,7 @@ impl Leg for UpsLeg {
         }
         let n = a * (S::one() / q);
         if let Some(y) = &self.joint_axis {
-            let measure = lock_measure(&n, &y.map(S::constant));
-            if !(measure >= JOINT_LOCK_MEASURE) {
-                return Err(Error::JointLock { leg, measure, limit: JOINT_LOCK_MEASURE });
-            }
+            check_lock(leg, &n, &y.map(S::constant))?;
         }
         Ok(LegPose { q, u, a, t: Vector3::zeros(), w: n })
     }

@@ -11,6 +11,13 @@
 //! d/dt I_Li(rot)|B = (I_Lxx − I_L⊥)/L² (ȧ_i a_iᵀ + a_i ȧ_iᵀ).
 //! Each link's equivalent virtual platform is I_Li(rot)|E = Tᵀ J_Diᵀ I_Li(rot)|B J_Di T (eq. 73) and
 //! V_Li(rot)|E = Tᵀ J_Diᵀ d/dt(I_Li(rot)|B J_Di T) (eq. 74).
+//!
+//! With `leg_spin = "exact"` the universal joint on the slider makes the link spin about its axis
+//! as well ([`crate::legs::spin`]): ω_Li = (eq. 64) + σ_i x_Li with σ_i = Σ_n·ȧ_i/L, Σ_n =
+//! (p/D)(y_i × x_Li), p = x_Li·y_i, D = 1 − p² (the slider does not turn). The generalized
+//! momentum approach then holds as it stands with J_Di replaced by
+//! J_Di + x_Li (Σ_nᵀ/L) ([𝟙, −\[r\]×] − d c), and its rate by the rate of that; with I_Lxx = 0 the
+//! added column changes nothing (I_Li(rot)|B x_Li = I_Lxx x_Li).
 
 use nalgebra::{Matrix3, Matrix3x6, Matrix6, Vector3};
 
@@ -43,25 +50,57 @@ fn link_rate_map<S: Real>(
     m
 }
 
-/// J_Di (eq. 66): ᴮω_Li = J_Di [ᴮv_P; ᴮω_P].
+/// J_Di (eq. 66): ᴮω_Li = J_Di [ᴮv_P; ᴮω_P]; with the exact spin, J_Di + x_Li (Σ_nᵀ/L) M_i.
 pub fn angular_velocity_jacobian<S: Real>(pm: &PaperModel, pk: &PoseKinematics<S>, i: usize) -> Matrix3x6<S> {
-    let inv_l2 = S::constant(pm.legs[i].link.inv_l2);
-    let d = &pm.legs[i].rail;
-    skew(&pk.legs[i].a) * link_rate_map(&pk.b_p_i[i], d, |c| pk.j_c[(i, c)], true) * inv_l2
+    let leg = &pm.legs[i];
+    let inv_l2 = S::constant(leg.link.inv_l2);
+    let m = link_rate_map(&pk.b_p_i[i], &leg.rail, |c| pk.j_c[(i, c)], true);
+    let mut j = skew(&pk.legs[i].a) * m * inv_l2;
+    if let Some(y) = &leg.joint_axis {
+        let (n, sigma_n) = spin_terms(pk.legs[i].a, y.map(S::constant), leg.link.length);
+        j += n * (sigma_n.transpose() * m);
+    }
+    j
 }
 
-/// J̇_Di = (1/L²) (\[ȧ_i\]× ([𝟙, −\[r\]×] − z_B c) + \[a_i\]× ([0, −\[ṙ\]×] − z_B ċ)).
+/// x_Li and Σ_n/L of the spin: σ_i = (Σ_nᵀ/L) ȧ_i.
+fn spin_terms<S: Real>(a: Vector3<S>, y: Vector3<S>, length: f64) -> (Vector3<S>, Vector3<S>) {
+    let inv_l = S::constant(1.0 / length);
+    let n = a * inv_l;
+    (n, crate::legs::spin::jacobian(&n, &y).n * inv_l)
+}
+
+/// J̇_Di = (1/L²) (\[ȧ_i\]× ([𝟙, −\[r\]×] − z_B c) + \[a_i\]× ([0, −\[ṙ\]×] − z_B ċ)); with the exact
+/// spin, plus ẋ_Li (Σ_nᵀ/L) M_i + x_Li (Σ̇_nᵀ/L) M_i + x_Li (Σ_nᵀ/L) Ṁ_i, where
+/// Σ̇_n = (ṗ (1 + p²)/D²) (y × x) + (p/D) (y × ẋ) and ṗ = ẋ·y.
 pub fn angular_velocity_jacobian_dot<S: Real>(
     pm: &PaperModel,
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
     i: usize,
 ) -> Matrix3x6<S> {
-    let inv_l2 = S::constant(pm.legs[i].link.inv_l2);
-    let d = &pm.legs[i].rail;
+    let leg = &pm.legs[i];
+    let inv_l2 = S::constant(leg.link.inv_l2);
+    let d = &leg.rail;
     let m = link_rate_map(&pk.b_p_i[i], d, |c| pk.j_c[(i, c)], true);
     let m_dot = link_rate_map(&rk.b_p_i_dot[i], d, |c| rk.j_c_dot[(i, c)], false);
-    (skew(&rk.b_a_i_dot[i]) * m + skew(&pk.legs[i].a) * m_dot) * inv_l2
+    let mut j_dot = (skew(&rk.b_a_i_dot[i]) * m + skew(&pk.legs[i].a) * m_dot) * inv_l2;
+    if let Some(y) = &leg.joint_axis {
+        let y = y.map(S::constant);
+        let inv_l = S::constant(1.0 / leg.link.length);
+        let (n, sigma_n) = spin_terms(pk.legs[i].a, y, leg.link.length);
+        let n_dot = rk.b_a_i_dot[i] * inv_l;
+        let p = n.dot(&y);
+        let inv_d = S::one() / (S::one() - p * p);
+        let p_dot = n_dot.dot(&y);
+        let sigma_n_dot = (y.cross(&n) * (p_dot * (S::one() + p * p) * inv_d * inv_d)
+            + y.cross(&n_dot) * (p * inv_d))
+            * inv_l;
+        j_dot += n_dot * (sigma_n.transpose() * m)
+            + n * (sigma_n_dot.transpose() * m)
+            + n * (sigma_n.transpose() * m_dot);
+    }
+    j_dot
 }
 
 /// (I_Lxx − I_L⊥) / L_i², the coefficient of a_i a_iᵀ in I_Li(rot)|B.
