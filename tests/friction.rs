@@ -74,7 +74,7 @@ fn friction_adds_the_closed_form_to_the_rigid_forces() {
             let f = *inverse_dynamics(&model, &mut ws, &x, &xd, &xdd, None).unwrap();
             let d = (f.friction - expected).abs().max() / scale;
             assert!(d < FRICTION_RELATIVE, "{name}: breakdown's friction off by {d:e}");
-            let sum = f.shares(model.mechanism().groups(), true).fold(Vector6::zeros(), |a, (_, v)| a + v);
+            let sum = f.shares(&model).fold(Vector6::zeros(), |a, (_, v)| a + v);
             assert!((sum - f.tau).abs().max() / scale < FRICTION_RELATIVE, "{name}: shares do not add up");
             assert!((f.tau - with).abs().max() / scale < FRICTION_RELATIVE, "{name}: breakdown ≠ fast path");
         }

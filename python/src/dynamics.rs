@@ -76,11 +76,9 @@ pub fn inverse_dynamics<'py>(
         let (n, single) = (x.n, x.single);
         return into_out(py, out, data, |d| output(py, d, n, single, &[6]).into_any());
     }
-    let groups = m.mechanism().groups();
-    let friction = m.friction().is_some();
     let names: Vec<&str> = ["tau"]
         .into_iter()
-        .chain(pardyn::ActuatorForces::<f64>::default().shares(groups, friction).map(|(n, _)| n))
+        .chain(pardyn::ActuatorForces::<f64>::default().shares(m).map(|(n, _)| n))
         .collect();
     let width = 6 * names.len();
     // Made once (it solves home's kinematics) and copied per row: plain stack data.
@@ -90,7 +88,7 @@ pub fn inverse_dynamics<'py>(
         let (a, b, c) = (vector6(x.row(r)), vector6(xd.row(r)), vector6(xdd.row(r)));
         let f = library_breakdown(m, &mut ws, &a, &b, &c, wrench_at(w, r).as_ref())?;
         o[..6].copy_from_slice(f.tau.as_slice());
-        for (k, (_, share)) in f.shares(groups, friction).enumerate() {
+        for (k, (_, share)) in f.shares(m).enumerate() {
             o[6 * (k + 1)..6 * (k + 2)].copy_from_slice(share.as_slice());
         }
         Ok(())

@@ -32,11 +32,9 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
     for prefix in ["l", "dl", "ddl"] {
         outputs.extend(numbered(prefix));
     }
-    let groups = model.mechanism().groups();
-    let friction = model.friction().is_some();
     if args.breakdown {
         let zero = pardyn::ActuatorForces::<f64>::default();
-        for (name, _) in zero.shares(groups, friction) {
+        for (name, _) in zero.shares(&model) {
             outputs.extend(numbered(&format!("tau_{name}")));
         }
     }
@@ -58,7 +56,7 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
             }
             let f = *inverse_dynamics(&model, ws, &x, &x_dot, &x_ddot, wrench.as_ref())?;
             let parts = [&f.tau, &ws.pose.l, &ws.rates.l_dot, &ws.l_ddot];
-            let breakdown = f.shares(groups, friction).map(|(_, share)| share);
+            let breakdown = f.shares(&model).map(|(_, share)| share);
             for (slot, part) in out.chunks_exact_mut(6).zip(parts.into_iter().chain(breakdown)) {
                 slot.copy_from_slice(part.as_slice());
             }

@@ -206,11 +206,9 @@ pub fn plan(model: &Model, trajectory: &dyn Trajectory, dt: f64, path: &Path) ->
     for names in [&POSE, &RATE, &ACCEL] {
         header.extend(names.iter().map(|s| s.to_string()));
     }
-    let groups = model.mechanism().groups();
-    let friction = model.friction().is_some();
     // Free motion: every share but the wrench's.
     let shares = |f: &ActuatorForces<f64>| -> Vec<(&'static str, Vector6<f64>)> {
-        f.shares(groups, friction).filter(|(name, _)| *name != "wrench").map(|(n, v)| (n, *v)).collect()
+        f.shares(model).filter(|(name, _)| *name != "wrench").map(|(n, v)| (n, *v)).collect()
     };
     let mut prefixes = vec!["tau".to_string()];
     prefixes.extend(shares(&ActuatorForces::default()).iter().map(|(name, _)| format!("tau_{name}")));

@@ -16,7 +16,7 @@
 //! The forward dynamics uses the same projections: J_Cᵀ τ + w = M u̇ + b, where b is the load at
 //! u̇ = 0 and M the twist-space inertia (M = T⁻ᵀ I_E T⁻¹): the platform's, plus per leg
 //! G_iᵀ N_i G_i with G_i = [A_i; c_iᵀ] the map u ↦ (ṡ_i, q̇_i) and N_i the leg's kinetic energy in
-//! those rates ([`Leg::inertia`]). u̇ comes from a Cholesky solve and ẍ from u̇ = T ẍ + Ṫ ẋ.
+//! those rates ([`Leg::inertia`], with a drive's reflected rotor inertia on q̇_i). u̇ comes from a Cholesky solve and ẍ from u̇ = T ẍ + Ṫ ẋ.
 //!
 //! Both agree with the paper's matrix form ([`super::paper`], 6-PUS) and with the Lagrange
 //! formulation ([`crate::lagrange`], every type) to rounding, run every check of the pose, and do
@@ -87,7 +87,8 @@ pub(crate) fn leg_loads<S: Real, L: Leg>(
 
 /// The load of every body at (u, u̇), gravity included: (f_B, τ_direct) with
 /// J_Cᵀ τ = f_B + J_Cᵀ τ_direct for free motion; τ_direct includes the actuators' friction
-/// ([`crate::friction`]), which depends on q̇ alone.
+/// ([`crate::friction`]), which depends on q̇ alone, and the drives' rotors J_r q̈
+/// ([`crate::drive`]).
 #[inline(always)]
 fn projected_forces<S: Real, L: Leg>(
     model: &Model,
@@ -101,12 +102,15 @@ fn projected_forces<S: Real, L: Leg>(
     let mut f_b = model.platform().forces(&pk.b_r_p, &tail(u), &head(u_dot), &tail(u_dot), &g);
     let mut f_joint = [Vector3::zeros(); 6];
     let mut tau_direct = Vector6::zeros();
-    let friction = model.friction();
+    let (friction, drive) = (model.friction(), model.drive());
     leg_loads(legs, pk, u, u_dot, &g, |i, k, load, m| {
         if k == 0 {
             on_motion(i, m);
             if let Some(f) = friction {
                 tau_direct[i] += f.force(i, m.q_dot);
+            }
+            if let Some(d) = drive {
+                tau_direct[i] += m.q_ddot * S::constant(d.reflected_inertia(i));
             }
         }
         f_joint[i] += load.f;
@@ -222,7 +226,8 @@ fn inverse_dynamics_core<S: Real, L: Leg>(
 
 /// M = T⁻ᵀ I_E T⁻¹, the inertia in twist coordinates: J_Cᵀ τ + w = M u̇ + b. Per leg, with
 /// A_i = [𝟙, −\[r_i\]×] and the leg's quadratic form N_i = [[ss, sq], [sqᵀ, qq]] in (ṡ_i, q̇_i):
-/// A_iᵀ ss A_i + A_iᵀ sq c_iᵀ + c_i sqᵀ A_i + qq c_i c_iᵀ.
+/// A_iᵀ ss A_i + A_iᵀ sq c_iᵀ + c_i sqᵀ A_i + qq c_i c_iᵀ, with the drive's reflected rotor
+/// inertia J_r,i in qq.
 pub fn twist_space_inertia<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
     with_legs!(&model.mechanism().legs, legs => twist_space_inertia_of(model, legs, pk))
 }
@@ -235,8 +240,12 @@ pub fn twist_space_inertia_of<S: Real, L: Leg>(
     pk: &PoseKinematics<S>,
 ) -> Matrix6<S> {
     let mut m = model.platform().twist_inertia(pk);
+    let drive = model.drive();
     for (i, leg) in legs.iter().enumerate() {
-        let n = leg.inertia(&pk.legs[i]);
+        let mut n = leg.inertia(&pk.legs[i]);
+        if let Some(d) = drive {
+            n.qq += S::constant(d.reflected_inertia(i));
+        }
         let ri = &pk.b_p_i[i];
         let c = pk.j_c.row(i).transpose();
         // Aᵀ Q A = [[Q, −Q[r]×], [[r]×Q, −[r]×Q[r]×]]

@@ -57,25 +57,29 @@ pub struct ActuatorForces<S: Real> {
     pub wrench: Vector6<S>,
     /// Share of the actuators' friction, τ_f ([`crate::friction`]; zero without friction).
     pub friction: Vector6<S>,
-    /// The generalized force the bodies receive in the Euler system,
-    /// f_E = J_Eᵀ (τ − τ_f) = I_E ẍ + V_E ẋ + G_E − Tᵀ w.
+    /// Share of the drives' rotors, J_r q̈ ([`crate::drive`]; zero without rotor inertia).
+    pub rotors: Vector6<S>,
+    /// The generalized force the mechanism's bodies receive in the Euler system,
+    /// f_E = J_Eᵀ (τ − τ_f − J_r q̈) = I_E ẍ + V_E ẋ + G_E − Tᵀ w (the rotors, which turn with
+    /// the actuator coordinates alone, and the friction left out).
     pub f_e: Vector6<S>,
 }
 
 impl<S: Real> ActuatorForces<S> {
-    /// The shares that add up to `tau`, named as the breakdown columns name them (`tau_<name>1..6`):
-    /// `platform`, the model's leg body groups (`groups`, [`crate::legs::Mechanism::groups`]),
-    /// `gravity`, `wrench` and, where `friction`, `friction`.
-    pub fn shares<'a>(
-        &'a self,
-        groups: &'static [&'static str],
-        friction: bool,
-    ) -> impl Iterator<Item = (&'static str, &'a Vector6<S>)> + 'a {
+    /// The shares of `model` that add up to `tau`, named as the breakdown columns name them
+    /// (`tau_<name>1..6`): `platform`, the model's leg body groups
+    /// ([`crate::legs::Mechanism::groups`]), `gravity`, `wrench`, and `friction` and `rotors`
+    /// where the model has a `[friction]` section and rotor inertia in its `[drive]`.
+    pub fn shares<'a>(&'a self, model: &Model) -> impl Iterator<Item = (&'static str, &'a Vector6<S>)> + 'a {
+        let groups = model.mechanism().groups();
+        let friction = model.friction().is_some();
+        let rotors = model.drive().is_some_and(|d| d.has_inertia());
         [("platform", &self.platform)]
             .into_iter()
             .chain(groups.iter().copied().zip(&self.legs))
             .chain([("gravity", &self.gravity), ("wrench", &self.wrench)])
             .chain(friction.then_some(("friction", &self.friction)))
+            .chain(rotors.then_some(("rotors", &self.rotors)))
     }
 }
 
@@ -83,7 +87,7 @@ impl<S: Real> Default for ActuatorForces<S> {
     /// All zero.
     fn default() -> Self {
         let z = Vector6::zeros();
-        ActuatorForces { tau: z, platform: z, legs: [z; 3], gravity: z, wrench: z, friction: z, f_e: z }
+        ActuatorForces { tau: z, platform: z, legs: [z; 3], gravity: z, wrench: z, friction: z, rotors: z, f_e: z }
     }
 }
 
@@ -154,12 +158,18 @@ fn breakdown<'w, S: Real, L: Leg>(
     let mut group_f = [Vector6::zeros(); 3];
     let mut group_direct = [Vector6::zeros(); 3];
     let mut friction = Vector6::zeros();
-    let model_friction = model.friction();
+    let mut rotors = Vector6::zeros();
+    let (model_friction, drive) = (model.friction(), model.drive());
     fast::leg_loads(legs, pk, &u, &u_dot, &zero3, |i, k, load, m| {
         group_f[k] += fast::stack(&load.f, &pk.b_p_i[i].cross(&load.f));
         group_direct[k][i] += load.tau;
-        if let (0, Some(f)) = (k, model_friction) {
-            friction[i] = f.force(i, m.q_dot);
+        if k == 0 {
+            if let Some(f) = model_friction {
+                friction[i] = f.force(i, m.q_dot);
+            }
+            if let Some(d) = drive {
+                rotors[i] = m.q_ddot * S::constant(d.reflected_inertia(i));
+            }
         }
     });
     let gravity = gravity_of(model, legs, pk);
@@ -167,12 +177,13 @@ fn breakdown<'w, S: Real, L: Leg>(
     let legs_share: [Vector6<S>; 3] = std::array::from_fn(|k| to_tau(&group_f[k], &group_direct[k]));
     let rigid = platform + legs_share[0] + legs_share[1] + legs_share[2] + gravity + wrench_share;
     ws.forces = ActuatorForces {
-        tau: rigid + friction,
+        tau: rigid + friction + rotors,
         platform,
         legs: legs_share,
         gravity,
         wrench: wrench_share,
         friction,
+        rotors,
         f_e: pk.j_e.tr_mul(&rigid),
     };
     ws.l_ddot = kinematics::actuator_acceleration(pk, &ws.rates, x_ddot);
@@ -200,7 +211,8 @@ fn gravity_of<S: Real, L: Leg>(model: &Model, legs: &[L; 6], pk: &PoseKinematics
 }
 
 /// Forward dynamics: ẍ = I_E⁻¹ (J_Eᵀ (τ − τ_f) + Tᵀ w − V_E ẋ − G_E) at (x, ẋ) under actuator
-/// forces τ (less the friction τ_f(q̇) where the model has one)
+/// forces τ (less the friction τ_f(q̇) where the model has one; I_E and V_E include the drives'
+/// rotors)
 /// and the external wrench `wrench` (as in [`inverse_dynamics`]); fills the kinematics of the
 /// workspace. Does not allocate.
 pub fn forward_dynamics<S: Real>(

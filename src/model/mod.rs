@@ -10,13 +10,14 @@ mod spec;
 
 pub use presets::{PRESETS, text as preset_text};
 pub use spec::{
-    ActuatorSpec, CrankSpec, EnvironmentSpec, FrictionSpec, GeometrySpec, KindSpec, LegBodySpec, LegSpec,
+    ActuatorSpec, CrankSpec, DriveSpec, EnvironmentSpec, FrictionSpec, GeometrySpec, KindSpec, LegBodySpec, LegSpec,
     LegSpin, LimitsSpec, LinkSpec, MechanismSpec, ModelSpec, PerActuator, PlatformSpec, RusLowerJoint,
 };
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::error::{Error, Result};
+use crate::drive::Drive;
 use crate::friction::Friction;
 use crate::kinematics::PoseKinematics;
 use crate::legs::ups::LegBody;
@@ -47,6 +48,8 @@ pub struct Model {
     workspace: Option<[f64; 2]>,
     /// Actuator friction, where the file gives a `[friction]` section.
     friction: Option<Friction>,
+    /// The drives, where the file gives a `[drive]` section.
+    drive: Option<Drive>,
     /// The actuators' ratings of the `[limits]` section.
     ratings: Ratings,
     /// How the leg bodies spin about their axes.
@@ -263,6 +266,7 @@ impl Model {
             None => None,
         };
         let friction = friction(spec, &mut resolved)?;
+        let drive = drive(spec, friction.as_ref())?;
         let ratings = ratings(spec)?;
         let ell = (0..6).map(|i| crate::with_legs!(&legs, l => l[i].platform.norm())).sum::<f64>() / 6.0;
         if ell <= 0.0 {
@@ -281,7 +285,7 @@ impl Model {
             }
         };
         let leg_spin = universal_joints(spec, &mut resolved, &mut mechanism, &home_pose)?;
-        Ok(Model { spec: resolved, mechanism, platform, gravity, workspace, friction, ratings, leg_spin })
+        Ok(Model { spec: resolved, mechanism, platform, gravity, workspace, friction, drive, ratings, leg_spin })
     }
 
     /// The resolved description (every key filled in); `spec().to_toml()` is a model file.
@@ -324,6 +328,10 @@ impl Model {
     /// The actuators' friction, `None` where the model file has no `[friction]` section.
     pub fn friction(&self) -> Option<&Friction> {
         self.friction.as_ref()
+    }
+    /// The drives behind the actuators, `None` where the model file has no `[drive]` section.
+    pub fn drive(&self) -> Option<&Drive> {
+        self.drive.as_ref()
     }
     /// The actuators' ratings of the model file's `[limits]` section (each `None` where it gives
     /// none).
@@ -618,6 +626,53 @@ fn friction(spec: &ModelSpec, resolved: &mut ModelSpec) -> Result<Option<Frictio
     };
     resolved.friction = Some(FrictionSpec { velocity_scale: Some(friction.velocity_scale), ..f.clone() });
     Ok(Some(friction))
+}
+
+/// The `[drive]` section, validated: `ratio` given and > 0; `rotor_inertia` > 0 where given (0
+/// where omitted); `efficiency` and `back_efficiency` in (0, 1]; the electrical values > 0 and
+/// the continuous current at most the peak. The transmission's smoothing takes the friction's
+/// velocity scale.
+fn drive(spec: &ModelSpec, friction: Option<&Friction>) -> Result<Option<Drive>> {
+    let Some(d) = &spec.drive else { return Ok(None) };
+    let values = |key: &str, v: Option<PerActuator>, check: &dyn Fn(f64) -> bool, need: &str| -> Result<Option<[f64; 6]>> {
+        let Some(v) = v else { return Ok(None) };
+        let field = format!("drive.{key}");
+        let values = finite(&field, v.values())?;
+        if let Some(i) = values.iter().position(|&x| !check(x)) {
+            return Err(invalid(field, format!("must be {need}, got {} for actuator {}", values[i], i + 1)));
+        }
+        Ok(Some(values))
+    };
+    let positive = |key: &str, v: Option<PerActuator>| values(key, v, &|x| x > 0.0, "> 0");
+    let fraction = |key: &str, v: Option<PerActuator>| values(key, v, &|x| x > 0.0 && x <= 1.0, "in (0, 1]");
+    let ratio = positive("ratio", d.ratio)?
+        .ok_or_else(|| invalid("drive.ratio", "missing: motor radians per unit of the actuator coordinate".into()))?;
+    let rotor = positive("rotor_inertia", d.rotor_inertia)?.unwrap_or([0.0; 6]);
+    let efficiency = fraction("efficiency", d.efficiency)?.unwrap_or([1.0; 6]);
+    let back = fraction("back_efficiency", d.back_efficiency)?.unwrap_or(efficiency);
+    let electrics = [
+        positive("torque_constant", d.torque_constant)?,
+        positive("resistance", d.resistance)?,
+        positive("voltage", d.voltage)?,
+        positive("current_peak", d.current_peak)?,
+        positive("current_continuous", d.current_continuous)?,
+        positive("speed", d.speed)?,
+    ];
+    if let (Some(peak), Some(cont)) = (electrics[3], electrics[4])
+        && let Some(i) = (0..6).find(|&i| cont[i] > peak[i])
+    {
+        return Err(invalid(
+            "drive.current_continuous",
+            format!(
+                "{} A for actuator {} is above its peak current drive.current_peak = {} A",
+                cont[i],
+                i + 1,
+                peak[i]
+            ),
+        ));
+    }
+    let scale = friction.map_or(FRICTION_VELOCITY_SCALE, |f| f.velocity_scale);
+    Ok(Some(Drive::new(ratio, rotor, efficiency, back, electrics, scale)))
 }
 
 /// The actuators' ratings of a model file's `[limits]` section: N, m/s and m (N·m, rad/s and

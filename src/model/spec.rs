@@ -40,6 +40,8 @@ pub struct ModelSpec {
     pub crank: Option<CrankSpec>,
     /// `[friction]`: actuator friction (omitted: none).
     pub friction: Option<FrictionSpec>,
+    /// `[drive]`: the motors and transmissions behind the actuators (omitted: none).
+    pub drive: Option<DriveSpec>,
     /// `[environment]`.
     pub environment: Option<EnvironmentSpec>,
     /// `[limits]`: the actuators' ratings (omitted: none; the commands then take them as flags).
@@ -240,14 +242,49 @@ pub struct CrankSpec {
     pub inertia: Option<f64>,
 }
 
-/// A per-actuator value: one for all six actuators, or six in leg order.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// A per-actuator value: one for all six actuators, or six in leg order. Any other count is
+/// refused with its length (the parser then names the key and the line).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum PerActuator {
     /// The same value for every actuator.
     All(f64),
     /// One value per actuator, legs 1..6.
     Each([f64; 6]),
+}
+
+impl<'de> Deserialize<'de> for PerActuator {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = PerActuator;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("one number for all six actuators, or an array of six (one per actuator)")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<PerActuator, E> {
+                Ok(PerActuator::All(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<PerActuator, E> {
+                Ok(PerActuator::All(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<PerActuator, E> {
+                Ok(PerActuator::All(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<PerActuator, A::Error> {
+                let mut values = Vec::with_capacity(6);
+                while let Some(v) = seq.next_element::<f64>()? {
+                    values.push(v);
+                }
+                <[f64; 6]>::try_from(values.as_slice()).map(PerActuator::Each).map_err(|_| {
+                    serde::de::Error::custom(format!(
+                        "give one value for all six actuators or six (one per actuator), got {}",
+                        values.len()
+                    ))
+                })
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
 }
 
 impl PerActuator {
@@ -281,6 +318,35 @@ pub struct FrictionSpec {
     pub offset: Option<PerActuator>,
     /// m/s (rad/s), > 0: the Coulomb term's smoothing; default 1e-3.
     pub velocity_scale: Option<f64>,
+}
+
+/// `[drive]`: the motor, gear or screw and rotor behind each actuator ([`crate::drive`]); each
+/// key one value for all six actuators or six in leg order.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// Motor radians per unit of q_i: rad/m (2π·gear/lead for a ball screw), or the gear ratio of
+    /// a 6-RUS servo; > 0, required.
+    pub ratio: Option<PerActuator>,
+    /// The rotor's moment of inertia about the motor axis, with coupling and screw, kg·m², > 0
+    /// (omitted: 0).
+    pub rotor_inertia: Option<PerActuator>,
+    /// The transmission's efficiency while the motor drives, in (0, 1] (default 1).
+    pub efficiency: Option<PerActuator>,
+    /// While the load drives the motor, in (0, 1] (default: `efficiency`).
+    pub back_efficiency: Option<PerActuator>,
+    /// k_t, N·m/A (= the back-EMF constant, V·s/rad), > 0.
+    pub torque_constant: Option<PerActuator>,
+    /// The winding resistance, Ω (in the k_t's convention), > 0.
+    pub resistance: Option<PerActuator>,
+    /// The bus voltage, V, > 0.
+    pub voltage: Option<PerActuator>,
+    /// The peak current, A, > 0.
+    pub current_peak: Option<PerActuator>,
+    /// The continuous current, A, > 0 and at most the peak.
+    pub current_continuous: Option<PerActuator>,
+    /// The motor's rated speed, rad/s, > 0.
+    pub speed: Option<PerActuator>,
 }
 
 /// `[limits]`: the actuators' ratings, each one value for all six actuators or six in leg order,
@@ -444,6 +510,20 @@ impl ModelSpec {
             per(&mut out, "coulomb", f.coulomb, "N (N m): coulomb * tanh(q_dot / velocity_scale)");
             per(&mut out, "offset", f.offset, "N (N m), a constant bias");
             opt_num(&mut out, "velocity_scale", f.velocity_scale, "m/s (rad/s for 6-RUS)");
+            out.push('\n');
+        }
+        if let Some(d) = &self.drive {
+            out.push_str("[drive]\n");
+            per(&mut out, "ratio", d.ratio, "motor rad per unit of q (rad/m: 2 pi gear / lead; gear ratio for 6-RUS)");
+            per(&mut out, "rotor_inertia", d.rotor_inertia, "kg m^2 about the motor axis, coupling and screw included");
+            per(&mut out, "efficiency", d.efficiency, "while the motor drives, (0, 1]");
+            per(&mut out, "back_efficiency", d.back_efficiency, "while the load drives the motor, (0, 1]");
+            per(&mut out, "torque_constant", d.torque_constant, "N m/A (= V s/rad)");
+            per(&mut out, "resistance", d.resistance, "ohm");
+            per(&mut out, "voltage", d.voltage, "V, the bus");
+            per(&mut out, "current_peak", d.current_peak, "A");
+            per(&mut out, "current_continuous", d.current_continuous, "A");
+            per(&mut out, "speed", d.speed, "motor rad/s, rated");
             out.push('\n');
         }
         if let Some(e) = &self.environment {

@@ -10,6 +10,7 @@
 //! | six actuators | [`actuators`] | eq. 40 | eq. 41 |
 //! | links, translation | [`links_translation`] | eq. 54 | eq. 55 |
 //! | links, rotation | [`links_rotation`] | eq. 73 | eq. 74 |
+//! | the drives' rotors | [`actuators::rotors`] | J_Eᵀ J_r J_E | J_Eᵀ J_r J̇_E |
 //! | gravity | [`gravity`] | G_E, eqs. 76–78 | |
 //!
 //! With a rail d_i in place of the paper's z_B, every equation keeps its form: the slider moves
@@ -45,13 +46,20 @@ pub struct PaperModel<'a> {
     pub platform: &'a Platform,
     /// g in {B}, m/s².
     pub gravity: Vector3<f64>,
+    /// The drives' reflected rotor inertias J_r,i, kg (zero without a drive).
+    pub rotors: [f64; 6],
 }
 
 impl<'a> PaperModel<'a> {
     /// The matrix form of `model`, which must be a 6-PUS.
     pub fn new(model: &'a Model) -> Result<Self> {
         match &model.mechanism().legs {
-            Legs::Pus(legs) => Ok(PaperModel { legs, platform: model.platform(), gravity: model.gravity() }),
+            Legs::Pus(legs) => Ok(PaperModel {
+                legs,
+                platform: model.platform(),
+                gravity: model.gravity(),
+                rotors: model.drive().map_or([0.0; 6], |d| d.reflected_inertias()),
+            }),
             _ => Err(Error::Unsupported {
                 what: "the paper's matrix form",
                 supported: "6-PUS",
@@ -96,6 +104,8 @@ pub struct EquationOfMotion<S: Real> {
     pub links_translation: GroupMatrices<S>,
     /// Six links, rotation (eqs. 73–74).
     pub links_rotation: GroupMatrices<S>,
+    /// The drives' rotors (zero without a drive).
+    pub rotors: GroupMatrices<S>,
     /// G_E by body group (eqs. 76–78).
     pub gravity: Gravity<S>,
     /// I_E, the sum over the groups.
@@ -122,9 +132,10 @@ pub fn equation_of_motion<S: Real>(
     let actuators = actuators::equivalent_platform(&pm, &pk, &rk);
     let links_translation = links_translation::equivalent_platform(&pm, &pk, &rk);
     let links_rotation = links_rotation::equivalent_platform(&pm, &pk, &rk);
+    let rotors = actuators::rotors(&pm, &pk, &rk);
     let gravity = gravity::generalized_gravity(&pm, &pk);
-    let i_e = platform.i_e + actuators.i_e + links_translation.i_e + links_rotation.i_e;
-    let v_e = platform.v_e + actuators.v_e + links_translation.v_e + links_rotation.v_e;
+    let i_e = platform.i_e + actuators.i_e + links_translation.i_e + links_rotation.i_e + rotors.i_e;
+    let v_e = platform.v_e + actuators.v_e + links_translation.v_e + links_rotation.v_e + rotors.v_e;
     let g_e = gravity.total();
     Ok(EquationOfMotion {
         pose: pk,
@@ -133,6 +144,7 @@ pub fn equation_of_motion<S: Real>(
         actuators,
         links_translation,
         links_rotation,
+        rotors,
         gravity,
         i_e,
         v_e,
