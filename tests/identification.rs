@@ -159,7 +159,7 @@ fn the_base_parameters_reproduce_the_forces_and_hold_the_known_combinations() {
         let n = base.names.len();
         assert_eq!(base.len() + base.dependent.len(), n, "{name}");
         // Every platform parameter and every friction term is identifiable.
-        for i in (0..10).chain(n - 18..n) {
+        for i in (0..10).chain((0..n).filter(|&i| base.names[i].starts_with("friction."))) {
             assert!(base.independent.contains(&i), "{name}: {} should be identifiable", base.names[i]);
         }
         // Stacked: W π = W₁ π_b at states the base set was not found from.

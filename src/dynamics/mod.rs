@@ -87,7 +87,16 @@ impl<S: Real> Default for ActuatorForces<S> {
     /// All zero.
     fn default() -> Self {
         let z = Vector6::zeros();
-        ActuatorForces { tau: z, platform: z, legs: [z; 3], gravity: z, wrench: z, friction: z, rotors: z, f_e: z }
+        ActuatorForces {
+            tau: z,
+            platform: z,
+            legs: [z; 3],
+            gravity: z,
+            wrench: z,
+            friction: z,
+            rotors: z,
+            f_e: z,
+        }
     }
 }
 

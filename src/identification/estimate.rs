@@ -418,6 +418,7 @@ pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, Ide
     let names_all = names(nominal.kind());
     let clamped = physical
         .bounded()
+        .into_iter()
         .filter(|&j| start[j] < 0.0 && identified[j] <= AT_ZERO * d[j])
         .map(|j| names_all[j].clone())
         .collect();

@@ -13,7 +13,11 @@
 //!    `leg_spin = "exact"`; its regressor column is zero otherwise); a body that turns about a
 //!    fixed point has no mass parameter (it moves no mass centre but through m·e);
 //! 3. the friction of each actuator ([`crate::friction`]): viscous 1..6, Coulomb 1..6, offset 1..6,
-//!    at the model's velocity scale.
+//!    at the model's velocity scale;
+//! 4. the drives' reflected rotor inertia J_r,i = r_i² J_m,i of each actuator
+//!    ([`crate::drive`]; zero without a `[drive]`): `drive.reflected_inertia1..6`. They come last:
+//!    where a rotor's inertia cannot be told from a body's (a 6-PUS slider on a level rail, a
+//!    6-RUS crank) the base parameters group the rotor with it.
 
 use nalgebra::{DVector, Matrix3, Vector3};
 
@@ -39,6 +43,9 @@ pub const PLATFORM_PARAMETERS: [&str; 10] = [
     "platform.inertia_yz",
 ];
 
+/// Number of rotor parameters: the reflected rotor inertia of each of the six actuators.
+pub const ROTOR_PARAMETERS: usize = 6;
+
 /// The relative rounding of a moment of inertia recomputed from π (J − m e² of order 10 ulp of J).
 const ROUNDING: f64 = 1e-14;
 
@@ -52,6 +59,7 @@ pub fn names(kind: LegKind) -> Vec<String> {
     for term in ["viscous", "coulomb", "offset"] {
         out.extend((1..=6).map(|i| format!("friction.{term}{i}")));
     }
+    out.extend((1..=6).map(|i| format!("drive.reflected_inertia{i}")));
     out
 }
 
@@ -69,6 +77,8 @@ pub fn unit(name: &str, kind: LegKind) -> &'static str {
     let rotary = kind == LegKind::Rus;
     if name.starts_with("friction.viscous") {
         if rotary { "N·m·s/rad" } else { "N·s/m" }
+    } else if name.starts_with("drive.reflected_inertia") {
+        if rotary { "kg·m²" } else { "kg" }
     } else if name.starts_with("friction.") {
         kind.force_unit()
     } else if name.ends_with("mass") {
@@ -104,6 +114,7 @@ pub fn standard_parameters(model: &Model) -> DVector<f64> {
     for v in [f.viscous, f.coulomb, f.offset] {
         out.extend_from_slice(&v);
     }
+    out.extend_from_slice(&model.drive().map_or([0.0; 6], |d| d.reflected_inertias()));
     DVector::from_vec(out)
 }
 
@@ -189,6 +200,25 @@ fn split_axial(spec: &ModelSpec, axial: f64, perp_c: f64, perp_p: f64) -> (f64, 
     (axial * share, axial * (1.0 - share))
 }
 
+/// The `[drive]` section with the reflected rotor inertias `reflected`: the nominal drive with
+/// J_m = J_r / r², or, where the nominal model has none and some J_r is not zero, a drive of
+/// ratio 1 (the rotor inertia then is the reflected one).
+fn rotor_drive(nominal: &Model, reflected: [f64; 6]) -> Option<crate::model::DriveSpec> {
+    match (nominal.spec().drive.clone(), nominal.drive()) {
+        (Some(mut spec), Some(d)) => {
+            let j = std::array::from_fn(|i| reflected[i] / (d.ratio[i] * d.ratio[i]));
+            spec.rotor_inertia = Some(PerActuator::compact(j));
+            Some(spec)
+        }
+        _ if reflected.iter().all(|&j| j == 0.0) => None,
+        _ => Some(crate::model::DriveSpec {
+            ratio: Some(PerActuator::All(1.0)),
+            rotor_inertia: Some(PerActuator::compact(reflected)),
+            ..Default::default()
+        }),
+    }
+}
+
 /// The model with parameters π, everything else (geometry, the masses that never enter the
 /// dynamics, the friction's velocity scale) taken from `nominal`.
 /// The model's validation refuses a π that no rigid body has (a negative mass, a centre of mass
@@ -196,7 +226,7 @@ fn split_axial(spec: &ModelSpec, axial: f64, perp_c: f64, perp_p: f64) -> (f64, 
 pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
     let kind = nominal.kind();
     let n_leg = leg_parameters(kind).len();
-    assert_eq!(pi.len(), 10 + n_leg + FRICTION_PARAMETERS, "π of a {} model", kind.name());
+    assert_eq!(pi.len(), 10 + n_leg + ROTOR_PARAMETERS + FRICTION_PARAMETERS, "π of a {} model", kind.name());
     let mut spec: ModelSpec = nominal.spec().clone();
     let held = held(&spec);
     // The platform: c = (m c)/m, I_c = I_P − m (|c|² 𝟙 − c cᵀ).
@@ -252,7 +282,9 @@ pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
             });
         }
     }
-    let f = &pi[10 + n_leg..];
+    let f = &pi[10 + n_leg..10 + n_leg + FRICTION_PARAMETERS];
+    let rotors: [f64; 6] = std::array::from_fn(|i| pi[10 + n_leg + FRICTION_PARAMETERS + i]);
+    spec.drive = rotor_drive(nominal, rotors);
     let six = |k: usize| -> [f64; 6] { std::array::from_fn(|i| f[6 * k + i]) };
     let velocity_scale = nominal.friction().map(|f| f.velocity_scale);
     spec.friction = Some(FrictionSpec {

@@ -22,12 +22,12 @@
 //! - a crank, whose centre-of-mass offset e_c π leaves at the nominal: m_c e_c = M e_c e^a and
 //!   J = m_c e_c² + M ℓ² e^b (J about the motor axis is at least the parallel-axis term);
 //! - an actuator's slider: m = M e^a;
-//! - friction: V θ for the viscous terms, C θ for the Coulomb terms and the offsets. It enters
-//!   π linearly; the bounds of the viscous and Coulomb terms (≥ 0) are kept by an active set
-//!   ([`fit`]).
+//! - the drives' reflected rotor inertias: J θ; friction: V θ for the viscous terms, C θ for the
+//!   Coulomb terms and the offsets. They enter π linearly; the bounds of the rotor inertias and
+//!   of the viscous and Coulomb terms (≥ 0) are kept by an active set ([`fit`]).
 //!
-//! M is the moving mass, ℓ the characteristic length, V and C an actuator's typical viscous and
-//! Coulomb scales: they only make θ of order one. The fit minimizes
+//! M is the moving mass, ℓ the characteristic length, J a typical reflected inertia (M, or M ℓ²
+//! for a 6-RUS), V and C an actuator's typical viscous and Coulomb scales: they only make θ of order one. The fit minimizes
 //! ‖W̃ π(θ) − τ̃‖² + ε ‖D⁻¹ (π(θ) − π_nom)‖² by Levenberg–Marquardt (the `levenberg-marquardt`
 //! crate, MINPACK's algorithm); W̃ enters through the R of its QR factorization, so each step
 //! costs a problem of twice the size of π whatever the length of the log. The objective is
@@ -47,6 +47,10 @@ use crate::model::Model;
 /// a flat platform, a centre of mass at a link's end) just inside it, where θ is finite; far
 /// below any parameter's uncertainty.
 const INTERIOR: f64 = 1e-9;
+
+/// The residual of a trial point whose π is not finite: large enough that no real cost is
+/// near it, small enough that its sum of squares stays finite.
+const REJECTED_RESIDUAL: f64 = 1e100;
 
 /// At most this many rounds of the friction bounds' active set (each frees or holds at least
 /// one of the twelve viscous and Coulomb terms; a handful suffice).
@@ -80,11 +84,17 @@ impl Physical {
         Physical { kind: nominal.kind(), typical: Typical::of(nominal), held: held(nominal.spec()) }
     }
 
-    /// The coordinates of the viscous and Coulomb terms, the ones bounded below by zero (θ and π
-    /// share their indices).
-    pub(crate) fn bounded(&self) -> std::ops::Range<usize> {
+    /// The coordinates of the rotor inertias and the viscous and Coulomb terms, the ones bounded
+    /// below by zero (θ and π share their indices).
+    pub(crate) fn bounded(&self) -> Vec<usize> {
         let start = 10 + super::parameters::leg_parameters(self.kind).len();
-        start..start + 12
+        (start..start + 12).chain(start + 18..start + 24).collect()
+    }
+
+    /// J, the typical reflected inertia.
+    fn rotor_scale(&self) -> f64 {
+        let m = self.typical.mass;
+        if self.kind == LegKind::Rus { m * self.typical.length * self.typical.length } else { m }
     }
 
     /// π(θ), for f64 or a dual number (θ of the viscous and Coulomb terms ≥ 0: [`fit`] keeps
@@ -150,6 +160,7 @@ impl Physical {
         let f = &t[used..];
         out.extend(f[..6].iter().map(|&s| s * self.typical.viscous));
         out.extend(f[6..18].iter().map(|&s| s * self.typical.force));
+        out.extend(f[18..24].iter().map(|&s| s * self.rotor_scale()));
         out
     }
 
@@ -228,6 +239,7 @@ impl Physical {
         let f = &pi[10 + used..];
         out.extend(f[..6].iter().map(|&v| v / self.typical.viscous));
         out.extend(f[6..18].iter().map(|&v| v / self.typical.force));
+        out.extend(f[18..24].iter().map(|&v| v / self.rotor_scale()));
         out
     }
 
@@ -318,19 +330,22 @@ pub(crate) fn fit(
         held: vec![false; n],
     };
     for _ in 0..ACTIVE_SET_ROUNDS {
-        for j in bounded.clone() {
+        for &j in &bounded {
             if problem.held[j] || problem.theta[j] < 0.0 {
                 problem.held[j] = true;
                 problem.theta[j] = 0.0;
             }
         }
         problem = LevenbergMarquardt::new().minimize(problem).0;
-        let negative = bounded.clone().any(|j| problem.theta[j] < 0.0);
+        let negative = bounded.iter().any(|&j| problem.theta[j] < 0.0);
         // ∂f/∂θ_j of the held terms: negative where growing the term would lower f.
         let (Some(res), Some(jac)) = (problem.residuals_at(), problem.jacobian_at(&[])) else { break };
         let gradient = jac.transpose() * res;
-        let release =
-            bounded.clone().filter(|&j| problem.held[j]).min_by(|&a, &b| gradient[a].total_cmp(&gradient[b]));
+        let release = bounded
+            .iter()
+            .copied()
+            .filter(|&j| problem.held[j])
+            .min_by(|&a, &b| gradient[a].total_cmp(&gradient[b]));
         match release {
             Some(j) if !negative && gradient[j] < 0.0 => problem.held[j] = false,
             _ if negative => {}
@@ -399,8 +414,12 @@ impl LeastSquaresProblem<f64, lm::Dyn, lm::Dyn> for Fit<'_> {
         self.theta.clone()
     }
 
+    /// A trial θ whose π overflows (a step too long along a log coordinate) gets residuals far
+    /// above any real one instead of none, so that Levenberg–Marquardt rejects the step and
+    /// shortens it: `None` would end the fit at that trial point.
     fn residuals(&self) -> Option<lm::DVector<f64>> {
         self.residuals_at()
+            .or_else(|| Some(lm::DVector::from_element(self.r.nrows() + self.theta.len(), REJECTED_RESIDUAL)))
     }
 
     fn jacobian(&self) -> Option<lm::DMatrix<f64>> {

@@ -9,13 +9,14 @@
 //!   I = ᴮR_P E ᴮR_Pᵀ for the tensor basis E): m gives [v̇ − g; 0], the first moment m·c_j gives
 //!   [ω̇ × ρ + ω × (ω × ρ); ρ × (v̇ − g)], an inertia entry gives [0; I ω̇ + ω × I ω];
 //! - the leg bodies: [`crate::legs::Leg::regressor_loads`], summed over the six legs;
-//! - friction: q̇_i, tanh(q̇_i / v_s) and 1 in row i.
+//! - friction: q̇_i, tanh(q̇_i / v_s) and 1 in row i;
+//! - the drives' reflected rotor inertias: q̈_i in row i.
 //!
 //! τ_w = −J_C⁻ᵀ w is the share of a measured external wrench w (zero without one).
 
 use nalgebra::{Matrix3, Matrix6xX, Vector3, Vector6};
 
-use super::parameters::{FRICTION_PARAMETERS, PLATFORM_PARAMETERS};
+use super::parameters::{FRICTION_PARAMETERS, PLATFORM_PARAMETERS, ROTOR_PARAMETERS};
 use crate::dynamics::fast::{head, leg_motions, stack, tail, twist_and_bias, twist_rate};
 use crate::error::Result;
 use crate::friction::Friction;
@@ -62,7 +63,7 @@ fn regressor_of<L: Leg>(
     let g = model.gravity();
     let n_leg = L::PARAMETERS.len();
     let n_platform = PLATFORM_PARAMETERS.len();
-    let mut y = Matrix6xX::zeros(n_platform + n_leg + FRICTION_PARAMETERS);
+    let mut y = Matrix6xX::zeros(n_platform + n_leg + ROTOR_PARAMETERS + FRICTION_PARAMETERS);
     for (k, load) in platform_loads(&pk.b_r_p, &tail(&u), &head(&u_dot), &tail(&u_dot), &g).iter().enumerate()
     {
         y.set_column(k, &pk.actuator_forces_from_wrench(load));
@@ -70,8 +71,10 @@ fn regressor_of<L: Leg>(
     let mut loads = [Vector6::zeros(); MAX_LEG_PARAMETERS];
     let mut direct = [Vector6::<f64>::zeros(); MAX_LEG_PARAMETERS];
     let mut q_dot = Vector6::zeros();
+    let mut q_ddot = Vector6::zeros();
     leg_motions(legs, &pk, &u, &u_dot, |i, leg, m, s_ddot| {
         q_dot[i] = m.q_dot;
+        q_ddot[i] = m.q_ddot;
         let r = &pk.b_p_i[i];
         for (k, load) in leg.regressor_loads(&pk.legs[i], m, s_ddot, &g).iter().enumerate().take(n_leg) {
             loads[k] += stack(&load.f, &r.cross(&load.f));
@@ -84,7 +87,9 @@ fn regressor_of<L: Leg>(
     let scale = model.friction().map_or(FRICTION_VELOCITY_SCALE, |f| f.velocity_scale);
     let friction = Friction::none(scale);
     let first = n_platform + n_leg;
+    let rotors = first + FRICTION_PARAMETERS;
     for i in 0..6 {
+        y[(i, rotors + i)] = q_ddot[i];
         for (term, value) in friction.basis(q_dot[i]).into_iter().enumerate() {
             y[(i, first + 6 * term + i)] = value;
         }

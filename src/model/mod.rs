@@ -10,14 +10,15 @@ mod spec;
 
 pub use presets::{PRESETS, text as preset_text};
 pub use spec::{
-    ActuatorSpec, CrankSpec, DriveSpec, EnvironmentSpec, FrictionSpec, GeometrySpec, KindSpec, LegBodySpec, LegSpec,
-    LegSpin, LimitsSpec, LinkSpec, MechanismSpec, ModelSpec, PerActuator, PlatformSpec, RusLowerJoint,
+    ActuatorSpec, CrankSpec, DriveSpec, EnvironmentSpec, FrictionSpec, GeometrySpec, KindSpec, LegBodySpec,
+    LegSpec, LegSpin, LimitsSpec, LinkSpec, MechanismSpec, ModelSpec, PerActuator, PlatformSpec,
+    RusLowerJoint,
 };
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use crate::error::{Error, Result};
 use crate::drive::Drive;
+use crate::error::{Error, Result};
 use crate::friction::Friction;
 use crate::kinematics::PoseKinematics;
 use crate::legs::ups::LegBody;
@@ -285,7 +286,17 @@ impl Model {
             }
         };
         let leg_spin = universal_joints(spec, &mut resolved, &mut mechanism, &home_pose)?;
-        Ok(Model { spec: resolved, mechanism, platform, gravity, workspace, friction, drive, ratings, leg_spin })
+        Ok(Model {
+            spec: resolved,
+            mechanism,
+            platform,
+            gravity,
+            workspace,
+            friction,
+            drive,
+            ratings,
+            leg_spin,
+        })
     }
 
     /// The resolved description (every key filled in); `spec().to_toml()` is a model file.
@@ -628,13 +639,17 @@ fn friction(spec: &ModelSpec, resolved: &mut ModelSpec) -> Result<Option<Frictio
     Ok(Some(friction))
 }
 
-/// The `[drive]` section, validated: `ratio` given and > 0; `rotor_inertia` > 0 where given (0
-/// where omitted); `efficiency` and `back_efficiency` in (0, 1]; the electrical values > 0 and
+/// The `[drive]` section, validated: `ratio` given and > 0; `rotor_inertia` ≥ 0 (0 where
+/// omitted: a direct drive); `efficiency` and `back_efficiency` in (0, 1]; the electrical values > 0 and
 /// the continuous current at most the peak. The transmission's smoothing takes the friction's
 /// velocity scale.
 fn drive(spec: &ModelSpec, friction: Option<&Friction>) -> Result<Option<Drive>> {
     let Some(d) = &spec.drive else { return Ok(None) };
-    let values = |key: &str, v: Option<PerActuator>, check: &dyn Fn(f64) -> bool, need: &str| -> Result<Option<[f64; 6]>> {
+    let values = |key: &str,
+                  v: Option<PerActuator>,
+                  check: &dyn Fn(f64) -> bool,
+                  need: &str|
+     -> Result<Option<[f64; 6]>> {
         let Some(v) = v else { return Ok(None) };
         let field = format!("drive.{key}");
         let values = finite(&field, v.values())?;
@@ -645,9 +660,11 @@ fn drive(spec: &ModelSpec, friction: Option<&Friction>) -> Result<Option<Drive>>
     };
     let positive = |key: &str, v: Option<PerActuator>| values(key, v, &|x| x > 0.0, "> 0");
     let fraction = |key: &str, v: Option<PerActuator>| values(key, v, &|x| x > 0.0 && x <= 1.0, "in (0, 1]");
-    let ratio = positive("ratio", d.ratio)?
-        .ok_or_else(|| invalid("drive.ratio", "missing: motor radians per unit of the actuator coordinate".into()))?;
-    let rotor = positive("rotor_inertia", d.rotor_inertia)?.unwrap_or([0.0; 6]);
+    let ratio = positive("ratio", d.ratio)?.ok_or_else(|| {
+        invalid("drive.ratio", "missing: motor radians per unit of the actuator coordinate".into())
+    })?;
+    let rotor =
+        values("rotor_inertia", d.rotor_inertia, &|x| x >= 0.0, ">= 0 (0: no rotor)")?.unwrap_or([0.0; 6]);
     let efficiency = fraction("efficiency", d.efficiency)?.unwrap_or([1.0; 6]);
     let back = fraction("back_efficiency", d.back_efficiency)?.unwrap_or(efficiency);
     let electrics = [

@@ -328,8 +328,8 @@ pub struct DriveSpec {
     /// Motor radians per unit of q_i: rad/m (2π·gear/lead for a ball screw), or the gear ratio of
     /// a 6-RUS servo; > 0, required.
     pub ratio: Option<PerActuator>,
-    /// The rotor's moment of inertia about the motor axis, with coupling and screw, kg·m², > 0
-    /// (omitted: 0).
+    /// The rotor's moment of inertia about the motor axis, with coupling and screw, kg·m², ≥ 0
+    /// (omitted: 0, a drive without a rotor).
     pub rotor_inertia: Option<PerActuator>,
     /// The transmission's efficiency while the motor drives, in (0, 1] (default 1).
     pub efficiency: Option<PerActuator>,
@@ -514,8 +514,18 @@ impl ModelSpec {
         }
         if let Some(d) = &self.drive {
             out.push_str("[drive]\n");
-            per(&mut out, "ratio", d.ratio, "motor rad per unit of q (rad/m: 2 pi gear / lead; gear ratio for 6-RUS)");
-            per(&mut out, "rotor_inertia", d.rotor_inertia, "kg m^2 about the motor axis, coupling and screw included");
+            per(
+                &mut out,
+                "ratio",
+                d.ratio,
+                "motor rad per unit of q (rad/m: 2 pi gear / lead; gear ratio for 6-RUS)",
+            );
+            per(
+                &mut out,
+                "rotor_inertia",
+                d.rotor_inertia,
+                "kg m^2 about the motor axis, coupling and screw included",
+            );
             per(&mut out, "efficiency", d.efficiency, "while the motor drives, (0, 1]");
             per(&mut out, "back_efficiency", d.back_efficiency, "while the load drives the motor, (0, 1]");
             per(&mut out, "torque_constant", d.torque_constant, "N m/A (= V s/rad)");
