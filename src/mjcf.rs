@@ -18,6 +18,9 @@
 //! - 6-UPS: `link{i}` is the cylinder, on the universal joint at b_i; `piston{i}` slides in it
 //!   along the leg (`q{i}`).
 //!
+//! The drives' rotors ([`crate::drive`]): each actuated joint's `armature` is its reflected rotor
+//! inertia r² J_m.
+//!
 //! Actuator friction ([`crate::friction`]): the viscous term is the joint's `damping`, the offset
 //! an affine bias of the actuator (a `general` actuator, force = control − offset), and the
 //! Coulomb term MuJoCo's `frictionloss`, its dry friction, which is a constraint rather than
@@ -35,7 +38,6 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::friction::Friction;
 use crate::kinematics::PoseKinematics;
 use crate::legs::{LegPose, Legs, Link};
 use crate::model::Model;
@@ -183,7 +185,7 @@ pub fn to_mjcf(model: &Model) -> String {
             for (i, leg) in legs.iter().enumerate() {
                 let (n, lp) = (i + 1, &pk.legs[i]);
                 out += &format!("    <body name=\"actuator{n}\" pos=\"{}\">\n", v3(&lp.u));
-                out += &joint(n, "slide", &leg.rail, lp.q, leg.stroke, model.friction());
+                out += &joint(n, "slide", &leg.rail, lp.q, leg.stroke, model);
                 out += &format!("      {}\n", inertial(&Vector3::zeros(), leg.slider_mass, &point));
                 let lower = LowerEnd::Universal(model.mechanism().joint_axes[i]);
                 out += &link_body(n, lp, &leg.link, &Vector3::zeros(), lower, "      ");
@@ -198,7 +200,7 @@ pub fn to_mjcf(model: &Model) -> String {
                 let (n, lp) = (i + 1, &pk.legs[i]);
                 let rho = lp.u - leg.base;
                 out += &format!("    <body name=\"crank{n}\" pos=\"{}\">\n", v3(&leg.base));
-                out += &joint(n, "hinge", &leg.axis, lp.q, leg.stroke, model.friction());
+                out += &joint(n, "hinge", &leg.axis, lp.q, leg.stroke, model);
                 // J about the axis = I_c + m e_c² with an isotropic I_c about the centre of mass
                 // (only the axial moment acts: the crank turns about a fixed axis).
                 let e_c = leg.crank_com_offset;
@@ -248,7 +250,7 @@ pub fn to_mjcf(model: &Model) -> String {
                     shortest(ell * 0.05)
                 );
                 out += &format!("      <body name=\"piston{n}\" pos=\"0 0 0\">\n");
-                out += &joint(n, "slide", &d0, lp.q, leg.stroke, model.friction())
+                out += &joint(n, "slide", &d0, lp.q, leg.stroke, model)
                     .replace("      <joint", "        <joint");
                 out += &format!(
                     "        {}\n",
@@ -312,17 +314,18 @@ pub fn to_mjcf(model: &Model) -> String {
 }
 
 /// The actuated joint `q{n}` with its home value as `ref` (so that MuJoCo's coordinate is q_i),
-/// and the actuator's friction: `damping` is the viscous term exactly; `frictionloss` is MuJoCo's
-/// dry friction, a constraint bounded by the Coulomb force rather than pardyn's tanh.
+/// the actuator's friction (`damping` is the viscous term exactly; `frictionloss` is MuJoCo's
+/// dry friction, a constraint bounded by the Coulomb force rather than pardyn's tanh) and the
+/// drive's reflected rotor inertia r² J_m as `armature`.
 fn joint(
     n: usize,
     kind: &str,
     axis: &Vector3<f64>,
     q0: f64,
     [qmin, qmax]: [f64; 2],
-    friction: Option<&Friction>,
+    model: &Model,
 ) -> String {
-    let friction = friction.map_or(String::new(), |f| {
+    let mut attrs = model.friction().map_or(String::new(), |f| {
         let mut attrs = String::new();
         if f.viscous[n - 1] != 0.0 {
             attrs += &format!(" damping=\"{}\"", shortest(f.viscous[n - 1]));
@@ -332,8 +335,11 @@ fn joint(
         }
         attrs
     });
+    if let Some(j) = model.drive().map(|d| d.reflected_inertia(n - 1)).filter(|&j| j != 0.0) {
+        attrs += &format!(" armature=\"{}\"", shortest(j));
+    }
     format!(
-        "      <joint name=\"q{n}\" type=\"{kind}\" axis=\"{}\" ref=\"{}\" range=\"{} {}\" limited=\"false\"{friction}/>\n",
+        "      <joint name=\"q{n}\" type=\"{kind}\" axis=\"{}\" ref=\"{}\" range=\"{} {}\" limited=\"false\"{attrs}/>\n",
         v3(axis),
         shortest(q0),
         shortest(qmin),

@@ -564,7 +564,16 @@ fn export_mjcf_bounds_each_control_by_the_force_rating() {
             );
         }
     }
+    // Without [limits], the drive's peak force bounds it: k_t I_peak r η = 0.8 N m/A · 40 A ·
+    // 628.3 rad/m · 0.9 (the preset's drive).
     let out = pardyn().args(["export-mjcf", "--model", "preset:gough-stewart"]).assert().success();
+    let xml = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let peak = 0.8 * 40.0 * (2.0 * std::f64::consts::PI / 0.010) * 0.9;
+    let range = xml.lines().find(|l| l.contains("name=\"tau1\"")).unwrap();
+    let value: f64 = range.split("ctrlrange=\"-").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!((value - peak).abs() < 1e-9 * peak, "{value} vs {peak}");
+    // A model with no rating at all has none.
+    let out = pardyn().args(["export-mjcf", "--model", "preset:rcid"]).assert().success();
     assert!(!String::from_utf8(out.get_output().stdout.clone()).unwrap().contains("ctrlrange"));
 }
 

@@ -102,13 +102,15 @@ fn every_subcommand_works_on_every_type() {
         for g in groups {
             assert!(header.contains(&format!("tau_{g}1")), "{name}: tau_{g} in {header}");
         }
+        // Every share the header has (the drives' rotors where the preset has them).
+        let shares: Vec<&str> =
+            header.split(',').filter_map(|c| c.strip_prefix("tau_")?.strip_suffix('1')).collect();
+        for g in ["platform", "gravity", "wrench"] {
+            assert!(shares.contains(&g), "{name}: tau_{g} in {header}");
+        }
         for r in &id {
             for i in 1..=6 {
-                let parts: f64 = ["platform", "gravity", "wrench"]
-                    .iter()
-                    .chain(groups)
-                    .map(|g| r[&format!("tau_{g}{i}")])
-                    .sum();
+                let parts: f64 = shares.iter().map(|g| r[&format!("tau_{g}{i}")]).sum();
                 let tau = r[&format!("tau{i}")];
                 assert!((parts - tau).abs() <= 1e-9 * (1.0 + tau.abs()), "{name}: breakdown of tau{i}");
             }

@@ -40,7 +40,7 @@ proptest! {
         // The breakdown adds up to the fast path's τ.
         let mut ws = Workspace::new(model);
         let f = *inverse_dynamics(model, &mut ws, &x, &xd, &xdd, None).unwrap();
-        let sum = f.platform + f.legs[0] + f.legs[1] + f.legs[2] + f.gravity + f.wrench;
+        let sum = f.platform + f.legs[0] + f.legs[1] + f.legs[2] + f.gravity + f.wrench + f.friction + f.rotors;
         prop_assert!(rel_diff(sum.as_slice(), tau.as_slice(), 1e-9) < ROUND_TRIP_RELATIVE, "{name}: breakdown");
     }
 }

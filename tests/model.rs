@@ -150,12 +150,21 @@ fn leg_errors_name_the_leg_and_the_key() {
         field_of(preset_with("servo-hexapod", "mass = 0.006  # kg, the horn", "mass = -0.006")),
         "crank.mass"
     );
-    // The crank's centre of mass on the crank: at its end is accepted, beyond it is not.
-    assert!(preset_with("servo-hexapod", "com_offset = 0.008", "com_offset = 0.02").is_ok());
-    assert_eq!(
-        field_of(preset_with("servo-hexapod", "com_offset = 0.008", "com_offset = 0.021")),
-        "crank.com_offset"
+    // The crank's centre of mass on the crank: at its end is accepted (with the inertia of a
+    // horn whose mass is there, J ≥ m h²), beyond it is not.
+    let text = pardyn::model::preset_text("servo-hexapod").unwrap();
+    let at_end = text.replacen("com_offset = 0.008", "com_offset = 0.02", 1).replacen(
+        "inertia = 5.0e-7",
+        "inertia = 2.5e-6",
+        1,
     );
+    assert!(Model::from_toml(&at_end).is_ok());
+    let beyond = at_end.replacen("com_offset = 0.02", "com_offset = 0.021", 1).replacen(
+        "inertia = 2.5e-6",
+        "inertia = 3.0e-6",
+        1,
+    );
+    assert_eq!(field_of(Model::from_toml(&beyond)), "crank.com_offset");
     assert_eq!(
         field_of(preset_with("servo-hexapod", "[crank]", "[actuator]\nmass = 1.0\n\n[crank]")),
         "actuator"
@@ -249,7 +258,7 @@ fn the_geometry_shorthand_puts_every_joint_where_the_paper_does() {
 /// rotor) it is accepted.
 #[test]
 fn a_crank_inertia_below_its_parallel_axis_term_is_refused() {
-    let from = "inertia = 2.0e-4";
+    let from = "inertia = 5.0e-7";
     let at = 0.006_f64 * 0.008 * 0.008;
     assert_eq!(
         field_of(preset_with("servo-hexapod", from, &format!("inertia = {:?}", 0.9 * at))),
@@ -288,8 +297,13 @@ fn a_link_may_have_no_axial_moment_but_never_a_negative_one() {
 
 #[test]
 fn the_limits_section_reads_one_value_or_six_and_writes_back() {
+    let rcid = pardyn::model::preset_text("rcid").unwrap();
+    assert_eq!(*Model::from_toml(rcid).unwrap().ratings(), pardyn::model::Ratings::default(), "none");
+    // Without [limits] the drive's ratings: the hexaglide's linear motors, k_t I_peak r η =
+    // 190 N/A · 24 A · 1 · 1 and 2 m/s.
     let preset = pardyn::model::preset_text("hexaglide").unwrap();
-    assert_eq!(*Model::from_toml(preset).unwrap().ratings(), pardyn::model::Ratings::default(), "none");
+    let drive = *Model::from_toml(preset).unwrap().ratings();
+    assert_eq!((drive.force, drive.speed), (Some([4560.0; 6]), Some([2.0; 6])));
     let text = format!("{preset}\n[limits]\nforce = 1500.0\nspeed = [0.3, 0.3, 0.3, 0.3, 0.3, 0.25]\n");
     let model = Model::from_toml(&text).unwrap();
     let r = model.ratings();

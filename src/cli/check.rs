@@ -1,7 +1,9 @@
 //! `pardyn check`: a trajectory (`x..phi`, optionally `t`, `dx..dphi`, `ddx..ddphi`) against every
 //! limit: reach, strokes (the margin of each leg), leg and platform singularities (the worst
-//! conditioning and where), and, with actuator ratings, the speeds and forces it needs. It prints
-//! the report and fails (exit status 1) when the trajectory leaves a limit.
+//! conditioning and where), and, with actuator ratings, the speeds and forces it needs; with a
+//! `[drive]` that gives the motors' constants, what it asks of each motor (peak and RMS current,
+//! voltage, speed: [`pardyn::drive::Duty`]). It prints the report and fails (exit status 1) when
+//! the trajectory leaves a limit.
 
 use std::fmt::Write as _;
 
@@ -139,6 +141,69 @@ impl Worst {
     }
 }
 
+/// Where a peak is, as the report says it.
+fn peak_where(p: &pardyn::drive::Peak) -> String {
+    match p.t {
+        Some(t) => format!("line {} (t = {} s)", p.line, readable(t)),
+        None => format!("line {}", p.line),
+    }
+}
+
+/// The motors' lines of the report, and the ratings the trajectory exceeds.
+fn motor_report(report: &mut String, failures: &mut Vec<String>, duty: &pardyn::drive::Duty) -> Result<()> {
+    let d = duty.drive();
+    let rms = duty.rms_current();
+    writeln!(report, "motors (the [drive] section):")?;
+    for i in 0..6 {
+        // " (x % of the rating)" where the drive gives the rating.
+        let pct = |v: f64, r: Option<[f64; 6]>, unit: &str| {
+            r.map_or(String::new(), |r| format!(" ({:.1} % of {} {unit})", 100.0 * v / r[i], readable(r[i])))
+        };
+        writeln!(
+            report,
+            "  actuator {}: peak current {} A{} at {}, RMS current {} A{}, peak voltage {} V{}, peak speed {} rad/s{}",
+            i + 1,
+            readable(duty.current[i].value),
+            pct(duty.current[i].value, d.current_peak, "A"),
+            peak_where(&duty.current[i]),
+            readable(rms[i]),
+            pct(rms[i], d.current_continuous, "A continuous"),
+            readable(duty.voltage[i].value),
+            pct(duty.voltage[i].value, d.voltage, "V"),
+            readable(duty.speed[i].value),
+            pct(duty.speed[i].value, d.speed, "rad/s"),
+        )?;
+    }
+    writeln!(
+        report,
+        "  electrical energy: {} J drawn, {} J regenerated",
+        readable(duty.drawn),
+        readable(duty.regenerated)
+    )?;
+    for e in duty.exceeded() {
+        let what = match e.rating {
+            "current_peak" => "its peak current",
+            "current_continuous" => "its continuous current (RMS over the trajectory)",
+            "voltage" => "the bus voltage (the speed-torque envelope)",
+            _ => "its rated speed",
+        };
+        let unit = match e.rating {
+            "voltage" => "V",
+            "speed" => "rad/s",
+            _ => "A",
+        };
+        let at = e.at.map_or(String::new(), |p| format!(" at {}", peak_where(&p)));
+        failures.push(format!(
+            "actuator {} needs {} {unit}, above {what} drive.{} = {} {unit}{at}",
+            e.actuator,
+            readable(e.value),
+            e.rating,
+            readable(e.limit)
+        ));
+    }
+    Ok(())
+}
+
 /// Runs the subcommand.
 pub fn run(args: &CheckArgs) -> Result<()> {
     let model = args.model.load()?;
@@ -164,6 +229,11 @@ pub fn run(args: &CheckArgs) -> Result<()> {
     let mut force_ratio = Worst::new(0.0);
     let (mut has_rates, mut has_accel) = (true, true);
     let mut ws = Workspace::<f64>::new(&model);
+    // The motors' duty, where the drive gives what it needs (else why not, for the report).
+    let mut duty = match model.drive() {
+        Some(d) => pardyn::drive::Duty::new(d).map_err(|k| format!("the drive gives no {}", k.0)),
+        None => Err(String::new()),
+    };
     let mut history = History::default();
     let mut timed = true;
     let source = super::files::source(args.input.as_deref())?;
@@ -213,11 +283,18 @@ pub fn run(args: &CheckArgs) -> Result<()> {
                 (0..6).for_each(|i| history.speed[i].push(q_dot[i].abs() / limit[i]));
             }
         }
-        if let (Some(limit), Some(rate), Some(accel)) = (force, row.group(1), row.group(2)) {
-            let f = inverse_dynamics(&model, &mut ws, &x, &six(rate, 0), &six(accel, 0), None)?;
-            force_ratio.raise(&f.tau, &limit, line, t);
-            if args.plot.is_some() {
-                (0..6).for_each(|i| history.force[i].push(f.tau[i].abs() / limit[i]));
+        if let (Some(rate), Some(accel)) = (row.group(1), row.group(2))
+            && (force.is_some() || duty.is_ok())
+        {
+            let f = *inverse_dynamics(&model, &mut ws, &x, &six(rate, 0), &six(accel, 0), None)?;
+            if let Some(limit) = force {
+                force_ratio.raise(&f.tau, &limit, line, t);
+                if args.plot.is_some() {
+                    (0..6).for_each(|i| history.force[i].push(f.tau[i].abs() / limit[i]));
+                }
+            }
+            if let Ok(duty) = duty.as_mut() {
+                duty.add(t.unwrap_or(rows as f64), line, t.is_some(), &f.tau, &ws.rates.l_dot);
             }
         }
         Ok(())
@@ -314,6 +391,17 @@ pub fn run(args: &CheckArgs) -> Result<()> {
                 ratio.where_()
             ));
         }
+    }
+    match &duty {
+        Ok(_) if !(has_rates && has_accel) => writeln!(
+            report,
+            "motors not checked against the model's [drive]: no dx..dphi and ddx..ddphi in every row"
+        )?,
+        Ok(duty) => motor_report(&mut report, &mut failures, duty)?,
+        Err(why) if !why.is_empty() => {
+            writeln!(report, "motors not checked against the model's [drive]: {why} (and resistance)")?
+        }
+        Err(_) => {}
     }
     if let Some(dir) = &args.plot {
         // Rows the mechanism cannot take have no values: the plot shows the rows it can.

@@ -141,7 +141,7 @@ pub fn run_simulation(
     sink.write_all(&line)?;
     let stride = (ticks + 1).div_ceil(PLOT_POINTS).max(1);
     let mut kept: Vec<Record> = Vec::with_capacity((ticks / stride + 2).min(PLOT_POINTS + 2) as usize);
-    let mut sums = MetricsSum::new(config.control_period);
+    let mut sums = MetricsSum::new(config.control_period, plant);
     let mut failure: Option<std::io::Error> = None;
     let mut last: Option<Record> = None;
     let start = Instant::now();
@@ -258,6 +258,8 @@ pub struct Metrics {
     pub work: f64,
     /// Energy the actuators deliver or absorb, ∫ Σ|τ_i l̇_i| dt, J.
     pub energy: f64,
+    /// What the run asked of the drives, where the plant's `[drive]` gives the motors' constants.
+    pub duty: Option<pardyn::drive::Duty>,
 }
 
 /// The running sums behind [`Metrics`], one record at a time.
@@ -270,11 +272,13 @@ struct MetricsSum {
     peak: Vector6<f64>,
     work: f64,
     energy: f64,
+    duty: Option<pardyn::drive::Duty>,
 }
 
 impl MetricsSum {
-    fn new(dt: f64) -> MetricsSum {
+    fn new(dt: f64, plant: &Model) -> MetricsSum {
         MetricsSum {
+            duty: plant.drive().and_then(|d| pardyn::drive::Duty::new(d).ok()),
             dt,
             count: 0,
             position2: 0.0,
@@ -298,6 +302,9 @@ impl MetricsSum {
         let p = r.tau.component_mul(&r.l_dot);
         self.work += p.sum() * self.dt;
         self.energy += p.abs().sum() * self.dt;
+        if let Some(duty) = self.duty.as_mut() {
+            duty.add(r.t, self.count, true, &r.tau, &r.l_dot);
+        }
     }
 
     fn finish(&self) -> Metrics {
@@ -309,6 +316,7 @@ impl MetricsSum {
             peak_tau: self.peak,
             work: self.work,
             energy: self.energy,
+            duty: self.duty.clone(),
         }
     }
 }
@@ -474,6 +482,25 @@ pub fn summary_of(name: &str, run: &RunResult) -> String {
         run.wall,
         run.records
     );
+    if let Some(duty) = &m.duty {
+        let list = |v: [f64; 6]| v.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ");
+        s += &format!(
+            "\n  drives: peak current per actuator (A): {}\n  drives: RMS current per actuator (A): {}\n  drives: electrical energy {:.4} J drawn, {:.4} J regenerated",
+            list(duty.current.map(|p| p.value)),
+            list(duty.rms_current()),
+            duty.drawn,
+            duty.regenerated
+        );
+        for e in duty.exceeded() {
+            s += &format!(
+                "\n  drives: actuator {} needs {} above drive.{} = {}",
+                e.actuator,
+                pardyn::number::readable(e.value),
+                e.rating,
+                pardyn::number::readable(e.limit)
+            );
+        }
+    }
     match &run.outcome.stop {
         Some(stop @ Stop::Interrupted { .. }) => {
             s += &format!("\n  INTERRUPTED (Ctrl-C): {stop}; the figures cover the run up to there")

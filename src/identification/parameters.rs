@@ -196,7 +196,12 @@ fn split_axial(spec: &ModelSpec, axial: f64, perp_c: f64, perp_p: f64) -> (f64, 
             return (ac, ap);
         }
     }
-    let share = perp_c / (perp_c + perp_p);
+    let total = perp_c + perp_p;
+    if !(total > 0.0) {
+        // Both bodies thin as lines: no axial moment fits them.
+        return (0.0, 0.0);
+    }
+    let share = perp_c / total;
     (axial * share, axial * (1.0 - share))
 }
 

@@ -13,6 +13,8 @@
 //! are then evaluated with second-order dual numbers (the gradient and Hessian of ℒ in the 12
 //! variables [x; ẋ]), and ∂²ℒ/∂ẋ² is the inertia matrix I_E.
 //!
+//! A drive's rotor ([`crate::drive`]) turns at ω_m = r_i q̇_i and adds ½ J_m ω_m².
+//!
 //! Leg bodies turn as the model says (`leg_spin`):
 //! - without spin about their axes (the paper's eq. 64): the link's ω = a × ȧ / L², a 6-UPS leg's
 //!   ω = n × ṅ, with the inertia in {B} written in the body frame of eqs. 58–61 (x along the
@@ -157,7 +159,7 @@ where
     let spec = model.spec();
     for i in 0..6 {
         let s = pos + r * model.platform_point(i).map(c);
-        let (k, u) = match &model.mechanism().legs {
+        let (k, u, q_i) = match &model.mechanism().legs {
             Legs::Pus(legs) => {
                 let leg = &legs[i];
                 let lp = leg.pose(i + 1, &s)?;
@@ -168,7 +170,7 @@ where
                     Some(y) => jointed_body_rotation(&lp.a, &y, link),
                     None => axial_body_rotation(&lp.a, link),
                 };
-                (k1 + k2 + rotation, u1 + u2)
+                (k1 + k2 + rotation, u1 + u2, lp.q)
             }
             Legs::Rus(legs) => {
                 let leg = &legs[i];
@@ -183,12 +185,13 @@ where
                     Some(y) => jointed_body_rotation(&lp.a, &y, link),
                     None => axial_body_rotation(&lp.a, link),
                 };
-                (k0 + k2 + rotation, u0 + u2)
+                (k0 + k2 + rotation, u0 + u2, lp.q)
             }
             Legs::Ups(legs) => {
                 let leg = &legs[i];
                 let a = s - leg.base.map(c);
-                let n = a / Real::sqrt(a.dot(&a));
+                let length = Real::sqrt(a.dot(&a));
+                let n = a / length;
                 let (cyl, pis) = (spec.cylinder.as_ref(), spec.piston.as_ref());
                 let moments =
                     |b: Option<&crate::model::LegBodySpec>| b.and_then(|b| b.inertia).unwrap_or([0.0; 3]);
@@ -201,9 +204,14 @@ where
                     Some(y) => jointed_body_rotation(&a, &y, sum),
                     None => axial_body_rotation(&a, sum),
                 };
-                (k1 + k2 + rotation, u1 + u2)
+                (k1 + k2 + rotation, u1 + u2, length)
             }
         };
+        // The drive's rotor turns at r q̇_i: ½ J_m (r q̇_i)².
+        if let Some(d) = model.drive() {
+            let omega = q_i.eps * S::constant(d.ratio[i]);
+            kinetic += half * S::constant(d.rotor_inertia[i]) * omega * omega;
+        }
         kinetic += k;
         potential += u;
     }

@@ -268,7 +268,16 @@ impl Model {
         };
         let friction = friction(spec, &mut resolved)?;
         let drive = drive(spec, friction.as_ref())?;
-        let ratings = ratings(spec)?;
+        let mut ratings = ratings(spec)?;
+        if let Some(d) = &drive {
+            // Where [limits] gives no rating, the drive's: the peak force and the rated speed.
+            if ratings.force.is_none() && d.peak_force(0).is_ok() {
+                ratings.force = Some(std::array::from_fn(|i| d.peak_force(i).unwrap_or_default()));
+            }
+            if ratings.speed.is_none() {
+                ratings.speed = d.speed.map(|s| std::array::from_fn(|i| s[i] / d.ratio[i]));
+            }
+        }
         let ell = (0..6).map(|i| crate::with_legs!(&legs, l => l[i].platform.norm())).sum::<f64>() / 6.0;
         if ell <= 0.0 {
             return Err(invalid("legs", "every platform joint is at P: the platform has no extent".into()));
@@ -344,8 +353,9 @@ impl Model {
     pub fn drive(&self) -> Option<&Drive> {
         self.drive.as_ref()
     }
-    /// The actuators' ratings of the model file's `[limits]` section (each `None` where it gives
-    /// none).
+    /// The actuators' ratings: the model file's `[limits]` section, and where it gives none and
+    /// the `[drive]` does, the drive's ([`crate::drive`]): the force k_t I_peak r η its peak
+    /// current gives, and its rated speed over the ratio (each `None` where neither gives one).
     pub fn ratings(&self) -> &Ratings {
         &self.ratings
     }
