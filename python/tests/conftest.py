@@ -65,6 +65,17 @@ def random_states(model, n, seed):
     return x, x_dot, x_ddot
 
 
+def without_drive(model):
+    """The model with its [drive] section left out (so that no rating comes from its motors)."""
+    out, skip = [], False
+    for line in model.to_toml().splitlines():
+        if line.startswith("["):
+            skip = line.strip() == "[drive]"
+        if not skip:
+            out.append(line)
+    return pardyn.Model.from_toml("\n".join(out) + "\n")
+
+
 @pytest.fixture(params=PRESETS)
 def model(request):
     return pardyn.Model.preset(request.param)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import pardyn
-from conftest import PRESETS, columns, random_states, run_cli
+from conftest import without_drive, PRESETS, columns, random_states, run_cli
 
 POSE = ["x", "y", "z", "psi", "theta", "phi"]
 # The worst-direction force saturates its actuator exactly, up to the rounding of J_C⁻ᵀ.
@@ -74,8 +74,10 @@ def test_holding_the_weight_matches_the_cli_and_saturates_with_the_payload(binar
         tau = pardyn.inverse_dynamics(m, x[k], z, z, wrench=w)
         assert np.abs(tau).max() == pytest.approx(limit, rel=SATURATION_RELATIVE)
         assert np.argmax(np.abs(tau)) + 1 == c["payload_leg"][k]
+    # Without a force rating (no flag, no [limits], no [drive]) there is no weight to hold.
+    rcid = pardyn.Model.preset("rcid")
     with pytest.raises(pardyn.InputError, match="force_limit"):
-        pardyn.capability(m, x, speed_limit=1.0, hold_weight=True)
+        pardyn.capability(rcid, rcid.home_pose, speed_limit=1.0, hold_weight=True)
 
 
 def test_single_pose_gives_scalars():
@@ -124,7 +126,7 @@ def test_workspace_volume_converges_and_holds_only_usable_points():
 
 
 def test_workspace_maps_the_capabilities_of_every_point():
-    m = pardyn.Model.preset("gough-stewart")
+    m = without_drive(pardyn.Model.preset("gough-stewart"))
     w = pardyn.workspace(m, cells=3000, force_limit=2000.0, speed_limit=0.3)
     pts = w["points"]
     poses = np.hstack([pts, np.tile(m.home_pose[3:], (len(pts), 1))])
@@ -143,7 +145,7 @@ def test_workspace_maps_the_capabilities_of_every_point():
 def test_the_model_files_limits_are_the_ratings_not_given():
     """A model file's [limits] stand in for the ratings not passed, and a rating passed replaces
     the file's: the same numbers as passing them all."""
-    text = pardyn.Model.preset("gough-stewart").to_toml()
+    text = without_drive(pardyn.Model.preset("gough-stewart")).to_toml()
     m = pardyn.Model.from_toml(text + "\n[limits]\nforce = 500.0\nspeed = 0.2\nresolution = 1e-6\n")
     plain = pardyn.Model.from_toml(text)
     x, _, _ = random_states(plain, 5, seed=15)
@@ -161,3 +163,16 @@ def test_the_model_files_limits_are_the_ratings_not_given():
     assert d["force_min"] == pardyn.design_metrics(plain, cells=2000.0, force_limit=500.0)["force_min"]
     w = pardyn.workspace(m, cells=2000.0)
     np.testing.assert_array_equal(w["force"], pardyn.workspace(plain, cells=2000.0, force_limit=500.0, speed_limit=0.2)["force"])
+
+
+def test_a_drive_gives_the_ratings_the_model_file_does_not():
+    """With a [drive] and no [limits], the force rating is what the peak current gives through
+    the transmission, k_t I_peak r eta, and the speed rating the rated motor speed over r."""
+    m = pardyn.Model.preset("gough-stewart")
+    x, _, _ = random_states(m, 5, seed=21)
+    ratio = 2 * np.pi / 0.010
+    force, speed = 0.8 * 40.0 * ratio * 0.9, 471.24 / ratio
+    by_drive = pardyn.capability(m, x)
+    given = pardyn.capability(without_drive(m), x, force_limit=force, speed_limit=speed)
+    for key in ["force", "moment", "speed", "angular_speed"]:
+        np.testing.assert_allclose(by_drive[key], given[key], rtol=1e-14, atol=0)

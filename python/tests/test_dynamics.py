@@ -36,7 +36,10 @@ def test_breakdown_matches_the_cli_and_adds_up(binary, name):
     header, out = run_cli(binary, ["inverse-dynamics", "--breakdown", "--model", f"preset:{name}"],
                           np.hstack([x, xd, xdd]), POSE + RATE + ACC)
     shares = [k for k in b if k != "tau"]
-    assert shares == ["platform", *m.groups, "gravity", "wrench"]
+    # The drives' rotors where the preset's [drive] has rotor inertia (the hexaglide's linear
+    # motors have none, the RCID no drive).
+    rotors = ["rotors"] if name in ("gough-stewart", "servo-hexapod") else []
+    assert shares == ["platform", *m.groups, "gravity", "wrench", *rotors]
     for k in shares:
         np.testing.assert_array_equal(b[k], columns(header, out, [f"tau_{k}{i}" for i in range(1, 7)]))
     total = sum(b[k] for k in shares)

@@ -1,4 +1,6 @@
-"""Cross-check of pardyn against MuJoCo on the model pardyn exports (run by .ci/run).
+"""Cross-check of pardyn against MuJoCo on the model pardyn exports (run by .ci/run), with the
+legs' spin (MuJoCo's universal joints against leg_spin = "exact") and the drives' rotor inertia
+(the exported armature) where the models have them.
 
 For the built-in RCID, a second, different RCID-family model, every preset (6-PUS hexaglide,
 6-UPS Gough-Stewart, 6-RUS servo hexapod) and the Gough-Stewart with viscous friction and force
@@ -264,6 +266,11 @@ def check(binary, workdir, name, model_file, radius, angle):
         coarse.write_text(text.replace(f'solimp="{IMPEDANCE[0]}"', f'solimp="{solimp}"'))
         paths.append(coarse)
     models = [mujoco.MjModel.from_xml_path(str(p)) for p in paths]
+    for mm in models:
+        # The export bounds each control by the actuator's force rating; the sampled states ask
+        # for more than a rated actuator gives (up to 30 m/s^2 on the Gough-Stewart): the check is
+        # of the dynamics, so the controls go unclamped.
+        mm.actuator_ctrllimited[:] = 0
     datas = [mujoco.MjData(m) for m in models]
     m = models[0]
     home = m.body("platform").pos.copy()
@@ -321,6 +328,7 @@ RUN_TOLERANCE = 1e-3
 def run_both(binary, workdir, name, model_file):
     margs = ["--model", str(model_file)] if model_file else []
     m = mujoco.MjModel.from_xml_path(str(workdir / f"{name}.xml"))
+    m.actuator_ctrllimited[:] = 0  # pardyn's simulate does not clamp either
     d = mujoco.MjData(m)
     out_dir = workdir / f"{name}-run"
     pardyn(binary, ["simulate", *margs, "--quiet", "--builtin", "circle", "--controller", "feedforward",
