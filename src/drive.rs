@@ -12,13 +12,16 @@
 //! dynamics gives). While the motor drives the load (τ_i q̇_i ≥ 0) its torque is
 //! T_i = τ_i/(r_i η); while the load drives the motor, T_i = τ_i η_b / r_i (`efficiency` η,
 //! `back_efficiency` η_b, both in (0, 1]). The switch is smoothed like the Coulomb friction
-//! ([`crate::friction`]): with s = tanh(q̇_i/v_s),
+//! ([`crate::friction`]): T_i = (τ_i/r_i) f with, for s = tanh(q̇_i/v_s),
 //!
-//! T_i = (τ_i/r_i) (a + b s sgn τ_i),  a = (1/η + η_b)/2,  b = (1/η − η_b)/2,
+//! f = 1 + c̄ sgn(τ_i) s + ĉ s tanh(s/δ),  c̄ = (c⁺ + c⁻)/2,  ĉ = (c⁺ − c⁻)/2,
+//! c⁺ = 1/η − 1,  c⁻ = 1 − η_b,  δ = 0.05,
 //!
-//! continuous in τ_i and smooth in q̇_i, and strictly increasing in τ_i (a > |b|), so that it
-//! inverts in closed form ([`Drive::joint_force`]) and a forward dynamics driven by motor torques
-//! stays smooth.
+//! which is 1/η while the motor drives and η_b while it is driven (|q̇_i| ≫ v_s), smooth in q̇_i,
+//! continuous in τ_i, and keeps the transmission's loss τ_i q̇_i (f − 1) ≥ 0 at every speed (f ≥ 1
+//! where τ_i q̇_i > 0, f ≤ 1 where it is < 0). f > 0 depends on τ_i through its sign only, so
+//! the map inverts in closed form ([`Drive::joint_force`]) and a forward dynamics driven by motor
+//! torques stays smooth.
 //!
 //! **Electrics** (SI, with the torque constant k_t = back-EMF constant): current I = T/k_t,
 //! voltage U = R I + k_t ω_m, electrical power U I = R I² + T ω_m (copper loss plus the motor's
@@ -28,6 +31,10 @@
 use nalgebra::Vector6;
 
 use crate::scalar::Real;
+
+/// δ of the transmission's smoothing (module docs): s tanh(s/δ) is |s| to within 10⁻¹⁷ where
+/// |s| ≥ 20 δ = 1, i.e. at the speeds where tanh(q̇/v_s) has reached its end.
+const TRANSMISSION_BLEND: f64 = 0.05;
 
 /// The drives of the six actuators (per actuator; SI units).
 #[derive(Debug, Clone, PartialEq)]
@@ -127,32 +134,29 @@ impl Drive {
         self.reflected.iter().any(|&j| j != 0.0)
     }
 
-    /// (a, b s) of the smoothed transmission at the rate `q_dot`: T = (τ/r)(a + b s sgn τ).
+    /// f of the smoothed transmission (module docs) for a joint force of sign `positive` at the
+    /// rate `q_dot`: T = (τ/r) f.
     #[inline(always)]
-    fn transmission<S: Real>(&self, i: usize, q_dot: S) -> (S, S) {
-        let (eta, eta_b) = (self.efficiency[i], self.back_efficiency[i]);
-        let a = 0.5 * (1.0 / eta + eta_b);
-        let b = 0.5 * (1.0 / eta - eta_b);
+    fn transmission<S: Real>(&self, i: usize, positive: bool, q_dot: S) -> S {
+        let (c_plus, c_minus) = (1.0 / self.efficiency[i] - 1.0, 1.0 - self.back_efficiency[i]);
+        let (mean, half) = (0.5 * (c_plus + c_minus), 0.5 * (c_plus - c_minus));
         let s = (q_dot * S::constant(1.0 / self.velocity_scale)).tanh();
-        (S::constant(a), s * S::constant(b))
+        let signed = if positive { S::constant(mean) } else { S::constant(-mean) };
+        S::one() + s * signed + s * (s * S::constant(1.0 / TRANSMISSION_BLEND)).tanh() * S::constant(half)
     }
 
     /// The motor torque T_i (N·m) that gives the joint force `tau` (N, or N·m) at the rate
     /// `q_dot`.
     #[inline(always)]
     pub fn motor_torque<S: Real>(&self, i: usize, tau: S, q_dot: S) -> S {
-        let (a, bs) = self.transmission(i, q_dot);
-        let f = if tau.value() >= 0.0 { a + bs } else { a - bs };
-        tau * f * S::constant(1.0 / self.ratio[i])
+        tau * self.transmission(i, tau.value() >= 0.0, q_dot) * S::constant(1.0 / self.ratio[i])
     }
 
     /// The joint force τ_i that the motor torque `torque` gives at the rate `q_dot`: the inverse
-    /// of [`Drive::motor_torque`] (a + b s sgn τ > 0, so sgn τ = sgn T).
+    /// of [`Drive::motor_torque`] (f > 0, so sgn τ = sgn T).
     #[inline(always)]
     pub fn joint_force<S: Real>(&self, i: usize, torque: S, q_dot: S) -> S {
-        let (a, bs) = self.transmission(i, q_dot);
-        let f = if torque.value() >= 0.0 { a + bs } else { a - bs };
-        torque * S::constant(self.ratio[i]) / f
+        torque * S::constant(self.ratio[i]) / self.transmission(i, torque.value() >= 0.0, q_dot)
     }
 
     /// The motor of actuator index `i` at joint force `tau` and rate `q_dot`; needs

@@ -1,0 +1,461 @@
+//! The drives (`[drive]`): the rotors' reflected inertia against Lagrange's equations with the
+//! rotors' energy, the energy balance of a simulated run through the motors, the motor
+//! quantities of `inverse-dynamics --motor`, `check`'s and `capability`'s motor limits through the
+//! real binary, identification of the rotors, and the checks of the section.
+
+mod common;
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use common::*;
+use nalgebra::Vector6;
+use pardyn::simulate::{ComputedTorque, Config, FreeSpace, Integrator, State, simulate};
+use pardyn::trajectory::Trajectory;
+use pardyn::{Error, Model, forward_dynamics_fast, inverse_dynamics_fast, lagrange};
+
+/// Both formulations exact: rounding only (the issue's bar for the rotors against the engines is
+/// 1e-9).
+const LAGRANGE_RELATIVE: f64 = 1e-9;
+
+/// The preset's text with its `[drive]` section replaced by `drive` (or removed with "").
+fn with_drive(preset: &str, drive: &str) -> String {
+    let text = Model::preset(preset).unwrap().spec().to_toml();
+    let mut out = String::new();
+    let mut skip = false;
+    for line in text.lines() {
+        if line.starts_with('[') {
+            skip = line.trim() == "[drive]";
+        }
+        if !skip {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    if drive.is_empty() { out } else { format!("{out}\n[drive]\n{drive}\n") }
+}
+
+fn model(text: &str) -> Model {
+    Model::from_toml(text).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+/// A 6-PUS with heavy rotors of different sizes on each slider (a ball screw of 10 mm lead).
+fn hexaglide_with_rotors() -> Model {
+    model(&with_drive(
+        "hexaglide",
+        "ratio = 628.3185307179587\nrotor_inertia = [1e-4, 2e-4, 3e-4, 1.5e-4, 2.5e-4, 0.5e-4]\nefficiency = 0.9",
+    ))
+}
+
+#[test]
+fn the_rotors_follow_lagrange_with_their_energy() {
+    for (name, m) in [
+        ("hexaglide, rotors", hexaglide_with_rotors()),
+        ("gough-stewart preset", Model::preset("gough-stewart").unwrap()),
+        ("servo-hexapod preset", Model::preset("servo-hexapod").unwrap()),
+    ] {
+        let none = model(&with_drive(
+            match m.kind() {
+                pardyn::LegKind::Pus => "hexaglide",
+                pardyn::LegKind::Ups => "gough-stewart",
+                pardyn::LegKind::Rus => "servo-hexapod",
+            },
+            "",
+        ));
+        let mut largest_effect = 0.0f64;
+        for (x, xd, xdd) in pardyn::effort::sample_states(&m, 8) {
+            let tau = inverse_dynamics_fast(&m, &x, &xd, &xdd, None).unwrap();
+            let lag = lagrange::dynamics(&m, &x, &xd, &xdd).unwrap();
+            let pk = pardyn::kinematics::PoseKinematics::new(&m, &x).unwrap();
+            let tau_lag = pk.actuator_forces(&lag.force);
+            let d = rel_diff(tau.as_slice(), tau_lag.as_slice(), 0.0);
+            assert!(d < LAGRANGE_RELATIVE, "{name}: tau vs Lagrange {d:e}");
+            let back = forward_dynamics_fast(&m, &x, &xd, &tau, None).unwrap();
+            assert!(rel_diff(back.as_slice(), xdd.as_slice(), 1.0) < 1e-10, "{name}: FD(ID)");
+            // The rotors' share is J_r q̈ (the breakdown), and it is what the drive adds.
+            let mut ws = pardyn::Workspace::new(&m);
+            let f = *pardyn::inverse_dynamics(&m, &mut ws, &x, &xd, &xdd, None).unwrap();
+            let j_r = m.drive().unwrap().reflected_inertias();
+            for (i, j) in j_r.iter().enumerate() {
+                assert!((f.rotors[i] - j * ws.l_ddot[i]).abs() <= 1e-12 * f.rotors[i].abs().max(1e-300));
+            }
+            let without = inverse_dynamics_fast(&none, &x, &xd, &xdd, None).unwrap();
+            let d = rel_diff((tau - f.rotors).as_slice(), without.as_slice(), 0.0);
+            assert!(d < LAGRANGE_RELATIVE, "{name}: tau less the rotors is the model without them: {d:e}");
+            largest_effect = largest_effect.max(f.rotors.amax() / tau.amax());
+        }
+        assert!(largest_effect > 1e-3, "{name}: the rotors matter ({largest_effect:e} of tau)");
+    }
+}
+
+/// A run under computed torque on the Gough–Stewart with its ball-screw servos: the work the
+/// actuators do on their joints, Σ τ·Δq over the control ticks (τ is held over each tick, so
+/// that sum is exact), is the change of the bodies' and rotors' energy (Lagrange's energies,
+/// written from positions); the motors' electrical energy is that work plus the copper and
+/// transmission losses, each ≥ 0.
+#[test]
+fn a_run_keeps_the_energy_balance_through_the_motors() {
+    // RK4 at 0.1 ms on a 2 s motion of the cockpit: truncation far below; the bar is set by
+    // the rounding of energies of order 10 kJ summed over 2000 ticks.
+    const BALANCE_RELATIVE: f64 = 1e-6;
+    let m = Model::preset("gough-stewart").unwrap();
+    let [radius, _] = pardyn::task_space::task_workspace(&m);
+    let trajectory = pardyn::trajectory::Circle {
+        centre: m.home_pose(),
+        radius: 0.5 * radius,
+        frequency: 0.5,
+        duration: 2.0,
+        ramp: 0.5,
+    };
+    let config = Config {
+        duration: 2.0,
+        control_period: 1e-3,
+        integrator: Integrator::Rk4 { step: 1e-4 },
+        force_limit: None,
+    };
+    let mut controller =
+        ComputedTorque { model: m.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
+    let s0 = trajectory.sample(0.0);
+    let run = simulate(
+        &m,
+        &trajectory,
+        &mut controller,
+        &FreeSpace,
+        State { x: s0.x, x_dot: s0.x_dot },
+        &config,
+        &mut |_| {},
+    );
+    assert!(run.stop.is_none(), "{:?}", run.stop);
+    let energy = |r: &pardyn::simulate::Record| {
+        let e = lagrange::energies(&m, &r.state.x, &r.state.x_dot).unwrap();
+        e.kinetic + e.potential
+    };
+    let drive = m.drive().unwrap();
+    let (mut work, mut copper, mut transmission, mut electrical) = (0.0, 0.0, 0.0, 0.0);
+    for w in run.records.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        // τ_a is held from a to b: the joints' work is exact; the motors' powers by the
+        // trapezoidal rule of their values at the two ends under τ_a.
+        work += a.tau.dot(&(b.l - a.l));
+        let dt = b.t - a.t;
+        for i in 0..6 {
+            let (p, q) = (
+                drive.motor(i, a.tau[i], a.l_dot[i]).unwrap(),
+                drive.motor(i, a.tau[i], b.l_dot[i]).unwrap(),
+            );
+            for m in [p, q] {
+                assert!(m.copper_loss >= 0.0);
+                // What the transmission loses: the shaft's power less the joint's, ≥ 0 (to the
+                // rounding of the two powers).
+                let loss = m.mechanical_power - a.tau[i] * m.speed / drive.ratio[i];
+                // ≥ 0 to the rounding of the two powers (the loss vanishes as q̇ → 0).
+                assert!(loss >= -1e-12 * m.mechanical_power.abs(), "a transmission that gives power: {loss}");
+                // U I = R I² + T ω_m: the motor's own balance.
+                assert!(
+                    (m.electrical_power - m.copper_loss - m.mechanical_power).abs()
+                        <= 1e-9 * m.electrical_power.abs().max(1.0)
+                );
+            }
+            let joint = |v: f64| a.tau[i] * v;
+            copper += 0.5 * (p.copper_loss + q.copper_loss) * dt;
+            transmission += 0.5
+                * ((p.mechanical_power - joint(a.l_dot[i])) + (q.mechanical_power - joint(b.l_dot[i])))
+                * dt;
+            electrical += 0.5 * (p.electrical_power + q.electrical_power) * dt;
+        }
+    }
+    let delta = energy(run.records.last().unwrap()) - energy(&run.records[0]);
+    let scale = run.records.iter().fold(0.0f64, |s, r| s.max(energy(r).abs()));
+    assert!(
+        (work - delta).abs() < BALANCE_RELATIVE * scale,
+        "work {work} J vs the energy's change {delta} J"
+    );
+    assert!(copper > 0.0 && transmission > 0.0, "losses: copper {copper} J, transmission {transmission} J");
+    // The joints' power by the trapezoid against the exact work: the tick's velocity change.
+    let joints = electrical - copper - transmission;
+    assert!(
+        (joints - work).abs() < 1e-3 * work.abs().max(scale * 1e-3),
+        "electrical {electrical} J: joints {joints} J vs work {work} J"
+    );
+}
+
+fn pardyn(dir: &Path) -> Command {
+    let mut c = Command::cargo_bin("pardyn").expect("the binary is built");
+    c.current_dir(dir);
+    c
+}
+
+/// `inverse-dynamics --motor` against the drive's equations computed here: I = T/k_t with
+/// T = τ/(r η) while the motor drives and τ η_b / r while it is driven (q̇ far above the
+/// smoothing scale), U = R I + k_t r q̇.
+#[test]
+fn the_motor_columns_follow_the_drive_equations() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (r, eta, eta_b, k_t, res) = (628.3185307179587, 0.9, 0.85, 0.8, 0.6);
+    std::fs::write(d.join("m.toml"), Model::preset("gough-stewart").unwrap().spec().to_toml()).unwrap();
+    let out = pardyn(d)
+        .args(["trajectory", "--builtin", "circle", "--model", "m.toml", "-o", "circle.csv"])
+        .assert()
+        .success();
+    drop(out);
+    let out = pardyn(d)
+        .args(["inverse-dynamics", "--motor", "--model", "m.toml", "--input", "circle.csv"])
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name}"));
+    let mut driven = 0;
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+        for i in 1..=6 {
+            let (tau, q_dot) = (v[col(&format!("tau{i}"))], v[col(&format!("dl{i}"))]);
+            if q_dot.abs() < 0.03 {
+                // The transmission's smoothing (1 mm/s): beyond 30 mm/s tanh is 1 in f64.
+                continue;
+            }
+            let motoring = tau * q_dot > 0.0;
+            driven += usize::from(!motoring);
+            let torque = if motoring { tau / (r * eta) } else { tau * eta_b / r };
+            let current = torque / k_t;
+            let voltage = res * current + k_t * r * q_dot;
+            let close = |name: &str, expected: f64| {
+                let got = v[col(&format!("{name}{i}"))];
+                assert!(
+                    (got - expected).abs() <= 1e-9 * expected.abs().max(1e-9),
+                    "{name}{i}: {got} vs {expected}"
+                );
+            };
+            close("motor_torque", torque);
+            close("motor_speed", r * q_dot);
+            close("current", current);
+            close("voltage", voltage);
+            close("mechanical_power", torque * r * q_dot);
+            close("electrical_power", voltage * current);
+            close("copper_loss", res * current * current);
+        }
+    }
+    assert!(driven > 10, "the circle back-drives some motors ({driven} samples)");
+}
+
+/// `check` judges each motor rating with a case that leaves it (the preset's servo with that one
+/// rating lowered below what the circle needs), exits 1 and names the actuator; the preset itself
+/// passes.
+#[test]
+fn check_names_each_motor_limit_the_trajectory_leaves() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let base = "ratio = 628.3185307179587\nrotor_inertia = 6.0e-4\nefficiency = 0.90\nback_efficiency = 0.85\n\
+                torque_constant = 0.8\nresistance = 0.6";
+    let ratings = |peak: f64, cont: Option<f64>, volts: f64, speed: f64| {
+        let cont = cont.map_or(String::new(), |c| format!("\ncurrent_continuous = {c:?}"));
+        format!("{base}\ncurrent_peak = {peak:?}{cont}\nvoltage = {volts:?}\nspeed = {speed:?}")
+    };
+    std::fs::write(d.join("ok.toml"), with_drive("gough-stewart", &ratings(40.0, Some(12.0), 560.0, 471.24)))
+        .unwrap();
+    pardyn(d)
+        .args(["trajectory", "--builtin", "circle", "--model", "ok.toml", "-o", "c.csv"])
+        .assert()
+        .success();
+    let out = pardyn(d).args(["check", "--model", "ok.toml", "--input", "c.csv"]).assert().success();
+    let report = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(report.contains("peak current") && report.contains("RMS current"), "{report}");
+    assert!(report.contains("verdict: within every limit"), "{report}");
+    // What the circle needs, read from the report's line for actuator 1 … and the limit below it.
+    for (rating, drive) in [
+        ("current_peak", ratings(0.5, None, 560.0, 471.24)),
+        ("current_continuous", ratings(40.0, Some(0.3), 560.0, 471.24)),
+        ("voltage", ratings(40.0, Some(12.0), 20.0, 471.24)),
+        ("speed", ratings(40.0, Some(12.0), 560.0, 20.0)),
+    ] {
+        std::fs::write(d.join("tight.toml"), with_drive("gough-stewart", &drive)).unwrap();
+        // The speed rating also lowers the joint speed rating the drive gives; give [limits] so that
+        // only the motor check speaks.
+        let text = std::fs::read_to_string(d.join("tight.toml")).unwrap()
+            + "\n[limits]\nforce = 1e6\nspeed = 10.0\n";
+        std::fs::write(d.join("tight.toml"), text).unwrap();
+        let out =
+            pardyn(d).args(["check", "--model", "tight.toml", "--input", "c.csv"]).assert().failure().code(1);
+        let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+        assert!(err.contains(&format!("drive.{rating}")) && err.contains("actuator "), "{rating}: {err}");
+        for other in ["current_peak", "current_continuous", "voltage", "speed"] {
+            if other != rating {
+                assert!(!err.contains(&format!("drive.{other} =")), "{rating} alone: {err}");
+            }
+        }
+        if rating != "current_continuous" {
+            assert!(err.contains("(t = "), "{rating}: the time is named: {err}");
+        }
+    }
+}
+
+/// `capability` gives its worst-direction force from the peak current where the drive gives one
+/// and no other rating does: the same as passing k_t I_peak r η.
+#[test]
+fn capability_takes_its_forces_from_the_peak_current() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let m = Model::preset("gough-stewart").unwrap();
+    let x = m.home_pose() + Vector6::new(0.02, -0.01, 0.03, 0.02, 0.01, -0.03);
+    let pose = format!(
+        "x,y,z,psi,theta,phi\n{}\n",
+        x.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(",")
+    );
+    std::fs::write(d.join("pose.csv"), pose).unwrap();
+    let run = |args: &[&str]| -> String {
+        let out = pardyn(d).args(["capability", "--input", "pose.csv"]).args(args).assert().success();
+        String::from_utf8(out.get_output().stdout.clone()).unwrap()
+    };
+    std::fs::write(d.join("plain.toml"), with_drive("gough-stewart", "")).unwrap();
+    let peak = 0.8 * 40.0 * 628.3185307179587 * 0.9;
+    let by_drive = run(&["--model", "preset:gough-stewart"]);
+    let given = run(&[
+        "--model",
+        "plain.toml",
+        "--force-limit",
+        &format!("{peak:?}"),
+        "--speed-limit",
+        &format!("{:?}", 471.24 / 628.3185307179587),
+    ]);
+    let field = |text: &str, name: &str| -> f64 {
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let c = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name} in {header:?}"));
+        lines.next().unwrap().split(',').nth(c).unwrap().parse().unwrap()
+    };
+    for name in ["force", "moment", "speed"] {
+        let (a, b) = (field(&by_drive, name), field(&given, name));
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{name}: {a} vs {b}");
+    }
+}
+
+fn invalid(text: &str) -> (String, String) {
+    match Model::from_toml(text) {
+        Err(Error::InvalidModel { field, reason }) => (field, reason),
+        Err(Error::ModelFile(m)) => ("file".into(), m),
+        other => panic!("expected an invalid model, got {:?}", other.map(|_| ())),
+    }
+}
+
+#[test]
+fn bad_drive_values_name_the_key_and_the_actuator() {
+    for (drive, key, says) in [
+        ("ratio = [628.0, 628.0, -628.0, 628.0, 628.0, 628.0]", "drive.ratio", "actuator 3"),
+        ("ratio = 0.0", "drive.ratio", "> 0"),
+        ("efficiency = 0.5", "drive.ratio", "missing"),
+        ("ratio = 10.0\nrotor_inertia = -1e-4", "drive.rotor_inertia", "actuator 1"),
+        ("ratio = 10.0\nefficiency = 1.2", "drive.efficiency", "(0, 1]"),
+        ("ratio = 10.0\nefficiency = 0.0", "drive.efficiency", "(0, 1]"),
+        (
+            "ratio = 10.0\nback_efficiency = [0.9, 0.9, 0.9, 0.9, 1.5, 0.9]",
+            "drive.back_efficiency",
+            "actuator 5",
+        ),
+        (
+            "ratio = 10.0\ncurrent_peak = 10.0\ncurrent_continuous = [5.0, 5.0, 5.0, 5.0, 5.0, 12.0]",
+            "drive.current_continuous",
+            "actuator 6",
+        ),
+        ("ratio = 10.0\ntorque_constant = -0.1", "drive.torque_constant", "> 0"),
+        ("ratio = 10.0\nspeed = nan", "drive.speed", "finite"),
+    ] {
+        let (field, reason) = invalid(&with_drive("gough-stewart", drive));
+        assert_eq!(field, key, "{drive}: {reason}");
+        assert!(reason.contains(says), "{drive}: {reason}");
+    }
+    // Three values where one or six are allowed: the parser's error, with the count and the line.
+    let (field, reason) = invalid(&with_drive("gough-stewart", "ratio = [1.0, 2.0, 3.0]"));
+    assert_eq!(field, "file");
+    assert!(reason.contains("got 3") && reason.contains("line"), "{reason}");
+    // An unknown key.
+    let (_, reason) = invalid(&with_drive("gough-stewart", "ratio = 1.0\ngear = 3.0"));
+    assert!(reason.contains("gear"), "{reason}");
+}
+
+#[test]
+fn motor_without_the_keys_it_needs_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("m.toml"), with_drive("gough-stewart", "ratio = 628.0\nrotor_inertia = 6e-4"))
+        .unwrap();
+    pardyn(d)
+        .args(["trajectory", "--builtin", "circle", "--model", "m.toml", "-o", "c.csv"])
+        .assert()
+        .success();
+    let out = pardyn(d)
+        .args(["inverse-dynamics", "--motor", "--model", "m.toml", "--input", "c.csv", "-o", "out.csv"])
+        .assert()
+        .failure();
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("drive.torque_constant"), "{err}");
+    assert!(!d.join("out.csv").exists(), "nothing written");
+    let out = pardyn(d)
+        .args(["inverse-dynamics", "--motor", "--model", "preset:rcid", "--input", "c.csv", "-o", "out.csv"])
+        .assert()
+        .failure();
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("[drive]"), "{err}");
+    assert!(!d.join("out.csv").exists(), "nothing written");
+}
+
+/// The drives' rotors as identification parameters: a Gough–Stewart whose rotors are 30 %
+/// heavier than the nominal's is recorded noise-free; the identified reflected inertias are the
+/// true ones.
+#[test]
+fn identification_finds_the_rotors() {
+    // Noise-free log: the estimates are limited by the filtered derivatives (as in
+    // tests/cli_identify.rs, 0.5 %).
+    const NOISE_FREE_RELATIVE: f64 = 5e-3;
+    let nominal = Model::preset("gough-stewart").unwrap();
+    let truth = model(&with_drive(
+        "gough-stewart",
+        "ratio = 628.3185307179587\nrotor_inertia = 7.8e-4\nefficiency = 0.9\ntorque_constant = 0.8\nresistance = 0.6",
+    ));
+    let settings = pardyn::identification::ExciteSettings {
+        period: 6.0,
+        candidates: 8,
+        refinements: 0,
+        ..Default::default()
+    };
+    let excitation = pardyn::identification::excite(&nominal, &settings).unwrap().trajectory;
+    let config = Config {
+        duration: excitation.duration(),
+        control_period: 1e-3,
+        integrator: Integrator::Rk4 { step: 2.5e-4 },
+        force_limit: None,
+    };
+    let mut controller =
+        ComputedTorque { model: nominal.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
+    let s0 = excitation.sample(0.0);
+    let run = simulate(
+        &truth,
+        &excitation,
+        &mut controller,
+        &FreeSpace,
+        State { x: s0.x, x_dot: s0.x_dot },
+        &config,
+        &mut |_| {},
+    );
+    assert!(run.stop.is_none(), "{:?}", run.stop);
+    let mut log = pardyn::identification::Log::default();
+    for r in &run.records {
+        log.t.push(r.t);
+        log.q.push(r.l);
+        log.tau.push(r.tau);
+    }
+    let samples = pardyn::identification::prepare(&nominal, &log, &Default::default()).unwrap();
+    let id = pardyn::identification::identify(&nominal, samples).unwrap();
+    let found = id.model.drive().expect("the identified model has its drive").reflected_inertias();
+    let expected = truth.drive().unwrap().reflected_inertias();
+    for i in 0..6 {
+        assert!(
+            (found[i] - expected[i]).abs() < NOISE_FREE_RELATIVE * expected[i],
+            "actuator {}: J_r {} vs {}",
+            i + 1,
+            found[i],
+            expected[i]
+        );
+    }
+}
