@@ -16,7 +16,8 @@ use clap::{Parser, Subcommand};
 ///
 /// Exit status: 0 success; 1 an error (the message says what and where: the line, the column,
 /// the leg); 2 a wrong command line; 3 `--on-error skip` skipped rows (all others written);
-/// 130 a simulation stopped by Ctrl-C (its results so far written, marked as interrupted).
+/// 130 stopped by a signal (SIGINT, SIGTERM, SIGHUP: no temporary left; a simulation's results so
+/// far written, marked as interrupted). A closed output pipe ends the command quietly with 0.
 #[derive(Debug, Parser)]
 #[command(name = "pardyn", version, about, long_about = None)]
 struct Cli {
@@ -109,12 +110,15 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // SIGINT, SIGTERM and SIGHUP: long commands stop at their next check, and no temporary
+    // output is left behind.
+    cli::files::catch_signals();
     match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
-        Err(e) if e.downcast_ref::<cli::run::Interrupted>().is_some() => {
+        Err(e) if e.downcast_ref::<cli::run::Interrupted>().is_some() || cli::files::interrupted() => {
             eprintln!("pardyn: {e:#}");
-            ExitCode::from(130)
+            ExitCode::from(cli::files::SIGNAL_STATUS as u8)
         }
         Err(e) if e.downcast_ref::<cli::table::SkippedRows>().is_some() => {
             eprintln!("pardyn: {e:#}");

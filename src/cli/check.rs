@@ -409,9 +409,9 @@ pub fn run(args: &CheckArgs) -> Result<()> {
             history.draw(dir, model.kind().name(), args.max_condition, timed)?;
         }
     }
-    print!("{report}");
+    super::say(&report)?;
     if failures.is_empty() {
-        println!("verdict: within every limit");
+        super::say("verdict: within every limit\n")?;
         Ok(())
     } else {
         bail!("the trajectory leaves its limits: {}", failures.join("; "))

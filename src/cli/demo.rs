@@ -164,7 +164,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         start.elapsed().as_secs_f64()
     );
     write_text(&dir.join("summary.txt"), &text)?;
-    print!("{text}");
+    super::say(&text)?;
     let interrupted = |r: &super::run::RunResult| {
         matches!(r.outcome.stop, Some(pardyn::simulate::Stop::Interrupted { .. }))
     };

@@ -119,7 +119,7 @@ pub fn run(args: &IdentifyArgs) -> Result<()> {
     if let Some(dir) = &args.report {
         report(dir, &id, &text)?;
     }
-    print!("{text}");
+    super::say(&text)?;
     Ok(())
 }
 

@@ -36,6 +36,15 @@ use pardyn::Model;
 use files::Sink;
 use table::{Layout, OnError, Row, SkippedRows};
 
+/// Writes `text` to standard output, returning the error a closed pipe or a full disk gives
+/// (`print!` would panic): `main` ends quietly on a broken pipe and reports any other.
+pub fn say(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())?;
+    out.flush()?;
+    Ok(())
+}
+
 /// Input, output and model of the row commands (one output row per input row).
 #[derive(Debug, Args)]
 pub struct RowIo {

@@ -4,7 +4,6 @@
 use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -47,22 +46,16 @@ pub fn read_trajectory(path: &Path) -> Result<Table> {
     Table::new(t, x, with_derivatives.then_some((xd, xdd))).map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
-/// Set by Ctrl-C: a running simulation stops at its next tick and keeps what it computed.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Makes Ctrl-C stop simulations cleanly (a second Ctrl-C ends the program at once).
+/// Makes SIGINT, SIGTERM and SIGHUP stop simulations cleanly at their next tick
+/// ([`super::files::catch_signals`], installed for every command by `main`).
 pub fn catch_interrupts() {
-    // An error means a handler is already installed, which is what is wanted.
-    let _ = ctrlc::set_handler(|| {
-        if INTERRUPTED.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    });
+    super::files::catch_signals();
 }
 
-/// A run ended by Ctrl-C: its results were written, marked as interrupted.
+/// A run ended by a signal (Ctrl-C, SIGTERM, SIGHUP): its results were written, marked as
+/// interrupted.
 #[derive(Debug, thiserror::Error)]
-#[error("interrupted by Ctrl-C: the results computed so far are in {0}, marked as interrupted")]
+#[error("interrupted by a signal: the results computed so far are in {0}, marked as interrupted")]
 pub struct Interrupted(pub String);
 
 /// Records kept for the plots: at most about this many per run (evenly thinned, the last kept).
@@ -164,7 +157,7 @@ pub fn run_simulation(
             bar.set_position(sums.count);
             bar.set_message(format!("{:.2} s", r.t));
         }
-        if INTERRUPTED.load(Ordering::Relaxed) { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+        if super::files::interrupted() { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
     });
     bar.finish_and_clear();
     if let Some(e) = failure {
@@ -503,7 +496,7 @@ pub fn summary_of(name: &str, run: &RunResult) -> String {
     }
     match &run.outcome.stop {
         Some(stop @ Stop::Interrupted { .. }) => {
-            s += &format!("\n  INTERRUPTED (Ctrl-C): {stop}; the figures cover the run up to there")
+            s += &format!("\n  INTERRUPTED (a signal): {stop}; the figures cover the run up to there")
         }
         Some(stop) => s += &format!("\n  STOPPED EARLY: {stop}"),
         None => {}

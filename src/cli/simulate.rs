@@ -363,7 +363,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     text += &format!("results in {}\n", dir.display());
     write_text(&dir.join("summary.txt"), &text)?;
-    print!("{text}");
+    super::say(&text)?;
     match &run.outcome.stop {
         Some(Stop::Interrupted { .. }) => return Err(Interrupted(dir.display().to_string()).into()),
         Some(stop) => bail!("{stop} (the records up to that point are in {})", records.display()),

@@ -163,8 +163,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         );
     }
     write_file(&dir.join("summary.txt"), |f| Ok(f.write_all(summary.as_bytes())?))?;
-    print!("{summary}");
-    println!("results in {}", dir.display());
+    super::say(&format!("{summary}results in {}\n", dir.display()))?;
     Ok(())
 }
 

@@ -610,6 +610,9 @@ pub fn process_rows<S>(
         if finished {
             break;
         }
+        if super::files::interrupted() {
+            bail!("interrupted by a signal: the output was not put in place");
+        }
         progress(blocks.read_bytes);
         computed = outs;
         batch = next?;

@@ -155,7 +155,7 @@ pub fn run(args: &WorkspaceArgs) -> Result<()> {
         dir,
         "slices",
         &slices_title(&model, tilt),
-        &slices(&map, &home, &usable_label(&map), |c| cell_color(c, &map)),
+        &slices(&map, &home, &usable_label(&map), cell_colors(&map)),
     )?;
     if let (Some(caps), true) = (&caps, limits.force.is_some()) {
         let values: Vec<Option<f64>> =
@@ -206,8 +206,7 @@ pub fn run(args: &WorkspaceArgs) -> Result<()> {
         summary += "warning: home is not usable here, so every usable region is kept\n";
     }
     write_file(&dir.join("summary.txt"), |f| Ok(f.write_all(summary.as_bytes())?))?;
-    print!("{summary}");
-    println!("results in {}", dir.display());
+    super::say(&format!("{summary}results in {}\n", dir.display()))?;
     Ok(())
 }
 
@@ -330,11 +329,13 @@ fn usable_label(map: &Map) -> String {
     }
 }
 
-/// Usable cells by κ on a log scale over the map's range; the others by their limit.
-fn cell_color(n: usize, map: &Map) -> RGBColor {
+/// The colour of cell n: usable cells by κ on a log scale over the map's range (found once),
+/// the others by their limit.
+fn cell_colors(map: &Map) -> impl Fn(usize) -> RGBColor + '_ {
     let (lo, hi) = map.condition_range().unwrap_or((1.0, 2.0));
-    match map.cells[n].condition {
-        Some(k) => plots::scale_color((k / lo).ln() / (hi / lo).ln().max(f64::MIN_POSITIVE)),
+    let span = (hi / lo).ln().max(f64::MIN_POSITIVE);
+    move |n| match map.cells[n].condition {
+        Some(k) => plots::scale_color((k / lo).ln() / span),
         None => limit_color(map.cells[n].limit),
     }
 }

@@ -23,7 +23,7 @@
 //!   (n, z_b × n, z_b) with z_b = (n × y)/|n × y| the joint's second axis, from the leg direction n
 //!   and the joint's first axis y at the configuration (fixed in {B} on a base or a slider; on a
 //!   6-RUS crank, the home axis turned about the motor axis by q − q_home); ω is read from the
-//!   frame's time derivative, [ω]× = Ṙ Rᵀ, so nothing of the momentum model's spin formula
+//!   frame's time derivative, \[ω\]× = Ṙ Rᵀ, so nothing of the momentum model's spin formula
 //!   ([`crate::legs::spin`]) is used.
 
 pub mod koditschek;
