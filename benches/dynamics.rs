@@ -151,7 +151,7 @@ fn analysis(c: &mut Criterion) {
     });
     let home = gs.home_pose();
     let o = [nalgebra::Vector3::new(home[3], home[4], home[5])];
-    let grid = workspace::auto_grid(&gs, &o, &Criteria::default(), 0.05).unwrap();
+    let grid = workspace::auto_grid(&gs, &o, &Criteria::default(), 0.05, workspace::MAX_GRID_CELLS).unwrap();
     g.bench_function(format!("workspace_map_gough_stewart_{}_cells", grid.len()), |b| {
         b.iter(|| workspace::map(&gs, black_box(&grid), &o, &Criteria::default()).unwrap())
     });

@@ -187,6 +187,16 @@ pub enum Error {
         value: f64,
     },
 
+    /// An argument of a computation is out of its range (a grid of no cells, a step that is not a
+    /// length).
+    #[error("`{name}`: {reason}")]
+    InvalidInput {
+        /// The argument, as the caller names it (`cells`, `step`).
+        name: &'static str,
+        /// What is wrong, with the value.
+        reason: String,
+    },
+
     /// Forward kinematics did not converge.
     #[error(
         "forward kinematics did not converge in {iterations} iterations: residual max|q(x) - q| = {residual:.3e} m \

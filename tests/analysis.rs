@@ -131,7 +131,7 @@ fn the_total_orientation_workspace_lies_inside_the_constant_orientation_one() {
         let base = Vector3::new(home[3], home[4], home[5]);
         let criteria = Criteria::default();
         let step = model.mechanism().characteristic_length / 6.0;
-        let grid = workspace::auto_grid(&model, &[base], &criteria, step).unwrap();
+        let grid = workspace::auto_grid(&model, &[base], &criteria, step, workspace::MAX_GRID_CELLS).unwrap();
         let constant = workspace::map(&model, &grid, &[base], &criteria).unwrap();
         assert!(!constant.clipped(), "{name}: the automatic grid clips the workspace");
         let zero =

@@ -285,13 +285,21 @@ pub fn map(model: &Model, grid: &Grid, orientations: &[Vector3<f64>], criteria: 
 /// A grid of cells of edge `step` that holds the workspace of `orientations` connected to home
 /// (the whole of it when home is not usable): a coarse scan
 /// of a box about home sized by the legs' spans, narrowed to its usable cells plus one coarse cell and two cells,
-/// then widened while usable cells touch its edge.
+/// then widened while usable cells touch its edge. A grid of more than `max_cells` cells is refused
+/// before it is mapped ([`Error::InvalidInput`](crate::Error::InvalidInput) with its size).
 pub fn auto_grid(
     model: &Model,
     orientations: &[Vector3<f64>],
     criteria: &Criteria,
     step: f64,
+    max_cells: f64,
 ) -> Result<Grid> {
+    if !(step.is_finite() && step > 0.0) {
+        return Err(crate::Error::InvalidInput {
+            name: "step",
+            reason: format!("must be a positive length in m, got {step}"),
+        });
+    }
     let home = model.home_pose();
     let centre = Vector3::new(home[0], home[1], home[2]);
     // The legs' span at home bounds how far the platform can move from it (any leg's joint stays
@@ -318,6 +326,7 @@ pub fn auto_grid(
     let margin = Vector3::repeat(coarse.step + 2.0 * step);
     coarse = Grid::covering(&(lo - margin), &(hi + margin), step);
     for _ in 0..WIDENINGS {
+        check_size(&coarse, max_cells)?;
         let m = map(model, &coarse, orientations, criteria)?.connected_to(&centre).0;
         if !m.clipped() {
             break;
@@ -325,7 +334,36 @@ pub fn auto_grid(
         let grow = Vector3::repeat(0.25 * (coarse.max() - coarse.min).max());
         coarse = Grid::covering(&(coarse.min - grow), &(coarse.max() + grow), step);
     }
+    check_size(&coarse, max_cells)?;
     Ok(coarse)
+}
+
+/// The most cells a grid may have ([`auto_grid`], [`grid_of_about`]): a map of 10⁹ cells is
+/// tens of GB and hours of CPU.
+pub const MAX_GRID_CELLS: f64 = 1e9;
+
+/// The number of cells of a grid, as f64 (it may exceed usize's range in an absurd request).
+pub fn cell_count(grid: &Grid) -> f64 {
+    grid.counts.iter().map(|&n| n as f64).product()
+}
+
+/// Refuses a grid of more than `max_cells` cells, saying how many and why.
+fn check_size(grid: &Grid, max_cells: f64) -> Result<()> {
+    let n = cell_count(grid);
+    if n > max_cells {
+        return Err(crate::Error::InvalidInput {
+            name: "step",
+            reason: format!(
+                "a grid of {} cells ({} x {} x {} at {} m), above the bound of {max_cells:e}: take a larger step",
+                crate::number::readable(n),
+                grid.counts[0],
+                grid.counts[1],
+                grid.counts[2],
+                crate::number::readable(grid.step)
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// A grid holding the workspace of `orientations` with about `cells` cells: [`auto_grid`] at a
@@ -337,9 +375,21 @@ pub fn grid_of_about(
     criteria: &Criteria,
     cells: f64,
 ) -> Result<Grid> {
-    let rough = auto_grid(model, orientations, criteria, model.mechanism().characteristic_length / 4.0)?;
+    if !(1.0..=MAX_GRID_CELLS).contains(&cells) {
+        return Err(crate::Error::InvalidInput {
+            name: "cells",
+            reason: format!("must be a number of cells in [1, {MAX_GRID_CELLS:e}], got {cells}"),
+        });
+    }
+    let rough = auto_grid(
+        model,
+        orientations,
+        criteria,
+        model.mechanism().characteristic_length / 4.0,
+        MAX_GRID_CELLS,
+    )?;
     let size = rough.max() - rough.min;
-    auto_grid(model, orientations, criteria, (size.x * size.y * size.z / cells).cbrt())
+    auto_grid(model, orientations, criteria, (size.x * size.y * size.z / cells).cbrt(), MAX_GRID_CELLS)
 }
 
 /// The capabilities at every usable cell of `map` with the platform at orientation `base`

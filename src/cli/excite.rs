@@ -44,7 +44,16 @@ pub struct ExciteArgs {
     /// Sample rate of the CSV, Hz.
     #[arg(long, default_value_t = 1000.0)]
     rate: f64,
+    /// Allow more than 100 harmonics, 10 000 candidates or 10 million rows (refused otherwise:
+    /// the search's time grows with harmonics × candidates).
+    #[arg(long)]
+    allow_large: bool,
 }
+
+/// The most harmonics and candidates without `--allow-large`: 100 harmonics × 10 000 candidates
+/// is an hour of search.
+const LARGE_HARMONICS: usize = 100;
+const LARGE_CANDIDATES: usize = 10_000;
 
 /// Runs the subcommand.
 pub fn run(args: &ExciteArgs) -> Result<()> {
@@ -56,6 +65,22 @@ pub fn run(args: &ExciteArgs) -> Result<()> {
             bail!("{name} must be a positive number");
         }
     }
+    if !args.allow_large && (args.harmonics > LARGE_HARMONICS || args.candidates > LARGE_CANDIDATES) {
+        bail!(
+            "--harmonics {} and --candidates {}: the search evaluates each of 3 × {} candidates at 200 \
+             samples with the regressor; above {LARGE_HARMONICS} harmonics or {LARGE_CANDIDATES} candidates it \
+             runs for hours: give fewer, or --allow-large",
+            args.harmonics,
+            args.candidates,
+            args.candidates
+        );
+    }
+    super::trajectory::check_rows(
+        args.period * args.periods as f64 * args.rate,
+        args.period * args.periods as f64,
+        args.rate,
+        args.allow_large,
+    )?;
     let model = args.io.model()?;
     let settings = ExciteSettings {
         period: args.period,

@@ -36,6 +36,18 @@ use pardyn::Model;
 use files::Sink;
 use table::{Layout, OnError, Row, SkippedRows};
 
+/// A size in bytes as people read it: `3.2 GB`.
+pub fn human_bytes(bytes: f64) -> String {
+    let (value, unit) = match bytes {
+        b if b >= 1e12 => (b / 1e12, "TB"),
+        b if b >= 1e9 => (b / 1e9, "GB"),
+        b if b >= 1e6 => (b / 1e6, "MB"),
+        b if b >= 1e3 => (b / 1e3, "kB"),
+        b => (b, "B"),
+    };
+    format!("{value:.1} {unit}")
+}
+
 /// Writes `text` to standard output, returning the error a closed pipe or a full disk gives
 /// (`print!` would panic): `main` ends quietly on a broken pipe and reports any other.
 pub fn say(text: &str) -> Result<()> {

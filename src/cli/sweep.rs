@@ -43,7 +43,15 @@ pub struct SweepArgs {
     /// Folder for sweep.csv, sweep.png/svg and summary.txt.
     #[arg(long, short, default_value = "pardyn-sweep")]
     output_dir: PathBuf,
+    /// Allow a sweep of more than 5·10⁷ cells in all (designs × cells; refused otherwise, with
+    /// an estimate of the time it would take).
+    #[arg(long)]
+    allow_large: bool,
 }
+
+/// The most cells in all (designs × cells per design) without `--allow-large`: about 10 CPU-minutes
+/// at the 10 µs a cell costs with its force capability.
+const LARGE_SWEEP_CELLS: f64 = 5e7;
 
 /// Most designs a sweep evaluates.
 const MAX_DESIGNS: usize = 10_000;
@@ -92,8 +100,22 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     if designs > MAX_DESIGNS {
         bail!("the grid has {designs} designs; at most {MAX_DESIGNS}");
     }
-    if !(args.cells >= 1000.0) {
-        bail!("--cells must be at least 1000, got {}", args.cells);
+    if !(args.cells >= 1000.0 && args.cells <= pardyn::analysis::workspace::MAX_GRID_CELLS) {
+        bail!(
+            "--cells must be a number of cells in [1000, {:e}], got {}",
+            pardyn::analysis::workspace::MAX_GRID_CELLS,
+            args.cells
+        );
+    }
+    let total = designs as f64 * args.cells;
+    if total > LARGE_SWEEP_CELLS && !args.allow_large {
+        bail!(
+            "the sweep has {designs} designs of {} cells, {} cells in all: about {} CPU-s at 10 µs a cell; \
+             give fewer designs or --cells, or --allow-large",
+            readable(args.cells),
+            readable(total),
+            readable((total * 1e-5).round())
+        );
     }
     let criteria = super::workspace::criteria(args.max_condition, false)?;
     // The sweep maps the force only: the file's other ratings are not used.

@@ -27,6 +27,26 @@ pub struct TrajectoryArgs {
     /// Sample rate, Hz.
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
+    /// Allow more than 10 million rows (about 3 GB of CSV; refused otherwise).
+    #[arg(long)]
+    allow_large: bool,
+}
+
+/// The most rows without `--allow-large`: about 3 GB of CSV at 300 bytes a row.
+pub const LARGE_ROWS: f64 = 1e7;
+
+/// Refuses a table of `rows` rows above [`LARGE_ROWS`] unless `allow`, with its size.
+pub fn check_rows(rows: f64, duration: f64, rate: f64, allow: bool) -> Result<()> {
+    if rows > LARGE_ROWS && !allow {
+        bail!(
+            "{} s at {} Hz is {} rows, about {} of CSV: give a lower --rate, or --allow-large",
+            pardyn::number::readable(duration),
+            pardyn::number::readable(rate),
+            pardyn::number::readable(rows.ceil()),
+            super::human_bytes(rows * 300.0)
+        );
+    }
+    Ok(())
 }
 
 /// Runs the subcommand.
@@ -36,6 +56,7 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
     }
     let model = args.io.model()?;
     let trajectory = builtin_trajectory(&model, args.builtin, args.hold_offset)?;
+    check_rows(trajectory.duration() * args.rate, trajectory.duration(), args.rate, args.allow_large)?;
     check_reachable(&model, trajectory.as_ref(), 1.0 / args.rate).map_err(|e| anyhow!("{e}"))?;
     args.io.write(|sink| write_trajectory(sink, trajectory.as_ref(), args.rate))
 }

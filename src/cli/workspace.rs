@@ -22,6 +22,14 @@ use super::{ModelArg, parse_numbers};
 /// Cells the default step aims at in the finer of the two grids.
 const DEFAULT_CELLS: f64 = 150_000.0;
 
+/// The most cells of the fine grid without `--allow-large`: about 1.5 GB with the capabilities
+/// and tens of CPU-seconds (each cell is assessed about 3 µs per orientation, its capability
+/// another 10 µs).
+const LARGE_CELLS: f64 = 4e6;
+
+/// The memory of a cell of the map with its capability, bytes (for the refusal's estimate).
+const CELL_BYTES: usize = 320;
+
 /// Azimuths of the tilt search at `--tilt-at`.
 const TILT_AZIMUTHS: usize = 72;
 
@@ -44,6 +52,10 @@ pub struct WorkspaceArgs {
     /// Cell edge of the grid, m [default: about 150 000 cells over the workspace's box].
     #[arg(long, value_name = "M")]
     step: Option<f64>,
+    /// Allow a grid of more than 4 million cells (the command refuses it otherwise, with its
+    /// size and an estimate of the memory and time it would take).
+    #[arg(long)]
+    allow_large: bool,
     /// The largest conditioning index κ of a usable pose (J_C with its angular columns divided by
     /// the characteristic length).
     #[arg(long, default_value_t = MAX_CONDITION)]
@@ -134,7 +146,17 @@ pub fn run(args: &WorkspaceArgs) -> Result<()> {
     let orientations = workspace::cone_orientations(&base, tilt);
     let started = Instant::now();
     let fine = match args.step {
-        Some(s) => workspace::auto_grid(&model, &orientations, &criteria, s)?,
+        Some(s) => {
+            let bound = if args.allow_large { workspace::MAX_GRID_CELLS } else { LARGE_CELLS };
+            workspace::auto_grid(&model, &orientations, &criteria, s, bound).map_err(|e| {
+                let micros = (orientations.len() as f64 * 3.0 + 10.0).round();
+                anyhow::anyhow!(
+                    "--step {s}: {e} (about {CELL_BYTES} bytes and {micros} µs of CPU per cell), or give \
+                     --allow-large (up to {:e} cells)",
+                    workspace::MAX_GRID_CELLS
+                )
+            })?
+        }
         None => workspace::grid_of_about(&model, &orientations, &criteria, DEFAULT_CELLS)?,
     };
     let coarse = Grid { min: fine.min, step: 2.0 * fine.step, counts: fine.counts.map(|n| n.div_ceil(2)) };

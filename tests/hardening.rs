@@ -1,0 +1,277 @@
+//! The command line against hostile and careless use, through the real binary: outputs that are
+//! special files, symlinks or folders; signals in the middle of long commands; closed output
+//! pipes; replaced files' permissions.
+#![cfg(unix)]
+
+use std::io::Write;
+use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn binary() -> std::path::PathBuf {
+    assert_cmd::cargo::cargo_bin("pardyn")
+}
+
+fn pardyn(dir: &Path) -> Command {
+    let mut c = Command::new(binary());
+    c.current_dir(dir);
+    c
+}
+
+/// The hidden temporaries of outputs left in `dir`.
+fn temporaries(dir: &Path) -> Vec<String> {
+    let mut out = vec![];
+    for entry in walk(dir) {
+        let name = entry.file_name().unwrap().to_string_lossy().into_owned();
+        if name.contains(".pardyn-") {
+            out.push(entry.display().to_string());
+        }
+    }
+    out
+}
+
+fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = vec![];
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        }
+        out.push(p);
+    }
+    out
+}
+
+fn mkfifo(path: &Path) {
+    assert!(Command::new("mkfifo").arg(path).status().unwrap().success(), "mkfifo");
+}
+
+#[test]
+fn a_fifo_output_is_written_in_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("out.csv");
+    mkfifo(&fifo);
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let status =
+        pardyn(dir.path()).args(["trajectory", "--builtin", "hold", "-o", "out.csv"]).status().unwrap();
+    assert!(status.success());
+    let text = reader.join().unwrap();
+    assert!(text.starts_with("t,x,y,z"), "{text}");
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo(), "still a FIFO");
+    assert!(temporaries(dir.path()).is_empty());
+}
+
+#[test]
+fn dev_null_as_output_works_and_survives() {
+    let dir = tempfile::tempdir().unwrap();
+    let status =
+        pardyn(dir.path()).args(["trajectory", "--builtin", "hold", "-o", "/dev/null"]).status().unwrap();
+    assert!(status.success());
+    let m = std::fs::metadata("/dev/null").unwrap();
+    assert!(m.file_type().is_char_device(), "/dev/null is still the device");
+    // A full device is a write error with a message, exit 1.
+    let out =
+        pardyn(dir.path()).args(["trajectory", "--builtin", "tour", "-o", "/dev/full"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("No space left"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(std::fs::metadata("/dev/full").unwrap().file_type().is_char_device());
+}
+
+#[test]
+fn a_symlinked_output_replaces_its_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("data")).unwrap();
+    std::fs::write(d.join("data/real.csv"), "old\n").unwrap();
+    std::os::unix::fs::symlink("data/real.csv", d.join("link.csv")).unwrap();
+    let status = pardyn(d).args(["trajectory", "--builtin", "hold", "-o", "link.csv"]).status().unwrap();
+    assert!(status.success());
+    assert!(std::fs::symlink_metadata(d.join("link.csv")).unwrap().file_type().is_symlink(), "still a link");
+    assert!(std::fs::read_to_string(d.join("data/real.csv")).unwrap().starts_with("t,x,y,z"));
+    // A dangling link: its target is created.
+    std::os::unix::fs::symlink("data/new.csv", d.join("dangling.csv")).unwrap();
+    assert!(
+        pardyn(d).args(["trajectory", "--builtin", "hold", "-o", "dangling.csv"]).status().unwrap().success()
+    );
+    assert!(std::fs::read_to_string(d.join("data/new.csv")).unwrap().starts_with("t,x,y,z"));
+    assert!(temporaries(d).is_empty());
+}
+
+#[test]
+fn a_folder_as_output_is_an_error_and_left_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("out")).unwrap();
+    let out = pardyn(dir.path()).args(["trajectory", "--builtin", "hold", "-o", "out"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is a folder"));
+    assert!(dir.path().join("out").is_dir());
+}
+
+#[test]
+fn a_replaced_file_keeps_its_permissions() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("private.csv");
+    std::fs::write(&path, "old\n").unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).unwrap();
+    assert!(
+        pardyn(dir.path())
+            .args(["trajectory", "--builtin", "hold", "-o", "private.csv"])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600, "a 0600 result stays private: {mode:o}");
+    assert!(std::fs::read_to_string(&path).unwrap().starts_with("t,x,y,z"));
+}
+
+/// Sends `signal` to the child once `ready` holds (or after `wait`), then waits for its end.
+fn signal_when(
+    child: &mut Child,
+    signal: &str,
+    ready: impl Fn() -> bool,
+    wait: Duration,
+) -> std::process::ExitStatus {
+    let start = Instant::now();
+    while !ready() && start.elapsed() < wait {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pid = child.id().to_string();
+    assert!(Command::new("kill").args([&format!("-{signal}"), &pid]).status().unwrap().success());
+    let start = Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return s;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "the command ignored SIG{signal}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Each long command, stopped by SIGTERM and by SIGINT mid-way: no temporary is left, the status
+/// is 130, and a simulation's summary is written, marked interrupted.
+#[test]
+fn signals_leave_no_temporaries() {
+    for signal in ["TERM", "INT"] {
+        // A row command reading a FIFO that stays open: blocked mid-input, its output half written.
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path().to_path_buf();
+        mkfifo(&d.join("in.csv"));
+        let mut child = pardyn(&d)
+            .args(["inverse-dynamics", "--input", "in.csv", "-o", "out.csv"])
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut writer = std::fs::OpenOptions::new().write(true).open(d.join("in.csv")).unwrap();
+        writeln!(writer, "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,ddx,ddy,ddz,ddpsi,ddtheta,ddphi")
+            .unwrap();
+        for _ in 0..2000 {
+            writeln!(writer, "0,0,0.1132,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0").unwrap();
+        }
+        let status = signal_when(&mut child, signal, || !temporaries(&d).is_empty(), Duration::from_secs(5));
+        drop(writer);
+        assert_eq!(status.code(), Some(130), "inverse-dynamics, SIG{signal}");
+        assert!(temporaries(&d).is_empty(), "inverse-dynamics, SIG{signal}: {:?}", temporaries(&d));
+        assert!(!d.join("out.csv").exists(), "inverse-dynamics, SIG{signal}: no partial output");
+
+        // The long commands writing result folders.
+        for args in [
+            vec!["workspace", "--model", "preset:gough-stewart", "--step", "0.012", "--output-dir", "ws"],
+            vec![
+                "sweep",
+                "--model",
+                "preset:gough-stewart",
+                "--vary",
+                "base_radius=0.9:1.1:400",
+                "--output-dir",
+                "sw",
+            ],
+            vec!["simulate", "--builtin", "circle", "--duration", "1000", "--output-dir", "sim"],
+            vec!["demo", "--output-dir", "demo"],
+        ] {
+            let dir = tempfile::tempdir().unwrap();
+            let d = dir.path().to_path_buf();
+            let mut child =
+                pardyn(&d).args(&args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+            // Mid-computation (each runs for seconds): the simulation once its records stream
+            // into a temporary, the others after 0.7 s.
+            let streaming = args[0] == "simulate";
+            let status = signal_when(
+                &mut child,
+                signal,
+                || streaming && !temporaries(&d).is_empty(),
+                Duration::from_millis(if streaming { 5000 } else { 700 }),
+            );
+            assert_eq!(status.code(), Some(130), "{args:?}, SIG{signal}");
+            assert!(temporaries(&d).is_empty(), "{args:?}, SIG{signal}: {:?}", temporaries(&d));
+            if args[0] == "simulate" {
+                let summary =
+                    std::fs::read_to_string(d.join("sim/summary.txt")).expect("the summary is written");
+                assert!(summary.contains("INTERRUPTED"), "{summary}");
+            }
+        }
+    }
+}
+
+/// A closed standard output (`| head`) ends every command quietly with status 0: no panic.
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert!(
+        pardyn(d).args(["trajectory", "--builtin", "tour", "-o", "tour.csv"]).status().unwrap().success()
+    );
+    for args in [
+        vec!["check", "--input", "tour.csv"],
+        vec!["inverse-dynamics", "--input", "tour.csv"],
+        vec!["trajectory", "--builtin", "tour"],
+        vec!["workspace", "--step", "0.004", "--output-dir", "ws"],
+        vec!["simulate", "--builtin", "circle", "--duration", "0.5", "-q", "--output-dir", "sim"],
+        vec!["model"],
+    ] {
+        let mut child = pardyn(d).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+        drop(child.stdout.take()); // the reader is gone
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}
+
+/// Problems too large to run are refused at once with their size and the option that allows
+/// them; nothing is written.
+#[test]
+fn oversized_problems_are_refused_with_their_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (args, says) in [
+        (vec!["trajectory", "--rate", "1e9", "-o", "x.csv"], "rows"),
+        (vec!["excite", "--harmonics", "1000000", "-o", "x.csv"], "harmonics"),
+        (vec!["sweep", "--vary", "base_radius=0.9:1.1:4", "--cells=inf", "--output-dir", "sw"], "--cells"),
+        (
+            vec!["sweep", "--vary", "base_radius=0.9:1.1:4000", "--cells", "1e5", "--output-dir", "sw"],
+            "cells in all",
+        ),
+        (
+            vec!["workspace", "--model", "preset:gough-stewart", "--step", "0.002", "--output-dir", "ws"],
+            "cells",
+        ),
+    ] {
+        let start = Instant::now();
+        let out = pardyn(d).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(err.contains("--allow-large") || args[0] == "sweep" && says == "--cells", "{args:?}: {err}");
+        assert!(start.elapsed() < Duration::from_secs(10), "{args:?}: refused at once");
+        assert!(!d.join("x.csv").exists(), "{args:?}: nothing written");
+    }
+}
