@@ -108,8 +108,41 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
+/// Whether `token` is a negative number or a comma-separated list that starts with one
+/// (`-0.01`, `-1e-3`, `-0.1,0,0.2`): never one of pardyn's flags, always an option's value.
+fn is_negative_value(token: &str) -> bool {
+    let rest = match token.strip_prefix('-') {
+        Some(r) => r,
+        None => return false,
+    };
+    let first = rest.split(',').next().unwrap_or("");
+    (first.starts_with(|c: char| c.is_ascii_digit()) || first.starts_with('.'))
+        && first.parse::<f64>().is_ok()
+}
+
+/// The command line with every negative value joined to its option (`--hold-offset -0.01` →
+/// `--hold-offset=-0.01`), so that negative numbers need no `=`.
+fn with_negative_values(args: impl Iterator<Item = std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    for arg in args {
+        let joined = match (out.last().and_then(|p| p.to_str()), arg.to_str()) {
+            (Some(prev), Some(value))
+                if prev.starts_with("--") && !prev.contains('=') && is_negative_value(value) =>
+            {
+                Some(format!("{prev}={value}"))
+            }
+            _ => None,
+        };
+        match joined {
+            Some(j) => *out.last_mut().expect("checked") = j.into(),
+            None => out.push(arg),
+        }
+    }
+    out
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = Cli::parse_from(with_negative_values(std::env::args_os()));
     // SIGINT, SIGTERM and SIGHUP: long commands stop at their next check, and no temporary
     // output is left behind.
     cli::files::catch_signals();

@@ -275,3 +275,52 @@ fn oversized_problems_are_refused_with_their_estimate() {
         assert!(!d.join("x.csv").exists(), "{args:?}: nothing written");
     }
 }
+
+/// Negative option values need no `=`.
+#[test]
+fn negative_numbers_are_option_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = pardyn(dir.path())
+        .args(["trajectory", "--builtin", "hold", "--hold-offset", "-0.001"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let z: f64 = text.lines().nth(1).unwrap().split(',').nth(3).unwrap().parse().unwrap();
+    let home = pardyn::Model::rcid().home_pose()[2];
+    assert!((z - (home - 0.001)).abs() < 1e-12, "{z}");
+    let out = pardyn(dir.path())
+        .args(["workspace", "--orientation", "-0.05,0,0", "--output-dir", "ws"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// The actuator PD's default gains are sized for each model (the RCID's scaled by the
+/// actuator-space inertia): on the 600 kg Gough–Stewart it tracks the circle to a fraction of a
+/// millimetre (the RCID's own gains left it 113 mm off on the tour).
+#[test]
+fn the_pd_defaults_fit_the_model() {
+    // The circle's radius is 60 mm; 1 % of it is a loop that follows.
+    const TRACKING_BOUND_M: f64 = 6e-4;
+    let dir = tempfile::tempdir().unwrap();
+    let out = pardyn(dir.path())
+        .args([
+            "simulate",
+            "--model",
+            "preset:gough-stewart",
+            "--builtin",
+            "circle",
+            "--controller",
+            "actuator-pd",
+            "-q",
+        ])
+        .args(["--output-dir", "pd"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary = std::fs::read_to_string(dir.path().join("pd/summary.txt")).unwrap();
+    let rms: f64 =
+        summary.split("RMS position error ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!(rms * 1e-3 < TRACKING_BOUND_M, "{summary}");
+}

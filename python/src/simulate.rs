@@ -189,11 +189,14 @@ pub fn simulate<'py>(
             kp: Vector6::repeat(gain(kp, ComputedTorque::DEFAULT_KP, "kp")?),
             kd: Vector6::repeat(gain(kd, ComputedTorque::DEFAULT_KD, "kd")?),
         }),
-        "actuator-pd" => Box::new(ActuatorPd {
-            model: m,
-            kp: gain(kp, ActuatorPd::DEFAULT_KP, "kp")?,
-            kd: gain(kd, ActuatorPd::DEFAULT_KD, "kd")?,
-        }),
+        "actuator-pd" => {
+            let (default_kp, default_kd) = ActuatorPd::default_gains(&m);
+            Box::new(ActuatorPd {
+                kp: gain(kp, default_kp, "kp")?,
+                kd: gain(kd, default_kd, "kd")?,
+                model: m,
+            })
+        }
         "feedforward" => Box::new(Feedforward { model: m }),
         other => {
             return Err(errors::input(

@@ -10,7 +10,6 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 use nalgebra::Vector6;
 
-use pardyn::kinematics::PoseKinematics;
 use pardyn::simulate::{ActuatorPd, ComputedTorque, Config, FreeSpace, Integrator, State};
 use pardyn::trajectory::{Trajectory, check_reachable, workspace_tour};
 
@@ -38,23 +37,6 @@ const MOVE_TIME: f64 = 0.4;
 const CONTROL_PERIOD: f64 = 1e-3;
 /// Integration step, s.
 const STEP: f64 = 2.5e-4;
-/// The PD baseline's gains on the RCID: 3000 N/m and 60 N·s/m on about 0.3 kg per actuator.
-const PD_GAINS_RCID: [f64; 2] = [ActuatorPd::DEFAULT_KP, ActuatorPd::DEFAULT_KD];
-
-/// The geometric mean of the smallest and the largest eigenvalue of the actuator-space inertia
-/// J_C⁻ᵀ M J_C⁻¹ at home (kg, or kg·m² for 6-RUS): gains scaled by it keep the lightest mode stable
-/// at the control rate and the heaviest one stiff enough to follow.
-fn actuator_inertia(model: &pardyn::Model) -> f64 {
-    let pk = PoseKinematics::new(model, &model.home_pose()).expect("a validated model's home is regular");
-    let m = pardyn::dynamics::fast::twist_space_inertia(model, &pk);
-    // J_C⁻ᵀ M J_C⁻¹ column by column: M_q e_k = J_C⁻ᵀ (M (J_C⁻¹ e_k)).
-    let m_q = nalgebra::Matrix6::from_fn(|r, k| {
-        let e = Vector6::from_fn(|i, _| if i == k { 1.0 } else { 0.0 });
-        pk.actuator_forces_from_wrench(&(m * pk.twist_from_actuator_rates(&e)))[r]
-    });
-    let e = (0.5 * (m_q + m_q.transpose())).symmetric_eigenvalues();
-    (e.min() * e.max()).sqrt()
-}
 
 /// Runs the subcommand.
 pub fn run(args: &DemoArgs) -> Result<()> {
@@ -83,9 +65,8 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     };
     // Each actuator's PD about its planned position: the RCID's gains, scaled by the actuator-space
     // inertia so that every model's loop has the same bandwidth.
-    let scale = actuator_inertia(&model) / actuator_inertia(&pardyn::Model::rcid());
-    let (kp, kd) = (PD_GAINS_RCID[0] * scale, PD_GAINS_RCID[1] * scale);
-    let mut pd = ActuatorPd { model: model.clone(), kp, kd };
+    let mut pd = ActuatorPd::for_model(&model);
+    let (kp, kd) = (pd.kp, pd.kd);
     catch_interrupts();
     let ct_run = run_simulation(
         "computed torque",

@@ -81,19 +81,25 @@ pub struct SimulateArgs {
     /// last time unless --duration says otherwise.
     #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["controller", "kp", "kd", "stiffness", "damping", "mass"])]
     forces: Option<PathBuf>,
-    /// Proportional gain (computed torque: 1/s² [default: 400]; actuator PD: N/m [default: 3000]).
+    /// Proportional gain (computed torque: 1/s² [default: 400]; actuator PD: N/m, or N·m/rad for
+    /// 6-RUS [default: the RCID's 3000 scaled by the model's actuator-space inertia, so that every
+    /// model's loop has the RCID's bandwidth, about 14 Hz]).
     #[arg(long)]
     kp: Option<f64>,
-    /// Derivative gain (computed torque: 1/s [default: 40]; actuator PD: N·s/m [default: 60]).
+    /// Derivative gain (computed torque: 1/s [default: 40]; actuator PD: N·s/m [default: the RCID's
+    /// 60, scaled as --kp]).
     #[arg(long)]
     kd: Option<f64>,
-    /// Impedance stiffness along x, y, z, N/m (about the axes: times r_P², N·m/rad) [default: 1500].
+    /// Impedance stiffness along x, y, z, N/m (about the axes: times ℓ², N·m/rad) [default: the
+    /// RCID's 1500 scaled by the model's moving mass over the RCID's].
     #[arg(long)]
     stiffness: Option<f64>,
-    /// Impedance damping, N·s/m (about the axes: times r_P²) [default: 110].
+    /// Impedance damping, N·s/m (about the axes: times ℓ²) [default: the RCID's 110, scaled as
+    /// --stiffness].
     #[arg(long)]
     damping: Option<f64>,
-    /// Impedance apparent mass, kg (about the axes: times r_P²) [default: 2].
+    /// Impedance apparent mass, kg (about the axes: times ℓ²) [default: the RCID's 2, scaled as
+    /// --stiffness].
     #[arg(long)]
     mass: Option<f64>,
     /// A ceiling (normal −z_B) at this height above the home position of P, m.
@@ -273,17 +279,35 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 kp: Vector6::repeat(non_negative("--kp", args.kp.unwrap_or(ComputedTorque::DEFAULT_KP))?),
                 kd: Vector6::repeat(non_negative("--kd", args.kd.unwrap_or(ComputedTorque::DEFAULT_KD))?),
             }),
-            ControllerKind::ActuatorPd => Box::new(ActuatorPd {
-                model: model.clone(),
-                kp: non_negative("--kp", args.kp.unwrap_or(ActuatorPd::DEFAULT_KP))?,
-                kd: non_negative("--kd", args.kd.unwrap_or(ActuatorPd::DEFAULT_KD))?,
-            }),
-            ControllerKind::Impedance => Box::new(Impedance {
-                model: model.clone(),
-                mass: per_axis(positive("--mass", args.mass.unwrap_or(2.0))?),
-                damping: per_axis(non_negative("--damping", args.damping.unwrap_or(110.0))?),
-                stiffness: per_axis(non_negative("--stiffness", args.stiffness.unwrap_or(1500.0))?),
-            }),
+            ControllerKind::ActuatorPd => {
+                // Scaled from the model (its actuator-space inertia) where no gain is given.
+                let (kp, kd) = ActuatorPd::default_gains(&model);
+                Box::new(ActuatorPd {
+                    model: model.clone(),
+                    kp: non_negative("--kp", args.kp.unwrap_or(kp))?,
+                    kd: non_negative("--kd", args.kd.unwrap_or(kd))?,
+                })
+            }
+            ControllerKind::Impedance => {
+                let d = Impedance::for_model(&model);
+                let given = |v: Option<f64>, default: &Vector6<f64>| v.map_or(*default, per_axis);
+                let check = |name: &str, v: Vector6<f64>, strict: bool| -> Result<Vector6<f64>> {
+                    for x in v.iter() {
+                        if strict {
+                            positive(name, *x)?;
+                        } else {
+                            non_negative(name, *x)?;
+                        }
+                    }
+                    Ok(v)
+                };
+                Box::new(Impedance {
+                    model: model.clone(),
+                    mass: check("--mass", given(args.mass, &d.mass), true)?,
+                    damping: check("--damping", given(args.damping, &d.damping), false)?,
+                    stiffness: check("--stiffness", given(args.stiffness, &d.stiffness), false)?,
+                })
+            }
             ControllerKind::Feedforward => Box::new(Feedforward { model: model.clone() }),
         },
     };

@@ -156,10 +156,39 @@ pub struct ActuatorPd {
 }
 
 impl ActuatorPd {
-    /// The default stiffness, N/m (tuned on the RCID).
+    /// The RCID's stiffness, N/m (tuned on it: about 14 Hz, damping ratio 0.9 on its actuators).
     pub const DEFAULT_KP: f64 = 3000.0;
-    /// The default damping, N·s/m (tuned on the RCID).
+    /// The RCID's damping, N·s/m.
     pub const DEFAULT_KD: f64 = 60.0;
+
+    /// The default gains of `model`: the RCID's, scaled by the ratio of the model's
+    /// actuator-space inertia at home to the RCID's (the geometric mean of the extreme eigenvalues
+    /// of M_q = J_C⁻ᵀ M J_C⁻¹, rotors included), so that every model's loop has the RCID's
+    /// bandwidth and damping: (K_p, K_d) in N/m and N·s/m, or N·m/rad and N·m·s/rad for 6-RUS.
+    pub fn default_gains(model: &Model) -> (f64, f64) {
+        let scale = actuator_inertia(model) / actuator_inertia(&Model::rcid());
+        (Self::DEFAULT_KP * scale, Self::DEFAULT_KD * scale)
+    }
+
+    /// The PD of `model` with its default gains ([`ActuatorPd::default_gains`]).
+    pub fn for_model(model: &Model) -> Self {
+        let (kp, kd) = Self::default_gains(model);
+        ActuatorPd { model: model.clone(), kp, kd }
+    }
+}
+
+/// The actuators' inertia at home: the geometric mean of the extreme eigenvalues of the
+/// actuator-space inertia M_q = J_C⁻ᵀ M J_C⁻¹ (kg, or kg·m² for 6-RUS).
+pub fn actuator_inertia(model: &Model) -> f64 {
+    let pk = PoseKinematics::new(model, &model.home_pose()).expect("a validated model's home is regular");
+    let m = crate::dynamics::fast::twist_space_inertia(model, &pk);
+    // J_C⁻ᵀ M J_C⁻¹ column by column: M_q e_k = J_C⁻ᵀ (M (J_C⁻¹ e_k)).
+    let m_q = nalgebra::Matrix6::from_fn(|r, k| {
+        let e = Vector6::from_fn(|i, _| if i == k { 1.0 } else { 0.0 });
+        pk.actuator_forces_from_wrench(&(m * pk.twist_from_actuator_rates(&e)))[r]
+    });
+    let e = (0.5 * (m_q + m_q.transpose())).symmetric_eigenvalues();
+    (e.min() * e.max()).sqrt()
 }
 
 impl Controller for ActuatorPd {
@@ -193,6 +222,27 @@ pub struct Impedance {
     pub damping: Vector6<f64>,
     /// Desired stiffness per coordinate (N/m, N·m/rad).
     pub stiffness: Vector6<f64>,
+}
+
+impl Impedance {
+    /// The RCID's desired apparent inertia, damping and stiffness per position coordinate (kg,
+    /// N·s/m, N/m; per angle times ℓ²): about 4.4 Hz, damping ratio 1.
+    pub const RCID: [f64; 3] = [2.0, 110.0, 1500.0];
+
+    /// The default impedance of `model`: the RCID's, scaled by the ratio of the model's moving
+    /// mass to the RCID's (the same bandwidth and damping ratio), per angle times ℓ² (kg·m²,
+    /// N·m·s/rad, N·m/rad).
+    pub fn for_model(model: &Model) -> Self {
+        let scale = model.moving_mass() / Model::rcid().moving_mass();
+        let r2 = model.mechanism().characteristic_length.powi(2);
+        let per_axis = |v: f64| Vector6::new(v, v, v, v * r2, v * r2, v * r2) * scale;
+        Impedance {
+            model: model.clone(),
+            mass: per_axis(Self::RCID[0]),
+            damping: per_axis(Self::RCID[1]),
+            stiffness: per_axis(Self::RCID[2]),
+        }
+    }
 }
 
 impl Controller for Impedance {
