@@ -355,7 +355,13 @@ fn malformed_csv_gets_the_line_and_the_column() {
 #[test]
 fn a_bad_model_file_fails_naming_the_key() {
     let dir = TempDir::new().unwrap();
-    for (text, key) in [("[link]\nmas = 0.1\n", "mas"), ("[link]\nmass = -0.1\n", "link.mass")] {
+    for (text, key) in [
+        ("[geometry]\n[link]\nmas = 0.1\n", "mas"),
+        ("[geometry]\n[link]\nmass = -0.1\n", "link.mass"),
+        ("", "no mechanism"),
+        ("[link]\nmass = 0.1\n", "no mechanism"),
+        ("[mechanism]\ntype = \"6-UPS\"\n", "six [[legs]]"),
+    ] {
         let path = dir.path().join("bad.toml");
         std::fs::write(&path, text).unwrap();
         let out = pardyn()

@@ -324,3 +324,90 @@ fn the_pd_defaults_fit_the_model() {
         summary.split("RMS position error ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
     assert!(rms * 1e-3 < TRACKING_BOUND_M, "{summary}");
 }
+
+fn run_with(dir: &Path, args: &[&str], stdin: &[u8]) -> std::process::Output {
+    let mut child = pardyn(dir)
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(stdin).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// Inputs as editors and other programs write them: a UTF-8 byte-order mark, old Mac line ends
+/// (a lone CR), Windows ones (CRLF); model files with a byte-order mark.
+#[test]
+fn tables_read_with_a_bom_and_any_line_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let lf =
+        run_with(d, &["inverse-kinematics"], b"x,y,z,psi,theta,phi\n0,0,0.1132,0,0,0\n0,0,0.1133,0,0,0\n");
+    assert!(lf.status.success());
+    for input in [
+        &b"\xEF\xBB\xBFx,y,z,psi,theta,phi\n0,0,0.1132,0,0,0\n0,0,0.1133,0,0,0\n"[..],
+        b"x,y,z,psi,theta,phi\r0,0,0.1132,0,0,0\r0,0,0.1133,0,0,0\r",
+        b"x,y,z,psi,theta,phi\r\n0,0,0.1132,0,0,0\r\n0,0,0.1133,0,0,0\r\n",
+    ] {
+        let out = run_with(d, &["inverse-kinematics"], input);
+        assert!(
+            out.status.success(),
+            "{:?}: {}",
+            String::from_utf8_lossy(input),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(out.stdout, lf.stdout, "{:?}", String::from_utf8_lossy(input));
+    }
+    std::fs::write(d.join("bom.toml"), "\u{feff}[geometry]\nlink_length = 0.1\n").unwrap();
+    let out = run_with(d, &["model", "--model", "bom.toml"], b"");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// Messages that say what is wrong: a three-value stroke, a pose far beyond the strokes, a
+/// gain of 1e300 in the summary.
+#[test]
+fn messages_say_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let text = pardyn::model::preset_text("gough-stewart").unwrap().replacen(
+        "stroke = [1.45, 2.15]",
+        "stroke = [1.45, 2.15, 3.0]",
+        1,
+    );
+    std::fs::write(d.join("s3.toml"), text).unwrap();
+    let out = run_with(d, &["model", "--model", "s3.toml"], b"");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(err.contains("give 2 values, got 3") && err.contains("line"), "{err}");
+    // A pose 1e20 m away is out of the strokes (its nearly parallel legs are not the point).
+    let out = run_with(
+        d,
+        &["inverse-kinematics", "--model", "preset:gough-stewart"],
+        b"x,y,z,psi,theta,phi\n1e20,0,1.6,0,0,0\n",
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("outside the stroke") && !err.contains("singularity"), "{err}");
+    // A runaway gain: the summary's numbers stay short.
+    let out = pardyn(d)
+        .args([
+            "simulate",
+            "--builtin",
+            "circle",
+            "--controller",
+            "actuator-pd",
+            "--kp",
+            "1e300",
+            "--duration",
+            "0.1",
+            "-q",
+        ])
+        .args(["--output-dir", "kp"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let summary = std::fs::read_to_string(d.join("kp/summary.txt")).unwrap();
+    assert!(summary.lines().all(|l| l.len() < 200), "{summary}");
+    assert!(!summary.contains("inf%") && !summary.contains("NaN %"), "{summary}");
+}

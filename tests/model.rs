@@ -12,8 +12,13 @@ fn field_of(result: Result<Model, Error>) -> String {
     }
 }
 
+/// A `[geometry]` (RCID shorthand) file with the sections of `text` (which may name it itself).
 fn with(text: &str) -> Result<Model, Error> {
-    Model::from_toml(text)
+    if text.contains("[geometry]") || text.contains("[[legs]]") {
+        Model::from_toml(text)
+    } else {
+        Model::from_toml(&format!("[geometry]\n{text}"))
+    }
 }
 
 #[test]
@@ -61,7 +66,7 @@ fn the_default_file_matches_rcid_model_md() {
 
 #[test]
 fn a_partial_file_keeps_the_other_defaults() {
-    let m = Model::from_toml("[platform]\nmass = 1.5\n").unwrap();
+    let m = Model::from_toml("[geometry]\n[platform]\nmass = 1.5\n").unwrap();
     assert_eq!(m.spec().platform.as_ref().unwrap().mass, Some(1.5));
     assert_eq!(m.spec().geometry, Model::rcid().spec().geometry);
     assert!((m.moving_mass() - (1.5 + 0.9 + 0.3)).abs() < 1e-15);

@@ -463,26 +463,27 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
 
 /// One summary block for a run.
 pub fn summary_of(name: &str, run: &RunResult) -> String {
+    use pardyn::number::readable;
     let m = &run.metrics;
+    let list = |v: &[f64]| v.iter().map(|&x| readable(x)).collect::<Vec<_>>().join(", ");
     let mut s = format!(
-        "{name}:\n  RMS position error {:.4} mm (max {:.4} mm), RMS orientation error {:.4} deg\n  peak |tau| per actuator (N): {}\n  actuator work {:.4} J net, {:.4} J delivered or absorbed\n  wall time {:.3} s for {} control ticks",
-        m.rms_position * 1e3,
-        m.max_position * 1e3,
-        m.rms_orientation.to_degrees(),
-        m.peak_tau.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", "),
-        m.work,
-        m.energy,
+        "{name}:\n  RMS position error {} mm (max {} mm), RMS orientation error {} deg\n  peak |tau| per actuator (N): {}\n  actuator work {} J net, {} J delivered or absorbed\n  wall time {:.3} s for {} control ticks",
+        readable(m.rms_position * 1e3),
+        readable(m.max_position * 1e3),
+        readable(m.rms_orientation.to_degrees()),
+        list(m.peak_tau.as_slice()),
+        readable(m.work),
+        readable(m.energy),
         run.wall,
         run.records
     );
     if let Some(duty) = &m.duty {
-        let list = |v: [f64; 6]| v.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ");
         s += &format!(
-            "\n  drives: peak current per actuator (A): {}\n  drives: RMS current per actuator (A): {}\n  drives: electrical energy {:.4} J drawn, {:.4} J regenerated",
-            list(duty.current.map(|p| p.value)),
-            list(duty.rms_current()),
-            duty.drawn,
-            duty.regenerated
+            "\n  drives: peak current per actuator (A): {}\n  drives: RMS current per actuator (A): {}\n  drives: electrical energy {} J drawn, {} J regenerated",
+            list(&duty.current.map(|p| p.value)),
+            list(&duty.rms_current()),
+            readable(duty.drawn),
+            readable(duty.regenerated)
         );
         for e in duty.exceeded() {
             s += &format!(

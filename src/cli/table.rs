@@ -481,11 +481,45 @@ struct Blocks<R> {
     line: u64,
     eof: bool,
     read_bytes: u64,
+    /// Whether the input's lines end with a lone CR (old Mac files), found at its first line end
+    /// (`None` until then): such an input is read with each CR as a line end.
+    cr_only: Option<bool>,
+    /// Whether the start of the input was looked at (a UTF-8 byte-order mark is dropped).
+    started: bool,
 }
 
 impl<R: Read> Blocks<R> {
     fn new(input: R) -> Blocks<R> {
-        Blocks { input, carry: Vec::new(), line: 1, eof: false, read_bytes: 0 }
+        Blocks { input, carry: Vec::new(), line: 1, eof: false, read_bytes: 0, cr_only: None, started: false }
+    }
+
+    /// Normalizes the bytes read from `from` on: a leading byte-order mark dropped, lone CR line
+    /// ends made LF.
+    fn normalize(&mut self, from: usize) {
+        if !self.started && (self.carry.len() >= 3 || self.eof) {
+            self.started = true;
+            if self.carry.starts_with(b"\xEF\xBB\xBF") {
+                self.carry.drain(..3);
+            }
+        }
+        if self.cr_only.is_none()
+            && let Some(k) = self.carry.iter().position(|&b| b == b'\n' || b == b'\r')
+        {
+            match (self.carry[k], self.carry.get(k + 1)) {
+                (b'\r', Some(&b'\n')) | (b'\n', _) => self.cr_only = Some(false),
+                (b'\r', Some(_)) => self.cr_only = Some(true),
+                _ if self.eof => self.cr_only = Some(true),
+                _ => {}
+            }
+        }
+        if self.cr_only == Some(true) {
+            let from = from.min(self.carry.len());
+            for b in &mut self.carry[if from == 0 { 0 } else { from - 1 }..] {
+                if *b == b'\r' {
+                    *b = b'\n';
+                }
+            }
+        }
     }
 
     /// The next block, `None` at the end of the input.
@@ -504,6 +538,10 @@ impl<R: Read> Blocks<R> {
                 self.carry.truncate(have + n);
                 self.read_bytes += n as u64;
                 self.eof = n == 0;
+                // Until the first line end is found, the whole carry (a lone CR's kind is known
+                // once the byte after it is read).
+                let from = if self.cr_only.is_none() { 0 } else { have };
+                self.normalize(from);
             }
             let end = if self.eof {
                 if self.carry.is_empty() {

@@ -90,7 +90,8 @@ pub(crate) fn check_inputs<S: Real>(
 
 impl<S: Real> PoseKinematics<S> {
     /// Inverse kinematics and Jacobians at pose x, with every check: finite input, Euler
-    /// singularity, reachability of each leg, leg singularity, stroke, platform singularity.
+    /// singularity, reachability of each leg, leg singularity (and a universal joint's lock),
+    /// stroke, platform singularity.
     #[inline]
     pub fn new<M: AsRef<Mechanism> + ?Sized>(mechanism: &M, x: &Vector6<S>) -> Result<Self> {
         let m = mechanism.as_ref();
@@ -141,6 +142,11 @@ impl<S: Real> PoseKinematics<S> {
         // J_E = J_C T: the position columns are J_C's, the orientation columns J_C[:, 3..6] J_A.
         let mut j_e = j_c;
         j_e.fixed_view_mut::<6, 3>(0, 3).copy_from(&(j_c.fixed_view::<6, 3>(0, 3) * j_a));
+        // A pose outside the strokes is out of the device's reach, whatever J_C is (far away its
+        // legs are nearly parallel and J_C singular): that is the error to report.
+        if check_stroke {
+            check_stroke_of(legs, &l)?;
+        }
         let scale = S::constant(scale);
         let mut scaled = j_c;
         for c in 3..6 {
@@ -157,9 +163,6 @@ impl<S: Real> PoseKinematics<S> {
                 limit: PLATFORM_SINGULARITY_PIVOT_RATIO,
                 condition,
             });
-        }
-        if check_stroke {
-            check_stroke_of(legs, &l)?;
         }
         Ok(PoseKinematics { x: *x, trig, b_r_p, j_a, b_p_i, legs: poses, l, j_c, j_e, j_c_lu, scale })
     }

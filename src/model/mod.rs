@@ -217,8 +217,23 @@ impl Model {
     }
 
     /// Parses and validates a model file (see [`ModelSpec::from_toml`] and [`Model::from_spec`]).
+    /// A file must describe its mechanism: six `[[legs]]`, or `[geometry]` (the RCID shorthand,
+    /// where an empty section is the paper's RCID); an empty file, or one with neither, is refused
+    /// rather than read as the RCID.
     pub fn from_toml(text: &str) -> Result<Self> {
-        Self::from_spec(&ModelSpec::from_toml(text)?)
+        let spec = ModelSpec::from_toml(text)?;
+        if spec.geometry.is_none() && spec.legs.is_none() {
+            let why = match spec.mechanism.as_ref().and_then(|m| m.kind) {
+                Some(k) => format!("a {} needs six [[legs]] (base, platform, stroke, ...)", k.kind().name()),
+                None => {
+                    "the file describes no mechanism: give six [[legs]] (any type), or [geometry] for the \
+                         RCID shorthand (an empty [geometry] section is the paper's RCID)"
+                        .into()
+                }
+            };
+            return Err(invalid("legs", why));
+        }
+        Self::from_spec(&spec)
     }
 
     /// Validates a description and builds the model.

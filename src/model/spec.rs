@@ -81,9 +81,11 @@ pub struct MechanismSpec {
     #[serde(rename = "type")]
     pub kind: Option<KindSpec>,
     /// The home pose x, y, z (m), psi, theta, phi (rad): the workspace centre.
+    #[serde(default, deserialize_with = "exact")]
     pub home: Option<[f64; 6]>,
     /// The task workspace: a ball of this radius (m) about home, and any rotation up to this angle
     /// (rad) from the home orientation.
+    #[serde(default, deserialize_with = "exact")]
     pub workspace: Option<[f64; 2]>,
     /// How the leg bodies spin about their own axes: "exact" (the default for `[[legs]]` files)
     /// or "none" (the paper's eq. 64; the default for the `[geometry]` RCID).
@@ -150,6 +152,7 @@ pub struct GeometrySpec {
     /// L, m.
     pub link_length: Option<f64>,
     /// [l_min, l_max], m.
+    #[serde(default, deserialize_with = "exact")]
     pub stroke: Option<[f64; 2]>,
     /// z0, m; omitted: the height that puts every l_i mid-stroke.
     pub home_height: Option<f64>,
@@ -161,25 +164,32 @@ pub struct GeometrySpec {
 pub struct LegSpec {
     /// b_i in {B}, m: the rail point at q = 0 (6-PUS), the U-joint centre (6-UPS), the crank
     /// pivot (6-RUS).
+    #[serde(default, deserialize_with = "exact")]
     pub base: Option<[f64; 3]>,
     /// p_i in {P}, m: the spherical-joint centre.
+    #[serde(default, deserialize_with = "exact")]
     pub platform: Option<[f64; 3]>,
     /// [q_min, q_max] (m, or rad for 6-RUS).
+    #[serde(default, deserialize_with = "exact")]
     pub stroke: Option<[f64; 2]>,
     /// d_i (6-PUS): the rail direction in {B} (normalized by pardyn).
+    #[serde(default, deserialize_with = "exact")]
     pub rail: Option<[f64; 3]>,
     /// L_i (6-PUS, 6-RUS), m.
     pub link_length: Option<f64>,
     /// +1 (default) or −1 (6-PUS, 6-RUS): the inverse-kinematics branch.
     pub elbow: Option<f64>,
     /// k_i (6-RUS): the motor axis in {B} (normalized by pardyn).
+    #[serde(default, deserialize_with = "exact")]
     pub axis: Option<[f64; 3]>,
     /// e_i (6-RUS): the crank direction at q = 0 (made normal to k_i and normalized by pardyn).
+    #[serde(default, deserialize_with = "exact")]
     pub crank_zero: Option<[f64; 3]>,
     /// h_i (6-RUS), m.
     pub crank_length: Option<f64>,
     /// The first axis of the leg's universal joint in {B}, normal to the leg at home (default
     /// normalize(z_B × x0), x0 the leg's direction at home); fixed in the body the joint stands on.
+    #[serde(default, deserialize_with = "exact")]
     pub u_axis: Option<[f64; 3]>,
 }
 
@@ -190,6 +200,7 @@ pub struct PlatformSpec {
     /// m_P, kg.
     pub mass: Option<f64>,
     /// The centre of mass in {P}, m (default [0, 0, 0]).
+    #[serde(default, deserialize_with = "exact")]
     pub com: Option<[f64; 3]>,
     /// About the centre of mass in the axes of {P}: [I_xx, I_yy, I_zz], or
     /// [I_xx, I_yy, I_zz, I_xy, I_xz, I_yz] (I_xy = −∫xy dm), kg·m².
@@ -213,6 +224,7 @@ pub struct LinkSpec {
     /// b_cm: distance of the centre of mass from the spherical joint, m (eq. 42).
     pub com_offset: Option<f64>,
     /// [I_Lxx, I_Lyy, I_Lzz] in {L_i}, kg·m² (I_Lyy = I_Lzz).
+    #[serde(default, deserialize_with = "exact")]
     pub inertia: Option<[f64; 3]>,
 }
 
@@ -226,6 +238,7 @@ pub struct LegBodySpec {
     /// (piston), m.
     pub com_offset: Option<f64>,
     /// [I_xx, I_yy, I_zz] about the centre of mass, x along the leg, kg·m² (I_yy = I_zz).
+    #[serde(default, deserialize_with = "exact")]
     pub inertia: Option<[f64; 3]>,
 }
 
@@ -240,6 +253,15 @@ pub struct CrankSpec {
     /// Moment of inertia about the motor axis of the crank and all that turns with it (rotor
     /// through the gear), parallel-axis term included, kg·m².
     pub inertia: Option<f64>,
+}
+
+/// A fixed-length array of the model file, `None` where the key is absent: any other length is
+/// refused with its count (serde would otherwise drop the extra values without a word).
+fn exact<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<Option<[f64; N]>, D::Error> {
+    let Some(values) = Option::<Vec<f64>>::deserialize(d)? else { return Ok(None) };
+    <[f64; N]>::try_from(values.as_slice())
+        .map(Some)
+        .map_err(|_| serde::de::Error::custom(format!("give {N} values, got {}", values.len())))
 }
 
 /// A per-actuator value: one for all six actuators, or six in leg order. Any other count is
@@ -368,6 +390,7 @@ pub struct LimitsSpec {
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentSpec {
     /// g in {B}, m/s².
+    #[serde(default, deserialize_with = "exact")]
     pub gravity: Option<[f64; 3]>,
 }
 
@@ -376,6 +399,8 @@ impl ModelSpec {
     /// and the line (from the `toml` parser). Values are not validated here: see
     /// [`crate::Model::from_spec`].
     pub fn from_toml(text: &str) -> crate::Result<Self> {
+        // A UTF-8 byte-order mark (some editors write one) is not part of the TOML.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         toml::from_str(text).map_err(|e| crate::Error::ModelFile(e.to_string().trim_end().to_owned()))
     }
 
