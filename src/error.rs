@@ -118,6 +118,20 @@ pub enum Error {
         limit: f64,
     },
 
+    /// The platform is on the other side of the base plane from home: a mirror image that the
+    /// legs cannot reach.
+    #[error(
+        "pose on the wrong side of the base: the platform centre is at z = {} m, home at z = {} m (the \
+         base plane z_B = 0 lies between them: the legs would pass through the base)",
+        readable(*z), readable(*home)
+    )]
+    BelowBase {
+        /// z of the platform centre in {B}, m.
+        z: f64,
+        /// z of the home pose, m.
+        home: f64,
+    },
+
     /// A leg's actuator coordinate falls outside the stroke.
     #[error("{}", stroke_message(*leg, *length, *min, *max, *angular))]
     OutsideStroke {
@@ -156,6 +170,21 @@ pub enum Error {
         limit: f64,
         /// 2-norm condition number of J_C with its angular columns divided by r_P.
         condition: f64,
+    },
+
+    /// The pose is ill-conditioned: its conditioning index κ exceeds the bound asked for (the
+    /// row commands' `--max-condition`, the analysis's 1000 by default). Near a platform
+    /// singularity the actuator forces and the platform's accelerations are amplified by κ.
+    #[error(
+        "ill-conditioned pose: the conditioning index is {} > {} (near a platform singularity, forces and \
+         accelerations are amplified by it; --max-condition raises the bound, inf removes it)",
+        readable(*condition), readable(*limit)
+    )]
+    IllConditioned {
+        /// κ, the 2-norm condition number of J_C with its angular columns divided by ℓ.
+        condition: f64,
+        /// The bound.
+        limit: f64,
     },
 
     /// The inertia matrix is not numerically positive definite (forward dynamics).

@@ -73,13 +73,22 @@ fn lens(r1: f64, r2: f64, d: f64) -> f64 {
 /// four lens volumes by inclusion–exclusion, less at most the four balls of 1 cm about c_3..c_6
 /// where those legs would be too short. The legs are the paper's, without spin: their universal
 /// joints, which lock where a leg lies along a joint's first axis, are not part of the closed form.
+/// The platform joints are raised 3 m above P (P 3 m lower, the legs unchanged), so that every
+/// shell lies below the base plane, on home's side of it: the mirror poses through the base, which
+/// the kinematics refuses, are not part of the closed form either.
 #[test]
 fn constant_orientation_volume_converges_to_the_closed_form() {
     const SHORT: f64 = 0.01;
+    const RAISE: f64 = 3.0;
     let base = Model::preset("gough-stewart").unwrap();
     let mut spec = base.spec().clone();
-    spec.mechanism.as_mut().unwrap().leg_spin = Some(pardyn::model::LegSpin::Neglected);
+    let mechanism = spec.mechanism.as_mut().unwrap();
+    mechanism.leg_spin = Some(pardyn::model::LegSpin::Neglected);
+    mechanism.home.as_mut().unwrap()[2] -= RAISE;
     let legs = spec.legs.as_mut().unwrap();
+    for leg in legs.iter_mut() {
+        leg.platform.as_mut().unwrap()[2] += RAISE;
+    }
     for leg in legs.iter_mut().skip(2) {
         leg.stroke = Some([SHORT, 5.0]);
     }

@@ -89,6 +89,8 @@ fn workspace_writes_its_maps_on_every_preset() {
             "reach",
             "stroke",
             "leg singularity",
+            "joint lock",
+            "wrong side of the base",
             "Euler singularity",
             "platform singularity",
             "conditioning",
@@ -97,7 +99,7 @@ fn workspace_writes_its_maps_on_every_preset() {
         for c in &cells {
             assert!(kinds.contains(&c["limit"].as_str()), "{preset}: limit `{}`", c["limit"]);
             assert_eq!(c["usable"] == "1", c["limit"] == "none", "{preset}");
-            let legged = ["reach", "stroke", "leg singularity"].contains(&c["limit"].as_str());
+            let legged = ["reach", "stroke", "leg singularity", "joint lock"].contains(&c["limit"].as_str());
             assert_eq!(legged, !c["limit_leg"].is_empty(), "{preset}: {c:?}");
             if c["usable"] == "1" {
                 assert!(num(c, "condition") >= 1.0 && num(c, "force") > 0.0, "{preset}: {c:?}");

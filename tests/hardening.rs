@@ -411,3 +411,114 @@ fn messages_say_what_is_wrong() {
     assert!(summary.lines().all(|l| l.len() < 200), "{summary}");
     assert!(!summary.contains("inf%") && !summary.contains("NaN %"), "{summary}");
 }
+
+/// A pose of the RCID near its platform singularity (θ ≈ −1.08 rad): the first along a scan
+/// whose conditioning index lies in [1e4, 1e6].
+fn near_singular_rcid() -> (nalgebra::Vector6<f64>, f64) {
+    let model = pardyn::Model::rcid();
+    let mut x = model.home_pose();
+    for k in 0..4000 {
+        x[4] = -1.06 - 1e-5 * k as f64;
+        if let Ok(pk) = pardyn::PoseKinematics::new(&model, &x) {
+            let kappa = pk.condition_number();
+            if (1e4..1e6).contains(&kappa) {
+                return (x, kappa);
+            }
+        }
+    }
+    panic!("no pose near the singularity");
+}
+
+/// The row commands' conditioning policy: the analysis's κ ≤ 1000 by default, a pose above it
+/// refused naming κ, `--max-condition inf` accepting it; FK also marks a solution in another
+/// assembly mode than its guess, and `--strict` refuses it; a platform below the base is refused.
+#[test]
+fn the_row_commands_keep_one_conditioning_policy() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (x, kappa) = near_singular_rcid();
+    let row = |v: &[f64]| v.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(",");
+    let zero = [0.0; 6];
+    let state = format!(
+        "x,y,z,psi,theta,phi,dx,dy,dz,dpsi,dtheta,dphi,ddx,ddy,ddz,ddpsi,ddtheta,ddphi\n{},{},{}\n",
+        row(x.as_slice()),
+        row(&zero),
+        row(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+    );
+    for cmd in ["inverse-kinematics", "inverse-dynamics"] {
+        let out = run_with(d, &[cmd], state.as_bytes());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{cmd}: {err}");
+        assert!(err.contains("ill-conditioned") && err.contains("> 1000"), "{cmd}: {err}");
+        let shown: f64 =
+            err.split("conditioning index is ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+        assert!((shown - kappa).abs() < 1e-4 * kappa, "{cmd}: κ {shown} vs {kappa}");
+        let out = run_with(d, &[cmd, "--max-condition", "inf"], state.as_bytes());
+        assert!(out.status.success(), "{cmd} --max-condition inf: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    // Forward dynamics of the forces there, and forward kinematics of its lengths, likewise.
+    let out = run_with(d, &["inverse-dynamics", "--max-condition", "inf"], state.as_bytes());
+    let tau = String::from_utf8(out.stdout).unwrap();
+    let out = run_with(d, &["forward-dynamics"], tau.as_bytes());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("ill-conditioned"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(run_with(d, &["forward-dynamics", "--max-condition", "inf"], tau.as_bytes()).status.success());
+    // A platform below the base (the mirror image of home through it).
+    let out = run_with(
+        d,
+        &["inverse-kinematics", "--model", "preset:gough-stewart"],
+        b"x,y,z,psi,theta,phi\n0,0,-1.6,0,0,0\n",
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("wrong side of the base"), "{err}");
+}
+
+/// Forward kinematics keeps the guess's assembly mode: from home, the RCID's lengths of a pose
+/// beyond its platform singularity (θ = −1.2 rad, another mode) give home's mode's pose for them
+/// (θ ≈ −0.99) with `same_mode` 1; on the Hexaglide, lengths whose path from home's meets a
+/// singularity give Newton's pose with `same_mode` 0, and `--strict` refuses the row.
+#[test]
+fn forward_kinematics_keeps_the_guess_assembly_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let model = pardyn::Model::rcid();
+    let mut beyond = model.home_pose();
+    beyond[4] = -1.2;
+    let l = pardyn::PoseKinematics::new(&model, &beyond).unwrap().l;
+    let lengths = |l: &[f64]| {
+        format!("l1,l2,l3,l4,l5,l6\n{}\n", l.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(","))
+    };
+    let out =
+        run_with(d, &["forward-kinematics", "--max-condition", "inf"], lengths(l.as_slice()).as_bytes());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.lines().next().unwrap().ends_with(",same_mode"), "{text}");
+    let v: Vec<f64> = text.lines().nth(1).unwrap().split(',').map(|s| s.parse().unwrap()).collect();
+    assert_eq!(v[12], 1.0, "{text}");
+    let x = nalgebra::Vector6::from_column_slice(&v[6..12]);
+    assert!((x[4] - beyond[4]).abs() > 0.1, "not the other mode's pose: {x}");
+    let pk = pardyn::PoseKinematics::new(&model, &x).unwrap();
+    let home = pardyn::PoseKinematics::new(&model, &model.home_pose()).unwrap();
+    assert!((pk.l - l).amax() < 1e-11, "the same lengths");
+    assert_eq!(pk.orientation_sign(), home.orientation_sign(), "home's side of the singularity");
+    // Lengths of the Hexaglide whose straight path from home's meets a platform singularity.
+    let hexaglide = [
+        -0.3152574675549581,
+        0.569640207785684,
+        -0.5218626369587206,
+        0.5729733282800968,
+        -0.2582193802949032,
+        0.538108535690061,
+    ];
+    let args = ["forward-kinematics", "--model", "preset:hexaglide", "--max-condition", "inf"];
+    let out = run_with(d, &args, lengths(&hexaglide).as_bytes());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8(out.stdout).unwrap().lines().nth(1).unwrap().ends_with(",0"));
+    let out = run_with(d, &[&args[..], &["--strict"]].concat(), lengths(&hexaglide).as_bytes());
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("assembly mode") && err.contains("line 2"), "{err}");
+}

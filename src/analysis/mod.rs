@@ -34,6 +34,8 @@ pub enum Limit {
     JointLock(usize),
     /// Leg `0`'s actuator coordinate is outside its stroke.
     Stroke(usize),
+    /// The platform on the other side of the base plane from home.
+    WrongSide,
     /// θ = ±90°, where the Euler angles are singular.
     EulerSingularity,
     /// A platform (Type-II, parallel) singularity: the legs' lines of action are (nearly)
@@ -57,6 +59,8 @@ impl Limit {
             Error::OutsideStroke { leg, .. } => Some(Limit::Stroke(leg)),
             Error::EulerSingular { .. } => Some(Limit::EulerSingularity),
             Error::PlatformSingular { .. } => Some(Limit::PlatformSingularity),
+            Error::IllConditioned { .. } => Some(Limit::Conditioning),
+            Error::BelowBase { .. } => Some(Limit::WrongSide),
             _ => None,
         }
     }
@@ -76,6 +80,7 @@ impl Limit {
             Limit::LegSingularity(_) => "leg singularity",
             Limit::JointLock(_) => "joint lock",
             Limit::Stroke(_) => "stroke",
+            Limit::WrongSide => "wrong side of the base",
             Limit::EulerSingularity => "Euler singularity",
             Limit::PlatformSingularity => "platform singularity",
             Limit::Conditioning => "conditioning",

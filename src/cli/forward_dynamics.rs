@@ -4,7 +4,7 @@
 use anyhow::Result;
 use clap::Args;
 
-use pardyn::forward_dynamics_fast;
+use pardyn::dynamics::fast::forward_dynamics_checked;
 
 use super::table::{ACCEL, Layout, POSE, RATE, WRENCH, numbered};
 use super::{RowIo, six};
@@ -19,6 +19,7 @@ pub struct ForwardDynamicsArgs {
 /// Runs the subcommand.
 pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
     let model = args.io.model.load()?;
+    let max_condition = args.io.condition_bound()?;
     let tau = numbered("tau");
     let mut required = [POSE, RATE].concat();
     required.extend(tau.iter().map(String::as_str));
@@ -33,7 +34,14 @@ pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
         |_, row, out| {
             let v = row.values();
             let wrench = row.group(0).map(|w| six(w, 0));
-            let x_ddot = forward_dynamics_fast(&model, &six(v, 0), &six(v, 6), &six(v, 12), wrench.as_ref())?;
+            let x_ddot = forward_dynamics_checked(
+                &model,
+                &six(v, 0),
+                &six(v, 6),
+                &six(v, 12),
+                wrench.as_ref(),
+                max_condition,
+            )?;
             out.copy_from_slice(x_ddot.as_slice());
             Ok(())
         },

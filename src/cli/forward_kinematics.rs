@@ -1,13 +1,16 @@
 //! `pardyn forward-kinematics`: actuator positions `l1..l6` → pose `x,y,z,psi,theta,phi`, by
 //! Newton–Raphson from the home pose, or from the guess columns `x..phi` when the input has them;
 //! with `--all`, every real assembly mode, one output row each
-//! ([`pardyn::kinematics::assembly`]).
+//! ([`pardyn::kinematics::assembly`]). The solution is the guess's assembly mode, found by
+//! continuation from the guess's own leg lengths ([`pardyn::kinematics::forward_kinematics_in_mode`]);
+//! the column `same_mode` is 1 for it, and 0 where the path meets a platform singularity and the
+//! solution is Newton's, possibly of another mode; `--strict` makes that an error.
 
 use anyhow::Result;
 use clap::Args;
 
 use pardyn::kinematics::assembly::assembly_modes;
-use pardyn::kinematics::{ForwardKinematicsOptions, forward_kinematics_from};
+use pardyn::kinematics::{ForwardKinematicsOptions, PoseKinematics, forward_kinematics_in_mode};
 
 use super::table::{Layout, POSE, numbered};
 use super::{RowIo, six};
@@ -29,6 +32,10 @@ pub struct ForwardKinematicsArgs {
     /// with no real solution writes none. Poses near a singularity are written too.
     #[arg(long, conflicts_with = "tolerance")]
     all: bool,
+    /// Refuse a row whose guess's assembly mode is not found (`same_mode` 0): an error naming the
+    /// line, instead of Newton's solution.
+    #[arg(long, conflicts_with = "all")]
+    strict: bool,
 }
 
 /// Runs the subcommand.
@@ -67,19 +74,32 @@ pub fn run(args: &ForwardKinematicsArgs) -> Result<()> {
             },
         );
     }
+    let mut outputs: Vec<String> = POSE.iter().map(|s| s.to_string()).collect();
+    outputs.push("same_mode".into());
     let layout = Layout {
         required: names.iter().map(String::as_str).collect(),
         optional: vec![POSE.to_vec()],
-        outputs: POSE.iter().map(|s| s.to_string()).collect(),
+        outputs,
     };
+    let max_condition = args.io.condition_bound()?;
     let options = ForwardKinematicsOptions { tolerance: args.tolerance, ..Default::default() };
     args.io.run(
         &layout,
         || (),
         |_, row, out| {
             let guess = row.group(0).map_or(model.home_pose(), |g| six(g, 0));
-            let x = forward_kinematics_from(&model, &six(row.values(), 0), &guess, &options)?;
-            out.copy_from_slice(x.as_slice());
+            let (x, same) = forward_kinematics_in_mode(&model, &six(row.values(), 0), &guess, &options)?;
+            PoseKinematics::new(&model, &x)?.check_condition(max_condition)?;
+            if args.strict && !same {
+                anyhow::bail!(
+                    "forward kinematics found no pose of the guess's assembly mode (the path from the guess's \
+                     leg lengths meets a platform singularity); Newton's solution {:?} may be of another \
+                     mode: give a closer guess",
+                    x.as_slice()
+                );
+            }
+            out[..6].copy_from_slice(x.as_slice());
+            out[6] = f64::from(u8::from(same));
             Ok(())
         },
     )

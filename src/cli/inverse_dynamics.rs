@@ -51,6 +51,7 @@ fn motor_values(m: &pardyn::drive::MotorPoint) -> [f64; 7] {
 /// Runs the subcommand.
 pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
     let model = args.io.model.load()?;
+    let max_condition = args.io.condition_bound()?;
     let mut outputs = numbered("tau");
     for prefix in ["l", "dl", "ddl"] {
         outputs.extend(numbered(prefix));
@@ -95,7 +96,14 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
             let (x, x_dot, x_ddot) = (six(v, 0), six(v, 6), six(v, 12));
             if !args.breakdown {
                 // The fast path, with the actuators' motion it computes on its way.
-                let (tau, m) = inverse_dynamics_with_motion(&model, &x, &x_dot, &x_ddot, wrench.as_ref())?;
+                let (tau, m) = inverse_dynamics_with_motion(
+                    &model,
+                    &x,
+                    &x_dot,
+                    &x_ddot,
+                    wrench.as_ref(),
+                    max_condition,
+                )?;
                 for (slot, part) in out.chunks_exact_mut(6).zip([&tau, &m.q, &m.q_dot, &m.q_ddot]) {
                     slot.copy_from_slice(part.as_slice());
                 }
@@ -103,6 +111,7 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
                 return Ok(());
             }
             let f = *inverse_dynamics(&model, ws, &x, &x_dot, &x_ddot, wrench.as_ref())?;
+            ws.pose.check_condition(max_condition)?;
             let parts = [&f.tau, &ws.pose.l, &ws.rates.l_dot, &ws.l_ddot];
             let breakdown = f.shares(&model).map(|(_, share)| share);
             for (slot, part) in out.chunks_exact_mut(6).zip(parts.into_iter().chain(breakdown)) {

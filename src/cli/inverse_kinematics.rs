@@ -16,13 +16,15 @@ pub struct InverseKinematicsArgs {
 /// Runs the subcommand.
 pub fn run(args: &InverseKinematicsArgs) -> Result<()> {
     let model = args.io.model.load()?;
+    let max_condition = args.io.condition_bound()?;
     let layout = Layout { required: POSE.to_vec(), optional: vec![], outputs: numbered("l") };
     args.io.run(
         &layout,
         || (),
         |_, row, out| {
-            let l = pardyn::inverse_kinematics(&model, &six(row.values(), 0))?;
-            out.copy_from_slice(l.as_slice());
+            let pk = pardyn::PoseKinematics::new(&model, &six(row.values(), 0))?;
+            pk.check_condition(max_condition)?;
+            out.copy_from_slice(pk.l.as_slice());
             Ok(())
         },
     )

@@ -73,8 +73,25 @@ pub struct RowIo {
     /// 3 if any was skipped.
     #[arg(long, value_enum, default_value = "stop")]
     pub on_error: OnError,
+    /// The largest conditioning index κ of a pose (J_C with its angular columns divided by the
+    /// characteristic length): a pose above it is refused, naming κ, as the analysis commands
+    /// call it unusable (`inf`: no bound). Near a platform singularity forces and accelerations
+    /// are amplified by κ.
+    #[arg(long, default_value_t = pardyn::analysis::MAX_CONDITION, value_name = "KAPPA")]
+    pub max_condition: f64,
     #[command(flatten)]
     pub model: ModelArg,
+}
+
+impl RowIo {
+    /// The `--max-condition` bound, checked: a number ≥ 1 (κ is never below 1), or inf.
+    pub fn condition_bound(&self) -> Result<f64> {
+        if self.max_condition >= 1.0 {
+            Ok(self.max_condition)
+        } else {
+            anyhow::bail!("--max-condition must be at least 1 (or inf), got {}", self.max_condition)
+        }
+    }
 }
 
 /// Output and model of the commands that write one file.

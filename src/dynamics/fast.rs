@@ -165,7 +165,7 @@ pub fn inverse_dynamics_of<S: Real, L: Leg>(
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<Vector6<S>> {
-    inverse_dynamics_core(model, legs, x, x_dot, x_ddot, wrench, |_, _, _| {})
+    inverse_dynamics_core(model, legs, x, x_dot, x_ddot, wrench, f64::INFINITY, |_, _, _| {})
 }
 
 /// The actuators' motion at a state: q, q̇, q̈ (m, m/s, m/s²; rad, rad/s, rad/s² for 6-RUS).
@@ -180,18 +180,21 @@ pub struct ActuatorMotion<S: Real> {
 }
 
 /// [`inverse_dynamics_fast`] that also gives the actuators' motion, which the fast path computes
-/// on its way (each leg's q̇_i and q̈_i from its motion, eq. 21): the row commands' call.
+/// on its way (each leg's q̇_i and q̈_i from its motion, eq. 21), and refuses a pose whose
+/// conditioning index exceeds `max_condition` ([`PoseKinematics::check_condition`];
+/// `f64::INFINITY` for none): the row commands' call.
 pub fn inverse_dynamics_with_motion<S: Real>(
     model: &Model,
     x: &Vector6<S>,
     x_dot: &Vector6<S>,
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
+    max_condition: f64,
 ) -> Result<(Vector6<S>, ActuatorMotion<S>)> {
     let mut motion =
         ActuatorMotion { q: Vector6::zeros(), q_dot: Vector6::zeros(), q_ddot: Vector6::zeros() };
     let tau = with_legs!(&model.mechanism().legs, legs => inverse_dynamics_core(
-        model, legs, x, x_dot, x_ddot, wrench,
+        model, legs, x, x_dot, x_ddot, wrench, max_condition,
         |i, pk: &PoseKinematics<S>, m: &LegMotion<S>| {
             motion.q[i] = pk.l[i];
             motion.q_dot[i] = m.q_dot;
@@ -203,6 +206,7 @@ pub fn inverse_dynamics_with_motion<S: Real>(
 
 /// The fast inverse dynamics, telling `on_motion(leg, pose, motion)` each leg's motion.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // the state, the wrench, the bound and the sink, each once
 fn inverse_dynamics_core<S: Real, L: Leg>(
     model: &Model,
     legs: &[L; 6],
@@ -210,11 +214,14 @@ fn inverse_dynamics_core<S: Real, L: Leg>(
     x_dot: &Vector6<S>,
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
+    max_condition: f64,
     mut on_motion: impl FnMut(usize, &PoseKinematics<S>, &LegMotion<S>),
 ) -> Result<Vector6<S>> {
     check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
     let m = model.mechanism();
     let pk = PoseKinematics::of_legs(legs, 1.0 / m.characteristic_length, x, true)?;
+    model.mechanism().check_side(x)?;
+    pk.check_condition(max_condition)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     let u_dot = twist_rate(&pk, &bias, x_ddot);
     let (mut f_b, tau_direct) = projected_forces(model, legs, &pk, &u, &u_dot, |i, lm| on_motion(i, &pk, lm));
@@ -273,7 +280,20 @@ pub fn forward_dynamics_fast<S: Real>(
     tau: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<Vector6<S>> {
-    with_legs!(&model.mechanism().legs, legs => forward_dynamics_of(model, legs, x, x_dot, tau, wrench))
+    forward_dynamics_checked(model, x, x_dot, tau, wrench, f64::INFINITY)
+}
+
+/// [`forward_dynamics_fast`] that refuses a pose whose conditioning index exceeds
+/// `max_condition` ([`PoseKinematics::check_condition`]): the row command's call.
+pub fn forward_dynamics_checked<S: Real>(
+    model: &Model,
+    x: &Vector6<S>,
+    x_dot: &Vector6<S>,
+    tau: &Vector6<S>,
+    wrench: Option<&Vector6<S>>,
+    max_condition: f64,
+) -> Result<Vector6<S>> {
+    with_legs!(&model.mechanism().legs, legs => forward_dynamics_bounded(model, legs, x, x_dot, tau, wrench, max_condition))
 }
 
 /// [`forward_dynamics_fast`] for six legs of one type: the monomorphic core.
@@ -286,8 +306,23 @@ pub fn forward_dynamics_of<S: Real, L: Leg>(
     tau: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
 ) -> Result<Vector6<S>> {
+    forward_dynamics_bounded(model, legs, x, x_dot, tau, wrench, f64::INFINITY)
+}
+
+#[inline(always)]
+fn forward_dynamics_bounded<S: Real, L: Leg>(
+    model: &Model,
+    legs: &[L; 6],
+    x: &Vector6<S>,
+    x_dot: &Vector6<S>,
+    tau: &Vector6<S>,
+    wrench: Option<&Vector6<S>>,
+    max_condition: f64,
+) -> Result<Vector6<S>> {
     check_inputs(&[("velocity", x_dot), ("actuator forces", tau)], wrench)?;
     let pk = PoseKinematics::of_legs(legs, 1.0 / model.mechanism().characteristic_length, x, true)?;
+    model.mechanism().check_side(x)?;
+    pk.check_condition(max_condition)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     // b: the projected forces at u̇ = 0 (velocity products and gravity).
     let (f0, tau0) = projected_forces(model, legs, &pk, &u, &Vector6::zeros(), |_, _| {});

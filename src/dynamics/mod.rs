@@ -152,6 +152,7 @@ fn breakdown<'w, S: Real, L: Leg>(
 ) -> Result<&'w ActuatorForces<S>> {
     check_inputs(&[("acceleration", x_ddot)], wrench)?;
     ws.pose = PoseKinematics::of_legs(legs, 1.0 / model.mechanism().characteristic_length, x, true)?;
+    model.mechanism().check_side(x)?;
     ws.rates = RateKinematics::of_legs(legs, &ws.pose, x_dot)?;
     let pk = &ws.pose;
     let (u, bias) = fast::twist_and_bias(pk, x_dot);

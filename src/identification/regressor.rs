@@ -58,6 +58,7 @@ fn regressor_of<L: Leg>(
 ) -> Result<Regression> {
     check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
     let pk = PoseKinematics::of_legs(legs, 1.0 / model.mechanism().characteristic_length, x, true)?;
+    model.mechanism().check_side(x)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     let u_dot = twist_rate(&pk, &bias, x_ddot);
     let g = model.gravity();

@@ -93,3 +93,84 @@ pub fn forward_kinematics_from<M: AsRef<Mechanism> + ?Sized>(
     }
     Err(Error::NotConverged { iterations: options.max_iterations, residual, tolerance: options.tolerance })
 }
+
+/// Steps of the continuation in actuator space that finds the guess's assembly mode
+/// ([`forward_kinematics_in_mode`]).
+pub const CONTINUATION_STEPS: usize = 8;
+
+/// Two poses closer than this (m, rad, max-norm) are the same solution.
+const SAME_SOLUTION: f64 = 1e-7;
+
+/// Forward kinematics that keeps the assembly mode of `guess`: the solution connected to it.
+///
+/// Newton's method from a guess converges to some solution of the leg lengths, not always the
+/// one of the guess's assembly mode (from the home pose, on the Hexaglide at twice its task
+/// workspace, to another mode on 310 of 2300 reachable poses). Here the leg lengths are moved
+/// from the guess's own, l_g = q(guess), to `l` in [`CONTINUATION_STEPS`] equal steps, each
+/// solved by Newton from the previous pose with the sign of det J_C kept: the end is the pose of
+/// the guess's mode (the straight path in actuator space meets no platform singularity). Returns
+/// it with `true`; where that path meets a singularity (the sign changes, a step fails), no pose
+/// of the guess's mode is found along it, and Newton's direct solution is returned with `false`.
+/// A guess the legs cannot take starts from home.
+pub fn forward_kinematics_in_mode<M: AsRef<Mechanism> + ?Sized>(
+    model: &M,
+    l: &Vector6<f64>,
+    guess: &Vector6<f64>,
+    options: &ForwardKinematicsOptions,
+) -> Result<(Vector6<f64>, bool)> {
+    let mechanism = model.as_ref();
+    let direct = forward_kinematics_from(mechanism, l, guess, options)?;
+    let start = PoseKinematics::new_ignoring_stroke(mechanism, guess)
+        .map(|pk| (*guess, pk))
+        .or_else(|_| PoseKinematics::new(mechanism, &mechanism.home).map(|pk| (mechanism.home, pk)));
+    let Ok((mut x, start_pk)) = start else { return Ok((direct, false)) };
+    let (l_g, sign) = (start_pk.l, start_pk.orientation_sign());
+    // Each step's lengths are inside the strokes' hull of l_g and l; the ends are checked.
+    let inner = ForwardKinematicsOptions { tolerance: options.tolerance.max(1e-10), ..*options };
+    for k in 1..=CONTINUATION_STEPS {
+        let s = k as f64 / CONTINUATION_STEPS as f64;
+        let target = l_g + (l - l_g) * s;
+        let step = if k == CONTINUATION_STEPS {
+            forward_kinematics_from(mechanism, l, &x, options)
+        } else {
+            solve_ignoring_stroke(mechanism, &target, &x, &inner)
+        };
+        match step.and_then(|y| PoseKinematics::new_ignoring_stroke(mechanism, &y).map(|pk| (y, pk))) {
+            Ok((y, pk)) if pk.orientation_sign() == sign => x = y,
+            _ => return Ok((direct, false)),
+        }
+    }
+    let same = (x - direct).amax() <= SAME_SOLUTION;
+    Ok((if same { direct } else { x }, true))
+}
+
+/// Newton's method for the lengths `l` from `guess` without the stroke checks (the continuation's
+/// inner steps).
+fn solve_ignoring_stroke(
+    mechanism: &Mechanism,
+    l: &Vector6<f64>,
+    guess: &Vector6<f64>,
+    options: &ForwardKinematicsOptions,
+) -> Result<Vector6<f64>> {
+    let mut x = *guess;
+    let mut pk = PoseKinematics::new_ignoring_stroke(mechanism, &x)?;
+    let mut residual = (pk.l - l).amax();
+    for iteration in 0..options.max_iterations {
+        if residual <= options.tolerance {
+            return Ok(x);
+        }
+        let step = -pk.platform_velocity(&(pk.l - l));
+        x += step;
+        pk = PoseKinematics::new_ignoring_stroke(mechanism, &x)?;
+        let next = (pk.l - l).amax();
+        if !(next < residual) {
+            return Err(Error::NotConverged {
+                iterations: iteration + 1,
+                residual: next,
+                tolerance: options.tolerance,
+            });
+        }
+        residual = next;
+    }
+    Err(Error::NotConverged { iterations: options.max_iterations, residual, tolerance: options.tolerance })
+}

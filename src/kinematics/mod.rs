@@ -12,7 +12,9 @@ pub mod assembly;
 mod forward;
 pub mod orientation;
 
-pub use forward::{ForwardKinematicsOptions, forward_kinematics, forward_kinematics_from};
+pub use forward::{
+    ForwardKinematicsOptions, forward_kinematics, forward_kinematics_from, forward_kinematics_in_mode,
+};
 pub use orientation::{euler_angles, euler_rate_jacobian, euler_rate_jacobian_dot, rotation};
 
 use nalgebra::{Matrix3, Matrix6, RowVector6, Vector3, Vector6};
@@ -95,7 +97,9 @@ impl<S: Real> PoseKinematics<S> {
     #[inline]
     pub fn new<M: AsRef<Mechanism> + ?Sized>(mechanism: &M, x: &Vector6<S>) -> Result<Self> {
         let m = mechanism.as_ref();
-        with_legs!(&m.legs, legs => Self::of_legs(legs, 1.0 / m.characteristic_length, x, true))
+        let pk = with_legs!(&m.legs, legs => Self::of_legs(legs, 1.0 / m.characteristic_length, x, true))?;
+        m.check_side(x)?;
+        Ok(pk)
     }
 
     /// As [`PoseKinematics::new`] without the stroke check (for iterates of forward kinematics,
@@ -103,7 +107,9 @@ impl<S: Real> PoseKinematics<S> {
     #[inline]
     pub fn new_ignoring_stroke<M: AsRef<Mechanism> + ?Sized>(mechanism: &M, x: &Vector6<S>) -> Result<Self> {
         let m = mechanism.as_ref();
-        with_legs!(&m.legs, legs => Self::of_legs(legs, 1.0 / m.characteristic_length, x, false))
+        let pk = with_legs!(&m.legs, legs => Self::of_legs(legs, 1.0 / m.characteristic_length, x, false))?;
+        m.check_side(x)?;
+        Ok(pk)
     }
 
     /// The kinematics of six legs of one type (`scale` = 1/ℓ, ℓ the characteristic length): the
@@ -207,6 +213,48 @@ impl<S: Real> PoseKinematics<S> {
             v[k] *= self.scale;
         }
         v
+    }
+
+    /// Refuses a pose whose conditioning index κ (the 2-norm condition number of J_C with its
+    /// angular columns divided by ℓ, as [`crate::analysis::conditioning`] gives it) exceeds
+    /// `max` (`f64::INFINITY`: no bound). The test is exact and cheap where the pose is well
+    /// conditioned: κ ≤ κ_F = ‖A‖_F ‖A⁻¹‖_F (A⁻¹ from the LU already made, six solves), and only a
+    /// pose with κ_F > `max` has its singular values computed.
+    pub fn check_condition(&self, max: f64) -> Result<()> {
+        if max == f64::INFINITY {
+            return Ok(());
+        }
+        let a_norm2: f64 = (0..6)
+            .flat_map(|r| (0..6).map(move |c| (r, c)))
+            .map(|(r, c)| {
+                let v = self.j_c[(r, c)].value() * if c >= 3 { self.scale.value() } else { 1.0 };
+                v * v
+            })
+            .sum();
+        let mut inv_norm2 = 0.0;
+        for k in 0..6 {
+            let e = Vector6::from_fn(|i, _| if i == k { S::one() } else { S::zero() });
+            inv_norm2 += self.j_c_lu.solve(&e).iter().map(|v| v.value() * v.value()).sum::<f64>();
+        }
+        if (a_norm2 * inv_norm2).sqrt() <= max {
+            return Ok(());
+        }
+        let condition = self.condition_number();
+        if condition <= max { Ok(()) } else { Err(Error::IllConditioned { condition, limit: max }) }
+    }
+
+    /// The sign of det J_C (+1 or −1; 0 at an exact singularity): two poses of the same leg
+    /// lengths with opposite signs are in different assembly modes (a path between them crosses
+    /// a platform singularity, where det J_C = 0).
+    pub fn orientation_sign(&self) -> f64 {
+        let d = Matrix6::from_fn(|r, c| self.j_c[(r, c)].value()).determinant();
+        if d > 0.0 {
+            1.0
+        } else if d < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
     }
 
     /// Condition number (2-norm) of J_C with its angular columns divided by ℓ, in `f64`.

@@ -293,6 +293,18 @@ impl AsRef<Mechanism> for Mechanism {
 }
 
 impl Mechanism {
+    /// Refuses a pose whose platform centre P is on the other side of the base plane z_B = 0 from
+    /// home: the mirror image of a pose through the base, which the legs would have to pass
+    /// through the base to reach.
+    #[inline(always)]
+    pub fn check_side<S: crate::scalar::Real>(&self, x: &nalgebra::Vector6<S>) -> Result<()> {
+        let (z, home) = (x[2].value(), self.home[2]);
+        if home != 0.0 && !(z * home.signum() > 0.0) && z.is_finite() {
+            return Err(crate::Error::BelowBase { z, home });
+        }
+        Ok(())
+    }
+
     /// The leg type.
     pub fn kind(&self) -> LegKind {
         with_legs!(&self.legs, l => leg_kind(l))
