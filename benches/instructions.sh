@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Instructions per call of the fast paths (inverse dynamics, forward dynamics, one RK4 step) on
+# every preset and the built-in RCID, counted by valgrind's callgrind, which the machine's load
+# does not change: the difference between 1 200 and 200 calls of examples/profile_fast_path.rs
+# over 64 states of each task workspace, divided by 1 000 (the driver's setup cancels out).
+#
+#   benches/instructions.sh            compare with benches/instructions.budget; exit 1 when a
+#                                      figure is more than 2 % above its budget
+#   benches/instructions.sh --update   write the measured figures as the new budget (when the
+#                                      code got faster, or a slower figure is accepted on purpose)
+#
+# Without valgrind it says so and exits 0 (nothing measured).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+budget_file=benches/instructions.budget
+slack_percent=2
+if ! command -v valgrind > /dev/null; then
+  echo "instruction budget: valgrind is not installed here; nothing measured"
+  exit 0
+fi
+cargo build --release --quiet --example profile_fast_path
+driver=target/release/examples/profile_fast_path
+count() { # CALL N [PRESET]: the instructions of the whole run
+  valgrind --tool=callgrind --callgrind-out-file=/dev/null "$driver" "$1" "$2" ${3:+"$3"} 2>&1 \
+    | awk '/Collected/ { print $4 }'
+}
+measured=$(mktemp)
+for model in rcid-geometry rcid hexaglide gough-stewart servo-hexapod; do
+  arg=$model; [ "$model" = rcid-geometry ] && arg=""
+  for call in inverse forward rk4; do
+    small=$(count "$call" 200 "$arg"); large=$(count "$call" 1200 "$arg")
+    echo "$model $call $(( (large - small) / 1000 ))" >> "$measured"
+  done
+done
+if [ "${1:-}" = "--update" ]; then
+  {
+    echo "# Instructions per call (benches/instructions.sh --update): model call instructions."
+    echo "# .ci/run fails when a figure rises more than ${slack_percent} % above this; lower it when the code gets faster."
+    cat "$measured"
+  } > "$budget_file"
+  cat "$budget_file"
+  exit 0
+fi
+status=0
+printf '%-16s %-8s %10s %10s %8s\n' model call budget measured change
+while read -r model call value; do
+  limit=$(awk -v m="$model" -v c="$call" '$1 == m && $2 == c { print $3 }' "$budget_file")
+  if [ -z "$limit" ]; then
+    echo "no budget for $model $call (measured $value): run benches/instructions.sh --update"
+    status=1
+    continue
+  fi
+  change=$(awk -v v="$value" -v l="$limit" 'BEGIN { printf "%+.2f %%", 100 * (v - l) / l }')
+  printf '%-16s %-8s %10s %10s %8s\n' "$model" "$call" "$limit" "$value" "$change"
+  if [ $(( value * 100 )) -gt $(( limit * (100 + slack_percent) )) ]; then
+    echo "  over budget: $model $call costs $value instructions, more than ${slack_percent} % above $limit"
+    status=1
+  fi
+done < "$measured"
+rm -f "$measured"
+[ "$status" -eq 0 ] && echo "instruction budget: every figure within ${slack_percent} % of benches/instructions.budget"
+exit "$status"
