@@ -35,6 +35,36 @@ fn with_drive(preset: &str, drive: &str) -> String {
     if drive.is_empty() { out } else { format!("{out}\n[drive]\n{drive}\n") }
 }
 
+/// `plant` along `trajectory` under computed torque on `controller`'s model (1 kHz, RK4 at
+/// `step`), from the trajectory's start; it must run to the end.
+fn computed_torque_run(
+    plant: &Model,
+    controller: &Model,
+    trajectory: &dyn Trajectory,
+    step: f64,
+) -> pardyn::simulate::Outcome {
+    let config = Config {
+        duration: trajectory.duration(),
+        control_period: 1e-3,
+        integrator: Integrator::Rk4 { step },
+        force_limit: None,
+    };
+    let mut law =
+        ComputedTorque { model: controller.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
+    let s0 = trajectory.sample(0.0);
+    let run = simulate(
+        plant,
+        trajectory,
+        &mut law,
+        &FreeSpace,
+        State { x: s0.x, x_dot: s0.x_dot },
+        &config,
+        &mut |_| {},
+    );
+    assert!(run.stop.is_none(), "{:?}", run.stop);
+    run
+}
+
 fn model(text: &str) -> Model {
     Model::from_toml(text).unwrap_or_else(|e| panic!("{e}\n{text}"))
 }
@@ -107,25 +137,7 @@ fn a_run_keeps_the_energy_balance_through_the_motors() {
         duration: 2.0,
         ramp: 0.5,
     };
-    let config = Config {
-        duration: 2.0,
-        control_period: 1e-3,
-        integrator: Integrator::Rk4 { step: 1e-4 },
-        force_limit: None,
-    };
-    let mut controller =
-        ComputedTorque { model: m.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
-    let s0 = trajectory.sample(0.0);
-    let run = simulate(
-        &m,
-        &trajectory,
-        &mut controller,
-        &FreeSpace,
-        State { x: s0.x, x_dot: s0.x_dot },
-        &config,
-        &mut |_| {},
-    );
-    assert!(run.stop.is_none(), "{:?}", run.stop);
+    let run = computed_torque_run(&m, &m, &trajectory, 1e-4);
     let energy = |r: &pardyn::simulate::Record| {
         let e = lagrange::energies(&m, &r.state.x, &r.state.x_dot).unwrap();
         e.kinetic + e.potential
@@ -420,25 +432,7 @@ fn identification_finds_the_rotors() {
         ..Default::default()
     };
     let excitation = pardyn::identification::excite(&nominal, &settings).unwrap().trajectory;
-    let config = Config {
-        duration: excitation.duration(),
-        control_period: 1e-3,
-        integrator: Integrator::Rk4 { step: 2.5e-4 },
-        force_limit: None,
-    };
-    let mut controller =
-        ComputedTorque { model: nominal.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
-    let s0 = excitation.sample(0.0);
-    let run = simulate(
-        &truth,
-        &excitation,
-        &mut controller,
-        &FreeSpace,
-        State { x: s0.x, x_dot: s0.x_dot },
-        &config,
-        &mut |_| {},
-    );
-    assert!(run.stop.is_none(), "{:?}", run.stop);
+    let run = computed_torque_run(&truth, &nominal, &excitation, 2.5e-4);
     let mut log = pardyn::identification::Log::default();
     for r in &run.records {
         log.t.push(r.t);
