@@ -116,6 +116,19 @@ proptest! {
         let f = *pardyn::inverse_dynamics(model, &mut ws, &x, &xd, &xdd, None).unwrap();
         let sum = f.platform + f.legs[0] + f.legs[1] + f.legs[2] + f.gravity + f.wrench + f.friction + f.rotors;
         prop_assert!(rel_diff(sum.as_slice(), tau.as_slice(), 1e-9) < ROUND_TRIP_RELATIVE, "{name}: breakdown");
+        // Each inertial share is its own bodies' Lagrange force: a share computed with another
+        // body's moments (a cylinder's spin with the piston's I_xx) adds up and still fails here.
+        let pk = pardyn::kinematics::PoseKinematics::new(model, &x).unwrap();
+        let scale = tau.abs().max();
+        let mut parts = vec![("platform", lagrange::Part::Platform, f.platform), ("rotors", lagrange::Part::Rotors, f.rotors)];
+        for (k, group) in model.mechanism().groups().iter().enumerate() {
+            parts.push((group, lagrange::Part::Group(k), f.legs[k]));
+        }
+        for (share, part, value) in parts {
+            let lag = pk.actuator_forces(&lagrange::inertial_force_of(model, &x, &xd, &xdd, part).unwrap());
+            let d = rel_diff(value.as_slice(), lag.as_slice(), scale);
+            prop_assert!(d < LAGRANGE_RELATIVE, "{name}: share {share} vs its bodies' Lagrange force {d:e}: {value} vs {lag}");
+        }
     }
 }
 

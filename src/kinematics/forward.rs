@@ -106,7 +106,7 @@ const SAME_SOLUTION: f64 = 1e-7;
 /// Newton's method from a guess converges to some solution of the leg lengths, not always the
 /// one of the guess's assembly mode (from the home pose, on the Hexaglide at twice its task
 /// workspace, to another mode on 310 of 2300 reachable poses). Here the leg lengths are moved
-/// from the guess's own, l_g = q(guess), to `l` in [`CONTINUATION_STEPS`] equal steps, each
+/// from the guess's own, l_g = q(guess), to `l` in `CONTINUATION_STEPS` (8) equal steps, each
 /// solved by Newton from the previous pose with the sign of det J_C kept: the end is the pose of
 /// the guess's mode (the straight path in actuator space meets no platform singularity). Returns
 /// it with `true`; where that path meets a singularity (the sign changes, a step fails), no pose

@@ -216,7 +216,7 @@ impl<S: Real> PoseKinematics<S> {
     }
 
     /// Refuses a pose whose conditioning index κ (the 2-norm condition number of J_C with its
-    /// angular columns divided by ℓ, as [`crate::analysis::conditioning`] gives it) exceeds
+    /// angular columns divided by ℓ, as [`crate::analysis::conditioning()`] gives it) exceeds
     /// `max` (`f64::INFINITY`: no bound). The test is exact and cheap where the pose is well
     /// conditioned: κ ≤ κ_F = ‖A‖_F ‖A⁻¹‖_F (A⁻¹ from the LU already made, six solves), and only a
     /// pose with κ_F > `max` has its singular values computed.

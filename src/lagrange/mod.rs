@@ -135,11 +135,36 @@ where
     }
 }
 
+/// A part of the mechanism whose energy [`energies_of`] gives: the whole, or one body group as
+/// the inverse dynamics' breakdown names them ([`crate::dynamics::ActuatorForces`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Part {
+    /// Every body.
+    All,
+    /// The mobile platform.
+    Platform,
+    /// Leg body group `k` of the type ([`crate::legs::Mechanism::groups`]): 6-PUS sliders, links'
+    /// translation, links' rotation; 6-UPS cylinders, pistons; 6-RUS cranks, links' translation,
+    /// links' rotation.
+    Group(usize),
+    /// The drives' rotors.
+    Rotors,
+}
+
 /// K and U at (x, ẋ) for any dual-number scalar `S` (or `f64`).
 pub fn energies<S>(model: &Model, x: &Vector6<S>, x_dot: &Vector6<S>) -> Result<Energies<S>>
 where
     S: Real + DualNum<Primitive = f64>,
 {
+    energies_of(model, x, x_dot, Part::All)
+}
+
+/// K and U of one part of the mechanism at (x, ẋ).
+pub fn energies_of<S>(model: &Model, x: &Vector6<S>, x_dot: &Vector6<S>, part: Part) -> Result<Energies<S>>
+where
+    S: Real + DualNum<Primitive = f64>,
+{
+    let has = |p: Part| part == Part::All || part == p;
     // q(ε) = x + ε ẋ: evaluating a position on q gives the position (re) and its velocity (eps).
     let q: Vector6<Dual<S>> = Vector6::from_fn(|k, _| Dual::new(x[k], x_dot[k]));
     let c = |v: f64| Dual::<S>::constant(v);
@@ -155,6 +180,12 @@ where
     let p = model.platform();
     let (mut kinetic, mut potential) = point_mass(&(pos + r * p.com.map(c)), p.mass, &g);
     kinetic += half * omega_p.dot(&(p.inertia.map(S::constant) * omega_p));
+    if !has(Part::Platform) {
+        (kinetic, potential) = (S::zero(), S::zero());
+    }
+    // A leg body's energies where it belongs to the part asked for.
+    let pick =
+        |group: usize, (k, u): (S, S)| if has(Part::Group(group)) { (k, u) } else { (S::zero(), S::zero()) };
 
     let spec = model.spec();
     for i in 0..6 {
@@ -164,12 +195,13 @@ where
                 let leg = &legs[i];
                 let lp = leg.pose(i + 1, &s)?;
                 let link = spec.link.as_ref().and_then(|l| l.inertia).unwrap_or([0.0; 3]);
-                let (k1, u1) = point_mass(&lp.u, leg.slider_mass, &g);
-                let (k2, u2) = point_mass(&(s - lp.a * c(leg.link.k)), leg.link.mass, &g);
+                let (k1, u1) = pick(0, point_mass(&lp.u, leg.slider_mass, &g));
+                let (k2, u2) = pick(1, point_mass(&(s - lp.a * c(leg.link.k)), leg.link.mass, &g));
                 let rotation = match joint_axis(model, i, None) {
                     Some(y) => jointed_body_rotation(&lp.a, &y, link),
                     None => axial_body_rotation(&lp.a, link),
                 };
+                let (rotation, _) = pick(2, (rotation, S::zero()));
                 (k1 + k2 + rotation, u1 + u2, lp.q)
             }
             Legs::Rus(legs) => {
@@ -180,11 +212,13 @@ where
                 let crank = (lp.u - leg.base.map(c)) * c(leg.crank_com_offset / leg.crank_length);
                 let (_, u0) = point_mass(&(leg.base.map(c) + crank), leg.crank_mass, &g);
                 let k0 = half * S::constant(leg.crank_inertia) * lp.q.eps * lp.q.eps;
-                let (k2, u2) = point_mass(&(s - lp.a * c(leg.link.k)), leg.link.mass, &g);
+                let (k0, u0) = pick(0, (k0, u0));
+                let (k2, u2) = pick(1, point_mass(&(s - lp.a * c(leg.link.k)), leg.link.mass, &g));
                 let rotation = match joint_axis(model, i, Some(lp.q)) {
                     Some(y) => jointed_body_rotation(&lp.a, &y, link),
                     None => axial_body_rotation(&lp.a, link),
                 };
+                let (rotation, _) = pick(2, (rotation, S::zero()));
                 (k0 + k2 + rotation, u0 + u2, lp.q)
             }
             Legs::Ups(legs) => {
@@ -196,19 +230,21 @@ where
                 let moments =
                     |b: Option<&crate::model::LegBodySpec>| b.and_then(|b| b.inertia).unwrap_or([0.0; 3]);
                 let (mc, mp) = (moments(cyl), moments(pis));
-                let sum = [mc[0] + mp[0], mc[1] + mp[1], mc[2] + mp[2]];
+                // Cylinder and piston turn together: each body's rotation with its own moments.
+                let rotation = |moments: [f64; 3]| match joint_axis(model, i, None) {
+                    Some(y) => jointed_body_rotation(&a, &y, moments),
+                    None => axial_body_rotation(&a, moments),
+                };
                 let (k1, u1) =
                     point_mass(&(leg.base.map(c) + n * c(leg.cylinder.com_offset)), leg.cylinder.mass, &g);
+                let (k1, u1) = pick(0, (k1 + rotation(mc), u1));
                 let (k2, u2) = point_mass(&(s - n * c(leg.piston.com_offset)), leg.piston.mass, &g);
-                let rotation = match joint_axis(model, i, None) {
-                    Some(y) => jointed_body_rotation(&a, &y, sum),
-                    None => axial_body_rotation(&a, sum),
-                };
-                (k1 + k2 + rotation, u1 + u2, length)
+                let (k2, u2) = pick(1, (k2 + rotation(mp), u2));
+                (k1 + k2, u1 + u2, length)
             }
         };
         // The drive's rotor turns at r q̇_i: ½ J_m (r q̇_i)².
-        if let Some(d) = model.drive() {
+        if let Some(d) = model.drive().filter(|_| has(Part::Rotors)) {
             let omega = q_i.eps * S::constant(d.ratio[i]);
             kinetic += half * S::constant(d.rotor_inertia[i]) * omega * omega;
         }
@@ -230,6 +266,31 @@ pub struct LagrangeDynamics {
     pub gravity: Vector6<f64>,
     /// K + U, J.
     pub energy: f64,
+}
+
+/// The inertial generalized force of one part of the mechanism at (x, ẋ, ẍ), by Lagrange's
+/// equations of its kinetic energy alone: (∂²K/∂ẋ²) ẍ + (∂²K/∂ẋ∂x) ẋ − ∂K/∂x (Euler system).
+/// Mapped to the actuators, J_E⁻ᵀ of it is that part's inertial share of τ, an independent check of
+/// each share of the inverse dynamics' breakdown.
+pub fn inertial_force_of(
+    model: &Model,
+    x: &Vector6<f64>,
+    x_dot: &Vector6<f64>,
+    x_ddot: &Vector6<f64>,
+    part: Part,
+) -> Result<Vector6<f64>> {
+    type D2 = Dual2Vec<f64, Const<12>>;
+    let z = SVector::<f64, 12>::from_fn(|k, _| if k < 6 { x[k] } else { x_dot[k - 6] });
+    let (_, grad, hess) = hessian(
+        |z: SVector<D2, 12>| {
+            let (q, qd) = (Vector6::from_fn(|k, _| z[k]), Vector6::from_fn(|k, _| z[k + 6]));
+            energies_of(model, &q, &qd, part).map(|e| e.kinetic)
+        },
+        &z,
+    )?;
+    let inertia = Matrix6::from_fn(|r, c| hess[(6 + r, 6 + c)]);
+    let mixed = Matrix6::from_fn(|r, c| hess[(6 + r, c)]);
+    Ok(inertia * x_ddot + mixed * x_dot - Vector6::from_fn(|r, _| grad[r]))
 }
 
 /// The Euler–Lagrange equations at (x, ẋ, ẍ), by second-order automatic differentiation of
