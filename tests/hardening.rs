@@ -522,3 +522,97 @@ fn forward_kinematics_keeps_the_guess_assembly_mode() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("assembly mode") && err.contains("line 2"), "{err}");
 }
+
+/// `forward-dynamics` on `inverse-dynamics --breakdown` output, with τ edited: the new
+/// accelerations stand where the old ones stood, the columns computed from the old ones (`ddl*`,
+/// the breakdown) are gone, the rest is copied through; and the accelerations are those under the
+/// edited τ (inverse dynamics of the output gives that τ back). Once more with a quoted text column,
+/// which takes the field-by-field path of the table engine.
+#[test]
+fn forward_dynamics_replaces_the_accelerations_in_place_and_drops_what_they_made() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        let out = pardyn(dir.path()).args(args).output().unwrap();
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    };
+    run(&[
+        "trajectory",
+        "--model",
+        "preset:gough-stewart",
+        "--builtin",
+        "circle",
+        "--rate",
+        "20",
+        "-o",
+        "traj.csv",
+    ]);
+    run(&[
+        "inverse-dynamics",
+        "--model",
+        "preset:gough-stewart",
+        "--breakdown",
+        "--input",
+        "traj.csv",
+        "-o",
+        "id.csv",
+    ]);
+    // Edit τ: every tau1 + 100 N; a copy with a quoted note column before the pose.
+    let id = std::fs::read_to_string(dir.path().join("id.csv")).unwrap();
+    let header: Vec<&str> = id.lines().next().unwrap().split(',').collect();
+    let tau1 = header.iter().position(|c| *c == "tau1").unwrap();
+    let (mut edited, mut noted) = (format!("{}\n", header.join(",")), format!("note,{}\n", header.join(",")));
+    let mut edited_tau = vec![];
+    for line in id.lines().skip(1) {
+        let mut f: Vec<String> = line.split(',').map(str::to_string).collect();
+        let tau = f[tau1].parse::<f64>().unwrap() + 100.0;
+        edited_tau.push(tau);
+        f[tau1] = tau.to_string();
+        edited += &format!("{}\n", f.join(","));
+        noted += &format!("\"a, b\",{}\n", f.join(","));
+    }
+    std::fs::write(dir.path().join("edited.csv"), edited).unwrap();
+    std::fs::write(dir.path().join("noted.csv"), noted).unwrap();
+    for (input, first) in [("edited.csv", "t"), ("noted.csv", "note")] {
+        run(&["forward-dynamics", "--model", "preset:gough-stewart", "--input", input, "-o", "fd.csv"]);
+        let fd = std::fs::read_to_string(dir.path().join("fd.csv")).unwrap();
+        let out_header: Vec<&str> = fd.lines().next().unwrap().split(',').collect();
+        let position = |c: &str| out_header.iter().position(|h| *h == c);
+        let at = position("t").unwrap();
+        assert_eq!(out_header[0], first);
+        assert_eq!(
+            &out_header[at..at + 19],
+            &[
+                "t", "x", "y", "z", "psi", "theta", "phi", "dx", "dy", "dz", "dpsi", "dtheta", "dphi", "ddx",
+                "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"
+            ],
+            "{input}: the accelerations where they stood"
+        );
+        assert!(position("tau1").is_some() && position("dl6").is_some() && position("l3").is_some());
+        for gone in ["ddl1", "ddl6", "tau_platform1", "tau_cylinders3", "tau_gravity6", "tau_wrench2"] {
+            assert!(position(gone).is_none(), "{input}: {gone} is stale and was copied: {out_header:?}");
+        }
+        if first == "note" {
+            assert!(
+                fd.lines().nth(1).unwrap().starts_with("\"a, b\","),
+                "the quoted field is kept as it was"
+            );
+            continue;
+        }
+        // Inverse dynamics of the new accelerations gives the edited τ back.
+        run(&["inverse-dynamics", "--model", "preset:gough-stewart", "--input", "fd.csv", "-o", "back.csv"]);
+        let back = std::fs::read_to_string(dir.path().join("back.csv")).unwrap();
+        let h: Vec<&str> = back.lines().next().unwrap().split(',').collect();
+        let k = h.iter().position(|c| *c == "tau1").unwrap();
+        for (line, given) in back.lines().skip(1).zip(&edited_tau) {
+            let a: f64 = line.split(',').nth(k).unwrap().parse().unwrap();
+            // Forward∘inverse dynamics of a well-conditioned 6×6 system, forces of ~1e3 N.
+            assert!(
+                (a - given).abs() < ROUND_TRIP_FORCE_RELATIVE * given.abs().max(1.0),
+                "tau1 {a} back, {given} given"
+            );
+        }
+    }
+}
+
+/// Forward∘inverse dynamics through the CLI's shortest round-trip decimal text: rounding only.
+const ROUND_TRIP_FORCE_RELATIVE: f64 = 1e-9;

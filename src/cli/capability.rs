@@ -82,7 +82,7 @@ pub fn run(args: &CapabilityArgs) -> Result<()> {
     if limits.resolution.is_some() {
         outputs.extend(["position_error".to_string(), "orientation_error".to_string()]);
     }
-    let layout = Layout { required: POSE.to_vec(), optional: vec![], outputs };
+    let layout = Layout { required: POSE.to_vec(), optional: vec![], outputs, ..Default::default() };
     args.io.run(
         &layout,
         || Vec::with_capacity(32),

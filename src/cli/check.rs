@@ -217,6 +217,7 @@ pub fn run(args: &CheckArgs) -> Result<()> {
         required: POSE.to_vec(),
         optional: vec![vec!["t"], RATE.to_vec(), ACCEL.to_vec()],
         outputs: vec![],
+        ..Default::default()
     };
     let unit = model.kind().coordinate_unit();
     let strokes: Vec<[f64; 2]> = (0..6).map(|i| model.stroke(i)).collect();

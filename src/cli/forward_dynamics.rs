@@ -16,6 +16,18 @@ pub struct ForwardDynamicsArgs {
     io: RowIo,
 }
 
+/// The input columns that `inverse-dynamics` computed from the accelerations this command
+/// replaces: the actuator accelerations `ddl1..ddl6` and the breakdown's shares `tau_*` (with new
+/// accelerations they no longer add up to the input's τ unless that τ is unchanged). Copied
+/// through, they would sit beside the new `ddx..ddphi` and contradict them. The motor columns are
+/// functions of τ and the rates alone, which the command reads, and stay.
+fn from_the_accelerations(name: &str) -> bool {
+    let numbered = |prefix: &str| {
+        name.strip_prefix(prefix).is_some_and(|k| matches!(k, "1" | "2" | "3" | "4" | "5" | "6"))
+    };
+    numbered("ddl") || (name.starts_with("tau_") && name.len() > 4)
+}
+
 /// Runs the subcommand.
 pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
     let model = args.io.model.load()?;
@@ -27,6 +39,7 @@ pub fn run(args: &ForwardDynamicsArgs) -> Result<()> {
         required,
         optional: vec![WRENCH.to_vec()],
         outputs: ACCEL.iter().map(|s| s.to_string()).collect(),
+        stale: Some(from_the_accelerations),
     };
     args.io.run(
         &layout,

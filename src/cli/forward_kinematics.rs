@@ -49,8 +49,12 @@ pub fn run(args: &ForwardKinematicsArgs) -> Result<()> {
         let mut outputs: Vec<String> = vec!["solution".into()];
         outputs.extend(POSE.iter().map(|s| s.to_string()));
         outputs.extend(["branch_ok", "condition", "residual"].map(String::from));
-        let layout =
-            Layout { required: names.iter().map(String::as_str).collect(), optional: vec![], outputs };
+        let layout = Layout {
+            required: names.iter().map(String::as_str).collect(),
+            optional: vec![],
+            outputs,
+            ..Default::default()
+        };
         return args.io.run_rows(
             &layout,
             || (),
@@ -80,6 +84,7 @@ pub fn run(args: &ForwardKinematicsArgs) -> Result<()> {
         required: names.iter().map(String::as_str).collect(),
         optional: vec![POSE.to_vec()],
         outputs,
+        ..Default::default()
     };
     let max_condition = args.io.condition_bound()?;
     let options = ForwardKinematicsOptions { tolerance: args.tolerance, ..Default::default() };

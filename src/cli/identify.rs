@@ -66,6 +66,7 @@ fn read_log(path: &Path) -> Result<Log> {
         required: std::iter::once("t").chain(l).chain(TAU).collect(),
         optional: vec![WRENCH.to_vec()],
         outputs: vec![],
+        ..Default::default()
     };
     let mut log = Log::default();
     let mut wrench = vec![];

@@ -86,7 +86,12 @@ pub fn run(args: &InverseDynamicsArgs) -> Result<()> {
             }
         }
     };
-    let layout = Layout { required: [POSE, RATE, ACCEL].concat(), optional: vec![WRENCH.to_vec()], outputs };
+    let layout = Layout {
+        required: [POSE, RATE, ACCEL].concat(),
+        optional: vec![WRENCH.to_vec()],
+        outputs,
+        ..Default::default()
+    };
     args.io.run(
         &layout,
         || Workspace::new(&model),

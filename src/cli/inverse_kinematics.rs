@@ -17,7 +17,8 @@ pub struct InverseKinematicsArgs {
 pub fn run(args: &InverseKinematicsArgs) -> Result<()> {
     let model = args.io.model.load()?;
     let max_condition = args.io.condition_bound()?;
-    let layout = Layout { required: POSE.to_vec(), optional: vec![], outputs: numbered("l") };
+    let layout =
+        Layout { required: POSE.to_vec(), optional: vec![], outputs: numbered("l"), ..Default::default() };
     args.io.run(
         &layout,
         || (),

@@ -28,6 +28,7 @@ pub fn read_trajectory(path: &Path) -> Result<Table> {
         required: std::iter::once("t").chain(POSE).collect(),
         optional: vec![RATE.iter().chain(ACCEL.iter()).copied().collect()],
         outputs: vec![],
+        ..Default::default()
     };
     let (mut t, mut x, mut xd, mut xdd) = (vec![], vec![], vec![], vec![]);
     let mut with_derivatives = false;

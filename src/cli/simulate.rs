@@ -227,8 +227,12 @@ fn check_options(args: &SimulateArgs) -> Result<()> {
 fn read_force_table(path: &std::path::Path) -> Result<ForceTable> {
     let file = std::fs::File::open(path)
         .with_context(|| format!("cannot open the force table {}", path.display()))?;
-    let layout =
-        Layout { required: std::iter::once("t").chain(TAU).collect(), optional: vec![], outputs: vec![] };
+    let layout = Layout {
+        required: std::iter::once("t").chain(TAU).collect(),
+        optional: vec![],
+        outputs: vec![],
+        ..Default::default()
+    };
     let (mut t, mut tau) = (vec![], vec![]);
     read_table(file, &layout, None, |line, row, _| {
         let v = row.values();

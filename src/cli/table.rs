@@ -86,13 +86,26 @@ pub struct SkippedRows {
 }
 
 /// Which columns a command reads.
+#[derive(Default)]
 pub struct Layout<'a> {
     /// Columns every row must have.
     pub required: Vec<&'a str>,
     /// Groups of columns that are optional, but all-or-none (such as the wrench).
     pub optional: Vec<Vec<&'a str>>,
-    /// Columns the command writes (appended; an input column of the same name is replaced).
+    /// Columns the command writes: an input column of the same name is replaced where it stands,
+    /// the others are appended in this order.
     pub outputs: Vec<String>,
+    /// Input columns that the outputs make stale (computed from what the command replaces), left
+    /// out of the output rather than copied through: `forward-dynamics` drops the `ddl*` and the
+    /// breakdown of the accelerations it replaces.
+    pub stale: Option<fn(&str) -> bool>,
+}
+
+/// One field of an output row: an input field copied through, or a computed value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Field {
+    Kept(usize),
+    Output(usize),
 }
 
 /// The numeric fields of one input row.
@@ -272,8 +285,9 @@ struct Columns<'l> {
     names: Vec<String>,
     required: Vec<usize>,
     optional: Vec<Option<Vec<usize>>>,
-    kept: Vec<usize>,
-    /// `Some(m)` when the kept columns are the first m.
+    /// The output row's fields in order.
+    order: Vec<Field>,
+    /// `Some(m)` when the output row is the first m input fields, then the outputs in order.
     kept_prefix: Option<usize>,
     layout: &'l Layout<'l>,
 }
@@ -328,21 +342,37 @@ impl<'l> Columns<'l> {
                 optional.push(None);
             }
         }
-        let outputs: std::collections::HashSet<&str> = layout.outputs.iter().map(String::as_str).collect();
-        let kept: Vec<usize> = (0..names.len()).filter(|&k| !outputs.contains(names[k].as_str())).collect();
-        let kept_prefix = kept.iter().enumerate().all(|(i, &k)| i == k).then_some(kept.len());
-        Ok(Columns { names, required, optional, kept, kept_prefix, layout })
+        let output_of = |name: &str| layout.outputs.iter().position(|o| o == name);
+        let stale = |name: &str| layout.stale.is_some_and(|f| f(name));
+        let mut order = Vec::with_capacity(names.len() + layout.outputs.len());
+        let mut placed = vec![false; layout.outputs.len()];
+        for (k, name) in names.iter().enumerate() {
+            match output_of(name) {
+                // A repeated output name in the input: written once, where it first stands.
+                Some(j) if !placed[j] => {
+                    placed[j] = true;
+                    order.push(Field::Output(j));
+                }
+                Some(_) => {}
+                None if stale(name) => {}
+                None => order.push(Field::Kept(k)),
+            }
+        }
+        order.extend((0..layout.outputs.len()).filter(|&j| !placed[j]).map(Field::Output));
+        let m = order.iter().take_while(|f| matches!(f, Field::Kept(_))).count();
+        let prefix = order[..m].iter().enumerate().all(|(i, f)| *f == Field::Kept(i))
+            && order[m..].iter().enumerate().all(|(j, f)| *f == Field::Output(j));
+        let kept_prefix = prefix.then_some(m);
+        Ok(Columns { names, required, optional, order, kept_prefix, layout })
     }
 
     fn header(&self) -> Vec<u8> {
         let mut out = Vec::new();
         let mut first = true;
-        for name in self
-            .kept
-            .iter()
-            .map(|&k| self.names[k].as_str())
-            .chain(self.layout.outputs.iter().map(String::as_str))
-        {
+        for name in self.order.iter().map(|f| match *f {
+            Field::Kept(k) => self.names[k].as_str(),
+            Field::Output(j) => self.layout.outputs[j].as_str(),
+        }) {
             if !first {
                 out.push(b',');
             }
@@ -430,30 +460,35 @@ fn compute_block<S>(
                 for r in 0..rows {
                     let mut first = true;
                     let fields = &parser.fields;
+                    let row = &values[r * width..(r + 1) * width];
                     match columns.kept_prefix {
-                        // The usual case: the kept columns lead, unquoted: one copy.
+                        // The usual case: the kept columns lead, unquoted: one copy, then the
+                        // outputs.
                         Some(m) if !fields.quoted => {
                             if m > 0 {
                                 out.bytes.extend_from_slice(&record[..fields.ranges[m - 1].end]);
                                 first = false;
                             }
-                        }
-                        _ => {
-                            for &k in &columns.kept {
+                            for &v in row {
                                 if !first {
                                     out.bytes.push(b',');
                                 }
                                 first = false;
-                                write_field(&mut out.bytes, fields.get(record, k));
+                                write_shortest(&mut out.bytes, v);
                             }
                         }
-                    }
-                    for &v in &values[r * width..(r + 1) * width] {
-                        if !first {
-                            out.bytes.push(b',');
+                        _ => {
+                            for field in &columns.order {
+                                if !first {
+                                    out.bytes.push(b',');
+                                }
+                                first = false;
+                                match *field {
+                                    Field::Kept(k) => write_field(&mut out.bytes, fields.get(record, k)),
+                                    Field::Output(j) => write_shortest(&mut out.bytes, row[j]),
+                                }
+                            }
                         }
-                        first = false;
-                        write_shortest(&mut out.bytes, v);
                     }
                     out.bytes.push(b'\n');
                 }

@@ -19,6 +19,7 @@ usage: python crosscheck.py PARDYN_BINARY WORKDIR
 import csv
 import io
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -358,6 +359,21 @@ def run_both(binary, workdir, name, model_file):
     return rel
 
 
+def other_elbows(toml, legs):
+    """The model file `toml` with the 6-RUS legs `legs` (1-based) on the other elbow."""
+    head, *blocks = toml.split("[[legs]]")
+    out = [head]
+    for i, block in enumerate(blocks, start=1):
+        if i in legs:
+            block = re.sub(r"elbow = 1(\.0)?", "elbow = -1", block)
+            block = re.sub(r"stroke = \[[^]]*\]", "stroke = [-2.0, 2.0]", block)
+            block = re.sub(r"crank_zero = \[([^]]*)\]",
+                           lambda m: "crank_zero = [" + ", ".join(repr(-float(v)) for v in m.group(1).split(",")) + "]",
+                           block)
+        out.append(block)
+    return "[[legs]]".join(out)
+
+
 def main():
     binary, workdir = sys.argv[1], Path(sys.argv[2])
     workdir.mkdir(parents=True, exist_ok=True)
@@ -385,6 +401,11 @@ def main():
                         + "\n[friction]\nviscous = [300.0, 280.0, 320.0, 300.0, 250.0, 310.0]\n"
                         + "offset = [5.0, -4.0, 3.0, 0.0, 2.0, -1.0]\n")
     models.append(("gough-stewart-friction", friction, 0.10, 6, TOLERANCE, EXACT_TOLERANCE))
+    # The other elbow: the servo hexapod with legs 2, 4 and 6 bent the other way (their crank zero
+    # turned by pi, so that the other root lies near q = 0, inside a stroke of +-2 rad).
+    mixed = workdir / "servo-hexapod-mixed-elbows.toml"
+    mixed.write_text(other_elbows(pardyn(binary, ["model", "--model", "preset:servo-hexapod"], ""), [2, 4, 6]))
+    models.append(("servo-hexapod-mixed-elbows", mixed, 0.005, 5, 1e-2, EXACT_TOLERANCE))
     worst, extrapolated = 0.0, 0.0
     for name, model, radius, angle, bound, bound_extrapolated in models:
         raw, ext = check(binary, workdir, name, model, radius, angle)

@@ -84,6 +84,7 @@ pub fn simulation_frames(path: &Path) -> Result<Vec<Instant>> {
         required: std::iter::once("t").chain(POSE).collect(),
         optional: vec![tau.iter().map(String::as_str).collect()],
         outputs: vec![],
+        ..Default::default()
     };
     let mut frames = Vec::new();
     read_table(file, &layout, None, |_, row, _| {
@@ -115,7 +116,8 @@ fn workspace_map(path: &Path, color_by: Option<&str>, label_by: Option<&str>) ->
     let read = |label: Option<&str>| -> Result<WorkspaceMap> {
         let file = std::fs::File::open(path)
             .with_context(|| format!("cannot open the workspace {}", path.display()))?;
-        let layout = Layout { required: vec!["x", "y", "z"], optional: vec![], outputs: vec![] };
+        let layout =
+            Layout { required: vec!["x", "y", "z"], optional: vec![], outputs: vec![], ..Default::default() };
         let mut map = WorkspaceMap {
             points: vec![],
             value_name: color_by.map(String::from),

@@ -1,0 +1,210 @@
+//! Every branch of every type against references that do not share its code. The suite's other
+//! models bend all their 6-RUS legs the same way; here legs take the other elbow, mixed with the
+//! default one, on the 6-RUS (ball and universal lower joints) and the 6-PUS (every elbow of the
+//! hexaglide flipped, on skewed, inclined rails). Each is checked against
+//! - the inverse kinematics' two roots solved in closed form here, from the geometry in the model
+//!   file and the family's definitions (`docs/model/family-model.md`), the elbow picking the one
+//!   its sign names;
+//! - the actuator rates and accelerations by central differences of those roots along a motion;
+//! - Lagrange's equations (pardyn::lagrange), whole and per body group, for the inverse dynamics
+//!   and its breakdown, and forward∘inverse dynamics.
+
+mod common;
+
+use common::*;
+use nalgebra::{Vector3, Vector6};
+use pardyn::model::{LegSpin, RusLowerJoint};
+use pardyn::{Model, RateKinematics, forward_dynamics_fast, inverse_dynamics_fast, lagrange};
+use proptest::prelude::*;
+
+/// The momentum model against Lagrange: both exact, so rounding only.
+const LAGRANGE_RELATIVE: f64 = 1e-9;
+/// Forward∘inverse dynamics: a Cholesky and an LU solve of well-conditioned 6×6 systems.
+const ROUND_TRIP_RELATIVE: f64 = 1e-10;
+/// The closed-form roots against pardyn's inverse kinematics: both solve the same quadratic (or
+/// the same a cos q + b sin q = c) in a few operations; rounding of O(1) numbers.
+const ROOT_ABSOLUTE: f64 = 1e-12;
+/// Central differences of the closed-form roots with step H: the truncation error of the rate is
+/// O(H² q⃛) and of the acceleration O(H² q⁗), rounding O(ε/H) and O(ε/H²) (ε ≈ 1e-16 on q ~ 1);
+/// measured over the cases at H = 1e-5: 2.0e-8 of the rates' scale and 4.9e-7 of the
+/// accelerations' (H = 1e-4 gave 1.3e-7 on the rates: truncation).
+const H: f64 = 1e-5;
+const RATE_RELATIVE: f64 = 1e-7;
+const ACCELERATION_RELATIVE: f64 = 1e-5;
+
+/// A skewed preset with the legs `flip` on the other elbow (a servo's crank zero turned by π, a
+/// slider's stroke widened, to hold the other root), thick links (axial moments
+/// near their bound, so that the spin is large) and, for `universal`, universal lower joints.
+fn other_elbows(preset: &str, flip: &[usize], universal: bool) -> Model {
+    let mut spec = skewed(preset).spec().clone();
+    for (i, leg) in spec.legs.as_mut().unwrap().iter_mut().enumerate() {
+        if flip.contains(&(i + 1)) {
+            leg.elbow = Some(-leg.elbow.unwrap_or(1.0));
+            // A servo's other root is near q = ±π from the preset's crank zero: measured from the
+            // opposite direction it is near 0, within the preset's stroke and away from q = π.
+            leg.crank_zero = leg.crank_zero.map(|e| [-e[0], -e[1], -e[2]]);
+            let slider = leg.rail.is_some();
+            leg.stroke = leg.stroke.map(|[lo, hi]| if slider { [2.0 * lo, 2.0 * hi] } else { [-2.0, 2.0] });
+        }
+        // Inclined rails: every 6-PUS rail 20° out of the base plane, legs 1–3 down and 4–6 up.
+        leg.rail = leg.rail.map(|d| {
+            let r = Vector3::from(d).normalize();
+            let up = 20f64.to_radians();
+            [r[0] * up.cos(), r[1] * up.cos(), up.sin() * (i as f64 - 2.5).signum()]
+        });
+    }
+    for l in spec.link.iter_mut() {
+        let i = l.inertia.unwrap();
+        l.inertia = Some([1.2 * i[1], i[1], i[2]]);
+    }
+    let mechanism = spec.mechanism.as_mut().unwrap();
+    mechanism.leg_spin = Some(LegSpin::Exact);
+    if universal {
+        mechanism.rus_lower_joint = Some(RusLowerJoint::Universal);
+    }
+    Model::from_spec(&spec).unwrap_or_else(|e| panic!("{preset} with legs {flip:?} on the other elbow: {e}"))
+}
+
+fn branched() -> Vec<(&'static str, Model)> {
+    vec![
+        ("servo hexapod, legs 2, 4, 6 on the other elbow", other_elbows("servo-hexapod", &[2, 4, 6], false)),
+        (
+            "servo hexapod, legs 1, 2, 5 on the other elbow, universal lower joints",
+            other_elbows("servo-hexapod", &[1, 2, 5], true),
+        ),
+        (
+            "hexaglide, every elbow flipped, inclined rails",
+            other_elbows("hexaglide", &[1, 2, 3, 4, 5, 6], false),
+        ),
+        ("hexaglide, legs 1 and 4 flipped, inclined rails", other_elbows("hexaglide", &[1, 4], false)),
+    ]
+}
+
+/// The platform joints s_i in {B} at pose x.
+fn joints(model: &Model, x: &Vector6<f64>) -> [Vector3<f64>; 6] {
+    let r = pardyn::kinematics::rotation(x[3], x[4], x[5]);
+    let p = Vector3::new(x[0], x[1], x[2]);
+    let legs = model.spec().legs.as_ref().unwrap();
+    std::array::from_fn(|i| p + r * Vector3::from(legs[i].platform.unwrap()))
+}
+
+/// Leg i's actuator coordinate at pose x from the family's definitions alone: both roots in closed
+/// form, and the one the elbow's sign names.
+fn closed_form_q(model: &Model, x: &Vector6<f64>, i: usize) -> (f64, f64) {
+    let leg = &model.spec().legs.as_ref().unwrap()[i];
+    let s = joints(model, x)[i];
+    let b = Vector3::from(leg.base.unwrap());
+    let (w, l) = (s - b, leg.link_length.unwrap());
+    let elbow = leg.elbow.unwrap_or(1.0);
+    if let Some(d) = leg.rail {
+        // 6-PUS: |w − q d|² = L², a quadratic; a·d = elbow·sqrt(…).
+        let d = Vector3::from(d).normalize();
+        let root = ((d.dot(&w)).powi(2) - w.norm_squared() + l * l).sqrt();
+        let (chosen, other) = (d.dot(&w) - elbow * root, d.dot(&w) + elbow * root);
+        let a = s - (b + chosen * d);
+        assert!((a.dot(&d) - elbow * root).abs() < ROOT_ABSOLUTE, "leg {}: a·d has the elbow's sign", i + 1);
+        (chosen, other)
+    } else {
+        // 6-RUS: |w − h(cos q e + sin q f)|² = L², A cos q + B sin q = C.
+        let k = Vector3::from(leg.axis.unwrap()).normalize();
+        let e0 = Vector3::from(leg.crank_zero.unwrap());
+        let e = (e0 - k * k.dot(&e0)).normalize();
+        let f = k.cross(&e);
+        let h = leg.crank_length.unwrap();
+        let (a, bb, c) = (2.0 * h * w.dot(&e), 2.0 * h * w.dot(&f), w.norm_squared() + h * h - l * l);
+        let (phase, spread) = (bb.atan2(a), (c / a.hypot(bb)).acos());
+        let wrap =
+            |q: f64| (q + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+        let roots = [wrap(phase + spread), wrap(phase - spread)];
+        let sign = |q: f64| {
+            let crank = h * (q.cos() * e + q.sin() * f);
+            k.dot(&crank.cross(&(s - b - crank))).signum()
+        };
+        if sign(roots[0]) == elbow { (roots[0], roots[1]) } else { (roots[1], roots[0]) }
+    }
+}
+
+/// A state about home of the model, mapped from the thick hexaglide's strategy (5 % of it).
+fn mapped(model: &Model, (x, xd, xdd): (Vector6<f64>, Vector6<f64>, Vector6<f64>)) -> [Vector6<f64>; 3] {
+    let reference = skewed("hexaglide");
+    let (h0, h) = (reference.home_pose(), model.home_pose());
+    let ell = model.mechanism().characteristic_length / reference.mechanism().characteristic_length;
+    let unit = |v: Vector6<f64>| Vector6::new(v[0] * ell, v[1] * ell, v[2] * ell, v[3], v[4], v[5]);
+    [h + unit(x - h0) * 0.05, unit(xd), unit(xdd)]
+}
+
+#[test]
+fn the_models_take_the_other_roots() {
+    for (name, model) in branched() {
+        let x = model.home_pose();
+        let q = pardyn::inverse_kinematics(&model, &x).unwrap();
+        let mut flipped_legs = 0;
+        for i in 0..6 {
+            let (chosen, other) = closed_form_q(&model, &x, i);
+            assert!(
+                (q[i] - chosen).abs() < ROOT_ABSOLUTE,
+                "{name}, leg {}: q {} vs the elbow's root {chosen}",
+                i + 1,
+                q[i]
+            );
+            assert!(
+                (chosen - other).abs() > 0.1,
+                "{name}, leg {}: the roots {chosen} and {other} are distinct",
+                i + 1
+            );
+            flipped_legs += usize::from(model.spec().legs.as_ref().unwrap()[i].elbow == Some(-1.0));
+        }
+        assert!(flipped_legs > 0, "{name}: some leg is on elbow −1");
+    }
+}
+
+proptest! {
+    #![proptest_config(seeded(24))]
+
+    #[test]
+    fn rates_are_the_closed_form_roots_differentiated(i in 0usize..4, s in scaled_state(&skewed("hexaglide"), 1.0, 1.0)) {
+        let (name, model) = &branched()[i];
+        let [x, xd, xdd] = mapped(model, s);
+        let pk = pardyn::PoseKinematics::new(model, &x).unwrap();
+        let rk = RateKinematics::new(model, &pk, &xd).unwrap();
+        let q_dot = pk.j_e * xd;
+        let q_ddot = pk.j_e * xdd + rk.j_e_dot * xd;
+        // Along x(t) = x + t ẋ + t²/2 ẍ.
+        let at = |t: f64| {
+            let xt = x + xd * t + xdd * (t * t / 2.0);
+            Vector6::from_fn(|k, _| closed_form_q(model, &xt, k).0)
+        };
+        let (qm, q0, qp) = (at(-H), at(0.0), at(H));
+        let fd_rate = (qp - qm) / (2.0 * H);
+        let fd_acc = (qp - 2.0 * q0 + qm) / (H * H);
+        let d = rel_diff(q_dot.as_slice(), fd_rate.as_slice(), 1e-3);
+        prop_assert!(d < RATE_RELATIVE, "{name}: J_E ẋ {q_dot} vs differences {fd_rate}: {d:e}");
+        let d = rel_diff(q_ddot.as_slice(), fd_acc.as_slice(), 1e-2);
+        prop_assert!(d < ACCELERATION_RELATIVE, "{name}: q̈ {q_ddot} vs differences {fd_acc}: {d:e}");
+    }
+
+    #[test]
+    fn dynamics_on_the_other_elbows_is_lagrange_body_by_body(i in 0usize..4, s in scaled_state(&skewed("hexaglide"), 1.0, 1.0)) {
+        let (name, model) = &branched()[i];
+        let [x, xd, xdd] = mapped(model, s);
+        let tau = inverse_dynamics_fast(model, &x, &xd, &xdd, None).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let pk = pardyn::PoseKinematics::new(model, &x).unwrap();
+        let lag = pk.actuator_forces(&lagrange::dynamics(model, &x, &xd, &xdd).unwrap().force);
+        let d = rel_diff(tau.as_slice(), lag.as_slice(), 0.0);
+        prop_assert!(d < LAGRANGE_RELATIVE, "{name}: tau vs Lagrange {d:e}: {tau} vs {lag}");
+        let back = forward_dynamics_fast(model, &x, &xd, &tau, None).unwrap();
+        prop_assert!(rel_diff(back.as_slice(), xdd.as_slice(), 1.0) < ROUND_TRIP_RELATIVE, "{name}: FD(ID) {back} vs {xdd}");
+        let mut ws = pardyn::Workspace::new(model);
+        let f = *pardyn::inverse_dynamics(model, &mut ws, &x, &xd, &xdd, None).unwrap();
+        let scale = tau.abs().max();
+        let mut parts = vec![("platform", lagrange::Part::Platform, f.platform)];
+        for (k, group) in model.mechanism().groups().iter().enumerate() {
+            parts.push((group, lagrange::Part::Group(k), f.legs[k]));
+        }
+        for (share, part, value) in parts {
+            let lag = pk.actuator_forces(&lagrange::inertial_force_of(model, &x, &xd, &xdd, part).unwrap());
+            let d = rel_diff(value.as_slice(), lag.as_slice(), scale);
+            prop_assert!(d < LAGRANGE_RELATIVE, "{name}: share {share} vs its bodies' Lagrange force {d:e}");
+        }
+    }
+}
