@@ -616,3 +616,23 @@ fn forward_dynamics_replaces_the_accelerations_in_place_and_drops_what_they_made
 
 /// Forward∘inverse dynamics through the CLI's shortest round-trip decimal text: rounding only.
 const ROUND_TRIP_FORCE_RELATIVE: f64 = 1e-9;
+
+/// A row with more fields than the header (a decimal comma: `0,3` for 0.3) is an error naming its
+/// line and the counts, and the output file it would have replaced is kept as it was.
+#[test]
+fn a_decimal_comma_is_an_error_naming_the_line_and_keeps_the_output() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("poses.csv"), "x,y,z,psi,theta,phi\n0,0,0.3,0,0,0\n0,0,0,3,0,0,0\n")
+        .unwrap();
+    std::fs::write(dir.path().join("q.csv"), "kept\n").unwrap();
+    let out = pardyn(dir.path())
+        .args(["inverse-kinematics", "--model", "preset:hexaglide", "--input", "poses.csv", "-o", "q.csv"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line 3: 7 fields, but the header has 6 columns"), "{err}");
+    assert!(err.contains("decimal comma"), "{err}");
+    assert_eq!(std::fs::read_to_string(dir.path().join("q.csv")).unwrap(), "kept\n");
+    assert!(temporaries(dir.path()).is_empty(), "{:?}", temporaries(dir.path()));
+}

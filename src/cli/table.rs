@@ -405,7 +405,16 @@ impl RowParser {
         let fields = &mut self.fields;
         fields.split(record).map_err(|e| anyhow!("line {line}: {e}"))?;
         if fields.len() != columns.names.len() {
-            bail!("line {line}: {} fields, but the header has {} columns", fields.len(), columns.names.len());
+            let hint = if fields.len() > columns.names.len() {
+                " (a decimal comma, or a comma in an unquoted field? numbers take a decimal point)"
+            } else {
+                ""
+            };
+            bail!(
+                "line {line}: {} fields, but the header has {} columns{hint}",
+                fields.len(),
+                columns.names.len()
+            );
         }
         for (slot, &k) in self.required.iter_mut().zip(&columns.required) {
             *slot = parse_bytes(fields.get(record, k), line, &columns.names[k])?;
