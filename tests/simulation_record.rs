@@ -113,9 +113,9 @@ fn every_column_of_the_record_follows_from_the_recorded_motion() {
         // Leg lengths from the geometry.
         let r = pardyn::kinematics::rotation(x[3], x[4], x[5]);
         let p = Vector3::new(x[0], x[1], x[2]);
-        for i in 0..6 {
-            let s = p + r * Vector3::from(spec[i].platform.unwrap());
-            let q = (s - Vector3::from(spec[i].base.unwrap())).norm();
+        for (i, leg) in spec.iter().enumerate() {
+            let s = p + r * Vector3::from(leg.platform.unwrap());
+            let q = (s - Vector3::from(leg.base.unwrap())).norm();
             assert!(
                 (lengths(k)[i] - q).abs() < EXACT_ABSOLUTE,
                 "row {k}: l{} {} vs |s − b| {q}",
