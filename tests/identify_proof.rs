@@ -9,7 +9,7 @@
 use nalgebra::Vector6;
 use pardyn::identification::{Log, Settings, base_parameters, identify, prepare, standard_parameters};
 use pardyn::model::{FrictionSpec, PerActuator};
-use pardyn::simulate::{ComputedTorque, Config, FreeSpace, Integrator, State, simulate};
+use pardyn::simulate::{ComputedTorque, Config, Environment, FreeSpace, Integrator, State, simulate};
 use pardyn::trajectory::{Fourier, Trajectory};
 use pardyn::{LegKind, Model, inverse_dynamics_fast};
 use rand::{RngExt, SeedableRng, rngs::StdRng};
@@ -93,6 +93,18 @@ fn excitation(model: &Model, seed: u64, periods: f64) -> Fourier {
 /// The true robot follows `trajectory` under computed torque (nominal model); the log as its
 /// sensors record it, and the force noise level per actuator.
 fn record(nominal: &Model, plant: &Model, trajectory: &Fourier, seed: u64) -> (Log, Vector6<f64>) {
+    record_in(nominal, plant, trajectory, seed, &FreeSpace)
+}
+
+/// `record` with the platform in `environment`; the log has the wrench a force/torque sensor
+/// between the platform and the environment measures (its noise 1 % of the wrench's peak).
+fn record_in(
+    nominal: &Model,
+    plant: &Model,
+    trajectory: &Fourier,
+    seed: u64,
+    environment: &dyn Environment,
+) -> (Log, Vector6<f64>) {
     let mut controller =
         ComputedTorque { model: nominal.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
     let s0 = trajectory.sample(0.0);
@@ -106,7 +118,7 @@ fn record(nominal: &Model, plant: &Model, trajectory: &Fourier, seed: u64) -> (L
         plant,
         trajectory,
         &mut controller,
-        &FreeSpace,
+        environment,
         State { x: s0.x, x_dot: s0.x_dot },
         &config,
         &mut |_| {},
@@ -121,12 +133,16 @@ fn record(nominal: &Model, plant: &Model, trajectory: &Fourier, seed: u64) -> (L
         let (u, v): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random_range(0.0..1.0));
         (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
     };
+    let wrench_peak = outcome.records.iter().fold(0f64, |m, r| m.max(r.wrench.abs().max()));
     let mut log = Log::default();
+    let mut wrenches = vec![];
     for r in &outcome.records {
         log.t.push(r.t);
         log.q.push(r.l.map(|q| (q / resolution).round() * resolution));
         log.tau.push(r.tau + Vector6::from_fn(|i, _| sigma[i] * gauss()));
+        wrenches.push(r.wrench + Vector6::from_fn(|_, _| FORCE_NOISE * wrench_peak * gauss()));
     }
+    log.wrench = (wrench_peak > 0.0).then_some(wrenches);
     (log, sigma)
 }
 
@@ -221,4 +237,59 @@ fn identification_recovers_a_servo_hexapod() {
 #[test]
 fn identification_recovers_the_rcid() {
     prove("rcid");
+}
+
+/// A soft tether between the platform and the ground: a spring and damper towards home on the
+/// position and on the orientation angles, [F; M] = −K (x − x_home) − C ẋ, strong enough that
+/// its wrench is a fifth of the actuators' forces.
+struct Tether {
+    home: Vector6<f64>,
+    stiffness: Vector6<f64>,
+    damping: Vector6<f64>,
+}
+
+impl Environment for Tether {
+    fn wrench(&self, x: &Vector6<f64>, x_dot: &Vector6<f64>) -> Vector6<f64> {
+        -(self.stiffness.component_mul(&(x - self.home)) + self.damping.component_mul(x_dot))
+    }
+}
+
+/// Identification from a log with a force/torque sensor: the Gough–Stewart platform tethered by a
+/// spring–damper whose wrench the log records. With the wrench every determined base parameter is
+/// recovered within 3σ; the same log without it leaves the tether's forces to the parameters,
+/// and some estimate is many σ off (13 σ).
+#[test]
+fn identification_takes_the_measured_wrench_into_account() {
+    let nominal = Model::preset("gough-stewart").unwrap();
+    let plant = true_robot(&nominal);
+    let [radius, angle] = pardyn::task_space::task_workspace(&nominal);
+    let weight = nominal.moving_mass() * 9.81;
+    // A fifth of the weight at half the workspace's radius and angle.
+    let (k, k_r) = (0.2 * weight / (0.5 * radius), 0.2 * weight * 0.3 / (0.5 * angle));
+    let tether = Tether {
+        home: nominal.home_pose(),
+        stiffness: Vector6::new(k, k, k, k_r, k_r, k_r),
+        damping: Vector6::new(k, k, k, k_r, k_r, k_r) * 0.02,
+    };
+    let (log, _) = record_in(&nominal, &plant, &excitation(&nominal, 7, 3.0), 11, &tether);
+    assert!(log.wrench.is_some(), "the log has the sensor's wrench");
+    let truth_of = |id: &pardyn::identification::Identification| id.base.of(&standard_parameters(&plant));
+    let worst_sigmas = |log: &Log| {
+        let id = identify(&nominal, prepare(&nominal, log, &Settings::default()).unwrap()).unwrap();
+        let truth = truth_of(&id);
+        id.estimates
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| e.determined)
+            .map(|(j, e)| (e.estimate - truth[j]).abs() / e.std)
+            .fold(0f64, f64::max)
+    };
+    let with = worst_sigmas(&log);
+    assert!(with <= SIGMAS, "with the wrench: an estimate {with:.1} σ off");
+    let without = worst_sigmas(&Log { wrench: None, ..log.clone() });
+    // Measured: 13.3 σ (the parameters absorb part of the tether's position-dependent force).
+    assert!(
+        without > 2.0 * SIGMAS,
+        "without the wrench the tether must bias the estimates: only {without:.1} σ"
+    );
 }
