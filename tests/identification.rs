@@ -236,3 +236,63 @@ fn a_cylinder_turning_about_its_base_joint_has_no_mass_parameter() {
         assert!((a - b).abs().max() / a.abs().max() < REGRESSOR_RELATIVE);
     }
 }
+
+/// Coefficients of K through a change of the parameters' units, as the dimensionless coefficients of
+/// unit columns relative to the largest of their row: rounding of a least-squares solve of
+/// well-scaled columns.
+const UNIT_CHANGE_RELATIVE: f64 = 1e-9;
+
+/// The base parameters do not depend on the units of the parameters: the regressor's columns
+/// scaled by factors from 1e-9 to 1e9 (a model in other units, or parameters of very different
+/// sizes: a servo's 1e-9 kg·m² rotor beside a cockpit's 600 kg) give the same grouping, and K
+/// transforms as the units do, K' = D₁⁻¹ K D₂. A rank test or a zero test made absolute groups
+/// differently at some scale.
+#[test]
+fn the_grouping_is_the_same_in_any_units_of_the_parameters() {
+    for preset in ["gough-stewart", "servo-hexapod", "hexaglide"] {
+        let mut spec = Model::preset(preset).unwrap().spec().clone();
+        spec.friction = Some(FrictionSpec {
+            viscous: Some(PerActuator::All(1.0)),
+            coulomb: Some(PerActuator::All(1.0)),
+            offset: Some(PerActuator::All(1.0)),
+            velocity_scale: None,
+        });
+        let model = Model::from_spec(&spec).unwrap();
+        let states = sample_states(&model, 40);
+        let n = names(model.kind()).len();
+        let mut w = nalgebra::DMatrix::zeros(6 * states.len(), n);
+        for (s, (x, xd, xdd)) in states.iter().enumerate() {
+            w.view_mut((6 * s, 0), (6, n)).copy_from(&regressor(&model, x, xd, xdd, None).unwrap().y);
+        }
+        let base = pardyn::identification::base::from_stacked(names(model.kind()), &w);
+        assert!(!base.dependent.is_empty(), "{preset}: some parameters group");
+        // Deterministic factors spread over eighteen decades.
+        let d: Vec<f64> = (0..n).map(|c| 10f64.powf(9.0 * ((c as f64 * 2.399).sin()))).collect();
+        let scaled = nalgebra::DMatrix::from_fn(w.nrows(), n, |r, c| w[(r, c)] * d[c]);
+        let other = pardyn::identification::base::from_stacked(names(model.kind()), &scaled);
+        assert_eq!(other.independent, base.independent, "{preset}: the same leading parameters");
+        assert_eq!(other.dependent, base.dependent, "{preset}: the same grouped parameters");
+        // In the new units π' = D⁻¹ π: K'_jk = K_jk d_dep(k) / d_ind(j). Compared as the
+        // dimensionless coefficients of the unit columns, K_jk ‖w_ind(j)‖ / ‖w_dep(k)‖, against
+        // the largest of their row (the solve's rounding is relative to the row, not the entry).
+        let norm = |c: usize| Some(w.column(c).norm()).filter(|n| *n > 0.0).unwrap_or(1.0);
+        for j in 0..base.independent.len() {
+            let (lead, unit) =
+                (base.independent[j], |k: usize| norm(base.independent[j]) / norm(base.dependent[k]));
+            let row: Vec<(f64, f64)> = (0..base.dependent.len())
+                .map(|k| {
+                    let expected = base.k[(j, k)] * d[base.dependent[k]] / d[lead];
+                    let to_unit = unit(k) * d[lead] / d[base.dependent[k]];
+                    (other.k[(j, k)] * to_unit, expected * to_unit)
+                })
+                .collect();
+            let largest = row.iter().fold(1f64, |m, (_, e)| m.max(e.abs()));
+            for (k, (got, expected)) in row.iter().enumerate() {
+                assert!(
+                    (got - expected).abs() <= UNIT_CHANGE_RELATIVE * largest,
+                    "{preset}: K[{j},{k}] in unit columns {got:e} in the new units, {expected:e} expected"
+                );
+            }
+        }
+    }
+}

@@ -90,6 +90,12 @@ fn excitation(model: &Model, seed: u64, periods: f64) -> Fourier {
     Fourier::through(model.home_pose(), period, a, b, periods * period)
 }
 
+/// A standard normal draw (Box–Muller).
+fn normal(rng: &mut StdRng) -> f64 {
+    let (u, v): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random_range(0.0..1.0));
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+}
+
 /// The true robot follows `trajectory` under computed torque (nominal model); the log as its
 /// sensors record it, and the force noise level per actuator.
 fn record(nominal: &Model, plant: &Model, trajectory: &Fourier, seed: u64) -> (Log, Vector6<f64>) {
@@ -128,11 +134,11 @@ fn record_in(
     let peak = outcome.records.iter().fold(Vector6::zeros(), |m: Vector6<f64>, r| m.sup(&r.tau.abs()));
     let sigma = peak * FORCE_NOISE;
     let mut rng = StdRng::seed_from_u64(seed);
-    let mut gauss = move || {
-        // Box–Muller.
-        let (u, v): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random_range(0.0..1.0));
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    };
+    let mut gauss = move || normal(&mut rng);
+    // The force/torque sensor's noise from its own generator: the actuators' noise is the same
+    // draw with and without a sensor.
+    let mut sensor_rng = StdRng::seed_from_u64(seed ^ 0x5e5);
+    let mut sensor = move || normal(&mut sensor_rng);
     let wrench_peak = outcome.records.iter().fold(0f64, |m, r| m.max(r.wrench.abs().max()));
     let mut log = Log::default();
     let mut wrenches = vec![];
@@ -140,7 +146,7 @@ fn record_in(
         log.t.push(r.t);
         log.q.push(r.l.map(|q| (q / resolution).round() * resolution));
         log.tau.push(r.tau + Vector6::from_fn(|i, _| sigma[i] * gauss()));
-        wrenches.push(r.wrench + Vector6::from_fn(|_, _| FORCE_NOISE * wrench_peak * gauss()));
+        wrenches.push(r.wrench + Vector6::from_fn(|_, _| FORCE_NOISE * wrench_peak * sensor()));
     }
     log.wrench = (wrench_peak > 0.0).then_some(wrenches);
     (log, sigma)

@@ -21,8 +21,8 @@ use crate::model::Model;
 /// ~1e-14; an identifiable parameter over a spread of states leaves ≳ 1e-4.
 pub const INDEPENDENCE: f64 = 1e-8;
 
-/// Coefficients of K below this (relative to the largest of its row, or to 1) are rounding of a
-/// zero and are set to zero.
+/// Coefficients of K below this (for unit regressor columns, relative to the largest that builds
+/// the same dependent column, or to 1) are rounding of a zero and are set to zero.
 pub const NEGLIGIBLE_COEFFICIENT: f64 = 1e-9;
 
 /// The base parameters of a model: π_b = π₁ + K π₂.
@@ -125,25 +125,33 @@ pub fn from_stacked(names: Vec<String>, w: &DMatrix<f64>) -> BaseParameters {
             dependent.push(c);
         }
     }
-    // K = argmin ‖W₁ K − W₂‖, exact where W₂ lies in the span of W₁.
-    let w1 = DMatrix::from_fn(w.nrows(), independent.len(), |r, c| w[(r, independent[c])]);
-    let w2 = DMatrix::from_fn(w.nrows(), dependent.len(), |r, c| w[(r, dependent[c])]);
+    // K = argmin ‖W₁ K − W₂‖, exact where W₂ lies in the span of W₁. Solved with unit columns,
+    // K = N₁ K̃ N₂⁻¹ (N = the columns' inverse norms), so that the parameters' units (columns of
+    // 1e-9 beside 1e3) do not enter the solve's conditioning: K changes with the units as they do.
+    let norm_of = |c: usize| Some(w.column(c).norm()).filter(|n| *n > 0.0).unwrap_or(1.0);
+    let (n1, n2): (Vec<f64>, Vec<f64>) =
+        (independent.iter().map(|&c| norm_of(c)).collect(), dependent.iter().map(|&c| norm_of(c)).collect());
+    let w1 = DMatrix::from_fn(w.nrows(), independent.len(), |r, c| w[(r, independent[c])] / n1[c]);
+    let w2 = DMatrix::from_fn(w.nrows(), dependent.len(), |r, c| w[(r, dependent[c])] / n2[c]);
     let k = if dependent.is_empty() {
         DMatrix::zeros(independent.len(), 0)
     } else {
         // W₁ has full column rank by construction: the SVD's least squares is the exact K.
-        w1.svd(true, true).solve(&w2, 0.0).expect("the SVD was computed with both factors")
-    };
-    // Coefficients that are rounding of a structural zero are zero (so that a base parameter
-    // without contributions is exactly its leading parameter).
-    let mut k = k;
-    for mut row in k.row_iter_mut() {
-        let largest = row.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-        for v in row.iter_mut() {
-            if v.abs() <= NEGLIGIBLE_COEFFICIENT * largest {
-                *v = 0.0;
+        let mut unit = w1.svd(true, true).solve(&w2, 0.0).expect("the SVD was computed with both factors");
+        // Coefficients that are rounding of a structural zero are zero (so that a base parameter
+        // without contributions is exactly its leading parameter). Judged per dependent column in
+        // the unit columns' dimensionless coefficients: a unit column w₂ₖ = Σⱼ K̃ⱼₖ w₁ⱼ, where a
+        // coefficient below 1e-9 of the largest (or of 1) adds nothing to it, whatever the
+        // parameters' units.
+        for mut column in unit.column_iter_mut() {
+            let largest = column.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+            for v in column.iter_mut() {
+                if v.abs() <= NEGLIGIBLE_COEFFICIENT * largest {
+                    *v = 0.0;
+                }
             }
         }
-    }
+        DMatrix::from_fn(independent.len(), dependent.len(), |j, k| unit[(j, k)] * n2[k] / n1[j])
+    };
     BaseParameters { names, independent, dependent, k }
 }
