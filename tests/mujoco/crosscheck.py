@@ -405,7 +405,9 @@ def main():
     # turned by pi, so that the other root lies near q = 0, inside a stroke of +-2 rad).
     mixed = workdir / "servo-hexapod-mixed-elbows.toml"
     mixed.write_text(other_elbows(pardyn(binary, ["model", "--model", "preset:servo-hexapod"], ""), [2, 4, 6]))
-    models.append(("servo-hexapod-mixed-elbows", mixed, 0.005, 5, 1e-2, EXACT_TOLERANCE))
+    # Its raw difference, MuJoCo's soft-constraint regularization, measures 9.7e-3 (the preset's
+    # 8.1e-3): a raw bound of 2e-2; the extrapolated one is the exact check (3.9e-7 measured).
+    models.append(("servo-hexapod-mixed-elbows", mixed, 0.005, 5, 2e-2, EXACT_TOLERANCE))
     worst, extrapolated = 0.0, 0.0
     for name, model, radius, angle, bound, bound_extrapolated in models:
         raw, ext = check(binary, workdir, name, model, radius, angle)
