@@ -24,6 +24,9 @@ const ROUND_TRIP_RELATIVE: f64 = 1e-10;
 /// The closed-form roots against pardyn's inverse kinematics: both solve the same quadratic (or
 /// the same a cos q + b sin q = c) in a few operations; rounding of O(1) numbers.
 const ROOT_ABSOLUTE: f64 = 1e-12;
+/// The two roots of each leg at home are this far apart (m, or rad): far from a leg singularity,
+/// so that the elbow's choice is not a matter of rounding.
+const DISTINCT_ROOTS: f64 = 0.1;
 /// Central differences of the closed-form roots with step H: the truncation error of the rate is
 /// O(H² q⃛) and of the acceleration O(H² q⁗), rounding O(ε/H) and O(ε/H²) (ε ≈ 1e-16 on q ~ 1);
 /// measured over the cases at H = 1e-5: 2.0e-8 of the rates' scale and 4.9e-7 of the
@@ -124,13 +127,9 @@ fn closed_form_q(model: &Model, x: &Vector6<f64>, i: usize) -> (f64, f64) {
     }
 }
 
-/// A state about home of the model, mapped from the thick hexaglide's strategy (5 % of it).
-fn mapped(model: &Model, (x, xd, xdd): (Vector6<f64>, Vector6<f64>, Vector6<f64>)) -> [Vector6<f64>; 3] {
-    let reference = skewed("hexaglide");
-    let (h0, h) = (reference.home_pose(), model.home_pose());
-    let ell = model.mechanism().characteristic_length / reference.mechanism().characteristic_length;
-    let unit = |v: Vector6<f64>| Vector6::new(v[0] * ell, v[1] * ell, v[2] * ell, v[3], v[4], v[5]);
-    [h + unit(x - h0) * 0.05, unit(xd), unit(xdd)]
+/// A state about home of the model, mapped from one drawn on the skewed hexaglide.
+fn mapped(model: &Model, s: (Vector6<f64>, Vector6<f64>, Vector6<f64>)) -> [Vector6<f64>; 3] {
+    common::mapped(&skewed("hexaglide"), model, s)
 }
 
 #[test]
@@ -148,7 +147,7 @@ fn the_models_take_the_other_roots() {
                 q[i]
             );
             assert!(
-                (chosen - other).abs() > 0.1,
+                (chosen - other).abs() > DISTINCT_ROOTS,
                 "{name}, leg {}: the roots {chosen} and {other} are distinct",
                 i + 1
             );
@@ -196,14 +195,7 @@ proptest! {
         prop_assert!(rel_diff(back.as_slice(), xdd.as_slice(), 1.0) < ROUND_TRIP_RELATIVE, "{name}: FD(ID) {back} vs {xdd}");
         let mut ws = pardyn::Workspace::new(model);
         let f = *pardyn::inverse_dynamics(model, &mut ws, &x, &xd, &xdd, None).unwrap();
-        let scale = tau.abs().max();
-        let mut parts = vec![("platform", lagrange::Part::Platform, f.platform)];
-        for (k, group) in model.mechanism().groups().iter().enumerate() {
-            parts.push((group, lagrange::Part::Group(k), f.legs[k]));
-        }
-        for (share, part, value) in parts {
-            let lag = pk.actuator_forces(&lagrange::inertial_force_of(model, &x, &xd, &xdd, part).unwrap());
-            let d = rel_diff(value.as_slice(), lag.as_slice(), scale);
+        for (share, d) in share_differences(model, &x, &xd, &xdd, &f) {
             prop_assert!(d < LAGRANGE_RELATIVE, "{name}: share {share} vs its bodies' Lagrange force {d:e}");
         }
     }

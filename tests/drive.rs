@@ -396,20 +396,16 @@ fn motor_without_the_keys_it_needs_writes_nothing() {
         .args(["trajectory", "--builtin", "circle", "--model", "m.toml", "-o", "c.csv"])
         .assert()
         .success();
-    let out = pardyn(d)
-        .args(["inverse-dynamics", "--motor", "--model", "m.toml", "--input", "c.csv", "-o", "out.csv"])
-        .assert()
-        .failure();
-    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
-    assert!(err.contains("drive.torque_constant"), "{err}");
-    assert!(!d.join("out.csv").exists(), "nothing written");
-    let out = pardyn(d)
-        .args(["inverse-dynamics", "--motor", "--model", "preset:rcid", "--input", "c.csv", "-o", "out.csv"])
-        .assert()
-        .failure();
-    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
-    assert!(err.contains("[drive]"), "{err}");
-    assert!(!d.join("out.csv").exists(), "nothing written");
+    // A drive without its motor constants, and a model without a drive.
+    for (model, named) in [("m.toml", "drive.torque_constant"), ("preset:rcid", "[drive]")] {
+        let out = pardyn(d)
+            .args(["inverse-dynamics", "--motor", "--model", model, "--input", "c.csv", "-o", "out.csv"])
+            .assert()
+            .failure();
+        let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+        assert!(err.contains(named), "{model}: {err}");
+        assert!(!d.join("out.csv").exists(), "{model}: nothing written");
+    }
 }
 
 /// The drives' rotors as identification parameters: a Gough–Stewart whose rotors are 30 %

@@ -6,7 +6,6 @@
 mod common;
 
 use common::*;
-use nalgebra::Vector6;
 use pardyn::{Workspace, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast, lagrange};
 use proptest::prelude::*;
 
@@ -23,11 +22,7 @@ proptest! {
     fn momentum_model_equals_lagrange_on_every_type(i in 0usize..3, (x, xd, xdd) in scaled_state(&skewed("hexaglide"), 1.0, 1.0)) {
         let (name, model) = &family()[i];
         // The strategy is drawn on one model; map the state onto this model's scale and home.
-        let (h0, h) = (skewed("hexaglide").home_pose(), model.home_pose());
-        let ell = model.mechanism().characteristic_length / skewed("hexaglide").mechanism().characteristic_length;
-        let unit = |v: Vector6<f64>| Vector6::new(v[0] * ell, v[1] * ell, v[2] * ell, v[3], v[4], v[5]);
-        let x = h + unit(x - h0) * 0.05;
-        let (xd, xdd) = (unit(xd), unit(xdd));
+        let [x, xd, xdd] = mapped(&skewed("hexaglide"), model, (x, xd, xdd));
         let tau = inverse_dynamics_fast(model, &x, &xd, &xdd, None).unwrap_or_else(|e| panic!("{name}: {e}"));
         let lag = lagrange::dynamics(model, &x, &xd, &xdd).unwrap();
         let pk = pardyn::kinematics::PoseKinematics::new(model, &x).unwrap();

@@ -201,9 +201,10 @@ fn signals_leave_no_temporaries() {
             let d = dir.path().to_path_buf();
             let mut child =
                 pardyn(&d).args(&args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
-            // Mid-computation (each runs for seconds): the simulation once its records stream
-            // into a temporary, the others after 0.7 s.
-            let streaming = args[0] == "simulate";
+            // Mid-computation: the simulation and the demo (under a second in a release build)
+            // once their first output streams into a temporary, the others (each runs for
+            // seconds) after 0.7 s.
+            let streaming = matches!(args[0], "simulate" | "demo");
             let status = signal_when(
                 &mut child,
                 signal,

@@ -69,14 +69,9 @@ fn spinning() -> Vec<(&'static str, Model)> {
     ]
 }
 
-/// A state of `model` from a state drawn on the thick hexaglide (mapped onto its scale, at 5 %
-/// of it about home).
-fn mapped(model: &Model, (x, xd, xdd): (Vector6<f64>, Vector6<f64>, Vector6<f64>)) -> [Vector6<f64>; 3] {
-    let reference = thick("hexaglide");
-    let (h0, h) = (reference.home_pose(), model.home_pose());
-    let ell = model.mechanism().characteristic_length / reference.mechanism().characteristic_length;
-    let unit = |v: Vector6<f64>| Vector6::new(v[0] * ell, v[1] * ell, v[2] * ell, v[3], v[4], v[5]);
-    [h + unit(x - h0) * 0.05, unit(xd), unit(xdd)]
+/// A state of `model` from a state drawn on the thick hexaglide.
+fn mapped(model: &Model, s: (Vector6<f64>, Vector6<f64>, Vector6<f64>)) -> [Vector6<f64>; 3] {
+    common::mapped(&thick("hexaglide"), model, s)
 }
 
 proptest! {
@@ -118,16 +113,8 @@ proptest! {
         prop_assert!(rel_diff(sum.as_slice(), tau.as_slice(), 1e-9) < ROUND_TRIP_RELATIVE, "{name}: breakdown");
         // Each inertial share is its own bodies' Lagrange force: a share computed with another
         // body's moments (a cylinder's spin with the piston's I_xx) adds up and still fails here.
-        let pk = pardyn::kinematics::PoseKinematics::new(model, &x).unwrap();
-        let scale = tau.abs().max();
-        let mut parts = vec![("platform", lagrange::Part::Platform, f.platform), ("rotors", lagrange::Part::Rotors, f.rotors)];
-        for (k, group) in model.mechanism().groups().iter().enumerate() {
-            parts.push((group, lagrange::Part::Group(k), f.legs[k]));
-        }
-        for (share, part, value) in parts {
-            let lag = pk.actuator_forces(&lagrange::inertial_force_of(model, &x, &xd, &xdd, part).unwrap());
-            let d = rel_diff(value.as_slice(), lag.as_slice(), scale);
-            prop_assert!(d < LAGRANGE_RELATIVE, "{name}: share {share} vs its bodies' Lagrange force {d:e}: {value} vs {lag}");
+        for (share, d) in share_differences(model, &x, &xd, &xdd, &f) {
+            prop_assert!(d < LAGRANGE_RELATIVE, "{name}: share {share} vs its bodies' Lagrange force {d:e}");
         }
     }
 }

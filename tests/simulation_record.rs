@@ -25,6 +25,9 @@ const HOLD_OFFSET: f64 = 0.005;
 
 /// Shortest round-trip decimal text of O(1) values: rounding only.
 const EXACT_ABSOLUTE: f64 = 1e-12;
+/// The wall's force recomputed from the recorded height and rate (shortest round-trip text), N:
+/// rounding of k δ with k = 2e5 N/m and δ ~ 1e-3 m read to 1e-16 m.
+const WRENCH_ABSOLUTE: f64 = 1e-9;
 /// The trapezoidal rule over one 1 ms period of a smooth motion, Δx − h(ẋ_k + ẋ_{k+1})/2 =
 /// O(h³ x⃛), relative to h max|ẋ|: measured 1e-5 at most (the first periods, when the platform
 /// starts 2 mm into the wall); a rate recorded a tick late is 0.1 and more.
@@ -133,7 +136,7 @@ fn every_column_of_the_record_follows_from_the_recorded_motion() {
         let w = table.six(k, &["fx", "fy", "fz", "mx", "my", "mz"].map(String::from));
         let fz = wall_force(x[2], rate(k)[2], home[2]);
         assert!(
-            (w - Vector6::new(0.0, 0.0, fz, 0.0, 0.0, 0.0)).abs().max() < 1e-9,
+            (w - Vector6::new(0.0, 0.0, fz, 0.0, 0.0, 0.0)).abs().max() < WRENCH_ABSOLUTE,
             "row {k}: wrench {w} vs {fz}"
         );
         contact_rows += usize::from(fz != 0.0);

@@ -218,9 +218,7 @@ fn inverse_dynamics_core<S: Real, L: Leg>(
     mut on_motion: impl FnMut(usize, &PoseKinematics<S>, &LegMotion<S>),
 ) -> Result<Vector6<S>> {
     check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
-    let m = model.mechanism();
-    let pk = PoseKinematics::of_legs(legs, 1.0 / m.characteristic_length, x, true)?;
-    model.mechanism().check_side(x)?;
+    let pk = PoseKinematics::of_legs(model.mechanism(), legs, x, true)?;
     pk.check_condition(max_condition)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     let u_dot = twist_rate(&pk, &bias, x_ddot);
@@ -320,8 +318,7 @@ fn forward_dynamics_bounded<S: Real, L: Leg>(
     max_condition: f64,
 ) -> Result<Vector6<S>> {
     check_inputs(&[("velocity", x_dot), ("actuator forces", tau)], wrench)?;
-    let pk = PoseKinematics::of_legs(legs, 1.0 / model.mechanism().characteristic_length, x, true)?;
-    model.mechanism().check_side(x)?;
+    let pk = PoseKinematics::of_legs(model.mechanism(), legs, x, true)?;
     pk.check_condition(max_condition)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     // b: the projected forces at u̇ = 0 (velocity products and gravity).

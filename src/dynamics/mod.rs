@@ -151,8 +151,7 @@ fn breakdown<'w, S: Real, L: Leg>(
     wrench: Option<&Vector6<S>>,
 ) -> Result<&'w ActuatorForces<S>> {
     check_inputs(&[("acceleration", x_ddot)], wrench)?;
-    ws.pose = PoseKinematics::of_legs(legs, 1.0 / model.mechanism().characteristic_length, x, true)?;
-    model.mechanism().check_side(x)?;
+    ws.pose = PoseKinematics::of_legs(model.mechanism(), legs, x, true)?;
     ws.rates = RateKinematics::of_legs(legs, &ws.pose, x_dot)?;
     let pk = &ws.pose;
     let (u, bias) = fast::twist_and_bias(pk, x_dot);

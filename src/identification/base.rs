@@ -103,13 +103,16 @@ pub fn from_stacked(names: Vec<String>, w: &DMatrix<f64>) -> BaseParameters {
     // Sequential Gram–Schmidt (twice, for orthogonality to rounding) over the columns in order.
     let mut basis: Vec<DVector<f64>> = vec![];
     let (mut independent, mut dependent) = (vec![], vec![]);
-    for c in 0..n {
+    // Each column's norm (1 for a zero column), for the unit columns of the solve below.
+    let mut norms = vec![1.0; n];
+    for (c, column_norm) in norms.iter_mut().enumerate() {
         let col = w.column(c).into_owned();
         let norm = col.norm();
         if norm == 0.0 {
             dependent.push(c);
             continue;
         }
+        *column_norm = norm;
         let mut v = col / norm;
         for _ in 0..2 {
             for b in &basis {
@@ -128,9 +131,8 @@ pub fn from_stacked(names: Vec<String>, w: &DMatrix<f64>) -> BaseParameters {
     // K = argmin ‖W₁ K − W₂‖, exact where W₂ lies in the span of W₁. Solved with unit columns,
     // K = N₁ K̃ N₂⁻¹ (N = the columns' inverse norms), so that the parameters' units (columns of
     // 1e-9 beside 1e3) do not enter the solve's conditioning: K changes with the units as they do.
-    let norm_of = |c: usize| Some(w.column(c).norm()).filter(|n| *n > 0.0).unwrap_or(1.0);
     let (n1, n2): (Vec<f64>, Vec<f64>) =
-        (independent.iter().map(|&c| norm_of(c)).collect(), dependent.iter().map(|&c| norm_of(c)).collect());
+        (independent.iter().map(|&c| norms[c]).collect(), dependent.iter().map(|&c| norms[c]).collect());
     let w1 = DMatrix::from_fn(w.nrows(), independent.len(), |r, c| w[(r, independent[c])] / n1[c]);
     let w2 = DMatrix::from_fn(w.nrows(), dependent.len(), |r, c| w[(r, dependent[c])] / n2[c]);
     let k = if dependent.is_empty() {

@@ -57,8 +57,7 @@ fn regressor_of<L: Leg>(
     wrench: Option<&Vector6<f64>>,
 ) -> Result<Regression> {
     check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
-    let pk = PoseKinematics::of_legs(legs, 1.0 / model.mechanism().characteristic_length, x, true)?;
-    model.mechanism().check_side(x)?;
+    let pk = PoseKinematics::of_legs(model.mechanism(), legs, x, true)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     let u_dot = twist_rate(&pk, &bias, x_ddot);
     let g = model.gravity();

@@ -93,13 +93,11 @@ pub(crate) fn check_inputs<S: Real>(
 impl<S: Real> PoseKinematics<S> {
     /// Inverse kinematics and Jacobians at pose x, with every check: finite input, Euler
     /// singularity, reachability of each leg, leg singularity (and a universal joint's lock),
-    /// stroke, platform singularity.
+    /// stroke, platform singularity, the side of the base.
     #[inline]
     pub fn new<M: AsRef<Mechanism> + ?Sized>(mechanism: &M, x: &Vector6<S>) -> Result<Self> {
         let m = mechanism.as_ref();
-        let pk = with_legs!(&m.legs, legs => Self::of_legs(legs, 1.0 / m.characteristic_length, x, true))?;
-        m.check_side(x)?;
-        Ok(pk)
+        with_legs!(&m.legs, legs => Self::of_legs(m, legs, x, true))
     }
 
     /// As [`PoseKinematics::new`] without the stroke check (for iterates of forward kinematics,
@@ -107,17 +105,22 @@ impl<S: Real> PoseKinematics<S> {
     #[inline]
     pub fn new_ignoring_stroke<M: AsRef<Mechanism> + ?Sized>(mechanism: &M, x: &Vector6<S>) -> Result<Self> {
         let m = mechanism.as_ref();
-        let pk = with_legs!(&m.legs, legs => Self::of_legs(legs, 1.0 / m.characteristic_length, x, false))?;
-        m.check_side(x)?;
-        Ok(pk)
+        with_legs!(&m.legs, legs => Self::of_legs(m, legs, x, false))
     }
 
-    /// The kinematics of six legs of one type (`scale` = 1/ℓ, ℓ the characteristic length): the
-    /// monomorphic core of [`PoseKinematics::new`]. Inlined into its callers so that the large
-    /// result is built in place rather than copied out (measured: ~700 instructions of memcpy per
-    /// fast inverse-dynamics call otherwise).
+    /// The kinematics of `mechanism`, whose six legs of one type are `legs`, with every check of
+    /// [`PoseKinematics::new`] (the stroke's as `check_stroke` says), the side of the base last
+    /// ([`Mechanism::check_side`]): the monomorphic core of [`PoseKinematics::new`], of the
+    /// dynamics and of the regressor. Inlined into its callers so that the large result is built
+    /// in place rather than copied out (measured: ~700 instructions of memcpy per fast
+    /// inverse-dynamics call otherwise; a check after the call, outside it, costs ~200).
     #[inline(always)]
-    pub fn of_legs<L: Leg>(legs: &[L; 6], scale: f64, x: &Vector6<S>, check_stroke: bool) -> Result<Self> {
+    pub fn of_legs<L: Leg>(
+        mechanism: &Mechanism,
+        legs: &[L; 6],
+        x: &Vector6<S>,
+        check_stroke: bool,
+    ) -> Result<Self> {
         check_finite("pose", x)?;
         let trig = orientation::EulerTrig::new(x[3], x[4], x[5]);
         let cos_theta = trig.c_theta.value().abs();
@@ -153,7 +156,7 @@ impl<S: Real> PoseKinematics<S> {
         if check_stroke {
             check_stroke_of(legs, &l)?;
         }
-        let scale = S::constant(scale);
+        let scale = S::constant(1.0 / mechanism.characteristic_length);
         let mut scaled = j_c;
         for c in 3..6 {
             for r in 0..6 {
@@ -170,6 +173,7 @@ impl<S: Real> PoseKinematics<S> {
                 condition,
             });
         }
+        mechanism.check_side(x)?;
         Ok(PoseKinematics { x: *x, trig, b_r_p, j_a, b_p_i, legs: poses, l, j_c, j_e, j_c_lu, scale })
     }
 

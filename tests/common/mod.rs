@@ -3,9 +3,9 @@
 #![allow(dead_code)]
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
-use pardyn::Model;
 use pardyn::kinematics::euler_angles;
 use pardyn::model::{EnvironmentSpec, ModelSpec};
+use pardyn::{ActuatorForces, Model, lagrange};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -181,4 +181,46 @@ pub fn state(home: Vector6<f64>) -> impl Strategy<Value = (Vector6<f64>, Vector6
 pub fn rel_diff(a: &[f64], b: &[f64], floor: f64) -> f64 {
     let scale = b.iter().fold(floor, |m, v| m.max(v.abs()));
     a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
+}
+
+/// A state drawn on `reference` (by [`scaled_state`]) mapped onto `model`: its offset from the
+/// reference's home at 5 % about the model's home, lengths in the model's characteristic length.
+pub fn mapped(
+    reference: &Model,
+    model: &Model,
+    (x, xd, xdd): (Vector6<f64>, Vector6<f64>, Vector6<f64>),
+) -> [Vector6<f64>; 3] {
+    let (h0, h) = (reference.home_pose(), model.home_pose());
+    let ell = model.mechanism().characteristic_length / reference.mechanism().characteristic_length;
+    let unit = |v: Vector6<f64>| Vector6::new(v[0] * ell, v[1] * ell, v[2] * ell, v[3], v[4], v[5]);
+    [h + unit(x - h0) * 0.05, unit(xd), unit(xdd)]
+}
+
+/// Each inertial share of the breakdown `f` of `model` at (x, ẋ, ẍ) (the platform, every leg body
+/// group, the rotors) against Lagrange's equations of that part's kinetic energy alone
+/// ([`lagrange::inertial_force_of`]) mapped to the actuators: the share's name and its largest
+/// difference relative to the largest |τ_i|.
+pub fn share_differences(
+    model: &Model,
+    x: &Vector6<f64>,
+    xd: &Vector6<f64>,
+    xdd: &Vector6<f64>,
+    f: &ActuatorForces<f64>,
+) -> Vec<(&'static str, f64)> {
+    let pk = pardyn::PoseKinematics::new(model, x).unwrap();
+    let scale = f.tau.abs().max();
+    let mut parts = vec![
+        ("platform", lagrange::Part::Platform, f.platform),
+        ("rotors", lagrange::Part::Rotors, f.rotors),
+    ];
+    for (k, group) in model.mechanism().groups().iter().enumerate() {
+        parts.push((group, lagrange::Part::Group(k), f.legs[k]));
+    }
+    parts
+        .into_iter()
+        .map(|(share, part, value)| {
+            let lag = pk.actuator_forces(&lagrange::inertial_force_of(model, x, xd, xdd, part).unwrap());
+            (share, rel_diff(value.as_slice(), lag.as_slice(), scale))
+        })
+        .collect()
 }
