@@ -216,6 +216,26 @@ pub enum Error {
         value: f64,
     },
 
+    /// A result came out NaN or infinite from finite inputs: a product of them overflowed f64
+    /// (a rate of 1e200 squared). Names the result and the input of largest magnitude.
+    #[error(
+        "`{output}[{index}]` came out as {value}: the inputs overflow f64 (the largest is `{input}[{input_index}]` = {largest:e})"
+    )]
+    ResultOverflow {
+        /// The result, e.g. `tau` or `acceleration`.
+        output: &'static str,
+        /// Its component, 0-based.
+        index: usize,
+        /// Its value (infinite or NaN).
+        value: f64,
+        /// The input holding the value of largest magnitude, e.g. `velocity`.
+        input: &'static str,
+        /// That value's component, 0-based.
+        input_index: usize,
+        /// That value.
+        largest: f64,
+    },
+
     /// An argument of a computation is out of its range (a grid of no cells, a step that is not a
     /// length).
     #[error("`{name}`: {reason}")]

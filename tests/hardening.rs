@@ -254,7 +254,7 @@ fn oversized_problems_are_refused_with_their_estimate() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     for (args, says) in [
-        (vec!["trajectory", "--rate", "1e9", "-o", "x.csv"], "rows"),
+        (vec!["trajectory", "--rate", "1e9", "-o", "x.csv"], "9.6e9 samples"),
         (vec!["excite", "--harmonics", "1000000", "-o", "x.csv"], "harmonics"),
         (vec!["sweep", "--vary", "base_radius=0.9:1.1:4", "--cells=inf", "--output-dir", "sw"], "--cells"),
         (

@@ -175,7 +175,7 @@ fn a_free_run_keeps_the_energy_of_the_spinning_legs() {
     // rounding of the energy (1e-15 measured on every model); 1e-12 bounds the drift with room.
     const ENERGY_RELATIVE: f64 = 1e-12;
     for (name, model) in spinning() {
-        let model = model.with_gravity(nalgebra::Vector3::zeros());
+        let model = model.with_gravity(nalgebra::Vector3::zeros()).unwrap();
         let ell = model.mechanism().characteristic_length;
         let x = model.home_pose() + Vector6::new(0.02 * ell, -0.01 * ell, 0.01 * ell, 0.02, -0.03, 0.01);
         let xd = Vector6::new(0.2 * ell, 0.3 * ell, -0.2 * ell, 0.6, -0.4, 0.5);

@@ -23,7 +23,7 @@ impl Controller for Zero {
 }
 
 fn weightless(spec: ModelSpec) -> Model {
-    Model::from_spec(&spec).unwrap().with_gravity(Vector3::zeros())
+    Model::from_spec(&spec).unwrap().with_gravity(Vector3::zeros()).unwrap()
 }
 
 fn energy(model: &Model, s: &State) -> f64 {

@@ -171,7 +171,7 @@ def regressor(model: Model, x: ArrayLike, x_dot: ArrayLike, x_ddot: ArrayLike) -
 def excite(
     model: Model, *, period: float = 10.0, harmonics: int = 5, periods: int = 2, amplitude: float = 0.8,
     speed_limit: Optional[float] = None, force_limit: Optional[float] = None, candidates: int = 100, seed: int = 1,
-    rate: float = 1000.0,
+    rate: float = 1000.0, allow_large: bool = False,
 ) -> dict[str, Any]:
     """An exciting trajectory (t, x, x_dot, x_ddot at `rate` Hz) and its condition number."""
 def identify(

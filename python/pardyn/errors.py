@@ -1,7 +1,27 @@
 """The exceptions pardyn raises.
 
 Every exception is a ``PardynError``; those caused by the input (a pose out of reach, a bad
-argument, an invalid model) are also ``ValueError``s. Each has the attributes ``leg`` (the leg
+argument, an invalid model) are also ``ValueError``s, a model file that cannot be read an
+``OSError`` (``FileNotFoundError`` when it is missing, ``PermissionError`` when it may not be
+read), and forward kinematics that does not converge an ``ArithmeticError``. The hierarchy::
+
+    PardynError
+    ├── InputError (ValueError)
+    ├── ModelError (ValueError)
+    ├── ModelFileError (OSError)
+    │   ├── ModelFileNotFoundError (FileNotFoundError)
+    │   └── ModelFilePermissionError (PermissionError)
+    ├── NonFiniteError (ValueError)
+    ├── PoseError (ValueError)
+    │   ├── UnreachableError
+    │   ├── OutsideStrokeError
+    │   └── SingularityError
+    │       ├── LegSingularityError
+    │       ├── PlatformSingularityError
+    │       └── EulerSingularityError
+    ├── NotConvergedError (ArithmeticError)
+    └── IdentificationError (ValueError)
+ Each has the attributes ``leg`` (the leg
 1..6 it names, or None) and ``row`` (the 0-based row of a batch where it happened, or None for
 one state).
 """
@@ -20,6 +40,18 @@ class InputError(PardynError, ValueError):
 
 class ModelError(PardynError, ValueError):
     """The model file is not valid TOML, does not fit the schema, or a parameter is out of range."""
+
+
+class ModelFileError(PardynError, OSError):
+    """The model file cannot be read (``filename`` names it)."""
+
+
+class ModelFileNotFoundError(ModelFileError, FileNotFoundError):
+    """The model file does not exist."""
+
+
+class ModelFilePermissionError(ModelFileError, PermissionError):
+    """The model file may not be read."""
 
 
 class NonFiniteError(PardynError, ValueError):

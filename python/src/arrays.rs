@@ -32,8 +32,12 @@ impl<'py> Rows<'py> {
         let array = match obj.extract::<PyReadonlyArrayDyn<'py, f64>>() {
             Ok(a) if contiguous(&a) => a,
             _ => {
-                let converted = py
-                    .import("numpy")?
+                let numpy = py.import("numpy")?;
+                // numpy would drop an imaginary part with a mere warning.
+                if numpy.call_method1("iscomplexobj", (obj,))?.is_truthy()? {
+                    return Err(errors::input(py, format!("`{name}` is complex: give real numbers")));
+                }
+                let converted = numpy
                     .call_method1("ascontiguousarray", (obj, "float64"))
                     .map_err(|e| errors::input(py, format!("`{name}` is not an array of numbers: {e}")))?;
                 converted.extract::<PyReadonlyArrayDyn<'py, f64>>()?
@@ -103,28 +107,64 @@ pub fn single6(obj: &Bound<'_, PyAny>) -> Option<[f64; 6]> {
     s.try_into().ok()
 }
 
-/// Writes `data` into the caller's array `out` (float64, C order, of the result's shape, not
-/// read-only) and returns it, or returns a new array of `data` made by `make`.
+/// Writes `data`, the numbers of a result of shape `shape`, into the caller's array `out`
+/// (float64, C order, of that shape, writable) and returns it, or returns a new array of `data`
+/// made by `make`. The inputs' borrows must be released before (`out` may be an input: the
+/// result is complete before it is written, as with numpy's `out=`).
 pub fn into_out<'py>(
     py: Python<'py>,
     out: Option<&Bound<'py, PyAny>>,
     data: Vec<f64>,
+    shape: &[usize],
     make: impl FnOnce(Vec<f64>) -> Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let Some(out) = out else { return Ok(make(data)) };
-    let bad = || {
-        errors::input(
+    let a = out.cast::<PyArrayDyn<f64>>().map_err(|_| {
+        let kind = out.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+        errors::input(py, format!("`out` must be a float64 numpy array of shape {shape:?}; it is a {kind}"))
+    })?;
+    if a.shape() != shape {
+        return Err(errors::input(
             py,
-            format!("`out` must be a writable float64 array in C order with {} numbers", data.len()),
-        )
-    };
-    let a = out.cast::<PyArrayDyn<f64>>().map_err(|_| bad())?;
-    if a.len() != data.len() || !a.is_c_contiguous() {
-        return Err(bad());
+            format!("`out` must have shape {shape:?}; it has shape {:?}", a.shape()),
+        ));
     }
-    let mut w = a.try_readwrite().map_err(|_| bad())?;
-    w.as_slice_mut().map_err(|_| bad())?.copy_from_slice(&data);
+    if !a.is_c_contiguous() {
+        return Err(errors::input(py, "`out` must be in C order (contiguous rows)".into()));
+    }
+    let mut w = a.try_readwrite().map_err(|e| errors::input(py, format!("`out` must be writable: {e}")))?;
+    w.as_slice_mut()
+        .map_err(|e| errors::input(py, format!("`out` must be writable: {e}")))?
+        .copy_from_slice(&data);
     Ok(out.clone())
+}
+
+/// The shape of a result of `rows` rows of shape `row_shape`, as [`output`] makes it.
+pub fn shape_of(rows: usize, single: bool, row_shape: &[usize]) -> Vec<usize> {
+    let mut shape = Vec::with_capacity(row_shape.len() + 1);
+    if !single {
+        shape.push(rows);
+    }
+    shape.extend_from_slice(row_shape);
+    shape
+}
+
+/// An integer argument `name` (default `default` when not given) of at least `min`. A negative
+/// or huge Python int is an `InputError` naming the argument, not the builtin `OverflowError` of
+/// a conversion to an unsigned number.
+pub fn count(obj: Option<&Bound<'_, PyAny>>, name: &str, default: usize, min: usize) -> PyResult<usize> {
+    let Some(obj) = obj else { return Ok(default) };
+    let py = obj.py();
+    let bad =
+        |got: String| errors::input(py, format!("`{name}` must be an integer of at least {min}; got {got}"));
+    if obj.is_instance_of::<pyo3::types::PyBool>() || !obj.is_instance_of::<pyo3::types::PyInt>() {
+        let got = obj.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
+        return Err(bad(got));
+    }
+    match obj.extract::<i64>() {
+        Ok(v) if v >= min as i64 => Ok(v as usize),
+        _ => Err(bad(obj.to_string())),
+    }
 }
 
 /// Writes one state's six numbers into `out` (as [`into_out`]) under the GIL without the borrow
@@ -146,7 +186,7 @@ pub fn out6<'py>(
             }
         }
     }
-    into_out(py, out, v.as_slice().to_vec(), |_| array6(py, v))
+    into_out(py, out, v.as_slice().to_vec(), &[6], |_| array6(py, v))
 }
 
 /// One state's six numbers out, shape (6,).
@@ -222,11 +262,7 @@ pub fn output<'py>(
     single: bool,
     row_shape: &[usize],
 ) -> Bound<'py, PyArrayDyn<f64>> {
-    let mut shape = Vec::with_capacity(row_shape.len() + 1);
-    if !single {
-        shape.push(rows);
-    }
-    shape.extend_from_slice(row_shape);
+    let shape = shape_of(rows, single, row_shape);
     let array = Array::from_shape_vec(IxDyn(&shape), data).expect("the data has rows × row_shape numbers");
     PyArrayDyn::from_owned_array(py, array)
 }

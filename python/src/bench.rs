@@ -34,8 +34,9 @@ pub fn rust_batch_seconds(
     x: &Bound<'_, PyAny>,
     x_dot: &Bound<'_, PyAny>,
     x_ddot: &Bound<'_, PyAny>,
-    rounds: usize,
+    rounds: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
+    let rounds = crate::arrays::count(Some(rounds), "rounds", 1, 1)?;
     let queries = queries(py, x, x_dot, x_ddot)?;
     let mut out = vec![nalgebra::Vector6::zeros(); queries.len()];
     let m = &*model.inner;
@@ -59,8 +60,9 @@ pub fn rust_single_seconds(
     x: &Bound<'_, PyAny>,
     x_dot: &Bound<'_, PyAny>,
     x_ddot: &Bound<'_, PyAny>,
-    calls: usize,
+    calls: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
+    let calls = crate::arrays::count(Some(calls), "calls", 1, 1)?;
     let queries = queries(py, x, x_dot, x_ddot)?;
     if queries.is_empty() {
         return Err(errors::input(py, "give at least one state".into()));

@@ -7,7 +7,7 @@ use pardyn::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{Rows, Slab, into_out, map_rows, out6, output, single6, vector6};
+use crate::arrays::{Rows, Slab, into_out, map_rows, out6, output, shape_of, single6, vector6};
 use crate::errors;
 use crate::kinematics::states;
 use crate::model::PyModel;
@@ -74,7 +74,10 @@ pub fn inverse_dynamics<'py>(
             Ok(())
         })?;
         let (n, single) = (x.n, x.single);
-        return into_out(py, out, data, |d| output(py, d, n, single, &[6]).into_any());
+        drop(rows); // `out` may be one of the inputs
+        return into_out(py, out, data, &shape_of(n, single, &[6]), |d| {
+            output(py, d, n, single, &[6]).into_any()
+        });
     }
     let names: Vec<&str> = ["tau"]
         .into_iter()
@@ -131,5 +134,6 @@ pub fn forward_dynamics<'py>(
         Ok(())
     })?;
     let (n, single) = (x.n, x.single);
-    into_out(py, out, data, |d| output(py, d, n, single, &[6]).into_any())
+    drop(rows); // `out` may be one of the inputs
+    into_out(py, out, data, &shape_of(n, single, &[6]), |d| output(py, d, n, single, &[6]).into_any())
 }

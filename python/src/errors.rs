@@ -10,7 +10,9 @@ use pyo3::prelude::*;
 fn class_of(e: &Error) -> (&'static str, Option<usize>) {
     match e {
         Error::InvalidModel { .. } | Error::ModelFile(_) => ("ModelError", None),
-        Error::NonFinite { .. } | Error::Overflow { .. } => ("NonFiniteError", None),
+        Error::NonFinite { .. } | Error::Overflow { .. } | Error::ResultOverflow { .. } => {
+            ("NonFiniteError", None)
+        }
         Error::Unreachable { leg, .. } => ("UnreachableError", Some(*leg)),
         Error::OutsideStroke { leg, .. } => ("OutsideStrokeError", Some(*leg)),
         Error::LegSingular { leg, .. } => ("LegSingularityError", Some(*leg)),

@@ -3,9 +3,9 @@
 
 use numpy::PyArray1;
 use pardyn::identification::{
-    ExciteError, ExciteSettings, ForceTiming, IdentificationError, Log, Settings, excite as library_excite,
-    identify as library_identify, model_with_parameters, names, prepare, regressor as library_regressor,
-    standard_parameters,
+    ExciteError, ExciteSettings, ForceTiming, IdentificationError, Log, Settings, check_search_size,
+    excite as library_excite, identify as library_identify, model_with_parameters, names, prepare,
+    regressor as library_regressor, standard_parameters,
 };
 use pardyn::trajectory::sampled;
 use pyo3::prelude::*;
@@ -86,7 +86,7 @@ fn identification_error(py: Python<'_>, e: IdentificationError) -> PyErr {
 /// unit, nominal, estimate, std, determined), `residual_rms` (6,) and `clamped` (friction terms
 /// the fit holds at zero, which an unconstrained fit makes negative).
 #[pyfunction]
-#[pyo3(signature = (model, t, q, tau, wrench = None, *, forces = "held", cutoff = 20.0, order = 4))]
+#[pyo3(signature = (model, t, q, tau, wrench = None, *, forces = "held", cutoff = 20.0, order = None))]
 pub fn identify<'py>(
     py: Python<'py>,
     model: &PyModel,
@@ -96,8 +96,9 @@ pub fn identify<'py>(
     wrench: Option<&Bound<'py, PyAny>>,
     forces: &str,
     cutoff: f64,
-    order: usize,
+    order: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let order = crate::arrays::count(order, "order", 4, 1)?;
     let (q, tau) = (Rows::new(q, "q", 6)?, Rows::new(tau, "tau", 6)?);
     let (q, tau) = (q.slab(), tau.slab());
     crate::arrays::same_shape(py, &[("q", q), ("tau", tau)])?;
@@ -153,23 +154,29 @@ pub fn identify<'py>(
 ///
 /// Returns a dict: `t`, `x`, `x_dot`, `x_ddot` sampled at `rate` Hz over `periods` periods
 /// (exact derivatives of the series; `simulate` follows it), `condition`, `peak_speed`,
-/// `peak_force` and `feasible` (the candidates that met every limit).
+/// `peak_force` and `feasible` (the candidates that met every limit). More than 100 harmonics,
+/// 10,000 candidates or 10 million samples are refused (an `InputError`) unless `allow_large`.
 #[pyfunction]
-#[pyo3(signature = (model, *, period = 10.0, harmonics = 5, periods = 2, amplitude = 0.8, speed_limit = None,
-    force_limit = None, candidates = 100, seed = 1, rate = 1000.0))]
+#[pyo3(signature = (model, *, period = 10.0, harmonics = None, periods = None, amplitude = 0.8, speed_limit = None,
+    force_limit = None, candidates = None, seed = None, rate = 1000.0, allow_large = false))]
 pub fn excite<'py>(
     py: Python<'py>,
     model: &PyModel,
     period: f64,
-    harmonics: usize,
-    periods: usize,
+    harmonics: Option<&Bound<'py, PyAny>>,
+    periods: Option<&Bound<'py, PyAny>>,
     amplitude: f64,
     speed_limit: Option<f64>,
     force_limit: Option<f64>,
-    candidates: usize,
-    seed: u64,
+    candidates: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
     rate: f64,
+    allow_large: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let seed = crate::arrays::count(seed, "seed", 1, 0)? as u64;
+    let harmonics = crate::arrays::count(harmonics, "harmonics", 5, 1)?;
+    let periods = crate::arrays::count(periods, "periods", 2, 1)?;
+    let candidates = crate::arrays::count(candidates, "candidates", 100, 1)?;
     if !(rate.is_finite() && rate > 0.0) || periods == 0 {
         return Err(errors::input(
             py,
@@ -181,6 +188,9 @@ pub fn excite<'py>(
             return Err(errors::input(py, format!("`{name}` must be a positive number")));
         }
     }
+    check_search_size(harmonics, candidates, allow_large).map_err(|e| errors::input(py, e.to_string()))?;
+    pardyn::trajectory::check_samples(period * periods as f64, rate, allow_large)
+        .map_err(|e| errors::to_py(py, &e, None))?;
     let settings = ExciteSettings {
         period,
         harmonics,

@@ -40,15 +40,16 @@ pub fn inverse_kinematics<'py>(
 /// `guess` (default: the home pose; shape (6,) or the shape of q), converged to `tolerance` in q.
 /// The solution is the assembly mode Newton reaches (`assembly_modes` gives them all).
 #[pyfunction]
-#[pyo3(signature = (model, q, guess = None, tolerance = 1e-12, max_iterations = 50))]
+#[pyo3(signature = (model, q, guess = None, tolerance = 1e-12, max_iterations = None))]
 pub fn forward_kinematics<'py>(
     py: Python<'py>,
     model: &PyModel,
     q: &Bound<'py, PyAny>,
     guess: Option<&Bound<'py, PyAny>>,
     tolerance: f64,
-    max_iterations: usize,
+    max_iterations: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let max_iterations = crate::arrays::count(max_iterations, "max_iterations", 50, 1)?;
     let q = Rows::new(q, "q", 6)?;
     let q = q.slab();
     let guess = guess.map(|g| Rows::new(g, "guess", 6)).transpose()?;

@@ -53,7 +53,17 @@ impl PyModel {
     #[staticmethod]
     fn from_file(py: Python<'_>, path: &str) -> PyResult<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| {
-            pyo3::exceptions::PyOSError::new_err(format!("cannot read the model file {path}: {e}"))
+            let class = match e.kind() {
+                std::io::ErrorKind::NotFound => "ModelFileNotFoundError",
+                std::io::ErrorKind::PermissionDenied => "ModelFilePermissionError",
+                _ => "ModelFileError",
+            };
+            let err = errors::raise(py, class, format!("cannot read the model file {path}: {e}"), None, None);
+            // OSError's own attributes, as open() sets them.
+            let value = err.value(py);
+            let _ = value.setattr("filename", path);
+            let _ = value.setattr("errno", e.raw_os_error());
+            err
         })?;
         let r = pardyn::Model::from_toml(&text);
         r.map(PyModel::wrap).map_err(|e| {
@@ -180,8 +190,10 @@ impl PyModel {
     }
 
     /// The same model under gravity `g` (m/s², shape (3,)).
-    fn with_gravity(&self, g: [f64; 3]) -> Self {
-        PyModel::wrap(self.inner.with_gravity(nalgebra::Vector3::from(g)))
+    fn with_gravity(&self, py: Python<'_>, g: [f64; 3]) -> PyResult<Self> {
+        let m =
+            self.inner.with_gravity(nalgebra::Vector3::from(g)).map_err(|e| errors::to_py(py, &e, None))?;
+        Ok(PyModel::wrap(m))
     }
 
     /// The model of a design: this one with geometric parameters changed, as in `pardyn sweep`:

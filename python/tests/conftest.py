@@ -19,12 +19,20 @@ PRESETS = ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"]
 
 @pytest.fixture(scope="session")
 def binary():
-    """The pardyn program: $PARDYN_BIN, else target/release/pardyn built by cargo."""
+    """The pardyn program: $PARDYN_BIN, else the release binary that cargo builds, in
+    $CARGO_TARGET_DIR (relative to the repository, as cargo reads it) or the repository's target/."""
     path = os.environ.get("PARDYN_BIN")
     if path:
         return pathlib.Path(path)
     subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "pardyn"], cwd=REPO, check=True)
-    return REPO / "target" / "release" / "pardyn"
+    return target_dir() / "release" / "pardyn"
+
+
+def target_dir():
+    """Cargo's target folder for this repository: $CARGO_TARGET_DIR (a relative one is relative to
+    the folder cargo runs in, the repository here), else target/."""
+    configured = os.environ.get("CARGO_TARGET_DIR")
+    return REPO / configured if configured else REPO / "target"
 
 
 def run_cli(binary, args, rows=None, header=None):

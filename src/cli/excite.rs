@@ -6,7 +6,7 @@ use std::io::Write;
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
 
-use pardyn::identification::{ExciteSettings, excite};
+use pardyn::identification::{ExciteSettings, check_search_size, excite};
 use pardyn::number::readable;
 
 use super::OutputArg;
@@ -50,11 +50,6 @@ pub struct ExciteArgs {
     allow_large: bool,
 }
 
-/// The most harmonics and candidates without `--allow-large`: 100 harmonics × 10 000 candidates
-/// is an hour of search.
-const LARGE_HARMONICS: usize = 100;
-const LARGE_CANDIDATES: usize = 10_000;
-
 /// Runs the subcommand.
 pub fn run(args: &ExciteArgs) -> Result<()> {
     if !(args.rate.is_finite() && args.rate > 0.0) || args.periods == 0 {
@@ -65,22 +60,8 @@ pub fn run(args: &ExciteArgs) -> Result<()> {
             bail!("{name} must be a positive number");
         }
     }
-    if !args.allow_large && (args.harmonics > LARGE_HARMONICS || args.candidates > LARGE_CANDIDATES) {
-        bail!(
-            "--harmonics {} and --candidates {}: the search evaluates each of 3 × {} candidates at 200 \
-             samples with the regressor; above {LARGE_HARMONICS} harmonics or {LARGE_CANDIDATES} candidates it \
-             runs for hours: give fewer, or --allow-large",
-            args.harmonics,
-            args.candidates,
-            args.candidates
-        );
-    }
-    super::trajectory::check_rows(
-        args.period * args.periods as f64 * args.rate,
-        args.period * args.periods as f64,
-        args.rate,
-        args.allow_large,
-    )?;
+    check_search_size(args.harmonics, args.candidates, args.allow_large).map_err(|e| anyhow!("{e}"))?;
+    super::trajectory::check_rows(args.period * args.periods as f64, args.rate, args.allow_large)?;
     let model = args.io.model()?;
     let settings = ExciteSettings {
         period: args.period,

@@ -32,21 +32,12 @@ pub struct TrajectoryArgs {
     allow_large: bool,
 }
 
-/// The most rows without `--allow-large`: about 3 GB of CSV at 300 bytes a row.
-pub const LARGE_ROWS: f64 = 1e7;
-
-/// Refuses a table of `rows` rows above [`LARGE_ROWS`] unless `allow`, with its size.
-pub fn check_rows(rows: f64, duration: f64, rate: f64, allow: bool) -> Result<()> {
-    if rows > LARGE_ROWS && !allow {
-        bail!(
-            "{} s at {} Hz is {} rows, about {} of CSV: give a lower --rate, or --allow-large",
-            pardyn::number::readable(duration),
-            pardyn::number::readable(rate),
-            pardyn::number::readable(rows.ceil()),
-            super::human_bytes(rows * 300.0)
-        );
-    }
-    Ok(())
+/// Refuses a table of `rows` rows above [`pardyn::trajectory::LARGE_SAMPLES`] unless `allow`,
+/// with its size in CSV.
+pub fn check_rows(duration: f64, rate: f64, allow: bool) -> Result<()> {
+    pardyn::trajectory::check_samples(duration, rate, allow).map_err(|e| {
+        anyhow::anyhow!("{e}; the CSV would be about {}", super::human_bytes(duration * rate * 300.0))
+    })
 }
 
 /// Runs the subcommand.
@@ -56,7 +47,7 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
     }
     let model = args.io.model()?;
     let trajectory = builtin_trajectory(&model, args.builtin, args.hold_offset)?;
-    check_rows(trajectory.duration() * args.rate, trajectory.duration(), args.rate, args.allow_large)?;
+    check_rows(trajectory.duration(), args.rate, args.allow_large)?;
     check_reachable(&model, trajectory.as_ref(), 1.0 / args.rate).map_err(|e| anyhow!("{e}"))?;
     args.io.write(|sink| write_trajectory(sink, trajectory.as_ref(), args.rate))
 }

@@ -26,7 +26,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 
 use super::INERTIA_SINGULARITY_PIVOT_RATIO;
 use crate::error::{Error, Result};
-use crate::kinematics::{PoseKinematics, check_inputs};
+use crate::kinematics::{PoseKinematics, check_inputs, finite_result, overflow_of};
 use crate::legs::{BodyForce, Leg, LegMotion};
 use crate::linalg::{cholesky_solve, skew};
 use crate::model::Model;
@@ -226,7 +226,11 @@ fn inverse_dynamics_core<S: Real, L: Leg>(
     if let Some(w) = wrench {
         f_b -= w;
     }
-    Ok(pk.actuator_forces_from_wrench(&f_b) + tau_direct)
+    let tau = pk.actuator_forces_from_wrench(&f_b) + tau_direct;
+    if !finite_result(&tau) {
+        return Err(overflow_of("tau", &tau, &[("pose", x), ("velocity", x_dot), ("acceleration", x_ddot)]));
+    }
+    Ok(tau)
 }
 
 /// M = T⁻ᵀ I_E T⁻¹, the inertia in twist coordinates: J_Cᵀ τ + w = M u̇ + b. Per leg, with
@@ -332,5 +336,13 @@ fn forward_dynamics_bounded<S: Real, L: Leg>(
         .map_err(|pivot_ratio| Error::SingularInertia { pivot_ratio })?;
     // ẍ: v̇ as is; ë = J_A⁻¹ (ω̇ − J̇_A ė).
     let e_ddot = pk.trig.euler_rates(&(tail(&u_dot) - bias));
-    Ok(stack(&head(&u_dot), &e_ddot))
+    let x_ddot = stack(&head(&u_dot), &e_ddot);
+    if !finite_result(&x_ddot) {
+        return Err(overflow_of(
+            "acceleration",
+            &x_ddot,
+            &[("pose", x), ("velocity", x_dot), ("actuator forces", tau)],
+        ));
+    }
+    Ok(x_ddot)
 }

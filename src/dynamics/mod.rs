@@ -27,7 +27,7 @@ use nalgebra::{Vector3, Vector6};
 pub use fast::{forward_dynamics_fast, inverse_dynamics_fast};
 
 use crate::error::Result;
-use crate::kinematics::{self, PoseKinematics, RateKinematics, check_inputs};
+use crate::kinematics::{self, PoseKinematics, RateKinematics, check_inputs, finite_result, overflow_of};
 use crate::legs::Leg;
 use crate::model::Model;
 use crate::scalar::Real;
@@ -185,8 +185,12 @@ fn breakdown<'w, S: Real, L: Leg>(
     let wrench_share = wrench.map_or_else(Vector6::zeros, |w| -pk.actuator_forces_from_wrench(w));
     let legs_share: [Vector6<S>; 3] = std::array::from_fn(|k| to_tau(&group_f[k], &group_direct[k]));
     let rigid = platform + legs_share[0] + legs_share[1] + legs_share[2] + gravity + wrench_share;
+    let tau = rigid + friction + rotors;
+    if !finite_result(&tau) {
+        return Err(overflow_of("tau", &tau, &[("pose", x), ("velocity", x_dot), ("acceleration", x_ddot)]));
+    }
     ws.forces = ActuatorForces {
-        tau: rigid + friction + rotors,
+        tau,
         platform,
         legs: legs_share,
         gravity,

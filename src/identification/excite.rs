@@ -151,6 +151,26 @@ fn draw(
     (a, b)
 }
 
+/// The most harmonics and candidates a search takes unless the caller allows more
+/// (`--allow-large`, `allow_large=True`): 100 harmonics × 10 000 candidates is an hour of search.
+pub const LARGE_HARMONICS: usize = 100;
+/// See [`LARGE_HARMONICS`].
+pub const LARGE_CANDIDATES: usize = 10_000;
+
+/// Refuses a search of more than [`LARGE_HARMONICS`] harmonics or [`LARGE_CANDIDATES`]
+/// candidates unless `allow_large`: its time grows with harmonics × candidates.
+pub fn check_search_size(harmonics: usize, candidates: usize, allow_large: bool) -> Result<(), ExciteError> {
+    if !allow_large && (harmonics > LARGE_HARMONICS || candidates > LARGE_CANDIDATES) {
+        return Err(ExciteError::Setting(format!(
+            "{harmonics} harmonics and {candidates} candidates: the search evaluates each of 3 × {candidates} \
+             candidates at {CHECK_SAMPLES} samples with the regressor; above {LARGE_HARMONICS} harmonics or \
+             {LARGE_CANDIDATES} candidates it runs for hours: give fewer, or allow a large search \
+             (--allow-large, allow_large=True)"
+        )));
+    }
+    Ok(())
+}
+
 /// Searches an exciting trajectory for `model` (see the module docs).
 pub fn excite(model: &Model, s: &ExciteSettings) -> Result<Excitation, ExciteError> {
     if !(s.period.is_finite() && s.period > 0.0)

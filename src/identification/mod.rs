@@ -23,6 +23,6 @@ pub use base::{BaseParameters, base_parameters};
 pub use estimate::{
     ForceTiming, Identification, IdentificationError, Log, Samples, Settings, identify, prepare,
 };
-pub use excite::{Excitation, ExciteError, ExciteSettings, excite};
+pub use excite::{Excitation, ExciteError, ExciteSettings, check_search_size, excite};
 pub use parameters::{model_with_parameters, names, standard_parameters};
 pub use regressor::{Regression, regressor};

@@ -20,7 +20,7 @@ use super::parameters::{FRICTION_PARAMETERS, PLATFORM_PARAMETERS, ROTOR_PARAMETE
 use crate::dynamics::fast::{head, leg_motions, stack, tail, twist_and_bias, twist_rate};
 use crate::error::Result;
 use crate::friction::Friction;
-use crate::kinematics::{PoseKinematics, check_inputs};
+use crate::kinematics::{PoseKinematics, check_inputs, finite_result, overflow_of};
 use crate::legs::{Leg, MAX_LEG_PARAMETERS};
 use crate::model::{FRICTION_VELOCITY_SCALE, Model};
 use crate::with_legs;
@@ -92,6 +92,18 @@ fn regressor_of<L: Leg>(
         y[(i, rotors + i)] = q_ddot[i];
         for (term, value) in friction.basis(q_dot[i]).into_iter().enumerate() {
             y[(i, first + 6 * term + i)] = value;
+        }
+    }
+    // A column that overflowed (velocity products of huge rates) is refused like τ would be.
+    if !y.iter().sum::<f64>().is_finite() {
+        let column =
+            y.column_iter().find(|c| !c.sum().is_finite()).map_or_else(Vector6::zeros, |c| c.into_owned());
+        if !finite_result(&column) {
+            return Err(overflow_of(
+                "regressor column",
+                &column,
+                &[("pose", x), ("velocity", x_dot), ("acceleration", x_ddot)],
+            ));
         }
     }
     let tau_wrench = wrench.map_or_else(Vector6::zeros, |w| -pk.actuator_forces_from_wrench(w));

@@ -79,6 +79,35 @@ pub(crate) fn check_finite<S: Real>(field: &'static str, v: &Vector6<S>) -> Resu
     }
 }
 
+/// Whether a result is finite: one sum of the six values on the hot path (NaN or ±∞ when any of
+/// them is; a sum that overflows means values near 1e308, an overflow too). A result of finite
+/// inputs that is not is an overflow inside the computation (velocity products of rates near
+/// 1e154 and up), reported by [`overflow_of`].
+#[inline]
+pub(crate) fn finite_result<S: Real>(v: &Vector6<S>) -> bool {
+    v.iter().fold(0.0, |s, c| s + c.value()).is_finite()
+}
+
+/// The error of a result `v` (named `output`) that is not finite: it names the result's first
+/// non-finite component and the input of largest magnitude.
+#[cold]
+pub(crate) fn overflow_of<S: Real>(
+    output: &'static str,
+    v: &Vector6<S>,
+    inputs: &[(&'static str, &Vector6<S>)],
+) -> Error {
+    let index = v.iter().position(|c| !c.value().is_finite()).unwrap_or(0);
+    let (mut input, mut input_index, mut largest) = ("", 0, 0.0_f64);
+    for (name, x) in inputs {
+        for (k, c) in x.iter().enumerate() {
+            if c.value().abs() > largest.abs() || input.is_empty() {
+                (input, input_index, largest) = (name, k, c.value());
+            }
+        }
+    }
+    Error::ResultOverflow { output, index, value: v[index].value(), input, input_index, largest }
+}
+
 /// Checks the inputs of a dynamics call: every named vector and the wrench, if any, finite.
 pub(crate) fn check_inputs<S: Real>(
     named: &[(&'static str, &Vector6<S>)],

@@ -386,12 +386,14 @@ impl Model {
     pub fn moving_mass(&self) -> f64 {
         self.platform.mass + self.mechanism.legs_mass()
     }
-    /// The same model under another gravity vector (for studies: zero gravity, a tilted base).
-    pub fn with_gravity(&self, g: Vector3<f64>) -> Self {
+    /// The same model under another gravity vector (for studies: zero gravity, a tilted base),
+    /// validated as the model file's `[environment] gravity` is (every component finite).
+    pub fn with_gravity(&self, g: Vector3<f64>) -> Result<Self> {
+        let g = finite("environment.gravity", g.into())?;
         let mut m = self.clone();
-        m.gravity = g;
-        m.spec.environment = Some(EnvironmentSpec { gravity: Some(g.into()) });
-        m
+        m.gravity = g.into();
+        m.spec.environment = Some(EnvironmentSpec { gravity: Some(g) });
+        Ok(m)
     }
     /// The same model with the platform mass scaled by `factor` (a payload study); the centre of
     /// mass and the inertia tensor scale with it.

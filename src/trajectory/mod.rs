@@ -41,6 +41,30 @@ pub trait Trajectory: Send + Sync {
     fn sample(&self, t: f64) -> Sample;
 }
 
+/// The most samples a trajectory is sampled at without the caller allowing more (`--allow-large`
+/// on the command line, `allow_large=True` in Python): about 3 GB of CSV at 300 bytes a row.
+pub const LARGE_SAMPLES: f64 = 1e7;
+
+/// Refuses sampling `duration` s at `rate` Hz when that is more than [`LARGE_SAMPLES`] samples,
+/// unless `allow_large`: the error gives the count.
+pub fn check_samples(duration: f64, rate: f64, allow_large: bool) -> Result<(), Error> {
+    let samples = duration * rate;
+    if samples > LARGE_SAMPLES && !allow_large {
+        return Err(Error::InvalidInput {
+            name: "rate",
+            reason: format!(
+                "{} s at {} Hz is {} samples, more than {}: give a lower rate, or allow a large output \
+                 (--allow-large, allow_large=True)",
+                crate::number::readable(duration),
+                crate::number::readable(rate),
+                crate::number::readable(samples.ceil()),
+                crate::number::readable(LARGE_SAMPLES)
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// The samples of `trajectory` at `rate` Hz over [0, duration]: t_k = k / rate for
 /// k = 0 ..= round(duration · rate), the times exact multiples of the period (no accumulated
 /// rounding).
