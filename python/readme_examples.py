@@ -17,6 +17,9 @@ import tempfile
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 SCHEDULER = 'Client("tcp://scheduler.example.org:8786")'
+# Scripts that need a peer to talk to: tests/plant.rs runs the protocol client against a real
+# `pardyn plant` process.
+NEEDS_PEER = {"python/examples/protocol_client.py"}
 
 
 def blocks(readme):
@@ -45,7 +48,7 @@ def main():
                 run("if __name__ == '__main__':\n" + "\n".join("    " + l for l in local.splitlines()), f"README python block {k + 1} (local cluster)", folder)
                 ran += 1
         if kind == "plot":
-            for script in sorted(set(re.findall(r"python/examples/[\w]+\.py", readme))):
+            for script in sorted(set(re.findall(r"python/examples/[\w]+\.py", readme)) - NEEDS_PEER):
                 print(f"== {script}", flush=True)
                 subprocess.run([sys.executable, str(REPO / script)], cwd=folder, check=True)
                 ran += 1

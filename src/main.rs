@@ -68,6 +68,9 @@ enum Command {
     /// A design sweep: the workspace volume, conditioning and force capability over a grid of
     /// geometric parameters (radii, half-angles, link length, rail inclination), on every core.
     Sweep(cli::sweep::SweepArgs),
+    /// A simulated robot on UDP that speaks the control protocol (docs/protocol.md): it takes
+    /// its controller's commands, integrates the model and sends its actuators' state back.
+    Plant(cli::plant::PlantArgs),
     /// Operation counts: the paper's Table 2 next to pardyn's measured counts.
     Ops(cli::ops::OpsArgs),
     /// Time the main calls on this machine (ns per call) and the batch throughput.
@@ -92,6 +95,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Capability(a) => cli::capability::run(a),
         Command::Check(a) => cli::check::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
+        Command::Plant(a) => cli::plant::run(a),
         Command::Ops(a) => cli::ops::run(a),
         Command::Bench(a) => cli::bench::run(a),
     }

@@ -14,6 +14,7 @@ pub mod inverse_dynamics;
 pub mod inverse_kinematics;
 pub mod model;
 pub mod ops;
+pub mod plant;
 pub mod plots;
 pub mod run;
 pub mod simulate;

@@ -1,0 +1,165 @@
+//! `pardyn plant`: a simulated robot on a UDP socket that speaks the control protocol
+//! (`docs/protocol.md`): every period it takes the newest command from its controller,
+//! integrates the model ([`pardyn::plant::Plant`]) and sends its robot state back.
+
+use std::io::ErrorKind;
+use std::net::{SocketAddr, UdpSocket};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use pardyn::number::readable;
+use pardyn::plant::Plant;
+use pardyn::protocol::{self, DropCounts, Key, MAX_PACKET, Message, PacketError, SequenceGuard};
+
+use super::ModelArg;
+use super::files::{catch_signals, interrupted};
+
+/// Arguments of `pardyn plant`.
+#[derive(Debug, Args)]
+pub struct PlantArgs {
+    #[command(flatten)]
+    model: ModelArg,
+    /// Address the plant receives commands on.
+    #[arg(long, default_value = "127.0.0.1:47001")]
+    listen: SocketAddr,
+    /// The controller's address: robot states go there, and only its commands are heard.
+    #[arg(long, default_value = "127.0.0.1:47000")]
+    controller: SocketAddr,
+    /// Steps per second: the plant integrates one period and sends one robot state per step, Hz.
+    #[arg(long, default_value_t = 1000.0)]
+    rate: f64,
+    /// RK4 steps per period.
+    #[arg(long, default_value_t = 4)]
+    substeps: usize,
+    /// Stop after this many seconds (default: run until SIGINT or SIGTERM).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Shared key file (at least 16 bytes): every datagram carries an HMAC-SHA-256 and commands
+    /// without a valid one are dropped.
+    #[arg(long, value_name = "FILE")]
+    key: Option<PathBuf>,
+}
+
+/// The highest step rate, Hz: a period under 100 µs is below what a user-space loop on a
+/// general-purpose kernel keeps.
+const MAX_RATE: f64 = 10_000.0;
+
+/// Reads a key file.
+pub fn read_key(path: &std::path::Path) -> Result<Key> {
+    let bytes =
+        std::fs::read(path).with_context(|| format!("cannot read the key file {}", path.display()))?;
+    Key::new(&bytes).with_context(|| {
+        format!(
+            "the key file {} has {} bytes; a key needs at least {}",
+            path.display(),
+            bytes.len(),
+            protocol::MIN_KEY_LEN
+        )
+    })
+}
+
+/// Runs the subcommand.
+pub fn run(args: &PlantArgs) -> Result<()> {
+    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= MAX_RATE) {
+        bail!("--rate must be in (0, {MAX_RATE}] Hz, got {}", args.rate);
+    }
+    if args.substeps == 0 || args.substeps > 1000 {
+        bail!("--substeps must be in 1..=1000, got {}", args.substeps);
+    }
+    if let Some(d) = args.duration
+        && !(d.is_finite() && d > 0.0)
+    {
+        bail!("--duration must be a positive number of seconds, got {d}");
+    }
+    let key = args.key.as_deref().map(read_key).transpose()?;
+    let model = args.model.load()?;
+    let socket = UdpSocket::bind(args.listen).with_context(|| format!("cannot listen on {}", args.listen))?;
+    socket.set_nonblocking(true)?;
+    catch_signals();
+    let mut plant = Plant::new(model);
+    let period = 1.0 / args.rate;
+    let steps = args.duration.map(|d| (d * args.rate).round() as u64);
+    let mut buf = [0u8; MAX_PACKET];
+    let mut out = [0u8; MAX_PACKET];
+    let (mut dropped, mut guard) = (DropCounts::default(), SequenceGuard::default());
+    let (mut commands, mut sequence, mut late) = (0u64, 0u32, 0u64);
+    let start = Instant::now();
+    let mut step = 0u64;
+    let mut failure = None;
+    while !interrupted() && steps.is_none_or(|n| step < n) {
+        // Every datagram waiting: the newest valid command wins.
+        loop {
+            match socket.recv_from(&mut buf) {
+                Ok((n, from)) => {
+                    if from != args.controller {
+                        dropped.count(PacketError::Peer);
+                        continue;
+                    }
+                    match protocol::decode(&buf[..n], key.as_ref()) {
+                        Ok((h, Message::Command(c))) => match guard.accept(h.sequence) {
+                            Ok(()) => {
+                                plant.command(c);
+                                commands += 1;
+                            }
+                            Err(e) => dropped.count(e),
+                        },
+                        // A controller sends commands only.
+                        Ok((h, _)) => dropped.count(PacketError::Type(h.kind as u8)),
+                        Err(e) => dropped.count(e),
+                    }
+                }
+                Err(e) if e.kind() == ErrorKind::WouldBlock => break,
+                // The controller's port closed (ICMP unreachable from an earlier send): not ours.
+                Err(e) if e.kind() == ErrorKind::ConnectionRefused => continue,
+                Err(e) => return Err(e).context("receiving"),
+            }
+        }
+        let state = plant.advance(period, args.substeps).and_then(|()| plant.robot_state());
+        let state = match state {
+            Ok(s) => s,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        };
+        let now_ns = start.elapsed().as_nanos() as u64;
+        let n = protocol::encode(&Message::RobotState(state), sequence, now_ns, key.as_ref(), &mut out);
+        sequence = sequence.wrapping_add(1);
+        match socket.send_to(&out[..n], args.controller) {
+            Ok(_) => {}
+            Err(e) if e.kind() == ErrorKind::ConnectionRefused => {}
+            Err(e) => return Err(e).context("sending the robot state"),
+        }
+        step += 1;
+        let deadline = start + Duration::from_secs_f64(step as f64 * period);
+        let now = Instant::now();
+        if now < deadline {
+            std::thread::sleep(deadline - now);
+        } else if now - deadline > Duration::from_secs_f64(period) {
+            late += 1;
+        }
+    }
+    let x = plant.state().x;
+    eprintln!(
+        "plant: {step} steps at {} Hz (t = {} s), {commands} commands used, {} datagrams dropped \
+         ({} wrong peer, {} checksum, {} MAC, {} sequence, {} other), {late} steps late by more than a \
+         period; final pose [{}]{}",
+        readable(args.rate),
+        readable(plant.t),
+        dropped.total(),
+        dropped.peer,
+        dropped.checksum,
+        dropped.mac,
+        dropped.sequence,
+        dropped.total() - dropped.peer - dropped.checksum - dropped.mac - dropped.sequence,
+        x.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(", "),
+        if interrupted() { " (stopped by a signal)" } else { "" }
+    );
+    if let Some(e) = failure {
+        bail!("the plant stopped at t = {} s: {e}", readable(plant.t));
+    }
+    Ok(())
+}

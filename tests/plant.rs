@@ -1,0 +1,206 @@
+//! `pardyn plant` in its own process, over UDP on 127.0.0.1: it holds its weight, accelerates as
+//! the inverse dynamics says it will, drops what is not its controller's, signs with a key, ends
+//! on SIGTERM with its summary, and a client written from docs/protocol.md alone drives it.
+
+use std::net::{SocketAddr, UdpSocket};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use nalgebra::Vector6;
+use pardyn::kinematics::forward_kinematics_from;
+use pardyn::protocol::{self, CommandMode, Key, MAX_PACKET, Message, RobotState};
+use pardyn::{Model, inverse_dynamics_fast, inverse_kinematics};
+
+/// Step rate of the plant in these tests, Hz.
+const RATE: f64 = 1000.0;
+/// At rest under the forces of its inverse dynamics at rest, the plant must not move: what
+/// remains is the forward dynamics' rounding, integrated over the run (measured ~1e-15 m).
+const HOLD_TOLERANCE: f64 = 1e-10;
+/// Under the forces that give ẍ = a at home, z − z₀ against a t²/2 over 50 ms (0.6 mm of
+/// travel): the force was computed at home and at rest, and the geometry's change over the travel
+/// (relative 4e-4) and the velocity terms make the true motion differ (measured 5.9e-8 m).
+const ACCELERATION_TOLERANCE: f64 = 3e-7;
+
+fn binary() -> std::path::PathBuf {
+    assert_cmd::cargo::cargo_bin("pardyn")
+}
+
+/// A free port on loopback (bound and released: the plant binds it right after).
+fn free_port() -> SocketAddr {
+    UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap()
+}
+
+/// A controller's socket and a plant process that sends to it.
+fn start(model: &str, seconds: f64, extra: &[&str]) -> (UdpSocket, SocketAddr, Child) {
+    let me = UdpSocket::bind("127.0.0.1:0").unwrap();
+    me.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    let plant = free_port();
+    let child = Command::new(binary())
+        .args(["plant", "--model", model, "--rate", &RATE.to_string(), "--duration", &seconds.to_string()])
+        .args(["--listen", &plant.to_string(), "--controller", &me.local_addr().unwrap().to_string()])
+        .args(extra)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    (me, plant, child)
+}
+
+fn receive(me: &UdpSocket, key: Option<&Key>) -> (u32, RobotState) {
+    let mut buf = [0u8; 2048];
+    let (n, _) = me.recv_from(&mut buf).expect("a robot state within 5 s");
+    match protocol::decode(&buf[..n], key).expect("a valid datagram") {
+        (h, Message::RobotState(s)) => (h.sequence, s),
+        other => panic!("expected a robot state, got {other:?}"),
+    }
+}
+
+fn send(me: &UdpSocket, to: SocketAddr, tau: &Vector6<f64>, seq: u32, key: Option<&Key>) {
+    let c = protocol::Command { mode: CommandMode::Force, tau: (*tau).into(), q: [0.0; 6], q_dot: [0.0; 6] };
+    let mut buf = [0u8; MAX_PACKET];
+    let n = protocol::encode(&Message::Command(c), seq, 0, key, &mut buf);
+    me.send_to(&buf[..n], to).unwrap();
+}
+
+fn summary(child: Child) -> String {
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "plant failed: {err}");
+    err
+}
+
+#[test]
+fn the_plant_holds_its_weight_and_accelerates_as_the_inverse_dynamics_says() {
+    let model = Model::preset("gough-stewart").unwrap();
+    let home = model.home_pose();
+    let q0 = inverse_kinematics(&model, &home).unwrap();
+    let zero = Vector6::zeros();
+    let a = 0.5; // m/s², upwards
+    let tau =
+        inverse_dynamics_fast(&model, &home, &zero, &Vector6::new(0.0, 0.0, a, 0.0, 0.0, 0.0), None).unwrap();
+    let (me, plant, child) = start("preset:gough-stewart", 1.0, &[]);
+    // Before any command: held at home by the gravity forces.
+    let mut first_moving = None;
+    let mut seq = 0;
+    let mut worst_hold = 0.0_f64;
+    let mut worst_motion = 0.0_f64;
+    let mut checked = 0;
+    let deadline = Instant::now() + Duration::from_secs(3);
+    while Instant::now() < deadline {
+        let (k, s) = receive(&me, None);
+        let q = Vector6::from(s.q);
+        let applied = Vector6::from(s.tau);
+        if first_moving.is_none() {
+            if (applied - tau).norm() == 0.0 {
+                first_moving = Some(k);
+            } else {
+                worst_hold = worst_hold.max((q - q0).amax());
+                if k >= 20 {
+                    send(&me, plant, &tau, seq, None);
+                    seq += 1;
+                }
+                continue;
+            }
+        }
+        // The command is applied from step k0 on; after step k the plant has run k − k0 + 1 steps.
+        let t = (k - first_moving.unwrap() + 1) as f64 / RATE;
+        if t > 0.05 {
+            break;
+        }
+        let x = forward_kinematics_from(&model, &q, &home, &Default::default()).unwrap();
+        worst_motion = worst_motion.max((x[2] - home[2] - 0.5 * a * t * t).abs());
+        checked += 1;
+    }
+    drop(me);
+    let mut c = child;
+    let _ = c.kill();
+    let _ = c.wait();
+    assert!(first_moving.is_some(), "the plant never applied the command");
+    assert!(worst_hold <= HOLD_TOLERANCE, "held at home: drifted {worst_hold:e} m");
+    assert!(checked >= 45, "{checked} states in the first 50 ms");
+    assert!(worst_motion <= ACCELERATION_TOLERANCE, "z − (z₀ + a t²/2) reached {worst_motion:e} m");
+}
+
+#[test]
+fn only_the_controller_with_the_key_is_heard_and_the_states_are_signed() {
+    let dir = tempfile::tempdir().unwrap();
+    let key_file = dir.path().join("key");
+    std::fs::write(&key_file, b"a shared key of 32 bytes, random").unwrap();
+    let key = Key::new(b"a shared key of 32 bytes, random").unwrap();
+    let wrong = Key::new(b"another key, also 32 bytes long!").unwrap();
+    let (me, plant, child) = start("preset:rcid", 0.6, &["--key", key_file.to_str().unwrap()]);
+    let (_, first) = receive(&me, Some(&key)); // signed: decodes with the key
+    assert!(first.tau_valid);
+    let stranger = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let hold = Vector6::from(first.tau);
+    send(&me, plant, &hold, 10, Some(&key)); // used
+    send(&me, plant, &hold, 11, Some(&wrong)); // MAC
+    send(&me, plant, &hold, 12, None); // no MAC where a key is configured
+    send(&stranger, plant, &hold, 13, Some(&key)); // another peer
+    send(&me, plant, &hold, 10, Some(&key)); // replayed
+    me.send_to(b"not a pardyn datagram at all, but long enough", plant).unwrap(); // magic
+    let err = summary(child);
+    assert!(err.contains("1 commands used"), "{err}");
+    assert!(
+        err.contains("5 datagrams dropped (1 wrong peer, 0 checksum, 2 MAC, 1 sequence, 1 other)"),
+        "{err}"
+    );
+    // Without the key, its states fail to decode as signed ones under another key.
+    let (me2, _, child2) = start("preset:rcid", 0.2, &["--key", key_file.to_str().unwrap()]);
+    let mut buf = [0u8; 2048];
+    let (n, _) = me2.recv_from(&mut buf).unwrap();
+    assert_eq!(protocol::decode(&buf[..n], Some(&wrong)).unwrap_err(), protocol::PacketError::Mac);
+    summary(child2);
+}
+
+#[test]
+fn sigterm_ends_the_plant_with_its_summary() {
+    let (me, _, child) = start("preset:hexaglide", 60.0, &[]);
+    receive(&me, None);
+    let status = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let err = summary(child);
+    assert!(err.contains("(stopped by a signal)"), "{err}");
+}
+
+#[test]
+fn a_client_written_from_the_protocol_document_drives_the_plant() {
+    // python/examples/protocol_client.py uses Python's standard library only.
+    let python =
+        ["python3", "python"].into_iter().find(|p| Command::new(p).arg("--version").output().is_ok());
+    let Some(python) = python else {
+        eprintln!("no python3 on this machine: the client is not run");
+        return;
+    };
+    let client = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let listen = client.local_addr().unwrap();
+    drop(client);
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("states.csv");
+    let plant = free_port();
+    let child = Command::new(binary())
+        .args(["plant", "--model", "preset:gough-stewart", "--duration", "2.5"])
+        .args(["--listen", &plant.to_string(), "--controller", &listen.to_string()])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/python/examples/protocol_client.py");
+    let out = Command::new(python)
+        .args([script, "--plant", &plant.to_string(), "--listen", &listen.to_string()])
+        .args(["--seconds", "1.5", "--move", "0.005", "--log", log.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "client: {}", String::from_utf8_lossy(&out.stderr));
+    let err = summary(child);
+    let text = std::fs::read_to_string(&log).unwrap();
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert!(rows.len() > 500, "{} states in 1.5 s at 1 kHz", rows.len());
+    // Position mode toward q₀ + 5 mm: every actuator gets most of the way (the drives' PD sags
+    // under the weight by K_p⁻¹ times the leg's share of it).
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    for i in 0..6 {
+        let moved = last[2 + i] - first[2 + i];
+        assert!((0.004..=0.0055).contains(&moved), "actuator {} moved {moved} m of 0.005: {err}", i + 1);
+    }
+    assert!(err.contains("0 datagrams dropped"), "{err}");
+}
