@@ -130,6 +130,7 @@ class Simulation(TypedDict):
 def simulate(
     model: Model, t: ArrayLike, x: ArrayLike, x_dot: Optional[ArrayLike] = None, x_ddot: Optional[ArrayLike] = None,
     *, controller: str = "computed-torque", kp: Optional[float] = None, kd: Optional[float] = None,
+    stiffness: Optional[float] = None, damping: Optional[float] = None, mass: Optional[float] = None,
     plant: Optional[Model] = None, duration: Optional[float] = None, rate: float = 1000.0, integrator: str = "rk4",
     step: Optional[float] = None, rtol: float = 1e-8, force_limit: Optional[float] = None,
 ) -> Simulation:

@@ -6,8 +6,8 @@ use std::ops::ControlFlow;
 use nalgebra::Vector6;
 use numpy::PyArray1;
 use pardyn::simulate::{
-    ActuatorPd, ComputedTorque, Config, Controller, Feedforward, ForceTable, FreeSpace, Integrator, Record,
-    State, Tolerances, simulate_streaming,
+    Config, Controller, ControllerKind, ForceTable, FreeSpace, Gains, Integrator, Record, State, Tolerances,
+    build_controller, simulate_streaming,
 };
 use pardyn::trajectory::{Table, Trajectory, Waypoints};
 use pyo3::prelude::*;
@@ -132,7 +132,10 @@ fn run<'py>(
 /// Simulates the closed loop along the trajectory `t` (s, from 0, increasing), `x` (N, 6) (m,
 /// rad) with optional `x_dot`, `x_ddot` (else a cubic spline through the poses), under
 /// `controller`: `"computed-torque"` (`kp` 1/s², `kd` 1/s; default 400, 40), `"actuator-pd"`
-/// (`kp` N/m, `kd` N·s/m; default 3000, 60) or `"feedforward"`. `plant` is the simulated robot
+/// (`kp` N/m, `kd` N·s/m; default the RCID's 3000, 60 scaled by the model's actuator-space
+/// inertia), `"impedance"` (`stiffness` N/m, `damping` N·s/m, `mass` kg along the axes, times ℓ²
+/// about them; default the RCID's scaled by the moving mass) or `"feedforward"`, as
+/// `pardyn simulate` builds them; a gain the controller does not take is an `InputError`. `plant` is the simulated robot
 /// (default: the controller's `model`). Control at `rate` Hz, integrated by `"rk4"` (`step`,
 /// default a quarter of the period) or `"dopri5"` (`rtol`), for `duration` s (default the
 /// trajectory's). A command above `force_limit` stops the run.
@@ -141,7 +144,7 @@ fn run<'py>(
 /// `q_dot`, `wrench`; `stop` is None, or why the run ended early (it names the leg).
 #[pyfunction]
 #[pyo3(signature = (model, t, x, x_dot = None, x_ddot = None, *, controller = "computed-torque",
-    kp = None, kd = None, plant = None, duration = None, rate = 1000.0, integrator = "rk4", step = None,
+    kp = None, kd = None, stiffness = None, damping = None, mass = None, plant = None, duration = None, rate = 1000.0, integrator = "rk4", step = None,
     rtol = 1e-8, force_limit = None))]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -153,6 +156,9 @@ pub fn simulate<'py>(
     controller: &str,
     kp: Option<f64>,
     kd: Option<f64>,
+    stiffness: Option<f64>,
+    damping: Option<f64>,
+    mass: Option<f64>,
     plant: Option<&PyModel>,
     duration: Option<f64>,
     rate: f64,
@@ -175,36 +181,12 @@ pub fn simulate<'py>(
     };
     let trajectory = input(py, Table::new(t, x.vectors(), derivatives))?;
     let m = (*model.inner).clone();
-    let gain = |v: Option<f64>, default: f64, name: &str| -> PyResult<f64> {
-        let v = v.unwrap_or(default);
-        if v >= 0.0 && v.is_finite() {
-            Ok(v)
-        } else {
-            Err(errors::input(py, format!("`{name}` must be ≥ 0; it is {v}")))
-        }
+    let Some(kind) = ControllerKind::from_name(controller) else {
+        let names: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
+        return Err(errors::input(py, format!("no controller `{controller}` ({})", names.join(", "))));
     };
-    let mut law: Box<dyn Controller> = match controller {
-        "computed-torque" => Box::new(ComputedTorque {
-            model: m,
-            kp: Vector6::repeat(gain(kp, ComputedTorque::DEFAULT_KP, "kp")?),
-            kd: Vector6::repeat(gain(kd, ComputedTorque::DEFAULT_KD, "kd")?),
-        }),
-        "actuator-pd" => {
-            let (default_kp, default_kd) = ActuatorPd::default_gains(&m);
-            Box::new(ActuatorPd {
-                kp: gain(kp, default_kp, "kp")?,
-                kd: gain(kd, default_kd, "kd")?,
-                model: m,
-            })
-        }
-        "feedforward" => Box::new(Feedforward { model: m }),
-        other => {
-            return Err(errors::input(
-                py,
-                format!("no controller `{other}` (computed-torque, actuator-pd, feedforward)"),
-            ));
-        }
-    };
+    let gains = Gains { kp, kd, stiffness, damping, mass };
+    let mut law = build_controller(&m, kind, &gains).map_err(|e| errors::to_py(py, &e, None))?;
     let settings = Settings { rate, integrator: integrator.into(), step, rtol, force_limit };
     let config = settings.config(py, duration.unwrap_or(trajectory.duration()))?;
     let s0 = trajectory.sample(0.0);

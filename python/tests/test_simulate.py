@@ -43,6 +43,42 @@ def test_closed_loop_matches_the_cli_bit_for_bit(binary, tmp_path):
     np.testing.assert_array_equal(run["q_dot"], columns(header, cli, [f"dl{i}" for i in range(1, 7)]))
 
 
+def test_every_controller_and_its_gains_match_the_cli(binary, tmp_path):
+    """The library builds the controllers for both: the same gains give the same run, and a gain
+    the controller does not take is refused by both."""
+    import subprocess
+
+    traj = REPO / "examples" / "trajectory.csv"
+    h, data = read_csv(traj)
+    m = pardyn.Model.preset("rcid")
+    t, x = data[:, 0], columns(h, data, POSE)
+    xd, xdd = columns(h, data, ["d" + n for n in POSE]), columns(h, data, ["dd" + n for n in POSE])
+    cases = [
+        ("impedance", {"stiffness": 1000.0, "damping": 80.0, "mass": 3.0}),
+        ("actuator-pd", {"kp": 2500.0, "kd": 50.0}),
+        ("feedforward", {}),
+    ]
+    for controller, gains in cases:
+        out = tmp_path / controller
+        flags = [a for k, v in gains.items() for a in (f"--{k}", repr(v))]
+        # 0.3 s: open loop, the RCID leaves its stroke at 0.67 s (it is unstable about home).
+        subprocess.run([str(binary), "simulate", "--trajectory", str(traj), "--controller", controller, *flags,
+                        "--duration", "0.3", "--output-dir", str(out), "-q"], check=True, capture_output=True)
+        header, cli = read_csv(out / "simulation.csv")
+        run = pardyn.simulate(m, t, x, xd, xdd, controller=controller, duration=0.3, **gains)
+        assert run["stop"] is None and len(run["t"]) == 301
+        assert run["controller"] == controller
+        np.testing.assert_array_equal(run["x"], columns(header, cli, POSE))
+        np.testing.assert_array_equal(run["tau"], columns(header, cli, TAU))
+    with pytest.raises(pardyn.InputError, match="`stiffness`: the computed-torque controller has no such gain"):
+        pardyn.simulate(m, t, x, xd, xdd, stiffness=10.0)
+    with pytest.raises(pardyn.InputError, match="`mass`: must be a finite positive number, got 0"):
+        pardyn.simulate(m, t, x, xd, xdd, controller="impedance", mass=0.0)
+    cli = subprocess.run([str(binary), "simulate", "--trajectory", str(traj), "--controller", "impedance",
+                          "--mass", "0", "--output-dir", str(tmp_path / "bad"), "-q"], capture_output=True, text=True)
+    assert cli.returncode == 1 and "--mass must be a finite positive number, got 0" in cli.stderr
+
+
 def test_force_replay_matches_the_cli_and_holds_equilibrium(binary, tmp_path):
     import subprocess
 

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod capability;
 pub mod check;
+pub mod controller;
 pub mod demo;
 pub mod excite;
 pub mod export_mjcf;

@@ -8,30 +8,17 @@ use clap::{Args, ValueEnum};
 use nalgebra::{Vector3, Vector6};
 
 use pardyn::simulate::{
-    ActuatorPd, ComputedTorque, Config, Controller, Environment, Feedforward, ForceTable, FreeSpace,
-    Impedance, Integrator, State, Stop, Tolerances, Wall,
+    Config, Controller, Environment, ForceTable, FreeSpace, Integrator, State, Stop, Tolerances, Wall,
 };
 use pardyn::trajectory::{Circle, Oscillation, Trajectory, Waypoints, workspace_tour};
 
 use super::ModelArg;
+use super::controller::ControllerArgs;
 use super::run::{
     Interrupted, catch_interrupts, plot_runs, read_trajectory, results_dir, run_simulation, summary_of,
     write_text,
 };
 use super::table::{Layout, TAU, increasing, read_table};
-
-/// The controllers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ControllerKind {
-    /// Computed torque in the task space: --kp (1/s²) and --kd (1/s) per pose coordinate.
-    ComputedTorque,
-    /// PD per actuator with gravity compensation: --kp (N/m), --kd (N·s/m).
-    ActuatorPd,
-    /// Impedance of the platform: --stiffness (N/m), --damping (N·s/m), --mass (kg).
-    Impedance,
-    /// Open loop: the inverse dynamics of the reference, no feedback (short horizons only).
-    Feedforward,
-}
 
 /// Built-in trajectories.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -71,9 +58,8 @@ pub struct SimulateArgs {
     /// z offset of the `hold` trajectory from home, m [default: 0; only with --builtin hold].
     #[arg(long)]
     hold_offset: Option<f64>,
-    /// Controller.
-    #[arg(long, value_enum, default_value = "computed-torque")]
-    controller: ControllerKind,
+    #[command(flatten)]
+    control: ControllerArgs,
     /// Replay this force table open loop instead of a controller: a CSV with t (s) and
     /// tau1..tau6 (N, or N·m for 6-RUS), each row held until the next. The run starts from the
     /// trajectory's first pose (--trajectory or --builtin; without either, home at rest), which
@@ -81,27 +67,6 @@ pub struct SimulateArgs {
     /// last time unless --duration says otherwise.
     #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["controller", "kp", "kd", "stiffness", "damping", "mass"])]
     forces: Option<PathBuf>,
-    /// Proportional gain (computed torque: 1/s² [default: 400]; actuator PD: N/m, or N·m/rad for
-    /// 6-RUS [default: the RCID's 3000 scaled by the model's actuator-space inertia, so that every
-    /// model's loop has the RCID's bandwidth, about 14 Hz]).
-    #[arg(long)]
-    kp: Option<f64>,
-    /// Derivative gain (computed torque: 1/s [default: 40]; actuator PD: N·s/m [default: the RCID's
-    /// 60, scaled as --kp]).
-    #[arg(long)]
-    kd: Option<f64>,
-    /// Impedance stiffness along x, y, z, N/m (about the axes: times ℓ², N·m/rad) [default: the
-    /// RCID's 1500 scaled by the model's moving mass over the RCID's].
-    #[arg(long)]
-    stiffness: Option<f64>,
-    /// Impedance damping, N·s/m (about the axes: times ℓ²) [default: the RCID's 110, scaled as
-    /// --stiffness].
-    #[arg(long)]
-    damping: Option<f64>,
-    /// Impedance apparent mass, kg (about the axes: times ℓ²) [default: the RCID's 2, scaled as
-    /// --stiffness].
-    #[arg(long)]
-    mass: Option<f64>,
     /// A ceiling (normal −z_B) at this height above the home position of P, m.
     #[arg(long)]
     wall_height: Option<f64>,
@@ -200,16 +165,6 @@ fn unused(given: bool, option: &str, why: &str) -> Result<()> {
 
 /// Checks that every option given is used by the chosen controller, integrator and trajectory.
 fn check_options(args: &SimulateArgs) -> Result<()> {
-    let c = args.controller;
-    let gains = matches!(c, ControllerKind::ComputedTorque | ControllerKind::ActuatorPd);
-    let name = c.to_possible_value().map_or(String::new(), |v| v.get_name().to_string());
-    let gain_why = format!("the {name} controller has no such gain");
-    unused(!gains && args.kp.is_some(), "--kp", &gain_why)?;
-    unused(!gains && args.kd.is_some(), "--kd", &gain_why)?;
-    let impedance = c == ControllerKind::Impedance;
-    unused(!impedance && args.stiffness.is_some(), "--stiffness", &gain_why)?;
-    unused(!impedance && args.damping.is_some(), "--damping", &gain_why)?;
-    unused(!impedance && args.mass.is_some(), "--mass", &gain_why)?;
     unused(args.integrator != IntegratorKind::Rk4 && args.step.is_some(), "--step", "it sets the RK4 step")?;
     unused(
         args.integrator != IntegratorKind::Dopri5 && args.rtol.is_some(),
@@ -273,47 +228,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     // The plant may carry an unmodelled payload; the controller keeps `model`.
     let plant = model.with_platform_scaled(1.0 + args.payload_mismatch)?;
 
-    let r2 = model.mechanism().characteristic_length.powi(2);
-    let per_axis = |v: f64| Vector6::new(v, v, v, v * r2, v * r2, v * r2);
-    let mut controller: Box<dyn Controller> = match (table.clone(), args.controller) {
-        (Some(table), _) => Box::new(table),
-        (None, controller) => match controller {
-            ControllerKind::ComputedTorque => Box::new(ComputedTorque {
-                model: model.clone(),
-                kp: Vector6::repeat(non_negative("--kp", args.kp.unwrap_or(ComputedTorque::DEFAULT_KP))?),
-                kd: Vector6::repeat(non_negative("--kd", args.kd.unwrap_or(ComputedTorque::DEFAULT_KD))?),
-            }),
-            ControllerKind::ActuatorPd => {
-                // Scaled from the model (its actuator-space inertia) where no gain is given.
-                let (kp, kd) = ActuatorPd::default_gains(&model);
-                Box::new(ActuatorPd {
-                    model: model.clone(),
-                    kp: non_negative("--kp", args.kp.unwrap_or(kp))?,
-                    kd: non_negative("--kd", args.kd.unwrap_or(kd))?,
-                })
-            }
-            ControllerKind::Impedance => {
-                let d = Impedance::for_model(&model);
-                let given = |v: Option<f64>, default: &Vector6<f64>| v.map_or(*default, per_axis);
-                let check = |name: &str, v: Vector6<f64>, strict: bool| -> Result<Vector6<f64>> {
-                    for x in v.iter() {
-                        if strict {
-                            positive(name, *x)?;
-                        } else {
-                            non_negative(name, *x)?;
-                        }
-                    }
-                    Ok(v)
-                };
-                Box::new(Impedance {
-                    model: model.clone(),
-                    mass: check("--mass", given(args.mass, &d.mass), true)?,
-                    damping: check("--damping", given(args.damping, &d.damping), false)?,
-                    stiffness: check("--stiffness", given(args.stiffness, &d.stiffness), false)?,
-                })
-            }
-            ControllerKind::Feedforward => Box::new(Feedforward { model: model.clone() }),
-        },
+    let mut controller: Box<dyn Controller> = match table.clone() {
+        Some(table) => Box::new(table),
+        None => args.control.build(&model)?,
     };
     let wall = match args.wall_height {
         Some(h) => Some(Wall {

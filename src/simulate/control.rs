@@ -264,3 +264,129 @@ impl Controller for Impedance {
         inverse_dynamics_fast(&self.model, &s.x, &s.x_dot, &acc, Some(w))
     }
 }
+
+/// The feedback controllers `pardyn simulate`, `pardyn control` and Python build by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControllerKind {
+    /// [`ComputedTorque`]: `kp` (1/s²) and `kd` (1/s) per pose coordinate.
+    ComputedTorque,
+    /// [`ActuatorPd`]: `kp` (N/m) and `kd` (N·s/m) per actuator.
+    ActuatorPd,
+    /// [`Impedance`]: `stiffness` (N/m), `damping` (N·s/m), `mass` (kg), per angle times ℓ².
+    Impedance,
+    /// [`Feedforward`]: no gains.
+    Feedforward,
+}
+
+impl ControllerKind {
+    /// Every kind, in the order of the documentation.
+    pub const ALL: [ControllerKind; 4] =
+        [Self::ComputedTorque, Self::ActuatorPd, Self::Impedance, Self::Feedforward];
+
+    /// The name users give (`computed-torque`, `actuator-pd`, `impedance`, `feedforward`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ComputedTorque => "computed-torque",
+            Self::ActuatorPd => "actuator-pd",
+            Self::Impedance => "impedance",
+            Self::Feedforward => "feedforward",
+        }
+    }
+
+    /// The kind of a name, `None` for another.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// The gains this kind takes, by the names of [`Gains`].
+    pub fn gains(self) -> &'static [&'static str] {
+        match self {
+            Self::ComputedTorque | Self::ActuatorPd => &["kp", "kd"],
+            Self::Impedance => &["stiffness", "damping", "mass"],
+            Self::Feedforward => &[],
+        }
+    }
+}
+
+/// The gains of a controller; `None` takes the model's default ([`ComputedTorque::DEFAULT_KP`],
+/// [`ActuatorPd::default_gains`], [`Impedance::for_model`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Gains {
+    /// Proportional gain.
+    pub kp: Option<f64>,
+    /// Derivative gain.
+    pub kd: Option<f64>,
+    /// Impedance stiffness along x, y, z (about the axes: times ℓ²).
+    pub stiffness: Option<f64>,
+    /// Impedance damping (about the axes: times ℓ²).
+    pub damping: Option<f64>,
+    /// Impedance apparent mass (about the axes: times ℓ²).
+    pub mass: Option<f64>,
+}
+
+impl Gains {
+    /// The gains given, by name.
+    fn given(&self) -> [(&'static str, Option<f64>); 5] {
+        [
+            ("kp", self.kp),
+            ("kd", self.kd),
+            ("stiffness", self.stiffness),
+            ("damping", self.damping),
+            ("mass", self.mass),
+        ]
+    }
+}
+
+/// The controller `kind` of `model` with `gains`, the model's defaults where a gain is not given.
+/// Refuses a gain the kind does not take (it would be silently ignored), a negative or non-finite
+/// gain, and an apparent mass that is not positive, naming the gain.
+pub fn build_controller(model: &Model, kind: ControllerKind, gains: &Gains) -> Result<Box<dyn Controller>> {
+    use crate::error::Error;
+    for (name, v) in gains.given() {
+        if v.is_some() && !kind.gains().contains(&name) {
+            return Err(Error::InvalidInput {
+                name,
+                reason: format!("the {} controller has no such gain", kind.name()),
+            });
+        }
+    }
+    let check = |name: &'static str, v: f64, positive: bool| -> Result<f64> {
+        if v.is_finite() && (v > 0.0 || !positive && v == 0.0) {
+            Ok(v)
+        } else {
+            let what = if positive { "positive" } else { "non-negative" };
+            Err(Error::InvalidInput { name, reason: format!("must be a finite {what} number, got {v}") })
+        }
+    };
+    let r2 = model.mechanism().characteristic_length.powi(2);
+    let per_axis = |v: f64| Vector6::new(v, v, v, v * r2, v * r2, v * r2);
+    Ok(match kind {
+        ControllerKind::ComputedTorque => Box::new(ComputedTorque {
+            model: model.clone(),
+            kp: Vector6::repeat(check("kp", gains.kp.unwrap_or(ComputedTorque::DEFAULT_KP), false)?),
+            kd: Vector6::repeat(check("kd", gains.kd.unwrap_or(ComputedTorque::DEFAULT_KD), false)?),
+        }),
+        ControllerKind::ActuatorPd => {
+            let (kp, kd) = ActuatorPd::default_gains(model);
+            Box::new(ActuatorPd {
+                model: model.clone(),
+                kp: check("kp", gains.kp.unwrap_or(kp), false)?,
+                kd: check("kd", gains.kd.unwrap_or(kd), false)?,
+            })
+        }
+        ControllerKind::Impedance => {
+            let d = Impedance::for_model(model);
+            let axes = |name: &'static str, v: Option<f64>, default: &Vector6<f64>, positive: bool| match v {
+                Some(v) => check(name, v, positive).map(per_axis),
+                None => Ok(*default),
+            };
+            Box::new(Impedance {
+                model: model.clone(),
+                mass: axes("mass", gains.mass, &d.mass, true)?,
+                damping: axes("damping", gains.damping, &d.damping, false)?,
+                stiffness: axes("stiffness", gains.stiffness, &d.stiffness, false)?,
+            })
+        }
+        ControllerKind::Feedforward => Box::new(Feedforward { model: model.clone() }),
+    })
+}

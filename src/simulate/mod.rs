@@ -18,7 +18,10 @@ pub mod control;
 pub mod integrators;
 
 pub use contact::{Environment, FreeSpace, Wall};
-pub use control::{ActuatorPd, ComputedTorque, Controller, Feedforward, ForceTable, Impedance, Measurement};
+pub use control::{
+    ActuatorPd, ComputedTorque, Controller, ControllerKind, Feedforward, ForceTable, Gains, Impedance,
+    Measurement, build_controller,
+};
 pub use integrators::{State, StepStats, Tolerances, rk4_step};
 
 use std::ops::ControlFlow;
