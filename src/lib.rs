@@ -56,6 +56,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod analysis;
+pub mod control_loop;
 pub mod drive;
 pub mod dynamics;
 pub mod effort;

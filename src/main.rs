@@ -68,6 +68,9 @@ enum Command {
     /// A design sweep: the workspace volume, conditioning and force capability over a grid of
     /// geometric parameters (radii, half-angles, link length, rail inclination), on every core.
     Sweep(cli::sweep::SweepArgs),
+    /// The control loop: a fixed-rate model-based controller that talks to a robot (or `pardyn
+    /// plant`) over UDP (docs/protocol.md), with a watchdog, limits and telemetry.
+    Control(cli::control::ControlArgs),
     /// A simulated robot on UDP that speaks the control protocol (docs/protocol.md): it takes
     /// its controller's commands, integrates the model and sends its actuators' state back.
     Plant(cli::plant::PlantArgs),
@@ -95,6 +98,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Capability(a) => cli::capability::run(a),
         Command::Check(a) => cli::check::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
+        Command::Control(a) => cli::control::run(a),
         Command::Plant(a) => cli::plant::run(a),
         Command::Ops(a) => cli::ops::run(a),
         Command::Bench(a) => cli::bench::run(a),

@@ -82,3 +82,63 @@ fn hot_paths_of(model: &Model) {
     });
     assert_eq!(n, 0);
 }
+
+/// The control loop's cycle with every controller, the protocol's encoding and decoding, and the
+/// safe action: no allocation once the loop is built (the plant that feeds it runs outside).
+#[test]
+fn the_control_loop_cycle_does_not_allocate() {
+    use pardyn::control_loop::{ControlLoop, LoopSettings, Reason};
+    use pardyn::plant::Plant;
+    use pardyn::protocol::{self, Key, MAX_PACKET, Message};
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+    use pardyn::trajectory::Circle;
+
+    let key = Key::new(b"a shared key of 32 bytes, random").unwrap();
+    for name in ["rcid", "gough-stewart", "servo-hexapod"] {
+        let model = Model::preset(name).unwrap();
+        let [radius, _] = pardyn::task_space::task_workspace(&model);
+        for kind in ControllerKind::ALL {
+            let controller = build_controller(&model, kind, &Gains::default()).unwrap();
+            let home = model.home_pose();
+            let circle =
+                Circle { centre: home, radius: 0.5 * radius, frequency: 0.5, duration: 1.0, ramp: 0.2 };
+            let settings = LoopSettings::for_model(&model);
+            let mut lp = ControlLoop::new(model.clone(), controller, Box::new(circle), settings);
+            let mut plant = Plant::new(model.clone());
+            let mut buf = [0u8; MAX_PACKET];
+            let mut cycles = 0;
+            for k in 0..300 {
+                let t = k as f64 * 1e-3;
+                let state = plant.robot_state().unwrap();
+                let mut sent = None;
+                let n = allocations_in(|| {
+                    let len = protocol::encode(&Message::RobotState(state), k, 0, Some(&key), &mut buf);
+                    let (_, m) = protocol::decode(&buf[..len], Some(&key)).unwrap();
+                    let Message::RobotState(s) = m else { panic!() };
+                    lp.receive(s, t);
+                    if k == 250 {
+                        lp.stop(Reason::Stop);
+                    }
+                    let c = lp.cycle(t);
+                    let command = c.command.unwrap();
+                    sent = Some(command);
+                    let len = protocol::encode(&Message::Command(command), k, 0, Some(&key), &mut buf);
+                    let _ = protocol::decode(&buf[..len], Some(&key)).unwrap();
+                    // The watchdog's path: no state for 0.1 s.
+                    if k == 299 {
+                        std::hint::black_box(lp.cycle(t + 0.1));
+                    }
+                });
+                assert_eq!(n, 0, "{name} {}: cycle {k} allocated {n} times", kind.name());
+                if k == 249 {
+                    assert_eq!(lp.state(), pardyn::protocol::LoopState::Running, "{name} {}", kind.name());
+                }
+                plant.command(sent.unwrap());
+                plant.advance(1e-3, 2).unwrap();
+                cycles += 1;
+            }
+            assert_eq!(cycles, 300);
+            assert_eq!(lp.reason(), Reason::Stop, "{name} {}", kind.name());
+        }
+    }
+}

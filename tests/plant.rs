@@ -21,6 +21,14 @@ const HOLD_TOLERANCE: f64 = 1e-10;
 /// (relative 4e-4) and the velocity terms make the true motion differ (measured 5.9e-8 m).
 const ACCELERATION_TOLERANCE: f64 = 3e-7;
 
+/// One plant at a time: the tests of a binary run in parallel threads on a machine of two cores,
+/// and each plant runs in real time.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn binary() -> std::path::PathBuf {
     assert_cmd::cargo::cargo_bin("pardyn")
 }
@@ -70,6 +78,7 @@ fn summary(child: Child) -> String {
 
 #[test]
 fn the_plant_holds_its_weight_and_accelerates_as_the_inverse_dynamics_says() {
+    let _serial = serial();
     let model = Model::preset("gough-stewart").unwrap();
     let home = model.home_pose();
     let q0 = inverse_kinematics(&model, &home).unwrap();
@@ -122,6 +131,7 @@ fn the_plant_holds_its_weight_and_accelerates_as_the_inverse_dynamics_says() {
 
 #[test]
 fn only_the_controller_with_the_key_is_heard_and_the_states_are_signed() {
+    let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
     let key_file = dir.path().join("key");
     std::fs::write(&key_file, b"a shared key of 32 bytes, random").unwrap();
@@ -154,6 +164,7 @@ fn only_the_controller_with_the_key_is_heard_and_the_states_are_signed() {
 
 #[test]
 fn sigterm_ends_the_plant_with_its_summary() {
+    let _serial = serial();
     let (me, _, child) = start("preset:hexaglide", 60.0, &[]);
     receive(&me, None);
     let status = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
@@ -164,6 +175,7 @@ fn sigterm_ends_the_plant_with_its_summary() {
 
 #[test]
 fn a_client_written_from_the_protocol_document_drives_the_plant() {
+    let _serial = serial();
     // python/examples/protocol_client.py uses Python's standard library only.
     let python =
         ["python3", "python"].into_iter().find(|p| Command::new(p).arg("--version").output().is_ok());

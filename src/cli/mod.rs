@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod capability;
 pub mod check;
+pub mod control;
 pub mod controller;
 pub mod demo;
 pub mod excite;

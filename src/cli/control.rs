@@ -1,0 +1,435 @@
+//! `pardyn control`: the fixed-rate control loop over UDP ([`pardyn::control_loop`] each cycle,
+//! the protocol of `docs/protocol.md`). The loop thread wakes at absolute deadlines
+//! (`clock_nanosleep` with `TIMER_ABSTIME` on `CLOCK_MONOTONIC`, optionally spinning the last
+//! microseconds), drains the socket, runs one cycle, sends the command and hands a telemetry row
+//! to a writer thread through a lock-free ring (`rtrb`): it does no file I/O, takes no lock and
+//! allocates nothing once it runs.
+
+use std::io::{ErrorKind, Write};
+use std::net::{SocketAddr, UdpSocket};
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+
+use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction};
+use pardyn::number::{readable, write_shortest};
+use pardyn::protocol::{self, DropCounts, LoopState, MAX_PACKET, Message, PacketError, SequenceGuard};
+use pardyn::trajectory::Trajectory;
+
+use super::ModelArg;
+use super::controller::ControllerArgs;
+use super::files::{Sink, catch_signals, interrupted};
+use super::plant::read_key;
+use super::run::read_trajectory;
+use super::simulate::{Builtin, builtin_trajectory};
+
+/// The safe actions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SafeChoice {
+    /// Hold with damping: the gravity forces at the last good pose minus the damping times q̇.
+    Hold,
+    /// Zero force (drives whose brakes engage on it).
+    Zero,
+}
+
+/// Arguments of `pardyn control`.
+#[derive(Debug, Args)]
+pub struct ControlArgs {
+    #[command(flatten)]
+    model: ModelArg,
+    #[command(flatten)]
+    control: ControllerArgs,
+    /// The reference: a trajectory CSV (t, x..phi, optionally the rates and accelerations).
+    #[arg(long, value_name = "FILE.csv", conflicts_with = "builtin")]
+    trajectory: Option<PathBuf>,
+    /// A built-in reference when no file is given [default: hold].
+    #[arg(long, value_enum)]
+    builtin: Option<Builtin>,
+    /// The robot's address (commands go there; only its robot states are heard).
+    #[arg(long, default_value = "127.0.0.1:47001")]
+    robot: SocketAddr,
+    /// The address the loop receives robot states on (and sends from).
+    #[arg(long, default_value = "127.0.0.1:47000")]
+    listen: SocketAddr,
+    /// Cycles per second, Hz (100 to 4000).
+    #[arg(long, default_value_t = 1000.0)]
+    rate: f64,
+    /// Run time, s [default: the reference's duration].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// No fresh robot state for this long trips the watchdog, ms.
+    #[arg(long, default_value_t = 50.0)]
+    watchdog: f64,
+    /// What the loop commands after a fault, a signal and at the end.
+    #[arg(long, value_enum, default_value = "hold")]
+    safe_action: SafeChoice,
+    /// How long the safe action is sent after a signal or the end before the loop exits, s.
+    #[arg(long, default_value_t = 0.2)]
+    ramp: f64,
+    /// Actuator force limit (N, or N·m for 6-RUS), one value or six: commands are clamped to it
+    /// [default: `force` in the model file's `[limits]`, else none].
+    #[arg(long, value_name = "TAU")]
+    force_limit: Option<String>,
+    /// Actuator speed limit (m/s, or rad/s for 6-RUS), one value or six: faster is a fault
+    /// [default: `speed` in the model file's `[limits]`, else none].
+    #[arg(long, value_name = "QDOT")]
+    speed_limit: Option<String>,
+    /// Shared key file (at least 16 bytes): every datagram carries an HMAC-SHA-256, and robot
+    /// states without a valid one are dropped.
+    #[arg(long, value_name = "FILE")]
+    key: Option<PathBuf>,
+    /// Telemetry CSV: one row per cycle (written by a separate thread).
+    #[arg(long, value_name = "FILE.csv")]
+    telemetry: Option<PathBuf>,
+    /// Spin the last microseconds before each deadline instead of sleeping (less jitter, one core
+    /// busy).
+    #[arg(long, default_value_t = 0.0, value_name = "US")]
+    spin: f64,
+    /// Real-time: SCHED_FIFO priority 80 and mlockall (a message, and a run without, when the
+    /// system does not permit it).
+    #[arg(long)]
+    realtime: bool,
+    /// Pin the loop thread to this CPU.
+    #[arg(long, value_name = "N")]
+    cpu: Option<usize>,
+}
+
+/// One cycle's telemetry.
+#[derive(Debug, Clone, Copy, Default)]
+struct Row {
+    t: f64,
+    late: f64,
+    compute: f64,
+    age: f64,
+    q: [f64; 6],
+    q_dot: [f64; 6],
+    x: [f64; 6],
+    x_ref: [f64; 6],
+    tau: [f64; 6],
+    state: u8,
+    reason: u8,
+    saturated: bool,
+}
+
+/// Cycles of telemetry the ring holds: 4 s at 4 kHz, for a writer held up by a slow disk.
+const RING: usize = 16_384;
+
+/// The monotonic clock, s.
+fn now() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes the timespec it is given.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Sleeps until the monotonic clock reads `t` (s), the last `spin` s spinning.
+fn sleep_until(t: f64, spin: f64) {
+    let wake = t - spin;
+    let ts = libc::timespec {
+        tv_sec: wake.floor() as libc::time_t,
+        tv_nsec: (wake.fract() * 1e9) as libc::c_long,
+    };
+    loop {
+        // SAFETY: an absolute sleep on a valid timespec; no pointer is kept.
+        let r = unsafe {
+            libc::clock_nanosleep(libc::CLOCK_MONOTONIC, libc::TIMER_ABSTIME, &ts, std::ptr::null_mut())
+        };
+        if r != libc::EINTR {
+            break;
+        }
+    }
+    while spin > 0.0 && now() < t {
+        std::hint::spin_loop();
+    }
+}
+
+/// SCHED_FIFO, mlockall and the CPU pin, each where the system permits it: the messages of what
+/// could not be had.
+fn realtime_setup(realtime: bool, cpu: Option<usize>) -> Vec<String> {
+    let mut notes = vec![];
+    let errno = || std::io::Error::last_os_error();
+    if realtime {
+        let param = libc::sched_param { sched_priority: 80 };
+        // SAFETY: plain system calls on this thread with valid arguments.
+        if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } != 0 {
+            notes.push(format!("SCHED_FIFO not permitted ({}): running at normal priority", errno()));
+        }
+        // SAFETY: as above.
+        if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } != 0 {
+            notes.push(format!("mlockall not permitted ({}): memory may be paged", errno()));
+        }
+    }
+    if let Some(cpu) = cpu {
+        // SAFETY: a zeroed cpu_set_t is empty; CPU_SET writes inside it for cpu < CPU_SETSIZE.
+        let ok = cpu < libc::CPU_SETSIZE as usize
+            && unsafe {
+                let mut set: libc::cpu_set_t = std::mem::zeroed();
+                libc::CPU_SET(cpu, &mut set);
+                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) == 0
+            };
+        if !ok {
+            notes.push(format!("cannot pin the loop to CPU {cpu} ({}): not pinned", errno()));
+        }
+    }
+    notes
+}
+
+/// The value at fraction `p` of sorted `v` (nearest rank).
+fn percentile(v: &[f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((p * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
+    v[k]
+}
+
+fn write_rows(mut sink: Sink, mut rx: rtrb::Consumer<Row>) -> Result<usize> {
+    let mut head =
+        vec!["t", "late", "compute", "state_age"].into_iter().map(String::from).collect::<Vec<_>>();
+    for prefix in ["q", "dq", "x_", "ref_", "tau"] {
+        let names: Vec<String> = match prefix {
+            "x_" | "ref_" => ["x", "y", "z", "psi", "theta", "phi"]
+                .iter()
+                .map(|n| if prefix == "x_" { n.to_string() } else { format!("ref_{n}") })
+                .collect(),
+            p => (1..=6).map(|i| format!("{p}{i}")).collect(),
+        };
+        head.extend(names);
+    }
+    head.extend(["state", "reason", "saturated"].map(String::from));
+    writeln!(sink, "{}", head.join(","))?;
+    let mut line = Vec::with_capacity(1024);
+    let mut rows = 0;
+    loop {
+        match rx.pop() {
+            Ok(r) => {
+                line.clear();
+                // Before the first robot state its age is unknown: an empty field.
+                for (k, v) in [r.t, r.late, r.compute, r.age].iter().enumerate() {
+                    if k > 0 {
+                        line.push(b',');
+                    }
+                    if v.is_finite() {
+                        write_shortest(&mut line, *v);
+                    }
+                }
+                for a in [&r.q, &r.q_dot, &r.x, &r.x_ref, &r.tau] {
+                    for v in a {
+                        line.push(b',');
+                        write_shortest(&mut line, *v);
+                    }
+                }
+                line.extend_from_slice(
+                    format!(",{},{},{}\n", r.state, r.reason, u8::from(r.saturated)).as_bytes(),
+                );
+                sink.write_all(&line)?;
+                rows += 1;
+            }
+            Err(_) if rx.is_abandoned() => break,
+            Err(_) => std::thread::sleep(std::time::Duration::from_millis(2)),
+        }
+    }
+    sink.commit()?;
+    Ok(rows)
+}
+
+/// Runs the subcommand.
+pub fn run(args: &ControlArgs) -> Result<()> {
+    if !(args.rate.is_finite() && (100.0..=4000.0).contains(&args.rate)) {
+        bail!("--rate must be in [100, 4000] Hz, got {}", args.rate);
+    }
+    if !(args.watchdog.is_finite() && args.watchdog > 0.0) {
+        bail!("--watchdog must be a positive number of ms, got {}", args.watchdog);
+    }
+    for (name, v) in [("--ramp", args.ramp), ("--spin", args.spin)] {
+        if !(v.is_finite() && v >= 0.0) {
+            bail!("{name} must be a non-negative number, got {v}");
+        }
+    }
+    let period = 1.0 / args.rate;
+    if args.spin * 1e-6 >= period {
+        bail!("--spin {} µs must be shorter than the period ({} µs)", args.spin, readable(period * 1e6));
+    }
+    let key = args.key.as_deref().map(read_key).transpose()?;
+    let model = args.model.load()?;
+    let reference: Box<dyn Trajectory> = match &args.trajectory {
+        Some(p) => Box::new(read_trajectory(p)?),
+        None => builtin_trajectory(&model, args.builtin.unwrap_or(Builtin::Hold), 0.0)?,
+    };
+    let duration = args.duration.unwrap_or(reference.duration());
+    if !(duration.is_finite() && duration > 0.0) {
+        bail!("--duration must be a positive number of seconds, got {duration}");
+    }
+    let mut settings = LoopSettings::for_model(&model);
+    settings.watchdog = args.watchdog * 1e-3;
+    settings.safe_action = match args.safe_action {
+        SafeChoice::Hold => SafeAction::Hold,
+        SafeChoice::Zero => SafeAction::Zero,
+    };
+    if let Some(t) = &args.force_limit {
+        settings.force_limit = Some(super::parse_per_actuator("--force-limit", t)?);
+    }
+    if let Some(t) = &args.speed_limit {
+        settings.speed_limit = Some(super::parse_per_actuator("--speed-limit", t)?);
+    }
+    let controller = args.control.build(&model)?;
+    let name = controller.name();
+    let mut lp = ControlLoop::new(model, controller, reference, settings);
+
+    let socket = UdpSocket::bind(args.listen).with_context(|| format!("cannot listen on {}", args.listen))?;
+    socket.set_nonblocking(true)?;
+    let sink = args.telemetry.as_deref().map(|p| Sink::open(Some(p), &[])).transpose()?;
+    let (mut tx, rx) = rtrb::RingBuffer::<Row>::new(RING);
+    let writer = sink.map(|s| std::thread::spawn(move || write_rows(s, rx)));
+    catch_signals();
+    for note in realtime_setup(args.realtime, args.cpu) {
+        eprintln!("pardyn control: {note}");
+    }
+
+    // Preallocated before the loop: one entry per cycle.
+    let cycles_planned = ((duration + args.ramp) * args.rate).ceil() as usize + 16;
+    let mut lateness = Vec::with_capacity(cycles_planned);
+    let mut compute = Vec::with_capacity(cycles_planned);
+    let mut error_sq = [0.0_f64; 2];
+    let mut running_cycles = 0u64;
+    let (mut dropped, mut guard) = (DropCounts::default(), SequenceGuard::default());
+    let (mut states, mut sequence, mut misses, mut saturations, mut ring_full) =
+        (0u64, 0u32, 0u64, 0u64, 0u64);
+    let mut buf = [0u8; MAX_PACKET];
+    let mut out = [0u8; MAX_PACKET];
+    let start = now();
+    let mut stop_at: Option<f64> = None;
+    let mut k = 0u64;
+    let spin = args.spin * 1e-6;
+    loop {
+        let deadline = start + k as f64 * period;
+        sleep_until(deadline, spin);
+        let woke = now();
+        let late = woke - deadline;
+        let t = woke - start;
+        if late > period {
+            misses += 1;
+        }
+        // Every datagram waiting: robot states from the robot only.
+        loop {
+            match socket.recv_from(&mut buf) {
+                Ok((n, from)) => {
+                    if from != args.robot {
+                        dropped.count(PacketError::Peer);
+                        continue;
+                    }
+                    match protocol::decode(&buf[..n], key.as_ref()) {
+                        Ok((h, Message::RobotState(s))) => match guard.accept(h.sequence) {
+                            Ok(()) => {
+                                lp.receive(s, t);
+                                states += 1;
+                            }
+                            Err(e) => dropped.count(e),
+                        },
+                        Ok((h, _)) => dropped.count(PacketError::Type(h.kind as u8)),
+                        Err(e) => dropped.count(e),
+                    }
+                }
+                Err(e) if e.kind() == ErrorKind::WouldBlock => break,
+                Err(e) if e.kind() == ErrorKind::ConnectionRefused => continue,
+                Err(e) => return Err(e).context("receiving"),
+            }
+        }
+        if stop_at.is_none() && (interrupted() || t >= duration) {
+            lp.stop(Reason::Stop);
+            stop_at = Some(t);
+        }
+        if stop_at.is_none() && lp.state() == LoopState::Safe {
+            stop_at = Some(t); // a fault: the safe action for the ramp, then exit
+        }
+        let c: Cycle = lp.cycle(t);
+        if let Some(cmd) = &c.command {
+            let n =
+                protocol::encode(&Message::Command(*cmd), sequence, (t * 1e9) as u64, key.as_ref(), &mut out);
+            sequence = sequence.wrapping_add(1);
+            match socket.send_to(&out[..n], args.robot) {
+                Ok(_) => {}
+                Err(e) if e.kind() == ErrorKind::ConnectionRefused || e.kind() == ErrorKind::WouldBlock => {}
+                Err(e) => return Err(e).context("sending the command"),
+            }
+        }
+        let spent = now() - woke;
+        if lateness.len() < lateness.capacity() {
+            lateness.push(late);
+            compute.push(spent);
+        }
+        if c.state == LoopState::Running {
+            running_cycles += 1;
+            let e = c.x - c.x_ref;
+            error_sq[0] += e.fixed_rows::<3>(0).norm_squared();
+            error_sq[1] += e.fixed_rows::<3>(3).norm_squared();
+        }
+        saturations += u64::from(c.saturated);
+        let row = Row {
+            t,
+            late,
+            compute: spent,
+            age: c.state_age,
+            q: c.q.into(),
+            q_dot: c.q_dot.into(),
+            x: c.x.into(),
+            x_ref: c.x_ref.into(),
+            tau: c.tau.into(),
+            state: c.state as u8,
+            reason: c.reason as u8,
+            saturated: c.saturated,
+        };
+        if tx.push(row).is_err() {
+            ring_full += 1;
+        }
+        k += 1;
+        if stop_at.is_some_and(|s| t - s >= args.ramp) {
+            break;
+        }
+    }
+    let reason = lp.reason();
+    drop(tx);
+    let rows = match writer {
+        Some(w) => Some(w.join().map_err(|_| anyhow::anyhow!("the telemetry writer panicked"))??),
+        None => None,
+    };
+    lateness.sort_by(f64::total_cmp);
+    compute.sort_by(f64::total_cmp);
+    let us = |v: f64| format!("{:.1}", v * 1e6);
+    let rms = |s: f64| if running_cycles > 0 { (s / running_cycles as f64).sqrt() } else { 0.0 };
+    eprintln!(
+        "pardyn control: {name}, {k} cycles at {} Hz over {} s; {states} robot states, {misses} cycles late \
+         by more than a period; lateness p50 {} µs, p99 {} µs, p99.9 {} µs, max {} µs; compute p50 {} µs, \
+         max {} µs; tracking RMS {:.4} mm, {:.4} deg over {running_cycles} running cycles; {saturations} \
+         cycles clamped; {} datagrams dropped ({} wrong peer, {} checksum, {} MAC, {} sequence, {} other); \
+         telemetry {}{}; ended: {}",
+        readable(args.rate),
+        readable((k as f64 * period * 1e3).round() / 1e3),
+        us(percentile(&lateness, 0.5)),
+        us(percentile(&lateness, 0.99)),
+        us(percentile(&lateness, 0.999)),
+        us(percentile(&lateness, 1.0)),
+        us(percentile(&compute, 0.5)),
+        us(percentile(&compute, 1.0)),
+        rms(error_sq[0]) * 1e3,
+        rms(error_sq[1]).to_degrees(),
+        dropped.total(),
+        dropped.peer,
+        dropped.checksum,
+        dropped.mac,
+        dropped.sequence,
+        dropped.total() - dropped.peer - dropped.checksum - dropped.mac - dropped.sequence,
+        rows.map_or("not written".to_string(), |r| format!("{r} rows")),
+        if ring_full > 0 {
+            format!(" ({ring_full} rows lost: the writer fell behind)")
+        } else {
+            String::new()
+        },
+        if interrupted() && reason == Reason::Stop { "stopped by a signal" } else { reason.describe() }
+    );
+    if reason != Reason::Stop {
+        bail!("the loop stopped in its safe action: {}", reason.describe());
+    }
+    Ok(())
+}

@@ -1,0 +1,353 @@
+//! The control loop's cycle, without its clock and sockets: from the newest robot state to the
+//! next command, with the safety checks (`pardyn control` runs it at a fixed rate over UDP).
+//!
+//! Each cycle: the pose by forward kinematics from the previous cycle's pose (a jump larger than
+//! [`LoopSettings::max_jump`] is another assembly mode reached, a fault), its rate
+//! ẋ = J_E⁻¹ q̇, the reference at the loop's time, the controller (the same implementations as
+//! `simulate`, [`crate::simulate::build_controller`]), the force limits, and the command. Any
+//! fault latches the [safe action](SafeAction) until the loop is restarted: no fresh robot state
+//! for [`LoopSettings::watchdog`] s, a failed forward kinematics, a branch jump, a pose outside
+//! the strokes' soft limits or beyond the conditioning bound, an actuator faster than its limit,
+//! a reference that cannot be taken, a controller error or a stop asked for.
+//!
+//! The cycle does not allocate (tested with a counting allocator) and returns, never panics.
+
+use nalgebra::Vector6;
+
+use crate::dynamics::inverse_dynamics_fast;
+use crate::kinematics::{ForwardKinematicsOptions, forward_kinematics_from};
+use crate::kinematics::{PoseKinematics, in_stroke};
+use crate::model::Model;
+use crate::protocol::{Command, CommandMode, LoopState, RobotState};
+use crate::simulate::{Controller, Measurement, State, reference_at};
+use crate::trajectory::Trajectory;
+
+/// What the loop commands once a fault has latched (and when it stops).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SafeAction {
+    /// Hold with damping: the gravity forces at the last good pose minus `damping` × q̇
+    /// ([`CommandMode::SafeHold`]).
+    Hold,
+    /// No force at all ([`CommandMode::Zero`]): for drives with brakes that engage on it.
+    Zero,
+}
+
+/// Why the loop is in its safe action (the status message's `reason` byte).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Reason {
+    /// No fault.
+    None = 0,
+    /// No fresh robot state within the watchdog time.
+    Watchdog = 1,
+    /// Forward kinematics failed (no convergence, a q outside the strokes).
+    Kinematics = 2,
+    /// The pose jumped farther than `max_jump` in one cycle: another assembly mode.
+    BranchJump = 3,
+    /// The pose is beyond the conditioning bound (next to a singularity).
+    Singular = 4,
+    /// An actuator entered the soft limit zone of its stroke.
+    Stroke = 5,
+    /// An actuator is faster than its speed limit.
+    Speed = 6,
+    /// The controller failed (its model cannot take the pose or the reference).
+    Controller = 7,
+    /// The reference starts away from the robot, or cannot be taken.
+    Reference = 8,
+    /// A stop was asked for (a signal, the end of the run).
+    Stop = 9,
+}
+
+impl Reason {
+    /// What it means, for messages.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Watchdog => "watchdog: no fresh robot state",
+            Self::Kinematics => "forward kinematics failed",
+            Self::BranchJump => "the pose jumped to another assembly mode",
+            Self::Singular => "the pose is next to a singularity",
+            Self::Stroke => "an actuator entered its stroke's soft limit",
+            Self::Speed => "an actuator exceeded its speed limit",
+            Self::Controller => "the controller failed",
+            Self::Reference => "the reference cannot be taken",
+            Self::Stop => "stopped",
+        }
+    }
+}
+
+/// The loop's limits and safety settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopSettings {
+    /// A robot state older than this (s) trips the watchdog.
+    pub watchdog: f64,
+    /// The safe action.
+    pub safe_action: SafeAction,
+    /// Damping of [`SafeAction::Hold`], N·s/m (N·m·s/rad for 6-RUS).
+    pub damping: f64,
+    /// |τ_i| is clamped to this (N or N·m); `None` for no clamp.
+    pub force_limit: Option<[f64; 6]>,
+    /// |q̇_i| above this (m/s or rad/s) is a fault; `None` for no limit.
+    pub speed_limit: Option<[f64; 6]>,
+    /// The soft limits: an actuator within this fraction of its stroke's span from either end is
+    /// a fault.
+    pub stroke_margin: f64,
+    /// The largest pose change in one cycle (m; rad times the characteristic length) that is still
+    /// the same assembly mode.
+    pub max_jump: f64,
+    /// The conditioning index above which a pose is a fault.
+    pub max_condition: f64,
+}
+
+impl LoopSettings {
+    /// The defaults for `model`: a 50 ms watchdog, hold with the actuator PD's default damping,
+    /// the model file's force and speed limits, 2 % stroke margins, jumps of a tenth of the
+    /// characteristic length, and the analysis's conditioning bound of 1,000.
+    pub fn for_model(model: &Model) -> Self {
+        let ratings = model.ratings();
+        LoopSettings {
+            watchdog: 0.05,
+            safe_action: SafeAction::Hold,
+            damping: crate::simulate::ActuatorPd::default_gains(model).1,
+            force_limit: ratings.force,
+            speed_limit: ratings.speed,
+            stroke_margin: 0.02,
+            max_jump: 0.1 * model.mechanism().characteristic_length,
+            max_condition: crate::analysis::MAX_CONDITION,
+        }
+    }
+}
+
+/// What one cycle did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cycle {
+    /// The command to send (`None` before the first robot state: nothing is commanded).
+    pub command: Option<Command>,
+    /// The loop's state after the cycle.
+    pub state: LoopState,
+    /// Why it is in the safe action.
+    pub reason: Reason,
+    /// The pose and its rate used (the last good ones in the safe action).
+    pub x: Vector6<f64>,
+    /// ẋ.
+    pub x_dot: Vector6<f64>,
+    /// The reference pose.
+    pub x_ref: Vector6<f64>,
+    /// The actuator positions and rates of the robot state used.
+    pub q: Vector6<f64>,
+    /// q̇.
+    pub q_dot: Vector6<f64>,
+    /// The forces commanded.
+    pub tau: Vector6<f64>,
+    /// Whether a force limit clamped the command.
+    pub saturated: bool,
+    /// How old the robot state used is, s (NaN before the first).
+    pub state_age: f64,
+}
+
+/// The loop's state between cycles.
+pub struct ControlLoop {
+    model: Model,
+    controller: Box<dyn Controller>,
+    reference: Box<dyn Trajectory>,
+    settings: LoopSettings,
+    options: ForwardKinematicsOptions,
+    state: LoopState,
+    reason: Reason,
+    /// The newest robot state and when it came (s, the loop's clock).
+    newest: Option<(RobotState, f64)>,
+    /// When the controller started (the reference's time 0), s.
+    start: Option<f64>,
+    pose: Vector6<f64>,
+    x_dot: Vector6<f64>,
+    x_ref: Vector6<f64>,
+    /// The time of the current cycle, s.
+    now: f64,
+}
+
+impl ControlLoop {
+    /// A loop of `controller` along `reference` on `model`, starting from its home pose as the
+    /// forward kinematics' first guess.
+    pub fn new(
+        model: Model,
+        controller: Box<dyn Controller>,
+        reference: Box<dyn Trajectory>,
+        settings: LoopSettings,
+    ) -> Self {
+        let pose = model.home_pose();
+        // Newton from the previous cycle's pose converges in one or two steps; five bound it.
+        let options = ForwardKinematicsOptions { tolerance: 1e-10, max_iterations: 5 };
+        ControlLoop {
+            model,
+            controller,
+            reference,
+            settings,
+            options,
+            state: LoopState::Starting,
+            reason: Reason::None,
+            newest: None,
+            start: None,
+            pose,
+            x_dot: Vector6::zeros(),
+            x_ref: pose,
+            now: 0.0,
+        }
+    }
+
+    /// Takes a robot state received at `t` (s): the newest wins.
+    pub fn receive(&mut self, state: RobotState, t: f64) {
+        self.newest = Some((state, t));
+    }
+
+    /// The loop's state.
+    pub fn state(&self) -> LoopState {
+        self.state
+    }
+
+    /// Why the loop is in its safe action.
+    pub fn reason(&self) -> Reason {
+        self.reason
+    }
+
+    /// The reference's duration, s.
+    pub fn duration(&self) -> f64 {
+        self.reference.duration()
+    }
+
+    /// Latches the safe action for `reason` (a fault already latched keeps its reason).
+    pub fn stop(&mut self, reason: Reason) {
+        if self.state != LoopState::Safe {
+            self.state = LoopState::Safe;
+            self.reason = reason;
+        }
+    }
+
+    /// One cycle at time `t` (s, the loop's clock).
+    pub fn cycle(&mut self, t: f64) -> Cycle {
+        self.now = t;
+        let Some((robot, received)) = self.newest else {
+            if self.state == LoopState::Starting && self.start.is_none() && t > self.settings.watchdog {
+                // Never heard from the robot: nothing is commanded, but the loop says why.
+                self.reason = Reason::Watchdog;
+            }
+            return self.output(None, Vector6::zeros(), Vector6::zeros(), Vector6::zeros(), false);
+        };
+        let (q, q_dot) = (Vector6::from(robot.q), Vector6::from(robot.q_dot));
+        if self.state == LoopState::Safe || self.state == LoopState::Stopped {
+            return self.safe(q, q_dot);
+        }
+        if t - received > self.settings.watchdog {
+            self.stop(Reason::Watchdog);
+            return self.safe(q, q_dot);
+        }
+        match self.track(t, &q, &q_dot) {
+            Ok((tau, saturated)) => {
+                let command =
+                    Command { mode: CommandMode::Force, tau: tau.into(), q: robot.q, q_dot: [0.0; 6] };
+                self.output(Some(command), q, q_dot, tau, saturated)
+            }
+            Err(reason) => {
+                self.stop(reason);
+                self.safe(q, q_dot)
+            }
+        }
+    }
+
+    /// The running cycle: the pose, the checks, the controller and the limits.
+    fn track(
+        &mut self,
+        t: f64,
+        q: &Vector6<f64>,
+        q_dot: &Vector6<f64>,
+    ) -> Result<(Vector6<f64>, bool), Reason> {
+        let s = &self.settings;
+        let mechanism = self.model.mechanism();
+        for i in 0..6 {
+            let [min, max] = mechanism.stroke(i);
+            let margin = s.stroke_margin * (max - min);
+            if !in_stroke(q[i], [min + margin, max - margin]) {
+                return Err(Reason::Stroke);
+            }
+            if s.speed_limit.is_some_and(|v| q_dot[i].abs() > v[i]) {
+                return Err(Reason::Speed);
+            }
+        }
+        let x = forward_kinematics_from(&self.model, q, &self.pose, &self.options)
+            .map_err(|_| Reason::Kinematics)?;
+        let ell = mechanism.characteristic_length;
+        let jump =
+            (0..6).map(|k| (x[k] - self.pose[k]).abs() * if k < 3 { 1.0 } else { ell }).fold(0.0, f64::max);
+        if jump > s.max_jump && self.start.is_some() {
+            return Err(Reason::BranchJump);
+        }
+        let pk = PoseKinematics::new(&self.model, &x).map_err(|_| Reason::Kinematics)?;
+        pk.check_condition(s.max_condition).map_err(|_| Reason::Singular)?;
+        let x_dot = pk.platform_velocity(q_dot);
+        let start = *self.start.get_or_insert(t);
+        let r = reference_at(self.reference.as_ref(), t - start);
+        if t == start {
+            let off =
+                (0..6).map(|k| (x[k] - r.x[k]).abs() * if k < 3 { 1.0 } else { ell }).fold(0.0, f64::max);
+            if off > s.max_jump {
+                return Err(Reason::Reference);
+            }
+        }
+        self.pose = x;
+        self.x_dot = x_dot;
+        self.x_ref = r.x;
+        self.state = LoopState::Running;
+        let state = State { x, x_dot };
+        let zero = Vector6::zeros();
+        let m = Measurement { t: t - start, state: &state, reference: &r, wrench: &zero };
+        let mut tau = self.controller.control(&m).map_err(|_| Reason::Controller)?;
+        if !tau.iter().all(|v| v.is_finite()) {
+            return Err(Reason::Controller);
+        }
+        let mut saturated = false;
+        if let Some(limit) = s.force_limit {
+            for i in 0..6 {
+                let clamped = tau[i].clamp(-limit[i], limit[i]);
+                saturated |= clamped != tau[i];
+                tau[i] = clamped;
+            }
+        }
+        Ok((tau, saturated))
+    }
+
+    /// The safe action's command from the robot's q, q̇.
+    fn safe(&mut self, q: Vector6<f64>, q_dot: Vector6<f64>) -> Cycle {
+        let zero = Vector6::zeros();
+        let (mode, tau) = match self.settings.safe_action {
+            SafeAction::Zero => (CommandMode::Zero, zero),
+            SafeAction::Hold => match inverse_dynamics_fast(&self.model, &self.pose, &zero, &zero, None) {
+                Ok(g) => (CommandMode::SafeHold, g - q_dot * self.settings.damping),
+                Err(_) => (CommandMode::Zero, zero),
+            },
+        };
+        let command = Command { mode, tau: tau.into(), q: q.into(), q_dot: [0.0; 6] };
+        self.output(Some(command), q, q_dot, tau, false)
+    }
+
+    fn output(
+        &self,
+        command: Option<Command>,
+        q: Vector6<f64>,
+        q_dot: Vector6<f64>,
+        tau: Vector6<f64>,
+        saturated: bool,
+    ) -> Cycle {
+        Cycle {
+            command,
+            state: self.state,
+            reason: self.reason,
+            x: self.pose,
+            x_dot: self.x_dot,
+            x_ref: self.x_ref,
+            q,
+            q_dot,
+            tau,
+            saturated,
+            state_age: self.newest.map_or(f64::NAN, |(_, received)| self.now - received),
+        }
+    }
+}

@@ -1,0 +1,266 @@
+//! `pardyn control` against `pardyn plant`, two processes on 127.0.0.1: it tracks the reference
+//! as `simulate` does once the loop's delay is taken out, trips the watchdog when the plant stops,
+//! drops and counts bad datagrams while keeping its rate, stops safely on a reference it cannot
+//! take, and flushes its telemetry on SIGTERM.
+
+use std::net::UdpSocket;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::Duration;
+
+fn binary() -> PathBuf {
+    assert_cmd::cargo::cargo_bin("pardyn")
+}
+
+/// Two free ports on loopback (bound and released: the processes bind them right after).
+fn ports() -> (String, String) {
+    let a = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let b = UdpSocket::bind("127.0.0.1:0").unwrap();
+    (a.local_addr().unwrap().to_string(), b.local_addr().unwrap().to_string())
+}
+
+/// One pair of processes at a time: the timing of each is part of what the tests check, and the
+/// tests of a binary run in parallel threads on a machine of two cores.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+struct Pair {
+    plant: Child,
+    control: Child,
+    control_addr: String,
+}
+
+/// A plant of `model` for `plant_seconds` and a loop with `args`, each on its own port.
+fn start(model: &str, plant_seconds: f64, args: &[&str]) -> Pair {
+    let (control_addr, plant_addr) = ports();
+    let plant = Command::new(binary())
+        .args(["plant", "--model", model, "--duration", &plant_seconds.to_string()])
+        .args(["--listen", &plant_addr, "--controller", &control_addr])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let control = Command::new(binary())
+        .args(["control", "--model", model, "--robot", &plant_addr, "--listen", &control_addr])
+        .args(args)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    Pair { plant, control, control_addr }
+}
+
+fn finish(c: Child) -> (Output, String) {
+    let out = c.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out, err)
+}
+
+/// The telemetry: header and rows.
+fn telemetry(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    let value = |v: &str| if v.is_empty() { f64::NAN } else { v.parse().unwrap() };
+    (head, lines.map(|l| l.split(',').map(value).collect()).collect())
+}
+
+fn col(head: &[String], name: &str) -> usize {
+    head.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
+}
+
+/// The distance of p from the segment a–b.
+fn to_segment(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let d: Vec<f64> = (0..3).map(|k| b[k] - a[k]).collect();
+    let len2: f64 = d.iter().map(|v| v * v).sum();
+    let s = if len2 == 0.0 {
+        0.0
+    } else {
+        ((0..3).map(|k| (p[k] - a[k]) * d[k]).sum::<f64>() / len2).clamp(0.0, 1.0)
+    };
+    (0..3).map(|k| (p[k] - a[k] - s * d[k]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// How far back the loop's measurement may lag its reference: the robot state is up to a period
+/// old when it arrives and the plant steps on its own clock.
+const LAG_WINDOW: f64 = 0.005;
+/// A cycle is quiet when it and the 30 before it woke within this of their deadline (s) and used
+/// a robot state younger than [`QUIET_AGE`]: a machine's hiccup of milliseconds (seen: 7.9 ms with
+/// a build on the other core) holds a stale command over many plant steps, which no controller
+/// rides out as simulate's does.
+const QUIET_LATE: f64 = 3e-4;
+/// See [`QUIET_LATE`], s.
+const QUIET_AGE: f64 = 1.5e-3;
+/// Quiet cycles needed to judge the run.
+const QUIET_CYCLES: usize = 1000;
+/// In quiet cycles, the lag taken out, the measured pose against the reference: the computed-
+/// torque loop's own error (simulate: 7.3 µm at most on this circle) plus what acting on a state
+/// up to a period old adds (measured 7.5–19.6 µm over four runs; the pose rate taken 10 % short,
+/// a planted bug, gives 1.9 mm). The raw error, without the lag taken out, is the circle's speed
+/// (0.16 m/s) times the state's age: 26–380 µm.
+const DELAY_FREE_ERROR: f64 = 3e-5;
+
+#[test]
+fn the_loop_tracks_the_reference_as_simulate_does_but_for_its_delay() {
+    let dir = tempfile::tempdir().unwrap();
+    let tel = dir.path().join("telemetry.csv");
+    let p = start(
+        "preset:gough-stewart",
+        5.0,
+        &["--builtin", "circle", "--duration", "3", "--telemetry", tel.to_str().unwrap()],
+    );
+    let (out, err) = finish(p.control);
+    finish(p.plant);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("ended: stopped"), "{err}");
+    let (head, rows) = telemetry(&tel);
+    let (t, state, late, age) =
+        (col(&head, "t"), col(&head, "state"), col(&head, "late"), col(&head, "state_age"));
+    let (x, r) = (col(&head, "x"), col(&head, "ref_x"));
+    let running: Vec<&Vec<f64>> = rows.iter().filter(|row| row[state] == 1.0).collect();
+    assert!(running.len() >= 2700, "{} running cycles of 3000: {err}", running.len());
+    // Each measured pose of a quiet cycle against the reference's path over the lag window.
+    let (mut worst, mut raw, mut quiet) = (0.0_f64, 0.0_f64, 0);
+    for k in 50..running.len() {
+        let row = running[k];
+        let p = [row[x], row[x + 1], row[x + 2]];
+        let now = [row[r], row[r + 1], row[r + 2]];
+        raw = raw.max(to_segment(&p, &now, &now));
+        if !running[k - 30..=k].iter().all(|c| c[late] < QUIET_LATE && c[age] < QUIET_AGE) {
+            continue;
+        }
+        quiet += 1;
+        let mut best = f64::INFINITY;
+        let mut j = k;
+        while j > 0 && row[t] - running[j][t] <= LAG_WINDOW {
+            let (a, b) = (running[j - 1], running[j]);
+            best = best.min(to_segment(&p, &[a[r], a[r + 1], a[r + 2]], &[b[r], b[r + 1], b[r + 2]]));
+            j -= 1;
+        }
+        worst = worst.max(best);
+    }
+    assert!(quiet >= QUIET_CYCLES, "only {quiet} quiet cycles: the machine was too loaded to judge: {err}");
+    assert!(worst <= DELAY_FREE_ERROR, "lag taken out, the pose is {worst:e} m off (raw {raw:e} m): {err}");
+    eprintln!("{quiet} quiet cycles: delay-free error {worst:e} m, raw {raw:e} m");
+}
+
+#[test]
+fn the_watchdog_trips_when_the_plant_stops() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let tel = dir.path().join("t.csv");
+    let p = start(
+        "preset:rcid",
+        0.5,
+        &["--builtin", "hold", "--duration", "3", "--telemetry", tel.to_str().unwrap()],
+    );
+    let (out, err) = finish(p.control);
+    finish(p.plant);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("the loop stopped in its safe action: watchdog"), "{err}");
+    let (head, rows) = telemetry(&tel);
+    let (t, state, reason) = (col(&head, "t"), col(&head, "state"), col(&head, "reason"));
+    let first_safe = rows.iter().find(|r| r[state] == 2.0).expect("a safe row");
+    assert_eq!(first_safe[reason], 1.0, "the reason is the watchdog");
+    // The plant ran 0.5 s from its start (the loop started a little after it): the watchdog of
+    // 50 ms trips within a few periods of it.
+    assert!((0.45..0.75).contains(&first_safe[t]), "tripped at {} s", first_safe[t]);
+    // Then the safe action until the end, and the loop ended after its 0.2 s ramp.
+    assert!(rows.iter().filter(|r| r[t] > first_safe[t]).all(|r| r[state] == 2.0));
+    assert!(rows.last().unwrap()[t] - first_safe[t] < 0.3);
+}
+
+#[test]
+fn bad_datagrams_are_dropped_and_counted_while_the_loop_keeps_its_rate() {
+    let _serial = serial();
+    let p = start("preset:hexaglide", 4.0, &["--builtin", "hold", "--duration", "1.5"]);
+    let stranger = UdpSocket::bind("127.0.0.1:0").unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let mut junk = 0;
+    let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+    for k in 0..300 {
+        // Random lengths and bytes, and some valid-looking headers with a broken body.
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        let len = (seed % 250) as usize;
+        let mut d: Vec<u8> = (0..len).map(|i| (seed >> (i % 56)) as u8).collect();
+        if k % 3 == 0 && len > 8 {
+            d[..4].copy_from_slice(b"PDYN");
+            d[4] = 1;
+        }
+        stranger.send_to(&d, &p.control_addr).unwrap();
+        junk += 1;
+        std::thread::sleep(Duration::from_micros(500));
+    }
+    let (out, err) = finish(p.control);
+    finish(p.plant);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains(&format!("{junk} datagrams dropped ({junk} wrong peer")), "{err}");
+    // 1.7 s at 1 kHz (the run and the ramp): every cycle ran.
+    let cycles: u64 = err.split(" cycles at").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
+    assert!((1650..=1750).contains(&cycles), "{cycles} cycles: {err}");
+}
+
+#[test]
+fn a_reference_the_robot_cannot_take_stops_the_loop_safely() {
+    let _serial = serial();
+    // From home straight up by 0.6 m in 1.5 s: the legs reach their strokes' soft limits (2 % of
+    // the span from the end, at z ≈ 2.02 m) on the way.
+    let dir = tempfile::tempdir().unwrap();
+    let traj = dir.path().join("up.csv");
+    let home = 1.6; // the Gough–Stewart's home z
+    std::fs::write(
+        &traj,
+        format!("t,x,y,z,psi,theta,phi\n0,0,0,{home},0,0,0\n1.5,0,0,{},0,0,0\n", home + 0.6),
+    )
+    .unwrap();
+    let tel = dir.path().join("t.csv");
+    let p = start(
+        "preset:gough-stewart",
+        3.0,
+        &["--trajectory", traj.to_str().unwrap(), "--telemetry", tel.to_str().unwrap()],
+    );
+    let (out, err) = finish(p.control);
+    finish(p.plant);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("the loop stopped in its safe action: an actuator entered its stroke's soft limit"),
+        "{err}"
+    );
+    let (head, rows) = telemetry(&tel);
+    let (state, q1) = (col(&head, "state"), col(&head, "q1"));
+    let safe: Vec<&Vec<f64>> = rows.iter().filter(|r| r[state] == 2.0).collect();
+    assert!(!safe.is_empty());
+    // The safe hold brakes the platform: the actuators stop moving up.
+    let (first, last) = (safe[0][q1], safe[safe.len() - 1][q1]);
+    assert!(last - first < 0.01, "leg 1 went on {} m in the safe action", last - first);
+}
+
+#[test]
+fn sigterm_flushes_the_telemetry_and_ends_with_the_summary() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let tel = dir.path().join("t.csv");
+    let p = start(
+        "preset:rcid",
+        10.0,
+        &["--builtin", "hold", "--duration", "30", "--telemetry", tel.to_str().unwrap()],
+    );
+    std::thread::sleep(Duration::from_millis(700));
+    let status = Command::new("kill").args(["-TERM", &p.control.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let (out, err) = finish(p.control);
+    let mut plant = p.plant;
+    let _ = plant.kill();
+    let _ = plant.wait();
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("ended: stopped by a signal"), "{err}");
+    let cycles: usize = err.split(" cycles at").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
+    let (_, rows) = telemetry(&tel);
+    assert_eq!(rows.len(), cycles, "every cycle's row written");
+    // No temporary left beside it.
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}
