@@ -85,21 +85,25 @@ fn to_segment(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
 /// How far back the loop's measurement may lag its reference: the robot state is up to a period
 /// old when it arrives and the plant steps on its own clock.
 const LAG_WINDOW: f64 = 0.005;
-/// A cycle is quiet when it and the 30 before it woke within this of their deadline (s) and used
-/// a robot state younger than [`QUIET_AGE`]: a machine's hiccup of milliseconds (seen: 7.9 ms with
-/// a build on the other core) holds a stale command over many plant steps, which no controller
-/// rides out as simulate's does.
+/// A cycle is quiet when it and the [`QUIET_WINDOW`] before it woke within this of their deadline
+/// (s) and used a robot state younger than [`QUIET_AGE`]: a machine's hiccup of milliseconds
+/// (seen: 7.9 ms with a build on the other core, 2.2 ms on a quiet machine) holds a stale command
+/// over several plant steps, which no controller rides out as simulate's does.
 const QUIET_LATE: f64 = 3e-4;
 /// See [`QUIET_LATE`], s.
 const QUIET_AGE: f64 = 1.5e-3;
+/// Cycles a hiccup's disturbance takes to die out: the computed-torque loop's error decays as
+/// (1 + ωt)e^{−ωt} with ω = 20 rad/s, to 9 % after 0.2 s; 0.25 s at 1 kHz.
+const QUIET_WINDOW: usize = 250;
 /// Quiet cycles needed to judge the run.
 const QUIET_CYCLES: usize = 1000;
 /// In quiet cycles, the lag taken out, the measured pose against the reference: the computed-
-/// torque loop's own error (simulate: 7.3 µm at most on this circle) plus what acting on a state
-/// up to a period old adds (measured 7.5–19.6 µm over four runs; the pose rate taken 10 % short,
-/// a planted bug, gives 1.9 mm). The raw error, without the lag taken out, is the circle's speed
-/// (0.16 m/s) times the state's age: 26–380 µm.
-const DELAY_FREE_ERROR: f64 = 3e-5;
+/// torque loop's own error (simulate: 7.3 µm at most on this circle) plus what a command that
+/// lands in the plant anywhere within its step adds (the two processes' clocks are not in phase:
+/// each command acts 0 to 1 period later than simulate's would). Measured 7.5–24 µm over seven
+/// runs; the pose rate taken 10 % short, a planted bug, gives 1.9 mm. The raw error, without the
+/// lag taken out, is the circle's speed (0.16 m/s) times the state's age: 26–750 µm.
+const DELAY_FREE_ERROR: f64 = 5e-5;
 
 #[test]
 fn the_loop_tracks_the_reference_as_simulate_does_but_for_its_delay() {
@@ -122,12 +126,12 @@ fn the_loop_tracks_the_reference_as_simulate_does_but_for_its_delay() {
     assert!(running.len() >= 2700, "{} running cycles of 3000: {err}", running.len());
     // Each measured pose of a quiet cycle against the reference's path over the lag window.
     let (mut worst, mut raw, mut quiet) = (0.0_f64, 0.0_f64, 0);
-    for k in 50..running.len() {
+    for k in QUIET_WINDOW..running.len() {
         let row = running[k];
         let p = [row[x], row[x + 1], row[x + 2]];
         let now = [row[r], row[r + 1], row[r + 2]];
         raw = raw.max(to_segment(&p, &now, &now));
-        if !running[k - 30..=k].iter().all(|c| c[late] < QUIET_LATE && c[age] < QUIET_AGE) {
+        if !running[k - QUIET_WINDOW..=k].iter().all(|c| c[late] < QUIET_LATE && c[age] < QUIET_AGE) {
             continue;
         }
         quiet += 1;
@@ -198,6 +202,8 @@ fn bad_datagrams_are_dropped_and_counted_while_the_loop_keeps_its_rate() {
     finish(p.plant);
     assert!(out.status.success(), "{err}");
     assert!(err.contains(&format!("{junk} datagrams dropped ({junk} wrong peer")), "{err}");
+    // Without --telemetry nothing is queued for a writer, so nothing is lost either.
+    assert!(err.contains("telemetry not written;") && !err.contains("rows lost"), "{err}");
     // 1.7 s at 1 kHz (the run and the ramp): every cycle ran.
     let cycles: u64 = err.split(" cycles at").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
     assert!((1650..=1750).contains(&cycles), "{cycles} cycles: {err}");
@@ -263,4 +269,39 @@ fn sigterm_flushes_the_telemetry_and_ends_with_the_summary() {
     // No temporary left beside it.
     let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(left.len(), 1, "{left:?}");
+}
+
+#[test]
+fn with_a_key_only_the_robot_that_has_it_is_heard() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    std::fs::write(&a, b"a shared key of 32 bytes, random").unwrap();
+    std::fs::write(&b, b"another key, also 32 bytes long!").unwrap();
+    let (control_addr, plant_addr) = ports();
+    let spawn = |cmd: &[&str]| Command::new(binary()).args(cmd).stderr(Stdio::piped()).spawn().unwrap();
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    // A plant with key `a` and a loop with `key`, each with its summary.
+    let pair = |key: &str| {
+        let plant_args = ["plant", "--listen", &plant_addr, "--controller", &control_addr, "--duration", "2"];
+        let plant = spawn(&[&plant_args[..], &["--key", a]].concat());
+        let control_args =
+            ["control", "--robot", &plant_addr, "--listen", &control_addr, "--duration", "0.5"];
+        let control = spawn(&[&control_args[..], &["--key", key]].concat());
+        let (out, err) = finish(control);
+        let (_, plant_err) = finish(plant);
+        (out, err, plant_err)
+    };
+    // The same key: the loop runs.
+    let (out, err, _) = pair(a);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains(" 0 datagrams dropped"), "{err}");
+    // Another key: every robot state fails the MAC, and the loop says it never heard the robot.
+    let (out, err, plant_err) = pair(b);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("no robot state came from"), "{err}");
+    let macs: u64 = err.split(" MAC,").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
+    assert!(macs >= 400, "{macs} MAC drops in 0.7 s at 1 kHz: {err}");
+    // Nothing reached the plant either: the loop commands nothing before it hears the robot.
+    assert!(plant_err.contains(" 0 commands used"), "{plant_err}");
 }

@@ -93,6 +93,48 @@ pub struct ControlArgs {
     /// Pin the loop thread to this CPU.
     #[arg(long, value_name = "N")]
     cpu: Option<usize>,
+    /// The machine's floor: the loop's clock alone (the same deadlines, sleep and spin), no
+    /// socket and no cycle, for --duration s [default 10]; prints the same lateness figures.
+    #[arg(long)]
+    bare: bool,
+}
+
+/// The bare loop of `--bare`: the lateness of the clock alone.
+fn bare_loop(args: &ControlArgs, period: f64, spin: f64) -> Result<()> {
+    let duration = args.duration.unwrap_or(10.0);
+    if !(duration.is_finite() && duration > 0.0) {
+        bail!("--duration must be a positive number of seconds, got {duration}");
+    }
+    catch_signals();
+    for note in realtime_setup(args.realtime, args.cpu) {
+        eprintln!("pardyn control: {note}");
+    }
+    let n = (duration * args.rate).ceil() as usize;
+    let mut lateness = Vec::with_capacity(n);
+    let start = now();
+    for k in 0..n {
+        if interrupted() {
+            break;
+        }
+        let deadline = start + k as f64 * period;
+        sleep_until(deadline, spin);
+        lateness.push(now() - deadline);
+    }
+    let misses = lateness.iter().filter(|&&l| l > period).count();
+    lateness.sort_by(f64::total_cmp);
+    let us = |v: f64| format!("{:.2}", v * 1e6);
+    eprintln!(
+        "pardyn control --bare: {} cycles at {} Hz, spin {} µs; {misses} cycles late by more than a period; \
+         lateness p50 {} µs, p99 {} µs, p99.9 {} µs, max {} µs",
+        lateness.len(),
+        readable(args.rate),
+        readable(args.spin),
+        us(percentile(&lateness, 0.5)),
+        us(percentile(&lateness, 0.99)),
+        us(percentile(&lateness, 0.999)),
+        us(percentile(&lateness, 1.0)),
+    );
+    Ok(())
 }
 
 /// One cycle's telemetry.
@@ -101,6 +143,7 @@ struct Row {
     t: f64,
     late: f64,
     compute: f64,
+    io: f64,
     age: f64,
     q: [f64; 6],
     q_dot: [f64; 6],
@@ -186,7 +229,7 @@ fn percentile(v: &[f64], p: f64) -> f64 {
 
 fn write_rows(mut sink: Sink, mut rx: rtrb::Consumer<Row>) -> Result<usize> {
     let mut head =
-        vec!["t", "late", "compute", "state_age"].into_iter().map(String::from).collect::<Vec<_>>();
+        vec!["t", "late", "compute", "io", "state_age"].into_iter().map(String::from).collect::<Vec<_>>();
     for prefix in ["q", "dq", "x_", "ref_", "tau"] {
         let names: Vec<String> = match prefix {
             "x_" | "ref_" => ["x", "y", "z", "psi", "theta", "phi"]
@@ -206,7 +249,7 @@ fn write_rows(mut sink: Sink, mut rx: rtrb::Consumer<Row>) -> Result<usize> {
             Ok(r) => {
                 line.clear();
                 // Before the first robot state its age is unknown: an empty field.
-                for (k, v) in [r.t, r.late, r.compute, r.age].iter().enumerate() {
+                for (k, v) in [r.t, r.late, r.compute, r.io, r.age].iter().enumerate() {
                     if k > 0 {
                         line.push(b',');
                     }
@@ -251,6 +294,9 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     if args.spin * 1e-6 >= period {
         bail!("--spin {} µs must be shorter than the period ({} µs)", args.spin, readable(period * 1e6));
     }
+    if args.bare {
+        return bare_loop(args, period, args.spin * 1e-6);
+    }
     let key = args.key.as_deref().map(read_key).transpose()?;
     let model = args.model.load()?;
     let reference: Box<dyn Trajectory> = match &args.trajectory {
@@ -291,6 +337,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     let cycles_planned = ((duration + args.ramp) * args.rate).ceil() as usize + 16;
     let mut lateness = Vec::with_capacity(cycles_planned);
     let mut compute = Vec::with_capacity(cycles_planned);
+    let mut io_time = Vec::with_capacity(cycles_planned);
     let mut error_sq = [0.0_f64; 2];
     let mut running_cycles = 0u64;
     let (mut dropped, mut guard) = (DropCounts::default(), SequenceGuard::default());
@@ -343,7 +390,9 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         if stop_at.is_none() && lp.state() == LoopState::Safe {
             stop_at = Some(t); // a fault: the safe action for the ramp, then exit
         }
+        let received = now();
         let c: Cycle = lp.cycle(t);
+        let computed = now();
         if let Some(cmd) = &c.command {
             let n =
                 protocol::encode(&Message::Command(*cmd), sequence, (t * 1e9) as u64, key.as_ref(), &mut out);
@@ -354,10 +403,12 @@ pub fn run(args: &ControlArgs) -> Result<()> {
                 Err(e) => return Err(e).context("sending the command"),
             }
         }
-        let spent = now() - woke;
+        let spent = computed - received;
+        let io = (received - woke) + (now() - computed);
         if lateness.len() < lateness.capacity() {
             lateness.push(late);
             compute.push(spent);
+            io_time.push(io);
         }
         if c.state == LoopState::Running {
             running_cycles += 1;
@@ -370,6 +421,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
             t,
             late,
             compute: spent,
+            io,
             age: c.state_age,
             q: c.q.into(),
             q_dot: c.q_dot.into(),
@@ -380,7 +432,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
             reason: c.reason as u8,
             saturated: c.saturated,
         };
-        if tx.push(row).is_err() {
+        if writer.is_some() && tx.push(row).is_err() {
             ring_full += 1;
         }
         k += 1;
@@ -396,12 +448,13 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     };
     lateness.sort_by(f64::total_cmp);
     compute.sort_by(f64::total_cmp);
-    let us = |v: f64| format!("{:.1}", v * 1e6);
+    io_time.sort_by(f64::total_cmp);
+    let us = |v: f64| format!("{:.2}", v * 1e6);
     let rms = |s: f64| if running_cycles > 0 { (s / running_cycles as f64).sqrt() } else { 0.0 };
     eprintln!(
         "pardyn control: {name}, {k} cycles at {} Hz over {} s; {states} robot states, {misses} cycles late \
-         by more than a period; lateness p50 {} µs, p99 {} µs, p99.9 {} µs, max {} µs; compute p50 {} µs, \
-         max {} µs; tracking RMS {:.4} mm, {:.4} deg over {running_cycles} running cycles; {saturations} \
+         by more than a period; lateness p50 {} µs, p99 {} µs, p99.9 {} µs, max {} µs; cycle compute p50 {} µs, \
+         p99 {} µs, max {} µs; socket I/O p50 {} µs, max {} µs; tracking RMS {:.4} mm, {:.4} deg over {running_cycles} running cycles; {saturations} \
          cycles clamped; {} datagrams dropped ({} wrong peer, {} checksum, {} MAC, {} sequence, {} other); \
          telemetry {}{}; ended: {}",
         readable(args.rate),
@@ -411,7 +464,10 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         us(percentile(&lateness, 0.999)),
         us(percentile(&lateness, 1.0)),
         us(percentile(&compute, 0.5)),
+        us(percentile(&compute, 0.99)),
         us(percentile(&compute, 1.0)),
+        us(percentile(&io_time, 0.5)),
+        us(percentile(&io_time, 1.0)),
         rms(error_sq[0]) * 1e3,
         rms(error_sq[1]).to_degrees(),
         dropped.total(),
@@ -428,6 +484,14 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         },
         if interrupted() && reason == Reason::Stop { "stopped by a signal" } else { reason.describe() }
     );
+    if states == 0 {
+        bail!(
+            "no robot state came from {} ({} datagrams dropped): is the robot there, at that address, with \
+             the same key?",
+            args.robot,
+            dropped.total()
+        );
+    }
     if reason != Reason::Stop {
         bail!("the loop stopped in its safe action: {}", reason.describe());
     }
