@@ -4,6 +4,8 @@
 //! a UDP socket at a fixed rate.
 
 use nalgebra::Vector6;
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
 
 use crate::dynamics::inverse_dynamics_fast;
 use crate::error::Result;
@@ -13,10 +15,36 @@ use crate::protocol::{Command, CommandMode, RobotState};
 use crate::simulate::control::ActuatorPd;
 use crate::simulate::integrators::{State, rk4_step};
 
+/// What a real robot adds to the ideal one, each off by default.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Imperfections {
+    /// Standard deviation of the Gaussian noise on every measured q (m, or rad for 6-RUS); the
+    /// rates get it times √2 · rate, as a difference of two noisy readings would.
+    pub noise: f64,
+    /// The encoders' resolution: measured q rounded to multiples of it (m or rad; 0 for none).
+    pub quantization: f64,
+    /// The drives' force limit: the applied forces clamped to ±this (N or N·m; `None` for none).
+    pub saturation: Option<f64>,
+    /// The step rate the noise on the rates is scaled with, Hz.
+    pub rate: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+/// A standard normal draw (Box–Muller; the `rand` crate has no normal distribution without
+/// `rand_distr`, and one draw per coordinate needs no more).
+fn normal(rng: &mut StdRng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]: ln finite
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
 /// The simulated robot.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Plant {
     model: Model,
+    imperfections: Imperfections,
+    rng: StdRng,
     state: State,
     command: Option<Command>,
     /// K_p and K_d of the drives' own position loop (position mode), per actuator (N/m and
@@ -29,9 +57,15 @@ pub struct Plant {
 impl Plant {
     /// The robot at the model's home pose, at rest, with no command yet.
     pub fn new(model: Model) -> Self {
+        Self::with_imperfections(model, Imperfections::default())
+    }
+
+    /// The robot with the imperfections given.
+    pub fn with_imperfections(model: Model, imperfections: Imperfections) -> Self {
         let state = State { x: model.home_pose(), x_dot: Vector6::zeros() };
         let position_gains = ActuatorPd::default_gains(&model);
-        Plant { model, state, command: None, position_gains, t: 0.0 }
+        let rng = StdRng::seed_from_u64(imperfections.seed);
+        Plant { model, imperfections, rng, state, command: None, position_gains, t: 0.0 }
     }
 
     /// The pose and pose rate.
@@ -47,7 +81,16 @@ impl Plant {
     /// The actuator forces the drives apply now: the held command's (in position mode its
     /// feedforward plus the drives' PD about its q, q̇; zero in zero-force mode), or before any
     /// command the forces that hold the robot's weight at its pose (a robot on its brakes).
+    /// With a saturation, they are clamped to it.
     pub fn forces(&self) -> Result<Vector6<f64>> {
+        let tau = self.commanded_forces()?;
+        Ok(match self.imperfections.saturation {
+            Some(limit) => tau.map(|v| v.clamp(-limit, limit)),
+            None => tau,
+        })
+    }
+
+    fn commanded_forces(&self) -> Result<Vector6<f64>> {
         let Some(c) = &self.command else {
             let zero = Vector6::zeros();
             return inverse_dynamics_fast(&self.model, &self.state.x, &zero, &zero, None);
@@ -82,10 +125,21 @@ impl Plant {
         Ok((pk.l, pk.j_e * self.state.x_dot))
     }
 
-    /// The robot state a robot sends: q, q̇ and the forces applied (measured, as a drive's
-    /// current sensor gives them).
-    pub fn robot_state(&self) -> Result<RobotState> {
-        let (q, q_dot) = self.actuators()?;
+    /// The robot state a robot sends: q, q̇ as its sensors read them (with the noise and the
+    /// encoders' quantization) and the forces applied (as a drive's current sensor gives them).
+    pub fn robot_state(&mut self) -> Result<RobotState> {
+        let (mut q, mut q_dot) = self.actuators()?;
+        let im = self.imperfections;
+        if im.noise > 0.0 {
+            let rate_noise = im.noise * std::f64::consts::SQRT_2 * im.rate;
+            for i in 0..6 {
+                q[i] += im.noise * normal(&mut self.rng);
+                q_dot[i] += rate_noise * normal(&mut self.rng);
+            }
+        }
+        if im.quantization > 0.0 {
+            q = q.map(|v| (v / im.quantization).round() * im.quantization);
+        }
         let tau = self.forces()?;
         Ok(RobotState { q: q.into(), q_dot: q_dot.into(), tau: tau.into(), tau_valid: true })
     }

@@ -216,3 +216,120 @@ fn a_client_written_from_the_protocol_document_drives_the_plant() {
     }
     assert!(err.contains("0 datagrams dropped"), "{err}");
 }
+
+/// Standard deviation of a sample.
+fn std_dev(v: &[f64]) -> f64 {
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+}
+
+/// 600 states of 6 actuators at rest: the sample's standard deviation is within 10 % of the
+/// noise's (its own relative spread is 1/√(2 · 3600) ≈ 1.2 %).
+const NOISE_SPREAD: f64 = 0.1;
+
+#[test]
+fn the_plant_adds_noise_quantization_and_saturation_as_asked() {
+    let _serial = serial();
+    let model = Model::preset("rcid").unwrap();
+    let q0 = inverse_kinematics(&model, &model.home_pose()).unwrap();
+    // Noise of 10 µm on q at rest, held by its weight: q − q0 has that spread and no offset.
+    let (me, _, child) = start("preset:rcid", 1.0, &["--noise", "1e-5", "--seed", "7"]);
+    let mut devs = vec![];
+    for _ in 0..600 {
+        let (_, s) = receive(&me, None);
+        devs.extend((0..6).map(|i| s.q[i] - q0[i]));
+    }
+    summary(child);
+    let sd = std_dev(&devs);
+    let mean = devs.iter().sum::<f64>() / devs.len() as f64;
+    assert!((sd / 1e-5 - 1.0).abs() < NOISE_SPREAD, "spread {sd:e} for 1e-5");
+    assert!(mean.abs() < 4.0 * 1e-5 / (devs.len() as f64).sqrt(), "offset {mean:e}");
+    // Quantization: every reading a multiple of 0.1 mm, and within half a step of the truth.
+    let (me, plant, child) = start("preset:rcid", 1.0, &["--quantization", "1e-4", "--saturation", "50"]);
+    let (_, s) = receive(&me, None);
+    for i in 0..6 {
+        let steps = s.q[i] / 1e-4;
+        assert!((steps - steps.round()).abs() < 1e-6, "q{} = {} is not on the 0.1 mm grid", i + 1, s.q[i]);
+        assert!((s.q[i] - q0[i]).abs() <= 0.5e-4 + 1e-12);
+    }
+    // Saturation: a command of ±100 N is applied as ±50 N (the hold forces at rest, about 1 N,
+    // are below it).
+    let tau = Vector6::new(100.0, -100.0, 100.0, -100.0, 100.0, -100.0);
+    send(&me, plant, &tau, 1, None);
+    let applied = loop {
+        let (_, s) = receive(&me, None);
+        if s.tau[0].abs() >= 50.0 {
+            break Vector6::from(s.tau);
+        }
+    };
+    assert_eq!(applied, Vector6::new(50.0, -50.0, 50.0, -50.0, 50.0, -50.0));
+    let mut c = child;
+    let _ = c.kill();
+    let _ = c.wait();
+}
+
+#[test]
+fn the_plant_delays_and_loses_datagrams_as_asked() {
+    let _serial = serial();
+    // 20 ms of delay: a command's effect (the applied force it reports) arrives 20 ms after it.
+    let (me, plant, child) = start("preset:gough-stewart", 2.0, &["--delay", "20"]);
+    let (_, first) = receive(&me, None);
+    let hold = Vector6::from(first.tau);
+    let new = hold * 1.001;
+    std::thread::sleep(Duration::from_millis(100));
+    let sent = Instant::now();
+    send(&me, plant, &new, 1, None);
+    loop {
+        let (_, s) = receive(&me, None);
+        if Vector6::from(s.tau) == new {
+            break;
+        }
+    }
+    let waited = sent.elapsed();
+    assert!(waited >= Duration::from_millis(19), "the new force was seen after {waited:?}");
+    assert!(waited < Duration::from_millis(200), "the new force was seen after {waited:?}");
+    let mut c = child;
+    let _ = c.kill();
+    let _ = c.wait();
+    // 20 % loss over 1 s at 1 kHz: 800 ± 13 (one standard deviation) states arrive, with gaps
+    // in their sequence numbers where the others were lost.
+    let (me, _, child) = start("preset:rcid", 1.0, &["--loss", "0.2", "--seed", "3"]);
+    let mut got = vec![];
+    me.set_read_timeout(Some(Duration::from_millis(300))).unwrap();
+    let mut buf = [0u8; 2048];
+    while let Ok((n, _)) = me.recv_from(&mut buf) {
+        got.push(protocol::decode(&buf[..n], None).unwrap().0.sequence);
+    }
+    let err = summary(child);
+    let sent = 1000;
+    assert!((740..=860).contains(&got.len()), "{} of {sent} arrived: {err}", got.len());
+    assert!(got.windows(2).all(|w| w[1] > w[0]), "in order on loopback");
+    assert!(got.windows(2).any(|w| w[1] > w[0] + 1), "gaps where states were lost");
+    assert!(err.contains(&format!("{} datagrams lost on purpose", sent - got.len())), "{err}");
+}
+
+#[test]
+fn a_payload_the_controller_does_not_know_of_makes_the_platform_sink() {
+    let _serial = serial();
+    let model = Model::preset("gough-stewart").unwrap();
+    let home = model.home_pose();
+    let zero = Vector6::zeros();
+    let hold = inverse_dynamics_fast(&model, &home, &zero, &zero, None).unwrap();
+    // The nominal model's hold forces on a robot carrying 50 % more platform: it sinks, at first
+    // with the acceleration of the missing share of the weight.
+    let (me, plant, child) = start("preset:gough-stewart", 1.0, &["--payload-mismatch", "0.5"]);
+    receive(&me, None); // the plant is up: a command sent before it binds its port is lost
+    send(&me, plant, &hold, 1, None);
+    let mut last = home[2];
+    for _ in 0..200 {
+        let (_, s) = receive(&me, None);
+        if Vector6::from(s.tau) == hold {
+            last =
+                forward_kinematics_from(&model, &Vector6::from(s.q), &home, &Default::default()).unwrap()[2];
+        }
+    }
+    let mut c = child;
+    let _ = c.kill();
+    let _ = c.wait();
+    assert!(last < home[2] - 1e-4, "z went from {} to {last}", home[2]);
+}

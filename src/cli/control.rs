@@ -64,7 +64,8 @@ pub struct ControlArgs {
     /// What the loop commands after a fault, a signal and at the end.
     #[arg(long, value_enum, default_value = "hold")]
     safe_action: SafeChoice,
-    /// How long the safe action is sent after a signal or the end before the loop exits, s.
+    /// How long the safe action is sent after a signal or the end before the loop exits, s (at
+    /// most 1: two seconds after a signal the program ends whatever it is doing).
     #[arg(long, default_value_t = 0.2)]
     ramp: f64,
     /// Actuator force limit (N, or N·m for 6-RUS), one value or six: commands are clamped to it
@@ -290,6 +291,9 @@ pub fn run(args: &ControlArgs) -> Result<()> {
             bail!("{name} must be a non-negative number, got {v}");
         }
     }
+    if args.ramp > 1.0 {
+        bail!("--ramp must be at most 1 s (two seconds after a signal the program ends), got {}", args.ramp);
+    }
     let period = 1.0 / args.rate;
     if args.spin * 1e-6 >= period {
         bail!("--spin {} µs must be shorter than the period ({} µs)", args.spin, readable(period * 1e6));
@@ -325,7 +329,8 @@ pub fn run(args: &ControlArgs) -> Result<()> {
 
     let socket = UdpSocket::bind(args.listen).with_context(|| format!("cannot listen on {}", args.listen))?;
     socket.set_nonblocking(true)?;
-    let sink = args.telemetry.as_deref().map(|p| Sink::open(Some(p), &[])).transpose()?;
+    let inputs: Vec<&std::path::Path> = args.trajectory.iter().map(PathBuf::as_path).collect();
+    let sink = args.telemetry.as_deref().map(|p| Sink::open(Some(p), &inputs)).transpose()?;
     let (mut tx, rx) = rtrb::RingBuffer::<Row>::new(RING);
     let writer = sink.map(|s| std::thread::spawn(move || write_rows(s, rx)));
     catch_signals();

@@ -2,6 +2,7 @@
 //! (`docs/protocol.md`): every period it takes the newest command from its controller,
 //! integrates the model ([`pardyn::plant::Plant`]) and sends its robot state back.
 
+use std::collections::VecDeque;
 use std::io::ErrorKind;
 use std::net::{SocketAddr, UdpSocket};
 use std::path::PathBuf;
@@ -9,9 +10,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
 
 use pardyn::number::readable;
-use pardyn::plant::Plant;
+use pardyn::plant::{Imperfections, Plant};
 use pardyn::protocol::{self, DropCounts, Key, MAX_PACKET, Message, PacketError, SequenceGuard};
 
 use super::ModelArg;
@@ -41,6 +44,29 @@ pub struct PlantArgs {
     /// without a valid one are dropped.
     #[arg(long, value_name = "FILE")]
     key: Option<PathBuf>,
+    /// Gaussian noise on the measured q, standard deviation (m, or rad for 6-RUS); the rates get
+    /// it times √2 · rate.
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// The encoders' resolution: measured q rounded to multiples of it (m or rad).
+    #[arg(long, default_value_t = 0.0)]
+    quantization: f64,
+    /// The drives' force limit: applied forces clamped to ± this (N, or N·m for 6-RUS).
+    #[arg(long)]
+    saturation: Option<f64>,
+    /// The robot's platform mass and inertia are (1 + this) times the model's: a payload the
+    /// controller does not know of.
+    #[arg(long, default_value_t = 0.0)]
+    payload_mismatch: f64,
+    /// Each robot state is sent this long after it is measured, ms.
+    #[arg(long, default_value_t = 0.0)]
+    delay: f64,
+    /// Each datagram, either way, is lost with this probability.
+    #[arg(long, default_value_t = 0.0)]
+    loss: f64,
+    /// Seed of the noise and the losses.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 /// The highest step rate, Hz: a period under 100 µs is below what a user-space loop on a
@@ -74,12 +100,39 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     {
         bail!("--duration must be a positive number of seconds, got {d}");
     }
+    for (name, v) in [("--noise", args.noise), ("--quantization", args.quantization), ("--delay", args.delay)]
+    {
+        if !(v.is_finite() && v >= 0.0) {
+            bail!("{name} must be a non-negative number, got {v}");
+        }
+    }
+    if !(0.0..1.0).contains(&args.loss) {
+        bail!("--loss must be a probability in [0, 1), got {}", args.loss);
+    }
+    if args.saturation.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+        bail!("--saturation must be a positive force");
+    }
+    if !(args.payload_mismatch.is_finite() && args.payload_mismatch > -1.0) {
+        bail!("--payload-mismatch must be more than -1, got {}", args.payload_mismatch);
+    }
     let key = args.key.as_deref().map(read_key).transpose()?;
-    let model = args.model.load()?;
+    let model = args.model.load()?.with_platform_scaled(1.0 + args.payload_mismatch)?;
     let socket = UdpSocket::bind(args.listen).with_context(|| format!("cannot listen on {}", args.listen))?;
     socket.set_nonblocking(true)?;
     catch_signals();
-    let mut plant = Plant::new(model);
+    let imperfections = Imperfections {
+        noise: args.noise,
+        quantization: args.quantization,
+        saturation: args.saturation,
+        rate: args.rate,
+        seed: args.seed,
+    };
+    let mut plant = Plant::with_imperfections(model, imperfections);
+    let mut losses = StdRng::seed_from_u64(args.seed.wrapping_add(1));
+    let mut lost = 0u64;
+    // Robot states waiting out the delay: (when to send, the datagram).
+    let delay_steps = (args.delay * 1e-3 * args.rate).round() as usize;
+    let mut queue: VecDeque<(u64, [u8; MAX_PACKET], usize)> = VecDeque::with_capacity(delay_steps + 2);
     let period = 1.0 / args.rate;
     let steps = args.duration.map(|d| (d * args.rate).round() as u64);
     let mut buf = [0u8; MAX_PACKET];
@@ -96,6 +149,10 @@ pub fn run(args: &PlantArgs) -> Result<()> {
                 Ok((n, from)) => {
                     if from != args.controller {
                         dropped.count(PacketError::Peer);
+                        continue;
+                    }
+                    if args.loss > 0.0 && losses.random::<f64>() < args.loss {
+                        lost += 1;
                         continue;
                     }
                     match protocol::decode(&buf[..n], key.as_ref()) {
@@ -128,10 +185,18 @@ pub fn run(args: &PlantArgs) -> Result<()> {
         let now_ns = start.elapsed().as_nanos() as u64;
         let n = protocol::encode(&Message::RobotState(state), sequence, now_ns, key.as_ref(), &mut out);
         sequence = sequence.wrapping_add(1);
-        match socket.send_to(&out[..n], args.controller) {
-            Ok(_) => {}
-            Err(e) if e.kind() == ErrorKind::ConnectionRefused => {}
-            Err(e) => return Err(e).context("sending the robot state"),
+        queue.push_back((step + delay_steps as u64, out, n));
+        while queue.front().is_some_and(|(due, ..)| *due <= step) {
+            let (_, datagram, n) = queue.pop_front().expect("checked");
+            if args.loss > 0.0 && losses.random::<f64>() < args.loss {
+                lost += 1;
+                continue;
+            }
+            match socket.send_to(&datagram[..n], args.controller) {
+                Ok(_) => {}
+                Err(e) if e.kind() == ErrorKind::ConnectionRefused => {}
+                Err(e) => return Err(e).context("sending the robot state"),
+            }
         }
         step += 1;
         let deadline = start + Duration::from_secs_f64(step as f64 * period);
@@ -146,7 +211,7 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     eprintln!(
         "plant: {step} steps at {} Hz (t = {} s), {commands} commands used, {} datagrams dropped \
          ({} wrong peer, {} checksum, {} MAC, {} sequence, {} other), {late} steps late by more than a \
-         period; final pose [{}]{}",
+         period, {lost} datagrams lost on purpose (--loss); final pose [{}]{}",
         readable(args.rate),
         readable(plant.t),
         dropped.total(),
