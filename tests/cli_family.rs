@@ -153,6 +153,14 @@ fn ops_counts_every_type() {
     let text = run(&["ops", "--model", "preset:gough-stewart"], "");
     assert!(text.contains("this model (6-UPS)") && text.contains("servo-hexapod (6-RUS)"), "{text}");
     assert!(text.contains("Table 2 is for the RCID"), "{text}");
+    // No empty column, no empty cell: a count that does not exist is "-", and a table of the
+    // fast path alone has no Lagrange columns.
+    for line in text.lines().filter(|l| l.starts_with('|') && !l.starts_with("|-")) {
+        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        assert!(cells[1..].iter().all(|c| !c.is_empty()), "an empty cell: {line}");
+    }
+    let family = &text[text.find("The fast path on each leg type").expect("the family's tables")..];
+    assert!(!family.contains("Lagrange"), "{family}");
 }
 
 #[test]

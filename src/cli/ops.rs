@@ -82,6 +82,19 @@ fn table(rows: &[Row], executed: bool, with_paper: bool) -> String {
         line.extend(ours_cells(Some(&r.momentum), executed));
         lines.push(line);
     }
+    // A column empty in every row (the Lagrange form of a fast-path-only table) is left out; an
+    // empty cell of a column kept is a count that does not exist there, shown as "-".
+    let kept: Vec<usize> =
+        (0..lines[0].len()).filter(|&c| c == 0 || lines[1..].iter().any(|l| !l[c].is_empty())).collect();
+    let lines: Vec<Vec<String>> = lines
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            kept.iter()
+                .map(|&c| if k > 0 && c > 0 && l[c].is_empty() { "-".to_string() } else { l[c].clone() })
+                .collect()
+        })
+        .collect();
     let widths: Vec<usize> =
         (0..lines[0].len()).map(|c| lines.iter().map(|l| l[c].chars().count()).max().unwrap_or(0)).collect();
     let mut out = String::new();
