@@ -149,8 +149,28 @@ fn with_negative_values(args: impl Iterator<Item = std::ffi::OsString>) -> Vec<s
     out
 }
 
+/// The commands whose `-o` was once their results folder (`--output-dir`); everywhere else `-o`
+/// is `--output`, a file.
+const OLD_FOLDER_SHORT: [&str; 2] = ["sweep", "workspace"];
+
+/// Warns about an old spelling: `-o` for a results folder.
+fn warn_old_spellings(args: &[std::ffi::OsString]) {
+    let command = args.get(1).and_then(|a| a.to_str());
+    let short_o = args.iter().skip(2).any(|a| a.to_str().is_some_and(|a| a == "-o" || a.starts_with("-o")));
+    if let Some(c) = command.filter(|c| OLD_FOLDER_SHORT.contains(c))
+        && short_o
+    {
+        eprintln!(
+            "pardyn: warning: `{c} -o` is an old spelling of `--output-dir` (a folder); give `--output-dir`: \
+             in every other command -o is --output, a file"
+        );
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse_from(with_negative_values(std::env::args_os()));
+    let args = with_negative_values(std::env::args_os());
+    warn_old_spellings(&args);
+    let cli = Cli::parse_from(args);
     // SIGINT, SIGTERM and SIGHUP: long commands stop at their next check, and no temporary
     // output is left behind.
     cli::files::catch_signals();

@@ -59,7 +59,13 @@ fn workspace_writes_its_maps_on_every_preset() {
         let out = dir.path().join(preset);
         let step = pardyn::Model::preset(preset).unwrap().mechanism().characteristic_length / 5.0;
         pardyn()
-            .args(["workspace", "--model", &format!("preset:{preset}"), "-o", out.to_str().unwrap()])
+            .args([
+                "workspace",
+                "--model",
+                &format!("preset:{preset}"),
+                "--output-dir",
+                out.to_str().unwrap(),
+            ])
             .args(["--step", &step.to_string(), "--force-limit", "1000", "--tilt-at"])
             .arg({
                 let h = pardyn::Model::preset(preset).unwrap().home_pose();
@@ -377,7 +383,15 @@ fn sweep_writes_every_design_of_the_grid() {
     let dir = TempDir::new().unwrap();
     let out = dir.path().join("sweep");
     pardyn()
-        .args(["sweep", "--model", "preset:gough-stewart", "--cells", "8000", "-o", out.to_str().unwrap()])
+        .args([
+            "sweep",
+            "--model",
+            "preset:gough-stewart",
+            "--cells",
+            "8000",
+            "--output-dir",
+            out.to_str().unwrap(),
+        ])
         .args([
             "--vary",
             "base_radius=0.9:1.1:3",
@@ -408,7 +422,7 @@ fn sweep_writes_every_design_of_the_grid() {
     let built = &designs[2];
     let ws = dir.path().join("ws");
     pardyn()
-        .args(["workspace", "--model", "preset:gough-stewart", "-o", ws.to_str().unwrap()])
+        .args(["workspace", "--model", "preset:gough-stewart", "--output-dir", ws.to_str().unwrap()])
         .assert()
         .success();
     let summary = std::fs::read_to_string(ws.join("summary.txt")).unwrap();

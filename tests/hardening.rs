@@ -637,3 +637,27 @@ fn a_decimal_comma_is_an_error_naming_the_line_and_keeps_the_output() {
     assert_eq!(std::fs::read_to_string(dir.path().join("q.csv")).unwrap(), "kept\n");
     assert!(temporaries(dir.path()).is_empty(), "{:?}", temporaries(dir.path()));
 }
+
+/// `-o` is `--output` (a file) everywhere; the two commands where it was the results folder still
+/// take it, with a warning that names `--output-dir`.
+#[test]
+fn the_old_folder_spelling_works_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = pardyn(d)
+        .args(["workspace", "--model", "preset:rcid", "--step", "0.004", "-o", "ws"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("`workspace -o` is an old spelling of `--output-dir`"), "{err}");
+    assert!(d.join("ws/workspace.csv").exists());
+    let out = pardyn(d)
+        .args(["workspace", "--model", "preset:rcid", "--step", "0.004", "--output-dir", "ws2"])
+        .output()
+        .unwrap();
+    assert!(out.status.success() && !String::from_utf8_lossy(&out.stderr).contains("warning"));
+    let out = pardyn(d).args(["trajectory", "--builtin", "hold", "-o", "t.csv"]).output().unwrap();
+    assert!(out.status.success() && !String::from_utf8_lossy(&out.stderr).contains("warning"));
+    assert!(d.join("t.csv").is_file());
+}

@@ -40,8 +40,9 @@ pub struct SweepArgs {
     /// `pardyn capability --hold-weight`).
     #[arg(long)]
     hold_weight: bool,
-    /// Folder for sweep.csv, sweep.png/svg and summary.txt.
-    #[arg(long, short, default_value = "pardyn-sweep")]
+    /// Folder for sweep.csv, sweep.png/svg and summary.txt (`-o` is an old spelling, kept with a
+    /// warning: elsewhere `-o` is `--output`, a file).
+    #[arg(long, short_alias = 'o', default_value = "pardyn-sweep")]
     output_dir: PathBuf,
     /// Allow a sweep of more than 5·10⁷ cells in all (designs × cells; refused otherwise, with
     /// an estimate of the time it would take).

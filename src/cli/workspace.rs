@@ -39,8 +39,9 @@ pub struct WorkspaceArgs {
     #[command(flatten)]
     model: ModelArg,
     /// Folder for workspace.csv, slices.png/svg, summary.txt (and tilt.csv, tilt.png/svg,
-    /// capability.png/svg when asked for); pardyn's own files in it are replaced.
-    #[arg(long, short, default_value = "pardyn-workspace")]
+    /// capability.png/svg when asked for); pardyn's own files in it are replaced (`-o` is an old
+    /// spelling, kept with a warning: elsewhere `-o` is `--output`, a file).
+    #[arg(long, short_alias = 'o', default_value = "pardyn-workspace")]
     output_dir: PathBuf,
     /// The platform's orientation, `psi,theta,phi` (rad) [default: the home orientation].
     #[arg(long, value_name = "PSI,THETA,PHI")]
