@@ -145,6 +145,12 @@ pub struct Cycle {
     pub state_age: f64,
 }
 
+/// The largest difference of two poses, the angles weighted by the characteristic length `ell`
+/// (m).
+fn pose_distance(a: &Vector6<f64>, b: &Vector6<f64>, ell: f64) -> f64 {
+    (0..6).map(|k| (a[k] - b[k]).abs() * if k < 3 { 1.0 } else { ell }).fold(0.0, f64::max)
+}
+
 /// The loop's state between cycles.
 pub struct ControlLoop {
     model: Model,
@@ -161,8 +167,6 @@ pub struct ControlLoop {
     pose: Vector6<f64>,
     x_dot: Vector6<f64>,
     x_ref: Vector6<f64>,
-    /// The time of the current cycle, s.
-    now: f64,
 }
 
 impl ControlLoop {
@@ -190,7 +194,6 @@ impl ControlLoop {
             pose,
             x_dot: Vector6::zeros(),
             x_ref: pose,
-            now: 0.0,
         }
     }
 
@@ -224,31 +227,30 @@ impl ControlLoop {
 
     /// One cycle at time `t` (s, the loop's clock).
     pub fn cycle(&mut self, t: f64) -> Cycle {
-        self.now = t;
         let Some((robot, received)) = self.newest else {
-            if self.state == LoopState::Starting && self.start.is_none() && t > self.settings.watchdog {
+            if self.state == LoopState::Starting && t > self.settings.watchdog {
                 // Never heard from the robot: nothing is commanded, but the loop says why.
                 self.reason = Reason::Watchdog;
             }
-            return self.output(None, Vector6::zeros(), Vector6::zeros(), Vector6::zeros(), false);
+            return self.output(t, None, Vector6::zeros(), Vector6::zeros(), Vector6::zeros(), false);
         };
         let (q, q_dot) = (Vector6::from(robot.q), Vector6::from(robot.q_dot));
-        if self.state == LoopState::Safe || self.state == LoopState::Stopped {
-            return self.safe(q, q_dot);
+        if self.state == LoopState::Safe {
+            return self.safe(t, q, q_dot);
         }
         if t - received > self.settings.watchdog {
             self.stop(Reason::Watchdog);
-            return self.safe(q, q_dot);
+            return self.safe(t, q, q_dot);
         }
         match self.track(t, &q, &q_dot) {
             Ok((tau, saturated)) => {
                 let command =
                     Command { mode: CommandMode::Force, tau: tau.into(), q: robot.q, q_dot: [0.0; 6] };
-                self.output(Some(command), q, q_dot, tau, saturated)
+                self.output(t, Some(command), q, q_dot, tau, saturated)
             }
             Err(reason) => {
                 self.stop(reason);
-                self.safe(q, q_dot)
+                self.safe(t, q, q_dot)
             }
         }
     }
@@ -275,9 +277,7 @@ impl ControlLoop {
         let x = forward_kinematics_from(&self.model, q, &self.pose, &self.options)
             .map_err(|_| Reason::Kinematics)?;
         let ell = mechanism.characteristic_length;
-        let jump =
-            (0..6).map(|k| (x[k] - self.pose[k]).abs() * if k < 3 { 1.0 } else { ell }).fold(0.0, f64::max);
-        if jump > s.max_jump && self.start.is_some() {
+        if self.start.is_some() && pose_distance(&x, &self.pose, ell) > s.max_jump {
             return Err(Reason::BranchJump);
         }
         let pk = PoseKinematics::new(&self.model, &x).map_err(|_| Reason::Kinematics)?;
@@ -285,12 +285,8 @@ impl ControlLoop {
         let x_dot = pk.platform_velocity(q_dot);
         let start = *self.start.get_or_insert(t);
         let r = reference_at(self.reference.as_ref(), t - start);
-        if t == start {
-            let off =
-                (0..6).map(|k| (x[k] - r.x[k]).abs() * if k < 3 { 1.0 } else { ell }).fold(0.0, f64::max);
-            if off > s.max_jump {
-                return Err(Reason::Reference);
-            }
+        if t == start && pose_distance(&x, &r.x, ell) > s.max_jump {
+            return Err(Reason::Reference);
         }
         self.pose = x;
         self.x_dot = x_dot;
@@ -315,7 +311,7 @@ impl ControlLoop {
     }
 
     /// The safe action's command from the robot's q, q̇.
-    fn safe(&mut self, q: Vector6<f64>, q_dot: Vector6<f64>) -> Cycle {
+    fn safe(&self, t: f64, q: Vector6<f64>, q_dot: Vector6<f64>) -> Cycle {
         let zero = Vector6::zeros();
         let (mode, tau) = match self.settings.safe_action {
             SafeAction::Zero => (CommandMode::Zero, zero),
@@ -325,11 +321,12 @@ impl ControlLoop {
             },
         };
         let command = Command { mode, tau: tau.into(), q: q.into(), q_dot: [0.0; 6] };
-        self.output(Some(command), q, q_dot, tau, false)
+        self.output(t, Some(command), q, q_dot, tau, false)
     }
 
     fn output(
         &self,
+        t: f64,
         command: Option<Command>,
         q: Vector6<f64>,
         q_dot: Vector6<f64>,
@@ -347,7 +344,7 @@ impl ControlLoop {
             q_dot,
             tau,
             saturated,
-            state_age: self.newest.map_or(f64::NAN, |(_, received)| self.now - received),
+            state_age: self.newest.map_or(f64::NAN, |(_, received)| t - received),
         }
     }
 }

@@ -78,6 +78,7 @@ pub mod scene;
 pub mod simulate;
 pub mod task_space;
 pub mod trajectory;
+pub mod udp;
 
 pub use dynamics::paper::{EquationOfMotion, equation_of_motion};
 pub use dynamics::{

@@ -235,16 +235,47 @@ impl DropCounts {
         *c += 1;
     }
 
+    /// The counts in the order of the status message's layout.
+    pub fn to_array(&self) -> [u64; 8] {
+        [
+            self.length,
+            self.magic,
+            self.version,
+            self.checksum,
+            self.mac,
+            self.sequence,
+            self.peer,
+            self.non_finite,
+        ]
+    }
+
+    /// The counts of [`DropCounts::to_array`]'s order.
+    pub fn from_array(v: [u64; 8]) -> Self {
+        let [length, magic, version, checksum, mac, sequence, peer, non_finite] = v;
+        DropCounts { length, magic, version, checksum, mac, sequence, peer, non_finite }
+    }
+
     /// Every drop.
     pub fn total(&self) -> u64 {
-        self.length
-            + self.magic
-            + self.version
-            + self.checksum
-            + self.mac
-            + self.sequence
-            + self.peer
-            + self.non_finite
+        self.to_array().iter().sum()
+    }
+}
+
+/// "N datagrams dropped (a wrong peer, b checksum, c MAC, d sequence, e other)", as the
+/// commands' summaries say it.
+impl std::fmt::Display for DropCounts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let named = self.peer + self.checksum + self.mac + self.sequence;
+        write!(
+            f,
+            "{} datagrams dropped ({} wrong peer, {} checksum, {} MAC, {} sequence, {} other)",
+            self.total(),
+            self.peer,
+            self.checksum,
+            self.mac,
+            self.sequence,
+            self.total() - named
+        )
     }
 }
 
@@ -484,20 +515,7 @@ pub fn encode(
             w.u8(s.state as u8);
             w.u8(s.reason);
             w.bytes(&[0; 6]);
-            let d = &s.dropped;
-            for v in [
-                s.cycles,
-                s.deadline_misses,
-                s.states,
-                d.length,
-                d.magic,
-                d.version,
-                d.checksum,
-                d.mac,
-                d.sequence,
-                d.peer,
-                d.non_finite,
-            ] {
+            for v in [s.cycles, s.deadline_misses, s.states].into_iter().chain(s.dropped.to_array()) {
                 w.u64(v);
             }
         }
@@ -585,27 +603,9 @@ pub fn decode(datagram: &[u8], key: Option<&Key>) -> Result<(Header, Message), P
             let state = LoopState::from_byte(state_byte).ok_or(PacketError::Type(state_byte))?;
             let reason = r.u8();
             let _pad: [u8; 6] = r.take();
-            let mut v = [0u64; 11];
-            for x in &mut v {
-                *x = r.u64();
-            }
-            Message::Status(Status {
-                state,
-                reason,
-                cycles: v[0],
-                deadline_misses: v[1],
-                states: v[2],
-                dropped: DropCounts {
-                    length: v[3],
-                    magic: v[4],
-                    version: v[5],
-                    checksum: v[6],
-                    mac: v[7],
-                    sequence: v[8],
-                    peer: v[9],
-                    non_finite: v[10],
-                },
-            })
+            let [cycles, deadline_misses, states] = [r.u64(), r.u64(), r.u64()];
+            let dropped = DropCounts::from_array(std::array::from_fn(|_| r.u64()));
+            Message::Status(Status { state, reason, cycles, deadline_misses, states, dropped })
         }
     };
     let finite = |a: &[f64; 6]| a.iter().all(|v| v.is_finite());

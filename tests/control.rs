@@ -3,28 +3,25 @@
 //! drops and counts bad datagrams while keeping its rate, stops safely on a reference it cannot
 //! take, and flushes its telemetry on SIGTERM.
 
+mod common;
+
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::Duration;
 
+use common::serial;
+
 fn binary() -> PathBuf {
     assert_cmd::cargo::cargo_bin("pardyn")
 }
 
-/// Two free ports on loopback (bound and released: the processes bind them right after).
+/// Two distinct free ports on loopback (both held until both are known, then released: the
+/// processes bind them right after).
 fn ports() -> (String, String) {
     let a = UdpSocket::bind("127.0.0.1:0").unwrap();
     let b = UdpSocket::bind("127.0.0.1:0").unwrap();
     (a.local_addr().unwrap().to_string(), b.local_addr().unwrap().to_string())
-}
-
-/// One pair of processes at a time: the timing of each is part of what the tests check, and the
-/// tests of a binary run in parallel threads on a machine of two cores.
-static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 struct Pair {

@@ -106,7 +106,6 @@ fn the_control_loop_cycle_does_not_allocate() {
             let mut lp = ControlLoop::new(model.clone(), controller, Box::new(circle), settings);
             let mut plant = Plant::new(model.clone());
             let mut buf = [0u8; MAX_PACKET];
-            let mut cycles = 0;
             for k in 0..300 {
                 let t = k as f64 * 1e-3;
                 let state = plant.robot_state().unwrap();
@@ -135,9 +134,7 @@ fn the_control_loop_cycle_does_not_allocate() {
                 }
                 plant.command(sent.unwrap());
                 plant.advance(1e-3, 2).unwrap();
-                cycles += 1;
             }
-            assert_eq!(cycles, 300);
             assert_eq!(lp.reason(), Reason::Stop, "{name} {}", kind.name());
         }
     }

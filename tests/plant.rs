@@ -2,6 +2,8 @@
 //! the inverse dynamics says it will, drops what is not its controller's, signs with a key, ends
 //! on SIGTERM with its summary, and a client written from docs/protocol.md alone drives it.
 
+mod common;
+
 use std::net::{SocketAddr, UdpSocket};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -10,6 +12,8 @@ use nalgebra::Vector6;
 use pardyn::kinematics::forward_kinematics_from;
 use pardyn::protocol::{self, CommandMode, Key, MAX_PACKET, Message, RobotState};
 use pardyn::{Model, inverse_dynamics_fast, inverse_kinematics};
+
+use common::{free_port, serial};
 
 /// Step rate of the plant in these tests, Hz.
 const RATE: f64 = 1000.0;
@@ -21,21 +25,8 @@ const HOLD_TOLERANCE: f64 = 1e-10;
 /// (relative 4e-4) and the velocity terms make the true motion differ (measured 5.9e-8 m).
 const ACCELERATION_TOLERANCE: f64 = 3e-7;
 
-/// One plant at a time: the tests of a binary run in parallel threads on a machine of two cores,
-/// and each plant runs in real time.
-static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
-}
-
 fn binary() -> std::path::PathBuf {
     assert_cmd::cargo::cargo_bin("pardyn")
-}
-
-/// A free port on loopback (bound and released: the plant binds it right after).
-fn free_port() -> SocketAddr {
-    UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap()
 }
 
 /// A controller's socket and a plant process that sends to it.

@@ -5,8 +5,8 @@
 //! to a writer thread through a lock-free ring (`rtrb`): it does no file I/O, takes no lock and
 //! allocates nothing once it runs.
 
-use std::io::{ErrorKind, Write};
-use std::net::{SocketAddr, UdpSocket};
+use std::io::Write;
+use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
@@ -14,8 +14,9 @@ use clap::{Args, ValueEnum};
 
 use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction};
 use pardyn::number::{readable, write_shortest};
-use pardyn::protocol::{self, DropCounts, LoopState, MAX_PACKET, Message, PacketError, SequenceGuard};
+use pardyn::protocol::{LoopState, Message, MessageType};
 use pardyn::trajectory::Trajectory;
+use pardyn::udp::Link;
 
 use super::ModelArg;
 use super::controller::ControllerArgs;
@@ -122,18 +123,13 @@ fn bare_loop(args: &ControlArgs, period: f64, spin: f64) -> Result<()> {
         lateness.push(now() - deadline);
     }
     let misses = lateness.iter().filter(|&&l| l > period).count();
-    lateness.sort_by(f64::total_cmp);
-    let us = |v: f64| format!("{:.2}", v * 1e6);
     eprintln!(
         "pardyn control --bare: {} cycles at {} Hz, spin {} µs; {misses} cycles late by more than a period; \
-         lateness p50 {} µs, p99 {} µs, p99.9 {} µs, max {} µs",
+         lateness {}",
         lateness.len(),
         readable(args.rate),
         readable(args.spin),
-        us(percentile(&lateness, 0.5)),
-        us(percentile(&lateness, 0.99)),
-        us(percentile(&lateness, 0.999)),
-        us(percentile(&lateness, 1.0)),
+        percentiles(&mut lateness, &LATENESS),
     );
     Ok(())
 }
@@ -227,6 +223,17 @@ fn percentile(v: &[f64], p: f64) -> f64 {
     let k = ((p * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
     v[k]
 }
+
+/// Times (s), sorted here, at the fractions `at` as "p50 1.23 µs, p99 …, max … µs" (1.0 is
+/// the max).
+fn percentiles(v: &mut [f64], at: &[f64]) -> String {
+    v.sort_by(f64::total_cmp);
+    let name = |p: f64| if p == 1.0 { "max".to_string() } else { format!("p{}", readable(100.0 * p)) };
+    at.iter().map(|&p| format!("{} {:.2} µs", name(p), percentile(v, p) * 1e6)).collect::<Vec<_>>().join(", ")
+}
+
+/// The lateness fractions every summary gives.
+const LATENESS: [f64; 4] = [0.5, 0.99, 0.999, 1.0];
 
 fn write_rows(mut sink: Sink, mut rx: rtrb::Consumer<Row>) -> Result<usize> {
     let mut head =
@@ -327,8 +334,8 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     let name = controller.name();
     let mut lp = ControlLoop::new(model, controller, reference, settings);
 
-    let socket = UdpSocket::bind(args.listen).with_context(|| format!("cannot listen on {}", args.listen))?;
-    socket.set_nonblocking(true)?;
+    let mut link = Link::bind(args.listen, args.robot, key)
+        .with_context(|| format!("cannot listen on {}", args.listen))?;
     let inputs: Vec<&std::path::Path> = args.trajectory.iter().map(PathBuf::as_path).collect();
     let sink = args.telemetry.as_deref().map(|p| Sink::open(Some(p), &inputs)).transpose()?;
     let (mut tx, rx) = rtrb::RingBuffer::<Row>::new(RING);
@@ -345,11 +352,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     let mut io_time = Vec::with_capacity(cycles_planned);
     let mut error_sq = [0.0_f64; 2];
     let mut running_cycles = 0u64;
-    let (mut dropped, mut guard) = (DropCounts::default(), SequenceGuard::default());
-    let (mut states, mut sequence, mut misses, mut saturations, mut ring_full) =
-        (0u64, 0u32, 0u64, 0u64, 0u64);
-    let mut buf = [0u8; MAX_PACKET];
-    let mut out = [0u8; MAX_PACKET];
+    let (mut states, mut misses, mut saturations, mut ring_full) = (0u64, 0u64, 0u64, 0u64);
     let start = now();
     let mut stop_at: Option<f64> = None;
     let mut k = 0u64;
@@ -363,31 +366,18 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         if late > period {
             misses += 1;
         }
-        // Every datagram waiting: robot states from the robot only.
-        loop {
-            match socket.recv_from(&mut buf) {
-                Ok((n, from)) => {
-                    if from != args.robot {
-                        dropped.count(PacketError::Peer);
-                        continue;
-                    }
-                    match protocol::decode(&buf[..n], key.as_ref()) {
-                        Ok((h, Message::RobotState(s))) => match guard.accept(h.sequence) {
-                            Ok(()) => {
-                                lp.receive(s, t);
-                                states += 1;
-                            }
-                            Err(e) => dropped.count(e),
-                        },
-                        Ok((h, _)) => dropped.count(PacketError::Type(h.kind as u8)),
-                        Err(e) => dropped.count(e),
-                    }
+        // Every datagram waiting: robot states from the robot only, the newest kept.
+        link.drain(
+            MessageType::RobotState,
+            || false,
+            |m| {
+                if let Message::RobotState(s) = m {
+                    lp.receive(s, t);
+                    states += 1;
                 }
-                Err(e) if e.kind() == ErrorKind::WouldBlock => break,
-                Err(e) if e.kind() == ErrorKind::ConnectionRefused => continue,
-                Err(e) => return Err(e).context("receiving"),
-            }
-        }
+            },
+        )
+        .context("receiving")?;
         if stop_at.is_none() && (interrupted() || t >= duration) {
             lp.stop(Reason::Stop);
             stop_at = Some(t);
@@ -399,14 +389,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         let c: Cycle = lp.cycle(t);
         let computed = now();
         if let Some(cmd) = &c.command {
-            let n =
-                protocol::encode(&Message::Command(*cmd), sequence, (t * 1e9) as u64, key.as_ref(), &mut out);
-            sequence = sequence.wrapping_add(1);
-            match socket.send_to(&out[..n], args.robot) {
-                Ok(_) => {}
-                Err(e) if e.kind() == ErrorKind::ConnectionRefused || e.kind() == ErrorKind::WouldBlock => {}
-                Err(e) => return Err(e).context("sending the command"),
-            }
+            link.send(&Message::Command(*cmd), (t * 1e9) as u64).context("sending the command")?;
         }
         let spent = computed - received;
         let io = (received - woke) + (now() - computed);
@@ -451,36 +434,19 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         Some(w) => Some(w.join().map_err(|_| anyhow::anyhow!("the telemetry writer panicked"))??),
         None => None,
     };
-    lateness.sort_by(f64::total_cmp);
-    compute.sort_by(f64::total_cmp);
-    io_time.sort_by(f64::total_cmp);
-    let us = |v: f64| format!("{:.2}", v * 1e6);
     let rms = |s: f64| if running_cycles > 0 { (s / running_cycles as f64).sqrt() } else { 0.0 };
     eprintln!(
         "pardyn control: {name}, {k} cycles at {} Hz over {} s; {states} robot states, {misses} cycles late \
-         by more than a period; lateness p50 {} µs, p99 {} µs, p99.9 {} µs, max {} µs; cycle compute p50 {} µs, \
-         p99 {} µs, max {} µs; socket I/O p50 {} µs, max {} µs; tracking RMS {:.4} mm, {:.4} deg over {running_cycles} running cycles; {saturations} \
-         cycles clamped; {} datagrams dropped ({} wrong peer, {} checksum, {} MAC, {} sequence, {} other); \
-         telemetry {}{}; ended: {}",
+         by more than a period; lateness {}; cycle compute {}; socket I/O {}; tracking RMS {:.4} mm, {:.4} deg \
+         over {running_cycles} running cycles; {saturations} cycles clamped; {}; telemetry {}{}; ended: {}",
         readable(args.rate),
         readable((k as f64 * period * 1e3).round() / 1e3),
-        us(percentile(&lateness, 0.5)),
-        us(percentile(&lateness, 0.99)),
-        us(percentile(&lateness, 0.999)),
-        us(percentile(&lateness, 1.0)),
-        us(percentile(&compute, 0.5)),
-        us(percentile(&compute, 0.99)),
-        us(percentile(&compute, 1.0)),
-        us(percentile(&io_time, 0.5)),
-        us(percentile(&io_time, 1.0)),
+        percentiles(&mut lateness, &LATENESS),
+        percentiles(&mut compute, &[0.5, 0.99, 1.0]),
+        percentiles(&mut io_time, &[0.5, 1.0]),
         rms(error_sq[0]) * 1e3,
         rms(error_sq[1]).to_degrees(),
-        dropped.total(),
-        dropped.peer,
-        dropped.checksum,
-        dropped.mac,
-        dropped.sequence,
-        dropped.total() - dropped.peer - dropped.checksum - dropped.mac - dropped.sequence,
+        link.dropped,
         rows.map_or("not written".to_string(), |r| format!("{r} rows")),
         if ring_full > 0 {
             format!(" ({ring_full} rows lost: the writer fell behind)")
@@ -494,7 +460,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
             "no robot state came from {} ({} datagrams dropped): is the robot there, at that address, with \
              the same key?",
             args.robot,
-            dropped.total()
+            link.dropped.total()
         );
     }
     if reason != Reason::Stop {

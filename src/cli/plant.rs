@@ -3,8 +3,7 @@
 //! integrates the model ([`pardyn::plant::Plant`]) and sends its robot state back.
 
 use std::collections::VecDeque;
-use std::io::ErrorKind;
-use std::net::{SocketAddr, UdpSocket};
+use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -15,7 +14,8 @@ use rand::{RngExt, SeedableRng};
 
 use pardyn::number::readable;
 use pardyn::plant::{Imperfections, Plant};
-use pardyn::protocol::{self, DropCounts, Key, MAX_PACKET, Message, PacketError, SequenceGuard};
+use pardyn::protocol::{self, Key, MAX_PACKET, Message, MessageType};
+use pardyn::udp::Link;
 
 use super::ModelArg;
 use super::files::{catch_signals, interrupted};
@@ -117,8 +117,8 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     }
     let key = args.key.as_deref().map(read_key).transpose()?;
     let model = args.model.load()?.with_platform_scaled(1.0 + args.payload_mismatch)?;
-    let socket = UdpSocket::bind(args.listen).with_context(|| format!("cannot listen on {}", args.listen))?;
-    socket.set_nonblocking(true)?;
+    let mut link = Link::bind(args.listen, args.controller, key)
+        .with_context(|| format!("cannot listen on {}", args.listen))?;
     catch_signals();
     let imperfections = Imperfections {
         noise: args.noise,
@@ -130,50 +130,31 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     let mut plant = Plant::with_imperfections(model, imperfections);
     let mut losses = StdRng::seed_from_u64(args.seed.wrapping_add(1));
     let mut lost = 0u64;
+    // Whether the next datagram, either way, is lost (`--loss`).
+    let mut lose = || {
+        let gone = args.loss > 0.0 && losses.random::<f64>() < args.loss;
+        lost += u64::from(gone);
+        gone
+    };
     // Robot states waiting out the delay: (when to send, the datagram).
     let delay_steps = (args.delay * 1e-3 * args.rate).round() as usize;
     let mut queue: VecDeque<(u64, [u8; MAX_PACKET], usize)> = VecDeque::with_capacity(delay_steps + 2);
     let period = 1.0 / args.rate;
     let steps = args.duration.map(|d| (d * args.rate).round() as u64);
-    let mut buf = [0u8; MAX_PACKET];
     let mut out = [0u8; MAX_PACKET];
-    let (mut dropped, mut guard) = (DropCounts::default(), SequenceGuard::default());
-    let (mut commands, mut sequence, mut late) = (0u64, 0u32, 0u64);
+    let (mut commands, mut late) = (0u64, 0u64);
     let start = Instant::now();
     let mut step = 0u64;
     let mut failure = None;
     while !interrupted() && steps.is_none_or(|n| step < n) {
         // Every datagram waiting: the newest valid command wins.
-        loop {
-            match socket.recv_from(&mut buf) {
-                Ok((n, from)) => {
-                    if from != args.controller {
-                        dropped.count(PacketError::Peer);
-                        continue;
-                    }
-                    if args.loss > 0.0 && losses.random::<f64>() < args.loss {
-                        lost += 1;
-                        continue;
-                    }
-                    match protocol::decode(&buf[..n], key.as_ref()) {
-                        Ok((h, Message::Command(c))) => match guard.accept(h.sequence) {
-                            Ok(()) => {
-                                plant.command(c);
-                                commands += 1;
-                            }
-                            Err(e) => dropped.count(e),
-                        },
-                        // A controller sends commands only.
-                        Ok((h, _)) => dropped.count(PacketError::Type(h.kind as u8)),
-                        Err(e) => dropped.count(e),
-                    }
-                }
-                Err(e) if e.kind() == ErrorKind::WouldBlock => break,
-                // The controller's port closed (ICMP unreachable from an earlier send): not ours.
-                Err(e) if e.kind() == ErrorKind::ConnectionRefused => continue,
-                Err(e) => return Err(e).context("receiving"),
+        link.drain(MessageType::Command, &mut lose, |m| {
+            if let Message::Command(c) = m {
+                plant.command(c);
+                commands += 1;
             }
-        }
+        })
+        .context("receiving")?;
         let state = plant.advance(period, args.substeps).and_then(|()| plant.robot_state());
         let state = match state {
             Ok(s) => s,
@@ -183,19 +164,12 @@ pub fn run(args: &PlantArgs) -> Result<()> {
             }
         };
         let now_ns = start.elapsed().as_nanos() as u64;
-        let n = protocol::encode(&Message::RobotState(state), sequence, now_ns, key.as_ref(), &mut out);
-        sequence = sequence.wrapping_add(1);
+        let n = link.encode(&Message::RobotState(state), now_ns, &mut out);
         queue.push_back((step + delay_steps as u64, out, n));
         while queue.front().is_some_and(|(due, ..)| *due <= step) {
             let (_, datagram, n) = queue.pop_front().expect("checked");
-            if args.loss > 0.0 && losses.random::<f64>() < args.loss {
-                lost += 1;
-                continue;
-            }
-            match socket.send_to(&datagram[..n], args.controller) {
-                Ok(_) => {}
-                Err(e) if e.kind() == ErrorKind::ConnectionRefused => {}
-                Err(e) => return Err(e).context("sending the robot state"),
+            if !lose() {
+                link.send_datagram(&datagram[..n]).context("sending the robot state")?;
             }
         }
         step += 1;
@@ -209,17 +183,11 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     }
     let x = plant.state().x;
     eprintln!(
-        "plant: {step} steps at {} Hz (t = {} s), {commands} commands used, {} datagrams dropped \
-         ({} wrong peer, {} checksum, {} MAC, {} sequence, {} other), {late} steps late by more than a \
-         period, {lost} datagrams lost on purpose (--loss); final pose [{}]{}",
+        "plant: {step} steps at {} Hz (t = {} s), {commands} commands used, {}, {late} steps late by more \
+         than a period, {lost} datagrams lost on purpose (--loss); final pose [{}]{}",
         readable(args.rate),
         readable(plant.t),
-        dropped.total(),
-        dropped.peer,
-        dropped.checksum,
-        dropped.mac,
-        dropped.sequence,
-        dropped.total() - dropped.peer - dropped.checksum - dropped.mac - dropped.sequence,
+        link.dropped,
         x.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(", "),
         if interrupted() { " (stopped by a signal)" } else { "" }
     );

@@ -95,16 +95,10 @@ fn regressor_of<L: Leg>(
         }
     }
     // A column that overflowed (velocity products of huge rates) is refused like τ would be.
-    if !y.iter().sum::<f64>().is_finite() {
-        let column =
-            y.column_iter().find(|c| !c.sum().is_finite()).map_or_else(Vector6::zeros, |c| c.into_owned());
-        if !finite_result(&column) {
-            return Err(overflow_of(
-                "regressor column",
-                &column,
-                &[("pose", x), ("velocity", x_dot), ("acceleration", x_ddot)],
-            ));
-        }
+    if let Some(column) = y.column_iter().find(|c| !finite_result(&c.into_owned())) {
+        let column: Vector6<f64> = column.into_owned();
+        let inputs = [("pose", x), ("velocity", x_dot), ("acceleration", x_ddot)];
+        return Err(overflow_of("regressor column", &column, &inputs));
     }
     let tau_wrench = wrench.map_or_else(Vector6::zeros, |w| -pk.actuator_forces_from_wrench(w));
     Ok(Regression { y, tau_wrench })

@@ -224,3 +224,16 @@ pub fn share_differences(
         })
         .collect()
 }
+
+/// One process pair at a time in a test binary that runs real-time processes: the tests of a
+/// binary run in parallel threads on a machine of two cores, and each process's timing is part of
+/// what the tests check. Each test holds the guard while it runs.
+pub fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A free UDP port on loopback (bound and released: the process under test binds it next).
+pub fn free_port() -> std::net::SocketAddr {
+    std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap()
+}
