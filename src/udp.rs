@@ -5,7 +5,9 @@
 use std::io::{self, ErrorKind};
 use std::net::{SocketAddr, UdpSocket};
 
-use crate::protocol::{self, DropCounts, Key, MAX_PACKET, Message, MessageType, PacketError, SequenceGuard};
+use crate::protocol::{
+    self, DropCounts, Header, Key, MAX_PACKET, Message, MessageType, PacketError, SequenceGuard,
+};
 
 /// A socket that talks to one peer.
 #[derive(Debug)]
@@ -38,14 +40,14 @@ impl Link {
 
     /// Reads every datagram waiting. One from the peer that `lose()` does not drop (a simulated
     /// loss; `|| false` for none), that decodes, is of type `expect` and is newer than the last
-    /// accepted goes to `take`; every other is counted in [`Link::dropped`]. Returns at the first
+    /// accepted goes to `take` with its header; every other is counted in [`Link::dropped`]. Returns at the first
     /// would-block; an ICMP "port unreachable" from an earlier send (the peer not up yet) is not
     /// an error.
     pub fn drain(
         &mut self,
         expect: MessageType,
         mut lose: impl FnMut() -> bool,
-        mut take: impl FnMut(Message),
+        mut take: impl FnMut(&Header, Message),
     ) -> io::Result<()> {
         loop {
             let (n, from) = match self.socket.recv_from(&mut self.buf) {
@@ -64,7 +66,7 @@ impl Link {
             match protocol::decode(&self.buf[..n], self.key.as_ref()) {
                 Ok((h, _)) if h.kind != expect => self.dropped.count(PacketError::Type(h.kind as u8)),
                 Ok((h, m)) => match self.guard.accept(h.sequence) {
-                    Ok(()) => take(m),
+                    Ok(()) => take(&h, m),
                     Err(e) => self.dropped.count(e),
                 },
                 Err(e) => self.dropped.count(e),

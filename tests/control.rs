@@ -79,13 +79,19 @@ fn to_segment(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
     (0..3).map(|k| (p[k] - a[k] - s * d[k]).powi(2)).sum::<f64>().sqrt()
 }
 
-/// How far back the loop's measurement may lag its reference: the robot state is up to a period
-/// old when it arrives and the plant steps on its own clock.
+/// How far the loop's measurement may be from its reference in time, either way: the robot state
+/// is up to a period old when it arrives and the plant steps on its own clock, and the
+/// computed-torque loop drives the state it measures, already that old, onto the reference of
+/// now, so the plant leads the reference by the state's usual age; a state fresher than usual (the
+/// two clocks' race at a cycle's wake) shows the plant a period ahead of the reference.
 const LAG_WINDOW: f64 = 0.005;
 /// A cycle is quiet when it and the [`QUIET_WINDOW`] before it woke within this of their deadline
 /// (s) and used a robot state younger than [`QUIET_AGE`]: a machine's hiccup of milliseconds
 /// (seen: 7.9 ms with a build on the other core, 2.2 ms on a quiet machine) holds a stale command
-/// over several plant steps, which no controller rides out as simulate's does.
+/// over several plant steps, which no controller rides out as simulate's does. The plant's own
+/// hiccups are seen in the robot states' timestamps: a plant held up catches up its steps back to
+/// back under a stale command; in a quiet window it sent each state within this of its step's
+/// deadline too.
 const QUIET_LATE: f64 = 3e-4;
 /// See [`QUIET_LATE`], s.
 const QUIET_AGE: f64 = 1.5e-3;
@@ -97,13 +103,19 @@ const QUIET_CYCLES: usize = 1000;
 /// In quiet cycles, the lag taken out, the measured pose against the reference: the computed-
 /// torque loop's own error (simulate: 7.3 µm at most on this circle) plus what a command that
 /// lands in the plant anywhere within its step adds (the two processes' clocks are not in phase:
-/// each command acts 0 to 1 period later than simulate's would). Measured 7.5–24 µm over seven
-/// runs; the pose rate taken 10 % short, a planted bug, gives 1.9 mm. The raw error, without the
+/// each command acts 0 to 1 period later than simulate's would). Measured 3.1–5.0 µm over nine
+/// runs with a busy loop on the other core; the pose rate taken 10 % short, a planted bug, gives
+/// 1.86 mm. The raw error, without the
 /// lag taken out, is the circle's speed (0.16 m/s) times the state's age: 26–750 µm.
 const DELAY_FREE_ERROR: f64 = 5e-5;
 
-#[test]
-fn the_loop_tracks_the_reference_as_simulate_does_but_for_its_delay() {
+/// Runs made when the machine was too loaded to judge one (too few quiet cycles): each a new pair
+/// of processes.
+const QUIET_ATTEMPTS: usize = 3;
+
+/// One run of the circle: its quiet cycles, the worst delay-free error among them and the worst
+/// raw error (m), and the loop's summary.
+fn circle_run() -> (usize, f64, f64, String) {
     let dir = tempfile::tempdir().unwrap();
     let tel = dir.path().join("telemetry.csv");
     let p = start(
@@ -119,6 +131,10 @@ fn the_loop_tracks_the_reference_as_simulate_does_but_for_its_delay() {
     let (t, state, late, age) =
         (col(&head, "t"), col(&head, "state"), col(&head, "late"), col(&head, "state_age"));
     let (x, r) = (col(&head, "x"), col(&head, "ref_x"));
+    // How late the plant sent each state: its clock against its step's deadline (one state per
+    // step of 1 ms, numbered from 0).
+    let (seq, stamp) = (col(&head, "state_sequence"), col(&head, "state_time"));
+    let plant_late = |c: &Vec<f64>| c[stamp] - c[seq] * 1e-3;
     let running: Vec<&Vec<f64>> = rows.iter().filter(|row| row[state] == 1.0).collect();
     assert!(running.len() >= 2700, "{} running cycles of 3000: {err}", running.len());
     // Each measured pose of a quiet cycle against the reference's path over the lag window.
@@ -128,22 +144,49 @@ fn the_loop_tracks_the_reference_as_simulate_does_but_for_its_delay() {
         let p = [row[x], row[x + 1], row[x + 2]];
         let now = [row[r], row[r + 1], row[r + 2]];
         raw = raw.max(to_segment(&p, &now, &now));
-        if !running[k - QUIET_WINDOW..=k].iter().all(|c| c[late] < QUIET_LATE && c[age] < QUIET_AGE) {
+        let window = &running[k - QUIET_WINDOW..=k];
+        if !window.iter().all(|c| c[late] < QUIET_LATE && plant_late(c) < QUIET_LATE && c[age] < QUIET_AGE) {
             continue;
         }
         quiet += 1;
-        let mut best = f64::INFINITY;
-        let mut j = k;
-        while j > 0 && row[t] - running[j][t] <= LAG_WINDOW {
-            let (a, b) = (running[j - 1], running[j]);
-            best = best.min(to_segment(&p, &[a[r], a[r + 1], a[r + 2]], &[b[r], b[r + 1], b[r + 2]]));
-            j -= 1;
+        let near = |j: usize| (running[j][t] - row[t]).abs() <= LAG_WINDOW;
+        let (mut lo, mut hi) = (k, k);
+        while lo > 0 && near(lo - 1) {
+            lo -= 1;
         }
+        while hi + 1 < running.len() && near(hi + 1) {
+            hi += 1;
+        }
+        let best = (lo..hi)
+            .map(|j| {
+                let (a, b) = (running[j], running[j + 1]);
+                to_segment(&p, &[a[r], a[r + 1], a[r + 2]], &[b[r], b[r + 1], b[r + 2]])
+            })
+            .fold(f64::INFINITY, f64::min);
         worst = worst.max(best);
     }
-    assert!(quiet >= QUIET_CYCLES, "only {quiet} quiet cycles: the machine was too loaded to judge: {err}");
-    assert!(worst <= DELAY_FREE_ERROR, "lag taken out, the pose is {worst:e} m off (raw {raw:e} m): {err}");
-    eprintln!("{quiet} quiet cycles: delay-free error {worst:e} m, raw {raw:e} m");
+    (quiet, worst, raw, err)
+}
+
+#[test]
+fn the_loop_tracks_the_reference_as_simulate_does_but_for_its_delay() {
+    let _serial = serial();
+    let mut loaded = Vec::new();
+    for _ in 0..QUIET_ATTEMPTS {
+        let (quiet, worst, raw, err) = circle_run();
+        if quiet < QUIET_CYCLES {
+            loaded.push(format!("only {quiet} quiet cycles: {err}"));
+            continue;
+        }
+        // Judged on the first run quiet enough to judge; a wrong one is never run again.
+        assert!(
+            worst <= DELAY_FREE_ERROR,
+            "lag taken out, the pose is {worst:e} m off (raw {raw:e} m): {err}"
+        );
+        eprintln!("{quiet} quiet cycles: delay-free error {worst:e} m, raw {raw:e} m");
+        return;
+    }
+    panic!("the machine was too loaded to judge in {QUIET_ATTEMPTS} runs:\n{}", loaded.join("\n"));
 }
 
 #[test]

@@ -142,6 +142,8 @@ struct Row {
     compute: f64,
     io: f64,
     age: f64,
+    /// The robot state's sequence number and its sender's timestamp, s.
+    sequence: Option<(u32, f64)>,
     q: [f64; 6],
     q_dot: [f64; 6],
     x: [f64; 6],
@@ -236,8 +238,10 @@ fn percentiles(v: &mut [f64], at: &[f64]) -> String {
 const LATENESS: [f64; 4] = [0.5, 0.99, 0.999, 1.0];
 
 fn write_rows(mut sink: Sink, mut rx: rtrb::Consumer<Row>) -> Result<usize> {
-    let mut head =
-        vec!["t", "late", "compute", "io", "state_age"].into_iter().map(String::from).collect::<Vec<_>>();
+    let mut head = vec!["t", "late", "compute", "io", "state_age", "state_sequence", "state_time"]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>();
     for prefix in ["q", "dq", "x_", "ref_", "tau"] {
         let names: Vec<String> = match prefix {
             "x_" | "ref_" => ["x", "y", "z", "psi", "theta", "phi"]
@@ -264,6 +268,13 @@ fn write_rows(mut sink: Sink, mut rx: rtrb::Consumer<Row>) -> Result<usize> {
                     if v.is_finite() {
                         write_shortest(&mut line, *v);
                     }
+                }
+                match r.sequence {
+                    Some((n, stamp)) => {
+                        write!(line, ",{n},")?;
+                        write_shortest(&mut line, stamp);
+                    }
+                    None => line.extend_from_slice(b",,"),
                 }
                 for a in [&r.q, &r.q_dot, &r.x, &r.x_ref, &r.tau] {
                     for v in a {
@@ -356,6 +367,9 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     let start = now();
     let mut stop_at: Option<f64> = None;
     let mut k = 0u64;
+    // The newest robot state's sequence number and the robot's clock when it sent it (s): the
+    // state the cycle uses.
+    let mut state_sequence: Option<(u32, f64)> = None;
     let spin = args.spin * 1e-6;
     loop {
         let deadline = start + k as f64 * period;
@@ -370,9 +384,10 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         link.drain(
             MessageType::RobotState,
             || false,
-            |m| {
+            |h, m| {
                 if let Message::RobotState(s) = m {
                     lp.receive(s, t);
+                    state_sequence = Some((h.sequence, h.timestamp_ns as f64 * 1e-9));
                     states += 1;
                 }
             },
@@ -411,6 +426,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
             compute: spent,
             io,
             age: c.state_age,
+            sequence: state_sequence,
             q: c.q.into(),
             q_dot: c.q_dot.into(),
             x: c.x.into(),

@@ -148,7 +148,7 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     let mut failure = None;
     while !interrupted() && steps.is_none_or(|n| step < n) {
         // Every datagram waiting: the newest valid command wins.
-        link.drain(MessageType::Command, &mut lose, |m| {
+        link.drain(MessageType::Command, &mut lose, |_, m| {
             if let Message::Command(c) = m {
                 plant.command(c);
                 commands += 1;
