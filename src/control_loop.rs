@@ -10,6 +10,13 @@
 //! the strokes' soft limits or beyond the conditioning bound, an actuator faster than its limit,
 //! a reference that cannot be taken, a controller error or a stop asked for.
 //!
+//! The reference is a trajectory, or live setpoints ([`ControlLoop::streaming`]): each setpoint
+//! is checked on arrival (the pose within the strokes' soft limits and the conditioning bound;
+//! one that is not is dropped and counted, and the target stays), the newest becomes the target
+//! of a jerk-limited smoother ([`crate::setpoint`]) that starts at rest at the measured pose, and
+//! each smoothed pose is checked again before it is commanded. Once setpoints have come, none for
+//! [`LoopSettings::setpoint_watchdog`] s is a fault.
+//!
 //! The cycle does not allocate (tested with a counting allocator) and returns, never panics.
 
 use nalgebra::Vector6;
@@ -18,9 +25,10 @@ use crate::dynamics::inverse_dynamics_fast;
 use crate::kinematics::{ForwardKinematicsOptions, forward_kinematics_from};
 use crate::kinematics::{PoseKinematics, in_stroke};
 use crate::model::Model;
-use crate::protocol::{Command, CommandMode, LoopState, RobotState};
+use crate::protocol::{Command, CommandMode, LoopState, RobotState, Setpoint};
+use crate::setpoint::{SetpointSmoother, SmoothingLimits};
 use crate::simulate::{Controller, Measurement, State, reference_at};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Sample, Trajectory};
 
 /// What the loop commands once a fault has latched (and when it stops).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,6 +64,8 @@ pub enum Reason {
     Reference = 8,
     /// A stop was asked for (a signal, the end of the run).
     Stop = 9,
+    /// Streaming, and no setpoint within the setpoint watchdog time.
+    SetpointWatchdog = 10,
 }
 
 impl Reason {
@@ -72,6 +82,7 @@ impl Reason {
             Self::Controller => "the controller failed",
             Self::Reference => "the reference cannot be taken",
             Self::Stop => "stopped",
+            Self::SetpointWatchdog => "setpoint watchdog: the setpoints stopped coming",
         }
     }
 }
@@ -81,6 +92,8 @@ impl Reason {
 pub struct LoopSettings {
     /// A robot state older than this (s) trips the watchdog.
     pub watchdog: f64,
+    /// Streaming setpoints: once they have come, none for this long (s) is a fault.
+    pub setpoint_watchdog: f64,
     /// The safe action.
     pub safe_action: SafeAction,
     /// Damping of [`SafeAction::Hold`], N·s/m (N·m·s/rad for 6-RUS).
@@ -100,13 +113,14 @@ pub struct LoopSettings {
 }
 
 impl LoopSettings {
-    /// The defaults for `model`: a 50 ms watchdog, hold with the actuator PD's default damping,
+    /// The defaults for `model`: a 50 ms watchdog (250 ms for setpoints), hold with the actuator PD's default damping,
     /// the model file's force and speed limits, 2 % stroke margins, jumps of a tenth of the
     /// characteristic length, and the analysis's conditioning bound of 1,000.
     pub fn for_model(model: &Model) -> Self {
         let ratings = model.ratings();
         LoopSettings {
             watchdog: 0.05,
+            setpoint_watchdog: 0.25,
             safe_action: SafeAction::Hold,
             damping: crate::simulate::ActuatorPd::default_gains(model).1,
             force_limit: ratings.force,
@@ -145,17 +159,46 @@ pub struct Cycle {
     pub state_age: f64,
 }
 
+/// Whether the loop may command pose `x`: reachable, every actuator within its stroke's soft
+/// limits, within the conditioning bound (a [`Reason::Reference`] otherwise).
+fn check_pose(model: &Model, s: &LoopSettings, x: &Vector6<f64>) -> Result<(), Reason> {
+    let mechanism = model.mechanism();
+    let pk = PoseKinematics::new(model, x).map_err(|_| Reason::Reference)?;
+    for i in 0..6 {
+        let [min, max] = mechanism.stroke(i);
+        let margin = s.stroke_margin * (max - min);
+        if !in_stroke(pk.l[i], [min + margin, max - margin]) {
+            return Err(Reason::Reference);
+        }
+    }
+    pk.check_condition(s.max_condition).map_err(|_| Reason::Reference)
+}
+
 /// The largest difference of two poses, the angles weighted by the characteristic length `ell`
 /// (m).
 fn pose_distance(a: &Vector6<f64>, b: &Vector6<f64>, ell: f64) -> f64 {
     (0..6).map(|k| (a[k] - b[k]).abs() * if k < 3 { 1.0 } else { ell }).fold(0.0, f64::max)
 }
 
+/// Where the reference comes from.
+enum Source {
+    /// A trajectory, from the loop's start.
+    Trajectory(Box<dyn Trajectory>),
+    /// Live setpoints, smoothed.
+    Stream {
+        smoother: Box<SetpointSmoother>,
+        /// When the newest accepted setpoint came (s, the loop's clock).
+        last: Option<f64>,
+    },
+}
+
 /// The loop's state between cycles.
 pub struct ControlLoop {
     model: Model,
     controller: Box<dyn Controller>,
-    reference: Box<dyn Trajectory>,
+    reference: Source,
+    /// Setpoints dropped on arrival: beyond the strokes' soft limits or the conditioning bound.
+    setpoints_rejected: u64,
     settings: LoopSettings,
     options: ForwardKinematicsOptions,
     state: LoopState,
@@ -178,6 +221,15 @@ impl ControlLoop {
         reference: Box<dyn Trajectory>,
         settings: LoopSettings,
     ) -> Self {
+        Self::with_source(model, controller, Source::Trajectory(reference), settings)
+    }
+
+    fn with_source(
+        model: Model,
+        controller: Box<dyn Controller>,
+        reference: Source,
+        settings: LoopSettings,
+    ) -> Self {
         let pose = model.home_pose();
         // Newton from the previous cycle's pose converges in one or two steps; five bound it.
         let options = ForwardKinematicsOptions { tolerance: 1e-10, max_iterations: 5 };
@@ -185,6 +237,7 @@ impl ControlLoop {
             model,
             controller,
             reference,
+            setpoints_rejected: 0,
             settings,
             options,
             state: LoopState::Starting,
@@ -195,6 +248,43 @@ impl ControlLoop {
             x_dot: Vector6::zeros(),
             x_ref: pose,
         }
+    }
+
+    /// A loop of `controller` that tracks live setpoints ([`ControlLoop::receive_setpoint`])
+    /// smoothed within `limits`, the loop running every `period` s; until the first setpoint it
+    /// holds the pose it starts at.
+    pub fn streaming(
+        model: Model,
+        controller: Box<dyn Controller>,
+        limits: &SmoothingLimits,
+        period: f64,
+        settings: LoopSettings,
+    ) -> crate::error::Result<Self> {
+        let smoother = Box::new(SetpointSmoother::new(limits, period, &model.home_pose())?);
+        Ok(Self::with_source(model, controller, Source::Stream { smoother, last: None }, settings))
+    }
+
+    /// Takes a setpoint received at `t` (s): checked, it becomes the smoother's target (a loop
+    /// that follows a trajectory ignores setpoints). Returns whether it was taken.
+    pub fn receive_setpoint(&mut self, setpoint: &Setpoint, t: f64) -> bool {
+        let x = Vector6::from(setpoint.x);
+        if check_pose(&self.model, &self.settings, &x).is_err() {
+            self.setpoints_rejected += 1;
+            return false;
+        }
+        match &mut self.reference {
+            Source::Trajectory(_) => false,
+            Source::Stream { smoother, last } => {
+                smoother.set_target(setpoint);
+                *last = Some(t);
+                true
+            }
+        }
+    }
+
+    /// Setpoints dropped on arrival (beyond the strokes' soft limits or the conditioning bound).
+    pub fn setpoints_rejected(&self) -> u64 {
+        self.setpoints_rejected
     }
 
     /// Takes a robot state received at `t` (s): the newest wins.
@@ -212,9 +302,12 @@ impl ControlLoop {
         self.reason
     }
 
-    /// The reference's duration, s.
+    /// The reference's duration, s (infinite for setpoints).
     pub fn duration(&self) -> f64 {
-        self.reference.duration()
+        match &self.reference {
+            Source::Trajectory(t) => t.duration(),
+            Source::Stream { .. } => f64::INFINITY,
+        }
     }
 
     /// Latches the safe action for `reason` (a fault already latched keeps its reason).
@@ -284,7 +377,20 @@ impl ControlLoop {
         pk.check_condition(s.max_condition).map_err(|_| Reason::Singular)?;
         let x_dot = pk.platform_velocity(q_dot);
         let start = *self.start.get_or_insert(t);
-        let r = reference_at(self.reference.as_ref(), t - start);
+        let r = match &mut self.reference {
+            Source::Trajectory(tr) => reference_at(tr.as_ref(), t - start),
+            Source::Stream { smoother, last } => {
+                if t == start {
+                    smoother.start_at(&x, last.is_none());
+                }
+                if last.is_some_and(|t0| t - t0 > s.setpoint_watchdog) {
+                    return Err(Reason::SetpointWatchdog);
+                }
+                let r: Sample = smoother.step().ok_or(Reason::Reference)?;
+                check_pose(&self.model, s, &r.x)?;
+                r
+            }
+        };
         if t == start && pose_distance(&x, &r.x, ell) > s.max_jump {
             return Err(Reason::Reference);
         }

@@ -75,6 +75,7 @@ pub mod platform;
 pub mod protocol;
 pub mod scalar;
 pub mod scene;
+pub mod setpoint;
 pub mod simulate;
 pub mod task_space;
 pub mod trajectory;

@@ -70,7 +70,7 @@ enum Command {
     Sweep(cli::sweep::SweepArgs),
     /// The control loop: a fixed-rate model-based controller that talks to a robot (or `pardyn
     /// plant`) over UDP (docs/protocol.md), with a watchdog, limits and telemetry.
-    Control(cli::control::ControlArgs),
+    Control(Box<cli::control::ControlArgs>),
     /// A simulated robot on UDP that speaks the control protocol (docs/protocol.md): it takes
     /// its controller's commands, integrates the model and sends its actuators' state back.
     Plant(cli::plant::PlantArgs),

@@ -345,3 +345,113 @@ fn with_a_key_only_the_robot_that_has_it_is_heard() {
     // Nothing reached the plant either: the loop commands nothing before it hears the robot.
     assert!(plant_err.contains(" 0 commands used"), "{plant_err}");
 }
+
+/// The smoothing limits given to the loop in the setpoint test (m/s, m/s², m/s³): each binds on
+/// a 0.1 m jump (a²/j = 0.05 < v, and the jump is long enough to cruise: 0.1 m takes 0.75 s).
+const SMOOTH: [f64; 3] = [0.2, 1.0, 20.0];
+/// The finite differences of the logged reference against those limits: the reference's pose
+/// is written shortest-round-trip, so the third difference over 1 ms periods carries ~1e-15 m /
+/// 1e-9 s³ of rounding, 1e-6 m/s³; the slack covers it.
+const SMOOTH_SLACK: f64 = 1e-3;
+
+#[test]
+fn setpoint_jumps_are_smoothed_within_the_limits_and_a_silent_source_trips_its_watchdog() {
+    use pardyn::protocol::{MAX_PACKET, Message, Setpoint, encode};
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let tel = dir.path().join("t.csv");
+    let (source_addr, listen_addr) = ports();
+    let smooth = format!("{},{},{}", SMOOTH[0], SMOOTH[1], SMOOTH[2]);
+    let p = start(
+        "preset:gough-stewart",
+        4.0,
+        &[
+            "--setpoints",
+            &source_addr,
+            "--setpoint-listen",
+            &listen_addr,
+            "--smooth-linear",
+            &smooth,
+            "--duration",
+            "3",
+            "--telemetry",
+            tel.to_str().unwrap(),
+        ],
+    );
+    // A 50 Hz source that jumps 0.1 m up at 0.3 s, sends one pose far beyond the strokes at
+    // 1.0 s, jumps 0.05 m sideways at 1.2 s and goes silent at 2.0 s.
+    let source = UdpSocket::bind(&source_addr).unwrap();
+    let home = 1.6; // the Gough–Stewart's home z
+    let mut out = [0u8; MAX_PACKET];
+    let begun = std::time::Instant::now();
+    let mut sequence = 0;
+    while begun.elapsed().as_secs_f64() < 2.0 {
+        let t = begun.elapsed().as_secs_f64();
+        let mut x = [0.0, 0.0, home, 0.0, 0.0, 0.0];
+        if t >= 0.3 {
+            x[2] = home + 0.1;
+        }
+        if t >= 1.2 {
+            x[1] = 0.05;
+        }
+        if (1.0..1.02).contains(&t) {
+            x[2] = home + 1.0;
+        }
+        let sp =
+            Setpoint { x, x_dot: [0.0; 6], x_ddot: [0.0; 6], rates_valid: false, accelerations_valid: false };
+        let n = encode(&Message::Setpoint(sp), sequence, (t * 1e9) as u64, None, &mut out);
+        sequence += 1;
+        source.send_to(&out[..n], &listen_addr).unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let (out, err) = finish(p.control);
+    finish(p.plant);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("the loop stopped in its safe action: setpoint watchdog"), "{err}");
+    assert!(err.contains(", 1 refused"), "the pose beyond the strokes is refused: {err}");
+    let (head, rows) = telemetry(&tel);
+    let (t, state, reason) = (col(&head, "t"), col(&head, "state"), col(&head, "reason"));
+    let (x, r) = (col(&head, "x"), col(&head, "ref_x"));
+    let running: Vec<&Vec<f64>> = rows.iter().filter(|row| row[state] == 1.0).collect();
+    // The reference's own differences, one period apart, within the limits on y and z.
+    let period = 1e-3;
+    let (mut v, mut a, mut j) = ([0.0_f64; 3], [0.0_f64; 3], [0.0_f64; 3]);
+    for w in running.windows(4) {
+        for k in 0..3 {
+            let p: Vec<f64> = w.iter().map(|c| c[r + k]).collect();
+            v[k] = v[k].max(((p[3] - p[2]) / period).abs());
+            a[k] = a[k].max(((p[3] - 2.0 * p[2] + p[1]) / period.powi(2)).abs());
+            j[k] = j[k].max(((p[3] - 3.0 * p[2] + 3.0 * p[1] - p[0]) / period.powi(3)).abs());
+        }
+    }
+    for k in 1..3 {
+        assert!(v[k] <= SMOOTH[0] * (1.0 + SMOOTH_SLACK), "axis {k}: speed {} m/s", v[k]);
+        assert!(a[k] <= SMOOTH[1] * (1.0 + SMOOTH_SLACK), "axis {k}: acceleration {} m/s²", a[k]);
+        assert!(j[k] <= SMOOTH[2] * (1.0 + SMOOTH_SLACK), "axis {k}: jerk {} m/s³", j[k]);
+    }
+    // The limits were reached: the jumps were smoothed, not passed on slowly by chance.
+    assert!(v[2] > 0.95 * SMOOTH[0] && a[2] > 0.95 * SMOOTH[1], "z: {} m/s, {} m/s²", v[2], a[2]);
+    assert!(j[2] > 0.95 * SMOOTH[2], "z: {} m/s³", j[2]);
+    // Never beyond the targets (the far pose refused), both reached, and the platform there.
+    let highest = running.iter().map(|c| c[r + 2]).fold(f64::MIN, f64::max);
+    assert!(highest <= home + 0.1 + 1e-9, "the reference rose to {highest}");
+    let before_silence: Vec<&&Vec<f64>> = running.iter().filter(|c| (1.9..2.0).contains(&c[t])).collect();
+    assert!(!before_silence.is_empty());
+    for c in before_silence {
+        assert!(
+            (c[r + 1] - 0.05).abs() < 1e-9 && (c[r + 2] - home - 0.1).abs() < 1e-9,
+            "ref {:?}",
+            &c[r..r + 3]
+        );
+        assert!(
+            (c[x + 1] - 0.05).abs() < 1e-3 && (c[x + 2] - home - 0.1).abs() < 1e-3,
+            "pose {:?}",
+            &c[x..x + 3]
+        );
+    }
+    // The source went silent at about 2.0 s (the loop started a little after this test's clock):
+    // the setpoint watchdog of 250 ms trips within a few periods of 2.25 s.
+    let first_safe = rows.iter().find(|c| c[state] == 2.0).expect("a safe row");
+    assert_eq!(first_safe[reason], 10.0, "the reason is the setpoint watchdog");
+    assert!((2.1..2.45).contains(&first_safe[t]), "tripped at {} s", first_safe[t]);
+}

@@ -139,3 +139,60 @@ fn the_control_loop_cycle_does_not_allocate() {
         }
     }
 }
+
+/// The streaming loop: setpoints decoded and taken (one beyond the strokes refused), the
+/// smoother's step and check, and the setpoint watchdog's fault: no allocation once built.
+#[test]
+fn the_streaming_loop_cycle_does_not_allocate() {
+    use pardyn::control_loop::{ControlLoop, LoopSettings, Reason};
+    use pardyn::plant::Plant;
+    use pardyn::protocol::{self, MAX_PACKET, Message, Setpoint};
+    use pardyn::setpoint::SmoothingLimits;
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+
+    let model = Model::preset("gough-stewart").unwrap();
+    let controller = build_controller(&model, ControllerKind::ComputedTorque, &Gains::default()).unwrap();
+    let settings = LoopSettings::for_model(&model);
+    let mut lp =
+        ControlLoop::streaming(model.clone(), controller, &SmoothingLimits::default(), 1e-3, settings)
+            .unwrap();
+    let mut plant = Plant::new(model.clone());
+    let home = model.home_pose();
+    let mut buf = [0u8; MAX_PACKET];
+    for k in 0..400u32 {
+        let t = f64::from(k) * 1e-3;
+        let state = plant.robot_state().unwrap();
+        let mut sent = None;
+        let n = allocations_in(|| {
+            lp.receive(state, t);
+            if k % 20 == 0 && k < 300 {
+                // Jumps of 2 cm each time; one far above the strokes.
+                let mut x: [f64; 6] = home.into();
+                x[2] += if k == 100 { 1.0 } else { 0.02 * f64::from(k / 100) };
+                let sp = Setpoint {
+                    x,
+                    x_dot: [0.0; 6],
+                    x_ddot: [0.0; 6],
+                    rates_valid: false,
+                    accelerations_valid: false,
+                };
+                let len = protocol::encode(&Message::Setpoint(sp), k, 0, None, &mut buf);
+                let Ok((_, Message::Setpoint(sp))) = protocol::decode(&buf[..len], None) else { panic!() };
+                lp.receive_setpoint(&sp, t);
+            }
+            sent = lp.cycle(t).command;
+        });
+        assert_eq!(n, 0, "streaming cycle {k} allocated {n} times");
+        plant.command(sent.unwrap());
+        plant.advance(1e-3, 2).unwrap();
+    }
+    assert_eq!(lp.setpoints_rejected(), 1);
+    // The last setpoint came at 0.28 s: the watchdog of 0.25 s tripped at 0.53 s, after the run.
+    assert_eq!(lp.state(), pardyn::protocol::LoopState::Running);
+    let state = plant.robot_state().unwrap();
+    let n = allocations_in(|| {
+        lp.receive(state, 0.6);
+        std::hint::black_box(lp.cycle(0.6));
+    });
+    assert_eq!((n, lp.reason()), (0, Reason::SetpointWatchdog));
+}

@@ -15,6 +15,7 @@ use clap::{Args, ValueEnum};
 use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction};
 use pardyn::number::{readable, write_shortest};
 use pardyn::protocol::{LoopState, Message, MessageType};
+use pardyn::setpoint::SmoothingLimits;
 use pardyn::trajectory::Trajectory;
 use pardyn::udp::Link;
 
@@ -42,11 +43,29 @@ pub struct ControlArgs {
     #[command(flatten)]
     control: ControllerArgs,
     /// The reference: a trajectory CSV (t, x..phi, optionally the rates and accelerations).
-    #[arg(long, value_name = "FILE.csv", conflicts_with = "builtin")]
+    #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["builtin", "setpoints"])]
     trajectory: Option<PathBuf>,
     /// A built-in reference when no file is given [default: hold].
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, conflicts_with = "setpoints")]
     builtin: Option<Builtin>,
+    /// Live setpoints: the source's address (only its setpoints are heard), smoothed within the
+    /// --smooth-* limits; the loop holds its start pose until the first and runs until a signal
+    /// or --duration.
+    #[arg(long, value_name = "ADDR")]
+    setpoints: Option<SocketAddr>,
+    /// The address setpoints are received on.
+    #[arg(long, default_value = "127.0.0.1:47002", value_name = "ADDR")]
+    setpoint_listen: SocketAddr,
+    /// Streaming: once setpoints have come, none for this long is a fault, ms.
+    #[arg(long, default_value_t = 250.0, value_name = "MS")]
+    setpoint_watchdog: f64,
+    /// The smoothed setpoints' limits on x, y, z: speed, acceleration, jerk (m/s, m/s², m/s³).
+    #[arg(long, default_value = "0.5,5,50", value_name = "V,A,J")]
+    smooth_linear: String,
+    /// The smoothed setpoints' limits on ψ, θ, φ: speed, acceleration, jerk (rad/s, rad/s²,
+    /// rad/s³).
+    #[arg(long, default_value = "1,10,100", value_name = "V,A,J")]
+    smooth_angular: String,
     /// The robot's address (commands go there; only its robot states are heard).
     #[arg(long, default_value = "127.0.0.1:47001")]
     robot: SocketAddr,
@@ -234,6 +253,20 @@ fn percentiles(v: &mut [f64], at: &[f64]) -> String {
     at.iter().map(|&p| format!("{} {:.2} µs", name(p), percentile(v, p) * 1e6)).collect::<Vec<_>>().join(", ")
 }
 
+/// The lateness, compute and I/O times are kept for this long at most, s: a run until a signal
+/// keeps its first ten minutes.
+const MAX_TIMED: f64 = 600.0;
+
+/// A `V,A,J` triple of positive limits.
+fn smoothing(option: &str, text: &str) -> Result<[f64; 3]> {
+    let names = ["speed", "acceleration", "jerk"];
+    let v = super::parse_numbers(option, text, &names)?;
+    if let Some(k) = (0..3).find(|&k| !(v[k].is_finite() && v[k] > 0.0)) {
+        bail!("{option}: the {} limit must be a positive number, got {}", names[k], v[k]);
+    }
+    Ok([v[0], v[1], v[2]])
+}
+
 /// The lateness fractions every summary gives.
 const LATENESS: [f64; 4] = [0.5, 0.99, 0.999, 1.0];
 
@@ -321,16 +354,25 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     }
     let key = args.key.as_deref().map(read_key).transpose()?;
     let model = args.model.load()?;
-    let reference: Box<dyn Trajectory> = match &args.trajectory {
-        Some(p) => Box::new(read_trajectory(p)?),
-        None => builtin_trajectory(&model, args.builtin.unwrap_or(Builtin::Hold), 0.0)?,
+    let reference: Option<Box<dyn Trajectory>> = match (&args.trajectory, args.setpoints) {
+        (_, Some(_)) => None,
+        (Some(p), None) => Some(Box::new(read_trajectory(p)?)),
+        (None, None) => Some(builtin_trajectory(&model, args.builtin.unwrap_or(Builtin::Hold), 0.0)?),
     };
-    let duration = args.duration.unwrap_or(reference.duration());
-    if !(duration.is_finite() && duration > 0.0) {
+    let duration = match (args.duration, &reference) {
+        (Some(d), _) => d,
+        (None, Some(r)) => r.duration(),
+        (None, None) => f64::INFINITY, // streaming: until a signal
+    };
+    if !(duration > 0.0) || (duration.is_infinite() && args.duration.is_some()) {
         bail!("--duration must be a positive number of seconds, got {duration}");
+    }
+    if !(args.setpoint_watchdog.is_finite() && args.setpoint_watchdog > 0.0) {
+        bail!("--setpoint-watchdog must be a positive number of ms, got {}", args.setpoint_watchdog);
     }
     let mut settings = LoopSettings::for_model(&model);
     settings.watchdog = args.watchdog * 1e-3;
+    settings.setpoint_watchdog = args.setpoint_watchdog * 1e-3;
     settings.safe_action = match args.safe_action {
         SafeChoice::Hold => SafeAction::Hold,
         SafeChoice::Zero => SafeAction::Zero,
@@ -343,10 +385,26 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     }
     let controller = args.control.build(&model)?;
     let name = controller.name();
-    let mut lp = ControlLoop::new(model, controller, reference, settings);
+    let mut lp = match reference {
+        Some(r) => ControlLoop::new(model, controller, r, settings),
+        None => {
+            let limits = SmoothingLimits {
+                linear: smoothing("--smooth-linear", &args.smooth_linear)?,
+                angular: smoothing("--smooth-angular", &args.smooth_angular)?,
+            };
+            ControlLoop::streaming(model, controller, &limits, period, settings)?
+        }
+    };
 
-    let mut link = Link::bind(args.listen, args.robot, key)
+    let mut link = Link::bind(args.listen, args.robot, key.clone())
         .with_context(|| format!("cannot listen on {}", args.listen))?;
+    let mut source = match args.setpoints {
+        Some(from) => Some(
+            Link::bind(args.setpoint_listen, from, key)
+                .with_context(|| format!("cannot listen for setpoints on {}", args.setpoint_listen))?,
+        ),
+        None => None,
+    };
     let inputs: Vec<&std::path::Path> = args.trajectory.iter().map(PathBuf::as_path).collect();
     let sink = args.telemetry.as_deref().map(|p| Sink::open(Some(p), &inputs)).transpose()?;
     let (mut tx, rx) = rtrb::RingBuffer::<Row>::new(RING);
@@ -356,14 +414,15 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         eprintln!("pardyn control: {note}");
     }
 
-    // Preallocated before the loop: one entry per cycle.
-    let cycles_planned = ((duration + args.ramp) * args.rate).ceil() as usize + 16;
+    // Preallocated before the loop: one entry per cycle, for the first ten minutes at most.
+    let cycles_planned = ((duration.min(MAX_TIMED) + args.ramp) * args.rate).ceil() as usize + 16;
     let mut lateness = Vec::with_capacity(cycles_planned);
     let mut compute = Vec::with_capacity(cycles_planned);
     let mut io_time = Vec::with_capacity(cycles_planned);
     let mut error_sq = [0.0_f64; 2];
     let mut running_cycles = 0u64;
     let (mut states, mut misses, mut saturations, mut ring_full) = (0u64, 0u64, 0u64, 0u64);
+    let mut setpoints = 0u64;
     let start = now();
     let mut stop_at: Option<f64> = None;
     let mut k = 0u64;
@@ -393,6 +452,20 @@ pub fn run(args: &ControlArgs) -> Result<()> {
             },
         )
         .context("receiving")?;
+        if let Some(source) = source.as_mut() {
+            source
+                .drain(
+                    MessageType::Setpoint,
+                    || false,
+                    |_, m| {
+                        if let Message::Setpoint(sp) = m {
+                            lp.receive_setpoint(&sp, t);
+                            setpoints += 1;
+                        }
+                    },
+                )
+                .context("receiving setpoints")?;
+        }
         if stop_at.is_none() && (interrupted() || t >= duration) {
             lp.stop(Reason::Stop);
             stop_at = Some(t);
@@ -471,6 +544,15 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         },
         if interrupted() && reason == Reason::Stop { "stopped by a signal" } else { reason.describe() }
     );
+    if let Some(source) = &source {
+        eprintln!(
+            "pardyn control: {setpoints} setpoints from {}, {} refused (beyond the strokes' soft limits or the \
+             conditioning bound); {}",
+            args.setpoints.expect("a source"),
+            lp.setpoints_rejected(),
+            source.dropped
+        );
+    }
     if states == 0 {
         bail!(
             "no robot state came from {} ({} datagrams dropped): is the robot there, at that address, with \
