@@ -160,18 +160,60 @@ pub struct Cycle {
 }
 
 /// Whether the loop may command pose `x`: reachable, every actuator within its stroke's soft
-/// limits, within the conditioning bound (a [`Reason::Reference`] otherwise).
-fn check_pose(model: &Model, s: &LoopSettings, x: &Vector6<f64>) -> Result<(), Reason> {
+/// limits, within the conditioning bound (in the loop, a [`Reason::Reference`] otherwise).
+pub fn check_pose(model: &Model, s: &LoopSettings, x: &Vector6<f64>) -> Result<(), PoseFault> {
     let mechanism = model.mechanism();
-    let pk = PoseKinematics::new(model, x).map_err(|_| Reason::Reference)?;
+    let pk = PoseKinematics::new(model, x).map_err(PoseFault::Kinematics)?;
     for i in 0..6 {
         let [min, max] = mechanism.stroke(i);
         let margin = s.stroke_margin * (max - min);
-        if !in_stroke(pk.l[i], [min + margin, max - margin]) {
-            return Err(Reason::Reference);
+        let (min, max) = (min + margin, max - margin);
+        if !in_stroke(pk.l[i], [min, max]) {
+            return Err(PoseFault::Stroke { actuator: i + 1, q: pk.l[i], min, max });
         }
     }
-    pk.check_condition(s.max_condition).map_err(|_| Reason::Reference)
+    pk.check_condition(s.max_condition).map_err(PoseFault::Kinematics)
+}
+
+/// Why a pose may not be commanded ([`check_pose`]).
+#[derive(Debug, thiserror::Error)]
+pub enum PoseFault {
+    /// Unreachable, singular or beyond the conditioning bound.
+    #[error("{0}")]
+    Kinematics(crate::error::Error),
+    /// An actuator within its stroke's soft limit.
+    #[error(
+        "actuator {actuator} at {q:.6} is in its stroke's soft limit (the loop commands {min:.6} to {max:.6})"
+    )]
+    Stroke {
+        /// 1 to 6.
+        actuator: usize,
+        /// Its position, m or rad.
+        q: f64,
+        /// The soft limits, m or rad.
+        min: f64,
+        /// See `min`.
+        max: f64,
+    },
+}
+
+/// The whole trajectory checked before the loop commands any of it: every pose sampled each
+/// `period` s and at the end ([`check_pose`]). The first that may not be commanded is returned
+/// with its time, s. It costs one inverse kinematics and conditioning per sample (about a
+/// microsecond).
+pub fn check_reference(
+    model: &Model,
+    s: &LoopSettings,
+    trajectory: &dyn Trajectory,
+    period: f64,
+) -> Result<(), (f64, PoseFault)> {
+    let end = trajectory.duration();
+    let n = (end / period).ceil().max(0.0) as usize;
+    for k in 0..=n {
+        let t = (k as f64 * period).min(end);
+        check_pose(model, s, &trajectory.sample(t).x).map_err(|e| (t, e))?;
+    }
+    Ok(())
 }
 
 /// The largest difference of two poses, the angles weighted by the characteristic length `ell`
@@ -387,7 +429,7 @@ impl ControlLoop {
                     return Err(Reason::SetpointWatchdog);
                 }
                 let r: Sample = smoother.step().ok_or(Reason::Reference)?;
-                check_pose(&self.model, s, &r.x)?;
+                check_pose(&self.model, s, &r.x).map_err(|_| Reason::Reference)?;
                 r
             }
         };

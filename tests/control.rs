@@ -250,10 +250,10 @@ fn bad_datagrams_are_dropped_and_counted_while_the_loop_keeps_its_rate() {
 }
 
 #[test]
-fn a_reference_the_robot_cannot_take_stops_the_loop_safely() {
+fn a_reference_the_robot_cannot_take_is_refused_before_anything_is_sent() {
     let _serial = serial();
     // From home straight up by 0.6 m in 1.5 s: the legs reach their strokes' soft limits (2 % of
-    // the span from the end, at z ≈ 2.02 m) on the way.
+    // the span from the end, at z ≈ 2.02 m) on the way, at about 1.05 s.
     let dir = tempfile::tempdir().unwrap();
     let traj = dir.path().join("up.csv");
     let home = 1.6; // the Gough–Stewart's home z
@@ -265,23 +265,16 @@ fn a_reference_the_robot_cannot_take_stops_the_loop_safely() {
     let tel = dir.path().join("t.csv");
     let p = start(
         "preset:gough-stewart",
-        3.0,
+        1.0,
         &["--trajectory", traj.to_str().unwrap(), "--telemetry", tel.to_str().unwrap()],
     );
     let (out, err) = finish(p.control);
-    finish(p.plant);
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("the loop stopped in its safe action: an actuator entered its stroke's soft limit"),
-        "{err}"
-    );
-    let (head, rows) = telemetry(&tel);
-    let (state, q1) = (col(&head, "state"), col(&head, "q1"));
-    let safe: Vec<&Vec<f64>> = rows.iter().filter(|r| r[state] == 2.0).collect();
-    assert!(!safe.is_empty());
-    // The safe hold brakes the platform: the actuators stop moving up.
-    let (first, last) = (safe[0][q1], safe[safe.len() - 1][q1]);
-    assert!(last - first < 0.01, "leg 1 went on {} m in the safe action", last - first);
+    let (_, plant) = finish(p.plant);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("the reference cannot be commanded: at t = 1.0"), "{err}");
+    assert!(err.contains("in its stroke's soft limit") && err.contains("nothing was sent"), "{err}");
+    assert!(plant.contains(" 0 commands used"), "{plant}");
+    assert!(!tel.exists(), "no telemetry of a run that did not start");
 }
 
 #[test]
@@ -454,4 +447,61 @@ fn setpoint_jumps_are_smoothed_within_the_limits_and_a_silent_source_trips_its_w
     let first_safe = rows.iter().find(|c| c[state] == 2.0).expect("a safe row");
     assert_eq!(first_safe[reason], 10.0, "the reason is the setpoint watchdog");
     assert!((2.1..2.45).contains(&first_safe[t]), "tripped at {} s", first_safe[t]);
+}
+
+/// The loop's own stroke check, behind the check of the whole reference (which refuses such a
+/// reference before the command line runs it): driven here without processes, the cycle against
+/// the library's plant, on the reference that rises into the soft limit.
+#[test]
+fn the_stroke_soft_limit_stops_the_loop_and_the_safe_hold_brakes() {
+    use nalgebra::Vector6;
+    use pardyn::control_loop::{ControlLoop, LoopSettings, Reason, check_reference};
+    use pardyn::plant::Plant;
+    use pardyn::protocol::LoopState;
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+    use pardyn::trajectory::Table;
+
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let home = model.home_pose();
+    let up = home + Vector6::new(0.0, 0.0, 0.6, 0.0, 0.0, 0.0);
+    let reference = Table::new(vec![0.0, 1.5], vec![home, up], None).unwrap();
+    let settings = LoopSettings::for_model(&model);
+    let (t_fault, _) = check_reference(&model, &settings, &reference, 1e-3).unwrap_err();
+    let controller = build_controller(&model, ControllerKind::ComputedTorque, &Gains::default()).unwrap();
+    let mut lp = ControlLoop::new(model.clone(), controller, Box::new(reference), settings);
+    let mut plant = Plant::new(model);
+    let (mut tripped, mut q_at_trip) = (None, 0.0);
+    let mut q1 = 0.0;
+    for k in 0..2500 {
+        let t = f64::from(k) * 1e-3;
+        let state = plant.robot_state().unwrap();
+        q1 = state.q[0];
+        lp.receive(state, t);
+        let c = lp.cycle(t);
+        if c.state == LoopState::Safe && tripped.is_none() {
+            (tripped, q_at_trip) = (Some(t), q1);
+        }
+        plant.command(c.command.unwrap());
+        plant.advance(1e-3, 2).unwrap();
+    }
+    assert_eq!(lp.reason(), Reason::Stroke);
+    // The loop trips where the check of the whole reference said, but for the loop's lag.
+    let t = tripped.unwrap();
+    assert!((t - t_fault).abs() < 0.05, "tripped at {t} s, the reference leaves at {t_fault} s");
+    // The safe hold brakes the platform: the actuators stop moving up within a centimetre.
+    assert!(q1 - q_at_trip < 0.01, "leg 1 went on {} m in the safe action", q1 - q_at_trip);
+}
+
+#[test]
+fn a_reference_too_long_to_check_is_refused_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let traj = dir.path().join("long.csv");
+    std::fs::write(&traj, "t,x,y,z,psi,theta,phi\n0,0,0,1.6,0,0,0\n1e9,0,0,1.6,0,0,0\n").unwrap();
+    let out = Command::new(binary())
+        .args(["control", "--model", "preset:gough-stewart", "--trajectory", traj.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("the reference lasts 1e9 s: at 1000 Hz that is more than 1e7 poses"), "{err}");
 }

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
-use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction};
+use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction, check_reference};
 use pardyn::number::{readable, write_shortest};
 use pardyn::protocol::{LoopState, Message, MessageType};
 use pardyn::setpoint::SmoothingLimits;
@@ -257,6 +257,10 @@ fn percentiles(v: &mut [f64], at: &[f64]) -> String {
 /// keeps its first ten minutes.
 const MAX_TIMED: f64 = 600.0;
 
+/// The most poses of a trajectory checked before it is commanded (about 10 s of checks; 2,500 s
+/// at 4 kHz).
+const MAX_CHECKED: f64 = 1e7;
+
 /// A `V,A,J` triple of positive limits.
 fn smoothing(option: &str, text: &str) -> Result<[f64; 3]> {
     let names = ["speed", "acceleration", "jerk"];
@@ -386,7 +390,25 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     let controller = args.control.build(&model)?;
     let name = controller.name();
     let mut lp = match reference {
-        Some(r) => ControlLoop::new(model, controller, r, settings),
+        Some(r) => {
+            let samples = r.duration() * args.rate;
+            if !(samples <= MAX_CHECKED) {
+                bail!(
+                    "the reference lasts {} s: at {} Hz that is more than {} poses to check before it is commanded; \
+                     split it",
+                    readable(r.duration()),
+                    readable(args.rate),
+                    readable(MAX_CHECKED)
+                );
+            }
+            if let Err((t, fault)) = check_reference(&model, &settings, r.as_ref(), period) {
+                bail!(
+                    "the reference cannot be commanded: at t = {} s, {fault}; nothing was sent",
+                    readable(t)
+                );
+            }
+            ControlLoop::new(model, controller, r, settings)
+        }
         None => {
             let limits = SmoothingLimits {
                 linear: smoothing("--smooth-linear", &args.smooth_linear)?,
