@@ -103,15 +103,19 @@ const QUIET_CYCLES: usize = 1000;
 /// In quiet cycles, the lag taken out, the measured pose against the reference: the computed-
 /// torque loop's own error (simulate: 7.3 µm at most on this circle) plus what a command that
 /// lands in the plant anywhere within its step adds (the two processes' clocks are not in phase:
-/// each command acts 0 to 1 period later than simulate's would). Measured 3.1–5.0 µm over nine
-/// runs with a busy loop on the other core; the pose rate taken 10 % short, a planted bug, gives
+/// each command acts 0 to 1 period later than simulate's would). Measured 2.8–14.9 µm over seven
+/// runs of 6 s, three with a busy loop on the other core; the pose rate taken 10 % short, a planted bug, gives
 /// 1.86 mm. The raw error, without the
 /// lag taken out, is the circle's speed (0.16 m/s) times the state's age: 26–750 µm.
 const DELAY_FREE_ERROR: f64 = 5e-5;
 
+/// How long the loop runs the circle, s: long enough that a machine busy with other work (CI
+/// installs Python packages beside the tests) still leaves enough quiet cycles; 3 s left 551 and
+/// 605 of them there.
+const CIRCLE_SECONDS: f64 = 6.0;
 /// Runs made when the machine was too loaded to judge one (too few quiet cycles): each a new pair
 /// of processes.
-const QUIET_ATTEMPTS: usize = 3;
+const QUIET_ATTEMPTS: usize = 4;
 
 /// One run of the circle: its quiet cycles, the worst delay-free error among them and the worst
 /// raw error (m), and the loop's summary.
@@ -120,8 +124,15 @@ fn circle_run() -> (usize, f64, f64, String) {
     let tel = dir.path().join("telemetry.csv");
     let p = start(
         "preset:gough-stewart",
-        5.0,
-        &["--builtin", "circle", "--duration", "3", "--telemetry", tel.to_str().unwrap()],
+        CIRCLE_SECONDS + 2.0,
+        &[
+            "--builtin",
+            "circle",
+            "--duration",
+            &CIRCLE_SECONDS.to_string(),
+            "--telemetry",
+            tel.to_str().unwrap(),
+        ],
     );
     let (out, err) = finish(p.control);
     finish(p.plant);
@@ -136,7 +147,8 @@ fn circle_run() -> (usize, f64, f64, String) {
     let (seq, stamp) = (col(&head, "state_sequence"), col(&head, "state_time"));
     let plant_late = |c: &Vec<f64>| c[stamp] - c[seq] * 1e-3;
     let running: Vec<&Vec<f64>> = rows.iter().filter(|row| row[state] == 1.0).collect();
-    assert!(running.len() >= 2700, "{} running cycles of 3000: {err}", running.len());
+    let planned = (CIRCLE_SECONDS * 1e3) as usize;
+    assert!(running.len() >= planned * 9 / 10, "{} running cycles of {planned}: {err}", running.len());
     // Each measured pose of a quiet cycle against the reference's path over the lag window.
     let (mut worst, mut raw, mut quiet) = (0.0_f64, 0.0_f64, 0);
     for k in QUIET_WINDOW..running.len() {
