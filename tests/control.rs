@@ -230,7 +230,29 @@ fn the_watchdog_trips_when_the_plant_stops() {
 #[test]
 fn bad_datagrams_are_dropped_and_counted_while_the_loop_keeps_its_rate() {
     let _serial = serial();
-    let p = start("preset:hexaglide", 4.0, &["--builtin", "hold", "--duration", "1.5"]);
+    // A monitor hears the loop's status.
+    let monitor = UdpSocket::bind("127.0.0.1:0").unwrap();
+    monitor.set_read_timeout(Some(Duration::from_millis(100))).unwrap();
+    let monitor_addr = monitor.local_addr().unwrap().to_string();
+    let p = start(
+        "preset:hexaglide",
+        4.0,
+        &["--builtin", "hold", "--duration", "1.5", "--status", &monitor_addr, "--status-rate", "20"],
+    );
+    let listener = std::thread::spawn(move || {
+        let mut statuses = Vec::new();
+        let mut buf = [0u8; 2048];
+        let begun = std::time::Instant::now();
+        while begun.elapsed() < Duration::from_secs(4) {
+            if let Ok(n) = monitor.recv(&mut buf) {
+                match pardyn::protocol::decode(&buf[..n], None) {
+                    Ok((_, pardyn::protocol::Message::Status(s))) => statuses.push(s),
+                    other => panic!("the monitor got {other:?}"),
+                }
+            }
+        }
+        statuses
+    });
     let stranger = UdpSocket::bind("127.0.0.1:0").unwrap();
     std::thread::sleep(Duration::from_millis(300));
     let mut junk = 0;
@@ -259,6 +281,17 @@ fn bad_datagrams_are_dropped_and_counted_while_the_loop_keeps_its_rate() {
     // 1.7 s at 1 kHz (the run and the ramp): every cycle ran.
     let cycles: u64 = err.split(" cycles at").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
     assert!((1650..=1750).contains(&cycles), "{cycles} cycles: {err}");
+    // The status: 20 a second over the 1.7 s and a last one at the end, stopped, with the
+    // summary's counts.
+    use pardyn::protocol::LoopState;
+    let statuses = listener.join().unwrap();
+    assert!((30..=36).contains(&statuses.len()), "{} statuses", statuses.len());
+    assert!(statuses.windows(2).all(|w| w[1].cycles > w[0].cycles), "the cycles count up");
+    assert!(statuses[statuses.len() / 2].state == LoopState::Running, "{:?}", statuses[statuses.len() / 2]);
+    let last = statuses.last().unwrap();
+    assert_eq!((last.state, last.reason, last.cycles), (LoopState::Stopped, 9, cycles), "{last:?}");
+    assert_eq!(last.dropped.total(), junk, "{last:?}");
+    assert!(err.contains(&format!("{} robot states", last.states)), "{last:?}: {err}");
 }
 
 #[test]

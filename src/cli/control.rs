@@ -14,7 +14,7 @@ use clap::{Args, ValueEnum};
 
 use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction, check_reference};
 use pardyn::number::{readable, write_shortest};
-use pardyn::protocol::{LoopState, Message, MessageType};
+use pardyn::protocol::{DropCounts, LoopState, Message, MessageType, Status};
 use pardyn::setpoint::SmoothingLimits;
 use pardyn::trajectory::Trajectory;
 use pardyn::udp::Link;
@@ -100,6 +100,13 @@ pub struct ControlArgs {
     /// states without a valid one are dropped.
     #[arg(long, value_name = "FILE")]
     key: Option<PathBuf>,
+    /// A monitor's address: the loop's status (state, reason, counters) goes there --status-rate
+    /// times a second and once at the end.
+    #[arg(long, value_name = "ADDR")]
+    status: Option<SocketAddr>,
+    /// Status messages per second, Hz (at most the loop's rate).
+    #[arg(long, default_value_t = 10.0, value_name = "HZ")]
+    status_rate: f64,
     /// Telemetry CSV: one row per cycle (written by a separate thread).
     #[arg(long, value_name = "FILE.csv")]
     telemetry: Option<PathBuf>,
@@ -261,6 +268,11 @@ const MAX_TIMED: f64 = 600.0;
 /// at 4 kHz).
 const MAX_CHECKED: f64 = 1e7;
 
+/// The unspecified address of `to`'s family (a socket that reaches a monitor off this machine).
+fn unspecified(to: &SocketAddr) -> std::net::IpAddr {
+    if to.is_ipv4() { std::net::Ipv4Addr::UNSPECIFIED.into() } else { std::net::Ipv6Addr::UNSPECIFIED.into() }
+}
+
 /// A `V,A,J` triple of positive limits.
 fn smoothing(option: &str, text: &str) -> Result<[f64; 3]> {
     let names = ["speed", "acceleration", "jerk"];
@@ -420,6 +432,21 @@ pub fn run(args: &ControlArgs) -> Result<()> {
 
     let mut link = Link::bind(args.listen, args.robot, key.clone())
         .with_context(|| format!("cannot listen on {}", args.listen))?;
+    let mut monitor = match args.status {
+        Some(to) => {
+            if !(args.status_rate.is_finite() && args.status_rate > 0.0 && args.status_rate <= args.rate) {
+                bail!("--status-rate must be in (0, --rate] Hz, got {}", args.status_rate);
+            }
+            // From loopback to a monitor on this machine, else from any interface.
+            let local = SocketAddr::new(if to.ip().is_loopback() { to.ip() } else { unspecified(&to) }, 0);
+            Some(
+                Link::bind(local, to, key.clone())
+                    .with_context(|| format!("cannot open a socket for --status {to}"))?,
+            )
+        }
+        None => None,
+    };
+    let status_every = (args.rate / args.status_rate).round().max(1.0) as u64;
     let mut source = match args.setpoints {
         Some(from) => Some(
             Link::bind(args.setpoint_listen, from, key)
@@ -535,7 +562,27 @@ pub fn run(args: &ControlArgs) -> Result<()> {
             ring_full += 1;
         }
         k += 1;
-        if stop_at.is_some_and(|s| t - s >= args.ramp) {
+        let last = stop_at.is_some_and(|s| t - s >= args.ramp);
+        if let Some(monitor) = monitor.as_mut()
+            && (k.is_multiple_of(status_every) || last)
+        {
+            let mut dropped = link.dropped.to_array();
+            if let Some(source) = &source {
+                for (d, s) in dropped.iter_mut().zip(source.dropped.to_array()) {
+                    *d += s;
+                }
+            }
+            let status = Status {
+                state: if last { LoopState::Stopped } else { c.state },
+                reason: lp.reason() as u8,
+                cycles: k,
+                deadline_misses: misses,
+                states,
+                dropped: DropCounts::from_array(dropped),
+            };
+            monitor.send(&Message::Status(status), (t * 1e9) as u64).context("sending the status")?;
+        }
+        if last {
             break;
         }
     }
