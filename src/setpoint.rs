@@ -65,6 +65,8 @@ pub struct SetpointSmoother {
     input: InputParameter<6>,
     output: OutputParameter<6>,
     target: TargetState<6>,
+    /// At the target and at rest there: nothing to compute until the target changes.
+    settled: bool,
 }
 
 impl std::fmt::Debug for SetpointSmoother {
@@ -95,6 +97,7 @@ impl SetpointSmoother {
             input,
             output: OutputParameter::new(None),
             target: TargetState::new(None),
+            settled: false,
         };
         s.reset(x);
         Ok(s)
@@ -108,6 +111,7 @@ impl SetpointSmoother {
     /// At rest at `x`; the target too when `and_target` (else the target already set stays).
     pub fn start_at(&mut self, x: &Vector6<f64>, and_target: bool) {
         self.otg.reset();
+        self.settled = false;
         for k in 0..6 {
             self.input.current_position[k] = x[k];
             self.input.current_velocity[k] = 0.0;
@@ -125,6 +129,7 @@ impl SetpointSmoother {
     /// The newest setpoint becomes the target: its pose, its rates and accelerations where it
     /// gives them (zeros where not).
     pub fn set_target(&mut self, setpoint: &Setpoint) {
+        self.settled = false;
         for k in 0..6 {
             self.target.position[k] = setpoint.x[k];
             self.target.velocity[k] = if setpoint.rates_valid { setpoint.x_dot[k] } else { 0.0 };
@@ -140,8 +145,18 @@ impl SetpointSmoother {
     /// One period on: the reference's pose, rates and accelerations. `None` when no profile
     /// could be computed (the limits cannot be met from here); the state is then unchanged.
     pub fn step(&mut self) -> Option<Sample> {
+        if self.settled {
+            let zero = Vector6::zeros();
+            return Some(Sample { x: self.position(), x_dot: zero, x_ddot: zero });
+        }
         match self.otg.update(&self.target, &self.input, &mut self.output) {
-            Ok(RuckigResult::Working | RuckigResult::Finished) => {}
+            Ok(RuckigResult::Working) => {}
+            // The target reached (to the profile's precision, ~1e-11) with no rates: from here
+            // the target itself, checked when it came, is held until it changes.
+            Ok(RuckigResult::Finished) => {
+                self.settled =
+                    (0..6).all(|k| self.target.velocity[k] == 0.0 && self.target.acceleration[k] == 0.0);
+            }
             _ => return None,
         }
         let o = &self.output;
@@ -154,6 +169,12 @@ impl SetpointSmoother {
             return None;
         }
         self.output.pass_to_input(&mut self.input);
+        if self.settled {
+            self.start_at(&Vector6::from_fn(|k, _| self.target.position[k]), false);
+            self.settled = true;
+            let zero = Vector6::zeros();
+            return Some(Sample { x: self.position(), x_dot: zero, x_ddot: zero });
+        }
         let o = &self.output;
         Some(Sample {
             x: Vector6::from_fn(|k, _| o.new_position[k]),
@@ -240,6 +261,20 @@ mod tests {
         let speed = (xs[500][0] - xs[499][0]) / PERIOD;
         assert!((speed - 0.5).abs() < 1e-9, "cruising at {speed} m/s");
         assert!(xs.windows(2).all(|w| w[1][0] - w[0][0] <= 0.5 * PERIOD * (1.0 + FD_SLACK)));
+    }
+
+    #[test]
+    fn a_settled_reference_holds_still_and_moves_again_on_a_new_target() {
+        let mut s = SetpointSmoother::new(&BINDING, PERIOD, &Vector6::zeros()).unwrap();
+        s.set_target(&setpoint([0.01, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        let held = run(&mut s, 500);
+        assert!(s.settled, "0.01 m takes well under 0.5 s");
+        let still = run(&mut s, 10);
+        assert!(still.iter().all(|x| *x == held[499]), "held still once settled");
+        assert!((held[499][0] - 0.01).abs() < 1e-12, "at the target: {}", held[499][0]);
+        s.set_target(&setpoint([0.0; 6]));
+        let back = run(&mut s, 500);
+        assert!(back[0][0] < held[499][0] && back[499][0].abs() < 1e-12, "back to 0: {}", back[499][0]);
     }
 
     #[test]
