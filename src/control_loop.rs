@@ -113,9 +113,9 @@ pub struct LoopSettings {
 }
 
 impl LoopSettings {
-    /// The defaults for `model`: a 50 ms watchdog (250 ms for setpoints), hold with the actuator PD's default damping,
-    /// the model file's force and speed limits, 2 % stroke margins, jumps of a tenth of the
-    /// characteristic length, and the analysis's conditioning bound of 1,000.
+    /// The defaults for `model`: a 50 ms watchdog (250 ms for setpoints), hold with the actuator
+    /// PD's default damping, the model file's force and speed limits, 2 % stroke margins, jumps of
+    /// a tenth of the characteristic length, and the analysis's conditioning bound of 1,000.
     pub fn for_model(model: &Model) -> Self {
         let ratings = model.ratings();
         LoopSettings {
@@ -162,17 +162,21 @@ pub struct Cycle {
 /// Whether the loop may command pose `x`: reachable, every actuator within its stroke's soft
 /// limits, within the conditioning bound (in the loop, a [`Reason::Reference`] otherwise).
 pub fn check_pose(model: &Model, s: &LoopSettings, x: &Vector6<f64>) -> Result<(), PoseFault> {
-    let mechanism = model.mechanism();
     let pk = PoseKinematics::new(model, x).map_err(PoseFault::Kinematics)?;
     for i in 0..6 {
-        let [min, max] = mechanism.stroke(i);
-        let margin = s.stroke_margin * (max - min);
-        let (min, max) = (min + margin, max - margin);
+        let [min, max] = soft_stroke(model, s, i);
         if !in_stroke(pk.l[i], [min, max]) {
             return Err(PoseFault::Stroke { actuator: i + 1, q: pk.l[i], min, max });
         }
     }
     pk.check_condition(s.max_condition).map_err(PoseFault::Kinematics)
+}
+
+/// Actuator `i`'s stroke less the soft limits' margin at both ends.
+fn soft_stroke(model: &Model, s: &LoopSettings, i: usize) -> [f64; 2] {
+    let [min, max] = model.mechanism().stroke(i);
+    let margin = s.stroke_margin * (max - min);
+    [min + margin, max - margin]
 }
 
 /// Why a pose may not be commanded ([`check_pose`]).
@@ -197,21 +201,53 @@ pub enum PoseFault {
     },
 }
 
+/// The most poses [`check_reference`] checks (about 10 s of checks; 2,500 s at 4 kHz).
+pub const MAX_CHECKED: f64 = 1e7;
+
+/// Why a trajectory may not be commanded ([`check_reference`]).
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceFault {
+    /// A pose that may not be commanded, at time `t`.
+    #[error("at t = {} s, {fault}", crate::number::readable(*.t))]
+    Pose {
+        /// s.
+        t: f64,
+        /// What is wrong with it.
+        fault: PoseFault,
+    },
+    /// More than [`MAX_CHECKED`] poses to check.
+    #[error(
+        "the reference lasts {} s: at one pose every {} s that is more than {} poses to check; split it",
+        crate::number::readable(*.duration),
+        crate::number::readable(*.period),
+        crate::number::readable(MAX_CHECKED)
+    )]
+    TooLong {
+        /// The trajectory's duration, s.
+        duration: f64,
+        /// The sampling period, s.
+        period: f64,
+    },
+}
+
 /// The whole trajectory checked before the loop commands any of it: every pose sampled each
-/// `period` s and at the end ([`check_pose`]). The first that may not be commanded is returned
-/// with its time, s. It costs one inverse kinematics and conditioning per sample (about a
-/// microsecond).
+/// `period` s and at the end ([`check_pose`]); the first that may not be commanded is returned
+/// with its time. It costs one inverse kinematics and conditioning per sample (about a
+/// microsecond), and refuses more than [`MAX_CHECKED`] samples.
 pub fn check_reference(
     model: &Model,
     s: &LoopSettings,
     trajectory: &dyn Trajectory,
     period: f64,
-) -> Result<(), (f64, PoseFault)> {
+) -> Result<(), ReferenceFault> {
     let end = trajectory.duration();
-    let n = (end / period).ceil().max(0.0) as usize;
-    for k in 0..=n {
+    let samples = (end / period).ceil();
+    if !(samples <= MAX_CHECKED) {
+        return Err(ReferenceFault::TooLong { duration: end, period });
+    }
+    for k in 0..=samples.max(0.0) as usize {
         let t = (k as f64 * period).min(end);
-        check_pose(model, s, &trajectory.sample(t).x).map_err(|e| (t, e))?;
+        check_pose(model, s, &trajectory.sample(t).x).map_err(|fault| ReferenceFault::Pose { t, fault })?;
     }
     Ok(())
 }
@@ -309,19 +345,16 @@ impl ControlLoop {
     /// Takes a setpoint received at `t` (s): checked, it becomes the smoother's target (a loop
     /// that follows a trajectory ignores setpoints). Returns whether it was taken.
     pub fn receive_setpoint(&mut self, setpoint: &Setpoint, t: f64) -> bool {
-        let x = Vector6::from(setpoint.x);
-        if check_pose(&self.model, &self.settings, &x).is_err() {
+        let Source::Stream { smoother, last } = &mut self.reference else {
+            return false;
+        };
+        if check_pose(&self.model, &self.settings, &Vector6::from(setpoint.x)).is_err() {
             self.setpoints_rejected += 1;
             return false;
         }
-        match &mut self.reference {
-            Source::Trajectory(_) => false,
-            Source::Stream { smoother, last } => {
-                smoother.set_target(setpoint);
-                *last = Some(t);
-                true
-            }
-        }
+        smoother.set_target(setpoint);
+        *last = Some(t);
+        true
     }
 
     /// Setpoints dropped on arrival (beyond the strokes' soft limits or the conditioning bound).
@@ -400,9 +433,7 @@ impl ControlLoop {
         let s = &self.settings;
         let mechanism = self.model.mechanism();
         for i in 0..6 {
-            let [min, max] = mechanism.stroke(i);
-            let margin = s.stroke_margin * (max - min);
-            if !in_stroke(q[i], [min + margin, max - margin]) {
+            if !in_stroke(q[i], soft_stroke(&self.model, s, i)) {
                 return Err(Reason::Stroke);
             }
             if s.speed_limit.is_some_and(|v| q_dot[i].abs() > v[i]) {
@@ -429,7 +460,10 @@ impl ControlLoop {
                     return Err(Reason::SetpointWatchdog);
                 }
                 let r: Sample = smoother.step().ok_or(Reason::Reference)?;
-                check_pose(&self.model, s, &r.x).map_err(|_| Reason::Reference)?;
+                // A settled smoother holds its target, checked when it came.
+                if !smoother.settled() {
+                    check_pose(&self.model, s, &r.x).map_err(|_| Reason::Reference)?;
+                }
                 r
             }
         };

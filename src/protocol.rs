@@ -261,6 +261,15 @@ impl DropCounts {
     }
 }
 
+/// Two links' drops together.
+impl std::ops::Add for DropCounts {
+    type Output = DropCounts;
+    fn add(self, other: DropCounts) -> DropCounts {
+        let (a, b) = (self.to_array(), other.to_array());
+        DropCounts::from_array(std::array::from_fn(|k| a[k] + b[k]))
+    }
+}
+
 /// "N datagrams dropped (a wrong peer, b checksum, c MAC, d sequence, e other)", as the
 /// commands' summaries say it.
 impl std::fmt::Display for DropCounts {

@@ -99,13 +99,13 @@ impl SetpointSmoother {
             target: TargetState::new(None),
             settled: false,
         };
-        s.reset(x);
+        s.start_at(x, true);
         Ok(s)
     }
 
-    /// At rest at `x`, with `x` the target.
-    pub fn reset(&mut self, x: &Vector6<f64>) {
-        self.start_at(x, true);
+    /// Whether the target is reached and held (nothing computed until it changes).
+    pub fn settled(&self) -> bool {
+        self.settled
     }
 
     /// At rest at `x`; the target too when `and_target` (else the target already set stays).
@@ -145,18 +145,23 @@ impl SetpointSmoother {
     /// One period on: the reference's pose, rates and accelerations. `None` when no profile
     /// could be computed (the limits cannot be met from here); the state is then unchanged.
     pub fn step(&mut self) -> Option<Sample> {
+        let zero = Vector6::zeros();
         if self.settled {
-            let zero = Vector6::zeros();
             return Some(Sample { x: self.position(), x_dot: zero, x_ddot: zero });
         }
         match self.otg.update(&self.target, &self.input, &mut self.output) {
             Ok(RuckigResult::Working) => {}
             // The target reached (to the profile's precision, ~1e-11) with no rates: from here
             // the target itself, checked when it came, is held until it changes.
-            Ok(RuckigResult::Finished) => {
-                self.settled =
-                    (0..6).all(|k| self.target.velocity[k] == 0.0 && self.target.acceleration[k] == 0.0);
+            Ok(RuckigResult::Finished)
+                if (0..6).all(|k| self.target.velocity[k] == 0.0 && self.target.acceleration[k] == 0.0) =>
+            {
+                let target = Vector6::from_fn(|k, _| self.target.position[k]);
+                self.start_at(&target, false);
+                self.settled = true;
+                return Some(Sample { x: target, x_dot: zero, x_ddot: zero });
             }
+            Ok(RuckigResult::Finished) => {}
             _ => return None,
         }
         let o = &self.output;
@@ -169,12 +174,6 @@ impl SetpointSmoother {
             return None;
         }
         self.output.pass_to_input(&mut self.input);
-        if self.settled {
-            self.start_at(&Vector6::from_fn(|k, _| self.target.position[k]), false);
-            self.settled = true;
-            let zero = Vector6::zeros();
-            return Some(Sample { x: self.position(), x_dot: zero, x_ddot: zero });
-        }
         let o = &self.output;
         Some(Sample {
             x: Vector6::from_fn(|k, _| o.new_position[k]),
@@ -268,7 +267,7 @@ mod tests {
         let mut s = SetpointSmoother::new(&BINDING, PERIOD, &Vector6::zeros()).unwrap();
         s.set_target(&setpoint([0.01, 0.0, 0.0, 0.0, 0.0, 0.0]));
         let held = run(&mut s, 500);
-        assert!(s.settled, "0.01 m takes well under 0.5 s");
+        assert!(s.settled(), "0.01 m takes well under 0.5 s");
         let still = run(&mut s, 10);
         assert!(still.iter().all(|x| *x == held[499]), "held still once settled");
         assert!((held[499][0] - 0.01).abs() < 1e-12, "at the target: {}", held[499][0]);

@@ -40,9 +40,9 @@ impl Link {
 
     /// Reads every datagram waiting. One from the peer that `lose()` does not drop (a simulated
     /// loss; `|| false` for none), that decodes, is of type `expect` and is newer than the last
-    /// accepted goes to `take` with its header; every other is counted in [`Link::dropped`]. Returns at the first
-    /// would-block; an ICMP "port unreachable" from an earlier send (the peer not up yet) is not
-    /// an error.
+    /// accepted goes to `take` with its header; every other is counted in [`Link::dropped`].
+    /// Returns at the first would-block; an ICMP "port unreachable" from an earlier send (the
+    /// peer not up yet) is not an error.
     pub fn drain(
         &mut self,
         expect: MessageType,

@@ -500,7 +500,7 @@ fn setpoint_jumps_are_smoothed_within_the_limits_and_a_silent_source_trips_its_w
 #[test]
 fn the_stroke_soft_limit_stops_the_loop_and_the_safe_hold_brakes() {
     use nalgebra::Vector6;
-    use pardyn::control_loop::{ControlLoop, LoopSettings, Reason, check_reference};
+    use pardyn::control_loop::{ControlLoop, LoopSettings, Reason, ReferenceFault, check_reference};
     use pardyn::plant::Plant;
     use pardyn::protocol::LoopState;
     use pardyn::simulate::{ControllerKind, Gains, build_controller};
@@ -511,7 +511,11 @@ fn the_stroke_soft_limit_stops_the_loop_and_the_safe_hold_brakes() {
     let up = home + Vector6::new(0.0, 0.0, 0.6, 0.0, 0.0, 0.0);
     let reference = Table::new(vec![0.0, 1.5], vec![home, up], None).unwrap();
     let settings = LoopSettings::for_model(&model);
-    let (t_fault, _) = check_reference(&model, &settings, &reference, 1e-3).unwrap_err();
+    let ReferenceFault::Pose { t: t_fault, .. } =
+        check_reference(&model, &settings, &reference, 1e-3).unwrap_err()
+    else {
+        panic!("a pose fault")
+    };
     let controller = build_controller(&model, ControllerKind::ComputedTorque, &Gains::default()).unwrap();
     let mut lp = ControlLoop::new(model.clone(), controller, Box::new(reference), settings);
     let mut plant = Plant::new(model);
@@ -548,5 +552,8 @@ fn a_reference_too_long_to_check_is_refused_at_once() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("the reference lasts 1e9 s: at 1000 Hz that is more than 1e7 poses"), "{err}");
+    assert!(
+        err.contains("the reference lasts 1e9 s: at one pose every 0.001 s that is more than 1e7 poses"),
+        "{err}"
+    );
 }

@@ -264,10 +264,6 @@ fn percentiles(v: &mut [f64], at: &[f64]) -> String {
 /// keeps its first ten minutes.
 const MAX_TIMED: f64 = 600.0;
 
-/// The most poses of a trajectory checked before it is commanded (about 10 s of checks; 2,500 s
-/// at 4 kHz).
-const MAX_CHECKED: f64 = 1e7;
-
 /// The unspecified address of `to`'s family (a socket that reaches a monitor off this machine).
 fn unspecified(to: &SocketAddr) -> std::net::IpAddr {
     if to.is_ipv4() { std::net::Ipv4Addr::UNSPECIFIED.into() } else { std::net::Ipv6Addr::UNSPECIFIED.into() }
@@ -403,21 +399,8 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     let name = controller.name();
     let mut lp = match reference {
         Some(r) => {
-            let samples = r.duration() * args.rate;
-            if !(samples <= MAX_CHECKED) {
-                bail!(
-                    "the reference lasts {} s: at {} Hz that is more than {} poses to check before it is commanded; \
-                     split it",
-                    readable(r.duration()),
-                    readable(args.rate),
-                    readable(MAX_CHECKED)
-                );
-            }
-            if let Err((t, fault)) = check_reference(&model, &settings, r.as_ref(), period) {
-                bail!(
-                    "the reference cannot be commanded: at t = {} s, {fault}; nothing was sent",
-                    readable(t)
-                );
+            if let Err(fault) = check_reference(&model, &settings, r.as_ref(), period) {
+                bail!("the reference cannot be commanded: {fault}; nothing was sent");
             }
             ControlLoop::new(model, controller, r, settings)
         }
@@ -566,19 +549,14 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         if let Some(monitor) = monitor.as_mut()
             && (k.is_multiple_of(status_every) || last)
         {
-            let mut dropped = link.dropped.to_array();
-            if let Some(source) = &source {
-                for (d, s) in dropped.iter_mut().zip(source.dropped.to_array()) {
-                    *d += s;
-                }
-            }
+            let dropped = link.dropped + source.as_ref().map_or_else(DropCounts::default, |s| s.dropped);
             let status = Status {
                 state: if last { LoopState::Stopped } else { c.state },
                 reason: lp.reason() as u8,
                 cycles: k,
                 deadline_misses: misses,
                 states,
-                dropped: DropCounts::from_array(dropped),
+                dropped,
             };
             monitor.send(&Message::Status(status), (t * 1e9) as u64).context("sending the status")?;
         }
