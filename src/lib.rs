@@ -6,6 +6,9 @@
 //! joints, six fixed-length links that hold the payload platform by spherical joints.
 //!
 //! ## Layout
+//! The kinematics and dynamics are the `no_std` core's ([`pardyn_core`]), re-exported here under
+//! the same paths; this crate adds the model files, the analysis, identification, simulation,
+//! the control loop and the command line.
 //! - [`model`]: the validated, immutable [`Model`] and its TOML description [`ModelSpec`].
 //! - [`kinematics`]: rotation (eq. 4), J_A (eq. 9), inverse and forward kinematics, J_C and J_E
 //!   (eqs. 5–6) and their exact time derivatives.
@@ -55,23 +58,21 @@
 // `!(x >= limit)` is how the checks reject NaN along with values below the limit.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub use pardyn_core::{friction, legs, linalg, math, platform, with_legs};
+
 pub mod analysis;
 pub mod control_loop;
 pub mod drive;
 pub mod dynamics;
 pub mod effort;
 pub mod error;
-pub mod friction;
 pub mod identification;
 pub mod kinematics;
 pub mod lagrange;
-pub mod legs;
-pub mod linalg;
 pub mod mjcf;
 pub mod model;
 pub mod number;
 pub mod plant;
-pub mod platform;
 pub mod protocol;
 pub mod scalar;
 pub mod scene;

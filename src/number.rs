@@ -34,23 +34,9 @@ pub fn write_shortest(out: &mut Vec<u8>, x: f64) {
 
 /// A number for a message to a person: six significant digits, positional for 1e-4 ≤ |x| < 1e6,
 /// exponent notation otherwise (so `1e308` is written `1e308`, not 309 digits), trailing zeros
-/// dropped.
+/// dropped ([`pardyn_core::number::Readable`]).
 pub fn readable(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let e = x.abs().log10().floor() as i32;
-    let trim = |s: String| -> String {
-        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
-    };
-    if (-4..6).contains(&e) {
-        let decimals = (5 - e).max(0) as usize;
-        trim(format!("{x:.decimals$}"))
-    } else {
-        let s = format!("{x:.5e}");
-        let (mantissa, exponent) = s.split_once('e').expect("exponent notation");
-        format!("{}e{exponent}", trim(mantissa.to_string()))
-    }
+    pardyn_core::number::Readable(x).to_string()
 }
 
 /// [`shortest`], as a TOML float literal: an integral value keeps a `.0` so it reads as a float.

@@ -37,20 +37,13 @@ pub const RCID_WORKSPACE: [f64; 2] = [0.010, 0.2617993877991494];
 /// or [`Model::from_spec`]; it cannot be modified afterwards.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
+    /// What the kinematics and dynamics read: the legs, the platform, gravity, friction and
+    /// drives ([`pardyn_core::Model`], whose methods this model has through `Deref`).
+    core: pardyn_core::Model,
     /// The resolved description (every key of the model's type filled in).
     spec: ModelSpec,
-    /// The legs, the characteristic length and the home pose.
-    mechanism: Mechanism,
-    /// The platform's inertial parameters.
-    platform: Platform,
-    /// g in {B}, m/s².
-    gravity: Vector3<f64>,
     /// The task workspace [radius (m), angle (rad)], where the file gives one.
     workspace: Option<[f64; 2]>,
-    /// Actuator friction, where the file gives a `[friction]` section.
-    friction: Option<Friction>,
-    /// The drives, where the file gives a `[drive]` section.
-    drive: Option<Drive>,
     /// The actuators' ratings of the `[limits]` section.
     ratings: Ratings,
     /// How the leg bodies spin about their axes.
@@ -65,7 +58,22 @@ impl Default for Model {
 
 impl AsRef<Mechanism> for Model {
     fn as_ref(&self) -> &Mechanism {
-        &self.mechanism
+        self.core.mechanism()
+    }
+}
+
+impl AsRef<pardyn_core::Model> for Model {
+    fn as_ref(&self) -> &pardyn_core::Model {
+        &self.core
+    }
+}
+
+/// The core's model: what every kinematic and dynamic function takes (`&model` of a
+/// [`Model`] is one).
+impl std::ops::Deref for Model {
+    type Target = pardyn_core::Model;
+    fn deref(&self) -> &pardyn_core::Model {
+        &self.core
     }
 }
 
@@ -311,13 +319,9 @@ impl Model {
         };
         let leg_spin = universal_joints(spec, &mut resolved, &mut mechanism, &home_pose)?;
         Ok(Model {
+            core: pardyn_core::Model::new(mechanism, platform, gravity, friction, drive),
             spec: resolved,
-            mechanism,
-            platform,
-            gravity,
             workspace,
-            friction,
-            drive,
             ratings,
             leg_spin,
         })
@@ -327,46 +331,10 @@ impl Model {
     pub fn spec(&self) -> &ModelSpec {
         &self.spec
     }
-    /// The legs, the characteristic length and the home pose.
-    pub fn mechanism(&self) -> &Mechanism {
-        &self.mechanism
-    }
-    /// The leg type.
-    pub fn kind(&self) -> LegKind {
-        self.mechanism.kind()
-    }
-    /// The platform's inertial parameters.
-    pub fn platform(&self) -> &Platform {
-        &self.platform
-    }
-    /// b_i of leg index `i` (0-based, leg i + 1) in {B}, m.
-    pub fn base_point(&self, i: usize) -> Vector3<f64> {
-        self.mechanism.base_point(i)
-    }
-    /// p_i of leg index `i` (0-based, leg i + 1) in {P}, m.
-    pub fn platform_point(&self, i: usize) -> Vector3<f64> {
-        self.mechanism.platform_point(i)
-    }
-    /// [q_min, q_max] of leg index `i` (0-based): m, or rad for 6-RUS.
-    pub fn stroke(&self, i: usize) -> [f64; 2] {
-        self.mechanism.stroke(i)
-    }
-    /// The home pose (m, rad).
-    pub fn home_pose(&self) -> Vector6<f64> {
-        self.mechanism.home
-    }
     /// The task workspace [radius (m), angle (rad)] of the model file (the paper's for the
     /// `[geometry]` RCID), or `None` where the file gives none.
     pub fn workspace(&self) -> Option<[f64; 2]> {
         self.workspace
-    }
-    /// The actuators' friction, `None` where the model file has no `[friction]` section.
-    pub fn friction(&self) -> Option<&Friction> {
-        self.friction.as_ref()
-    }
-    /// The drives behind the actuators, `None` where the model file has no `[drive]` section.
-    pub fn drive(&self) -> Option<&Drive> {
-        self.drive.as_ref()
     }
     /// The actuators' ratings: the model file's `[limits]` section, and where it gives none and
     /// the `[drive]` does, the drive's ([`crate::drive`]): the force k_t I_peak r η its peak
@@ -374,24 +342,16 @@ impl Model {
     pub fn ratings(&self) -> &Ratings {
         &self.ratings
     }
-    /// g in {B}, m/s².
-    pub fn gravity(&self) -> Vector3<f64> {
-        self.gravity
-    }
     /// How the leg bodies spin about their own axes (`[mechanism] leg_spin`).
     pub fn leg_spin(&self) -> LegSpin {
         self.leg_spin
-    }
-    /// The platform and all leg bodies: the mass the actuators carry, kg.
-    pub fn moving_mass(&self) -> f64 {
-        self.platform.mass + self.mechanism.legs_mass()
     }
     /// The same model under another gravity vector (for studies: zero gravity, a tilted base),
     /// validated as the model file's `[environment] gravity` is (every component finite).
     pub fn with_gravity(&self, g: Vector3<f64>) -> Result<Self> {
         let g = finite("environment.gravity", g.into())?;
         let mut m = self.clone();
-        m.gravity = g.into();
+        m.core = self.core.with_gravity(g.into());
         m.spec.environment = Some(EnvironmentSpec { gravity: Some(g) });
         Ok(m)
     }

@@ -36,8 +36,8 @@ impl<S: Real, const N: usize> Lu<S, N> {
     /// callers decide what ratio they accept before solving.
     #[inline]
     pub fn new(a: &SMatrix<S, N, N>) -> Self {
-        let mut lu: [[S; N]; N] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
-        let mut perm: [usize; N] = std::array::from_fn(|k| k);
+        let mut lu: [[S; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| a[(r, c)]));
+        let mut perm: [usize; N] = core::array::from_fn(|k| k);
         let (mut min_pivot, mut max_pivot) = (f64::INFINITY, 0.0f64);
         let mut inv_diag = [S::zero(); N];
         for k in 0..N {
@@ -82,7 +82,7 @@ impl<S: Real, const N: usize> Lu<S, N> {
     /// Solves A x = b. The caller has checked `pivot_ratio() > 0`.
     #[inline]
     pub fn solve(&self, b: &SVector<S, N>) -> SVector<S, N> {
-        let mut x: [S; N] = std::array::from_fn(|k| b[self.perm[k]]);
+        let mut x: [S; N] = core::array::from_fn(|k| b[self.perm[k]]);
         for k in 0..N {
             let row = &self.lu[k];
             let mut v = x[k];
@@ -105,7 +105,7 @@ impl<S: Real, const N: usize> Lu<S, N> {
     /// Solves Aᵀ x = b with the same factorization (Aᵀ = Uᵀ Lᵀ P).
     #[inline]
     pub fn solve_transpose(&self, b: &SVector<S, N>) -> SVector<S, N> {
-        let mut y: [S; N] = std::array::from_fn(|k| b[k]);
+        let mut y: [S; N] = core::array::from_fn(|k| b[k]);
         for k in 0..N {
             let mut v = y[k];
             for (row, yc) in self.lu[..k].iter().zip(&y[..k]) {

@@ -135,7 +135,8 @@ impl Leg for RusLeg {
     }
 
     fn base_side(&self, q: f64) -> (Vector3<f64>, f64) {
-        let rho = (self.crank_zero * q.cos() + self.crank_normal * q.sin()) * self.crank_length;
+        let (sin_q, cos_q) = crate::math::sin_cos(q);
+        let rho = (self.crank_zero * cos_q + self.crank_normal * sin_q) * self.crank_length;
         (self.base + rho, self.link.length)
     }
 

@@ -28,7 +28,7 @@ pub struct Platform {
 
 impl Platform {
     /// Whether the centre of mass is at P (the paper's platform): the offset terms are skipped.
-    pub(crate) fn centred(&self) -> bool {
+    pub fn centred(&self) -> bool {
         self.com == Vector3::zeros()
     }
 

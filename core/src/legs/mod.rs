@@ -32,7 +32,7 @@ pub mod rus;
 pub mod spin;
 pub mod ups;
 
-use std::fmt::Debug;
+use core::fmt::Debug;
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -180,7 +180,7 @@ pub trait Leg: Clone + Debug + PartialEq + Send + Sync + 'static {
     /// The base-side joint centre u_i at actuator coordinate `q` (in {B}, m) and the distance
     /// |s_i − u_i| the leg holds there (L_i for 6-PUS and 6-RUS, q itself for 6-UPS): with every
     /// q fixed, the mechanism is a 6-6 platform of these points and distances
-    /// ([`crate::kinematics::assembly`]).
+    /// (the std crate's `pardyn::kinematics::assembly`).
     fn base_side(&self, q: f64) -> (Vector3<f64>, f64);
     /// Inverse kinematics of leg `leg` (1..6, for messages) with its platform joint at `b_s_i`:
     /// q_i on the model's branch, and errors for an unreachable joint or a leg singularity.
@@ -202,7 +202,7 @@ pub trait Leg: Clone + Debug + PartialEq + Send + Sync + 'static {
     fn inertia<S: Real>(&self, lp: &LegPose<S>) -> LegInertia<S>;
 
     /// Names of the leg bodies' inertial parameters, the leg part of the identification's
-    /// parameter vector ([`crate::identification`]): the combinations the dynamics is linear in
+    /// parameter vector (the std crate's `pardyn::identification`): the combinations the dynamics is linear in
     /// (a mass, a first moment m·e, a moment of inertia about the body's joint).
     const PARAMETERS: &'static [&'static str];
     /// The values of [`Leg::PARAMETERS`] (unused slots zero).

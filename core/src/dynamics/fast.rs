@@ -18,8 +18,8 @@
 //! G_iᵀ N_i G_i with G_i = [A_i; c_iᵀ] the map u ↦ (ṡ_i, q̇_i) and N_i the leg's kinetic energy in
 //! those rates ([`Leg::inertia`], with a drive's reflected rotor inertia on q̇_i). u̇ comes from a Cholesky solve and ẍ from u̇ = T ẍ + Ṫ ẋ.
 //!
-//! Both agree with the paper's matrix form ([`super::paper`], 6-PUS) and with the Lagrange
-//! formulation ([`crate::lagrange`], every type) to rounding, run every check of the pose, and do
+//! Both agree with the paper's matrix form (the std crate's `pardyn::dynamics::paper`, 6-PUS) and with the
+//! Lagrange formulation (`pardyn::lagrange`, every type) to rounding, run every check of the pose, and do
 //! not allocate.
 
 use nalgebra::{Matrix6, Vector3, Vector6};
@@ -33,22 +33,25 @@ use crate::model::Model;
 use crate::scalar::Real;
 use crate::with_legs;
 
-pub(crate) fn head<S: Real>(v: &Vector6<S>) -> Vector3<S> {
+/// The linear part v of a twist (or the first three of six).
+pub fn head<S: Real>(v: &Vector6<S>) -> Vector3<S> {
     Vector3::new(v[0], v[1], v[2])
 }
 
-pub(crate) fn tail<S: Real>(v: &Vector6<S>) -> Vector3<S> {
+/// The angular part ω of a twist (or the last three of six).
+pub fn tail<S: Real>(v: &Vector6<S>) -> Vector3<S> {
     Vector3::new(v[3], v[4], v[5])
 }
 
-pub(crate) fn stack<S: Real>(a: &Vector3<S>, b: &Vector3<S>) -> Vector6<S> {
+/// [a; b].
+pub fn stack<S: Real>(a: &Vector3<S>, b: &Vector3<S>) -> Vector6<S> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
 /// Each leg's motion at twist u and twist rate u̇: `sink(leg index, leg, motion, s̈_i)` with the
 /// leg's q̇_i, q̈_i, ȧ_i, ä_i and its platform joint's acceleration.
 #[inline(always)]
-pub(crate) fn leg_motions<S: Real, L: Leg>(
+pub fn leg_motions<S: Real, L: Leg>(
     legs: &[L; 6],
     pk: &PoseKinematics<S>,
     u: &Vector6<S>,
@@ -70,7 +73,7 @@ pub(crate) fn leg_motions<S: Real, L: Leg>(
 /// Each leg's body loads at twist u and twist rate u̇ under gravity g: `sink(leg, group, load,
 /// motion)` for every leg and body group, with the leg's motion (q̇_i, q̈_i, …).
 #[inline(always)]
-pub(crate) fn leg_loads<S: Real, L: Leg>(
+pub fn leg_loads<S: Real, L: Leg>(
     legs: &[L; 6],
     pk: &PoseKinematics<S>,
     u: &Vector6<S>,
@@ -123,10 +126,7 @@ fn projected_forces<S: Real, L: Leg>(
 }
 
 /// u = T ẋ, and the part Ṫ ẋ of u̇ = T ẍ + Ṫ ẋ.
-pub(crate) fn twist_and_bias<S: Real>(
-    pk: &PoseKinematics<S>,
-    x_dot: &Vector6<S>,
-) -> (Vector6<S>, Vector3<S>) {
+pub fn twist_and_bias<S: Real>(pk: &PoseKinematics<S>, x_dot: &Vector6<S>) -> (Vector6<S>, Vector3<S>) {
     let e_dot = tail(x_dot);
     let w = pk.j_a * e_dot;
     let j_a_dot = pk.trig.euler_rate_jacobian_dot(x_dot[3], x_dot[4]);
@@ -134,11 +134,7 @@ pub(crate) fn twist_and_bias<S: Real>(
 }
 
 /// u̇ = T ẍ + Ṫ ẋ.
-pub(crate) fn twist_rate<S: Real>(
-    pk: &PoseKinematics<S>,
-    bias: &Vector3<S>,
-    x_ddot: &Vector6<S>,
-) -> Vector6<S> {
+pub fn twist_rate<S: Real>(pk: &PoseKinematics<S>, bias: &Vector3<S>, x_ddot: &Vector6<S>) -> Vector6<S> {
     stack(&head(x_ddot), &(pk.j_a * tail(x_ddot) + bias))
 }
 

@@ -53,9 +53,9 @@ pub struct Link {
     /// matrix form carries it in eq. 57).
     pub inertia_axial: f64,
     /// k = b_cm / L.
-    pub(crate) k: f64,
+    pub k: f64,
     /// 1 / L², 1/m².
-    pub(crate) inv_l2: f64,
+    pub inv_l2: f64,
     /// β = I⊥ / L², kg.
     pub(crate) beta: f64,
 }

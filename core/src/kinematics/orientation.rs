@@ -126,8 +126,8 @@ pub fn twist_map_dot<S: Real>(j_a_dot: &Matrix3<S>) -> Matrix6<S> {
 /// θ ∈ [−π/2, π/2] and ψ, φ ∈ (−π, π]. At θ = ±90° the split between ψ and φ is arbitrary
 /// (φ = 0 is returned).
 pub fn euler_angles(b_r_p: &Matrix3<f64>) -> Vector3<f64> {
-    let theta = (-b_r_p[(2, 0)]).clamp(-1.0, 1.0).asin();
-    if b_r_p[(2, 1)].hypot(b_r_p[(2, 2)]) < 1e-12 {
+    let theta = crate::math::asin((-b_r_p[(2, 0)]).clamp(-1.0, 1.0));
+    if crate::math::hypot(b_r_p[(2, 1)], b_r_p[(2, 2)]) < 1e-12 {
         // Gimbal lock: only ψ ∓ φ is defined.
         let psi = (-b_r_p[(0, 1)]).atan2(b_r_p[(1, 1)]);
         return Vector3::new(psi, theta, 0.0);

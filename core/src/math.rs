@@ -1,0 +1,141 @@
+//! The float functions the model uses, from the standard library when the `std` feature is on
+//! (the std crate's build) and from `libm` without it (firmware). `abs`, `min`, `max`,
+//! `signum` and `copysign` are `core`'s own methods of `f64`.
+
+#[cfg(feature = "std")]
+mod imp {
+    /// Square root.
+    #[inline(always)]
+    pub fn sqrt(x: f64) -> f64 {
+        x.sqrt()
+    }
+    /// Sine and cosine.
+    #[inline(always)]
+    pub fn sin_cos(x: f64) -> (f64, f64) {
+        x.sin_cos()
+    }
+    /// The four-quadrant arctangent of y / x.
+    #[inline(always)]
+    pub fn atan2(y: f64, x: f64) -> f64 {
+        y.atan2(x)
+    }
+    /// Arcsine.
+    #[inline(always)]
+    pub fn asin(x: f64) -> f64 {
+        x.asin()
+    }
+    /// Arccosine.
+    #[inline(always)]
+    pub fn acos(x: f64) -> f64 {
+        x.acos()
+    }
+    /// Hyperbolic tangent.
+    #[inline(always)]
+    pub fn tanh(x: f64) -> f64 {
+        x.tanh()
+    }
+    /// Base-10 logarithm.
+    #[inline(always)]
+    pub fn log10(x: f64) -> f64 {
+        x.log10()
+    }
+    /// The largest integer not above x.
+    #[inline(always)]
+    pub fn floor(x: f64) -> f64 {
+        x.floor()
+    }
+    /// x to the integer power n.
+    #[inline(always)]
+    pub fn powi(x: f64, n: i32) -> f64 {
+        x.powi(n)
+    }
+    /// √(x² + y²) without overflow.
+    #[inline(always)]
+    pub fn hypot(x: f64, y: f64) -> f64 {
+        x.hypot(y)
+    }
+}
+
+#[cfg(not(feature = "std"))]
+mod imp {
+    /// Square root.
+    #[inline(always)]
+    pub fn sqrt(x: f64) -> f64 {
+        libm::sqrt(x)
+    }
+    /// Sine and cosine.
+    #[inline(always)]
+    pub fn sin_cos(x: f64) -> (f64, f64) {
+        libm::sincos(x)
+    }
+    /// The four-quadrant arctangent of y / x.
+    #[inline(always)]
+    pub fn atan2(y: f64, x: f64) -> f64 {
+        libm::atan2(y, x)
+    }
+    /// Arcsine.
+    #[inline(always)]
+    pub fn asin(x: f64) -> f64 {
+        libm::asin(x)
+    }
+    /// Arccosine.
+    #[inline(always)]
+    pub fn acos(x: f64) -> f64 {
+        libm::acos(x)
+    }
+    /// Hyperbolic tangent.
+    #[inline(always)]
+    pub fn tanh(x: f64) -> f64 {
+        libm::tanh(x)
+    }
+    /// Base-10 logarithm.
+    #[inline(always)]
+    pub fn log10(x: f64) -> f64 {
+        libm::log10(x)
+    }
+    /// The largest integer not above x.
+    #[inline(always)]
+    pub fn floor(x: f64) -> f64 {
+        libm::floor(x)
+    }
+    /// x^n by repeated squaring, as the compiler's own `powi` (compiler-rt's `__powidf2`).
+    pub fn powi(x: f64, n: i32) -> f64 {
+        let (mut base, mut k, mut r) = (x, n.unsigned_abs(), 1.0);
+        loop {
+            if k & 1 == 1 {
+                r *= base;
+            }
+            k >>= 1;
+            if k == 0 {
+                break;
+            }
+            base *= base;
+        }
+        if n < 0 { 1.0 / r } else { r }
+    }
+    /// √(x² + y²) without overflow.
+    #[inline(always)]
+    pub fn hypot(x: f64, y: f64) -> f64 {
+        libm::hypot(x, y)
+    }
+}
+
+pub use imp::*;
+
+/// Sine.
+#[inline(always)]
+pub fn sin(x: f64) -> f64 {
+    sin_cos(x).0
+}
+
+/// Cosine.
+#[inline(always)]
+pub fn cos(x: f64) -> f64 {
+    sin_cos(x).1
+}
+
+/// Radians to degrees.
+#[inline(always)]
+pub fn to_degrees(x: f64) -> f64 {
+    x.to_degrees()
+}
