@@ -31,8 +31,9 @@ impl AsRef<Mechanism> for Model {
 
 impl Model {
     /// A model of its parts: the legs, the platform body, g in {B} (m/s²), and the actuators'
-    /// friction and drives where the robot has them.
-    pub fn new(
+    /// friction and drives where the robot has them. `const`, so that firmware can keep its model
+    /// in a `static` (in flash).
+    pub const fn new(
         mechanism: Mechanism,
         platform: Platform,
         gravity: Vector3<f64>,
