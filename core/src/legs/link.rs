@@ -64,7 +64,12 @@ impl Link {
     /// A link of length `length` with mass `mass`, centre of mass `com_offset` from the spherical
     /// joint and moment of inertia `inertia_perp` about any axis normal to it through the centre
     /// of mass (and `inertia_axial` about its axis). The model validates the values.
-    pub const fn new(length: f64, mass: f64, com_offset: f64, [inertia_axial, inertia_perp]: [f64; 2]) -> Self {
+    pub const fn new(
+        length: f64,
+        mass: f64,
+        com_offset: f64,
+        [inertia_axial, inertia_perp]: [f64; 2],
+    ) -> Self {
         let inv_l2 = 1.0 / (length * length);
         Link {
             length,
