@@ -5,11 +5,16 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use nalgebra::Vector6;
+use pardyn::dynamics::fast::{forward_dynamics_checked, inverse_dynamics_with_motion, twist_space_inertia};
+use pardyn::dynamics::gravity_forces;
 use pardyn::effort::sample_states;
-use pardyn::kinematics::{PoseKinematics, forward_kinematics};
+use pardyn::kinematics::{
+    ForwardKinematicsOptions, PoseKinematics, RateKinematics, forward_kinematics, forward_kinematics_from,
+};
 use pardyn::simulate::{State, rk4_step};
 use pardyn::{
     Model, Workspace, forward_dynamics, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast,
+    inverse_kinematics,
 };
 
 thread_local! {
@@ -69,6 +74,14 @@ fn hot_paths_of(model: &Model) {
             sink += rk4_step(&model, &State { x: *x, x_dot: *xd }, tau, None, 1e-3).unwrap().x[0];
             let pk = PoseKinematics::new(&model, x).unwrap();
             sink += forward_kinematics(&model, &pk.l).unwrap()[0];
+            // Every other entry point of the core.
+            sink += inverse_kinematics(&model, x).unwrap()[0];
+            sink += RateKinematics::new(&model, &pk, xd).unwrap().b_v_p[0];
+            let options = ForwardKinematicsOptions::default();
+            sink += forward_kinematics_from(&model, &pk.l, &model.home_pose(), &options).unwrap()[0];
+            sink += gravity_forces(&model, &pk)[0] + twist_space_inertia(&model, &pk)[(0, 0)];
+            sink += inverse_dynamics_with_motion(&model, x, xd, xdd, None, 1e3).unwrap().1.q_dot[0];
+            sink += forward_dynamics_checked(&model, x, xd, tau, Some(&wrench), 1e3).unwrap()[0];
         }
     });
     assert!(sink.is_finite());

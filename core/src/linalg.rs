@@ -6,9 +6,31 @@
 //! taken on the value part (`value()`), so a dual-number run follows the same path as the `f64`
 //! run it differentiates.
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, Matrix6, SMatrix, SVD, SVector, Vector3};
 
 use crate::scalar::Real;
+
+/// Sweeps of the SVD in [`condition_number`]: a 6×6 matrix converges in well under 20; the
+/// bound stops one that does not (nalgebra's own default is no bound, and its SVD never ends
+/// on some matrices with huge or tiny entries).
+pub const SVD_MAX_ITERATIONS: usize = 500;
+
+/// The 2-norm condition number σ_max / σ_min of a 6 × 6 matrix; infinite where it is singular,
+/// has an entry that is not finite (the SVD is not attempted: it does not end on a NaN) or the
+/// SVD does not converge in [`SVD_MAX_ITERATIONS`] sweeps.
+pub fn condition_number(m: &Matrix6<f64>) -> f64 {
+    if !m.iter().all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
+    // nalgebra's own tolerance (5 ε), so that the figures are those of `singular_values()`.
+    match SVD::try_new(*m, false, false, 5.0 * f64::EPSILON, SVD_MAX_ITERATIONS) {
+        Some(svd) => {
+            let s = svd.singular_values;
+            if s.min() > 0.0 { s.max() / s.min() } else { f64::INFINITY }
+        }
+        None => f64::INFINITY,
+    }
+}
 
 /// The cross-product matrix: `skew(a) * b == a × b`.
 #[inline(always)]
@@ -54,7 +76,8 @@ impl<S: Real, const N: usize> Lu<S, N> {
                 lu.swap(p, k);
                 perm.swap(p, k);
             }
-            min_pivot = min_pivot.min(best);
+            // A NaN pivot (a column scaled by infinity) makes the matrix unusable: ratio 0.
+            min_pivot = if best >= 0.0 { min_pivot.min(best) } else { 0.0 };
             max_pivot = max_pivot.max(best);
             if best == 0.0 {
                 continue;
@@ -70,7 +93,10 @@ impl<S: Real, const N: usize> Lu<S, N> {
                 }
             }
         }
-        let pivot_ratio = if max_pivot > 0.0 { min_pivot / max_pivot } else { 0.0 };
+        // 0 for a matrix with an infinite pivot too (a column scaled by infinity), which no solve
+        // can use.
+        let pivot_ratio =
+            if max_pivot > 0.0 && max_pivot < f64::INFINITY { min_pivot / max_pivot } else { 0.0 };
         Lu { lu, perm, inv_diag, pivot_ratio }
     }
 

@@ -145,10 +145,7 @@ pub fn capability<'py>(
 }
 
 fn criteria(py: Python<'_>, max_condition: f64, strokes: bool) -> PyResult<Criteria> {
-    if !(max_condition >= 1.0) {
-        return Err(errors::input(py, format!("`max_condition` must be at least 1; it is {max_condition}")));
-    }
-    Ok(Criteria { max_condition, strokes })
+    Criteria::new(max_condition, strokes).map_err(|e| errors::to_py(py, &e, None))
 }
 
 /// The workspace connected to home: with `tilt` = None the constant-orientation workspace at

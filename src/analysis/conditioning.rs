@@ -49,8 +49,7 @@ impl Conditioning {
 }
 
 fn condition_number(m: &Matrix6<f64>) -> f64 {
-    let s = m.singular_values();
-    if s.min() > 0.0 { s.max() / s.min() } else { f64::INFINITY }
+    pardyn_core::linalg::condition_number(m)
 }
 
 /// The conditioning of the pose whose kinematics is `pk`.

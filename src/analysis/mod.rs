@@ -120,6 +120,30 @@ impl Default for Criteria {
     }
 }
 
+impl Criteria {
+    /// The criteria with `max_condition` checked ([`condition_bound`]): the one validation of the
+    /// command line's `--max-condition` and Python's `max_condition`.
+    pub fn new(max_condition: f64, strokes: bool) -> crate::Result<Self> {
+        Ok(Criteria { max_condition: condition_bound(max_condition)?, strokes })
+    }
+}
+
+/// A bound on the conditioning index, checked: a number ≥ 1 (κ is never below 1), or infinity
+/// for none; anything else (NaN, below 1) is an [`crate::Error::InvalidInput`] naming
+/// `max_condition`.
+pub fn condition_bound(max_condition: f64) -> crate::Result<f64> {
+    if max_condition >= 1.0 {
+        Ok(max_condition)
+    } else {
+        Err(crate::Error::InvalidInput {
+            name: "max_condition",
+            reason: format!(
+                "must be at least 1 (the best conditioning; inf for no bound), got {max_condition}"
+            ),
+        })
+    }
+}
+
 /// A pose's verdict: usable, with its kinematics and conditioning, or what limits it.
 #[derive(Debug, Clone)]
 pub enum Assessment {

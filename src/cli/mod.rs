@@ -89,11 +89,7 @@ pub struct RowIo {
 impl RowIo {
     /// The `--max-condition` bound, checked: a number ≥ 1 (κ is never below 1), or inf.
     pub fn condition_bound(&self) -> Result<f64> {
-        if self.max_condition >= 1.0 {
-            Ok(self.max_condition)
-        } else {
-            anyhow::bail!("--max-condition must be at least 1 (or inf), got {}", self.max_condition)
-        }
+        pardyn::analysis::condition_bound(self.max_condition).context("--max-condition")
     }
 }
 

@@ -98,12 +98,9 @@ const FILES: &[&str] = &[
     "tilt.svg",
 ];
 
-/// The criteria of the command line, checked.
+/// The criteria of the command line, checked by the library ([`Criteria::new`]).
 pub fn criteria(max_condition: f64, ignore_strokes: bool) -> Result<Criteria> {
-    if !(max_condition >= 1.0) {
-        bail!("--max-condition must be at least 1 (the best conditioning), got {max_condition}");
-    }
-    Ok(Criteria { max_condition, strokes: !ignore_strokes })
+    Criteria::new(max_condition, !ignore_strokes).context("--max-condition")
 }
 
 /// Runs the subcommand.

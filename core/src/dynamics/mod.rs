@@ -113,11 +113,14 @@ pub struct Workspace<S: Real> {
 }
 
 impl<S: Real> Workspace<S> {
-    /// A workspace for `model`, initialized at the home pose at rest.
+    /// A workspace for `model`, initialized at the home pose at rest (zeros where a model made
+    /// by hand has a home that is not usable: the calls report that pose's error, and every
+    /// call overwrites the scratch).
     pub fn new(model: &Model) -> Self {
         let home = model.home_pose().map(S::constant);
-        let pose = PoseKinematics::new(model, &home).expect("the home pose of a validated model is regular");
-        let rates = RateKinematics::new(model, &pose, &Vector6::zeros()).expect("zero velocity is finite");
+        let pose = PoseKinematics::new(model, &home).unwrap_or_else(|_| PoseKinematics::zeroed());
+        let rates =
+            RateKinematics::new(model, &pose, &Vector6::zeros()).unwrap_or_else(|_| RateKinematics::zeroed());
         Workspace { pose, rates, forces: ActuatorForces::default(), l_ddot: Vector6::zeros() }
     }
 }

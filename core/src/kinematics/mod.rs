@@ -119,6 +119,27 @@ pub fn check_inputs<S: Real>(
 }
 
 impl<S: Real> PoseKinematics<S> {
+    /// Zeros (the identity for the rotation and the LU), for scratch that every call overwrites:
+    /// a [`crate::dynamics::Workspace`] of a model whose home pose is not usable.
+    pub fn zeroed() -> Self {
+        let z3 = Vector3::zeros();
+        let legs = [LegPose { q: S::zero(), u: z3, a: z3, t: z3, w: z3 }; 6];
+        let zero = S::zero();
+        PoseKinematics {
+            x: Vector6::zeros(),
+            trig: orientation::EulerTrig::new(zero, zero, zero),
+            b_r_p: Matrix3::identity(),
+            j_a: Matrix3::identity(),
+            b_p_i: [z3; 6],
+            legs,
+            l: Vector6::zeros(),
+            j_c: Matrix6::zeros(),
+            j_e: Matrix6::zeros(),
+            j_c_lu: Lu::new(&Matrix6::identity()),
+            scale: S::one(),
+        }
+    }
+
     /// Inverse kinematics and Jacobians at pose x, with every check: finite input, Euler
     /// singularity, reachability of each leg, leg singularity (and a universal joint's lock),
     /// stroke, platform singularity, the side of the base.
@@ -192,9 +213,9 @@ impl<S: Real> PoseKinematics<S> {
             }
         }
         let j_c_lu = Lu::new(&scaled);
-        if j_c_lu.pivot_ratio() < PLATFORM_SINGULARITY_PIVOT_RATIO {
-            let condition = Matrix6::from_fn(|r, c| scaled[(r, c)].value()).singular_values();
-            let condition = condition.max() / condition.min();
+        // Written to reject NaN too (a model whose ℓ is 0 scales the columns by infinity).
+        if !(j_c_lu.pivot_ratio() >= PLATFORM_SINGULARITY_PIVOT_RATIO) {
+            let condition = crate::linalg::condition_number(&Matrix6::from_fn(|r, c| scaled[(r, c)].value()));
             return Err(Error::PlatformSingular {
                 pivot_ratio: j_c_lu.pivot_ratio(),
                 limit: PLATFORM_SINGULARITY_PIVOT_RATIO,
@@ -291,12 +312,10 @@ impl<S: Real> PoseKinematics<S> {
 
     /// Condition number (2-norm) of J_C with its angular columns divided by ℓ, in `f64`.
     pub fn condition_number(&self) -> f64 {
-        let s = Matrix6::from_fn(|r, c| {
+        crate::linalg::condition_number(&Matrix6::from_fn(|r, c| {
             let v = self.j_c[(r, c)].value();
             if c >= 3 { v * self.scale.value() } else { v }
-        })
-        .singular_values();
-        s.max() / s.min()
+        }))
     }
 }
 
@@ -324,6 +343,22 @@ pub struct RateKinematics<S: Real> {
 }
 
 impl<S: Real> RateKinematics<S> {
+    /// Zeros: scratch that every call overwrites (see [`PoseKinematics::zeroed`]).
+    pub fn zeroed() -> Self {
+        let z3 = Vector3::zeros();
+        RateKinematics {
+            x_dot: Vector6::zeros(),
+            b_v_p: z3,
+            b_w_p: z3,
+            j_a_dot: Matrix3::zeros(),
+            b_p_i_dot: [z3; 6],
+            b_a_i_dot: [z3; 6],
+            l_dot: Vector6::zeros(),
+            j_c_dot: Matrix6::zeros(),
+            j_e_dot: Matrix6::zeros(),
+        }
+    }
+
     /// Velocity kinematics at (x, ẋ). Row i of J_C is c_i = [w_i; r_i × w_i], so its rate is
     /// ċ_i = [ẇ_i; ṙ_i × w_i + r_i × ẇ_i], with ẇ_i from the leg ([`Leg::rates`]).
     pub fn new<M: AsRef<Mechanism> + ?Sized>(
