@@ -117,8 +117,8 @@ fn every_entry_point(model: &Model, c: &Case) -> Result<(), TestCaseError> {
             prop_assert!(finite(g.as_slice()) && finite(m.as_slice()), "gravity {g:?}, inertia {m:?}");
         }
     }
-    let q = home + c.q_offset;
-    let q = inverse_kinematics(model, &home).map(|q0| q0 + c.q_offset).unwrap_or(q);
+    // Actuator positions about home's (about zero where home is not usable).
+    let q = inverse_kinematics(model, &home).unwrap_or_else(|_| Vector6::zeros()) + c.q_offset;
     if let Ok(pose) = forward_kinematics(model, &q) {
         prop_assert!(finite(pose.as_slice()), "forward kinematics {pose:?}");
     }

@@ -207,7 +207,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Runs `f` with the panic guard, turning a panic into a failure.
-fn guarded(f: impl FnOnce() -> Outcome) -> Outcome {
+fn guarded<T>(f: impl FnOnce() -> Result<T, Failure>) -> Result<T, Failure> {
     catch_unwind(AssertUnwindSafe(f))
         .unwrap_or_else(|payload| Err(Failure::new(PardynStatus::Internal, panic_message(&*payload))))
 }
@@ -336,28 +336,23 @@ unsafe fn new_model(
     error_len: usize,
     make: impl FnOnce() -> Result<Model, Failure>,
 ) -> PardynStatus {
-    let mut made = None;
-    let outcome = if out.is_null() {
+    let made = if out.is_null() {
         Err(Failure::new(PardynStatus::NullArgument, "`model` (the handle's address) is NULL"))
     } else {
-        guarded(|| {
-            made = Some(make()?);
-            Ok(())
-        })
+        guarded(make)
     };
-    match (outcome, made) {
-        (Ok(()), Some(model)) => {
+    match made {
+        Ok(model) => {
             let handle = Box::into_raw(Box::new(PardynModel { model, last_error: None }));
             // SAFETY: checked not NULL above; the caller's contract.
             unsafe { *out = handle };
             PardynStatus::Ok
         }
-        (Err(failure), _) => {
+        Err(failure) => {
             // SAFETY: the caller's contract.
             unsafe { copy_message(&failure.message, error, error_len) };
             failure.status
         }
-        (Ok(()), None) => unreachable!("a model is made when make succeeds"),
     }
 }
 

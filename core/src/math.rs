@@ -24,11 +24,6 @@ mod imp {
     pub fn asin(x: f64) -> f64 {
         x.asin()
     }
-    /// Arccosine.
-    #[inline(always)]
-    pub fn acos(x: f64) -> f64 {
-        x.acos()
-    }
     /// Hyperbolic tangent.
     #[inline(always)]
     pub fn tanh(x: f64) -> f64 {
@@ -43,11 +38,6 @@ mod imp {
     #[inline(always)]
     pub fn floor(x: f64) -> f64 {
         x.floor()
-    }
-    /// x to the integer power n.
-    #[inline(always)]
-    pub fn powi(x: f64, n: i32) -> f64 {
-        x.powi(n)
     }
     /// √(x² + y²) without overflow.
     #[inline(always)]
@@ -78,11 +68,6 @@ mod imp {
     pub fn asin(x: f64) -> f64 {
         libm::asin(x)
     }
-    /// Arccosine.
-    #[inline(always)]
-    pub fn acos(x: f64) -> f64 {
-        libm::acos(x)
-    }
     /// Hyperbolic tangent.
     #[inline(always)]
     pub fn tanh(x: f64) -> f64 {
@@ -98,21 +83,6 @@ mod imp {
     pub fn floor(x: f64) -> f64 {
         libm::floor(x)
     }
-    /// x^n by repeated squaring, as the compiler's own `powi` (compiler-rt's `__powidf2`).
-    pub fn powi(x: f64, n: i32) -> f64 {
-        let (mut base, mut k, mut r) = (x, n.unsigned_abs(), 1.0);
-        loop {
-            if k & 1 == 1 {
-                r *= base;
-            }
-            k >>= 1;
-            if k == 0 {
-                break;
-            }
-            base *= base;
-        }
-        if n < 0 { 1.0 / r } else { r }
-    }
     /// √(x² + y²) without overflow.
     #[inline(always)]
     pub fn hypot(x: f64, y: f64) -> f64 {
@@ -121,18 +91,6 @@ mod imp {
 }
 
 pub use imp::*;
-
-/// Sine.
-#[inline(always)]
-pub fn sin(x: f64) -> f64 {
-    sin_cos(x).0
-}
-
-/// Cosine.
-#[inline(always)]
-pub fn cos(x: f64) -> f64 {
-    sin_cos(x).1
-}
 
 /// Radians to degrees.
 #[inline(always)]

@@ -90,8 +90,4 @@ impl Model {
     pub fn with_gravity(&self, g: Vector3<f64>) -> Self {
         Model { gravity: g, ..self.clone() }
     }
-    /// The same model with another platform body.
-    pub fn with_platform(&self, platform: Platform) -> Self {
-        Model { platform, ..self.clone() }
-    }
 }
