@@ -41,7 +41,7 @@ fn single_calls(c: &mut Criterion) {
         b.iter(|| forward_kinematics(&model, black_box(&ls[next()])).unwrap())
     });
     g.bench_function("jacobian_j_e (pose kinematics)", |b| {
-        b.iter(|| PoseKinematics::new(&model, black_box(&states[next()].0)).unwrap().j_e)
+        b.iter(|| PoseKinematics::new(&model, black_box(&states[next()].0)).unwrap().j_e())
     });
     let mut ws = Workspace::new(&model);
     g.bench_function("inverse_dynamics_breakdown", |b| {

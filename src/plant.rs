@@ -122,7 +122,7 @@ impl Plant {
     /// The actuators' positions and rates: q by inverse kinematics, q̇ = J_E ẋ.
     pub fn actuators(&self) -> Result<(Vector6<f64>, Vector6<f64>)> {
         let pk = PoseKinematics::new(&self.model, &self.state.x)?;
-        Ok((pk.l, pk.j_e * self.state.x_dot))
+        Ok((pk.l, pk.j_e() * self.state.x_dot))
     }
 
     /// The robot state a robot sends: q, q̇ as its sensors read them (with the noise and the

@@ -166,8 +166,8 @@ proptest! {
         let [x, xd, xdd] = mapped(model, s);
         let pk = pardyn::PoseKinematics::new(model, &x).unwrap();
         let rk = RateKinematics::new(model, &pk, &xd).unwrap();
-        let q_dot = pk.j_e * xd;
-        let q_ddot = pk.j_e * xdd + rk.j_e_dot * xd;
+        let q_dot = pk.j_e() * xd;
+        let q_ddot = pk.j_e() * xdd + rk.j_e_dot * xd;
         // Along x(t) = x + t ẋ + t²/2 ẍ.
         let at = |t: f64| {
             let xt = x + xd * t + xdd * (t * t / 2.0);

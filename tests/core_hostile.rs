@@ -104,7 +104,7 @@ fn every_entry_point(model: &Model, c: &Case) -> Result<(), TestCaseError> {
     for pk in
         [PoseKinematics::new(model, &x), PoseKinematics::new_ignoring_stroke(model, &x)].into_iter().flatten()
     {
-        prop_assert!(finite(pk.l.as_slice()) && finite(pk.j_c.as_slice()) && finite(pk.j_e.as_slice()));
+        prop_assert!(finite(pk.l.as_slice()) && finite(pk.j_c.as_slice()) && finite(pk.j_e().as_slice()));
         let _ = pk.check_condition(c.max_condition);
         let _ = pk.condition_number();
         if let Ok(rk) = RateKinematics::new(model, &pk, &c.x_dot) {

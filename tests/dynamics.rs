@@ -95,11 +95,11 @@ proptest! {
             let lag = lagrange::dynamics(&model, &x, &xd, &xdd).unwrap();
             let scale = lag.force.amax().max(lag.gravity.amax());
             let close = |a: &Vector6<f64>, b: &Vector6<f64>| (a - b).amax() <= LAGRANGE_RELATIVE * scale;
-            prop_assert!(close(&pk.j_e.tr_mul(&f.gravity), &lag.gravity), "{name}: gravity share");
+            prop_assert!(close(&pk.j_e().tr_mul(&f.gravity), &lag.gravity), "{name}: gravity share");
             let inertial = f.platform + f.legs[0] + f.legs[1] + f.legs[2];
-            prop_assert!(close(&pk.j_e.tr_mul(&inertial), &(lag.force - lag.gravity)), "{name}: inertial shares");
+            prop_assert!(close(&pk.j_e().tr_mul(&inertial), &(lag.force - lag.gravity)), "{name}: inertial shares");
             let t_w = pk.t().tr_mul(&w);
-            prop_assert!((pk.j_e.tr_mul(&f.wrench) + t_w).amax() <= LAGRANGE_RELATIVE * t_w.amax().max(1.0), "{name}: wrench share");
+            prop_assert!((pk.j_e().tr_mul(&f.wrench) + t_w).amax() <= LAGRANGE_RELATIVE * t_w.amax().max(1.0), "{name}: wrench share");
             // And they add up to the fast path's τ, which projects everything at once.
             let sum = inertial + f.gravity + f.wrench;
             let tau = pardyn::inverse_dynamics_fast(&model, &x, &xd, &xdd, Some(&w)).unwrap();

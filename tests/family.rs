@@ -26,7 +26,7 @@ proptest! {
         let tau = inverse_dynamics_fast(model, &x, &xd, &xdd, None).unwrap_or_else(|e| panic!("{name}: {e}"));
         let lag = lagrange::dynamics(model, &x, &xd, &xdd).unwrap();
         let pk = pardyn::kinematics::PoseKinematics::new(model, &x).unwrap();
-        let f_e = pk.j_e.tr_mul(&tau);
+        let f_e = pk.j_e().tr_mul(&tau);
         let d = rel_diff(f_e.as_slice(), lag.force.as_slice(), 0.0);
         prop_assert!(d < LAGRANGE_RELATIVE, "{name}: J_E^T tau vs Lagrange {d:e}: {f_e} vs {}", lag.force);
         // Forward dynamics gives ẍ back.

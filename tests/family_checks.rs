@@ -51,7 +51,7 @@ fn jacobians_and_rates_agree_with_finite_differences_and_dual_numbers() {
             let dir = xd / xd.amax();
             let q = |x: &Vector6<f64>| PoseKinematics::new(&model, x).unwrap().l;
             let fd = (q(&(x + dir * h)) - q(&(x - dir * h))) / (2.0 * h);
-            let d = rel_diff((pk.j_e * dir).as_slice(), fd.as_slice(), 0.0);
+            let d = rel_diff((pk.j_e() * dir).as_slice(), fd.as_slice(), 0.0);
             assert!(d < FD_RELATIVE, "{name}: J_E vs FD {d:e}");
             // J_C maps the twist (J_E = J_C T).
             let d = rel_diff((pk.j_c * (pk.t() * xd)).as_slice(), rk.l_dot.as_slice(), 0.0);
@@ -62,7 +62,7 @@ fn jacobians_and_rates_agree_with_finite_differences_and_dual_numbers() {
             let eps = |m: &Matrix6<Dual64>| m.map(|e| e.eps);
             let d = rel_diff(rk.j_c_dot.as_slice(), eps(&pkd.j_c).as_slice(), 0.0);
             assert!(d < DUAL_RELATIVE, "{name}: J_C rate {d:e}");
-            let d = rel_diff(rk.j_e_dot.as_slice(), eps(&pkd.j_e).as_slice(), 0.0);
+            let d = rel_diff(rk.j_e_dot.as_slice(), eps(&pkd.j_e()).as_slice(), 0.0);
             assert!(d < DUAL_RELATIVE, "{name}: J_E rate {d:e}");
             let d = rel_diff(rk.l_dot.as_slice(), pkd.l.map(|e| e.eps).as_slice(), 0.0);
             assert!(d < DUAL_RELATIVE, "{name}: q rate {d:e}");
@@ -112,7 +112,7 @@ fn actuator_power_is_the_rate_of_the_lagrange_energy() {
         for (x, xd, xdd) in states {
             let tau = inverse_dynamics_fast(&model, &x, &xd, &xdd, Some(&w)).unwrap();
             let pk = PoseKinematics::new(&model, &x).unwrap();
-            let actuator = tau.dot(&(pk.j_e * xd));
+            let actuator = tau.dot(&(pk.j_e() * xd));
             let wrench = w.dot(&(pk.t() * xd));
             let q = Vector6::from_fn(|k, _| Dual64::new(x[k], xd[k]));
             let qd = Vector6::from_fn(|k, _| Dual64::new(xd[k], xdd[k]));

@@ -64,7 +64,7 @@ fn friction_adds_the_closed_form_to_the_rigid_forces() {
             let with = inverse_dynamics_fast(&model, &x, &xd, &xdd, None).unwrap();
             let without = inverse_dynamics_fast(&rigid, &x, &xd, &xdd, None).unwrap();
             // q̇ = J_E ẋ from the kinematics (verified against finite differences elsewhere).
-            let q_dot = PoseKinematics::new(&rigid, &x).unwrap().j_e * xd;
+            let q_dot = PoseKinematics::new(&rigid, &x).unwrap().j_e() * xd;
             let expected = closed_form(&rigid, &q_dot);
             let scale = with.abs().max() + without.abs().max();
             let d = ((with - without) - expected).abs().max() / scale;
@@ -108,7 +108,7 @@ fn friction_takes_the_power_the_bodies_do_not_receive() {
         for (x, xd, xdd) in sample_states(&rigid, 12) {
             let tau = inverse_dynamics_fast(&model, &x, &xd, &xdd, Some(&w)).unwrap();
             let pk = PoseKinematics::new(&model, &x).unwrap();
-            let q_dot = pk.j_e * xd;
+            let q_dot = pk.j_e() * xd;
             let friction = closed_form(&rigid, &q_dot);
             let bodies = (tau - friction).dot(&q_dot) + w.dot(&(pk.t() * xd));
             let q = Vector6::from_fn(|k, _| Dual64::new(x[k], xd[k]));

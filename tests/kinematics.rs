@@ -98,7 +98,7 @@ fn check_jacobians(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result<(
     for k in 0..6 {
         let dir = Vector6::from_fn(|r, _| if r == k { 1.0 } else { 0.0 });
         let col = central(|q| inverse_kinematics(model, q).unwrap(), &x, &dir);
-        let d = rel_diff(pk.j_e.column(k).as_slice(), col.as_slice(), 1e-3);
+        let d = rel_diff(pk.j_e().column(k).as_slice(), col.as_slice(), 1e-3);
         prop_assert!(d < FD_RELATIVE, "J_E column {k}: {d:e}");
     }
     // J_C: l̇ under a pure twist [v; ω] applied to the platform.
@@ -112,7 +112,7 @@ fn check_jacobians(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result<(
     let l_dot_fd = (moved(FD_STEP) - moved(-FD_STEP)) / (2.0 * FD_STEP);
     prop_assert!(rel_diff((pk.j_c * twist).as_slice(), l_dot_fd.as_slice(), 1e-3) < FD_RELATIVE);
     // J̇_E, J̇_C, J̇_A along ẋ.
-    let j_e_dot = central(|q| pose_kin(model, q).j_e, &x, &xd);
+    let j_e_dot = central(|q| pose_kin(model, q).j_e(), &x, &xd);
     prop_assert!(rel_diff(rk.j_e_dot.as_slice(), j_e_dot.as_slice(), 1e-3) < FD_RELATIVE);
     let j_c_dot = central(|q| pose_kin(model, q).j_c, &x, &xd);
     prop_assert!(rel_diff(rk.j_c_dot.as_slice(), j_c_dot.as_slice(), 1e-3) < FD_RELATIVE);
@@ -131,7 +131,7 @@ fn check_exact_rates(model: &Model, x: Vector6<f64>, xd: Vector6<f64>) -> Result
     let pm = &pm;
     let eps6 = |m: &Matrix6<Dual64>| m.map(|e| e.eps);
     let close = |a: &[f64], b: &[f64]| rel_diff(a, b, 1e-6) < DUAL_RELATIVE;
-    prop_assert!(close(rk.j_e_dot.as_slice(), eps6(&pkd.j_e).as_slice()), "J_E rate");
+    prop_assert!(close(rk.j_e_dot.as_slice(), eps6(&pkd.j_e()).as_slice()), "J_E rate");
     prop_assert!(close(rk.j_c_dot.as_slice(), eps6(&pkd.j_c).as_slice()), "J_C rate");
     prop_assert!(close(rk.j_a_dot.as_slice(), pkd.j_a.map(|e| e.eps).as_slice()), "J_A rate");
     prop_assert!(close(rk.l_dot.as_slice(), pkd.l.map(|e| e.eps).as_slice()), "l rate");

@@ -629,7 +629,7 @@ pub unsafe extern "C" fn pardyn_jacobians(
                 write_row_major(j_c, &pk.j_c);
             }
             if !j_e.is_null() {
-                write_row_major(j_e, &pk.j_e);
+                write_row_major(j_e, &pk.j_e());
             }
             Ok(())
         })

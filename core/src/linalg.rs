@@ -39,65 +39,113 @@ pub fn skew<S: Real>(a: &Vector3<S>) -> Matrix3<S> {
     Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
 }
 
-/// LU factorization with partial (row) pivoting of a square matrix, P·A = L·U.
+/// The LU factorization's size: J_C is 6 × 6.
+pub const LU_SIZE: usize = 6;
+
+/// LU factorization with partial (row) pivoting of a 6 × 6 matrix, P·A = L·U, made in place:
+/// the rows are written ([`Lu::rows_mut`]) and then factorized ([`Lu::factor`]), so that the
+/// kinematics builds J_C straight into its factorization without a copy.
 #[derive(Debug, Clone, Copy)]
-pub struct Lu<S: Real, const N: usize> {
+pub struct Lu<S: Real> {
     /// Row-major: L (unit diagonal, strictly below) and U (on and above the diagonal), rows in
     /// pivot order.
-    lu: [[S; N]; N],
+    lu: [[S; LU_SIZE]; LU_SIZE],
     /// Row k of P·A is row `perm[k]` of A.
-    perm: [usize; N],
+    perm: [usize; LU_SIZE],
     /// 1 / u_kk (0 where u_kk = 0), so that solves multiply instead of divide.
-    inv_diag: [S; N],
+    inv_diag: [S; LU_SIZE],
     /// min |u_kk| / max |u_kk|, a cheap estimate of the reciprocal condition number.
     pivot_ratio: f64,
 }
 
-impl<S: Real, const N: usize> Lu<S, N> {
+/// The running min and max of |u_kk| over the elimination steps.
+struct PivotRange {
+    min: f64,
+    max: f64,
+}
+
+impl<S: Real> Lu<S> {
+    /// The factorization of the identity (scratch that [`Lu::factor`] overwrites).
+    pub fn identity() -> Self {
+        Lu {
+            lu: core::array::from_fn(|r| core::array::from_fn(|c| if r == c { S::one() } else { S::zero() })),
+            perm: core::array::from_fn(|k| k),
+            inv_diag: [S::one(); LU_SIZE],
+            pivot_ratio: 1.0,
+        }
+    }
+
     /// Factorizes `a`. Never fails: an exactly singular matrix gets `pivot_ratio() == 0`, and
     /// callers decide what ratio they accept before solving.
-    #[inline]
-    pub fn new(a: &SMatrix<S, N, N>) -> Self {
-        let mut lu: [[S; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| a[(r, c)]));
-        let mut perm: [usize; N] = core::array::from_fn(|k| k);
-        let (mut min_pivot, mut max_pivot) = (f64::INFINITY, 0.0f64);
-        let mut inv_diag = [S::zero(); N];
-        for k in 0..N {
-            let mut p = k;
-            let mut best = lu[k][k].value().abs();
-            for (r, row) in lu.iter().enumerate().skip(k + 1) {
-                let m = row[k].value().abs();
-                if m > best {
-                    best = m;
-                    p = r;
-                }
-            }
-            if p != k {
-                lu.swap(p, k);
-                perm.swap(p, k);
-            }
-            // A NaN pivot (a column scaled by infinity) makes the matrix unusable: ratio 0.
-            min_pivot = if best >= 0.0 { min_pivot.min(best) } else { 0.0 };
-            max_pivot = max_pivot.max(best);
-            if best == 0.0 {
-                continue;
-            }
-            let inv = S::one() / lu[k][k];
-            inv_diag[k] = inv;
-            let pivot_row = lu[k];
-            for row in lu.iter_mut().skip(k + 1) {
-                let f = row[k] * inv;
-                row[k] = f;
-                for c in k + 1..N {
-                    row[c] -= f * pivot_row[c];
-                }
-            }
+    pub fn new(a: &SMatrix<S, LU_SIZE, LU_SIZE>) -> Self {
+        let mut lu = Self::identity();
+        for (r, row) in lu.rows_mut().iter_mut().enumerate() {
+            *row = core::array::from_fn(|c| a[(r, c)]);
         }
+        lu.factor();
+        lu
+    }
+
+    /// The matrix's rows, to be written before [`Lu::factor`] (after it they hold L and U).
+    #[inline(always)]
+    pub fn rows_mut(&mut self) -> &mut [[S; LU_SIZE]; LU_SIZE] {
+        &mut self.lu
+    }
+
+    /// Factorizes the rows in place. Each elimination step is its own instance of
+    /// [`Lu::eliminate`], whose loops have constant bounds and unroll: a third of the
+    /// instructions of one loop over the steps (measured: about 480 against 1,460 per 6 × 6).
+    #[inline(always)]
+    pub fn factor(&mut self) {
+        self.perm = core::array::from_fn(|k| k);
+        let mut range = PivotRange { min: f64::INFINITY, max: 0.0 };
+        self.eliminate::<0>(&mut range);
+        self.eliminate::<1>(&mut range);
+        self.eliminate::<2>(&mut range);
+        self.eliminate::<3>(&mut range);
+        self.eliminate::<4>(&mut range);
+        self.eliminate::<5>(&mut range);
         // 0 for a matrix with an infinite pivot too (a column scaled by infinity), which no solve
         // can use.
-        let pivot_ratio =
-            if max_pivot > 0.0 && max_pivot < f64::INFINITY { min_pivot / max_pivot } else { 0.0 };
-        Lu { lu, perm, inv_diag, pivot_ratio }
+        self.pivot_ratio =
+            if range.max > 0.0 && range.max < f64::INFINITY { range.min / range.max } else { 0.0 };
+    }
+
+    /// Step K of the elimination: the pivot of column K (largest magnitude on or below the
+    /// diagonal), the multipliers of the rows below it, and their update.
+    #[inline(always)]
+    fn eliminate<const K: usize>(&mut self, range: &mut PivotRange) {
+        let lu = &mut self.lu;
+        let mut p = K;
+        let mut best = lu[K][K].value().abs();
+        for (r, row) in lu.iter().enumerate().skip(K + 1) {
+            let m = row[K].value().abs();
+            if m > best {
+                best = m;
+                p = r;
+            }
+        }
+        if p != K {
+            lu.swap(p, K);
+            self.perm.swap(p, K);
+        }
+        // A NaN pivot (a column scaled by infinity) makes the matrix unusable: ratio 0.
+        range.min = if best >= 0.0 { range.min.min(best) } else { 0.0 };
+        range.max = range.max.max(best);
+        if best == 0.0 {
+            self.inv_diag[K] = S::zero();
+            return;
+        }
+        let inv = S::one() / lu[K][K];
+        self.inv_diag[K] = inv;
+        let pivot_row = lu[K];
+        for row in lu.iter_mut().skip(K + 1) {
+            let f = row[K] * inv;
+            for c in K + 1..LU_SIZE {
+                row[c] -= f * pivot_row[c];
+            }
+            row[K] = f;
+        }
     }
 
     /// min |u_kk| / max |u_kk| (0 for a singular matrix).
@@ -107,9 +155,9 @@ impl<S: Real, const N: usize> Lu<S, N> {
 
     /// Solves A x = b. The caller has checked `pivot_ratio() > 0`.
     #[inline]
-    pub fn solve(&self, b: &SVector<S, N>) -> SVector<S, N> {
-        let mut x: [S; N] = core::array::from_fn(|k| b[self.perm[k]]);
-        for k in 0..N {
+    pub fn solve(&self, b: &SVector<S, LU_SIZE>) -> SVector<S, LU_SIZE> {
+        let mut x: [S; LU_SIZE] = core::array::from_fn(|k| b[self.perm[k]]);
+        for k in 0..LU_SIZE {
             let row = &self.lu[k];
             let mut v = x[k];
             for c in 0..k {
@@ -117,10 +165,10 @@ impl<S: Real, const N: usize> Lu<S, N> {
             }
             x[k] = v;
         }
-        for k in (0..N).rev() {
+        for k in (0..LU_SIZE).rev() {
             let row = &self.lu[k];
             let mut v = x[k];
-            for c in k + 1..N {
+            for c in k + 1..LU_SIZE {
                 v -= row[c] * x[c];
             }
             x[k] = v * self.inv_diag[k];
@@ -130,77 +178,109 @@ impl<S: Real, const N: usize> Lu<S, N> {
 
     /// Solves Aᵀ x = b with the same factorization (Aᵀ = Uᵀ Lᵀ P).
     #[inline]
-    pub fn solve_transpose(&self, b: &SVector<S, N>) -> SVector<S, N> {
-        let mut y: [S; N] = core::array::from_fn(|k| b[k]);
-        for k in 0..N {
+    pub fn solve_transpose(&self, b: &SVector<S, LU_SIZE>) -> SVector<S, LU_SIZE> {
+        let mut y: [S; LU_SIZE] = core::array::from_fn(|k| b[k]);
+        for k in 0..LU_SIZE {
             let mut v = y[k];
             for (row, yc) in self.lu[..k].iter().zip(&y[..k]) {
                 v -= row[k] * *yc;
             }
             y[k] = v * self.inv_diag[k];
         }
-        for k in (0..N).rev() {
+        for k in (0..LU_SIZE).rev() {
             let mut v = y[k];
             for (row, yc) in self.lu[k + 1..].iter().zip(&y[k + 1..]) {
                 v -= row[k] * *yc;
             }
             y[k] = v;
         }
-        let mut x = SVector::<S, N>::zeros();
-        for k in 0..N {
+        let mut x = SVector::<S, LU_SIZE>::zeros();
+        for k in 0..LU_SIZE {
             x[self.perm[k]] = y[k];
         }
         x
     }
 }
 
-/// Solves A x = b for a symmetric positive definite A by Cholesky (A = L Lᵀ), reading only the
-/// lower triangle. Fails with the offending ratio d_k / a_kk when a pivot d_k (the k-th
+/// The Cholesky factor's size: the inertia matrices are 6 × 6.
+pub const CHOLESKY_SIZE: usize = 6;
+
+/// Solves A x = b for a symmetric positive definite 6 × 6 A by Cholesky (A = L Lᵀ), reading only
+/// the lower triangle. Fails with the offending ratio d_k / a_kk when a pivot d_k (the k-th
 /// Schur complement) is not above `min_pivot_ratio · a_kk`: A is not (numerically) positive
-/// definite.
-pub fn cholesky_solve<S: Real, const N: usize>(
-    a: &SMatrix<S, N, N>,
-    b: &SVector<S, N>,
+/// definite. Each column of the factor is its own instance of [`cholesky_column`], whose loops
+/// have constant bounds and unroll.
+#[inline]
+pub fn cholesky_solve<S: Real>(
+    a: &SMatrix<S, CHOLESKY_SIZE, CHOLESKY_SIZE>,
+    b: &SVector<S, CHOLESKY_SIZE>,
     min_pivot_ratio: f64,
-) -> Result<SVector<S, N>, f64> {
-    let mut l = SMatrix::<S, N, N>::zeros();
-    for j in 0..N {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= l[(j, k)] * l[(j, k)];
-        }
-        // Written to refuse NaN as well as a small or negative pivot.
-        let accepted = d.value() > min_pivot_ratio * a[(j, j)].value().abs();
-        if !accepted {
-            return Err(d.value() / a[(j, j)].value().abs());
-        }
-        let ljj = d.sqrt();
-        l[(j, j)] = ljj;
-        let inv = S::one() / ljj;
-        for i in j + 1..N {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= l[(i, k)] * l[(j, k)];
-            }
-            l[(i, j)] = s * inv;
-        }
-    }
-    let mut y = *b;
-    for i in 0..N {
+) -> Result<SVector<S, CHOLESKY_SIZE>, f64> {
+    let mut factor = CholeskyFactor {
+        l: [[S::zero(); CHOLESKY_SIZE]; CHOLESKY_SIZE],
+        inv_diag: [S::zero(); CHOLESKY_SIZE],
+    };
+    cholesky_column::<S, 0>(a, &mut factor, min_pivot_ratio)?;
+    cholesky_column::<S, 1>(a, &mut factor, min_pivot_ratio)?;
+    cholesky_column::<S, 2>(a, &mut factor, min_pivot_ratio)?;
+    cholesky_column::<S, 3>(a, &mut factor, min_pivot_ratio)?;
+    cholesky_column::<S, 4>(a, &mut factor, min_pivot_ratio)?;
+    cholesky_column::<S, 5>(a, &mut factor, min_pivot_ratio)?;
+    let CholeskyFactor { l, inv_diag } = &factor;
+    // L y = b, then Lᵀ x = y.
+    let mut y: [S; CHOLESKY_SIZE] = core::array::from_fn(|i| b[i]);
+    for i in 0..CHOLESKY_SIZE {
+        let mut v = y[i];
         for k in 0..i {
-            let yk = y[k];
-            y[i] -= l[(i, k)] * yk;
+            v -= l[i][k] * y[k];
         }
-        y[i] /= l[(i, i)];
+        y[i] = v * inv_diag[i];
     }
-    for i in (0..N).rev() {
-        for k in i + 1..N {
-            let yk = y[k];
-            y[i] -= l[(k, i)] * yk;
+    for i in (0..CHOLESKY_SIZE).rev() {
+        let mut v = y[i];
+        for k in i + 1..CHOLESKY_SIZE {
+            v -= l[k][i] * y[k];
         }
-        y[i] /= l[(i, i)];
+        y[i] = v * inv_diag[i];
     }
-    Ok(y)
+    Ok(SVector::from(y))
+}
+
+/// L (row-major, on and below the diagonal) and 1 / l_jj.
+struct CholeskyFactor<S: Real> {
+    l: [[S; CHOLESKY_SIZE]; CHOLESKY_SIZE],
+    inv_diag: [S; CHOLESKY_SIZE],
+}
+
+/// Column J of the Cholesky factor from A's lower triangle and the columns before it.
+#[inline(always)]
+fn cholesky_column<S: Real, const J: usize>(
+    a: &SMatrix<S, CHOLESKY_SIZE, CHOLESKY_SIZE>,
+    factor: &mut CholeskyFactor<S>,
+    min_pivot_ratio: f64,
+) -> Result<(), f64> {
+    let l = &mut factor.l;
+    let mut d = a[(J, J)];
+    for v in &l[J][..J] {
+        d -= *v * *v;
+    }
+    // Written to refuse NaN as well as a small or negative pivot.
+    let accepted = d.value() > min_pivot_ratio * a[(J, J)].value().abs();
+    if !accepted {
+        return Err(d.value() / a[(J, J)].value().abs());
+    }
+    let ljj = d.sqrt();
+    l[J][J] = ljj;
+    let inv = S::one() / ljj;
+    factor.inv_diag[J] = inv;
+    for i in J + 1..CHOLESKY_SIZE {
+        let mut s = a[(i, J)];
+        for (lik, ljk) in l[i][..J].iter().zip(&l[J][..J]) {
+            s -= *lik * *ljk;
+        }
+        l[i][J] = s * inv;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -112,7 +112,7 @@ pub fn jacobians<'py>(
     let out = map_rows(py, x.n, x.single, 72, |r, o| {
         let pk = PoseKinematics::new(m, &vector6(x.row(r)))?;
         // Row-major, as numpy reads them.
-        for (k, j) in [pk.j_c, pk.j_e].iter().enumerate() {
+        for (k, j) in [pk.j_c, pk.j_e()].iter().enumerate() {
             for i in 0..6 {
                 for c in 0..6 {
                     o[36 * k + 6 * i + c] = j[(i, c)];

@@ -278,7 +278,7 @@ pub fn run(args: &CheckArgs) -> Result<()> {
         has_rates &= row.group(1).is_some();
         has_accel &= row.group(2).is_some();
         if let (Some(limit), Some(rate)) = (speed, row.group(1)) {
-            let q_dot = pk.j_e * six(rate, 0);
+            let q_dot = pk.j_e() * six(rate, 0);
             speed_ratio.raise(&q_dot, &limit, line, t);
             if args.plot.is_some() {
                 (0..6).for_each(|i| history.speed[i].push(q_dot[i].abs() / limit[i]));

@@ -289,7 +289,7 @@ pub fn prepare(model: &Model, log: &Log, settings: &Settings) -> Result<Samples,
     let rates: Vec<Vector6<f64>> = (trim..n - trim)
         .map(|k| {
             let xd = (xf[k + 1] - xf[k - 1]) / (2.0 * dt);
-            crate::kinematics::PoseKinematics::new(model, &xf[k]).map_or(Vector6::zeros(), |pk| pk.j_e * xd)
+            crate::kinematics::PoseKinematics::new(model, &xf[k]).map_or(Vector6::zeros(), |pk| pk.j_e() * xd)
         })
         .collect();
     let rms = (rates.iter().fold(Vector6::zeros(), |s, r| s + r.component_mul(r)) / rates.len() as f64)

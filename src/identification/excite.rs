@@ -110,7 +110,7 @@ fn evaluate(
     for k in 0..CHECK_SAMPLES {
         let p = f.at(k as f64 * f.period / CHECK_SAMPLES as f64);
         let pk = PoseKinematics::new(model, &p.x).ok()?;
-        speed = speed.max((pk.j_e * p.x_dot).abs().max());
+        speed = speed.max((pk.j_e() * p.x_dot).abs().max());
         let tau = inverse_dynamics_fast(model, &p.x, &p.x_dot, &p.x_ddot, None).ok()?;
         force = force.max(tau.abs().max());
         let r = regressor(model, &p.x, &p.x_dot, &p.x_ddot, None).ok()?;

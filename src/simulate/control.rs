@@ -199,8 +199,8 @@ impl Controller for ActuatorPd {
         let (s, r) = (m.state, m.reference);
         let pk_ref = PoseKinematics::new(&self.model, &r.x)?;
         let pk = PoseKinematics::new(&self.model, &s.x)?;
-        let (l_r, l_dot_r) = (pk_ref.l, pk_ref.j_e * r.x_dot);
-        let (l, l_dot) = (pk.l, pk.j_e * s.x_dot);
+        let (l_r, l_dot_r) = (pk_ref.l, pk_ref.j_e() * r.x_dot);
+        let (l, l_dot) = (pk.l, pk.j_e() * s.x_dot);
         let zero = Vector6::zeros();
         let gravity = inverse_dynamics_fast(&self.model, &s.x, &zero, &zero, None)?;
         Ok((l_r - l) * self.kp + (l_dot_r - l_dot) * self.kd + gravity)

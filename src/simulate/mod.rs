@@ -213,7 +213,7 @@ pub fn simulate_streaming(
                 Ok(tau) => tau,
                 Err(error) => break 'run Some(Stop::Controller { time: t, error }),
             };
-            let record = Record { t, state, reference, tau, l: pk.l, l_dot: pk.j_e * state.x_dot, wrench };
+            let record = Record { t, state, reference, tau, l: pk.l, l_dot: pk.j_e() * state.x_dot, wrench };
             made += 1;
             let wanted = on_record(&record);
             let limit = config.force_limit.unwrap_or(f64::INFINITY);

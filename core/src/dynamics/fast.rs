@@ -27,8 +27,8 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 use super::INERTIA_SINGULARITY_PIVOT_RATIO;
 use crate::error::{Error, Result};
 use crate::kinematics::{PoseKinematics, check_inputs, finite_result, overflow_of};
-use crate::legs::{BodyForce, Leg, LegMotion};
-use crate::linalg::{cholesky_solve, skew};
+use crate::legs::{BodyForce, Leg, LegInertia, LegMotion};
+use crate::linalg::cholesky_solve;
 use crate::model::Model;
 use crate::scalar::Real;
 use crate::with_legs;
@@ -214,7 +214,8 @@ fn inverse_dynamics_core<S: Real, L: Leg>(
     mut on_motion: impl FnMut(usize, &PoseKinematics<S>, &LegMotion<S>),
 ) -> Result<Vector6<S>> {
     check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
-    let pk = PoseKinematics::of_legs(model.mechanism(), legs, x, true)?;
+    let mut pk = PoseKinematics::zeroed();
+    pk.set_of_legs(model.mechanism(), legs, x, true)?;
     pk.check_condition(max_condition)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     let u_dot = twist_rate(&pk, &bias, x_ddot);
@@ -232,7 +233,7 @@ fn inverse_dynamics_core<S: Real, L: Leg>(
 /// M = T⁻ᵀ I_E T⁻¹, the inertia in twist coordinates: J_Cᵀ τ + w = M u̇ + b. Per leg, with
 /// A_i = [𝟙, −\[r_i\]×] and the leg's quadratic form N_i = [[ss, sq], [sqᵀ, qq]] in (ṡ_i, q̇_i):
 /// A_iᵀ ss A_i + A_iᵀ sq c_iᵀ + c_i sqᵀ A_i + qq c_i c_iᵀ, with the drive's reflected rotor
-/// inertia J_r,i in qq.
+/// inertia J_r,i in qq ([`add_leg_inertia`]).
 pub fn twist_space_inertia<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
     with_legs!(&model.mechanism().legs, legs => twist_space_inertia_of(model, legs, pk))
 }
@@ -244,29 +245,66 @@ pub fn twist_space_inertia_of<S: Real, L: Leg>(
     legs: &[L; 6],
     pk: &PoseKinematics<S>,
 ) -> Matrix6<S> {
-    let mut m = model.platform().twist_inertia(pk);
+    let mut m = Matrix6::zeros();
+    twist_space_inertia_lower(model, legs, pk, &mut m);
+    for c in 1..6 {
+        for r in 0..c {
+            m[(r, c)] = m[(c, r)];
+        }
+    }
+    m
+}
+
+/// The lower triangle (diagonal included) of [`twist_space_inertia`] into `m`, whose upper
+/// triangle is left as it is: all that the Cholesky solve reads.
+#[inline(always)]
+fn twist_space_inertia_lower<S: Real, L: Leg>(
+    model: &Model,
+    legs: &[L; 6],
+    pk: &PoseKinematics<S>,
+    m: &mut Matrix6<S>,
+) {
+    *m = model.platform().twist_inertia(pk);
     let drive = model.drive();
     for (i, leg) in legs.iter().enumerate() {
         let mut n = leg.inertia(&pk.legs[i]);
         if let Some(d) = drive {
             n.qq += S::constant(d.reflected_inertia(i));
         }
-        let ri = &pk.b_p_i[i];
         let c = pk.j_c.row(i).transpose();
-        // Aᵀ Q A = [[Q, −Q[r]×], [[r]×Q, −[r]×Q[r]×]]
-        let rx = skew(ri);
-        let q_rx = n.ss * rx;
-        let mut block = Matrix6::zeros();
-        block.fixed_view_mut::<3, 3>(0, 0).copy_from(&n.ss);
-        block.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-q_rx));
-        block.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-q_rx.transpose()));
-        block.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-(rx * q_rx)));
-        // Aᵀ q = [q; r × q]
-        let aq = stack(&n.sq, &ri.cross(&n.sq));
-        let cross_terms = aq * c.transpose();
-        m += block + cross_terms + cross_terms.transpose() + c * c.transpose() * n.qq;
+        add_leg_inertia(m, &n, &pk.b_p_i[i], &c);
     }
-    m
+}
+
+/// Adds a leg's share G_iᵀ N_i G_i to the lower triangle of `m`, G_i = [A_i; c_iᵀ]:
+/// - A_iᵀ ss A_i = [[ss, −ss \[r\]×], [P, Q]] with P = \[r\]× ss and Q = −\[r\]× ss \[r\]× = \[r\]× Pᵀ
+///   (ss is symmetric), so column j of P is r × ss_j and column j of Q is r × (row j of P);
+/// - the rank-two rest, d cᵀ + c dᵀ + qq c cᵀ with d = A_iᵀ sq = [sq; r × sq], is
+///   c eᵀ + e cᵀ with e = d + ½ qq c.
+///
+/// Only the 21 entries on and below the diagonal are formed: about 180 operations per leg.
+#[inline(always)]
+fn add_leg_inertia<S: Real>(m: &mut Matrix6<S>, n: &LegInertia<S>, r: &Vector3<S>, c: &Vector6<S>) {
+    let ss = &n.ss;
+    let p: [Vector3<S>; 3] = core::array::from_fn(|j| r.cross(&ss.column(j).into_owned()));
+    let q: [Vector3<S>; 3] = core::array::from_fn(|j| r.cross(&Vector3::new(p[0][j], p[1][j], p[2][j])));
+    for col in 0..3 {
+        for row in col..3 {
+            m[(row, col)] += ss[(row, col)];
+            m[(row + 3, col + 3)] += q[col][row];
+        }
+        for row in 0..3 {
+            m[(row + 3, col)] += p[col][row];
+        }
+    }
+    let half_qq = n.qq * S::constant(0.5);
+    let d = stack(&n.sq, &r.cross(&n.sq));
+    let e = d + c * half_qq;
+    for col in 0..6 {
+        for row in col..6 {
+            m[(row, col)] += c[row] * e[col] + e[row] * c[col];
+        }
+    }
 }
 
 /// Forward dynamics on the fast path: ẍ at (x, ẋ) under actuator forces τ and the external
@@ -318,7 +356,8 @@ fn forward_dynamics_bounded<S: Real, L: Leg>(
     max_condition: f64,
 ) -> Result<Vector6<S>> {
     check_inputs(&[("velocity", x_dot), ("actuator forces", tau)], wrench)?;
-    let pk = PoseKinematics::of_legs(model.mechanism(), legs, x, true)?;
+    let mut pk = PoseKinematics::zeroed();
+    pk.set_of_legs(model.mechanism(), legs, x, true)?;
     pk.check_condition(max_condition)?;
     let (u, bias) = twist_and_bias(&pk, x_dot);
     // b: the projected forces at u̇ = 0 (velocity products and gravity).
@@ -327,7 +366,8 @@ fn forward_dynamics_bounded<S: Real, L: Leg>(
     if let Some(w) = wrench {
         rhs += w;
     }
-    let m = twist_space_inertia_of(model, legs, &pk);
+    let mut m = Matrix6::zeros();
+    twist_space_inertia_lower(model, legs, &pk, &mut m);
     let u_dot = cholesky_solve(&m, &rhs, INERTIA_SINGULARITY_PIVOT_RATIO)
         .map_err(|pivot_ratio| Error::SingularInertia { pivot_ratio })?;
     // ẍ: v̇ as is; ë = J_A⁻¹ (ω̇ − J̇_A ė).

@@ -152,7 +152,7 @@ fn breakdown<'w, S: Real, L: Leg>(
     wrench: Option<&Vector6<S>>,
 ) -> Result<&'w ActuatorForces<S>> {
     check_inputs(&[("acceleration", x_ddot)], wrench)?;
-    ws.pose = PoseKinematics::of_legs(model.mechanism(), legs, x, true)?;
+    ws.pose.set_of_legs(model.mechanism(), legs, x, true)?;
     ws.rates = RateKinematics::of_legs(legs, &ws.pose, x_dot)?;
     let pk = &ws.pose;
     let (u, bias) = fast::twist_and_bias(pk, x_dot);
@@ -198,7 +198,7 @@ fn breakdown<'w, S: Real, L: Leg>(
         wrench: wrench_share,
         friction,
         rotors,
-        f_e: pk.j_e.tr_mul(&rigid),
+        f_e: pk.j_e().tr_mul(&rigid),
     };
     ws.l_ddot = kinematics::actuator_acceleration(pk, &ws.rates, x_ddot);
     Ok(&ws.forces)

@@ -60,12 +60,11 @@ pub struct PoseKinematics<S: Real> {
     pub l: Vector6<S>,
     /// J_C (eq. 6): q̇ = J_C [v; ω]; row i is [w_iᵀ, (ᴮR_P p_i × w_i)ᵀ].
     pub j_c: Matrix6<S>,
-    /// J_E = J_C · T (eq. 5): q̇ = J_E ẋ.
-    pub j_e: Matrix6<S>,
     /// LU of J_C·D, D = diag(1, 1, 1, 1/ℓ, 1/ℓ, 1/ℓ) (columns made consistent by the
-    /// characteristic length ℓ). J_E = J_C T is singular exactly where J_C is (T is regular away from θ = ±90°,
-    /// checked separately), and every solve with J_E goes through J_C and J_A.
-    pub(crate) j_c_lu: Lu<S, 6>,
+    /// characteristic length ℓ). J_E = J_C T ([`PoseKinematics::j_e`]) is singular exactly where
+    /// J_C is (T is regular away from θ = ±90°, checked separately), and every solve with J_E
+    /// goes through J_C and J_A.
+    pub(crate) j_c_lu: Lu<S>,
     /// 1/ℓ, the column scale of `j_c_lu`.
     pub(crate) scale: S,
 }
@@ -134,8 +133,7 @@ impl<S: Real> PoseKinematics<S> {
             legs,
             l: Vector6::zeros(),
             j_c: Matrix6::zeros(),
-            j_e: Matrix6::zeros(),
-            j_c_lu: Lu::new(&Matrix6::identity()),
+            j_c_lu: Lu::identity(),
             scale: S::one(),
         }
     }
@@ -158,11 +156,8 @@ impl<S: Real> PoseKinematics<S> {
     }
 
     /// The kinematics of `mechanism`, whose six legs of one type are `legs`, with every check of
-    /// [`PoseKinematics::new`] (the stroke's as `check_stroke` says), the side of the base last
-    /// ([`Mechanism::check_side`]): the monomorphic core of [`PoseKinematics::new`], of the
-    /// dynamics and of the regressor. Inlined into its callers so that the large result is built
-    /// in place rather than copied out (measured: ~700 instructions of memcpy per fast
-    /// inverse-dynamics call otherwise; a check after the call, outside it, costs ~200).
+    /// [`PoseKinematics::new`] (the stroke's as `check_stroke` says): [`PoseKinematics::set_of_legs`]
+    /// into fresh scratch, for the callers that keep the result.
     #[inline(always)]
     pub fn of_legs<L: Leg>(
         mechanism: &Mechanism,
@@ -170,6 +165,27 @@ impl<S: Real> PoseKinematics<S> {
         x: &Vector6<S>,
         check_stroke: bool,
     ) -> Result<Self> {
+        let mut pk = Self::zeroed();
+        pk.set_of_legs(mechanism, legs, x, check_stroke)?;
+        Ok(pk)
+    }
+
+    /// Overwrites `self` with the kinematics at x of `mechanism`, whose six legs of one type are
+    /// `legs`, with every check of [`PoseKinematics::new`] (the stroke's as `check_stroke` says),
+    /// the side of the base last ([`Mechanism::check_side`]): the monomorphic core of
+    /// [`PoseKinematics::new`], of the dynamics and of the regressor. Everything is written in
+    /// place, J_C straight into its factorization's rows: the fast path's scratch is never
+    /// copied (returned by value, its 2 kB cost about 500 instructions of `memcpy` per
+    /// inverse-dynamics call). After an error `self` holds a partly updated pose: scratch, not
+    /// a result.
+    #[inline(always)]
+    pub fn set_of_legs<L: Leg>(
+        &mut self,
+        mechanism: &Mechanism,
+        legs: &[L; 6],
+        x: &Vector6<S>,
+        check_stroke: bool,
+    ) -> Result<()> {
         check_finite("pose", x)?;
         let trig = orientation::EulerTrig::new(x[3], x[4], x[5]);
         let cos_theta = trig.c_theta.value().abs();
@@ -180,50 +196,47 @@ impl<S: Real> PoseKinematics<S> {
                 limit: EULER_SINGULARITY_COS,
             });
         }
-        let b_r_p = trig.rotation();
-        let j_a = trig.euler_rate_jacobian();
+        self.x = *x;
+        self.trig = trig;
+        self.b_r_p = trig.rotation();
+        self.j_a = trig.euler_rate_jacobian();
         let pos = Vector3::new(x[0], x[1], x[2]);
-        let mut b_p_i = [Vector3::zeros(); 6];
-        let mut poses = [LegPose { q: S::zero(), u: pos, a: pos, t: pos, w: pos }; 6];
-        let mut l = Vector6::zeros();
-        let mut j_c = Matrix6::zeros();
+        let scale = S::constant(1.0 / mechanism.characteristic_length);
+        self.scale = scale;
         for (i, leg) in legs.iter().enumerate() {
-            let rp = b_r_p * leg.platform_point().map(S::constant);
-            let lp = leg.pose(i + 1, &(pos + rp))?;
-            // row i of J_C (eq. 6): [w_iᵀ, (R p_i × w_i)ᵀ]
-            let m = rp.cross(&lp.w);
-            j_c.set_row(i, &RowVector6::new(lp.w.x, lp.w.y, lp.w.z, m.x, m.y, m.z));
-            b_p_i[i] = rp;
-            poses[i] = lp;
-            l[i] = lp.q;
+            let rp = self.b_r_p * leg.platform_point().map(S::constant);
+            self.legs[i] = leg.pose(i + 1, &(pos + rp))?;
+            let w = self.legs[i].w;
+            // row i of J_C (eq. 6): [w_iᵀ, (R p_i × w_i)ᵀ], and of J_C·D for its factorization
+            let m = rp.cross(&w);
+            self.j_c.set_row(i, &RowVector6::new(w.x, w.y, w.z, m.x, m.y, m.z));
+            self.j_c_lu.rows_mut()[i] = [w.x, w.y, w.z, m.x * scale, m.y * scale, m.z * scale];
+            self.b_p_i[i] = rp;
+            self.l[i] = self.legs[i].q;
         }
-        // J_E = J_C T: the position columns are J_C's, the orientation columns J_C[:, 3..6] J_A.
-        let mut j_e = j_c;
-        j_e.fixed_view_mut::<6, 3>(0, 3).copy_from(&(j_c.fixed_view::<6, 3>(0, 3) * j_a));
         // A pose outside the strokes is out of the device's reach, whatever J_C is (far away its
         // legs are nearly parallel and J_C singular): that is the error to report.
         if check_stroke {
-            check_stroke_of(legs, &l)?;
+            check_stroke_of(legs, &self.l)?;
         }
-        let scale = S::constant(1.0 / mechanism.characteristic_length);
-        let mut scaled = j_c;
-        for c in 3..6 {
-            for r in 0..6 {
-                scaled[(r, c)] *= scale;
-            }
-        }
-        let j_c_lu = Lu::new(&scaled);
+        self.j_c_lu.factor();
         // Written to reject NaN too (a model whose ℓ is 0 scales the columns by infinity).
-        if !(j_c_lu.pivot_ratio() >= PLATFORM_SINGULARITY_PIVOT_RATIO) {
-            let condition = crate::linalg::condition_number(&Matrix6::from_fn(|r, c| scaled[(r, c)].value()));
+        if !(self.j_c_lu.pivot_ratio() >= PLATFORM_SINGULARITY_PIVOT_RATIO) {
             return Err(Error::PlatformSingular {
-                pivot_ratio: j_c_lu.pivot_ratio(),
+                pivot_ratio: self.j_c_lu.pivot_ratio(),
                 limit: PLATFORM_SINGULARITY_PIVOT_RATIO,
-                condition,
+                condition: self.condition_number(),
             });
         }
-        mechanism.check_side(x)?;
-        Ok(PoseKinematics { x: *x, trig, b_r_p, j_a, b_p_i, legs: poses, l, j_c, j_e, j_c_lu, scale })
+        mechanism.check_side(x)
+    }
+
+    /// J_E = J_C · T (eq. 5): q̇ = J_E ẋ. The position columns are J_C's, the orientation
+    /// columns J_C[:, 3..6] J_A.
+    pub fn j_e(&self) -> Matrix6<S> {
+        let mut j_e = self.j_c;
+        j_e.fixed_view_mut::<6, 3>(0, 3).copy_from(&(self.j_c.fixed_view::<6, 3>(0, 3) * self.j_a));
+        j_e
     }
 
     /// Checks every q_i against its leg's stroke.
@@ -376,7 +389,7 @@ impl<S: Real> RateKinematics<S> {
         let e_dot = Vector3::new(x_dot[3], x_dot[4], x_dot[5]);
         let b_w_p = pk.j_a * e_dot;
         let j_a_dot = pk.trig.euler_rate_jacobian_dot(x_dot[3], x_dot[4]);
-        let l_dot = pk.j_e * x_dot;
+        let l_dot = pk.j_c * Vector6::new(b_v_p.x, b_v_p.y, b_v_p.z, b_w_p.x, b_w_p.y, b_w_p.z);
         let mut b_p_i_dot = [Vector3::zeros(); 6];
         let mut b_a_i_dot = [Vector3::zeros(); 6];
         let mut j_c_dot = Matrix6::zeros();
@@ -416,7 +429,7 @@ pub fn actuator_acceleration<S: Real>(
     rk: &RateKinematics<S>,
     x_ddot: &Vector6<S>,
 ) -> Vector6<S> {
-    pk.j_e * x_ddot + rk.j_e_dot * rk.x_dot
+    pk.j_e() * x_ddot + rk.j_e_dot * rk.x_dot
 }
 
 /// ẍ = J_E⁻¹ (l̈ − J̇_E ẋ): the platform acceleration from the actuator accelerations.

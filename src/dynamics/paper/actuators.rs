@@ -16,7 +16,7 @@ use crate::scalar::Real;
 
 /// I_A|E = m_A J_Eᵀ J_E (eq. 40).
 pub fn inertia_matrix<S: Real>(pm: &PaperModel, pk: &PoseKinematics<S>) -> Matrix6<S> {
-    pk.j_e.transpose() * pk.j_e * S::constant(pm.slider_mass())
+    pk.j_e().transpose() * pk.j_e() * S::constant(pm.slider_mass())
 }
 
 /// V_A|E = m_A J_Eᵀ J̇_E (eq. 41).
@@ -25,7 +25,7 @@ pub fn coriolis_matrix<S: Real>(
     pk: &PoseKinematics<S>,
     rk: &RateKinematics<S>,
 ) -> Matrix6<S> {
-    pk.j_e.transpose() * rk.j_e_dot * S::constant(pm.slider_mass())
+    pk.j_e().transpose() * rk.j_e_dot * S::constant(pm.slider_mass())
 }
 
 /// I_A|E (eq. 40) and V_A|E (eq. 41).
@@ -40,7 +40,7 @@ pub fn equivalent_platform<S: Real>(
 /// The drives' rotors: I_R|E = J_Eᵀ J_r J_E and V_R|E = J_Eᵀ J_r J̇_E with J_r = diag(r_i² J_m,i)
 /// (zero without a drive).
 pub fn rotors<S: Real>(pm: &PaperModel, pk: &PoseKinematics<S>, rk: &RateKinematics<S>) -> GroupMatrices<S> {
-    let mut scaled = pk.j_e;
+    let mut scaled = pk.j_e();
     let mut scaled_dot = rk.j_e_dot;
     for i in 0..6 {
         let j = S::constant(pm.rotors[i]);
@@ -49,5 +49,5 @@ pub fn rotors<S: Real>(pm: &PaperModel, pk: &PoseKinematics<S>, rk: &RateKinemat
             scaled_dot[(i, c)] *= j;
         }
     }
-    GroupMatrices { i_e: pk.j_e.transpose() * scaled, v_e: pk.j_e.transpose() * scaled_dot }
+    GroupMatrices { i_e: pk.j_e().transpose() * scaled, v_e: pk.j_e().transpose() * scaled_dot }
 }

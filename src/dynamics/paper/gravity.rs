@@ -46,7 +46,7 @@ pub fn generalized_gravity<S: Real>(pm: &PaperModel, pk: &PoseKinematics<S>) -> 
     let platform = -(pk.t().transpose() * weight);
     let mut actuators = Vector6::zeros();
     for (i, leg) in pm.legs.iter().enumerate() {
-        actuators += pk.j_e.row(i).transpose() * leg.rail.map(S::constant).dot(&g);
+        actuators += pk.j_e().row(i).transpose() * leg.rail.map(S::constant).dot(&g);
     }
     let actuators = actuators * (-S::constant(pm.slider_mass()));
     let t = pk.t();

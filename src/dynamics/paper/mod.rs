@@ -182,7 +182,7 @@ pub fn forward_dynamics<S: Real>(
     check_inputs(&[("actuator forces", tau)], wrench)?;
     let eom = equation_of_motion(model, x, x_dot)?;
     let q_w = wrench.map_or_else(Vector6::zeros, |w| wrench_force(&eom.pose, w));
-    let rhs = eom.pose.j_e.transpose() * tau + q_w - eom.v_e * x_dot - eom.g_e;
+    let rhs = eom.pose.j_e().transpose() * tau + q_w - eom.v_e * x_dot - eom.g_e;
     cholesky_solve(&eom.i_e, &rhs, INERTIA_SINGULARITY_PIVOT_RATIO)
         .map_err(|pivot_ratio| Error::SingularInertia { pivot_ratio })
 }
