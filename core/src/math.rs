@@ -1,6 +1,13 @@
 //! The float functions the model uses, from the standard library when the `std` feature is on
 //! (the std crate's build) and from `libm` without it (firmware). `abs`, `min`, `max`,
 //! `signum` and `copysign` are `core`'s own methods of `f64`.
+//!
+//! The two that the fast path calls on every pose, [`sin_cos`] (the Euler angles) and [`atan2`]
+//! (a 6-RUS crank angle), are `libm`'s in every build: the C library's pick a variant by the
+//! host's processor at run time (glibc's FMA or SSE2 code), so their cost and their last bit
+//! would depend on the machine, and they are dearer (counted with valgrind: 123 and 150
+//! instructions against libm's 87 and 109). With them the firmware and the std crate compute
+//! the same numbers bit for bit.
 
 #[cfg(feature = "std")]
 mod imp {
@@ -8,16 +15,6 @@ mod imp {
     #[inline(always)]
     pub fn sqrt(x: f64) -> f64 {
         x.sqrt()
-    }
-    /// Sine and cosine.
-    #[inline(always)]
-    pub fn sin_cos(x: f64) -> (f64, f64) {
-        x.sin_cos()
-    }
-    /// The four-quadrant arctangent of y / x.
-    #[inline(always)]
-    pub fn atan2(y: f64, x: f64) -> f64 {
-        y.atan2(x)
     }
     /// Arcsine.
     #[inline(always)]
@@ -53,16 +50,6 @@ mod imp {
     pub fn sqrt(x: f64) -> f64 {
         libm::sqrt(x)
     }
-    /// Sine and cosine.
-    #[inline(always)]
-    pub fn sin_cos(x: f64) -> (f64, f64) {
-        libm::sincos(x)
-    }
-    /// The four-quadrant arctangent of y / x.
-    #[inline(always)]
-    pub fn atan2(y: f64, x: f64) -> f64 {
-        libm::atan2(y, x)
-    }
     /// Arcsine.
     #[inline(always)]
     pub fn asin(x: f64) -> f64 {
@@ -91,6 +78,18 @@ mod imp {
 }
 
 pub use imp::*;
+
+/// Sine and cosine (libm's in every build: see the module's note).
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
+/// The four-quadrant arctangent of y / x (libm's in every build: see the module's note).
+#[inline(always)]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
 
 /// Radians to degrees.
 #[inline(always)]

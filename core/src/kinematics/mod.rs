@@ -69,12 +69,22 @@ pub struct PoseKinematics<S: Real> {
     pub(crate) scale: S,
 }
 
-/// Checks that every component of a state vector is finite.
+/// Checks that every component of a state vector is finite. The test on the hot path is one sum
+/// of the components times zero, NaN exactly when a component is NaN or infinite; the component
+/// is looked for only then.
+#[inline(always)]
 pub fn check_finite<S: Real>(field: &'static str, v: &Vector6<S>) -> Result<()> {
-    match v.iter().find(|c| !c.value().is_finite()) {
-        Some(c) => Err(Error::NonFinite { field, value: c.value() }),
-        None => Ok(()),
+    if v.iter().fold(0.0, |s, c| s + c.value() * 0.0) == 0.0 {
+        return Ok(());
     }
+    Err(non_finite(field, v))
+}
+
+/// The error of a vector with a component that is not finite.
+#[cold]
+fn non_finite<S: Real>(field: &'static str, v: &Vector6<S>) -> Error {
+    let value = v.iter().map(|c| c.value()).find(|c| !c.is_finite()).unwrap_or(f64::NAN);
+    Error::NonFinite { field, value }
 }
 
 /// Whether a result is finite: one sum of the six values on the hot path (NaN or ±∞ when any of
@@ -107,6 +117,7 @@ pub fn overflow_of<S: Real>(
 }
 
 /// Checks the inputs of a dynamics call: every named vector and the wrench, if any, finite.
+#[inline(always)]
 pub fn check_inputs<S: Real>(
     named: &[(&'static str, &Vector6<S>)],
     wrench: Option<&Vector6<S>>,
@@ -126,7 +137,14 @@ impl<S: Real> PoseKinematics<S> {
         let zero = S::zero();
         PoseKinematics {
             x: Vector6::zeros(),
-            trig: orientation::EulerTrig::new(zero, zero, zero),
+            trig: orientation::EulerTrig {
+                s_psi: zero,
+                c_psi: S::one(),
+                s_theta: zero,
+                c_theta: S::one(),
+                s_phi: zero,
+                c_phi: S::one(),
+            },
             b_r_p: Matrix3::identity(),
             j_a: Matrix3::identity(),
             b_p_i: [z3; 6],
