@@ -182,6 +182,14 @@ pub(crate) fn held(spec: &ModelSpec) -> Held {
     }
 }
 
+/// An axial moment I_xx of the physical fit against its bound 2 I⊥: the fit keeps it within, but
+/// I⊥ = J − m e² recomputed from π carries the rounding of J (of magnitude `j`), so on the
+/// boundary I_xx may exceed 2 I⊥ by that much; such an excess is rounding, and the moment is the
+/// bound. A larger excess is left for the model's validation to refuse.
+fn within_axial_bound(axial: f64, bound: f64, j: f64) -> f64 {
+    if axial > bound && axial - bound <= 2.0 * ROUNDING * j { bound } else { axial }
+}
+
 /// The 6-UPS leg's axial moment `axial` (cylinder and piston together: they spin together) split
 /// between the two bodies: in the nominal model's proportion where each stays within its
 /// triangle inequality (I_xx ≤ 2 I⊥), else in proportion to their I⊥ (which keeps both within it
@@ -253,7 +261,7 @@ pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
         let e = h / mass;
         let perp = j - mass * e * e;
         let perp = if perp < 0.0 && -perp <= ROUNDING * j.abs() { 0.0 } else { perp };
-        (e, perp, [axial, perp, perp])
+        (e, perp, [within_axial_bound(axial, 2.0 * perp, j.abs()), perp, perp])
     };
     let link = |[mass, h, j, axial]: [f64; 4]| -> LinkSpec {
         let (e, _, inertia) = body(mass, h, j, axial);
@@ -274,7 +282,8 @@ pub fn model_with_parameters(nominal: &Model, pi: &[f64]) -> Result<Model> {
             let mass = held.cylinder_mass;
             let (e_c, perp_c, _) = body(mass, leg[0], leg[1], 0.0);
             let (e_p, perp_p, _) = body(leg[2], leg[3], leg[4], 0.0);
-            let (axial_c, axial_p) = split_axial(&spec, leg[5], perp_c, perp_p);
+            let axial = within_axial_bound(leg[5], 2.0 * (perp_c + perp_p), leg[1].abs() + leg[4].abs());
+            let (axial_c, axial_p) = split_axial(&spec, axial, perp_c, perp_p);
             spec.cylinder = Some(LegBodySpec {
                 mass: Some(mass),
                 com_offset: Some(e_c),
