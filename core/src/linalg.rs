@@ -66,13 +66,13 @@ struct PivotRange {
 
 impl<S: Real> Lu<S> {
     /// The factorization of the identity (scratch that [`Lu::factor`] overwrites).
+    #[inline(always)]
     pub fn identity() -> Self {
-        Lu {
-            lu: core::array::from_fn(|r| core::array::from_fn(|c| if r == c { S::one() } else { S::zero() })),
-            perm: core::array::from_fn(|k| k),
-            inv_diag: [S::one(); LU_SIZE],
-            pivot_ratio: 1.0,
+        let mut lu = [[S::zero(); LU_SIZE]; LU_SIZE];
+        for (k, row) in lu.iter_mut().enumerate() {
+            row[k] = S::one();
         }
+        Lu { lu, perm: [0, 1, 2, 3, 4, 5], inv_diag: [S::one(); LU_SIZE], pivot_ratio: 1.0 }
     }
 
     /// Factorizes `a`. Never fails: an exactly singular matrix gets `pivot_ratio() == 0`, and

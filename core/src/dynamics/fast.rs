@@ -271,38 +271,41 @@ fn twist_space_inertia_lower<S: Real, L: Leg>(
         if let Some(d) = drive {
             n.qq += S::constant(d.reflected_inertia(i));
         }
-        let c = pk.j_c.row(i).transpose();
-        add_leg_inertia(m, &n, &pk.b_p_i[i], &c);
+        add_leg_inertia(m, &n, &pk.b_p_i[i], &pk.legs[i].w);
     }
 }
 
-/// Adds a leg's share G_iᵀ N_i G_i to the lower triangle of `m`, G_i = [A_i; c_iᵀ]:
-/// - A_iᵀ ss A_i = [[ss, −ss \[r\]×], [P, Q]] with P = \[r\]× ss and Q = −\[r\]× ss \[r\]× = \[r\]× Pᵀ
-///   (ss is symmetric), so column j of P is r × ss_j and column j of Q is r × (row j of P);
-/// - the rank-two rest, d cᵀ + c dᵀ + qq c cᵀ with d = A_iᵀ sq = [sq; r × sq], is
-///   c eᵀ + e cᵀ with e = d + ½ qq c.
+/// Adds a leg's share G_iᵀ N_i G_i to the lower triangle of `m`, G_i = [A_i; c_iᵀ]. Since
+/// q̇_i = w_i·ṡ_i and c_i = A_iᵀ w_i, the leg's kinetic energy is a form in ṡ_i alone,
+/// N′ = ss + sq w_iᵀ + w_i sqᵀ + qq w_i w_iᵀ = ss + e w_iᵀ + w_i eᵀ with e = sq + ½ qq w_i, and the
+/// share is A_iᵀ N′ A_i = [[N′, Pᵀ], [P, Q]] with P = \[r\]× N′ and Q = −\[r\]× N′ \[r\]× = \[r\]× Pᵀ
+/// (N′ is symmetric): column j of P is r × N′_j, column j of Q is r × (row j of P).
 ///
-/// Only the 21 entries on and below the diagonal are formed: about 180 operations per leg.
+/// Only the entries on and below the diagonal are formed: about 105 operations per leg (the
+/// 4 × 4 form through G_i takes about 180).
 #[inline(always)]
-fn add_leg_inertia<S: Real>(m: &mut Matrix6<S>, n: &LegInertia<S>, r: &Vector3<S>, c: &Vector6<S>) {
-    let ss = &n.ss;
-    let p: [Vector3<S>; 3] = core::array::from_fn(|j| r.cross(&ss.column(j).into_owned()));
+fn add_leg_inertia<S: Real>(m: &mut Matrix6<S>, n: &LegInertia<S>, r: &Vector3<S>, w: &Vector3<S>) {
+    let e = n.sq + w * (n.qq * S::constant(0.5));
+    let mut n_s = n.ss;
+    for col in 0..3 {
+        for row in col..3 {
+            n_s[(row, col)] += e[row] * w[col] + w[row] * e[col];
+        }
+    }
+    for col in 0..3 {
+        for row in 0..col {
+            n_s[(row, col)] = n_s[(col, row)];
+        }
+    }
+    let p: [Vector3<S>; 3] = core::array::from_fn(|j| r.cross(&n_s.column(j).into_owned()));
     let q: [Vector3<S>; 3] = core::array::from_fn(|j| r.cross(&Vector3::new(p[0][j], p[1][j], p[2][j])));
     for col in 0..3 {
         for row in col..3 {
-            m[(row, col)] += ss[(row, col)];
+            m[(row, col)] += n_s[(row, col)];
             m[(row + 3, col + 3)] += q[col][row];
         }
         for row in 0..3 {
             m[(row + 3, col)] += p[col][row];
-        }
-    }
-    let half_qq = n.qq * S::constant(0.5);
-    let d = stack(&n.sq, &r.cross(&n.sq));
-    let e = d + c * half_qq;
-    for col in 0..6 {
-        for row in col..6 {
-            m[(row, col)] += c[row] * e[col] + e[row] * c[col];
         }
     }
 }

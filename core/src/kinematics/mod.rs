@@ -131,6 +131,7 @@ pub fn check_inputs<S: Real>(
 impl<S: Real> PoseKinematics<S> {
     /// Zeros (the identity for the rotation and the LU), for scratch that every call overwrites:
     /// a [`crate::dynamics::Workspace`] of a model whose home pose is not usable.
+    #[inline(always)]
     pub fn zeroed() -> Self {
         let z3 = Vector3::zeros();
         let legs = [LegPose { q: S::zero(), u: z3, a: z3, t: z3, w: z3 }; 6];
