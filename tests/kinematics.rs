@@ -18,6 +18,10 @@ use proptest::prelude::*;
 /// of a few products of sines and cosines remains.
 const ROTATION_TOLERANCE: f64 = 1e-15;
 
+/// The closed form of ω = J_A ė against the matrix product: both exact, a few products of
+/// sines and cosines each, so rounding only (a few ulps).
+const CLOSED_FORM_RELATIVE: f64 = 1e-14;
+
 /// Central differences with step h have truncation error ~ h² f''' / 6 and rounding ~ ε f / h.
 /// With h = 1e-6 (m or rad) on functions whose scale is the link length (0.1 m) both are
 /// ≲ 1e-9 relative (≤ 1.4e-10 observed); 1e-7 leaves a margin of two orders and still catches any
@@ -195,6 +199,19 @@ proptest! {
     #[test]
     fn jacobians_match_finite_differences_other(x in pose_in_workspace(other().home_pose()), xd in velocity()) {
         check_jacobians(&other(), x, xd)?;
+    }
+
+    /// The fast path's closed forms of ω = J_A ė and J̇_A ė against the matrix J_A (itself
+    /// checked by finite differences above) and a central difference of J_A ė along ė: every
+    /// term of either closed form is O(1) of the result, so a dropped or mis-signed one fails.
+    #[test]
+    fn closed_form_angular_velocity_and_its_bias_match_the_matrices(x in pose_in_workspace(rcid().home_pose()), xd in velocity()) {
+        let pk = pose_kin(&rcid(), &x);
+        let e_dot = Vector3::new(xd[3], xd[4], xd[5]);
+        let omega = euler_rate_jacobian(x[3], x[4]) * e_dot;
+        prop_assert!(rel_diff(pk.trig.angular_velocity(&e_dot).as_slice(), omega.as_slice(), 1e-3) < CLOSED_FORM_RELATIVE);
+        let bias = central(|q| euler_rate_jacobian(q[3], q[4]) * e_dot, &x, &xd);
+        prop_assert!(rel_diff(pk.trig.angular_velocity_bias(&e_dot).as_slice(), bias.as_slice(), 1e-3) < FD_RELATIVE);
     }
 
     #[test]

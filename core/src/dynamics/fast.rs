@@ -126,16 +126,16 @@ fn projected_forces<S: Real, L: Leg>(
 }
 
 /// u = T ẋ, and the part Ṫ ẋ of u̇ = T ẍ + Ṫ ẋ.
+#[inline(always)]
 pub fn twist_and_bias<S: Real>(pk: &PoseKinematics<S>, x_dot: &Vector6<S>) -> (Vector6<S>, Vector3<S>) {
     let e_dot = tail(x_dot);
-    let w = pk.j_a * e_dot;
-    let j_a_dot = pk.trig.euler_rate_jacobian_dot(x_dot[3], x_dot[4]);
-    (stack(&head(x_dot), &w), j_a_dot * e_dot)
+    (stack(&head(x_dot), &pk.trig.angular_velocity(&e_dot)), pk.trig.angular_velocity_bias(&e_dot))
 }
 
 /// u̇ = T ẍ + Ṫ ẋ.
+#[inline(always)]
 pub fn twist_rate<S: Real>(pk: &PoseKinematics<S>, bias: &Vector3<S>, x_ddot: &Vector6<S>) -> Vector6<S> {
-    stack(&head(x_ddot), &(pk.j_a * tail(x_ddot) + bias))
+    stack(&head(x_ddot), &(pk.trig.angular_velocity(&tail(x_ddot)) + bias))
 }
 
 /// Inverse dynamics on the fast path: τ at (x, ẋ, ẍ) under the external wrench `wrench`

@@ -468,26 +468,34 @@ pub fn inverse_kinematics<S: Real, M: AsRef<Mechanism> + ?Sized>(
     Ok(PoseKinematics::new(mechanism, x)?.l)
 }
 
-/// Whether q lies in [min, max], within [`STROKE_RELATIVE_TOLERANCE`] of the span.
+/// Whether q lies in [min, max], within [`STROKE_RELATIVE_TOLERANCE`] of the span (false for a
+/// NaN q).
+#[inline(always)]
 pub fn in_stroke(q: f64, [min, max]: [f64; 2]) -> bool {
     let tol = STROKE_RELATIVE_TOLERANCE * (max - min);
-    q >= min - tol && q <= max + tol
+    // `&`, not `&&`: both comparisons without a branch between them.
+    (q >= min - tol) & (q <= max + tol)
 }
 
-/// Checks every q_i against its leg's stroke; the error names the first failing leg.
+/// Checks every q_i against its leg's stroke; the error names the first failing leg. The six
+/// tests are combined without a branch; the failing leg is looked for only when one fails.
+#[inline(always)]
 pub fn check_stroke_of<S: Real, L: Leg>(legs: &[L; 6], q: &Vector6<S>) -> Result<()> {
-    for (i, leg) in legs.iter().enumerate() {
-        let value = q[i].value();
-        let [min, max] = leg.stroke();
-        if !in_stroke(value, [min, max]) {
-            return Err(Error::OutsideStroke {
-                leg: i + 1,
-                angular: L::KIND == LegKind::Rus,
-                length: value,
-                min,
-                max,
-            });
-        }
+    let mut inside = true;
+    for (leg, q) in legs.iter().zip(q.iter()) {
+        inside &= in_stroke(q.value(), leg.stroke());
     }
-    Ok(())
+    if inside { Ok(()) } else { Err(outside_stroke(legs, q)) }
+}
+
+/// The error of [`check_stroke_of`] for the first leg outside its stroke.
+#[cold]
+fn outside_stroke<S: Real, L: Leg>(legs: &[L; 6], q: &Vector6<S>) -> Error {
+    let (i, leg) = legs
+        .iter()
+        .enumerate()
+        .find(|(i, leg)| !in_stroke(q[*i].value(), leg.stroke()))
+        .unwrap_or((0, &legs[0]));
+    let [min, max] = leg.stroke();
+    Error::OutsideStroke { leg: i + 1, angular: L::KIND == LegKind::Rus, length: q[i].value(), min, max }
 }

@@ -75,6 +75,28 @@ impl<S: Real> EulerTrig<S> {
         )
     }
 
+    /// ω = J_A ė in closed form: ω = [cψ cθ φ̇ − sψ θ̇, sψ cθ φ̇ + cψ θ̇, ψ̇ − sθ φ̇] (eq. 8;
+    /// the product with the matrix multiplies its three zeros and its one too).
+    #[inline(always)]
+    pub fn angular_velocity(&self, e_dot: &Vector3<S>) -> Vector3<S> {
+        let (sps, cps) = (self.s_psi, self.c_psi);
+        let (dpsi, dtheta, dphi) = (e_dot.x, e_dot.y, e_dot.z);
+        let a = self.c_theta * dphi;
+        Vector3::new(cps * a - sps * dtheta, sps * a + cps * dtheta, dpsi - self.s_theta * dphi)
+    }
+
+    /// J̇_A ė in closed form: with u = ψ̇ θ̇ + sθ θ̇ φ̇ and v = cθ ψ̇ φ̇,
+    /// J̇_A ė = [−cψ u − sψ v, −sψ u + cψ v, −cθ θ̇ φ̇] ([`EulerTrig::euler_rate_jacobian_dot`]'s
+    /// columns times θ̇ and φ̇).
+    #[inline(always)]
+    pub fn angular_velocity_bias(&self, e_dot: &Vector3<S>) -> Vector3<S> {
+        let (sps, cps) = (self.s_psi, self.c_psi);
+        let (dpsi, dtheta, dphi) = (e_dot.x, e_dot.y, e_dot.z);
+        let u = dpsi * dtheta + self.s_theta * dtheta * dphi;
+        let v = self.c_theta * dpsi * dphi;
+        Vector3::new(-(cps * u) - sps * v, cps * v - sps * u, -(self.c_theta * dtheta * dphi))
+    }
+
     /// [ψ̇, θ̇, φ̇] = J_A⁻¹ ω, in closed form (det J_A = −cos θ; the caller keeps θ away from
     /// ±90°): θ̇ = −sψ ω_x + cψ ω_y, φ̇ = (cψ ω_x + sψ ω_y)/cθ, ψ̇ = ω_z + sθ φ̇.
     pub fn euler_rates(&self, omega: &Vector3<S>) -> Vector3<S> {
