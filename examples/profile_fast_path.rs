@@ -3,10 +3,14 @@
 //! figure that, unlike time, does not depend on the load of the machine):
 //!
 //! `cargo run --release --example profile_fast_path -- inverse 100000 [PRESET]`
+//! (calls: `inverse`, `forward`, `rk4`, and `inverse-wrench`, `forward-wrench` with an external
+//! wrench on the platform)
 //! `valgrind --tool=callgrind target/release/examples/profile_fast_path inverse 10000 gough-stewart`
 //!
 //! Without a preset the model is the built-in RCID (`[geometry]`); a name ending in `.toml` is a
-//! model file.
+//! model file. A fourth argument, a CSV file with the columns x, y, z, psi, theta, phi, their
+//! rates dx … dphi, accelerations ddx … ddphi and the forces tau1 … tau6, replaces the 64
+//! sampled states (`benches/engines/compare.py` gives pardyn and MuJoCo the same states so).
 
 use std::hint::black_box;
 
@@ -35,25 +39,77 @@ fn main() {
         }
         None => Model::rcid(),
     };
-    let states = sample_states(&model, 64);
-    let taus: Vec<Vector6<f64>> =
-        states.iter().map(|(x, xd, xdd)| inverse_dynamics_fast(&model, x, xd, xdd, None).unwrap()).collect();
-    let mut sum = 0.0;
-    for k in 0..n {
-        let (x, xd, xdd) = &states[k % 64];
-        sum += match call.as_str() {
-            "inverse" => inverse_dynamics_fast(&model, black_box(x), xd, xdd, None).unwrap()[0],
-            "forward" => forward_dynamics_fast(&model, black_box(x), xd, &taus[k % 64], None).unwrap()[0],
+    let (states, taus): (Vec<_>, Vec<_>) = match args.next() {
+        Some(file) => read_states(&file).into_iter().unzip(),
+        None => sample_states(&model, 64)
+            .into_iter()
+            .map(|(x, xd, xdd)| ((x, xd, xdd), inverse_dynamics_fast(&model, &x, &xd, &xdd, None).unwrap()))
+            .unzip(),
+    };
+    let count = states.len();
+    // An external wrench on the platform for the calls that take one (`inverse-wrench`,
+    // `forward-wrench`): a tenth of the platform's weight, sideways, and a small moment.
+    let wrench = Vector6::new(0.1 * model.platform().mass * 9.81, 0.0, 0.0, 0.0, 0.0, 0.01);
+    // The call chosen once, before the loop: the loop's own cost is an index and an indirect call.
+    let run: fn(&Model, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>) -> f64 =
+        match call.as_str() {
+            "inverse" => |m, x, xd, xdd, _, _| inverse_dynamics_fast(m, x, xd, xdd, None).unwrap()[0],
+            "forward" => |m, x, xd, _, tau, _| forward_dynamics_fast(m, x, xd, tau, None).unwrap()[0],
             "rk4" => {
-                rk4_step(&model, &State { x: *black_box(x), x_dot: *xd }, &taus[k % 64], None, 1e-3)
-                    .unwrap()
-                    .x[0]
+                |m, x, xd, _, tau, _| rk4_step(m, &State { x: *x, x_dot: *xd }, tau, None, 1e-3).unwrap().x[0]
+            }
+            "inverse-wrench" => {
+                |m, x, xd, xdd, _, w| inverse_dynamics_fast(m, x, xd, xdd, Some(w)).unwrap()[0]
+            }
+            "forward-wrench" => {
+                |m, x, xd, _, tau, w| forward_dynamics_fast(m, x, xd, tau, Some(w)).unwrap()[0]
             }
             other => {
-                eprintln!("unknown call {other}: inverse, forward or rk4");
+                eprintln!("unknown call {other}: inverse, forward, rk4, inverse-wrench or forward-wrench");
                 std::process::exit(2);
             }
         };
+    let mut sum = 0.0;
+    // The state's index wraps by a comparison, not a division (a few instructions fewer per call).
+    let mut k = 0;
+    for _ in 0..n {
+        k = if k + 1 == count { 0 } else { k + 1 };
+        let (x, xd, xdd) = &states[k];
+        sum += run(&model, black_box(x), xd, xdd, &taus[k], &wrench);
     }
     println!("{sum}");
+}
+
+/// The states and forces of a CSV file with the columns named in the module's note.
+fn read_states(file: &str) -> Vec<((Vector6<f64>, Vector6<f64>, Vector6<f64>), Vector6<f64>)> {
+    let fail = |e: &dyn std::fmt::Display| -> ! {
+        eprintln!("{file}: {e}");
+        std::process::exit(2)
+    };
+    let mut reader = csv::Reader::from_path(file).unwrap_or_else(|e| fail(&e));
+    let header = reader.headers().unwrap_or_else(|e| fail(&e)).clone();
+    let pose = ["x", "y", "z", "psi", "theta", "phi"];
+    let names: Vec<String> =
+        [pose.map(String::from), pose.map(|c| format!("d{c}")), pose.map(|c| format!("dd{c}"))]
+            .concat()
+            .into_iter()
+            .chain((1..=6).map(|i| format!("tau{i}")))
+            .collect();
+    let index: Vec<usize> = names
+        .iter()
+        .map(|n| header.iter().position(|h| h == n).unwrap_or_else(|| fail(&format!("no column {n}"))))
+        .collect();
+    let rows: Vec<_> = reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap_or_else(|e| fail(&e));
+            let v: Vec<f64> = index.iter().map(|&i| r[i].parse().unwrap_or_else(|e| fail(&e))).collect();
+            let six = |k: usize| Vector6::from_column_slice(&v[6 * k..6 * k + 6]);
+            ((six(0), six(1), six(2)), six(3))
+        })
+        .collect();
+    if rows.is_empty() {
+        fail(&"no states");
+    }
+    rows
 }
