@@ -51,24 +51,19 @@ fn main() {
     // `forward-wrench`): a tenth of the platform's weight, sideways, and a small moment.
     let wrench = Vector6::new(0.1 * model.platform().mass * 9.81, 0.0, 0.0, 0.0, 0.0, 0.01);
     // The call chosen once, before the loop: the loop's own cost is an index and an indirect call.
-    let run: fn(&Model, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>) -> f64 =
-        match call.as_str() {
-            "inverse" => |m, x, xd, xdd, _, _| inverse_dynamics_fast(m, x, xd, xdd, None).unwrap()[0],
-            "forward" => |m, x, xd, _, tau, _| forward_dynamics_fast(m, x, xd, tau, None).unwrap()[0],
-            "rk4" => {
-                |m, x, xd, _, tau, _| rk4_step(m, &State { x: *x, x_dot: *xd }, tau, None, 1e-3).unwrap().x[0]
-            }
-            "inverse-wrench" => {
-                |m, x, xd, xdd, _, w| inverse_dynamics_fast(m, x, xd, xdd, Some(w)).unwrap()[0]
-            }
-            "forward-wrench" => {
-                |m, x, xd, _, tau, w| forward_dynamics_fast(m, x, xd, tau, Some(w)).unwrap()[0]
-            }
-            other => {
-                eprintln!("unknown call {other}: inverse, forward, rk4, inverse-wrench or forward-wrench");
-                std::process::exit(2);
-            }
-        };
+    let run: Call = match call.as_str() {
+        "inverse" => |m, x, xd, xdd, _, _| inverse_dynamics_fast(m, x, xd, xdd, None).unwrap()[0],
+        "forward" => |m, x, xd, _, tau, _| forward_dynamics_fast(m, x, xd, tau, None).unwrap()[0],
+        "rk4" => {
+            |m, x, xd, _, tau, _| rk4_step(m, &State { x: *x, x_dot: *xd }, tau, None, 1e-3).unwrap().x[0]
+        }
+        "inverse-wrench" => |m, x, xd, xdd, _, w| inverse_dynamics_fast(m, x, xd, xdd, Some(w)).unwrap()[0],
+        "forward-wrench" => |m, x, xd, _, tau, w| forward_dynamics_fast(m, x, xd, tau, Some(w)).unwrap()[0],
+        other => {
+            eprintln!("unknown call {other}: inverse, forward, rk4, inverse-wrench or forward-wrench");
+            std::process::exit(2);
+        }
+    };
     let mut sum = 0.0;
     // The state's index wraps by a comparison, not a division (a few instructions fewer per call).
     let mut k = 0;
@@ -80,8 +75,14 @@ fn main() {
     println!("{sum}");
 }
 
+/// One profiled call: (model, x, ẋ, ẍ, τ, wrench) ↦ a component of its result.
+type Call = fn(&Model, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>) -> f64;
+
+/// A state (x, ẋ, ẍ).
+type StateRow = (Vector6<f64>, Vector6<f64>, Vector6<f64>);
+
 /// The states and forces of a CSV file with the columns named in the module's note.
-fn read_states(file: &str) -> Vec<((Vector6<f64>, Vector6<f64>, Vector6<f64>), Vector6<f64>)> {
+fn read_states(file: &str) -> Vec<(StateRow, Vector6<f64>)> {
     let fail = |e: &dyn std::fmt::Display| -> ! {
         eprintln!("{file}: {e}");
         std::process::exit(2)
