@@ -18,6 +18,7 @@ use pardyn::{
     PoseKinematics, forward_dynamics_fast, forward_kinematics, inverse_dynamics_fast, inverse_kinematics,
 };
 use pardyn_core::Model;
+use pardyn_core::control::{self as law, Tick};
 use proptest::prelude::*;
 
 /// Cases per model.
@@ -141,6 +142,28 @@ fn every_entry_point(model: &Model, c: &Case) -> Result<(), TestCaseError> {
     }
     if let Ok(acc) = forward_dynamics_checked(model, &x, &c.x_dot, &c.tau, wrench, c.max_condition) {
         prop_assert!(finite(acc.as_slice()), "checked forward dynamics {acc:?}");
+    }
+    // One step of each control law, hostile gains included (the forces' and offsets' draws).
+    let zero = Vector6::zeros();
+    let reference = home + c.guess_offset;
+    let tick = Tick {
+        x: &x,
+        x_dot: &c.x_dot,
+        x_ref: &reference,
+        x_dot_ref: &c.q_offset,
+        x_ddot_ref: &c.x_ddot,
+        wrench: wrench.unwrap_or(&zero),
+    };
+    let steps = [
+        law::feedforward(model, &tick),
+        law::computed_torque(model, &c.tau, &c.q_offset, &tick),
+        law::actuator_pd(model, c.tau[0], c.tau[1], &tick),
+        law::impedance(model, &c.tau, &c.q_offset, &c.guess_offset, &tick),
+    ];
+    for (name, step) in ["feedforward", "computed torque", "actuator PD", "impedance"].iter().zip(steps) {
+        if let Ok(tau) = step {
+            prop_assert!(finite(tau.as_slice()), "{name}: {tau:?}");
+        }
     }
     let mut ws = Workspace::new(model);
     if let Ok(f) = inverse_dynamics(model, &mut ws, &x, &c.x_dot, &c.x_ddot, wrench) {

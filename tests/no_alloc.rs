@@ -16,6 +16,7 @@ use pardyn::{
     Model, Workspace, forward_dynamics, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast,
     inverse_kinematics,
 };
+use pardyn_core::control::{self as law, Tick};
 
 thread_local! {
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
@@ -82,6 +83,13 @@ fn hot_paths_of(model: &Model) {
             sink += gravity_forces(&model, &pk)[0] + twist_space_inertia(&model, &pk)[(0, 0)];
             sink += inverse_dynamics_with_motion(&model, x, xd, xdd, None, 1e3).unwrap().1.q_dot[0];
             sink += forward_dynamics_checked(&model, x, xd, tau, Some(&wrench), 1e3).unwrap()[0];
+            // One step of each control law, about the state's own pose as the reference.
+            let tick = Tick { x, x_dot: xd, x_ref: x, x_dot_ref: xd, x_ddot_ref: xdd, wrench: &wrench };
+            let gains = Vector6::repeat(100.0);
+            sink += law::feedforward(&model, &tick).unwrap()[0];
+            sink += law::computed_torque(&model, &gains, &gains, &tick).unwrap()[0];
+            sink += law::actuator_pd(&model, 3000.0, 60.0, &tick).unwrap()[0];
+            sink += law::impedance(&model, &gains, &gains, &gains, &tick).unwrap()[0];
         }
     });
     assert!(sink.is_finite());

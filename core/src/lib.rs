@@ -12,6 +12,8 @@
 //!   `ForwardKinematicsOptions::max_iterations` steps).
 //! - [`dynamics`]: inverse and forward dynamics on the fast path (each body's momentum rate
 //!   projected through its Jacobian) and the breakdown by body group.
+//! - [`control`]: one step of each feedback law (computed torque, actuator PD, impedance,
+//!   feedforward), the one implementation that simulation, the control loop, Python and C call.
 //! - [`scalar::Real`]: the one scalar trait every model function is generic over.
 //!
 //! Every function returns a [`Result`] whose [`Error`] names the leg and the value; none
@@ -27,6 +29,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod control;
 pub mod drive;
 pub mod dynamics;
 pub mod error;

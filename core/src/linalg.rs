@@ -93,7 +93,7 @@ impl<S: Real> Lu<S> {
     }
 
     /// Factorizes the rows in place. Each elimination step is its own instance of
-    /// [`Lu::eliminate`], whose loops have constant bounds and unroll: a third of the
+    /// `Lu::eliminate`, whose loops have constant bounds and unroll: a third of the
     /// instructions of one loop over the steps (measured: about 480 against 1,460 per 6 × 6).
     #[inline(always)]
     pub fn factor(&mut self) {
@@ -208,7 +208,7 @@ pub const CHOLESKY_SIZE: usize = 6;
 /// Solves A x = b for a symmetric positive definite 6 × 6 A by Cholesky (A = L Lᵀ), reading only
 /// the lower triangle. Fails with the offending ratio d_k / a_kk when a pivot d_k (the k-th
 /// Schur complement) is not above `min_pivot_ratio · a_kk`: A is not (numerically) positive
-/// definite. Each column of the factor is its own instance of [`cholesky_column`], whose loops
+/// definite. Each column of the factor is its own instance of `cholesky_column`, whose loops
 /// have constant bounds and unroll.
 #[inline]
 pub fn cholesky_solve<S: Real>(

@@ -1,9 +1,11 @@
-//! Controllers run in the simulation loop at the control rate, with a zero-order hold.
+//! Controllers run in the simulation loop at the control rate, with a zero-order hold. Each
+//! holds its model and gains and calls its law in the no_std core ([`pardyn_core::control`]),
+//! the one implementation that firmware and the C ABI call too.
 
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector6;
+use pardyn_core::control::{self as law, Tick};
 
 use super::integrators::State;
-use crate::dynamics::inverse_dynamics_fast;
 use crate::error::Result;
 use crate::kinematics::PoseKinematics;
 use crate::model::Model;
@@ -21,6 +23,20 @@ pub struct Measurement<'a> {
     /// Wrench the environment applies to the platform ([F; M] in {B} at P), as the platform's
     /// force/torque sensor measures it.
     pub wrench: &'a Vector6<f64>,
+}
+
+impl Measurement<'_> {
+    /// The core's view of this measurement.
+    fn tick(&self) -> Tick<'_> {
+        Tick {
+            x: &self.state.x,
+            x_dot: &self.state.x_dot,
+            x_ref: &self.reference.x,
+            x_dot_ref: &self.reference.x_dot,
+            x_ddot_ref: &self.reference.x_ddot,
+            wrench: self.wrench,
+        }
+    }
 }
 
 /// A control law: actuator forces from a measurement.
@@ -43,8 +59,7 @@ impl Controller for Feedforward {
         "feedforward"
     }
     fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
-        let r = m.reference;
-        inverse_dynamics_fast(&self.model, &r.x, &r.x_dot, &r.x_ddot, None)
+        law::feedforward(&self.model, &m.tick())
     }
 }
 
@@ -136,10 +151,7 @@ impl Controller for ComputedTorque {
         "computed-torque"
     }
     fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
-        let (s, r) = (m.state, m.reference);
-        let acc =
-            r.x_ddot + self.kd.component_mul(&(r.x_dot - s.x_dot)) + self.kp.component_mul(&(r.x - s.x));
-        inverse_dynamics_fast(&self.model, &s.x, &s.x_dot, &acc, Some(m.wrench))
+        law::computed_torque(&self.model, &self.kp, &self.kd, &m.tick())
     }
 }
 
@@ -196,14 +208,7 @@ impl Controller for ActuatorPd {
         "actuator-pd"
     }
     fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
-        let (s, r) = (m.state, m.reference);
-        let pk_ref = PoseKinematics::new(&self.model, &r.x)?;
-        let pk = PoseKinematics::new(&self.model, &s.x)?;
-        let (l_r, l_dot_r) = (pk_ref.l, pk_ref.j_e() * r.x_dot);
-        let (l, l_dot) = (pk.l, pk.j_e() * s.x_dot);
-        let zero = Vector6::zeros();
-        let gravity = inverse_dynamics_fast(&self.model, &s.x, &zero, &zero, None)?;
-        Ok((l_r - l) * self.kp + (l_dot_r - l_dot) * self.kd + gravity)
+        law::actuator_pd(&self.model, self.kp, self.kd, &m.tick())
     }
 }
 
@@ -250,18 +255,7 @@ impl Controller for Impedance {
         "impedance"
     }
     fn control(&mut self, m: &Measurement) -> Result<Vector6<f64>> {
-        let (s, r, w) = (m.state, m.reference, m.wrench);
-        let trig = crate::kinematics::orientation::EulerTrig::new(s.x[3], s.x[4], s.x[5]);
-        // Tᵀ w = [F; J_Aᵀ M]
-        let j_a = trig.euler_rate_jacobian();
-        let moment = j_a.tr_mul(&Vector3::new(w[3], w[4], w[5]));
-        let f_ext = Vector6::new(w[0], w[1], w[2], moment.x, moment.y, moment.z);
-        let e = s.x - r.x;
-        let e_dot = s.x_dot - r.x_dot;
-        let acc = r.x_ddot
-            + (f_ext - self.damping.component_mul(&e_dot) - self.stiffness.component_mul(&e))
-                .component_div(&self.mass);
-        inverse_dynamics_fast(&self.model, &s.x, &s.x_dot, &acc, Some(w))
+        law::impedance(&self.model, &self.mass, &self.damping, &self.stiffness, &m.tick())
     }
 }
 

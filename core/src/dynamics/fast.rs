@@ -233,7 +233,7 @@ fn inverse_dynamics_core<S: Real, L: Leg>(
 /// M = T⁻ᵀ I_E T⁻¹, the inertia in twist coordinates: J_Cᵀ τ + w = M u̇ + b. Per leg, with
 /// A_i = [𝟙, −\[r_i\]×] and the leg's quadratic form N_i = [[ss, sq], [sqᵀ, qq]] in (ṡ_i, q̇_i):
 /// A_iᵀ ss A_i + A_iᵀ sq c_iᵀ + c_i sqᵀ A_i + qq c_i c_iᵀ, with the drive's reflected rotor
-/// inertia J_r,i in qq ([`add_leg_inertia`]).
+/// inertia J_r,i in qq (formed leg by leg as A_iᵀ N′ A_i, below).
 pub fn twist_space_inertia<S: Real>(model: &Model, pk: &PoseKinematics<S>) -> Matrix6<S> {
     with_legs!(&model.mechanism().legs, legs => twist_space_inertia_of(model, legs, pk))
 }

@@ -166,6 +166,14 @@ impl<S: Real> PoseKinematics<S> {
         with_legs!(&m.legs, legs => Self::of_legs(m, legs, x, true))
     }
 
+    /// [`PoseKinematics::new`] into `self`: the scratch reused, nothing copied (after an error
+    /// `self` is scratch, not a result).
+    #[inline]
+    pub fn set<M: AsRef<Mechanism> + ?Sized>(&mut self, mechanism: &M, x: &Vector6<S>) -> Result<()> {
+        let m = mechanism.as_ref();
+        with_legs!(&m.legs, legs => self.set_of_legs(m, legs, x, true))
+    }
+
     /// As [`PoseKinematics::new`] without the stroke check (for iterates of forward kinematics,
     /// or for studies beyond the actuators' range).
     #[inline]
