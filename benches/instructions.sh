@@ -28,7 +28,9 @@ measured=$(mktemp)
 for model in rcid-geometry rcid hexaglide gough-stewart servo-hexapod; do
   arg=$model; [ "$model" = rcid-geometry ] && arg=""
   for call in inverse forward rk4; do
-    small=$(count "$call" 200 "$arg"); large=$(count "$call" 1200 "$arg")
+    # "0200", not "200": the two runs' arguments have the same length, so their stacks are laid
+    # out alike and the setup's copies (whose cost depends on their buffers' alignment) cancel.
+    small=$(count "$call" 0200 "$arg"); large=$(count "$call" 1200 "$arg")
     echo "$model $call $(( (large - small) / 1000 ))" >> "$measured"
   done
 done

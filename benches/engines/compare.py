@@ -55,7 +55,9 @@ def count(command):
 
 def per_call(command):
     """Instructions per call of `command`, whose argument "N" is the number of calls."""
-    runs = [count([str(n) if a == "N" else a for a in command]) for n in (SMALL, LARGE)]
+    # Both counts of the same width ("0200", "1200"): the two runs' stacks are then laid out alike,
+    # and the setup's copies, whose cost depends on the alignment of their buffers, cancel.
+    runs = [count([f"{n:04d}" if a == "N" else a for a in command]) for n in (SMALL, LARGE)]
     return (runs[1] - runs[0]) // (LARGE - SMALL)
 
 
