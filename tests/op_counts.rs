@@ -49,8 +49,8 @@ fn small_expressions_count_what_a_hand_count_gives() {
 }
 
 /// The fast path's non-trivial counts on the RCID at the counting state (BENCHMARKS.md:
-/// 577 add, 657 mult, 18 div, 12 sqrt/sin/cos; 595 and 687 while the pose kinematics formed J_E): the paper's point is this figure.
-const RCID_FAST_PATH: [(&str, u64); 4] = [("add", 577), ("mul", 657), ("div", 18), ("sqrt+sin+cos", 12)];
+/// 576 add, 654 mult, 18 div, 12 sqrt/sin/cos; 595 and 687 while the pose kinematics formed J_E and J_A ė was a matrix product): the paper's point is this figure.
+const RCID_FAST_PATH: [(&str, u64); 4] = [("add", 576), ("mul", 654), ("div", 18), ("sqrt+sin+cos", 12)];
 
 #[test]
 fn the_fast_path_costs_what_the_benchmarks_say() {
@@ -73,5 +73,5 @@ fn the_fast_path_costs_what_the_benchmarks_say() {
     let text = String::from_utf8(out).unwrap();
     let row = text.lines().find(|l| l.contains("inverse dynamics, fast path")).expect("the fast-path row");
     let cells: Vec<&str> = row.split('|').map(str::trim).filter(|c| !c.is_empty()).collect();
-    assert_eq!(&cells[cells.len() - 4..], ["577", "657", "18", "12"], "{row}");
+    assert_eq!(&cells[cells.len() - 4..], ["576", "654", "18", "12"], "{row}");
 }

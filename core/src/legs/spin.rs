@@ -108,6 +108,12 @@ pub struct SpinLoad<S: Real> {
 /// in either frame), and σ = Ω·n + σ_r, σ̇ = Ω̇·n + Ω·ṅ + σ̇_r. The virtual spin is
 /// δσ = δΩ·n + (p/D)(y × n)·(δn − δΩ × n), so the load on δΩ = δq k is
 /// σ̇ (n − (p/D) (n × (y × n)))·k = σ̇ (n − p y)·k/D = σ̇ Σ_Ω·k.
+///
+/// ṅ_r and n̈_r enter only through dot products with y × n and y, which reduce to scalars
+/// ((a × b)·(c × d) = (a·c)(b·d) − (a·d)(b·c), |n| = 1, n·ṅ = 0), with g = y·k and κ = k·n:
+/// (y × n)·ṅ_r = m − q̇ (g − p κ), ṅ_r·y = ṗ + q̇ k·(y × n), and
+/// (y × n)·n̈_r = (y × n)·n̈ + 2 q̇ κ ṅ_r·y − q̈ (g − p κ) − q̇² κ k·(y × n): no vector is formed
+/// for the turning base (about half the operations of forming ṅ_r and n̈_r).
 #[inline(always)]
 pub fn load<S: Real>(
     n: &Vector3<S>,
@@ -120,37 +126,32 @@ pub fn load<S: Real>(
     let inv_d = S::one() / (S::one() - p * p);
     let c = p * inv_d;
     let y_n = y.cross(n);
-    let sigma_n = y_n * c;
-    // The joint's own spin and its rate, from the rates of n relative to the base.
-    let own = |n_dot_r: &Vector3<S>, n_ddot_r: &Vector3<S>| {
-        let m = y_n.dot(n_dot_r);
-        let p_dot = n_dot_r.dot(y);
-        (c * m, p_dot * (S::one() + p * p) * inv_d * inv_d * m + sigma_n.dot(n_ddot_r))
+    // The joint's own spin and its rate from m_r = (y × n)·ṅ_r, ṗ_r = ṅ_r·y and
+    // (y × n)·n̈_r: σ_r = c m_r, σ̇_r = ṗ_r (1 + p²)/D² m_r + c (y × n)·n̈_r.
+    let own = |m_r: S, p_dot_r: S, yn_n_ddot_r: S| {
+        (c * m_r, p_dot_r * (S::one() + p * p) * inv_d * inv_d * m_r + c * yn_n_ddot_r)
     };
-    match turn {
+    let (m, p_dot, yn_n_ddot) = (y_n.dot(n_dot), n_dot.dot(y), y_n.dot(n_ddot));
+    let (sigma, sigma_dot, on_base) = match turn {
         None => {
-            let (sigma, sigma_dot) = own(n_dot, n_ddot);
-            SpinLoad { on_axis: n_dot.cross(n) * sigma + sigma_n * sigma_dot, on_base: S::zero(), sigma }
+            let (sigma, sigma_dot) = own(m, p_dot, yn_n_ddot);
+            (sigma, sigma_dot, S::zero())
         }
         Some(t) => {
-            // Ω = q̇ k, Ω̇ = q̈ k: every cross product with Ω is one with k.
+            // Ω = q̇ k, Ω̇ = q̈ k.
             let (k, q_dot, q_ddot) = (&t.axis, t.q_dot, t.q_ddot);
-            let k_n = k.cross(n);
-            let n_dot_r = n_dot - k_n * q_dot;
-            let k_kn = k * k.dot(n) - n;
-            let n_ddot_r =
-                n_ddot - k.cross(&n_dot_r) * (q_dot + q_dot) - k_n * q_ddot - k_kn * (q_dot * q_dot);
-            let (sigma_r, sigma_r_dot) = own(&n_dot_r, &n_ddot_r);
-            let k_dot_n = k.dot(n);
-            let sigma = q_dot * k_dot_n + sigma_r;
-            let sigma_dot = q_ddot * k_dot_n + q_dot * k.dot(n_dot) + sigma_r_dot;
-            SpinLoad {
-                on_axis: n_dot.cross(n) * sigma + sigma_n * sigma_dot,
-                on_base: sigma_dot * (k_dot_n - p * y.dot(k)) * inv_d,
-                sigma,
-            }
+            let (g, kappa, k_yn) = (y.dot(k), k.dot(n), k.dot(&y_n));
+            let g_p = g - p * kappa;
+            let p_dot_r = p_dot + q_dot * k_yn;
+            let yn_n_ddot_r =
+                yn_n_ddot + (q_dot + q_dot) * kappa * p_dot_r - q_ddot * g_p - q_dot * q_dot * kappa * k_yn;
+            let (sigma_r, sigma_r_dot) = own(m - q_dot * g_p, p_dot_r, yn_n_ddot_r);
+            let sigma = q_dot * kappa + sigma_r;
+            let sigma_dot = q_ddot * kappa + q_dot * k.dot(n_dot) + sigma_r_dot;
+            (sigma, sigma_dot, sigma_dot * (kappa - p * g) * inv_d)
         }
-    }
+    };
+    SpinLoad { on_axis: n_dot.cross(n) * sigma + y_n * (c * sigma_dot), on_base, sigma }
 }
 
 /// The first axis of a leg's universal joint at home, y0 = normalize(z_B × x0), for a leg along
