@@ -11,7 +11,7 @@
 
 use nalgebra::{Vector3, Vector6};
 
-use crate::dynamics::fast::{head, inverse_dynamics_fast, stack, tail};
+use crate::dynamics::fast::{head, inverse_dynamics_fast, stack};
 use crate::error::Result;
 use crate::kinematics::orientation::EulerTrig;
 use crate::kinematics::{PoseKinematics, check_finite, finite_result, overflow_of};
@@ -93,17 +93,12 @@ pub fn actuator_pd(model: &Model, kp: f64, kd: f64, tick: &Tick) -> Result<Vecto
     tick.check()?;
     let mut pk = PoseKinematics::zeroed();
     pk.set(model, tick.x_ref)?;
-    let (q_ref, q_dot_ref) = (pk.l, actuator_rates(&pk, tick.x_dot_ref));
+    let (q_ref, q_dot_ref) = (pk.l, pk.actuator_rates(tick.x_dot_ref));
     pk.set(model, tick.x)?;
-    let (q, q_dot) = (pk.l, actuator_rates(&pk, tick.x_dot));
+    let (q, q_dot) = (pk.l, pk.actuator_rates(tick.x_dot));
     let zero = Vector6::zeros();
     let gravity = inverse_dynamics_fast(model, tick.x, &zero, &zero, None)?;
     tick.finished((q_ref - q) * kp + (q_dot_ref - q_dot) * kd + gravity)
-}
-
-/// q̇ = J_C T ẋ (eq. 5).
-fn actuator_rates(pk: &PoseKinematics<f64>, x_dot: &Vector6<f64>) -> Vector6<f64> {
-    pk.j_c * stack(&head(x_dot), &pk.trig.angular_velocity(&tail(x_dot)))
 }
 
 /// Impedance control of the platform: the closed loop behaves as M_d ë + D_d ė + K_d e = Tᵀ w

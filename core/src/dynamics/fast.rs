@@ -128,8 +128,7 @@ fn projected_forces<S: Real, L: Leg>(
 /// u = T ẋ, and the part Ṫ ẋ of u̇ = T ẍ + Ṫ ẋ.
 #[inline(always)]
 pub fn twist_and_bias<S: Real>(pk: &PoseKinematics<S>, x_dot: &Vector6<S>) -> (Vector6<S>, Vector3<S>) {
-    let e_dot = tail(x_dot);
-    (stack(&head(x_dot), &pk.trig.angular_velocity(&e_dot)), pk.trig.angular_velocity_bias(&e_dot))
+    (pk.twist(x_dot), pk.trig.angular_velocity_bias(&tail(x_dot)))
 }
 
 /// u̇ = T ẍ + Ṫ ẋ.

@@ -258,6 +258,18 @@ impl<S: Real> PoseKinematics<S> {
         mechanism.check_side(x)
     }
 
+    /// u = T ẋ = [v; ω], the twist of the platform at rate ẋ (ω = J_A ė in closed form, eq. 8).
+    #[inline(always)]
+    pub fn twist(&self, x_dot: &Vector6<S>) -> Vector6<S> {
+        let w = self.trig.angular_velocity(&Vector3::new(x_dot[3], x_dot[4], x_dot[5]));
+        Vector6::new(x_dot[0], x_dot[1], x_dot[2], w.x, w.y, w.z)
+    }
+
+    /// q̇ = J_C T ẋ (eq. 5), without forming J_E.
+    pub fn actuator_rates(&self, x_dot: &Vector6<S>) -> Vector6<S> {
+        self.j_c * self.twist(x_dot)
+    }
+
     /// J_E = J_C · T (eq. 5): q̇ = J_E ẋ. The position columns are J_C's, the orientation
     /// columns J_C[:, 3..6] J_A.
     pub fn j_e(&self) -> Matrix6<S> {
