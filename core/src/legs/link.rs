@@ -54,6 +54,8 @@ pub struct Link {
     pub inertia_axial: f64,
     /// k = b_cm / L.
     pub k: f64,
+    /// 1 / L, 1/m.
+    pub inv_l: f64,
     /// 1 / L², 1/m².
     pub inv_l2: f64,
     /// β = I⊥ / L², kg.
@@ -78,6 +80,7 @@ impl Link {
             inertia_perp,
             inertia_axial,
             k: com_offset / length,
+            inv_l: 1.0 / length,
             inv_l2,
             beta: inertia_perp * inv_l2,
         }
@@ -161,11 +164,9 @@ impl Link {
     /// actuator beyond −t·(l_n/L): l_Ω·k where the joint stands on a crank.
     #[inline(always)]
     fn spin_loads<S: Real>(&self, lp: &LegPose<S>, m: &LegMotion<S>, j: &LowerJoint<S>) -> (Vector3<S>, S) {
-        let inv_l = S::constant(1.0 / self.length);
-        let (n, n_dot, n_ddot) = (lp.a * inv_l, m.a_dot * inv_l, m.a_ddot * inv_l);
         let turn = j.k.map(|axis| BaseTurn { axis, q_dot: m.q_dot, q_ddot: m.q_ddot });
-        let l = spin::load(&n, &n_dot, &n_ddot, &j.y, turn.as_ref());
-        (l.on_axis * inv_l, l.on_base)
+        let l = spin::load(&lp.a, &m.a_dot, &m.a_ddot, S::constant(self.inv_l), &j.y, turn.as_ref());
+        (l.on_axis, l.on_base)
     }
 
     /// Per unit of (m_L, h_L = m_L b_cm, J_L = I⊥ + m_L b_cm², I_xx), the link's load. A point at
@@ -219,11 +220,14 @@ impl Link {
             qq: lp.t.dot(&lp.t) * S::constant(m * k * k) + lp.t.dot(&bpt),
         };
         if let Some(j) = joint.filter(|_| self.inertia_axial != 0.0) {
-            let inv_l = S::constant(1.0 / self.length);
-            let jac = spin::jacobian(&(lp.a * inv_l), &j.y);
-            let v_s = jac.n * inv_l;
-            let v_q = j.k.map_or(S::zero(), |k| jac.omega.dot(&k)) - v_s.dot(&lp.t);
-            out.add_rank_one(&v_s, v_q, self.inertia_axial);
+            // v_s = Σ_n/L = (p/D) (y × a)/L² and v_q = Σ_Ω·k − v_s·t with
+            // Σ_Ω·k = (n − p y)·k/D = (κ − p g)/D, κ = k·n, g = y·k ([`spin::jacobian`] as scalars).
+            let inv_l = S::constant(self.inv_l);
+            let p = lp.a.dot(&j.y) * inv_l;
+            let inv_d = S::one() / (S::one() - p * p);
+            let v_s = j.y.cross(&lp.a) * (p * inv_d * S::constant(self.inv_l2));
+            let turn = j.k.map_or(S::zero(), |k| (k.dot(&lp.a) * inv_l - p * j.y.dot(&k)) * inv_d);
+            out.add_rank_one(&v_s, turn - v_s.dot(&lp.t), self.inertia_axial);
         }
         out
     }

@@ -104,7 +104,7 @@ impl Leg for PusLeg {
         let u = b_s_i - w + d * q;
         let a = b_s_i - u;
         if let Some(y) = &self.joint_axis {
-            check_lock(leg, &(a * S::constant(1.0 / big_l)), &y.map(S::constant))?;
+            check_lock(leg, a.dot(&y.map(S::constant)) * S::constant(self.link.inv_l))?;
         }
         // a·d = elbow · root
         Ok(Link::pose(q, u, a, d, elbow * root))

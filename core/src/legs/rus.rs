@@ -190,7 +190,7 @@ impl Leg for RusLeg {
         // a·t = ε h S
         let lp = Link::pose(q, u, a, t, eps * hs * root);
         if let Some(j) = self.lower_joint(&lp) {
-            check_lock(leg, &(a * S::constant(1.0 / big_l)), &j.y)?;
+            check_lock(leg, a.dot(&j.y) * S::constant(self.link.inv_l))?;
         }
         Ok(lp)
     }

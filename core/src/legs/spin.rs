@@ -57,12 +57,12 @@ pub fn jacobian<S: Real>(n: &Vector3<S>, y: &Vector3<S>) -> SpinJacobian<S> {
     SpinJacobian { n: y.cross(n) * (p * inv_d), omega: (n - y * p) * inv_d }
 }
 
-/// Checks that leg `leg` along `n` (unit) is not locked on a joint whose first axis is `y`:
-/// |n × y| ≥ [`JOINT_LOCK_MEASURE`] (tested as 1 − (n·y)² against its square, the root taken
-/// only for the error's report).
+/// Checks that leg `leg` is not locked on its universal joint, given p = n·y (n the unit leg
+/// axis, y the joint's first axis): |n × y| ≥ [`JOINT_LOCK_MEASURE`] (tested as 1 − p² against
+/// its square, the root taken only for the error's report).
 #[inline(always)]
-pub fn check_lock<S: Real>(leg: usize, n: &Vector3<S>, y: &Vector3<S>) -> Result<()> {
-    let p = n.dot(y).value();
+pub fn check_lock<S: Real>(leg: usize, p: S) -> Result<()> {
+    let p = p.value();
     let d = 1.0 - p * p;
     if d >= JOINT_LOCK_MEASURE * JOINT_LOCK_MEASURE {
         Ok(())
@@ -84,10 +84,10 @@ pub struct BaseTurn<S: Real> {
 }
 
 /// The spin's loads per unit I_xx: Ḣ's spin part does the virtual power
-/// `on_axis`·δn + `on_base` δq (δΩ = δq k where the base turns).
+/// `on_axis`·δa + `on_base` δq (δΩ = δq k where the base turns), for a leg along a = ℓ n.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpinLoad<S: Real> {
-    /// σ (ṅ × n) + σ̇ Σ_n, the load on δn (normal to n), 1/s².
+    /// (σ (ṅ × n) + σ̇ Σ_n)/ℓ, the load on δa (normal to n), 1/(m s²) (1/s² for ℓ = 1).
     pub on_axis: Vector3<S>,
     /// σ̇ Σ_Ω·k, the load on the base body's virtual turn δq (zero where the base does not
     /// turn), 1/s².
@@ -96,8 +96,9 @@ pub struct SpinLoad<S: Real> {
     pub sigma: S,
 }
 
-/// The spin's loads per unit I_xx for a leg along `n` (unit) with rates ṅ, n̈, on a joint whose
-/// first axis is `y` (unit, in {B}), fixed (`turn` = `None`) or turning with its body.
+/// The spin's loads per unit I_xx for a leg along n = a/ℓ with ṅ = ȧ/ℓ and n̈ = ä/ℓ
+/// (`inv_l` = 1/ℓ: a link of constant length ℓ, or ℓ = 1 with a = n and its rates), on a joint
+/// whose first axis is `y` (unit, in {B}), fixed (`turn` = `None`) or turning with its body.
 ///
 /// On a fixed base, with m = (y × n)·ṅ and ṗ = ṅ·y (and (y × ṅ)·ṅ = 0):
 /// σ = (p/D) m,  σ̇ = ṗ (1 + p²)/D² m + (p/D) (y × n)·n̈.
@@ -114,24 +115,30 @@ pub struct SpinLoad<S: Real> {
 /// (y × n)·ṅ_r = m − q̇ (g − p κ), ṅ_r·y = ṗ + q̇ k·(y × n), and
 /// (y × n)·n̈_r = (y × n)·n̈ + 2 q̇ κ ṅ_r·y − q̈ (g − p κ) − q̇² κ k·(y × n): no vector is formed
 /// for the turning base (about half the operations of forming ṅ_r and n̈_r).
+///
+/// Every product is taken with a, ȧ, ä as they are and scaled by a power of 1/ℓ once, as a
+/// scalar (y × n = (y × a)/ℓ, ṅ × n = (ȧ × a)/ℓ²), so that n, ṅ and n̈ are never formed.
 #[inline(always)]
 pub fn load<S: Real>(
-    n: &Vector3<S>,
-    n_dot: &Vector3<S>,
-    n_ddot: &Vector3<S>,
+    a: &Vector3<S>,
+    a_dot: &Vector3<S>,
+    a_ddot: &Vector3<S>,
+    inv_l: S,
     y: &Vector3<S>,
     turn: Option<&BaseTurn<S>>,
 ) -> SpinLoad<S> {
-    let p = n.dot(y);
+    let inv_l2 = inv_l * inv_l;
+    let p = a.dot(y) * inv_l;
     let inv_d = S::one() / (S::one() - p * p);
     let c = p * inv_d;
-    let y_n = y.cross(n);
+    // ℓ (y × n)
+    let y_a = y.cross(a);
     // The joint's own spin and its rate from m_r = (y × n)·ṅ_r, ṗ_r = ṅ_r·y and
     // (y × n)·n̈_r: σ_r = c m_r, σ̇_r = ṗ_r (1 + p²)/D² m_r + c (y × n)·n̈_r.
     let own = |m_r: S, p_dot_r: S, yn_n_ddot_r: S| {
         (c * m_r, p_dot_r * (S::one() + p * p) * inv_d * inv_d * m_r + c * yn_n_ddot_r)
     };
-    let (m, p_dot, yn_n_ddot) = (y_n.dot(n_dot), n_dot.dot(y), y_n.dot(n_ddot));
+    let (m, p_dot, yn_n_ddot) = (y_a.dot(a_dot) * inv_l2, a_dot.dot(y) * inv_l, y_a.dot(a_ddot) * inv_l2);
     let (sigma, sigma_dot, on_base) = match turn {
         None => {
             let (sigma, sigma_dot) = own(m, p_dot, yn_n_ddot);
@@ -140,18 +147,19 @@ pub fn load<S: Real>(
         Some(t) => {
             // Ω = q̇ k, Ω̇ = q̈ k.
             let (k, q_dot, q_ddot) = (&t.axis, t.q_dot, t.q_ddot);
-            let (g, kappa, k_yn) = (y.dot(k), k.dot(n), k.dot(&y_n));
+            let (g, kappa, k_yn) = (y.dot(k), k.dot(a) * inv_l, k.dot(&y_a) * inv_l);
             let g_p = g - p * kappa;
             let p_dot_r = p_dot + q_dot * k_yn;
             let yn_n_ddot_r =
                 yn_n_ddot + (q_dot + q_dot) * kappa * p_dot_r - q_ddot * g_p - q_dot * q_dot * kappa * k_yn;
             let (sigma_r, sigma_r_dot) = own(m - q_dot * g_p, p_dot_r, yn_n_ddot_r);
             let sigma = q_dot * kappa + sigma_r;
-            let sigma_dot = q_ddot * kappa + q_dot * k.dot(n_dot) + sigma_r_dot;
+            let sigma_dot = q_ddot * kappa + q_dot * k.dot(a_dot) * inv_l + sigma_r_dot;
             (sigma, sigma_dot, sigma_dot * (kappa - p * g) * inv_d)
         }
     };
-    SpinLoad { on_axis: n_dot.cross(n) * sigma + y_n * (c * sigma_dot), on_base, sigma }
+    let on_axis = a_dot.cross(a) * (sigma * inv_l2 * inv_l) + y_a * (c * sigma_dot * inv_l2);
+    SpinLoad { on_axis, on_base, sigma }
 }
 
 /// The first axis of a leg's universal joint at home, y0 = normalize(z_B × x0), for a leg along

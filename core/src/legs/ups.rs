@@ -82,8 +82,9 @@ impl UpsLeg {
         n_dot: &Vector3<S>,
         n_ddot: &Vector3<S>,
     ) -> Option<Vector3<S>> {
-        self.joint_axis
-            .map(|y| spin::load(&lp.w, n_dot, n_ddot, &y.map(S::constant), None).on_axis * (S::one() / lp.q))
+        self.joint_axis.map(|y| {
+            spin::load(&lp.w, n_dot, n_ddot, S::one(), &y.map(S::constant), None).on_axis * (S::one() / lp.q)
+        })
     }
 
     /// Σ I_xx of the two bodies, which spin together.
@@ -127,7 +128,7 @@ impl Leg for UpsLeg {
         }
         let n = a * (S::one() / q);
         if let Some(y) = &self.joint_axis {
-            check_lock(leg, &n, &y.map(S::constant))?;
+            check_lock(leg, n.dot(&y.map(S::constant)))?;
         }
         Ok(LegPose { q, u, a, t: Vector3::zeros(), w: n })
     }
