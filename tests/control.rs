@@ -342,11 +342,35 @@ fn sigterm_flushes_the_telemetry_and_ends_with_the_summary() {
     assert!(out.status.success(), "{err}");
     assert!(err.contains("ended: stopped by a signal"), "{err}");
     let cycles: usize = err.split(" cycles at").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
-    let (_, rows) = telemetry(&tel);
+    let (head, rows) = telemetry(&tel);
     assert_eq!(rows.len(), cycles, "every cycle's row written");
     // No temporary left beside it.
     let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(left.len(), 1, "{left:?}");
+    view_plays_the_telemetry(&tel, &head, &rows);
+}
+
+/// `pardyn view --simulation` plays a telemetry file: its frames are the rows' times, poses and
+/// forces as the CSV holds them (every row while there are fewer than the page's frame limit).
+fn view_plays_the_telemetry(tel: &Path, head: &[String], rows: &[Vec<f64>]) {
+    let out = Command::new(binary()).args(["view", "--simulation"]).arg(tel).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let html = String::from_utf8(out.stdout).unwrap();
+    let start = html.find("id=\"scene-data\">").unwrap() + "id=\"scene-data\">".len();
+    let end = start + html[start..].find("</script>").unwrap();
+    let scene: serde_json::Value = serde_json::from_str(&html[start..end]).unwrap();
+    let frames = scene["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), rows.len(), "one frame per telemetry row");
+    let pose = ["x", "y", "z", "psi", "theta", "phi"].map(|n| col(head, n));
+    let tau: Vec<usize> = (1..=6).map(|i| col(head, &format!("tau{i}"))).collect();
+    for (frame, row) in frames.iter().zip(rows) {
+        let of = |key: &str| -> Vec<f64> {
+            frame[key].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+        };
+        assert_eq!(frame["t"].as_f64().unwrap(), row[col(head, "t")]);
+        assert_eq!(of("x"), pose.map(|c| row[c]).to_vec());
+        assert_eq!(of("tau"), tau.iter().map(|&c| row[c]).collect::<Vec<_>>());
+    }
 }
 
 #[test]
