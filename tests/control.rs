@@ -581,3 +581,72 @@ fn a_reference_too_long_to_check_is_refused_at_once() {
         "{err}"
     );
 }
+
+/// A robot state that jumps (an encoder glitch, a pose forward kinematics takes to another
+/// assembly mode or far from the last) stops the loop in the safe hold with reason 3, and a pose
+/// beyond the conditioning bound with reason 4; both latch, and the safe hold's forces are the
+/// static ones at the last good pose. Driven without processes, against the library's plant.
+#[test]
+fn a_branch_jump_and_a_singular_pose_stop_the_loop_safely() {
+    use nalgebra::Vector6;
+    use pardyn::control_loop::{ControlLoop, LoopSettings, Reason};
+    use pardyn::dynamics::inverse_dynamics_fast;
+    use pardyn::kinematics::PoseKinematics;
+    use pardyn::plant::Plant;
+    use pardyn::protocol::{CommandMode, LoopState, RobotState};
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+    use pardyn::trajectory::Table;
+
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let home = model.home_pose();
+    let hold = || Box::new(Table::new(vec![0.0, 10.0], vec![home, home], None).unwrap());
+    let controller = || build_controller(&model, ControllerKind::ComputedTorque, &Gains::default()).unwrap();
+    let ell = model.mechanism().characteristic_length;
+
+    // The jump: 100 good cycles, then the actuators of a pose 0.3 ell higher in one period
+    // (three times the loop's bound of 0.1 ell per cycle).
+    let settings = LoopSettings::for_model(&model);
+    let mut lp = ControlLoop::new(model.clone(), controller(), hold(), settings.clone());
+    let mut plant = Plant::new(model.clone());
+    for k in 0..100 {
+        let t = f64::from(k) * 1e-3;
+        lp.receive(plant.robot_state().unwrap(), t);
+        let c = lp.cycle(t);
+        assert_eq!(c.state, LoopState::Running, "cycle {k}: {:?}", lp.reason());
+        plant.command(c.command.unwrap());
+        plant.advance(1e-3, 2).unwrap();
+    }
+    let last_good = lp.cycle(0.1).x;
+    let far = home + Vector6::new(0.0, 0.0, 0.3 * ell, 0.0, 0.0, 0.0);
+    let q_far = PoseKinematics::new(&model, &far).unwrap().l;
+    let jumped = RobotState { q: q_far.into(), q_dot: [0.0; 6], tau: [0.0; 6], tau_valid: false };
+    for k in 0..20 {
+        let t = 0.101 + f64::from(k) * 1e-3;
+        lp.receive(jumped, t);
+        let c = lp.cycle(t);
+        assert_eq!((c.state, lp.reason()), (LoopState::Safe, Reason::BranchJump), "cycle {k} after the jump");
+        let command = c.command.unwrap();
+        assert_eq!(command.mode, CommandMode::SafeHold);
+        // The hold's forces: gravity at the last good pose (its damping acts on the state's zero
+        // rates here), never the far pose's.
+        let zero = Vector6::zeros();
+        let statics = inverse_dynamics_fast(&model, &last_good, &zero, &zero, None).unwrap();
+        let tau = Vector6::from(command.tau);
+        assert!((tau - statics).amax() <= 1e-9 * statics.amax(), "hold {tau:?} against {statics:?}");
+    }
+
+    // The conditioning bound set below the home pose's own: the first running cycle is a fault.
+    let kappa = PoseKinematics::new(&model, &home).unwrap().condition_number();
+    let strict = LoopSettings { max_condition: 0.5 * kappa, ..settings };
+    let mut lp = ControlLoop::new(model.clone(), controller(), hold(), strict);
+    let mut plant = Plant::new(model.clone());
+    for k in 0..10 {
+        let t = f64::from(k) * 1e-3;
+        lp.receive(plant.robot_state().unwrap(), t);
+        let c = lp.cycle(t);
+        assert_eq!((c.state, lp.reason()), (LoopState::Safe, Reason::Singular), "cycle {k}");
+        assert_eq!(c.command.unwrap().mode, CommandMode::SafeHold);
+        plant.command(c.command.unwrap());
+        plant.advance(1e-3, 2).unwrap();
+    }
+}
