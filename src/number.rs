@@ -13,9 +13,11 @@ pub fn shortest(x: f64) -> String {
 }
 
 /// [`shortest`], appended to a byte buffer (the CSV writers' hot path: no allocation, no
-/// formatting machinery). The digits are Ryū's (the `ryu` crate: shortest round-trip, the
-/// nearest when several are shortest, as Rust's own formatting), which already switches to
-/// exponent notation outside 1e-5 ≤ |x| < 1e16; an integral value loses Ryū's `.0`.
+/// formatting machinery). The digits are Żmij's (the `zmij` crate: shortest round-trip, the
+/// nearest when several are shortest, as Rust's own formatting and Ryū; about four times faster
+/// than Ryū, which wrote them before and gives the same text on 20 million random values), in
+/// exponent notation outside 1e-5 ≤ |x| < 1e16. A positive exponent is written without its `+`
+/// (`1e16`, as Ryū and Rust write it) and an integral value loses its `.0`.
 pub fn write_shortest(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() {
         out.extend_from_slice(if x.is_nan() {
@@ -27,9 +29,17 @@ pub fn write_shortest(out: &mut Vec<u8>, x: f64) {
         });
         return;
     }
-    let mut buffer = ryu::Buffer::new();
+    let mut buffer = zmij::Buffer::new();
     let s = buffer.format_finite(x).as_bytes();
-    out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+    let s = s.strip_suffix(b".0").unwrap_or(s);
+    if x.abs() >= 1e16
+        && let Some(plus) = s.iter().position(|&c| c == b'+')
+    {
+        out.extend_from_slice(&s[..plus]);
+        out.extend_from_slice(&s[plus + 1..]);
+        return;
+    }
+    out.extend_from_slice(s);
 }
 
 /// A number for a message to a person: six significant digits, positional for 1e-4 ≤ |x| < 1e6,
@@ -58,6 +68,11 @@ mod tests {
         assert_eq!(shortest(0.1), "0.1");
         assert_eq!(shortest(1e-7), "1e-7");
         assert_eq!(shortest(2.0), "2");
+        // Positive exponents without a sign, as Rust's `{:e}` writes them.
+        assert_eq!(shortest(6.02214076e23), "6.02214076e23");
+        assert_eq!(shortest(1e16), "1e16");
+        assert_eq!(shortest(-1.7976931348623157e308), "-1.7976931348623157e308");
+        assert_eq!(shortest(9990000000000000.0), "9990000000000000");
         assert_eq!(toml_float(2.0), "2.0");
         assert_eq!(toml_float(1e-7), "1e-7");
     }
@@ -70,7 +85,7 @@ mod tests {
 
     /// Same notation, same length as the standard library, and the exact value back. (The digits
     /// themselves may differ in the last place where two shortest strings are equally near, as
-    /// for −1149636667324797.25, written …797.2 by Ryū and …797.3 by std: both round-trip.)
+    /// for −1149636667324797.25, written …797.2 by Żmij and Ryū and …797.3 by std: both round-trip.)
     fn agrees(x: f64) {
         let (ours, std) = (shortest(x), std_shortest(x));
         assert_eq!(ours.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{ours} does not read back as {x:e}");

@@ -606,7 +606,7 @@ fn a_branch_jump_and_a_singular_pose_stop_the_loop_safely() {
     // The jump: 100 good cycles, then the actuators of a pose 0.3 ell higher in one period
     // (three times the loop's bound of 0.1 ell per cycle).
     let settings = LoopSettings::for_model(&model);
-    let mut lp = ControlLoop::new(model.clone(), controller(), hold(), settings.clone());
+    let mut lp = ControlLoop::new(model.clone(), controller(), hold(), settings);
     let mut plant = Plant::new(model.clone());
     for k in 0..100 {
         let t = f64::from(k) * 1e-3;

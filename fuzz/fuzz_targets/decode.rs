@@ -1,15 +1,21 @@
 //! Any bytes into `pardyn::protocol::decode`, with and without a key: it returns a message or a
 //! typed refusal and never panics, and what it accepts encodes back to a datagram that decodes
 //! to the same header and message (the decoder and the encoder agree on every layout).
+//!
+//! Each input is tried twice: as it is, and with its last four bytes made the CRC-32 of the rest,
+//! so that the fuzzer reaches the checks behind the checksum (type, lengths, MAC, numbers)
+//! instead of stopping at it.
 #![no_main]
 
+use crc::{CRC_32_ISO_HDLC, Crc};
 use libfuzzer_sys::fuzz_target;
 use pardyn::protocol::{FLAG_MAC, Key, MAX_PACKET, decode, encode};
 
-fuzz_target!(|data: &[u8]| {
-    let key = Key::new(b"a shared key of thirty-two bytes").expect("a valid key");
-    for k in [None, Some(&key)] {
-        let Ok((header, message)) = decode(data, k) else { continue };
+const CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
+
+fn round_trip(datagram: &[u8], key: &Key) {
+    for k in [None, Some(key)] {
+        let Ok((header, message)) = decode(datagram, k) else { continue };
         let mut buf = [0u8; MAX_PACKET];
         let n = encode(&message, header.sequence, header.timestamp_ns, k, &mut buf);
         let (again, decoded) = decode(&buf[..n], k).expect("an encoded message decodes");
@@ -18,5 +24,17 @@ fuzz_target!(|data: &[u8]| {
             (again.kind, again.sequence, again.timestamp_ns, again.flags & !FLAG_MAC),
             (header.kind, header.sequence, header.timestamp_ns, header.flags & !FLAG_MAC)
         );
+    }
+}
+
+fuzz_target!(|data: &[u8]| {
+    let key = Key::new(b"a shared key of thirty-two bytes").expect("a valid key");
+    round_trip(data, &key);
+    if data.len() >= 4 {
+        let mut fixed = data.to_vec();
+        let body = fixed.len() - 4;
+        let crc = CRC32.checksum(&fixed[..body]);
+        fixed[body..].copy_from_slice(&crc.to_le_bytes());
+        round_trip(&fixed, &key);
     }
 });
