@@ -181,6 +181,41 @@ fn each_fault_is_named() {
     assert_eq!(packet_len(MessageType::Command, true), MAX_PACKET);
 }
 
+/// Bits a type does not define, the reserved field and the command's padding are ignored on
+/// receipt (docs/protocol.md): the message is the one sent (found by the fuzz target, whose
+/// round trip assumed the flags came back whole).
+#[test]
+fn undefined_bits_reserved_and_padding_are_ignored() {
+    let setpoint = Message::Setpoint(Setpoint {
+        x: [0.0, 0.0, 0.5, 0.0, 0.0, 0.1],
+        x_dot: [0.1; 6],
+        x_ddot: [0.0; 6],
+        rates_valid: true,
+        accelerations_valid: false,
+    });
+    let command = Message::Command(Command {
+        mode: CommandMode::Position,
+        tau: [1.0; 6],
+        q: [0.2; 6],
+        q_dot: [0.0; 6],
+    });
+    for message in [setpoint, command] {
+        let mut buf = [0u8; MAX_PACKET];
+        let n = encode(&message, 7, 8, None, &mut buf);
+        // Flag bits 2..14, the reserved field, and (a command) its seven padding bytes.
+        buf[6] |= 0xfc;
+        buf[7] |= 0x7f;
+        buf[22..24].copy_from_slice(&[0xab, 0xcd]);
+        if matches!(message, Message::Command(_)) {
+            buf[25..32].copy_from_slice(&[0xff; 7]);
+        }
+        forge_crc(&mut buf[..n]);
+        let (header, decoded) = decode(&buf[..n], None).unwrap();
+        assert_eq!(decoded, message);
+        assert_eq!((header.sequence, header.timestamp_ns), (7, 8));
+    }
+}
+
 #[test]
 fn a_replayed_datagram_is_refused_by_the_sequence_guard() {
     let k = key();

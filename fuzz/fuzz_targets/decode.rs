@@ -1,6 +1,9 @@
 //! Any bytes into `pardyn::protocol::decode`, with and without a key: it returns a message or a
 //! typed refusal and never panics, and what it accepts encodes back to a datagram that decodes
-//! to the same header and message (the decoder and the encoder agree on every layout).
+//! to the same message, kind, sequence number and timestamp (the decoder and the encoder agree on
+//! every layout). The flags are compared through the message (its `tau_valid`, `rates_valid`,
+//! ...): bits a type does not define are ignored on receipt (docs/protocol.md), and the encoder
+//! writes them as zero.
 //!
 //! Each input is tried twice: as it is, and with its last four bytes made the CRC-32 of the rest,
 //! so that the fuzzer reaches the checks behind the checksum (type, lengths, MAC, numbers)
@@ -9,7 +12,7 @@
 
 use crc::{CRC_32_ISO_HDLC, Crc};
 use libfuzzer_sys::fuzz_target;
-use pardyn::protocol::{FLAG_MAC, Key, MAX_PACKET, decode, encode};
+use pardyn::protocol::{Key, MAX_PACKET, decode, encode};
 
 const CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
 
@@ -21,8 +24,8 @@ fn round_trip(datagram: &[u8], key: &Key) {
         let (again, decoded) = decode(&buf[..n], k).expect("an encoded message decodes");
         assert_eq!(decoded, message);
         assert_eq!(
-            (again.kind, again.sequence, again.timestamp_ns, again.flags & !FLAG_MAC),
-            (header.kind, header.sequence, header.timestamp_ns, header.flags & !FLAG_MAC)
+            (again.kind, again.sequence, again.timestamp_ns),
+            (header.kind, header.sequence, header.timestamp_ns)
         );
     }
 }
