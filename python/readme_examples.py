@@ -18,8 +18,9 @@ import tempfile
 REPO = pathlib.Path(__file__).resolve().parents[1]
 SCHEDULER = 'Client("tcp://scheduler.example.org:8786")'
 # Scripts that need a peer to talk to: tests/plant.rs runs the protocol client against a real
-# `pardyn plant` process.
-NEEDS_PEER = {"python/examples/protocol_client.py"}
+# `pardyn plant` process, and tests/mujoco/loop.py (.ci/run, in the venv with MuJoCo) the MuJoCo
+# plant against `pardyn control`.
+NEEDS_PEER = {"python/examples/protocol_client.py", "python/examples/mujoco_plant.py"}
 
 
 def blocks(readme):

@@ -650,3 +650,42 @@ fn a_branch_jump_and_a_singular_pose_stop_the_loop_safely() {
         plant.advance(1e-3, 2).unwrap();
     }
 }
+
+/// A reference that passes next to a singularity is refused before anything is commanded, at the
+/// first sample beyond the conditioning bound, naming κ: the hexaglide turned about z, whose
+/// conditioning grows past 1,000 within its strokes (κ 1,200 at 0.77 rad), the crossing checked
+/// against κ of the samples on either side of it (the library's SVD of J_C).
+#[test]
+fn a_reference_past_the_conditioning_bound_is_refused_where_it_crosses_it() {
+    use nalgebra::Vector6;
+    use pardyn::control_loop::{LoopSettings, PoseFault, ReferenceFault, check_reference};
+    use pardyn::kinematics::PoseKinematics;
+    use pardyn::trajectory::{Table, Trajectory};
+
+    // rad about z: past the bound of 1,000 and within the strokes.
+    const TURN: f64 = 0.9;
+    let model = pardyn::Model::preset("hexaglide").unwrap();
+    let home = model.home_pose();
+    let turned = home + Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, TURN);
+    let reference = Table::new(vec![0.0, 1.0], vec![home, turned], None).unwrap();
+    let settings = LoopSettings::for_model(&model);
+    let period = 1e-3;
+    let fault = check_reference(&model, &settings, &reference, period).expect_err("refused");
+    let ReferenceFault::Pose {
+        t,
+        fault: PoseFault::Kinematics(pardyn::Error::IllConditioned { condition, limit }),
+    } = fault
+    else {
+        panic!("a conditioning fault, not {fault}")
+    };
+    assert_eq!(limit, settings.max_condition);
+    assert!(condition > limit);
+    // The sample before is within the bound, this one is not (κ from the SVD).
+    let kappa = |t: f64| PoseKinematics::new(&model, &reference.sample(t).x).unwrap().condition_number();
+    assert!(
+        kappa(t) > limit && kappa(t - period) <= limit,
+        "κ({t}) = {}, κ before = {}",
+        kappa(t),
+        kappa(t - period)
+    );
+}
