@@ -518,6 +518,20 @@ fn setpoint_jumps_are_smoothed_within_the_limits_and_a_silent_source_trips_its_w
     assert!((2.1..2.45).contains(&first_safe[t]), "tripped at {} s", first_safe[t]);
 }
 
+/// One cycle of `lp` at time `t` (s) against the library's plant, without processes: the plant's
+/// robot state in, the cycle, its command to the plant, and the plant 1 ms on (two RK4 steps).
+fn cycle_against(
+    lp: &mut pardyn::control_loop::ControlLoop,
+    plant: &mut pardyn::plant::Plant,
+    t: f64,
+) -> pardyn::control_loop::Cycle {
+    lp.receive(plant.robot_state().unwrap(), t);
+    let c = lp.cycle(t);
+    plant.command(c.command.unwrap());
+    plant.advance(1e-3, 2).unwrap();
+    c
+}
+
 /// The loop's own stroke check, behind the check of the whole reference (which refuses such a
 /// reference before the command line runs it): driven here without processes, the cycle against
 /// the library's plant, on the reference that rises into the soft limit.
@@ -547,15 +561,11 @@ fn the_stroke_soft_limit_stops_the_loop_and_the_safe_hold_brakes() {
     let mut q1 = 0.0;
     for k in 0..2500 {
         let t = f64::from(k) * 1e-3;
-        let state = plant.robot_state().unwrap();
-        q1 = state.q[0];
-        lp.receive(state, t);
-        let c = lp.cycle(t);
+        let c = cycle_against(&mut lp, &mut plant, t);
+        q1 = c.q[0];
         if c.state == LoopState::Safe && tripped.is_none() {
             (tripped, q_at_trip) = (Some(t), q1);
         }
-        plant.command(c.command.unwrap());
-        plant.advance(1e-3, 2).unwrap();
     }
     assert_eq!(lp.reason(), Reason::Stroke);
     // The loop trips where the check of the whole reference said, but for the loop's lag.
@@ -608,31 +618,27 @@ fn a_branch_jump_and_a_singular_pose_stop_the_loop_safely() {
     let settings = LoopSettings::for_model(&model);
     let mut lp = ControlLoop::new(model.clone(), controller(), hold(), settings);
     let mut plant = Plant::new(model.clone());
+    let mut last_good = home;
     for k in 0..100 {
-        let t = f64::from(k) * 1e-3;
-        lp.receive(plant.robot_state().unwrap(), t);
-        let c = lp.cycle(t);
+        let c = cycle_against(&mut lp, &mut plant, f64::from(k) * 1e-3);
         assert_eq!(c.state, LoopState::Running, "cycle {k}: {:?}", lp.reason());
-        plant.command(c.command.unwrap());
-        plant.advance(1e-3, 2).unwrap();
+        last_good = c.x;
     }
-    let last_good = lp.cycle(0.1).x;
     let far = home + Vector6::new(0.0, 0.0, 0.3 * ell, 0.0, 0.0, 0.0);
     let q_far = PoseKinematics::new(&model, &far).unwrap().l;
     let jumped = RobotState { q: q_far.into(), q_dot: [0.0; 6], tau: [0.0; 6], tau_valid: false };
     for k in 0..20 {
-        let t = 0.101 + f64::from(k) * 1e-3;
+        let t = 0.1 + f64::from(k) * 1e-3;
         lp.receive(jumped, t);
         let c = lp.cycle(t);
         assert_eq!((c.state, lp.reason()), (LoopState::Safe, Reason::BranchJump), "cycle {k} after the jump");
         let command = c.command.unwrap();
         assert_eq!(command.mode, CommandMode::SafeHold);
-        // The hold's forces: gravity at the last good pose (its damping acts on the state's zero
-        // rates here), never the far pose's.
+        // The hold's forces: the statics of the last good pose (its damping acts on the state's
+        // zero rates here, and adds nothing), never the far pose's.
         let zero = Vector6::zeros();
         let statics = inverse_dynamics_fast(&model, &last_good, &zero, &zero, None).unwrap();
-        let tau = Vector6::from(command.tau);
-        assert!((tau - statics).amax() <= 1e-9 * statics.amax(), "hold {tau:?} against {statics:?}");
+        assert_eq!(Vector6::from(command.tau), statics);
     }
 
     // The conditioning bound set below the home pose's own: the first running cycle is a fault.
@@ -641,13 +647,9 @@ fn a_branch_jump_and_a_singular_pose_stop_the_loop_safely() {
     let mut lp = ControlLoop::new(model.clone(), controller(), hold(), strict);
     let mut plant = Plant::new(model.clone());
     for k in 0..10 {
-        let t = f64::from(k) * 1e-3;
-        lp.receive(plant.robot_state().unwrap(), t);
-        let c = lp.cycle(t);
+        let c = cycle_against(&mut lp, &mut plant, f64::from(k) * 1e-3);
         assert_eq!((c.state, lp.reason()), (LoopState::Safe, Reason::Singular), "cycle {k}");
         assert_eq!(c.command.unwrap().mode, CommandMode::SafeHold);
-        plant.command(c.command.unwrap());
-        plant.advance(1e-3, 2).unwrap();
     }
 }
 

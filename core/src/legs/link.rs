@@ -220,14 +220,8 @@ impl Link {
             qq: lp.t.dot(&lp.t) * S::constant(m * k * k) + lp.t.dot(&bpt),
         };
         if let Some(j) = joint.filter(|_| self.inertia_axial != 0.0) {
-            // v_s = Σ_n/L = (p/D) (y × a)/L² and v_q = Σ_Ω·k − v_s·t with
-            // Σ_Ω·k = (n − p y)·k/D = (κ − p g)/D, κ = k·n, g = y·k ([`spin::jacobian`] as scalars).
-            let inv_l = S::constant(self.inv_l);
-            let p = lp.a.dot(&j.y) * inv_l;
-            let inv_d = S::one() / (S::one() - p * p);
-            let v_s = j.y.cross(&lp.a) * (p * inv_d * S::constant(self.inv_l2));
-            let turn = j.k.map_or(S::zero(), |k| (k.dot(&lp.a) * inv_l - p * j.y.dot(&k)) * inv_d);
-            out.add_rank_one(&v_s, turn - v_s.dot(&lp.t), self.inertia_axial);
+            let jac = spin::jacobian(&lp.a, S::constant(self.inv_l), &j.y, j.k.as_ref());
+            out.add_rank_one(&jac.a, jac.turn - jac.a.dot(&lp.t), self.inertia_axial);
         }
         out
     }

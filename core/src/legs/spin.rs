@@ -39,22 +39,33 @@ use crate::scalar::Real;
 /// below 10⁻³ the spin terms grow past 10⁶ times their size at an unbent joint.
 pub const JOINT_LOCK_MEASURE: f64 = 1e-3;
 
-/// The spin's Jacobian at one configuration: σ = Σ_n·ṅ + Σ_Ω·Ω.
+/// The spin's Jacobian at one configuration, σ = Σ_n·ṅ + Σ_Ω·Ω, for a leg along n = a/ℓ
+/// (ṅ = ȧ/ℓ) whose joint's first axis stands on a body turning with Ω = q̇ k (or fixed):
+/// σ = `a`·ȧ + `turn` q̇.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpinJacobian<S: Real> {
-    /// Σ_n = (p/D) (y × n).
-    pub n: Vector3<S>,
-    /// Σ_Ω = (n − p y)/D.
-    pub omega: Vector3<S>,
+    /// Σ_n/ℓ = (p/D) (y × a)/ℓ², with Σ_n = (p/D) (y × n).
+    pub a: Vector3<S>,
+    /// Σ_Ω·k = (n − p y)·k/D = (κ − p g)/D with κ = k·n, g = y·k; zero on a fixed base.
+    pub turn: S,
 }
 
-/// The spin's Jacobian for a leg along the unit vector `n` on a joint whose first axis is the
-/// unit vector `y` (both in {B}).
+/// The spin's Jacobian for a leg along a = ℓ n (`inv_l` = 1/ℓ; ℓ = 1 with a = n) on a joint
+/// whose first axis is the unit vector `y`, on a body turning about the unit axis `k` (`None`:
+/// fixed), all in {B}: scalars and one cross product, neither n nor Σ_Ω formed.
 #[inline(always)]
-pub fn jacobian<S: Real>(n: &Vector3<S>, y: &Vector3<S>) -> SpinJacobian<S> {
-    let p = n.dot(y);
+pub fn jacobian<S: Real>(
+    a: &Vector3<S>,
+    inv_l: S,
+    y: &Vector3<S>,
+    k: Option<&Vector3<S>>,
+) -> SpinJacobian<S> {
+    let p = a.dot(y) * inv_l;
     let inv_d = S::one() / (S::one() - p * p);
-    SpinJacobian { n: y.cross(n) * (p * inv_d), omega: (n - y * p) * inv_d }
+    SpinJacobian {
+        a: y.cross(a) * (p * inv_d * inv_l * inv_l),
+        turn: k.map_or(S::zero(), |k| (k.dot(a) * inv_l - p * y.dot(k)) * inv_d),
+    }
 }
 
 /// Checks that leg `leg` is not locked on its universal joint, given p = n·y (n the unit leg

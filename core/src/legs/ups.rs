@@ -196,8 +196,8 @@ impl Leg for UpsLeg {
             LegInertia { ss: perp * coef + nn * S::constant(p.mass), sq: Vector3::zeros(), qq: S::zero() };
         // The spin: σ = Σ_n·ṅ with ṅ = P⊥ ṡ / q and Σ_n normal to n, so σ = (Σ_n / q)·ṡ.
         if let Some(y) = self.joint_axis.filter(|_| self.axial_inertia() != 0.0) {
-            let jac = spin::jacobian(n, &y.map(S::constant));
-            out.add_rank_one(&(jac.n * inv_q), S::zero(), self.axial_inertia());
+            let jac = spin::jacobian(n, S::one(), &y.map(S::constant), None);
+            out.add_rank_one(&(jac.a * inv_q), S::zero(), self.axial_inertia());
         }
         out
     }
