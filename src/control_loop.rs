@@ -412,8 +412,13 @@ impl ControlLoop {
         }
         match self.track(t, &q, &q_dot) {
             Ok((tau, saturated)) => {
-                let command =
-                    Command { mode: CommandMode::Force, tau: tau.into(), q: robot.q, q_dot: [0.0; 6] };
+                let command = Command {
+                    mode: CommandMode::Force,
+                    tau: tau.into(),
+                    q: robot.q,
+                    q_dot: [0.0; 6],
+                    state_sequence: None,
+                };
                 self.output(t, Some(command), q, q_dot, tau, saturated)
             }
             Err(reason) => {
@@ -502,7 +507,7 @@ impl ControlLoop {
                 Err(_) => (CommandMode::Zero, zero),
             },
         };
-        let command = Command { mode, tau: tau.into(), q: q.into(), q_dot: [0.0; 6] };
+        let command = Command { mode, tau: tau.into(), q: q.into(), q_dot: [0.0; 6], state_sequence: None };
         self.output(t, Some(command), q, q_dot, tau, false)
     }
 

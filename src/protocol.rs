@@ -154,7 +154,14 @@ pub struct Command {
     pub q: [f64; 6],
     /// Actuator rates wanted (position mode; zeros otherwise).
     pub q_dot: [f64; 6],
+    /// The sequence number of the robot state this command was computed from (flag bit 0), so
+    /// that the robot can time the round trip from its measurement to the command it caused;
+    /// `None` when the command answers no particular state.
+    pub state_sequence: Option<u32>,
 }
+
+/// Command flag: the command names the robot state it was computed from.
+pub const FLAG_STATE_SEQUENCE: u16 = 1;
 
 /// Setpoint source → controller: the pose x = [x, y, z, ψ, θ, φ] (m, rad) and, where the source
 /// gives them (flag bits 0 and 1), its rates and accelerations.
@@ -488,7 +495,14 @@ pub fn encode(
     let mut flags = match message {
         Message::RobotState(s) => u16::from(s.tau_valid),
         Message::Setpoint(s) => u16::from(s.rates_valid) | u16::from(s.accelerations_valid) << 1,
-        Message::Command(_) | Message::Status(_) => 0,
+        Message::Command(c) => {
+            if c.state_sequence.is_some() {
+                FLAG_STATE_SEQUENCE
+            } else {
+                0
+            }
+        }
+        Message::Status(_) => 0,
     };
     if key.is_some() {
         flags |= FLAG_MAC;
@@ -510,7 +524,8 @@ pub fn encode(
         }
         Message::Command(c) => {
             w.u8(c.mode as u8);
-            w.bytes(&[0; 7]);
+            w.bytes(&[0; 3]);
+            w.u32(c.state_sequence.unwrap_or(0));
             w.f64s(&c.tau);
             w.f64s(&c.q);
             w.f64s(&c.q_dot);
@@ -597,8 +612,10 @@ pub fn decode(datagram: &[u8], key: Option<&Key>) -> Result<(Header, Message), P
         MessageType::Command => {
             let mode_byte = r.u8();
             let mode = CommandMode::from_byte(mode_byte).ok_or(PacketError::Mode(mode_byte))?;
-            let _pad: [u8; 7] = r.take();
-            Message::Command(Command { mode, tau: r.f64s(), q: r.f64s(), q_dot: r.f64s() })
+            let _pad: [u8; 3] = r.take();
+            let state = r.u32();
+            let state_sequence = (flags & FLAG_STATE_SEQUENCE != 0).then_some(state);
+            Message::Command(Command { mode, tau: r.f64s(), q: r.f64s(), q_dot: r.f64s(), state_sequence })
         }
         MessageType::Setpoint => Message::Setpoint(Setpoint {
             x: r.f64s(),

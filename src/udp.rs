@@ -4,6 +4,7 @@
 
 use std::io::{self, ErrorKind};
 use std::net::{SocketAddr, UdpSocket};
+use std::time::Duration;
 
 use crate::protocol::{
     self, DropCounts, Header, Key, MAX_PACKET, Message, MessageType, PacketError, SequenceGuard,
@@ -74,6 +75,35 @@ impl Link {
         }
     }
 
+    /// The sequence number the next message sent gets.
+    pub fn sequence(&self) -> u32 {
+        self.sequence
+    }
+
+    /// Waits up to `timeout` for a datagram to read; returns whether one is there (or an error
+    /// from an earlier send is pending, which [`Link::drain`] clears). A robot that waits here
+    /// between its steps, instead of sleeping, sees each command when it comes.
+    pub fn wait(&self, timeout: Duration) -> io::Result<bool> {
+        use std::os::fd::AsRawFd;
+        // ppoll's timeout is a high-resolution timer (a socket's SO_RCVTIMEO counts in the
+        // kernel's ticks, up to 4 ms late).
+        let mut fd = libc::pollfd { fd: self.socket.as_raw_fd(), events: libc::POLLIN, revents: 0 };
+        let ts = libc::timespec {
+            tv_sec: timeout.as_secs().min(i32::MAX as u64) as libc::time_t,
+            tv_nsec: libc::c_long::from(timeout.subsec_nanos() as i32),
+        };
+        // SAFETY: one valid pollfd for a socket this Link owns, a valid timespec, no signal mask.
+        let r = unsafe { libc::ppoll(&mut fd, 1, &ts, std::ptr::null()) };
+        match r {
+            0 => Ok(false),
+            r if r > 0 => Ok(true),
+            _ => {
+                let e = io::Error::last_os_error();
+                if e.kind() == ErrorKind::Interrupted { Ok(false) } else { Err(e) }
+            }
+        }
+    }
+
     /// Encodes `message` with the next sequence number and `timestamp_ns` into `out`, signed
     /// with the key; returns the datagram's length.
     pub fn encode(&mut self, message: &Message, timestamp_ns: u64, out: &mut [u8; MAX_PACKET]) -> usize {
@@ -97,5 +127,73 @@ impl Link {
         let mut out = [0u8; MAX_PACKET];
         let n = self.encode(message, timestamp_ns, &mut out);
         self.send_datagram(&out[..n])
+    }
+}
+
+/// The round trips a robot sees: from each robot state it sends (its measurement) to the first
+/// command that names it ([`crate::protocol::Command::state_sequence`]) coming back. Kept for
+/// the last `window` states sent, so that a late answer to an older state still counts; at most
+/// `max_samples` round trips are kept (a run for ever keeps its beginning).
+#[derive(Debug)]
+pub struct RoundTrips {
+    /// (sequence, when it was measured, s), by sequence modulo the window; `None` once answered.
+    sent: Vec<Option<(u32, f64)>>,
+    samples: Vec<f64>,
+    max_samples: usize,
+}
+
+impl RoundTrips {
+    /// Room for the last `window` states and `max_samples` round trips, allocated now.
+    pub fn new(window: usize, max_samples: usize) -> Self {
+        RoundTrips { sent: vec![None; window.max(1)], samples: Vec::with_capacity(max_samples), max_samples }
+    }
+
+    /// A state numbered `sequence` measured at `t` (s).
+    pub fn sent(&mut self, sequence: u32, t: f64) {
+        let n = self.sent.len();
+        self.sent[sequence as usize % n] = Some((sequence, t));
+    }
+
+    /// A command naming state `sequence` came at `t` (s): its round trip, the first time that
+    /// state is answered within the window (`None` for a repeat, an unknown or a too-old state).
+    pub fn answered(&mut self, sequence: u32, t: f64) -> Option<f64> {
+        let n = self.sent.len();
+        let slot = &mut self.sent[sequence as usize % n];
+        let (s, at) = (*slot)?;
+        if s != sequence {
+            return None;
+        }
+        *slot = None;
+        let trip = t - at;
+        if self.samples.len() < self.max_samples {
+            self.samples.push(trip);
+        }
+        Some(trip)
+    }
+
+    /// The round trips kept, s, in the order they came.
+    pub fn samples(&mut self) -> &mut [f64] {
+        &mut self.samples
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RoundTrips;
+
+    #[test]
+    fn each_state_is_timed_once_from_its_measurement_to_its_first_answer() {
+        let mut r = RoundTrips::new(4, 10);
+        r.sent(7, 1.0);
+        r.sent(8, 2.0);
+        assert_eq!(r.answered(7, 1.25), Some(0.25));
+        assert_eq!(r.answered(7, 1.5), None); // the second command naming it
+        assert_eq!(r.answered(9, 3.0), None); // never sent
+        for s in 9..13 {
+            r.sent(s, 3.0); // 12 takes 8's slot
+        }
+        assert_eq!(r.answered(8, 3.5), None); // out of the window
+        assert_eq!(r.answered(12, 3.5), Some(0.5));
+        assert_eq!(r.samples(), &[0.25, 0.5]);
     }
 }

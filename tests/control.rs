@@ -32,10 +32,16 @@ struct Pair {
 
 /// A plant of `model` for `plant_seconds` and a loop with `args`, each on its own port.
 fn start(model: &str, plant_seconds: f64, args: &[&str]) -> Pair {
+    start_with(model, plant_seconds, &[], args)
+}
+
+/// [`start`] with options for the plant too.
+fn start_with(model: &str, plant_seconds: f64, plant_args: &[&str], args: &[&str]) -> Pair {
     let (control_addr, plant_addr) = ports();
     let plant = Command::new(binary())
         .args(["plant", "--model", model, "--duration", &plant_seconds.to_string()])
         .args(["--listen", &plant_addr, "--controller", &control_addr])
+        .args(plant_args)
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
@@ -689,5 +695,87 @@ fn a_reference_past_the_conditioning_bound_is_refused_where_it_crosses_it() {
         "κ({t}) = {}, κ before = {}",
         kappa(t),
         kappa(t - period)
+    );
+}
+
+/// The robot states the test sends in `commands_name_the_robot_state_they_answer`: numbered in
+/// steps of this, so that a command naming a neighbour of a state (off by one) names none.
+const SEQUENCE_STRIDE: u32 = 10;
+
+/// Every command names a robot state that was sent (the newest the loop had), in order, and
+/// nearly every state sent is answered. The test is the robot: it numbers its states itself.
+#[test]
+fn commands_name_the_robot_state_they_answer() {
+    use pardyn::protocol::{MAX_PACKET, Message, decode, encode};
+    let _serial = serial();
+    let (control_addr, plant_addr) = ports();
+    let robot = UdpSocket::bind(&plant_addr).unwrap();
+    robot.set_nonblocking(true).unwrap();
+    let control = Command::new(binary())
+        .args(["control", "--model", "preset:rcid", "--robot", &plant_addr, "--listen", &control_addr])
+        .args(["--builtin", "hold", "--duration", "0.6", "--ramp", "0"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let state = pardyn::plant::Plant::new(pardyn::model::Model::rcid()).robot_state().unwrap();
+    let (mut sent, mut named) = (Vec::new(), Vec::new());
+    let mut buf = [0u8; MAX_PACKET];
+    let mut inbox = [0u8; 2048];
+    let begun = std::time::Instant::now();
+    let mut k = 1u32;
+    while begun.elapsed() < Duration::from_millis(900) {
+        let n = encode(&Message::RobotState(state), k * SEQUENCE_STRIDE, 0, None, &mut buf);
+        robot.send_to(&buf[..n], &control_addr).ok();
+        sent.push(k * SEQUENCE_STRIDE);
+        k += 1;
+        std::thread::sleep(Duration::from_millis(2));
+        while let Ok(n) = robot.recv(&mut inbox) {
+            if let Ok((_, Message::Command(c))) = decode(&inbox[..n], None) {
+                let s = c.state_sequence.expect("every command names its state");
+                assert!(sent.contains(&s), "a command names state {s}, never sent (sent {:?}…)", &sent[..3]);
+                named.push(s);
+            }
+        }
+    }
+    let (out, err) = finish(control);
+    assert!(out.status.success(), "{err}");
+    assert!(named.windows(2).all(|w| w[0] <= w[1]), "named out of order: {named:?}");
+    named.dedup();
+    // The loop ran 0.6 s of the 0.9 s the states came for: the states of those 0.6 s answered.
+    assert!(
+        named.len() as f64 >= 0.5 * sent.len() as f64,
+        "{} of {} states answered",
+        named.len(),
+        sent.len()
+    );
+}
+
+/// The plant's summary's round trip against its `--delay`: from a state's measurement, the
+/// delay, the loop's wait for its next cycle (under its period of 0.25 ms), its compute and the
+/// sockets (tens of µs): the median within 0.7 ms of the delay, which leaves 0.45 ms for the
+/// scheduling of two processes on two cores and still tells a plant that times the wrong state
+/// (a plant period of 1 ms off) from a right one.
+const ROUND_TRIP_SLACK_MS: f64 = 0.7;
+
+#[test]
+fn the_plant_times_the_round_trip_from_its_measurement_through_its_delay() {
+    let _serial = serial();
+    let delay_ms = 3.0;
+    let p = start_with(
+        "preset:rcid",
+        1.2,
+        &["--delay", &delay_ms.to_string()],
+        &["--builtin", "hold", "--duration", "0.8", "--rate", "4000"],
+    );
+    let (out, err) = finish(p.control);
+    let (_, plant_err) = finish(p.plant);
+    assert!(out.status.success(), "{err}");
+    let trip = plant_err.split("answers it p50 ").nth(1).unwrap_or_else(|| panic!("{plant_err}"));
+    let p50_ms = trip.split(' ').next().unwrap().parse::<f64>().unwrap() * 1e-3;
+    // A state is sent after the delay counted in the plant's steps: late steps can shorten it
+    // by a fraction of a step, never by half of one at the median.
+    assert!(
+        (delay_ms - 0.5..delay_ms + ROUND_TRIP_SLACK_MS).contains(&p50_ms),
+        "round trip p50 {p50_ms} ms with a {delay_ms} ms delay: {plant_err}"
     );
 }

@@ -54,7 +54,13 @@ fn receive(me: &UdpSocket, key: Option<&Key>) -> (u32, RobotState) {
 }
 
 fn send(me: &UdpSocket, to: SocketAddr, tau: &Vector6<f64>, seq: u32, key: Option<&Key>) {
-    let c = protocol::Command { mode: CommandMode::Force, tau: (*tau).into(), q: [0.0; 6], q_dot: [0.0; 6] };
+    let c = protocol::Command {
+        mode: CommandMode::Force,
+        tau: (*tau).into(),
+        q: [0.0; 6],
+        q_dot: [0.0; 6],
+        state_sequence: None,
+    };
     let mut buf = [0u8; MAX_PACKET];
     let n = protocol::encode(&Message::Command(c), seq, 0, key, &mut buf);
     me.send_to(&buf[..n], to).unwrap();
@@ -206,6 +212,10 @@ fn a_client_written_from_the_protocol_document_drives_the_plant() {
         assert!((0.004..=0.0055).contains(&moved), "actuator {} moved {moved} m of 0.005: {err}", i + 1);
     }
     assert!(err.contains("0 datagrams dropped"), "{err}");
+    // The client names the state each command answers, so the plant timed the round trips.
+    let answered: usize =
+        err.split(" states answered").next().unwrap().rsplit('(').next().unwrap().parse().unwrap();
+    assert!(answered > 500, "{answered} round trips timed: {err}");
 }
 
 /// Standard deviation of a sample.

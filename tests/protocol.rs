@@ -18,11 +18,14 @@ fn message() -> impl Strategy<Value = Message> {
         (six(), six(), six(), any::<bool>()).prop_map(|(q, q_dot, tau, tau_valid)| Message::RobotState(
             RobotState { q, q_dot, tau, tau_valid }
         )),
-        (0u8..4, six(), six(), six()).prop_map(|(m, tau, q, q_dot)| {
-            let mode = [CommandMode::Force, CommandMode::Position, CommandMode::SafeHold, CommandMode::Zero]
-                [m as usize];
-            Message::Command(Command { mode, tau, q, q_dot })
-        }),
+        (0u8..4, six(), six(), six(), prop::option::of(any::<u32>())).prop_map(
+            |(m, tau, q, q_dot, state_sequence)| {
+                let mode =
+                    [CommandMode::Force, CommandMode::Position, CommandMode::SafeHold, CommandMode::Zero]
+                        [m as usize];
+                Message::Command(Command { mode, tau, q, q_dot, state_sequence })
+            }
+        ),
         (six(), six(), six(), any::<bool>(), any::<bool>()).prop_map(|(x, x_dot, x_ddot, r, a)| {
             Message::Setpoint(Setpoint { x, x_dot, x_ddot, rates_valid: r, accelerations_valid: a })
         }),
@@ -172,8 +175,13 @@ fn each_fault_is_named() {
     forge_crc(&mut d[..plain]);
     assert_eq!(decode(&d[..plain], None).unwrap_err(), PacketError::NonFinite);
     // A command of an unknown mode.
-    let c =
-        Message::Command(Command { mode: CommandMode::Force, tau: [0.0; 6], q: [0.0; 6], q_dot: [0.0; 6] });
+    let c = Message::Command(Command {
+        mode: CommandMode::Force,
+        tau: [0.0; 6],
+        q: [0.0; 6],
+        q_dot: [0.0; 6],
+        state_sequence: None,
+    });
     let n = encode(&c, 1, 2, None, &mut buf);
     buf[24] = 7;
     forge_crc(&mut buf[..n]);
@@ -198,12 +206,15 @@ fn undefined_bits_reserved_and_padding_are_ignored() {
         tau: [1.0; 6],
         q: [0.2; 6],
         q_dot: [0.0; 6],
+        state_sequence: None,
     });
     for message in [setpoint, command] {
         let mut buf = [0u8; MAX_PACKET];
         let n = encode(&message, 7, 8, None, &mut buf);
-        // Flag bits 2..14, the reserved field, and (a command) its seven padding bytes.
-        buf[6] |= 0xfc;
+        // The flag bits the type leaves undefined (a setpoint defines bits 0 and 1, a command
+        // bit 0), the reserved field, and (a command without a state sequence) its padding and
+        // the sequence's four bytes, which its clear flag bit 0 says to ignore.
+        buf[6] |= if matches!(message, Message::Command(_)) { 0xfe } else { 0xfc };
         buf[7] |= 0x7f;
         buf[22..24].copy_from_slice(&[0xab, 0xcd]);
         if matches!(message, Message::Command(_)) {
@@ -214,6 +225,29 @@ fn undefined_bits_reserved_and_padding_are_ignored() {
         assert_eq!(decoded, message);
         assert_eq!((header.sequence, header.timestamp_ns), (7, 8));
     }
+}
+
+/// A command names the robot state it answers at offset 28 with flag bit 0 (docs/protocol.md),
+/// and without the flag the same four bytes mean nothing.
+#[test]
+fn a_command_names_the_state_it_answers_where_the_document_says() {
+    let command = Message::Command(Command {
+        mode: CommandMode::Force,
+        tau: [1.0; 6],
+        q: [0.2; 6],
+        q_dot: [0.0; 6],
+        state_sequence: Some(0x0a0b_0c0d),
+    });
+    let mut buf = [0u8; MAX_PACKET];
+    let n = encode(&command, 1, 2, None, &mut buf);
+    assert_eq!(n, 24 + 152 + 4);
+    assert_eq!(&buf[6..8], &[1, 0]);
+    assert_eq!(&buf[24..32], &[0, 0, 0, 0, 0x0d, 0x0c, 0x0b, 0x0a]);
+    assert_eq!(&buf[32..40], &1.0f64.to_le_bytes());
+    buf[6] = 0;
+    forge_crc(&mut buf[..n]);
+    let Ok((_, Message::Command(c))) = decode(&buf[..n], None) else { panic!("a command") };
+    assert_eq!(c.state_sequence, None);
 }
 
 #[test]

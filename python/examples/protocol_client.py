@@ -66,8 +66,11 @@ def robot_state(payload):
     return v[0:6], v[6:12], v[12:18]
 
 
-def command(mode, tau, q, q_dot):
-    return struct.pack("<B7x18d", MODES[mode], *tau, *q, *q_dot)
+FLAG_STATE_SEQUENCE = 1  # a command's flag bit 0: it names the robot state it answers
+
+
+def command(mode, tau, q, q_dot, state_sequence=0):
+    return struct.pack("<B3xI18d", MODES[mode], state_sequence, *tau, *q, *q_dot)
 
 
 def address(text):
@@ -115,8 +118,8 @@ def main():
             log.write(",".join(map(repr, [t_ns, seq, *q, *q_dot, *tau])) + "\n")
         if target is None:
             target = [v + a.move for v in q]
-        body = command(a.mode, [0.0] * 6, target, [0.0] * 6)
-        s.sendto(encode(COMMAND, 0, sequence, time.monotonic_ns(), body, key), plant)
+        body = command(a.mode, [0.0] * 6, target, [0.0] * 6, seq)
+        s.sendto(encode(COMMAND, FLAG_STATE_SEQUENCE, sequence, time.monotonic_ns(), body, key), plant)
         sequence = (sequence + 1) % 2**32
     print(f"{received} robot states received; last q = [{', '.join(f'{v:.6f}' for v in q)}]")
 

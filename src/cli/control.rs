@@ -14,7 +14,7 @@ use clap::{Args, ValueEnum};
 
 use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction, check_reference};
 use pardyn::number::{readable, write_shortest};
-use pardyn::protocol::{DropCounts, LoopState, Message, MessageType, Status};
+use pardyn::protocol::{Command, DropCounts, LoopState, Message, MessageType, Status};
 use pardyn::setpoint::SmoothingLimits;
 use pardyn::trajectory::Trajectory;
 use pardyn::udp::Link;
@@ -254,7 +254,7 @@ fn percentile(v: &[f64], p: f64) -> f64 {
 
 /// Times (s), sorted here, at the fractions `at` as "p50 1.23 µs, p99 …, max … µs" (1.0 is
 /// the max).
-fn percentiles(v: &mut [f64], at: &[f64]) -> String {
+pub(super) fn percentiles(v: &mut [f64], at: &[f64]) -> String {
     v.sort_by(f64::total_cmp);
     let name = |p: f64| if p == 1.0 { "max".to_string() } else { format!("p{}", readable(100.0 * p)) };
     at.iter().map(|&p| format!("{} {:.2} µs", name(p), percentile(v, p) * 1e6)).collect::<Vec<_>>().join(", ")
@@ -262,7 +262,7 @@ fn percentiles(v: &mut [f64], at: &[f64]) -> String {
 
 /// The lateness, compute and I/O times are kept for this long at most, s: a run until a signal
 /// keeps its first ten minutes.
-const MAX_TIMED: f64 = 600.0;
+pub(super) const MAX_TIMED: f64 = 600.0;
 
 /// The unspecified address of `to`'s family (a socket that reaches a monitor off this machine).
 fn unspecified(to: &SocketAddr) -> std::net::IpAddr {
@@ -280,7 +280,7 @@ fn smoothing(option: &str, text: &str) -> Result<[f64; 3]> {
 }
 
 /// The lateness fractions every summary gives.
-const LATENESS: [f64; 4] = [0.5, 0.99, 0.999, 1.0];
+pub(super) const LATENESS: [f64; 4] = [0.5, 0.99, 0.999, 1.0];
 
 fn write_rows(mut sink: Sink, mut rx: rtrb::Consumer<Row>) -> Result<usize> {
     let mut head = vec!["t", "late", "compute", "io", "state_age", "state_sequence", "state_time"]
@@ -508,8 +508,10 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         let received = now();
         let c: Cycle = lp.cycle(t);
         let computed = now();
-        if let Some(cmd) = &c.command {
-            link.send(&Message::Command(*cmd), (t * 1e9) as u64).context("sending the command")?;
+        if let Some(cmd) = c.command {
+            // Named by the state it answers, so that the robot can time the round trip.
+            let cmd = Command { state_sequence: state_sequence.map(|(s, _)| s), ..cmd };
+            link.send(&Message::Command(cmd), (t * 1e9) as u64).context("sending the command")?;
         }
         let spent = computed - received;
         let io = (received - woke) + (now() - computed);

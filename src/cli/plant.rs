@@ -15,9 +15,10 @@ use rand::{RngExt, SeedableRng};
 use pardyn::number::readable;
 use pardyn::plant::{Imperfections, Plant};
 use pardyn::protocol::{self, Key, MAX_PACKET, Message, MessageType};
-use pardyn::udp::Link;
+use pardyn::udp::{Link, RoundTrips};
 
 use super::ModelArg;
+use super::control::{LATENESS, MAX_TIMED, percentiles};
 use super::files::{catch_signals, interrupted};
 
 /// Arguments of `pardyn plant`.
@@ -87,6 +88,29 @@ pub fn read_key(path: &std::path::Path) -> Result<Key> {
     })
 }
 
+/// Takes every command waiting (the newest wins), timing the round trip of the state each one
+/// names.
+fn take_commands(
+    link: &mut Link,
+    lose: &mut impl FnMut() -> bool,
+    plant: &mut Plant,
+    trips: &mut RoundTrips,
+    commands: &mut u64,
+    start: Instant,
+) -> Result<()> {
+    let now = start.elapsed().as_secs_f64();
+    link.drain(MessageType::Command, lose, |_, m| {
+        if let Message::Command(c) = m {
+            if let Some(s) = c.state_sequence {
+                trips.answered(s, now);
+            }
+            plant.command(c);
+            *commands += 1;
+        }
+    })
+    .context("receiving")
+}
+
 /// Runs the subcommand.
 pub fn run(args: &PlantArgs) -> Result<()> {
     if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= MAX_RATE) {
@@ -143,18 +167,16 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     let steps = args.duration.map(|d| (d * args.rate).round() as u64);
     let mut out = [0u8; MAX_PACKET];
     let (mut commands, mut late) = (0u64, 0u64);
+    // Round trips of the states of the last second (at least the delay's and a margin), for the
+    // first ten minutes.
+    let window = (args.rate as usize).max(delay_steps + 64);
+    let mut trips = RoundTrips::new(window, (MAX_TIMED * args.rate) as usize);
     let start = Instant::now();
     let mut step = 0u64;
     let mut failure = None;
     while !interrupted() && steps.is_none_or(|n| step < n) {
         // Every datagram waiting: the newest valid command wins.
-        link.drain(MessageType::Command, &mut lose, |_, m| {
-            if let Message::Command(c) = m {
-                plant.command(c);
-                commands += 1;
-            }
-        })
-        .context("receiving")?;
+        take_commands(&mut link, &mut lose, &mut plant, &mut trips, &mut commands, start)?;
         let state = plant.advance(period, args.substeps).and_then(|()| plant.robot_state());
         let state = match state {
             Ok(s) => s,
@@ -163,8 +185,9 @@ pub fn run(args: &PlantArgs) -> Result<()> {
                 break;
             }
         };
-        let now_ns = start.elapsed().as_nanos() as u64;
-        let n = link.encode(&Message::RobotState(state), now_ns, &mut out);
+        let measured = start.elapsed();
+        trips.sent(link.sequence(), measured.as_secs_f64());
+        let n = link.encode(&Message::RobotState(state), measured.as_nanos() as u64, &mut out);
         queue.push_back((step + delay_steps as u64, out, n));
         while queue.front().is_some_and(|(due, ..)| *due <= step) {
             let (_, datagram, n) = queue.pop_front().expect("checked");
@@ -174,20 +197,30 @@ pub fn run(args: &PlantArgs) -> Result<()> {
         }
         step += 1;
         let deadline = start + Duration::from_secs_f64(step as f64 * period);
-        let now = Instant::now();
-        if now < deadline {
-            std::thread::sleep(deadline - now);
-        } else if now - deadline > Duration::from_secs_f64(period) {
+        if Instant::now().saturating_duration_since(deadline) > Duration::from_secs_f64(period) {
             late += 1;
+        }
+        // Until the next step, each command is taken (and timed) as it comes.
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                break;
+            }
+            if link.wait(left).context("waiting for commands")? {
+                take_commands(&mut link, &mut lose, &mut plant, &mut trips, &mut commands, start)?;
+            }
         }
     }
     let x = plant.state().x;
+    let answered = trips.samples().len();
     eprintln!(
         "plant: {step} steps at {} Hz (t = {} s), {commands} commands used, {}, {late} steps late by more \
-         than a period, {lost} datagrams lost on purpose (--loss); final pose [{}]{}",
+         than a period, {lost} datagrams lost on purpose (--loss); round trip from a state's measurement to \
+         the command that answers it {} ({answered} states answered); final pose [{}]{}",
         readable(args.rate),
         readable(plant.t),
         link.dropped,
+        if answered > 0 { percentiles(trips.samples(), &LATENESS) } else { "not measured".to_string() },
         x.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(", "),
         if interrupted() { " (stopped by a signal)" } else { "" }
     );
