@@ -2,6 +2,7 @@
 # End-to-end throughput and peak memory of the row commands on a generated million-row file:
 # parse, compute and write, in parallel blocks, through the real release binary.
 #   benches/cli_throughput.sh [ROWS_DIR]     (figures in BENCHMARKS.md)
+# With PYTHON naming a Python that has pyarrow, the same rows as Arrow IPC files too.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
@@ -29,3 +30,17 @@ for out in /dev/null "$dir/out.csv"; do
   run forward-kinematics forces.csv "$out"
   run forward-dynamics forces.csv "$out"
 done
+# Arrow IPC in and out: the same rows, converted by pyarrow (pardyn reads Arrow and writes either).
+if [ -n "${PYTHON:-}" ] && "$PYTHON" -c "import pyarrow" 2>/dev/null; then
+  for f in trajectory forces; do
+    "$PYTHON" -c "import pyarrow.csv as c, pyarrow.feather as f, sys; f.write_feather(c.read_csv(sys.argv[1]), sys.argv[2], compression='uncompressed', chunksize=65536)" \
+      "$dir/$f.csv" "$dir/$f.arrow"
+  done
+  for out in /dev/null "$dir/out.arrow"; do
+    run inverse-dynamics trajectory.arrow "$out"
+    run inverse-dynamics trajectory.arrow "$out" --breakdown
+    run inverse-kinematics trajectory.arrow "$out"
+    run forward-kinematics forces.arrow "$out"
+    run forward-dynamics forces.arrow "$out"
+  done
+fi

@@ -1,5 +1,7 @@
 //! The command-line program: a thin layer over the library, one module per subcommand.
 
+#[cfg(feature = "arrow")]
+pub mod arrow_table;
 pub mod bench;
 pub mod capability;
 pub mod check;
@@ -175,9 +177,23 @@ impl RowIo {
     ) -> Result<()> {
         let mut inputs: Vec<&std::path::Path> = self.input.as_deref().into_iter().collect();
         inputs.extend(self.model.path());
+        let arrow_in = columnar(self.input.as_deref());
+        let arrow_out = columnar(self.output.as_deref());
+        #[cfg(not(feature = "arrow"))]
+        if arrow_in || arrow_out {
+            anyhow::bail!(
+                "this pardyn was built without its `arrow` feature: Arrow files cannot be read or written"
+            );
+        }
+        if arrow_out && !arrow_in {
+            anyhow::bail!(
+                "an Arrow output ({}) is written from an Arrow input (`--input FILE.arrow`); this input is CSV: \
+                 write CSV (`--output FILE.csv`)",
+                self.output.as_deref().expect("a file").display()
+            );
+        }
         // Refused before the input is opened and before anything is created.
         let mut sink = Sink::open(self.output.as_deref(), &inputs)?;
-        let source = files::source(self.input.as_deref())?;
         let bar = match files::source_len(self.input.as_deref()) {
             Some(len) if len > (32 << 20) && std::io::stderr().is_terminal() => {
                 let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
@@ -198,7 +214,15 @@ impl RowIo {
         };
         let progress = |bytes: u64| bar.set_position(bytes);
         let handling = table::Handling { on_error: self.on_error, report: &mut report, progress: &progress };
-        let counts = table::process_rows(source, &mut sink, layout, handling, scratch, compute);
+        let counts = match self.input.as_deref() {
+            #[cfg(feature = "arrow")]
+            Some(path) if arrow_in => {
+                arrow_table::process_batches(path, &mut sink, arrow_out, layout, handling, scratch, compute)
+            }
+            _ => files::source(self.input.as_deref()).and_then(|source| {
+                table::process_rows(source, &mut sink, layout, handling, scratch, compute)
+            }),
+        };
         bar.finish_and_clear();
         let counts = counts?;
         sink.commit()?;
@@ -209,6 +233,17 @@ impl RowIo {
         }
         Ok(())
     }
+}
+
+/// Whether `path` names an Arrow IPC file (`.arrow`, `.feather`, `.ipc`); without the `arrow`
+/// feature such a file is refused by [`RowIo::run_rows`] rather than read as CSV.
+fn columnar(path: Option<&std::path::Path>) -> bool {
+    #[cfg(feature = "arrow")]
+    return arrow_table::is_arrow(path);
+    #[cfg(not(feature = "arrow"))]
+    return path
+        .and_then(std::path::Path::extension)
+        .is_some_and(|e| ["arrow", "feather", "ipc"].iter().any(|x| e.eq_ignore_ascii_case(x)));
 }
 
 /// Six consecutive values of a slice as a vector.

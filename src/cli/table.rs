@@ -103,7 +103,7 @@ pub struct Layout<'a> {
 
 /// One field of an output row: an input field copied through, or a computed value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Field {
+pub(super) enum Field {
     Kept(usize),
     Output(usize),
 }
@@ -114,7 +114,13 @@ pub struct Row<'r> {
     optional: &'r [Option<Vec<f64>>],
 }
 
-impl Row<'_> {
+impl<'r> Row<'r> {
+    /// A row of these values (a columnar reader's).
+    #[cfg(feature = "arrow")]
+    pub(super) fn new(required: &'r [f64], optional: &'r [Option<Vec<f64>>]) -> Self {
+        Row { required, optional }
+    }
+
     /// The required columns, in the order of `Layout::required`.
     pub fn values(&self) -> &[f64] {
         self.required
@@ -253,7 +259,7 @@ impl Fields {
 }
 
 /// Writes a field as CSV, quoted when it must be.
-fn write_field(out: &mut Vec<u8>, field: &[u8]) {
+pub(super) fn write_field(out: &mut Vec<u8>, field: &[u8]) {
     if !field.iter().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) {
         out.extend_from_slice(field);
     } else {
@@ -281,12 +287,12 @@ struct BlockOut {
 }
 
 /// The columns a run reads and keeps, from the header.
-struct Columns<'l> {
-    names: Vec<String>,
-    required: Vec<usize>,
-    optional: Vec<Option<Vec<usize>>>,
+pub(super) struct Columns<'l> {
+    pub(super) names: Vec<String>,
+    pub(super) required: Vec<usize>,
+    pub(super) optional: Vec<Option<Vec<usize>>>,
     /// The output row's fields in order.
-    order: Vec<Field>,
+    pub(super) order: Vec<Field>,
     /// `Some(m)` when the output row is the first m input fields, then the outputs in order.
     kept_prefix: Option<usize>,
     layout: &'l Layout<'l>,
@@ -299,10 +305,19 @@ impl<'l> Columns<'l> {
         let names: Vec<String> = (0..fields.len())
             .map(|k| String::from_utf8_lossy(fields.get(header, k)).trim().to_string())
             .collect();
+        Columns::from_names(names, &format!("the header on line {header_line}"), layout)
+    }
+
+    /// The columns of a table whose columns are `names`, described as `origin` in messages.
+    pub(super) fn from_names(
+        names: Vec<String>,
+        origin: &str,
+        layout: &'l Layout<'l>,
+    ) -> Result<Columns<'l>> {
         let mut index: HashMap<&str, usize> = HashMap::with_capacity(names.len());
         for (k, name) in names.iter().enumerate() {
             if index.insert(name.as_str(), k).is_some() {
-                bail!("line {header_line} (the header) names column `{name}` twice");
+                bail!("{origin} names column `{name}` twice");
             }
         }
         let find = |c: &str| index.get(c).copied();
@@ -310,7 +325,7 @@ impl<'l> Columns<'l> {
         if !missing.is_empty() {
             let shown: Vec<&str> = names.iter().map(String::as_str).take(20).collect();
             bail!(
-                "missing column(s) {} (the header on line {header_line} has {}{})",
+                "missing column(s) {} ({origin} has {}{})",
                 missing.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "),
                 shown.join(", "),
                 if names.len() > shown.len() {
@@ -366,7 +381,7 @@ impl<'l> Columns<'l> {
         Ok(Columns { names, required, optional, order, kept_prefix, layout })
     }
 
-    fn header(&self) -> Vec<u8> {
+    pub(super) fn header(&self) -> Vec<u8> {
         let mut out = Vec::new();
         let mut first = true;
         for name in self.order.iter().map(|f| match *f {

@@ -1,0 +1,427 @@
+//! Arrow IPC files (`.arrow`, `.feather`, `.ipc`: the Arrow IPC file format, Feather v2) in and
+//! out for the row commands, beside the CSV of [`super::table`].
+//!
+//! The columns are found by name as in a CSV header, with the same layout, the same errors for
+//! missing and half-given column groups, and the same output order (a column the command writes
+//! replaces an input column of that name where it stands; the others are appended). The numbers
+//! are read as they are stored (no text to parse) and written as `Float64` columns; the input's
+//! other columns are copied through with their own types (a string label survives). A CSV output
+//! (standard output, or a file not named `.arrow`) of an Arrow input writes the same table as
+//! text. The rows of each record batch are computed in parallel; errors name the row (counted
+//! from 1 over the whole file) and the column.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::{Context, Result, anyhow, bail};
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Float32Type, Float64Type, Int32Type, Int64Type, UInt32Type, UInt64Type};
+use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, UInt32Array};
+use arrow_schema::{DataType, Field as ArrowField, Schema};
+use rayon::prelude::*;
+
+use pardyn::number::write_shortest;
+
+use super::table::{Columns, Counts, Field, Handling, Layout, OnError, Row, write_field};
+
+/// The most rows per parallel task within a record batch; a smaller batch (pyarrow writes
+/// batches of about 1,700 rows) is still split into a few tasks per thread.
+const CHUNK_ROWS: usize = 4096;
+/// The fewest rows per parallel task.
+const MIN_CHUNK_ROWS: usize = 64;
+
+/// Whether `path` names an Arrow IPC file (by its extension, any case).
+pub fn is_arrow(path: Option<&Path>) -> bool {
+    path.and_then(Path::extension)
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| ["arrow", "feather", "ipc"].iter().any(|x| e.eq_ignore_ascii_case(x)))
+}
+
+/// The numbers of one input column in a batch: borrowed when stored as `Float64`.
+enum Numbers<'a> {
+    Borrowed(&'a [f64]),
+    Owned(Vec<f64>),
+}
+
+impl Numbers<'_> {
+    fn get(&self, r: usize) -> f64 {
+        match self {
+            Numbers::Borrowed(v) => v[r],
+            Numbers::Owned(v) => v[r],
+        }
+    }
+}
+
+/// Whether a column of this type holds numbers this reader takes.
+fn numeric(t: &DataType) -> bool {
+    matches!(
+        t,
+        DataType::Float64
+            | DataType::Float32
+            | DataType::Int64
+            | DataType::Int32
+            | DataType::UInt64
+            | DataType::UInt32
+    )
+}
+
+/// Column `name`'s numbers, checked: no null, every value finite; `first_row` numbers the
+/// batch's first row in messages.
+fn numbers<'a>(array: &'a ArrayRef, name: &str, first_row: u64) -> Result<Numbers<'a>> {
+    if array.null_count() > 0 {
+        let r = (0..array.len()).find(|&r| array.is_null(r)).expect("a null");
+        bail!("row {}, column `{name}`: no value (null)", first_row + r as u64);
+    }
+    let v = match array.data_type() {
+        DataType::Float64 => Numbers::Borrowed(array.as_primitive::<Float64Type>().values()),
+        DataType::Float32 => Numbers::Owned(
+            array.as_primitive::<Float32Type>().values().iter().map(|&v| f64::from(v)).collect(),
+        ),
+        DataType::Int64 => {
+            Numbers::Owned(array.as_primitive::<Int64Type>().values().iter().map(|&v| v as f64).collect())
+        }
+        DataType::Int32 => {
+            Numbers::Owned(array.as_primitive::<Int32Type>().values().iter().map(|&v| f64::from(v)).collect())
+        }
+        DataType::UInt64 => {
+            Numbers::Owned(array.as_primitive::<UInt64Type>().values().iter().map(|&v| v as f64).collect())
+        }
+        DataType::UInt32 => Numbers::Owned(
+            array.as_primitive::<UInt32Type>().values().iter().map(|&v| f64::from(v)).collect(),
+        ),
+        t => bail!("column `{name}` holds {t}, not numbers"),
+    };
+    if let Some(r) = (0..array.len()).find(|&r| !v.get(r).is_finite()) {
+        bail!("row {}, column `{name}`: {} is not a finite number", first_row + r as u64, v.get(r));
+    }
+    Ok(v)
+}
+
+/// Writes value `r` of a kept column as a CSV field (empty for a null).
+fn write_value(out: &mut Vec<u8>, array: &dyn Array, r: usize) {
+    if array.is_null(r) {
+        return;
+    }
+    match array.data_type() {
+        DataType::Float64 => write_shortest(out, array.as_primitive::<Float64Type>().value(r)),
+        DataType::Float32 => write_shortest(out, f64::from(array.as_primitive::<Float32Type>().value(r))),
+        DataType::Int64 => write!(out, "{}", array.as_primitive::<Int64Type>().value(r)).expect("to memory"),
+        DataType::Int32 => write!(out, "{}", array.as_primitive::<Int32Type>().value(r)).expect("to memory"),
+        DataType::UInt64 => {
+            write!(out, "{}", array.as_primitive::<UInt64Type>().value(r)).expect("to memory")
+        }
+        DataType::UInt32 => {
+            write!(out, "{}", array.as_primitive::<UInt32Type>().value(r)).expect("to memory")
+        }
+        DataType::Utf8 => write_field(out, array.as_string::<i32>().value(r).as_bytes()),
+        DataType::LargeUtf8 => write_field(out, array.as_string::<i64>().value(r).as_bytes()),
+        DataType::Boolean => {
+            out.extend_from_slice(if array.as_boolean().value(r) { b"true" } else { b"false" })
+        }
+        _ => unreachable!("refused when the schema was read"),
+    }
+}
+
+/// Whether a kept column of this type can be written as CSV text.
+fn writable_as_text(t: &DataType) -> bool {
+    numeric(t) || matches!(t, DataType::Utf8 | DataType::LargeUtf8 | DataType::Boolean)
+}
+
+/// What one chunk of rows gave.
+#[derive(Default)]
+struct ChunkOut {
+    /// The output values of its good rows, column by column (an Arrow output).
+    columns: Vec<Vec<f64>>,
+    /// For each output row, the batch row it came from.
+    source: Vec<u32>,
+    /// The CSV text of its output rows (a CSV output).
+    text: Vec<u8>,
+    /// Its bad rows' messages.
+    bad: Vec<String>,
+}
+
+/// Where the rows go.
+enum Out<'w, W: Write> {
+    Arrow(Option<Box<arrow_ipc::writer::FileWriter<&'w mut W>>>),
+    Csv(&'w mut W),
+}
+
+/// Streams the Arrow IPC file `input` through `compute` into `output`: an Arrow IPC file when
+/// `arrow_out`, else CSV (see [`super::table::process_rows`] for `compute` and `handling`).
+pub fn process_batches<S, W: Write + Send>(
+    input: &Path,
+    output: &mut W,
+    arrow_out: bool,
+    layout: &Layout,
+    handling: Handling,
+    scratch: impl Fn() -> S + Sync,
+    compute: impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync,
+) -> Result<Counts> {
+    let Handling { on_error, report, progress } = handling;
+    let file = File::open(input).with_context(|| format!("cannot open {}", input.display()))?;
+    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let reader = arrow_ipc::reader::FileReader::try_new(file, None)
+        .map_err(|e| anyhow!("{} is not an Arrow IPC file: {e}", input.display()))?;
+    let schema = reader.schema();
+    let names: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
+    let columns = Columns::from_names(names, &format!("the Arrow file {}", input.display()), layout)?;
+    let wanted = columns.required.iter().chain(columns.optional.iter().flatten().flatten());
+    for &k in wanted {
+        let f = schema.field(k);
+        if !numeric(f.data_type()) {
+            bail!("column `{}` of {} holds {}, not numbers", f.name(), input.display(), f.data_type());
+        }
+    }
+    let out_fields: Vec<ArrowField> = columns
+        .order
+        .iter()
+        .map(|f| match *f {
+            Field::Kept(k) => schema.field(k).clone(),
+            Field::Output(j) => ArrowField::new(layout.outputs[j].as_str(), DataType::Float64, false),
+        })
+        .collect();
+    let out_schema = Arc::new(Schema::new(out_fields));
+    let mut out = if arrow_out {
+        Out::Arrow(Some(Box::new(
+            arrow_ipc::writer::FileWriter::try_new(&mut *output, &out_schema)
+                .map_err(|e| anyhow!("cannot write the Arrow output: {e}"))?,
+        )))
+    } else {
+        for f in &columns.order {
+            if let Field::Kept(k) = *f {
+                let field = schema.field(k);
+                if !writable_as_text(field.data_type()) {
+                    bail!(
+                        "column `{}` holds {}, which a CSV output cannot hold: write an Arrow file \
+                         (`--output FILE.arrow`)",
+                        field.name(),
+                        field.data_type()
+                    );
+                }
+            }
+        }
+        output.write_all(&columns.header())?;
+        Out::Csv(&mut *output)
+    };
+    let batches = reader.num_batches().max(1) as u64;
+    let mut counts = Counts::default();
+    let job = Job { columns: &columns, layout, on_error, text: !arrow_out, out_schema: &out_schema };
+    // Two stages overlap: batch k is computed while batch k − 1 is written.
+    let mut pending: Option<BatchOut> = None;
+    let mut reader = reader.enumerate();
+    let mut first_row = 1u64;
+    let mut done_batches = 0u64;
+    loop {
+        let next = reader.next();
+        let (written, computed) = rayon::join(
+            || pending.take().map_or(Ok(()), |p| emit(&mut out, p)),
+            || -> Result<Option<BatchOut>> {
+                let Some((b, batch)) = next else { return Ok(None) };
+                let batch = batch.map_err(|e| {
+                    let hint = if e.to_string().contains("zstd") {
+                        " (this build reads uncompressed and lz4-compressed Arrow files, not zstd: write it with \
+                         compression=\"lz4\" or \"uncompressed\")"
+                    } else {
+                        ""
+                    };
+                    anyhow!("{}: record batch {}: {e}{hint}", input.display(), b + 1)
+                })?;
+                job.batch(&batch, first_row, &scratch, &compute).map(Some)
+            },
+        );
+        written?;
+        let Some(done) = computed? else { break };
+        first_row += done.rows;
+        counts.rows += done.rows;
+        if let Some(message) = &done.stop {
+            let stop = message.clone();
+            emit(&mut out, done)?;
+            output.flush().ok();
+            bail!("{stop}");
+        }
+        counts.written += done.rows - done.bad.len() as u64;
+        for message in &done.bad {
+            counts.skipped += 1;
+            report(message);
+        }
+        pending = Some(done);
+        if super::files::interrupted() {
+            bail!("interrupted by a signal: the output was not put in place");
+        }
+        done_batches += 1;
+        progress(len * done_batches.min(batches) / batches);
+    }
+    match &mut out {
+        Out::Arrow(writer) => {
+            let mut w = writer.take().expect("written once");
+            w.finish().map_err(|e| anyhow!("writing the Arrow output: {e}"))?;
+        }
+        Out::Csv(w) => w.flush()?,
+    }
+    output.flush()?;
+    Ok(counts)
+}
+
+/// What a run computes each batch with.
+struct Job<'a> {
+    columns: &'a Columns<'a>,
+    layout: &'a Layout<'a>,
+    on_error: OnError,
+    /// A CSV output (else Arrow).
+    text: bool,
+    out_schema: &'a Arc<Schema>,
+}
+
+/// A worker's scratch, its row's required and optional numbers and its output values.
+type Scratch<S> = (S, Vec<f64>, Vec<Option<Vec<f64>>>, Vec<f64>);
+
+/// What one record batch gave.
+struct BatchOut {
+    /// Input rows.
+    rows: u64,
+    /// The CSV text of its output rows (a CSV output).
+    text: Vec<u8>,
+    /// Its output (an Arrow output; `None` after a stop).
+    batch: Option<RecordBatch>,
+    /// Its bad rows' messages (skipped).
+    bad: Vec<String>,
+    /// With `Stop`, the first bad row's message: the text holds the rows before it.
+    stop: Option<String>,
+}
+
+/// Writes a batch's output.
+fn emit<W: Write>(out: &mut Out<'_, W>, done: BatchOut) -> Result<()> {
+    match out {
+        Out::Csv(w) => w.write_all(&done.text)?,
+        Out::Arrow(Some(writer)) => {
+            if let Some(b) = &done.batch {
+                writer.write(b).map_err(|e| anyhow!("writing the Arrow output: {e}"))?;
+            }
+        }
+        Out::Arrow(None) => unreachable!("finished only at the end"),
+    }
+    Ok(())
+}
+
+impl Job<'_> {
+    /// Computes one batch's rows in parallel, in order.
+    fn batch<S>(
+        &self,
+        batch: &RecordBatch,
+        first_row: u64,
+        scratch: &(impl Fn() -> S + Sync),
+        compute: &(impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync),
+    ) -> Result<BatchOut> {
+        let Job { columns, layout, on_error, text, out_schema } = *self;
+        let n = batch.num_rows();
+        let width = layout.outputs.len();
+        let column = |k: usize| numbers(batch.column(k), &columns.names[k], first_row);
+        let required: Vec<Numbers> = columns.required.iter().map(|&k| column(k)).collect::<Result<_>>()?;
+        let optional: Vec<Option<Vec<Numbers>>> = columns
+            .optional
+            .iter()
+            .map(|g| g.as_ref().map(|g| g.iter().map(|&k| column(k)).collect::<Result<Vec<_>>>()).transpose())
+            .collect::<Result<_>>()?;
+        let size = n.div_ceil(4 * rayon::current_num_threads()).clamp(MIN_CHUNK_ROWS, CHUNK_ROWS);
+        let chunks: Vec<ChunkOut> = (0..n.div_ceil(size))
+            .into_par_iter()
+            .map_init(
+                || (scratch(), Vec::new(), Vec::new(), Vec::new()),
+                |(s, req, opt, values): &mut Scratch<S>, c| {
+                    let mut chunk = ChunkOut::default();
+                    if !text {
+                        chunk.columns = (0..width).map(|_| Vec::with_capacity(size)).collect();
+                    }
+                    for r in c * size..((c + 1) * size).min(n) {
+                        let row_number = first_row + r as u64;
+                        req.clear();
+                        req.extend(required.iter().map(|v| v.get(r)));
+                        opt.clear();
+                        opt.extend(optional.iter().map(|g| g.as_ref().map(|g| g.iter().map(|v| v.get(r)).collect())));
+                        values.clear();
+                        let result = compute(s, &Row::new(req, opt), values)
+                            .map_err(|e| anyhow!("row {row_number}: {e:#}"))
+                            .and_then(|()| match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                                Some((k, v)) => Err(anyhow!(
+                                    "row {row_number}: column `{}` came out as {v} (an overflow of the inputs \
+                                     of this row); refusing to write a non-finite value",
+                                    layout.outputs[k % width]
+                                )),
+                                None => Ok(()),
+                            });
+                        if let Err(e) = result {
+                            chunk.bad.push(format!("{e:#}"));
+                            if on_error == OnError::Stop {
+                                break;
+                            }
+                            continue;
+                        }
+                        let rows = values.len().checked_div(width).unwrap_or(1);
+                        for k in 0..rows {
+                            chunk.source.push(r as u32);
+                            let row = &values[k * width..(k + 1) * width];
+                            if text {
+                                for (i, f) in columns.order.iter().enumerate() {
+                                    if i > 0 {
+                                        chunk.text.push(b',');
+                                    }
+                                    match *f {
+                                        Field::Kept(c) => write_value(&mut chunk.text, batch.column(c).as_ref(), r),
+                                        Field::Output(j) => write_shortest(&mut chunk.text, row[j]),
+                                    }
+                                }
+                                chunk.text.push(b'\n');
+                            } else {
+                                for (column, &v) in chunk.columns.iter_mut().zip(row) {
+                                    column.push(v);
+                                }
+                            }
+                        }
+                    }
+                    chunk
+                },
+            )
+            .collect();
+        // In order: with `Stop`, the rows before the first bad one, then its error.
+        let mut done =
+            BatchOut { rows: n as u64, text: Vec::new(), batch: None, bad: Vec::new(), stop: None };
+        let mut kept = Vec::with_capacity(chunks.len());
+        for mut chunk in chunks {
+            done.text.append(&mut chunk.text);
+            if on_error == OnError::Stop && !chunk.bad.is_empty() {
+                done.stop = Some(chunk.bad.swap_remove(0));
+                return Ok(done);
+            }
+            done.bad.append(&mut chunk.bad);
+            kept.push(chunk);
+        }
+        if text {
+            return Ok(done);
+        }
+        let source: Vec<u32> = kept.iter().flat_map(|c| c.source.iter().copied()).collect();
+        let whole = source.len() == n && source.iter().enumerate().all(|(i, &r)| i == r as usize);
+        let indices = UInt32Array::from(source);
+        let mut arrays: Vec<ArrayRef> = Vec::with_capacity(columns.order.len());
+        for f in &columns.order {
+            arrays.push(match *f {
+                Field::Kept(k) if whole => batch.column(k).clone(),
+                Field::Kept(k) => arrow_select::take::take(batch.column(k), &indices, None)
+                    .map_err(|e| anyhow!("copying column `{}`: {e}", columns.names[k]))?,
+                Field::Output(j) => {
+                    let mut column = Vec::with_capacity(indices.len());
+                    for c in &kept {
+                        column.extend_from_slice(&c.columns[j]);
+                    }
+                    Arc::new(Float64Array::from(column))
+                }
+            });
+        }
+        done.batch = Some(
+            RecordBatch::try_new(out_schema.clone(), arrays)
+                .map_err(|e| anyhow!("assembling the output: {e}"))?,
+        );
+        Ok(done)
+    }
+}

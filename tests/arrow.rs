@@ -1,0 +1,238 @@
+//! Arrow IPC files through the real binary: an Arrow input gives, column for column, the numbers
+//! of the same rows given as CSV (the CSV path is the reference: its numbers read back to the
+//! same f64), the input's other columns keep their types and values, batches and skipped rows
+//! keep each row with its own kept values, and a bad input names the row and the column.
+#![cfg(feature = "arrow")]
+
+use std::path::Path;
+use std::sync::Arc;
+
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Float64Type, Int64Type};
+use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
+use arrow_schema::{DataType, Field, Schema};
+use assert_cmd::Command;
+
+fn pardyn() -> Command {
+    Command::cargo_bin("pardyn").unwrap()
+}
+
+/// The example trajectory: its header and rows.
+fn trajectory() -> (Vec<String>, Vec<Vec<f64>>) {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/trajectory.csv")).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    (head, lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect())
+}
+
+/// The label of row r (a string column the commands copy through).
+fn label(r: usize) -> String {
+    format!("frame, \"{r}\"")
+}
+
+/// Writes `rows` with `head` as an Arrow IPC file in batches of `batch` rows, with a string
+/// column `label` first and an integer column `frame` last.
+fn write_arrow(path: &Path, head: &[String], rows: &[Vec<f64>], batch: usize) {
+    let mut fields = vec![Field::new("label", DataType::Utf8, false)];
+    fields.extend(head.iter().map(|h| Field::new(h, DataType::Float64, false)));
+    fields.push(Field::new("frame", DataType::Int64, false));
+    let schema = Arc::new(Schema::new(fields));
+    let file = std::fs::File::create(path).unwrap();
+    let mut w = arrow_ipc::writer::FileWriter::try_new(file, &schema).unwrap();
+    for start in (0..rows.len()).step_by(batch) {
+        let part = &rows[start..(start + batch).min(rows.len())];
+        let mut columns: Vec<ArrayRef> =
+            vec![Arc::new(StringArray::from_iter_values((start..start + part.len()).map(label)))];
+        for c in 0..head.len() {
+            columns.push(Arc::new(Float64Array::from_iter_values(part.iter().map(|r| r[c]))));
+        }
+        columns.push(Arc::new(Int64Array::from_iter_values((start..start + part.len()).map(|r| r as i64))));
+        w.write(&RecordBatch::try_new(schema.clone(), columns).unwrap()).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+/// Every batch of an Arrow IPC file, concatenated per column name.
+fn read_arrow(path: &Path) -> (Vec<String>, Vec<RecordBatch>) {
+    let r = arrow_ipc::reader::FileReader::try_new(std::fs::File::open(path).unwrap(), None).unwrap();
+    let names = r.schema().fields().iter().map(|f| f.name().clone()).collect();
+    (names, r.map(Result::unwrap).collect())
+}
+
+fn floats(batches: &[RecordBatch], name: &str) -> Vec<f64> {
+    batches
+        .iter()
+        .flat_map(|b| b.column_by_name(name).unwrap().as_primitive::<Float64Type>().values().to_vec())
+        .collect()
+}
+
+/// The CSV path's output: header and rows of numbers.
+fn csv_output(args: &[&str], input: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let out = pardyn().args(args).args(["--input", input.to_str().unwrap()]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    (head, lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect())
+}
+
+#[test]
+fn an_arrow_input_gives_the_csv_paths_numbers_with_its_own_columns_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let (head, rows) = trajectory();
+    let input = dir.path().join("in.arrow");
+    // Batches of 37 rows: row numbers and kept values must follow each row across batches.
+    write_arrow(&input, &head, &rows, 37);
+    let csv = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/trajectory.csv");
+    for command in [&["inverse-dynamics", "--breakdown"][..], &["inverse-kinematics"]] {
+        let output = dir.path().join("out.arrow");
+        let run = pardyn()
+            .args(command)
+            .args(["--input", input.to_str().unwrap(), "--output", output.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let (want_head, want) = csv_output(command, Path::new(csv));
+        let (names, batches) = read_arrow(&output);
+        // The CSV's columns in the CSV's order, between the label and the frame.
+        assert_eq!(names.first().map(String::as_str), Some("label"));
+        assert_eq!(&names[1..head.len() + 1], &want_head[..head.len()]);
+        assert_eq!(names[head.len() + 1], "frame");
+        assert_eq!(&names[head.len() + 2..], &want_head[head.len()..]);
+        for (c, name) in want_head.iter().enumerate() {
+            let got = floats(&batches, name);
+            assert_eq!(got.len(), want.len(), "{name}");
+            for (r, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(g.to_bits(), w[c].to_bits(), "{command:?} row {} column {name}", r + 1);
+            }
+        }
+        let labels: Vec<String> = batches
+            .iter()
+            .flat_map(|b| {
+                b.column_by_name("label").unwrap().as_string::<i32>().iter().map(|s| s.unwrap().to_string())
+            })
+            .collect();
+        assert_eq!(labels, (0..rows.len()).map(label).collect::<Vec<_>>());
+        let frames: Vec<i64> = batches
+            .iter()
+            .flat_map(|b| b.column_by_name("frame").unwrap().as_primitive::<Int64Type>().values().to_vec())
+            .collect();
+        assert_eq!(frames, (0..rows.len() as i64).collect::<Vec<_>>());
+    }
+}
+
+#[test]
+fn an_arrow_input_to_csv_writes_the_csv_paths_text_with_its_columns_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let (head, rows) = trajectory();
+    let input = dir.path().join("in.feather");
+    write_arrow(&input, &head, &rows, 64);
+    let out = pardyn().args(["inverse-dynamics", "--input", input.to_str().unwrap()]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let csv = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/trajectory.csv");
+    let reference = pardyn().args(["inverse-dynamics", "--input", csv]).output().unwrap();
+    let reference = String::from_utf8(reference.stdout).unwrap();
+    let mut lines = text.lines();
+    let mut want = reference.lines();
+    let header = lines.next().unwrap();
+    let want_header = want.next().unwrap();
+    let n = head.len();
+    let outputs = &want_header[want_header.split(',').take(n).map(|f| f.len() + 1).sum::<usize>()..];
+    assert_eq!(header, format!("label,{},frame,{outputs}", head.join(",")));
+    let mut count = 0;
+    for (r, (line, want)) in lines.zip(want).enumerate() {
+        // The label is quoted (it holds a comma and quotes); the rest is the CSV path's text
+        // for the numbers, the frame an integer.
+        let quoted = format!("\"frame, \"\"{r}\"\"\",");
+        assert!(line.starts_with(&quoted), "row {}: {line}", r + 1);
+        let rest: Vec<&str> = line[quoted.len()..].split(',').collect();
+        let want: Vec<&str> = want.split(',').collect();
+        for c in 0..n {
+            assert_eq!(rest[c].parse::<f64>().unwrap().to_bits(), want[c].parse::<f64>().unwrap().to_bits());
+        }
+        assert_eq!(rest[n], r.to_string());
+        assert_eq!(&rest[n + 1..], &want[n..], "row {}", r + 1);
+        count += 1;
+    }
+    assert_eq!(count, rows.len());
+}
+
+#[test]
+fn skipped_rows_keep_every_other_row_with_its_own_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let (head, mut rows) = trajectory();
+    // Rows 50 and 120 far above the strokes: not reachable.
+    let z = head.iter().position(|h| h == "z").unwrap();
+    for r in [49, 119] {
+        rows[r][z] = 5.0;
+    }
+    let input = dir.path().join("in.arrow");
+    write_arrow(&input, &head, &rows, 50);
+    let output = dir.path().join("out.arrow");
+    let run = pardyn()
+        .args(["inverse-kinematics", "--on-error", "skip", "--input", input.to_str().unwrap()])
+        .args(["--output", output.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(3), "{err}");
+    assert!(err.contains("row 50:") && err.contains("row 120:"), "{err}");
+    assert!(err.contains(&format!("2 of {} rows skipped", rows.len())), "{err}");
+    let (_, batches) = read_arrow(&output);
+    let frames: Vec<i64> = batches
+        .iter()
+        .flat_map(|b| b.column_by_name("frame").unwrap().as_primitive::<Int64Type>().values().to_vec())
+        .collect();
+    let kept: Vec<i64> = (0..rows.len() as i64).filter(|r| ![49, 119].contains(r)).collect();
+    assert_eq!(frames, kept);
+    // Each kept row's z is its own (the take follows the rows).
+    let zs = floats(&batches, "z");
+    assert!(zs.iter().zip(&kept).all(|(z_out, &r)| z_out.to_bits() == rows[r as usize][z].to_bits()));
+}
+
+#[test]
+fn a_bad_arrow_input_names_the_row_and_the_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let (head, mut rows) = trajectory();
+    let run = |path: &Path, extra: &[&str]| {
+        let out = pardyn()
+            .args(["inverse-dynamics", "--input", path.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    // A NaN on row 77.
+    let dtheta = head.iter().position(|h| h == "dtheta").unwrap();
+    rows[76][dtheta] = f64::NAN;
+    let input = dir.path().join("nan.arrow");
+    write_arrow(&input, &head, &rows, 30);
+    let (code, err) = run(&input, &[]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("row 77, column `dtheta`: NaN is not a finite number"), "{err}");
+    // A missing column.
+    let short: Vec<String> = head.iter().filter(|h| *h != "ddz").cloned().collect();
+    let rows_short: Vec<Vec<f64>> = trajectory()
+        .1
+        .iter()
+        .map(|r| r.iter().zip(&head).filter(|(_, h)| *h != "ddz").map(|(v, _)| *v).collect())
+        .collect();
+    let input = dir.path().join("short.arrow");
+    write_arrow(&input, &short, &rows_short, 100);
+    let (code, err) = run(&input, &[]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("missing column(s) `ddz`"), "{err}");
+    // Not an Arrow file at all, and a CSV input asked for an Arrow output.
+    let fake = dir.path().join("fake.arrow");
+    std::fs::write(&fake, "t,x\n0,1\n").unwrap();
+    let (code, err) = run(&fake, &[]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("is not an Arrow IPC file"), "{err}");
+    let csv = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/trajectory.csv");
+    let target = dir.path().join("out.arrow");
+    let (code, err) = run(Path::new(csv), &["--output", target.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("an Arrow output") && !target.exists(), "{err}");
+}
