@@ -71,10 +71,14 @@ fn floats(batches: &[RecordBatch], name: &str) -> Vec<f64> {
 fn csv_output(args: &[&str], input: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let out = pardyn().args(args).args(["--input", input.to_str().unwrap()]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut lines = text.lines();
-    let head = lines.next().unwrap().split(',').map(String::from).collect();
-    (head, lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect())
+    // A text field (a label, an empty note) reads as NaN; the tests compare the numbers.
+    let mut reader = csv::Reader::from_reader(&out.stdout[..]);
+    let head = reader.headers().unwrap().iter().map(String::from).collect();
+    let rows = reader
+        .records()
+        .map(|r| r.unwrap().iter().map(|v| v.parse().unwrap_or(f64::NAN)).collect())
+        .collect();
+    (head, rows)
 }
 
 #[test]
@@ -230,9 +234,77 @@ fn a_bad_arrow_input_names_the_row_and_the_column() {
     let (code, err) = run(&fake, &[]);
     assert_eq!(code, Some(1));
     assert!(err.contains("is not an Arrow IPC file"), "{err}");
-    let csv = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/trajectory.csv");
-    let target = dir.path().join("out.arrow");
-    let (code, err) = run(Path::new(csv), &["--output", target.to_str().unwrap()]);
-    assert_eq!(code, Some(1));
-    assert!(err.contains("an Arrow output") && !target.exists(), "{err}");
+}
+
+/// The example trajectory's rows `copies` times over (t shifted), as CSV with a quoted label
+/// first, a `count` column of integers and an empty `note` column last; `count` of the row
+/// numbered `text_at` (from 0) is `n/a`.
+fn csv_with_kept_columns(copies: usize, text_at: Option<usize>) -> (String, Vec<String>, Vec<Vec<f64>>) {
+    let (head, rows) = trajectory();
+    let mut text = format!("label,{},count,note\n", head.join(","));
+    let mut all = Vec::new();
+    for copy in 0..copies {
+        for row in &rows {
+            let r = all.len();
+            let mut row = row.clone();
+            row[0] += 2.0 * copy as f64;
+            let values: Vec<String> = row.iter().map(|v| format!("{v:e}")).collect();
+            let count = if text_at == Some(r) { "n/a".to_string() } else { r.to_string() };
+            text += &format!("\"{}\",{},{count},\n", label(r).replace('"', "\"\""), values.join(","));
+            all.push(row);
+        }
+    }
+    (text, head, all)
+}
+
+#[test]
+fn a_csv_input_to_arrow_gives_the_csv_paths_numbers_and_types_its_kept_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    // Three thousand rows: more than one batch of the CSV reader (8 blocks of 64 KiB).
+    let (text, head, rows) = csv_with_kept_columns(15, None);
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, &text).unwrap();
+    let output = dir.path().join("out.arrow");
+    let run = pardyn()
+        .args(["inverse-dynamics", "--input", input.to_str().unwrap(), "--output", output.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let (want_head, want) = csv_output(&["inverse-dynamics"], &input);
+    let (names, batches) = read_arrow(&output);
+    assert_eq!(names, want_head);
+    let schema = batches[0].schema();
+    assert_eq!(schema.field_with_name("label").unwrap().data_type(), &DataType::Utf8);
+    assert_eq!(schema.field_with_name("note").unwrap().data_type(), &DataType::Utf8, "all empty: text");
+    assert_eq!(schema.field_with_name("count").unwrap().data_type(), &DataType::Float64);
+    let labels: Vec<String> = batches
+        .iter()
+        .flat_map(|b| {
+            b.column_by_name("label").unwrap().as_string::<i32>().iter().map(|s| s.unwrap().to_string())
+        })
+        .collect();
+    assert_eq!(labels, (0..rows.len()).map(label).collect::<Vec<_>>());
+    assert_eq!(floats(&batches, "count"), (0..rows.len()).map(|r| r as f64).collect::<Vec<_>>());
+    // Every numeric column, kept or computed, the CSV path's number (which reads back exactly).
+    for (c, name) in want_head.iter().enumerate() {
+        if ["label", "note"].contains(&name.as_str()) {
+            continue;
+        }
+        let got = floats(&batches, name);
+        for (r, (g, w)) in got.iter().zip(&want).enumerate() {
+            assert_eq!(g.to_bits(), w[c].to_bits(), "row {} column {name}", r + 1);
+        }
+    }
+    assert_eq!(want.len(), rows.len());
+    assert!(head.iter().all(|h| names.contains(h)));
+    // A kept column of numbers with a word in a later batch: the line and the column.
+    let (text, _, _) = csv_with_kept_columns(15, Some(2500));
+    std::fs::write(&input, &text).unwrap();
+    let out = pardyn()
+        .args(["inverse-dynamics", "--input", input.to_str().unwrap(), "--output", output.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("line 2502, column `count`: `n/a` is not a number"), "{err}");
 }

@@ -24,7 +24,9 @@ use rayon::prelude::*;
 
 use pardyn::number::write_shortest;
 
-use super::table::{Columns, Counts, Field, Handling, Layout, OnError, Row, write_field};
+use super::table::{
+    BlockColumns, Columns, Counts, Field, Handling, KeptColumn, Layout, OnError, Row, write_field,
+};
 
 /// The most rows per parallel task within a record batch; a smaller batch (pyarrow writes
 /// batches of about 1,700 rows) is still split into a few tasks per thread.
@@ -424,4 +426,192 @@ impl Job<'_> {
         );
         Ok(done)
     }
+}
+
+/// Streams the CSV `input` through `compute` into an Arrow IPC file (see
+/// [`super::table::process_rows`] for `compute` and `handling`). The outputs are `Float64`
+/// columns; each kept column is `Float64` when every non-empty field of it in the first batch
+/// of rows is a number (an empty field is then a null), else a string column. A later field that
+/// is not a number in a column taken as numbers is an error naming the line and the column.
+pub fn csv_to_arrow<S, W: Write + Send>(
+    input: impl std::io::Read + Send,
+    output: &mut W,
+    layout: &Layout,
+    handling: Handling,
+    scratch: impl Fn() -> S + Sync,
+    compute: impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync,
+) -> Result<Counts> {
+    let mut target = Some(output);
+    let mut writer: Option<arrow_ipc::writer::FileWriter<&mut W>> = None;
+    // The output's columns: the kept columns' names, and the schema once the types are known.
+    let mut kept_names: Vec<String> = Vec::new();
+    let mut names: Vec<(String, bool)> = Vec::new();
+    let mut schema: Option<Arc<Schema>> = None;
+    let counts = super::table::process_rows_columns(
+        input,
+        layout,
+        handling,
+        scratch,
+        compute,
+        |columns, blocks| {
+            if names.is_empty() {
+                for f in &columns.order {
+                    names.push(match *f {
+                        Field::Kept(k) => {
+                            kept_names.push(columns.names[k].clone());
+                            (columns.names[k].clone(), false)
+                        }
+                        Field::Output(j) => (layout.outputs[j].clone(), true),
+                    });
+                }
+            }
+            if blocks.iter().all(|b| b.lines.is_empty()) {
+                return Ok(());
+            }
+            let schema = match &schema {
+                Some(s) => s.clone(),
+                None => {
+                    // A column the command reads is numbers; another, numbers when its first rows are.
+                    let numeric: Vec<bool> = (0..kept_names.len())
+                        .map(|c| {
+                            let mut any = false;
+                            let all = blocks.iter().all(|b| match &b.kept[c] {
+                                KeptColumn::Numbers(_) => {
+                                    any = true;
+                                    true
+                                }
+                                KeptColumn::Text(text, ends) => fields(text, ends).all(|t| {
+                                    any |= !t.is_empty();
+                                    t.is_empty() || parse_number(t).is_some()
+                                }),
+                            });
+                            all && any
+                        })
+                        .collect();
+                    let mut numeric = numeric.into_iter();
+                    let fields: Vec<ArrowField> = names
+                        .iter()
+                        .map(|(name, output)| {
+                            if *output {
+                                ArrowField::new(name.as_str(), DataType::Float64, false)
+                            } else if numeric.next().expect("one per kept column") {
+                                ArrowField::new(name.as_str(), DataType::Float64, true)
+                            } else {
+                                ArrowField::new(name.as_str(), DataType::Utf8, true)
+                            }
+                        })
+                        .collect();
+                    let s = Arc::new(Schema::new(fields));
+                    writer = Some(
+                        arrow_ipc::writer::FileWriter::try_new(target.take().expect("once"), &s)
+                            .map_err(|e| anyhow!("cannot write the Arrow output: {e}"))?,
+                    );
+                    schema = Some(s.clone());
+                    s
+                }
+            };
+            let mut arrays: Vec<ArrayRef> = Vec::with_capacity(names.len());
+            let (mut kept, mut output) = (0, 0);
+            for field in schema.fields() {
+                let is_output = names[arrays.len()].1;
+                arrays.push(if is_output {
+                let mut column = Vec::with_capacity(blocks.iter().map(|b| b.lines.len()).sum());
+                for b in blocks {
+                    column.extend_from_slice(&b.values[output]);
+                }
+                output += 1;
+                Arc::new(Float64Array::from(column))
+            } else {
+                let c = kept;
+                kept += 1;
+                let name = field.name();
+                if let Some(numbers) = numbers_only(blocks, c) {
+                    Arc::new(Float64Array::from(numbers))
+                } else if field.data_type() == &DataType::Float64 {
+                    let mut column = Vec::new();
+                    for b in blocks {
+                        let KeptColumn::Text(text, ends) = &b.kept[c] else { unreachable!("numbers_only") };
+                        for (t, &line) in fields(text, ends).zip(&b.lines) {
+                            column.push(if t.is_empty() {
+                                None
+                            } else {
+                                Some(parse_number(t).ok_or_else(|| {
+                                    anyhow!(
+                                        "line {line}, column `{name}`: `{}` is not a number (the column's first \
+                                         rows were numbers, so the Arrow output holds it as numbers)",
+                                        String::from_utf8_lossy(t)
+                                    )
+                                })?)
+                            });
+                        }
+                    }
+                    Arc::new(Float64Array::from(column))
+                } else {
+                    let mut column = Vec::new();
+                    for b in blocks {
+                        let KeptColumn::Text(text, ends) = &b.kept[c] else {
+                            unreachable!("a column the command reads is numbers")
+                        };
+                        for (t, &line) in fields(text, ends).zip(&b.lines) {
+                            column.push(std::str::from_utf8(t).map_err(|_| {
+                                anyhow!("line {line}, column `{name}`: the text is not UTF-8")
+                            })?);
+                        }
+                    }
+                    Arc::new(arrow_array::StringArray::from(column))
+                }
+            });
+            }
+            let batch = RecordBatch::try_new(schema.clone(), arrays)
+                .map_err(|e| anyhow!("assembling the output: {e}"))?;
+            writer
+                .as_mut()
+                .expect("made with the schema")
+                .write(&batch)
+                .map_err(|e| anyhow!("writing the Arrow output: {e}"))?;
+            Ok(())
+        },
+    );
+    let counts = counts?;
+    let mut w = match writer {
+        Some(w) => w,
+        None => {
+            // No row: the columns, the kept ones as strings.
+            let fields: Vec<ArrowField> = names
+                .iter()
+                .map(|(n, output)| {
+                    ArrowField::new(
+                        n.as_str(),
+                        if *output { DataType::Float64 } else { DataType::Utf8 },
+                        !output,
+                    )
+                })
+                .collect();
+            arrow_ipc::writer::FileWriter::try_new(target.take().expect("not used"), &Schema::new(fields))
+                .map_err(|e| anyhow!("cannot write the Arrow output: {e}"))?
+        }
+    };
+    w.finish().map_err(|e| anyhow!("writing the Arrow output: {e}"))?;
+    Ok(counts)
+}
+
+/// Kept column `c` of every block, when it holds parsed numbers (a column the command reads).
+fn numbers_only(blocks: &[BlockColumns], c: usize) -> Option<Vec<f64>> {
+    let mut out = Vec::new();
+    for b in blocks {
+        let KeptColumn::Numbers(v) = &b.kept[c] else { return None };
+        out.extend_from_slice(v);
+    }
+    Some(out)
+}
+
+/// The fields of a kept column's text, split back at their ends.
+fn fields<'a>(text: &'a [u8], ends: &'a [usize]) -> impl Iterator<Item = &'a [u8]> {
+    let starts = std::iter::once(0).chain(ends.iter().copied());
+    starts.zip(ends.iter().copied()).map(move |(a, b)| &text[a..b])
+}
+
+/// A kept field as a finite number, if it is one.
+fn parse_number(t: &[u8]) -> Option<f64> {
+    fast_float2::parse::<f64, _>(t).ok().filter(|v: &f64| v.is_finite())
 }

@@ -185,13 +185,6 @@ impl RowIo {
                 "this pardyn was built without its `arrow` feature: Arrow files cannot be read or written"
             );
         }
-        if arrow_out && !arrow_in {
-            anyhow::bail!(
-                "an Arrow output ({}) is written from an Arrow input (`--input FILE.arrow`); this input is CSV: \
-                 write CSV (`--output FILE.csv`)",
-                self.output.as_deref().expect("a file").display()
-            );
-        }
         // Refused before the input is opened and before anything is created.
         let mut sink = Sink::open(self.output.as_deref(), &inputs)?;
         let bar = match files::source_len(self.input.as_deref()) {
@@ -219,6 +212,10 @@ impl RowIo {
             Some(path) if arrow_in => {
                 arrow_table::process_batches(path, &mut sink, arrow_out, layout, handling, scratch, compute)
             }
+            #[cfg(feature = "arrow")]
+            _ if arrow_out => files::source(self.input.as_deref()).and_then(|source| {
+                arrow_table::csv_to_arrow(source, &mut sink, layout, handling, scratch, compute)
+            }),
             _ => files::source(self.input.as_deref()).and_then(|source| {
                 table::process_rows(source, &mut sink, layout, handling, scratch, compute)
             }),

@@ -445,6 +445,137 @@ impl RowParser {
     }
 }
 
+/// Parses `record` (on `line`) and computes its output rows into `values` (a multiple of the
+/// outputs), every value finite; errors begin with the line.
+fn compute_record<S>(
+    parser: &mut RowParser,
+    columns: &Columns,
+    record: &[u8],
+    line: u64,
+    scratch: &mut S,
+    compute: &(impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync),
+    values: &mut Vec<f64>,
+) -> Result<()> {
+    let width = columns.layout.outputs.len();
+    let row = parser.parse(columns, record, line)?;
+    values.clear();
+    compute(scratch, &row, values).map_err(|e| anyhow!("line {line}: {e:#}"))?;
+    debug_assert!(values.len().is_multiple_of(width.max(1)), "whole output rows");
+    if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        bail!(
+            "line {line}: column `{}` came out as {v} (an overflow of the inputs of this row); \
+             refusing to write a non-finite value",
+            columns.layout.outputs[k % width]
+        );
+    }
+    Ok(())
+}
+
+/// What one block gave, column by column (a columnar output of a CSV input).
+pub(super) struct BlockColumns {
+    /// Data rows read.
+    rows: u64,
+    /// For each kept column (in the output's order), its values.
+    pub(super) kept: Vec<KeptColumn>,
+    /// The input line of each output row.
+    pub(super) lines: Vec<u64>,
+    /// For each output column, its values.
+    pub(super) values: Vec<Vec<f64>>,
+    bad: Vec<BadRow>,
+}
+
+/// A kept column of a block: the numbers already parsed (a column the command reads), or the
+/// text of its fields, one after the other, and where each ends.
+pub(super) enum KeptColumn {
+    Numbers(Vec<f64>),
+    Text(Vec<u8>, Vec<usize>),
+}
+
+/// Where a kept column's values come from.
+#[derive(Clone, Copy)]
+enum KeptSource {
+    Required(usize),
+    Optional(usize, usize),
+    Text(usize),
+}
+
+/// Computes one block as [`compute_block`] does, into columns.
+fn compute_block_columns<S>(
+    block: &Block,
+    columns: &Columns,
+    on_error: OnError,
+    scratch: &mut S,
+    compute: &(impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync),
+) -> BlockColumns {
+    let width = columns.layout.outputs.len();
+    let kept: Vec<KeptSource> = columns
+        .order
+        .iter()
+        .filter_map(|f| if let Field::Kept(k) = *f { Some(k) } else { None })
+        .map(|k| {
+            if let Some(p) = columns.required.iter().position(|&r| r == k) {
+                return KeptSource::Required(p);
+            }
+            for (g, group) in columns.optional.iter().enumerate() {
+                if let Some(i) = group.as_ref().and_then(|group| group.iter().position(|&o| o == k)) {
+                    return KeptSource::Optional(g, i);
+                }
+            }
+            KeptSource::Text(k)
+        })
+        .collect();
+    let mut out = BlockColumns {
+        rows: 0,
+        kept: kept
+            .iter()
+            .map(|k| match k {
+                KeptSource::Text(_) => KeptColumn::Text(Vec::new(), Vec::new()),
+                _ => KeptColumn::Numbers(Vec::new()),
+            })
+            .collect(),
+        lines: Vec::new(),
+        values: (0..width).map(|_| Vec::new()).collect(),
+        bad: Vec::new(),
+    };
+    let mut parser = RowParser::new(columns);
+    let mut values = Vec::with_capacity(width);
+    for_each_record(&block.bytes, block.line, |line, record, _| {
+        if record.trim_ascii().is_empty() {
+            return true;
+        }
+        out.rows += 1;
+        match compute_record(&mut parser, columns, record, line, scratch, compute, &mut values) {
+            Ok(()) => {
+                for row in values.chunks_exact(width.max(1)) {
+                    for (column, &k) in out.kept.iter_mut().zip(&kept) {
+                        match (column, k) {
+                            (KeptColumn::Numbers(v), KeptSource::Required(p)) => v.push(parser.required[p]),
+                            (KeptColumn::Numbers(v), KeptSource::Optional(g, i)) => {
+                                v.push(parser.optional[g].as_ref().expect("a group the input has")[i]);
+                            }
+                            (KeptColumn::Text(text, ends), KeptSource::Text(k)) => {
+                                text.extend_from_slice(parser.fields.get(record, k).trim_ascii());
+                                ends.push(text.len());
+                            }
+                            _ => unreachable!("made together"),
+                        }
+                    }
+                    out.lines.push(line);
+                    for (column, &v) in out.values.iter_mut().zip(row) {
+                        column.push(v);
+                    }
+                }
+                true
+            }
+            Err(e) => {
+                out.bad.push(BadRow { message: format!("{e:#}") });
+                on_error == OnError::Skip
+            }
+        }
+    });
+    out
+}
+
 /// Computes one block: every record, in order, into CSV bytes: `compute` gives the output values
 /// of any number of output rows (a multiple of the outputs), each written after the record's
 /// kept fields. With `Stop`, the block ends at its first bad row.
@@ -464,21 +595,7 @@ fn compute_block<S>(
             return true;
         }
         out.rows += 1;
-        let result = (|| -> Result<()> {
-            let row = parser.parse(columns, record, line)?;
-            values.clear();
-            compute(scratch, &row, &mut values).map_err(|e| anyhow!("line {line}: {e:#}"))?;
-            debug_assert!(values.len() % width.max(1) == 0, "whole output rows");
-            if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                bail!(
-                    "line {line}: column `{}` came out as {v} (an overflow of the inputs of this row); \
-                     refusing to write a non-finite value",
-                    columns.layout.outputs[k % width]
-                );
-            }
-            Ok(())
-        })();
-        match result {
+        match compute_record(&mut parser, columns, record, line, scratch, compute, &mut values) {
             Ok(()) => {
                 let rows = values.len().checked_div(width).unwrap_or(1);
                 for r in 0..rows {
@@ -673,35 +790,81 @@ pub fn process_rows<S>(
     scratch: impl Fn() -> S + Sync,
     compute: impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync,
 ) -> Result<Counts> {
+    let mut header_written = false;
+    let block =
+        |b: &Block, columns: &Columns, on_error, s: &mut S| compute_block(b, columns, on_error, s, &compute);
+    let counts = pipeline(input, layout, handling, scratch, block, |columns, outs| {
+        if !header_written {
+            output.write_all(&columns.header())?;
+            header_written = true;
+        }
+        for out in &outs {
+            output.write_all(&out.bytes)?;
+        }
+        Ok(outs.into_iter().map(|o| (o.rows, o.bad)).collect())
+    });
+    let flushed = output.flush();
+    let counts = counts?;
+    flushed?;
+    Ok(counts)
+}
+
+/// Streams `input` through `compute` as [`process_rows`] does, giving each batch's rows to
+/// `emit` column by column (the kept fields as text) instead of writing CSV; `emit` is first
+/// called with the columns and no blocks.
+pub(super) fn process_rows_columns<S>(
+    input: impl Read + Send,
+    layout: &Layout,
+    handling: Handling,
+    scratch: impl Fn() -> S + Sync,
+    compute: impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync,
+    mut emit: impl FnMut(&Columns, &[BlockColumns]) -> Result<()> + Send,
+) -> Result<Counts> {
+    let block = |b: &Block, columns: &Columns, on_error, s: &mut S| {
+        compute_block_columns(b, columns, on_error, s, &compute)
+    };
+    pipeline(input, layout, handling, scratch, block, |columns, outs| {
+        emit(columns, &outs)?;
+        Ok(outs.into_iter().map(|o| (o.rows, o.bad)).collect())
+    })
+}
+
+/// The CSV reader's pipeline: three stages overlap, batch k + 1 read while batch k is computed
+/// (`block` over its blocks in parallel) and batch k − 1 written (`write`, which returns each
+/// block's rows and bad rows: with `Stop`, the first bad row ends the run after the rows before
+/// it were written). `write` is first called with no blocks, before anything is computed.
+fn pipeline<S, B: Send>(
+    input: impl Read + Send,
+    layout: &Layout,
+    handling: Handling,
+    scratch: impl Fn() -> S + Sync,
+    block: impl Fn(&Block, &Columns, OnError, &mut S) -> B + Sync,
+    mut write: impl FnMut(&Columns, Vec<B>) -> Result<Vec<(u64, Vec<BadRow>)>> + Send,
+) -> Result<Counts> {
     let Handling { on_error, report, progress } = handling;
     let mut blocks = Blocks::new(input);
     let (columns, rest) = read_header(&mut blocks, layout)?;
-    output.write_all(&columns.header())?;
-
-    // Three stages overlap: batch k + 1 is read while batch k is computed and batch k − 1 written.
+    write(&columns, Vec::new())?;
     let mut counts = Counts::default();
     let mut batch = vec![rest];
-    let mut computed: Vec<BlockOut> = Vec::new();
+    let mut computed: Vec<B> = Vec::new();
     loop {
         let finished = batch.is_empty();
         let (next, (outs, written)) = rayon::join(
             || if finished { Ok(Vec::new()) } else { blocks.next_batch() },
             || {
                 rayon::join(
-                    || -> Vec<BlockOut> {
-                        batch
-                            .par_iter()
-                            .map_init(&scratch, |s, block| {
-                                compute_block(block, &columns, on_error, s, &compute)
-                            })
-                            .collect()
+                    || -> Vec<B> {
+                        batch.par_iter().map_init(&scratch, |s, b| block(b, &columns, on_error, s)).collect()
                     },
-                    || write_outputs(std::mem::take(&mut computed), output, on_error, &mut counts, report),
+                    || {
+                        let tallies = write(&columns, std::mem::take(&mut computed))?;
+                        Ok::<_, anyhow::Error>(tally(tallies, on_error, &mut counts, report))
+                    },
                 )
             },
         );
         if let Some(e) = written? {
-            output.flush().ok();
             return Err(e);
         }
         if finished {
@@ -714,7 +877,6 @@ pub fn process_rows<S>(
         computed = outs;
         batch = next?;
     }
-    output.flush()?;
     Ok(counts)
 }
 
@@ -784,28 +946,26 @@ pub fn read_table(
     Ok(())
 }
 
-/// Writes computed blocks in order; with `Stop`, returns the first bad row's error after
-/// writing the rows before it.
-fn write_outputs(
-    outs: Vec<BlockOut>,
-    output: &mut (impl Write + Send),
+/// Counts written blocks' rows in order and reports their bad rows; with `Stop`, returns the
+/// first bad row's error (its block was written up to it).
+fn tally(
+    blocks: Vec<(u64, Vec<BadRow>)>,
     on_error: OnError,
     counts: &mut Counts,
     report: &mut (dyn FnMut(&str) + Send),
-) -> Result<Option<anyhow::Error>> {
-    for out in outs {
-        output.write_all(&out.bytes)?;
-        counts.rows += out.rows;
-        counts.written += out.rows - out.bad.len() as u64;
-        for bad in &out.bad {
+) -> Option<anyhow::Error> {
+    for (rows, bad) in blocks {
+        counts.rows += rows;
+        counts.written += rows - bad.len() as u64;
+        for b in &bad {
             if on_error == OnError::Stop {
-                return Ok(Some(anyhow!("{}", bad.message)));
+                return Some(anyhow!("{}", b.message));
             }
             counts.skipped += 1;
-            report(&bad.message);
+            report(&b.message);
         }
     }
-    Ok(None)
+    None
 }
 
 #[cfg(test)]

@@ -7,7 +7,8 @@ pyarrow writes the example trajectory as an Arrow file (lz4-compressed, pyarrow'
 batches of 37 rows, with a string and an integer column added); pardyn computes the inverse
 dynamics from it into an Arrow file and, from the CSV, into a CSV. pyarrow reads pardyn's file:
 the columns are the CSV's, in its order, with the added ones kept with their types and values,
-and every number equals the CSV's bit for bit. Exits 1 on any difference.
+and every number equals the CSV's bit for bit; the same from the CSV input to an Arrow output.
+Exits 1 on any difference.
 """
 
 import subprocess
@@ -51,7 +52,16 @@ def main():
             bad.append(name)
     if bad:
         sys.exit(f"columns that differ from the CSV path's: {bad}")
-    print(f"pyarrow: {n} rows, {len(expected)} columns, every number the CSV path's")
+    # A CSV input to an Arrow output: the CSV's columns, every one Float64, the same numbers.
+    from_csv = out / "forces-from-csv.arrow"
+    subprocess.run([binary, "inverse-dynamics", "--breakdown", "--input", str(csv), "--output", str(from_csv)], check=True)
+    got = feather.read_table(from_csv)
+    if got.column_names != want.column_names:
+        sys.exit(f"from CSV: columns {got.column_names} where {want.column_names} were expected")
+    bad = [c for c in want.column_names if got.schema.field(c).type != pa.float64() or got.column(c).to_pylist() != want.column(c).to_pylist()]
+    if bad:
+        sys.exit(f"from CSV: columns that differ from the CSV path's: {bad}")
+    print(f"pyarrow: {n} rows, {len(expected)} columns, every number the CSV path's, from Arrow and from CSV")
 
 
 if __name__ == "__main__":
