@@ -23,24 +23,23 @@ run() {
   awk -v n="$name $*" -v i="$input" -v o="$output" -v w="$wall" -v u="$user" -v s="$sys" -v m="$rss" -v r="$rows" \
     'BEGIN { printf "| %s → %s | %s | %.2f | %.2f | %.0f | %.1f |\n", n, (o == "/dev/null" ? "null" : "file"), i, w, u + s, r / w, m / 1024 }'
 }
-for out in /dev/null "$dir/out.csv"; do
-  run inverse-dynamics trajectory.csv "$out"
-  run inverse-dynamics trajectory.csv "$out" --breakdown
-  run inverse-kinematics trajectory.csv "$out"
-  run forward-kinematics forces.csv "$out"
-  run forward-dynamics forces.csv "$out"
-done
+# Every row command from the inputs of extension $1 into each output given after it.
+suite() {
+  local ext="$1" out; shift
+  for out in "$@"; do
+    run inverse-dynamics "trajectory.$ext" "$out"
+    run inverse-dynamics "trajectory.$ext" "$out" --breakdown
+    run inverse-kinematics "trajectory.$ext" "$out"
+    run forward-kinematics "forces.$ext" "$out"
+    run forward-dynamics "forces.$ext" "$out"
+  done
+}
+suite csv /dev/null "$dir/out.csv"
 # Arrow IPC in and out: the same rows, converted by pyarrow (pardyn reads Arrow and writes either).
 if [ -n "${PYTHON:-}" ] && "$PYTHON" -c "import pyarrow" 2>/dev/null; then
   for f in trajectory forces; do
     "$PYTHON" -c "import pyarrow.csv as c, pyarrow.feather as f, sys; f.write_feather(c.read_csv(sys.argv[1]), sys.argv[2], compression='uncompressed', chunksize=65536)" \
       "$dir/$f.csv" "$dir/$f.arrow"
   done
-  for out in /dev/null "$dir/out.arrow"; do
-    run inverse-dynamics trajectory.arrow "$out"
-    run inverse-dynamics trajectory.arrow "$out" --breakdown
-    run inverse-kinematics trajectory.arrow "$out"
-    run forward-kinematics forces.arrow "$out"
-    run forward-dynamics forces.arrow "$out"
-  done
+  suite arrow /dev/null "$dir/out.arrow"
 fi

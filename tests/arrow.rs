@@ -67,6 +67,22 @@ fn floats(batches: &[RecordBatch], name: &str) -> Vec<f64> {
         .collect()
 }
 
+fn strings(batches: &[RecordBatch], name: &str) -> Vec<String> {
+    batches
+        .iter()
+        .flat_map(|b| {
+            b.column_by_name(name).unwrap().as_string::<i32>().iter().map(|s| s.unwrap().to_string())
+        })
+        .collect()
+}
+
+fn integers(batches: &[RecordBatch], name: &str) -> Vec<i64> {
+    batches
+        .iter()
+        .flat_map(|b| b.column_by_name(name).unwrap().as_primitive::<Int64Type>().values().to_vec())
+        .collect()
+}
+
 /// The CSV path's output: header and rows of numbers.
 fn csv_output(args: &[&str], input: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let out = pardyn().args(args).args(["--input", input.to_str().unwrap()]).output().unwrap();
@@ -111,17 +127,9 @@ fn an_arrow_input_gives_the_csv_paths_numbers_with_its_own_columns_kept() {
                 assert_eq!(g.to_bits(), w[c].to_bits(), "{command:?} row {} column {name}", r + 1);
             }
         }
-        let labels: Vec<String> = batches
-            .iter()
-            .flat_map(|b| {
-                b.column_by_name("label").unwrap().as_string::<i32>().iter().map(|s| s.unwrap().to_string())
-            })
-            .collect();
+        let labels = strings(&batches, "label");
         assert_eq!(labels, (0..rows.len()).map(label).collect::<Vec<_>>());
-        let frames: Vec<i64> = batches
-            .iter()
-            .flat_map(|b| b.column_by_name("frame").unwrap().as_primitive::<Int64Type>().values().to_vec())
-            .collect();
+        let frames = integers(&batches, "frame");
         assert_eq!(frames, (0..rows.len() as i64).collect::<Vec<_>>());
     }
 }
@@ -185,10 +193,7 @@ fn skipped_rows_keep_every_other_row_with_its_own_values() {
     assert!(err.contains("row 50:") && err.contains("row 120:"), "{err}");
     assert!(err.contains(&format!("2 of {} rows skipped", rows.len())), "{err}");
     let (_, batches) = read_arrow(&output);
-    let frames: Vec<i64> = batches
-        .iter()
-        .flat_map(|b| b.column_by_name("frame").unwrap().as_primitive::<Int64Type>().values().to_vec())
-        .collect();
+    let frames = integers(&batches, "frame");
     let kept: Vec<i64> = (0..rows.len() as i64).filter(|r| ![49, 119].contains(r)).collect();
     assert_eq!(frames, kept);
     // Each kept row's z is its own (the take follows the rows).
@@ -277,12 +282,7 @@ fn a_csv_input_to_arrow_gives_the_csv_paths_numbers_and_types_its_kept_columns()
     assert_eq!(schema.field_with_name("label").unwrap().data_type(), &DataType::Utf8);
     assert_eq!(schema.field_with_name("note").unwrap().data_type(), &DataType::Utf8, "all empty: text");
     assert_eq!(schema.field_with_name("count").unwrap().data_type(), &DataType::Float64);
-    let labels: Vec<String> = batches
-        .iter()
-        .flat_map(|b| {
-            b.column_by_name("label").unwrap().as_string::<i32>().iter().map(|s| s.unwrap().to_string())
-        })
-        .collect();
+    let labels = strings(&batches, "label");
     assert_eq!(labels, (0..rows.len()).map(label).collect::<Vec<_>>());
     assert_eq!(floats(&batches, "count"), (0..rows.len()).map(|r| r as f64).collect::<Vec<_>>());
     // Every numeric column, kept or computed, the CSV path's number (which reads back exactly).

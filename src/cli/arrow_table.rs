@@ -10,6 +10,7 @@
 //! text. The rows of each record batch are computed in parallel; errors name the row (counted
 //! from 1 over the whole file) and the column.
 
+use std::borrow::Cow;
 use std::fs::File;
 use std::io::Write;
 use std::path::Path;
@@ -34,27 +35,8 @@ const CHUNK_ROWS: usize = 4096;
 /// The fewest rows per parallel task.
 const MIN_CHUNK_ROWS: usize = 64;
 
-/// Whether `path` names an Arrow IPC file (by its extension, any case).
-pub fn is_arrow(path: Option<&Path>) -> bool {
-    path.and_then(Path::extension)
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| ["arrow", "feather", "ipc"].iter().any(|x| e.eq_ignore_ascii_case(x)))
-}
-
 /// The numbers of one input column in a batch: borrowed when stored as `Float64`.
-enum Numbers<'a> {
-    Borrowed(&'a [f64]),
-    Owned(Vec<f64>),
-}
-
-impl Numbers<'_> {
-    fn get(&self, r: usize) -> f64 {
-        match self {
-            Numbers::Borrowed(v) => v[r],
-            Numbers::Owned(v) => v[r],
-        }
-    }
-}
+type Numbers<'a> = Cow<'a, [f64]>;
 
 /// Whether a column of this type holds numbers this reader takes.
 fn numeric(t: &DataType) -> bool {
@@ -77,26 +59,26 @@ fn numbers<'a>(array: &'a ArrayRef, name: &str, first_row: u64) -> Result<Number
         bail!("row {}, column `{name}`: no value (null)", first_row + r as u64);
     }
     let v = match array.data_type() {
-        DataType::Float64 => Numbers::Borrowed(array.as_primitive::<Float64Type>().values()),
-        DataType::Float32 => Numbers::Owned(
-            array.as_primitive::<Float32Type>().values().iter().map(|&v| f64::from(v)).collect(),
-        ),
+        DataType::Float64 => Cow::Borrowed(&array.as_primitive::<Float64Type>().values()[..]),
+        DataType::Float32 => {
+            Cow::Owned(array.as_primitive::<Float32Type>().values().iter().map(|&v| f64::from(v)).collect())
+        }
         DataType::Int64 => {
-            Numbers::Owned(array.as_primitive::<Int64Type>().values().iter().map(|&v| v as f64).collect())
+            Cow::Owned(array.as_primitive::<Int64Type>().values().iter().map(|&v| v as f64).collect())
         }
         DataType::Int32 => {
-            Numbers::Owned(array.as_primitive::<Int32Type>().values().iter().map(|&v| f64::from(v)).collect())
+            Cow::Owned(array.as_primitive::<Int32Type>().values().iter().map(|&v| f64::from(v)).collect())
         }
         DataType::UInt64 => {
-            Numbers::Owned(array.as_primitive::<UInt64Type>().values().iter().map(|&v| v as f64).collect())
+            Cow::Owned(array.as_primitive::<UInt64Type>().values().iter().map(|&v| v as f64).collect())
         }
-        DataType::UInt32 => Numbers::Owned(
-            array.as_primitive::<UInt32Type>().values().iter().map(|&v| f64::from(v)).collect(),
-        ),
+        DataType::UInt32 => {
+            Cow::Owned(array.as_primitive::<UInt32Type>().values().iter().map(|&v| f64::from(v)).collect())
+        }
         t => bail!("column `{name}` holds {t}, not numbers"),
     };
-    if let Some(r) = (0..array.len()).find(|&r| !v.get(r).is_finite()) {
-        bail!("row {}, column `{name}`: {} is not a finite number", first_row + r as u64, v.get(r));
+    if let Some(r) = (0..array.len()).find(|&r| !v[r].is_finite()) {
+        bail!("row {}, column `{name}`: {} is not a finite number", first_row + r as u64, v[r]);
     }
     Ok(v)
 }
@@ -339,9 +321,9 @@ impl Job<'_> {
                     for r in c * size..((c + 1) * size).min(n) {
                         let row_number = first_row + r as u64;
                         req.clear();
-                        req.extend(required.iter().map(|v| v.get(r)));
+                        req.extend(required.iter().map(|v| v[r]));
                         opt.clear();
-                        opt.extend(optional.iter().map(|g| g.as_ref().map(|g| g.iter().map(|v| v.get(r)).collect())));
+                        opt.extend(optional.iter().map(|g| g.as_ref().map(|g| g.iter().map(|v| v[r]).collect())));
                         values.clear();
                         let result = compute(s, &Row::new(req, opt), values)
                             .map_err(|e| anyhow!("row {row_number}: {e:#}"))

@@ -232,15 +232,11 @@ impl RowIo {
     }
 }
 
-/// Whether `path` names an Arrow IPC file (`.arrow`, `.feather`, `.ipc`); without the `arrow`
-/// feature such a file is refused by [`RowIo::run_rows`] rather than read as CSV.
+/// Whether `path` names an Arrow IPC file (`.arrow`, `.feather`, `.ipc`, any case); without the
+/// `arrow` feature such a file is refused by [`RowIo::run_rows`] rather than read as CSV.
 fn columnar(path: Option<&std::path::Path>) -> bool {
-    #[cfg(feature = "arrow")]
-    return arrow_table::is_arrow(path);
-    #[cfg(not(feature = "arrow"))]
-    return path
-        .and_then(std::path::Path::extension)
-        .is_some_and(|e| ["arrow", "feather", "ipc"].iter().any(|x| e.eq_ignore_ascii_case(x)));
+    path.and_then(std::path::Path::extension)
+        .is_some_and(|e| ["arrow", "feather", "ipc"].iter().any(|x| e.eq_ignore_ascii_case(x)))
 }
 
 /// Six consecutive values of a slice as a vector.

@@ -537,43 +537,70 @@ fn compute_block_columns<S>(
         values: (0..width).map(|_| Vec::new()).collect(),
         bad: Vec::new(),
     };
+    out.rows = each_computed(
+        block,
+        columns,
+        on_error,
+        scratch,
+        compute,
+        &mut out.bad,
+        |parser, record, line, values| {
+            for row in values.chunks_exact(width.max(1)) {
+                for (column, &k) in out.kept.iter_mut().zip(&kept) {
+                    match (column, k) {
+                        (KeptColumn::Numbers(v), KeptSource::Required(p)) => v.push(parser.required[p]),
+                        (KeptColumn::Numbers(v), KeptSource::Optional(g, i)) => {
+                            v.push(parser.optional[g].as_ref().expect("a group the input has")[i]);
+                        }
+                        (KeptColumn::Text(text, ends), KeptSource::Text(k)) => {
+                            text.extend_from_slice(parser.fields.get(record, k).trim_ascii());
+                            ends.push(text.len());
+                        }
+                        _ => unreachable!("made together"),
+                    }
+                }
+                out.lines.push(line);
+                for (column, &v) in out.values.iter_mut().zip(row) {
+                    column.push(v);
+                }
+            }
+        },
+    );
+    out
+}
+
+/// Computes every record of `block` in order ([`compute_record`]) and gives each good one's
+/// output rows to `emit(parser, record, line, values)`; a bad one goes to `bad`, and with `Stop`
+/// the block ends at it. Returns the data rows read.
+fn each_computed<S>(
+    block: &Block,
+    columns: &Columns,
+    on_error: OnError,
+    scratch: &mut S,
+    compute: &(impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync),
+    bad: &mut Vec<BadRow>,
+    mut emit: impl FnMut(&RowParser, &[u8], u64, &[f64]),
+) -> u64 {
     let mut parser = RowParser::new(columns);
-    let mut values = Vec::with_capacity(width);
+    let mut values = Vec::with_capacity(columns.layout.outputs.len());
+    let mut rows = 0;
     for_each_record(&block.bytes, block.line, |line, record, _| {
         if record.trim_ascii().is_empty() {
             return true;
         }
-        out.rows += 1;
+        rows += 1;
         match compute_record(&mut parser, columns, record, line, scratch, compute, &mut values) {
             Ok(()) => {
-                for row in values.chunks_exact(width.max(1)) {
-                    for (column, &k) in out.kept.iter_mut().zip(&kept) {
-                        match (column, k) {
-                            (KeptColumn::Numbers(v), KeptSource::Required(p)) => v.push(parser.required[p]),
-                            (KeptColumn::Numbers(v), KeptSource::Optional(g, i)) => {
-                                v.push(parser.optional[g].as_ref().expect("a group the input has")[i]);
-                            }
-                            (KeptColumn::Text(text, ends), KeptSource::Text(k)) => {
-                                text.extend_from_slice(parser.fields.get(record, k).trim_ascii());
-                                ends.push(text.len());
-                            }
-                            _ => unreachable!("made together"),
-                        }
-                    }
-                    out.lines.push(line);
-                    for (column, &v) in out.values.iter_mut().zip(row) {
-                        column.push(v);
-                    }
-                }
+                emit(&parser, record, line, &values);
                 true
             }
             Err(e) => {
-                out.bad.push(BadRow { message: format!("{e:#}") });
+                bad.push(BadRow { message: format!("{e:#}") });
                 on_error == OnError::Skip
             }
         }
     });
-    out
+    rows
 }
 
 /// Computes one block: every record, in order, into CSV bytes: `compute` gives the output values
@@ -587,60 +614,53 @@ fn compute_block<S>(
     compute: &(impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync),
 ) -> BlockOut {
     let mut out = BlockOut { bytes: Vec::with_capacity(block.bytes.len() * 2), rows: 0, bad: Vec::new() };
-    let mut parser = RowParser::new(columns);
     let width = columns.layout.outputs.len();
-    let mut values = Vec::with_capacity(width);
-    for_each_record(&block.bytes, block.line, |line, record, _| {
-        if record.trim_ascii().is_empty() {
-            return true;
-        }
-        out.rows += 1;
-        match compute_record(&mut parser, columns, record, line, scratch, compute, &mut values) {
-            Ok(()) => {
-                let rows = values.len().checked_div(width).unwrap_or(1);
-                for r in 0..rows {
-                    let mut first = true;
-                    let fields = &parser.fields;
-                    let row = &values[r * width..(r + 1) * width];
-                    match columns.kept_prefix {
-                        // The usual case: the kept columns lead, unquoted: one copy, then the
-                        // outputs.
-                        Some(m) if !fields.quoted => {
-                            if m > 0 {
-                                out.bytes.extend_from_slice(&record[..fields.ranges[m - 1].end]);
-                                first = false;
-                            }
-                            for &v in row {
-                                if !first {
-                                    out.bytes.push(b',');
-                                }
-                                first = false;
-                                write_shortest(&mut out.bytes, v);
-                            }
+    out.rows = each_computed(
+        block,
+        columns,
+        on_error,
+        scratch,
+        compute,
+        &mut out.bad,
+        |parser, record, _, values| {
+            let rows = values.len().checked_div(width).unwrap_or(1);
+            for r in 0..rows {
+                let mut first = true;
+                let fields = &parser.fields;
+                let row = &values[r * width..(r + 1) * width];
+                match columns.kept_prefix {
+                    // The usual case: the kept columns lead, unquoted: one copy, then the
+                    // outputs.
+                    Some(m) if !fields.quoted => {
+                        if m > 0 {
+                            out.bytes.extend_from_slice(&record[..fields.ranges[m - 1].end]);
+                            first = false;
                         }
-                        _ => {
-                            for field in &columns.order {
-                                if !first {
-                                    out.bytes.push(b',');
-                                }
-                                first = false;
-                                match *field {
-                                    Field::Kept(k) => write_field(&mut out.bytes, fields.get(record, k)),
-                                    Field::Output(j) => write_shortest(&mut out.bytes, row[j]),
-                                }
+                        for &v in row {
+                            if !first {
+                                out.bytes.push(b',');
+                            }
+                            first = false;
+                            write_shortest(&mut out.bytes, v);
+                        }
+                    }
+                    _ => {
+                        for field in &columns.order {
+                            if !first {
+                                out.bytes.push(b',');
+                            }
+                            first = false;
+                            match *field {
+                                Field::Kept(k) => write_field(&mut out.bytes, fields.get(record, k)),
+                                Field::Output(j) => write_shortest(&mut out.bytes, row[j]),
                             }
                         }
                     }
-                    out.bytes.push(b'\n');
                 }
-                true
+                out.bytes.push(b'\n');
             }
-            Err(e) => {
-                out.bad.push(BadRow { message: format!("{e:#}") });
-                on_error == OnError::Skip
-            }
-        }
-    });
+        },
+    );
     out
 }
 
