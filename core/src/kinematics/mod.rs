@@ -134,7 +134,7 @@ impl<S: Real> PoseKinematics<S> {
     #[inline(always)]
     pub fn zeroed() -> Self {
         let z3 = Vector3::zeros();
-        let legs = [LegPose { q: S::zero(), u: z3, a: z3, t: z3, w: z3 }; 6];
+        let legs = [LegPose { q: S::zero(), u: z3, a: z3, t: z3, w: z3, y: z3 }; 6];
         let zero = S::zero();
         PoseKinematics {
             x: Vector6::zeros(),

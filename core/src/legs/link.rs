@@ -35,6 +35,8 @@ pub(crate) struct LowerJoint<S: Real> {
     pub y: Vector3<S>,
     /// k, the crank's unit axis (6-RUS).
     pub k: Option<Vector3<S>>,
+    /// y·k, a constant of the crank where there is one (zero otherwise).
+    pub k_y: S,
 }
 
 /// The link of one leg, with the constants its terms use.
@@ -86,10 +88,18 @@ impl Link {
         }
     }
 
-    /// The link's leg pose from q, u, a and the path tangent t: w = a/(a·t).
+    /// The link's leg pose from q, u, a and the path tangent t: w = a/(a·t) (`rho` = a·t), with
+    /// the joint axis `y` where the leg forms one ([`LegPose::y`]).
     #[inline(always)]
-    pub(crate) fn pose<S: Real>(q: S, u: Vector3<S>, a: Vector3<S>, t: Vector3<S>, rho: S) -> LegPose<S> {
-        LegPose { q, u, a, t, w: a * (S::one() / rho) }
+    pub(crate) fn pose<S: Real>(
+        q: S,
+        u: Vector3<S>,
+        a: Vector3<S>,
+        t: Vector3<S>,
+        rho: S,
+        y: Vector3<S>,
+    ) -> LegPose<S> {
+        LegPose { q, u, a, t, w: a * (S::one() / rho), y }
     }
 
     /// (ȧ, ẇ), with `a_t1` = a·t′ and `t1` = t′ (`None` on a straight rail).
@@ -164,7 +174,7 @@ impl Link {
     /// actuator beyond −t·(l_n/L): l_Ω·k where the joint stands on a crank.
     #[inline(always)]
     fn spin_loads<S: Real>(&self, lp: &LegPose<S>, m: &LegMotion<S>, j: &LowerJoint<S>) -> (Vector3<S>, S) {
-        let turn = j.k.map(|axis| BaseTurn { axis, q_dot: m.q_dot, q_ddot: m.q_ddot });
+        let turn = j.k.map(|axis| BaseTurn { axis, axis_dot_y: j.k_y, q_dot: m.q_dot, q_ddot: m.q_ddot });
         let l = spin::load(&lp.a, &m.a_dot, &m.a_ddot, S::constant(self.inv_l), &j.y, turn.as_ref());
         (l.on_axis, l.on_base)
     }
@@ -220,7 +230,7 @@ impl Link {
             qq: lp.t.dot(&lp.t) * S::constant(m * k * k) + lp.t.dot(&bpt),
         };
         if let Some(j) = joint.filter(|_| self.inertia_axial != 0.0) {
-            let jac = spin::jacobian(&lp.a, S::constant(self.inv_l), &j.y, j.k.as_ref());
+            let jac = spin::jacobian(&lp.a, S::constant(self.inv_l), &j.y, j.k.as_ref().map(|k| (k, j.k_y)));
             out.add_rank_one(&jac.a, jac.turn - jac.a.dot(&lp.t), self.inertia_axial);
         }
         out

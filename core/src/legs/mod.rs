@@ -102,6 +102,11 @@ pub struct LegPose<S: Real> {
     /// The Jacobian row direction: q̇_i = w_i · ṡ_i; a_i/(a_i·t_i) for 6-PUS and 6-RUS, a_i/q_i
     /// for 6-UPS.
     pub w: Vector3<S>,
+    /// y_i, the first axis of a universal joint in {B} where it turns with the actuator (the
+    /// joint at a 6-RUS crank's end, `rus_lower_joint = "universal"` with the exact spin): formed
+    /// once with the pose, which checks the joint's lock. Zero otherwise (a slider's or the
+    /// base's joint axis is the model's constant).
+    pub y: Vector3<S>,
 }
 
 /// One leg's motion at (x, ẋ, ẍ): actuator rates and the rates of a_i.

@@ -50,7 +50,7 @@ impl PusLeg {
     /// The universal joint as the link's terms take it.
     #[inline(always)]
     fn lower_joint<S: Real>(&self) -> Option<LowerJoint<S>> {
-        self.joint_axis.map(|y| LowerJoint { y: y.map(S::constant), k: None })
+        self.joint_axis.map(|y| LowerJoint { y: y.map(S::constant), k: None, k_y: S::zero() })
     }
 }
 
@@ -107,7 +107,7 @@ impl Leg for PusLeg {
             check_lock(leg, a.dot(&y.map(S::constant)) * S::constant(self.link.inv_l))?;
         }
         // a·d = elbow · root
-        Ok(Link::pose(q, u, a, d, elbow * root))
+        Ok(Link::pose(q, u, a, d, elbow * root, Vector3::zeros()))
     }
 
     #[inline(always)]

@@ -96,17 +96,15 @@ impl RusLeg {
         }
     }
 
-    /// The universal joint's first axis in {B} at the leg pose `lp` (where there is one).
+    /// The universal joint as the link's terms take it (where there is one): its first axis
+    /// y_i as the pose formed it ([`LegPose::y`]) on the crank turning about k_i, with
+    /// y_i·k_i = γ (c_i − b_i and t_i are normal to k_i).
     #[inline(always)]
     fn lower_joint<S: Real>(&self, lp: &LegPose<S>) -> Option<LowerJoint<S>> {
-        self.joint_axis.map(|c| {
-            let (alpha, beta, gamma) = (c.x, c.y, c.z);
-            let k = self.axis.map(S::constant);
-            let rho = lp.u - self.base.map(S::constant);
-            LowerJoint {
-                y: rho * S::constant(alpha) + lp.t * S::constant(beta) + k * S::constant(gamma),
-                k: Some(k),
-            }
+        self.joint_axis.map(|c| LowerJoint {
+            y: lp.y,
+            k: Some(self.axis.map(S::constant)),
+            k_y: S::constant(c.z),
         })
     }
 
@@ -187,12 +185,18 @@ impl Leg for RusLeg {
         let t = (f * cos_q - e * sin_q) * hs;
         let u = self.base.map(S::constant) + rho;
         let a = b_s_i - u;
+        // y = α (c − b) + β t + γ k, fixed in the crank.
+        let y = match self.joint_axis {
+            Some(c) => {
+                let y =
+                    rho * S::constant(c.x) + t * S::constant(c.y) + self.axis.map(|k| S::constant(k * c.z));
+                check_lock(leg, a.dot(&y) * S::constant(self.link.inv_l))?;
+                y
+            }
+            None => Vector3::zeros(),
+        };
         // a·t = ε h S
-        let lp = Link::pose(q, u, a, t, eps * hs * root);
-        if let Some(j) = self.lower_joint(&lp) {
-            check_lock(leg, a.dot(&j.y) * S::constant(self.link.inv_l))?;
-        }
-        Ok(lp)
+        Ok(Link::pose(q, u, a, t, eps * hs * root, y))
     }
 
     #[inline(always)]

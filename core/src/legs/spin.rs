@@ -51,20 +51,20 @@ pub struct SpinJacobian<S: Real> {
 }
 
 /// The spin's Jacobian for a leg along a = ℓ n (`inv_l` = 1/ℓ; ℓ = 1 with a = n) on a joint
-/// whose first axis is the unit vector `y`, on a body turning about the unit axis `k` (`None`:
-/// fixed), all in {B}: scalars and one cross product, neither n nor Σ_Ω formed.
+/// whose first axis is the unit vector `y`, on a body turning about the unit axis k (`turn` =
+/// (k, y·k); `None`: fixed), all in {B}: scalars and one cross product, neither n nor Σ_Ω formed.
 #[inline(always)]
 pub fn jacobian<S: Real>(
     a: &Vector3<S>,
     inv_l: S,
     y: &Vector3<S>,
-    k: Option<&Vector3<S>>,
+    turn: Option<(&Vector3<S>, S)>,
 ) -> SpinJacobian<S> {
     let p = a.dot(y) * inv_l;
     let inv_d = S::one() / (S::one() - p * p);
     SpinJacobian {
         a: y.cross(a) * (p * inv_d * inv_l * inv_l),
-        turn: k.map_or(S::zero(), |k| (k.dot(a) * inv_l - p * y.dot(k)) * inv_d),
+        turn: turn.map_or(S::zero(), |(k, g)| (k.dot(a) * inv_l - p * g) * inv_d),
     }
 }
 
@@ -88,6 +88,8 @@ pub fn check_lock<S: Real>(leg: usize, p: S) -> Result<()> {
 pub struct BaseTurn<S: Real> {
     /// k, the unit axis it turns about.
     pub axis: Vector3<S>,
+    /// g = y·k, the joint's first axis on k (a constant of a body that turns with the axis).
+    pub axis_dot_y: S,
     /// q̇, rad/s.
     pub q_dot: S,
     /// q̈, rad/s².
@@ -114,18 +116,13 @@ pub struct SpinLoad<S: Real> {
 /// On a fixed base, with m = (y × n)·ṅ and ṗ = ṅ·y (and (y × ṅ)·ṅ = 0):
 /// σ = (p/D) m,  σ̇ = ṗ (1 + p²)/D² m + (p/D) (y × n)·n̈.
 ///
-/// On a turning base the same holds relative to it: with the rates of n seen from the base,
-/// ṅ_r = ṅ − Ω × n and n̈_r = n̈ − 2 Ω × ṅ_r − Ω̇ × n − Ω × (Ω × n), the joint's own spin
-/// σ_r = (p/D) (y × n)·ṅ_r has the rate above in ṅ_r, n̈_r (σ_r is a scalar, its rate is the same
-/// in either frame), and σ = Ω·n + σ_r, σ̇ = Ω̇·n + Ω·ṅ + σ̇_r. The virtual spin is
-/// δσ = δΩ·n + (p/D)(y × n)·(δn − δΩ × n), so the load on δΩ = δq k is
-/// σ̇ (n − (p/D) (n × (y × n)))·k = σ̇ (n − p y)·k/D = σ̇ Σ_Ω·k.
-///
-/// ṅ_r and n̈_r enter only through dot products with y × n and y, which reduce to scalars
-/// ((a × b)·(c × d) = (a·c)(b·d) − (a·d)(b·c), |n| = 1, n·ṅ = 0), with g = y·k and κ = k·n:
-/// (y × n)·ṅ_r = m − q̇ (g − p κ), ṅ_r·y = ṗ + q̇ k·(y × n), and
-/// (y × n)·n̈_r = (y × n)·n̈ + 2 q̇ κ ṅ_r·y − q̈ (g − p κ) − q̇² κ k·(y × n): no vector is formed
-/// for the turning base (about half the operations of forming ṅ_r and n̈_r).
+/// On a turning base (Ω = q̇ k, Ω̇ = q̈ k, y turning with it: ẏ = q̇ k × y, g = y·k constant),
+/// σ = N/D with N = p m + q̇ e, e = (n − p y)·k = κ − p g (κ = k·n, m = (y × n)·ṅ), and
+/// σ̇ = (Ṅ + 2 p ṗ σ)/D with, from (a × b)·c rules and n·ṅ = 0,
+/// ṗ = ṅ·y + q̇ k·(y × n),  ṁ = (y × n)·n̈ + q̇ (κ ṅ·y − p k·ṅ),  ė = k·ṅ − ṗ g,
+/// Ṅ = ṗ m + p ṁ + q̈ e + q̇ ė: seven dot products and no vector formed for the turning base. The
+/// virtual spin is δσ = Σ_n·δn + δΩ·(n − p y)/D, so the load on δΩ = δq k is σ̇ e/D = σ̇ Σ_Ω·k.
+/// With q̇ = q̈ = 0 this is the fixed base's rate above.
 ///
 /// Every product is taken with a, ȧ, ä as they are and scaled by a power of 1/ℓ once, as a
 /// scalar (y × n = (y × a)/ℓ, ṅ × n = (ȧ × a)/ℓ²), so that n, ṅ and n̈ are never formed.
@@ -156,17 +153,16 @@ pub fn load<S: Real>(
             (sigma, sigma_dot, S::zero())
         }
         Some(t) => {
-            // Ω = q̇ k, Ω̇ = q̈ k.
-            let (k, q_dot, q_ddot) = (&t.axis, t.q_dot, t.q_ddot);
-            let (g, kappa, k_yn) = (y.dot(k), k.dot(a) * inv_l, k.dot(&y_a) * inv_l);
-            let g_p = g - p * kappa;
-            let p_dot_r = p_dot + q_dot * k_yn;
-            let yn_n_ddot_r =
-                yn_n_ddot + (q_dot + q_dot) * kappa * p_dot_r - q_ddot * g_p - q_dot * q_dot * kappa * k_yn;
-            let (sigma_r, sigma_r_dot) = own(m - q_dot * g_p, p_dot_r, yn_n_ddot_r);
-            let sigma = q_dot * kappa + sigma_r;
-            let sigma_dot = q_ddot * kappa + q_dot * k.dot(a_dot) * inv_l + sigma_r_dot;
-            (sigma, sigma_dot, sigma_dot * (kappa - p * g) * inv_d)
+            let (k, q_dot, q_ddot, g) = (&t.axis, t.q_dot, t.q_ddot, t.axis_dot_y);
+            // κ = k·n, k·ṅ, k·(y × n)
+            let (kappa, k_n_dot, k_yn) = (k.dot(a) * inv_l, k.dot(a_dot) * inv_l, k.dot(&y_a) * inv_l);
+            let p_rate = p_dot + q_dot * k_yn;
+            let m_rate = yn_n_ddot + q_dot * (kappa * p_dot - p * k_n_dot);
+            let e = kappa - p * g;
+            let sigma = (p * m + q_dot * e) * inv_d;
+            let n_rate = p_rate * m + p * m_rate + q_ddot * e + q_dot * (k_n_dot - p_rate * g);
+            let sigma_dot = (n_rate + (p + p) * p_rate * sigma) * inv_d;
+            (sigma, sigma_dot, sigma_dot * e * inv_d)
         }
     };
     let on_axis = a_dot.cross(a) * (sigma * inv_l2 * inv_l) + y_a * (c * sigma_dot * inv_l2);

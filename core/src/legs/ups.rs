@@ -130,7 +130,7 @@ impl Leg for UpsLeg {
         if let Some(y) = &self.joint_axis {
             check_lock(leg, n.dot(&y.map(S::constant)))?;
         }
-        Ok(LegPose { q, u, a, t: Vector3::zeros(), w: n })
+        Ok(LegPose { q, u, a, t: Vector3::zeros(), w: n, y: Vector3::zeros() })
     }
 
     #[inline(always)]
