@@ -2,7 +2,9 @@
 # Instructions per call of the fast paths (inverse dynamics, forward dynamics, one RK4 step) on
 # every preset and the built-in RCID, counted by valgrind's callgrind, which the machine's load
 # does not change: the difference between 1 200 and 200 calls of examples/profile_fast_path.rs
-# over 64 states of each task workspace, divided by 1 000 (the driver's setup cancels out).
+# over 64 states of each task workspace, divided by 1 000 (the driver's setup cancels out). And
+# the control loop's cycle (computed torque, examples/profile_control_cycle.rs fed by the ideal
+# plant at 1 kHz): the instructions inside `ControlLoop::cycle` over 1 600 and 600 cycles.
 #
 #   benches/instructions.sh            compare with benches/instructions.budget; exit 1 when a
 #                                      figure is more than 2 % above its budget
@@ -18,8 +20,9 @@ if ! command -v valgrind > /dev/null; then
   echo "instruction budget: valgrind is not installed here; nothing measured"
   exit 0
 fi
-cargo build --release --quiet --example profile_fast_path
+cargo build --release --quiet --example profile_fast_path --example profile_control_cycle
 driver=target/release/examples/profile_fast_path
+cycle_driver=target/release/examples/profile_control_cycle
 count() { # CALL N [PRESET]: the instructions of the whole run
   valgrind --tool=callgrind --callgrind-out-file=/dev/null "$driver" "$1" "$2" ${3:+"$3"} 2>&1 \
     | awk '/Collected/ { print $4 }'
@@ -34,6 +37,14 @@ for model in rcid-geometry rcid hexaglide gough-stewart servo-hexapod; do
     echo "$model $call $(( (large - small) / 1000 ))" >> "$measured"
   done
 done
+cycle_count() { # N PRESET: the instructions inside the loop's cycles
+  valgrind --tool=callgrind --toggle-collect='*ControlLoop*cycle*' --callgrind-out-file=/dev/null \
+    "$cycle_driver" "$1" "$2" computed-torque 2>&1 | awk '/Collected/ { print $4 }'
+}
+for model in gough-stewart servo-hexapod; do
+  small=$(cycle_count 0600 "$model"); large=$(cycle_count 1600 "$model")
+  echo "$model control-cycle $(( (large - small) / 1000 ))" >> "$measured"
+done
 if [ "${1:-}" = "--update" ]; then
   {
     echo "# Instructions per call (benches/instructions.sh --update): model call instructions."
@@ -44,7 +55,7 @@ if [ "${1:-}" = "--update" ]; then
   exit 0
 fi
 status=0
-printf '%-16s %-8s %10s %10s %8s\n' model call budget measured change
+printf '%-16s %-13s %10s %10s %8s\n' model call budget measured change
 while read -r model call value; do
   limit=$(awk -v m="$model" -v c="$call" '$1 == m && $2 == c { print $3 }' "$budget_file")
   if [ -z "$limit" ]; then
@@ -53,7 +64,7 @@ while read -r model call value; do
     continue
   fi
   change=$(awk -v v="$value" -v l="$limit" 'BEGIN { printf "%+.2f %%", 100 * (v - l) / l }')
-  printf '%-16s %-8s %10s %10s %8s\n' "$model" "$call" "$limit" "$value" "$change"
+  printf '%-16s %-13s %10s %10s %8s\n' "$model" "$call" "$limit" "$value" "$change"
   if [ $(( value * 100 )) -gt $(( limit * (100 + slack_percent) )) ]; then
     echo "  over budget: $model $call costs $value instructions, more than ${slack_percent} % above $limit"
     status=1

@@ -22,7 +22,7 @@
 use nalgebra::Vector6;
 
 use crate::dynamics::inverse_dynamics_fast;
-use crate::kinematics::{ForwardKinematicsOptions, forward_kinematics_from};
+use crate::kinematics::{ForwardKinematicsOptions, forward_kinematics_into};
 use crate::kinematics::{PoseKinematics, in_stroke};
 use crate::model::Model;
 use crate::protocol::{Command, CommandMode, LoopState, RobotState, Setpoint};
@@ -288,6 +288,10 @@ pub struct ControlLoop {
     pose: Vector6<f64>,
     x_dot: Vector6<f64>,
     x_ref: Vector6<f64>,
+    /// The kinematics at `pose`, which the forward kinematics leaves (preallocated, reused).
+    pk: PoseKinematics<f64>,
+    /// When `pose` was measured (s, the loop's clock); `None` before the first.
+    pose_time: Option<f64>,
 }
 
 impl ControlLoop {
@@ -325,6 +329,8 @@ impl ControlLoop {
             pose,
             x_dot: Vector6::zeros(),
             x_ref: pose,
+            pk: PoseKinematics::zeroed(),
+            pose_time: None,
         }
     }
 
@@ -445,13 +451,23 @@ impl ControlLoop {
                 return Err(Reason::Speed);
             }
         }
-        let x = forward_kinematics_from(&self.model, q, &self.pose, &self.options)
-            .map_err(|_| Reason::Kinematics)?;
         let ell = mechanism.characteristic_length;
+        // Newton's first guess: the previous pose moved on at its rate for the time since (one
+        // step fewer than from the pose itself at a loop's rates), unless that moves it by more
+        // than a tenth of a jump.
+        let guess = match self.pose_time {
+            Some(t0) => {
+                let ahead = self.pose + self.x_dot * (t - t0);
+                if pose_distance(&ahead, &self.pose, ell) <= 0.1 * s.max_jump { ahead } else { self.pose }
+            }
+            None => self.pose,
+        };
+        let x = forward_kinematics_into(&self.model, q, &guess, &self.options, &mut self.pk)
+            .map_err(|_| Reason::Kinematics)?;
         if self.start.is_some() && pose_distance(&x, &self.pose, ell) > s.max_jump {
             return Err(Reason::BranchJump);
         }
-        let pk = PoseKinematics::new(&self.model, &x).map_err(|_| Reason::Kinematics)?;
+        let pk = &self.pk;
         pk.check_condition(s.max_condition).map_err(|_| Reason::Singular)?;
         let x_dot = pk.platform_velocity(q_dot);
         let start = *self.start.get_or_insert(t);
@@ -476,6 +492,7 @@ impl ControlLoop {
             return Err(Reason::Reference);
         }
         self.pose = x;
+        self.pose_time = Some(t);
         self.x_dot = x_dot;
         self.x_ref = r.x;
         self.state = LoopState::Running;

@@ -339,6 +339,34 @@ fn forward_kinematics_reports_its_residual_when_it_cannot_converge() {
     assert!(matches!(forward_kinematics(&model, &l_bad), Err(Error::OutsideStroke { leg: 4, .. })));
 }
 
+/// The forward kinematics that leaves the solution's kinematics (the control loop's call) leaves
+/// exactly those of the pose it returns, whichever of its two buffers the last accepted Newton
+/// step was formed in: guesses from the solution itself (no step) to a few centimetres away
+/// (three to five steps) on every preset, each compared with the kinematics formed afresh.
+#[test]
+fn forward_kinematics_leaves_the_kinematics_of_its_solution() {
+    let options = ForwardKinematicsOptions::default();
+    let offset = Vector6::new(0.3, -0.2, 0.25, 0.2, -0.15, 0.1);
+    for name in ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"] {
+        let model = Model::preset(name).unwrap();
+        let ell = model.mechanism().characteristic_length;
+        let home = model.home_pose();
+        let x = home + Vector6::new(0.02 * ell, -0.01 * ell, 0.01 * ell, 0.05, -0.04, 0.03);
+        let l = inverse_kinematics(&model, &x).unwrap();
+        for scale in [0.0, 1e-7, 1e-5, 1e-3, 3e-2, 1e-1] {
+            let guess = x + Vector6::new(ell, ell, ell, 1.0, 1.0, 1.0).component_mul(&offset) * scale;
+            let mut pk = PoseKinematics::zeroed();
+            let found = kinematics::forward_kinematics_into(&model, &l, &guess, &options, &mut pk).unwrap();
+            let fresh = PoseKinematics::new(&model, &found).unwrap();
+            assert_eq!(pk.x, found, "{name}, guess {scale}");
+            assert_eq!(pk.l, fresh.l, "{name}, guess {scale}");
+            assert_eq!(pk.j_c, fresh.j_c, "{name}, guess {scale}");
+            assert!((pk.l - l).amax() <= options.tolerance, "{name}, guess {scale}");
+            assert_eq!(found, kinematics::forward_kinematics_from(&model, &l, &guess, &options).unwrap());
+        }
+    }
+}
+
 #[test]
 fn euler_angles_of_a_gimbal_lock_rotation_reproduce_it() {
     let r: Matrix3<f64> = rotation(0.4, std::f64::consts::FRAC_PI_2, 0.0);

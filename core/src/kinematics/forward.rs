@@ -42,6 +42,21 @@ pub fn forward_kinematics_from<M: AsRef<Mechanism> + ?Sized>(
     guess: &Vector6<f64>,
     options: &ForwardKinematicsOptions,
 ) -> Result<Vector6<f64>> {
+    forward_kinematics_into(model, l, guess, options, &mut PoseKinematics::zeroed())
+}
+
+/// [`forward_kinematics_from`] that leaves the kinematics of the pose it returns in `pk` (every
+/// check of [`PoseKinematics::new`] passed), for a caller that needs them next (the control
+/// loop's cycle). The iterates are formed in place, in `pk` and one scratch of the same kind, so
+/// no pose kinematics is copied on the way (2 kB each: about 500 instructions a copy); after an
+/// error `pk` is scratch.
+pub fn forward_kinematics_into<M: AsRef<Mechanism> + ?Sized>(
+    model: &M,
+    l: &Vector6<f64>,
+    guess: &Vector6<f64>,
+    options: &ForwardKinematicsOptions,
+    pk: &mut PoseKinematics<f64>,
+) -> Result<Vector6<f64>> {
     check_finite("actuator positions", l)?;
     let mechanism = model.as_ref();
     if let Some(i) = (0..6).find(|&i| !in_stroke(l[i], mechanism.stroke(i))) {
@@ -54,24 +69,30 @@ pub fn forward_kinematics_from<M: AsRef<Mechanism> + ?Sized>(
             max,
         });
     }
+    let mut scratch = PoseKinematics::zeroed();
+    // The current iterate's kinematics and the trial's: the two buffers trade places on an
+    // accepted step.
+    let (mut current, mut trial) = (&mut *pk, &mut scratch);
+    let mut in_scratch = false;
     let mut x = *guess;
-    let mut pk = PoseKinematics::new_ignoring_stroke(mechanism, &x)?;
-    let mut residual = (pk.l - l).amax();
+    current.set_ignoring_stroke(mechanism, &x)?;
+    let mut residual = (current.l - l).amax();
+    let mut converged = residual <= options.tolerance;
     for iteration in 0..options.max_iterations {
-        if residual <= options.tolerance {
-            pk.check_stroke(mechanism)?;
-            return Ok(x);
+        if converged {
+            break;
         }
-        let step = -pk.platform_velocity(&(pk.l - l));
+        let step = -current.platform_velocity(&(current.l - l));
         let mut alpha = 1.0;
         let mut accepted = false;
         for _ in 0..MAX_BACKTRACKS {
-            let trial = x + step * alpha;
-            if let Ok(trial_pk) = PoseKinematics::new_ignoring_stroke(mechanism, &trial) {
-                let trial_residual = (trial_pk.l - l).amax();
+            let x_trial = x + step * alpha;
+            if trial.set_ignoring_stroke(mechanism, &x_trial).is_ok() {
+                let trial_residual = (trial.l - l).amax();
                 if trial_residual < residual {
-                    x = trial;
-                    pk = trial_pk;
+                    x = x_trial;
+                    core::mem::swap(&mut current, &mut trial);
+                    in_scratch = !in_scratch;
                     residual = trial_residual;
                     accepted = true;
                     break;
@@ -86,12 +107,21 @@ pub fn forward_kinematics_from<M: AsRef<Mechanism> + ?Sized>(
                 tolerance: options.tolerance,
             });
         }
+        converged = residual <= options.tolerance;
     }
-    if residual <= options.tolerance {
-        pk.check_stroke(mechanism)?;
-        return Ok(x);
+    if !converged {
+        return Err(Error::NotConverged {
+            iterations: options.max_iterations,
+            residual,
+            tolerance: options.tolerance,
+        });
     }
-    Err(Error::NotConverged { iterations: options.max_iterations, residual, tolerance: options.tolerance })
+    current.check_stroke(mechanism)?;
+    // An odd number of accepted steps leaves the solution's kinematics in the scratch.
+    if in_scratch {
+        *pk = scratch;
+    }
+    Ok(x)
 }
 
 /// Steps of the continuation in actuator space that finds the guess's assembly mode

@@ -13,6 +13,7 @@ pub mod orientation;
 
 pub use forward::{
     ForwardKinematicsOptions, forward_kinematics, forward_kinematics_from, forward_kinematics_in_mode,
+    forward_kinematics_into,
 };
 pub use orientation::{euler_angles, euler_rate_jacobian, euler_rate_jacobian_dot, rotation};
 
@@ -180,6 +181,17 @@ impl<S: Real> PoseKinematics<S> {
     pub fn new_ignoring_stroke<M: AsRef<Mechanism> + ?Sized>(mechanism: &M, x: &Vector6<S>) -> Result<Self> {
         let m = mechanism.as_ref();
         with_legs!(&m.legs, legs => Self::of_legs(m, legs, x, false))
+    }
+
+    /// [`PoseKinematics::new_ignoring_stroke`] into `self` (after an error `self` is scratch).
+    #[inline]
+    pub fn set_ignoring_stroke<M: AsRef<Mechanism> + ?Sized>(
+        &mut self,
+        mechanism: &M,
+        x: &Vector6<S>,
+    ) -> Result<()> {
+        let m = mechanism.as_ref();
+        with_legs!(&m.legs, legs => self.set_of_legs(m, legs, x, false))
     }
 
     /// The kinematics of `mechanism`, whose six legs of one type are `legs`, with every check of
