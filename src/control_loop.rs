@@ -498,7 +498,13 @@ impl ControlLoop {
         self.state = LoopState::Running;
         let state = State { x, x_dot };
         let zero = Vector6::zeros();
-        let m = Measurement { t: t - start, state: &state, reference: &r, wrench: &zero };
+        let m = Measurement {
+            t: t - start,
+            state: &state,
+            reference: &r,
+            wrench: &zero,
+            kinematics: Some(&self.pk),
+        };
         let mut tau = self.controller.control(&m).map_err(|_| Reason::Controller)?;
         if !tau.iter().all(|v| v.is_finite()) {
             return Err(Reason::Controller);

@@ -153,6 +153,7 @@ fn every_entry_point(model: &Model, c: &Case) -> Result<(), TestCaseError> {
         x_dot_ref: &c.q_offset,
         x_ddot_ref: &c.x_ddot,
         wrench: wrench.unwrap_or(&zero),
+        kinematics: None,
     };
     let steps = [
         law::feedforward(model, &tick),
@@ -160,6 +161,23 @@ fn every_entry_point(model: &Model, c: &Case) -> Result<(), TestCaseError> {
         law::actuator_pd(model, c.tau[0], c.tau[1], &tick),
         law::impedance(model, &c.tau, &c.q_offset, &c.guess_offset, &tick),
     ];
+    // The laws given the kinematics at x (the control loop's call) answer as without them, and
+    // kinematics of another pose are not used.
+    let laws = |tick: &Tick| {
+        [
+            law::computed_torque(model, &c.tau, &c.q_offset, tick),
+            law::actuator_pd(model, c.tau[0], c.tau[1], tick),
+            law::impedance(model, &c.tau, &c.q_offset, &c.guess_offset, tick),
+        ]
+        .map(|r| format!("{r:?}"))
+    };
+    let without = laws(&tick);
+    if let Ok(pk) = PoseKinematics::new(model, &x) {
+        prop_assert_eq!(&laws(&Tick { kinematics: Some(&pk), ..tick }), &without);
+    }
+    if let Ok(pk) = PoseKinematics::new(model, &home) {
+        prop_assert_eq!(&laws(&Tick { kinematics: Some(&pk), ..tick }), &without);
+    }
     for (name, step) in ["feedforward", "computed torque", "actuator PD", "impedance"].iter().zip(steps) {
         if let Ok(tau) = step {
             prop_assert!(finite(tau.as_slice()), "{name}: {tau:?}");

@@ -84,7 +84,15 @@ fn hot_paths_of(model: &Model) {
             sink += inverse_dynamics_with_motion(&model, x, xd, xdd, None, 1e3).unwrap().1.q_dot[0];
             sink += forward_dynamics_checked(&model, x, xd, tau, Some(&wrench), 1e3).unwrap()[0];
             // One step of each control law, about the state's own pose as the reference.
-            let tick = Tick { x, x_dot: xd, x_ref: x, x_dot_ref: xd, x_ddot_ref: xdd, wrench: &wrench };
+            let tick = Tick {
+                x,
+                x_dot: xd,
+                x_ref: x,
+                x_dot_ref: xd,
+                x_ddot_ref: xdd,
+                wrench: &wrench,
+                kinematics: None,
+            };
             let gains = Vector6::repeat(100.0);
             sink += law::feedforward(&model, &tick).unwrap()[0];
             sink += law::computed_torque(&model, &gains, &gains, &tick).unwrap()[0];

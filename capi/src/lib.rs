@@ -786,8 +786,13 @@ pub unsafe extern "C" fn pardyn_controller_step(
         if !t.is_finite() {
             return Err(Error::NonFinite { field: "t", value: t }.into());
         }
-        let forces =
-            law.control(&Measurement { t, state: &state, reference: &reference, wrench: &wrench })?;
+        let forces = law.control(&Measurement {
+            t,
+            state: &state,
+            reference: &reference,
+            wrench: &wrench,
+            kinematics: None,
+        })?;
         // SAFETY: checked not NULL; the caller's contract.
         unsafe { write(tau, forces.as_slice()) };
         Ok(())

@@ -11,7 +11,7 @@
 
 use nalgebra::{Vector3, Vector6};
 
-use crate::dynamics::fast::{head, inverse_dynamics_fast, stack};
+use crate::dynamics::fast::{head, inverse_dynamics_at, inverse_dynamics_fast, stack};
 use crate::error::Result;
 use crate::kinematics::orientation::EulerTrig;
 use crate::kinematics::{PoseKinematics, check_finite, finite_result, overflow_of};
@@ -34,9 +34,27 @@ pub struct Tick<'a> {
     pub x_ddot_ref: &'a Vector6<f64>,
     /// Measured wrench on the platform.
     pub wrench: &'a Vector6<f64>,
+    /// The kinematics at x where the caller has formed them already ([`PoseKinematics::new`]'s
+    /// for the law's model; the control loop's forward kinematics leaves them), so that the
+    /// model-based laws do not form them again; `None` otherwise. Kinematics of another pose
+    /// than x are not used.
+    pub kinematics: Option<&'a PoseKinematics<f64>>,
 }
 
 impl Tick<'_> {
+    /// The inverse dynamics at the measured pose x: from [`Tick::kinematics`] where they are x's.
+    fn inverse_dynamics(
+        &self,
+        model: &Model,
+        x_ddot: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>> {
+        match self.kinematics.filter(|pk| pk.x == *self.x) {
+            Some(pk) => inverse_dynamics_at(model, pk, self.x_dot, x_ddot, Some(wrench)),
+            None => inverse_dynamics_fast(model, self.x, self.x_dot, x_ddot, Some(wrench)),
+        }
+    }
+
     /// Every vector finite, else the error names the first that is not.
     fn check(&self) -> Result<()> {
         check_finite("pose", self.x)?;
@@ -82,7 +100,7 @@ pub fn computed_torque(
     let acc = tick.x_ddot_ref
         + kd.component_mul(&(tick.x_dot_ref - tick.x_dot))
         + kp.component_mul(&(tick.x_ref - tick.x));
-    inverse_dynamics_fast(model, tick.x, tick.x_dot, &acc, Some(tick.wrench))
+    tick.inverse_dynamics(model, &acc, tick.wrench)
 }
 
 /// PD control of each actuator about the reference's actuator positions, with gravity
@@ -94,10 +112,16 @@ pub fn actuator_pd(model: &Model, kp: f64, kd: f64, tick: &Tick) -> Result<Vecto
     let mut pk = PoseKinematics::zeroed();
     pk.set(model, tick.x_ref)?;
     let (q_ref, q_dot_ref) = (pk.l, pk.actuator_rates(tick.x_dot_ref));
-    pk.set(model, tick.x)?;
+    let pk = match tick.kinematics.filter(|k| k.x == *tick.x) {
+        Some(k) => k,
+        None => {
+            pk.set(model, tick.x)?;
+            &pk
+        }
+    };
     let (q, q_dot) = (pk.l, pk.actuator_rates(tick.x_dot));
     let zero = Vector6::zeros();
-    let gravity = inverse_dynamics_fast(model, tick.x, &zero, &zero, None)?;
+    let gravity = inverse_dynamics_at(model, pk, &zero, &zero, None)?;
     tick.finished((q_ref - q) * kp + (q_dot_ref - q_dot) * kd + gravity)
 }
 
@@ -124,5 +148,5 @@ pub fn impedance(
     let e_dot = tick.x_dot - tick.x_dot_ref;
     let acc = tick.x_ddot_ref
         + (f_ext - damping.component_mul(&e_dot) - stiffness.component_mul(&e)).component_div(mass);
-    inverse_dynamics_fast(model, x, tick.x_dot, &acc, Some(w))
+    tick.inverse_dynamics(model, &acc, w)
 }

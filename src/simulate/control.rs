@@ -23,6 +23,9 @@ pub struct Measurement<'a> {
     /// Wrench the environment applies to the platform ([F; M] in {B} at P), as the platform's
     /// force/torque sensor measures it.
     pub wrench: &'a Vector6<f64>,
+    /// The kinematics at the measured pose where the caller has them (the control loop's
+    /// forward kinematics leaves them), for the model-based laws; `None` otherwise.
+    pub kinematics: Option<&'a PoseKinematics<f64>>,
 }
 
 impl Measurement<'_> {
@@ -35,6 +38,7 @@ impl Measurement<'_> {
             x_dot_ref: &self.reference.x_dot,
             x_ddot_ref: &self.reference.x_ddot,
             wrench: self.wrench,
+            kinematics: self.kinematics,
         }
     }
 }

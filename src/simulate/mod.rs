@@ -208,7 +208,8 @@ pub fn simulate_streaming(
             if let Err(error) = PoseKinematics::new(plant, &reference.x) {
                 break 'run Some(Stop::Reference { time: t, error });
             }
-            let m = Measurement { t, state: &state, reference: &reference, wrench: &wrench };
+            let m =
+                Measurement { t, state: &state, reference: &reference, wrench: &wrench, kinematics: None };
             let tau = match controller.control(&m) {
                 Ok(tau) => tau,
                 Err(error) => break 'run Some(Stop::Controller { time: t, error }),

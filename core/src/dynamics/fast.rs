@@ -210,21 +210,55 @@ fn inverse_dynamics_core<S: Real, L: Leg>(
     x_ddot: &Vector6<S>,
     wrench: Option<&Vector6<S>>,
     max_condition: f64,
-    mut on_motion: impl FnMut(usize, &PoseKinematics<S>, &LegMotion<S>),
+    on_motion: impl FnMut(usize, &PoseKinematics<S>, &LegMotion<S>),
 ) -> Result<Vector6<S>> {
     check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
     let mut pk = PoseKinematics::zeroed();
     pk.set_of_legs(model.mechanism(), legs, x, true)?;
     pk.check_condition(max_condition)?;
-    let (u, bias) = twist_and_bias(&pk, x_dot);
-    let u_dot = twist_rate(&pk, &bias, x_ddot);
-    let (mut f_b, tau_direct) = projected_forces(model, legs, &pk, &u, &u_dot, |i, lm| on_motion(i, &pk, lm));
+    inverse_dynamics_of_pose(model, legs, &pk, x_dot, x_ddot, wrench, on_motion)
+}
+
+/// [`inverse_dynamics_fast`] at the pose whose kinematics `pk` the caller has already formed
+/// (the control loop's forward kinematics leaves them): the pose stage is not formed again. `pk`
+/// must be [`PoseKinematics::new`]'s for `model` at `pk.x` (every check passed); the rates are
+/// checked here as there.
+pub fn inverse_dynamics_at<S: Real>(
+    model: &Model,
+    pk: &PoseKinematics<S>,
+    x_dot: &Vector6<S>,
+    x_ddot: &Vector6<S>,
+    wrench: Option<&Vector6<S>>,
+) -> Result<Vector6<S>> {
+    check_inputs(&[("velocity", x_dot), ("acceleration", x_ddot)], wrench)?;
+    with_legs!(&model.mechanism().legs, legs => inverse_dynamics_of_pose(model, legs, pk, x_dot, x_ddot, wrench, |_, _, _| {}))
+}
+
+/// The fast inverse dynamics once the pose stage is formed (the rates checked), telling
+/// `on_motion(leg, pose, motion)` each leg's motion.
+#[inline(always)]
+fn inverse_dynamics_of_pose<S: Real, L: Leg>(
+    model: &Model,
+    legs: &[L; 6],
+    pk: &PoseKinematics<S>,
+    x_dot: &Vector6<S>,
+    x_ddot: &Vector6<S>,
+    wrench: Option<&Vector6<S>>,
+    mut on_motion: impl FnMut(usize, &PoseKinematics<S>, &LegMotion<S>),
+) -> Result<Vector6<S>> {
+    let (u, bias) = twist_and_bias(pk, x_dot);
+    let u_dot = twist_rate(pk, &bias, x_ddot);
+    let (mut f_b, tau_direct) = projected_forces(model, legs, pk, &u, &u_dot, |i, lm| on_motion(i, pk, lm));
     if let Some(w) = wrench {
         f_b -= w;
     }
     let tau = pk.actuator_forces_from_wrench(&f_b) + tau_direct;
     if !finite_result(&tau) {
-        return Err(overflow_of("tau", &tau, &[("pose", x), ("velocity", x_dot), ("acceleration", x_ddot)]));
+        return Err(overflow_of(
+            "tau",
+            &tau,
+            &[("pose", &pk.x), ("velocity", x_dot), ("acceleration", x_ddot)],
+        ));
     }
     Ok(tau)
 }

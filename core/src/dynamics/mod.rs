@@ -22,7 +22,7 @@ pub mod fast;
 
 use nalgebra::{Vector3, Vector6};
 
-pub use fast::{forward_dynamics_fast, inverse_dynamics_fast};
+pub use fast::{forward_dynamics_fast, inverse_dynamics_at, inverse_dynamics_fast};
 
 use crate::error::Result;
 use crate::kinematics::{self, PoseKinematics, RateKinematics, check_inputs, finite_result, overflow_of};
