@@ -305,6 +305,49 @@ fn check_names_each_motor_limit_the_trajectory_leaves() {
 
 /// `capability` gives its worst-direction force from the peak current where the drive gives one
 /// and no other rating does: the same as passing k_t I_peak r η.
+/// The trapezoidal rule over whole periods of sin² is exact to rounding (its error terms are
+/// the harmonics the samples alias, none below the sampling rate): what the duty's RMS current
+/// and drawn energy may differ by from their closed forms here.
+const WHOLE_PERIODS_RELATIVE: f64 = 1e-12;
+
+/// The duty's RMS currents and energies against closed forms: at rest (q̇ = 0, so the smoothed
+/// efficiency is 1 and the back-EMF zero), joint forces τ_i = A_i sin(2π t + φ_i) over four whole
+/// periods give motor currents I_i = τ_i/(r_i k_t,i) whose RMS is their amplitude over √2, and
+/// draw ∑ R_i ∫ I_i² dt from the bus with nothing regenerated.
+#[test]
+fn the_duty_rms_current_and_energy_follow_their_closed_forms() {
+    let model = Model::preset("gough-stewart").unwrap();
+    let drive = model.drive().unwrap();
+    let (k_t, r) = (drive.torque_constant.unwrap(), drive.resistance.unwrap());
+    let mut duty = pardyn::drive::Duty::new(drive).unwrap();
+    let amplitude = Vector6::new(300.0, -450.0, 600.0, 150.0, 900.0, -75.0);
+    let (per_period, periods) = (100, 4);
+    for k in 0..=per_period * periods {
+        let t = k as f64 / per_period as f64;
+        let tau = Vector6::from_fn(|i, _| amplitude[i] * (std::f64::consts::TAU * t + 0.7 * i as f64).sin());
+        duty.add(t, k as u64 + 2, true, &tau, &Vector6::zeros());
+    }
+    let rms = duty.rms_current();
+    let mut drawn = 0.0;
+    for i in 0..6 {
+        let peak_current = amplitude[i].abs() / (drive.ratio[i] * k_t[i]);
+        let expected = peak_current / 2f64.sqrt();
+        assert!(
+            ((rms[i] - expected) / expected).abs() < WHOLE_PERIODS_RELATIVE,
+            "actuator {}: RMS {} A, closed form {expected} A",
+            i + 1,
+            rms[i]
+        );
+        drawn += r[i] * expected * expected * periods as f64;
+    }
+    assert!(
+        ((duty.drawn - drawn) / drawn).abs() < WHOLE_PERIODS_RELATIVE,
+        "drawn {} J against {drawn} J",
+        duty.drawn
+    );
+    assert_eq!(duty.regenerated, 0.0);
+}
+
 #[test]
 fn capability_takes_its_forces_from_the_peak_current() {
     let dir = tempfile::tempdir().unwrap();
