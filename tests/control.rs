@@ -581,6 +581,90 @@ fn the_stroke_soft_limit_stops_the_loop_and_the_safe_hold_brakes() {
     assert!(q1 - q_at_trip < 0.01, "leg 1 went on {} m in the safe action", q1 - q_at_trip);
 }
 
+/// The loop's force clamp and speed fault, per actuator, driven without processes like the test
+/// above: on the circle, actuator 2's limit below the force that holds the platform (every
+/// command clamped to it, the cycle saying so) and the others' far above (never clamped); then a
+/// speed limit on actuator 3 alone, half its top speed on the circle, which trips the loop at the
+/// first cycle whose measured rate passes it, and not before.
+#[test]
+fn the_force_limit_clamps_and_the_speed_limit_stops_each_actuator() {
+    use nalgebra::Vector6;
+    use pardyn::control_loop::{ControlLoop, LoopSettings, Reason};
+    use pardyn::plant::Plant;
+    use pardyn::protocol::LoopState;
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+    use pardyn::trajectory::Circle;
+
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let home = model.home_pose();
+    let [radius, _] = pardyn::task_space::task_workspace(&model);
+    let circle = || Circle { centre: home, radius: 0.5 * radius, frequency: 0.5, duration: 2.0, ramp: 0.2 };
+    let controller = || build_controller(&model, ControllerKind::ComputedTorque, &Gains::default()).unwrap();
+    let zero = Vector6::zeros();
+    let hold = pardyn::inverse_dynamics_fast(&model, &home, &zero, &zero, None).unwrap();
+
+    let mut settings = LoopSettings::for_model(&model);
+    let limit: [f64; 6] =
+        std::array::from_fn(|i| if i == 1 { 0.5 * hold[1].abs() } else { 10.0 * hold[i].abs() });
+    settings.force_limit = Some(limit);
+    settings.speed_limit = None;
+    let mut lp = ControlLoop::new(model.clone(), controller(), Box::new(circle()), settings.clone());
+    let mut plant = Plant::new(model.clone());
+    for k in 0..60 {
+        let c = cycle_against(&mut lp, &mut plant, f64::from(k) * 1e-3);
+        if c.state != LoopState::Running {
+            continue;
+        }
+        assert_eq!(c.tau[1].abs(), limit[1], "cycle {k}: actuator 2 at {} N", c.tau[1]);
+        assert!(c.saturated, "cycle {k}");
+        for i in [0, 2, 3, 4, 5] {
+            assert!(
+                c.tau[i].abs() < limit[i],
+                "cycle {k}: actuator {} at {} N of {}",
+                i + 1,
+                c.tau[i],
+                limit[i]
+            );
+        }
+    }
+    assert_eq!(lp.state(), LoopState::Running, "{:?}", lp.reason());
+
+    // The top speed of actuator 3 on the circle, unlimited, under force limits that never bind.
+    let mut free = LoopSettings::for_model(&model);
+    let loose: [f64; 6] = std::array::from_fn(|i| 10.0 * hold[i].abs());
+    (free.speed_limit, free.force_limit) = (None, Some(loose));
+    let mut lp = ControlLoop::new(model.clone(), controller(), Box::new(circle()), free);
+    let mut plant = Plant::new(model.clone());
+    let top = (0..2200)
+        .map(|k| {
+            let c = cycle_against(&mut lp, &mut plant, f64::from(k) * 1e-3);
+            assert!(!c.saturated, "cycle {k}: nothing to clamp, τ = {:?}", c.tau);
+            assert!((0..6).all(|i| c.tau[i].abs() < loose[i]), "cycle {k}: τ = {:?}", c.tau);
+            c.q_dot[2].abs()
+        })
+        .fold(0.0, f64::max);
+    let mut limited = LoopSettings::for_model(&model);
+    let speed: [f64; 6] = std::array::from_fn(|i| if i == 2 { 0.5 * top } else { 100.0 * top });
+    limited.speed_limit = Some(speed);
+    let mut lp = ControlLoop::new(model.clone(), controller(), Box::new(circle()), limited);
+    let mut plant = Plant::new(model);
+    let mut tripped = None;
+    for k in 0..2200 {
+        let c = cycle_against(&mut lp, &mut plant, f64::from(k) * 1e-3);
+        let over = (0..6).any(|i| c.q_dot[i].abs() > speed[i]);
+        if tripped.is_none() {
+            if c.state == LoopState::Safe {
+                assert!(over && c.q_dot[2].abs() > speed[2], "cycle {k} tripped at q̇ = {:?}", c.q_dot);
+                tripped = Some(k);
+            } else {
+                assert!(!over, "cycle {k} ran at q̇ = {:?} past {speed:?}", c.q_dot);
+            }
+        }
+    }
+    assert!(tripped.is_some(), "actuator 3 reached {top} m/s, the limit {} m/s", speed[2]);
+    assert_eq!(lp.reason(), Reason::Speed);
+}
+
 #[test]
 fn a_reference_too_long_to_check_is_refused_at_once() {
     let dir = tempfile::tempdir().unwrap();
