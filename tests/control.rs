@@ -608,7 +608,7 @@ fn the_force_limit_clamps_and_the_speed_limit_stops_each_actuator() {
         std::array::from_fn(|i| if i == 1 { 0.5 * hold[1].abs() } else { 10.0 * hold[i].abs() });
     settings.force_limit = Some(limit);
     settings.speed_limit = None;
-    let mut lp = ControlLoop::new(model.clone(), controller(), Box::new(circle()), settings.clone());
+    let mut lp = ControlLoop::new(model.clone(), controller(), Box::new(circle()), settings);
     let mut plant = Plant::new(model.clone());
     for k in 0..60 {
         let c = cycle_against(&mut lp, &mut plant, f64::from(k) * 1e-3);
