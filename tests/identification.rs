@@ -296,3 +296,54 @@ fn the_grouping_is_the_same_in_any_units_of_the_parameters() {
         }
     }
 }
+
+/// The samples the fit uses carry the log's forces and wrench of their own instants: a log whose
+/// τ and wrench columns are known functions of time (a linear ramp per column), prepared with
+/// forces sampled at the instant and held from it; every kept sample's τ is f(t) (sampled) or
+/// (f(t − Δt) + f(t))/2 (held), and its wrench g(t), each to rounding of the ramp's value.
+#[test]
+fn prepared_samples_carry_the_forces_and_wrench_of_their_instants() {
+    use pardyn::identification::{ForceTiming, Log, Settings, prepare};
+    let model = Model::preset("gough-stewart").unwrap();
+    let home = model.home_pose();
+    let dt = 1e-3;
+    let f = |t: f64| Vector6::from_fn(|i, _| 100.0 * (i as f64 + 1.0) + 37.0 * t * (i as f64 + 1.0));
+    let g = |t: f64| Vector6::from_fn(|i, _| -5.0 * (i as f64 + 1.0) + 11.0 * t * (i as f64 + 2.0));
+    let mut log = Log::default();
+    for k in 0..3000 {
+        let t = k as f64 * dt;
+        let w = std::f64::consts::TAU * 0.7 * t;
+        let x = home
+            + Vector6::new(
+                0.02 * w.sin(),
+                0.015 * (1.3 * w).cos(),
+                0.01 * (0.8 * w).sin(),
+                0.02 * w.cos(),
+                0.0,
+                0.0,
+            );
+        log.t.push(t);
+        log.q.push(pardyn::inverse_kinematics(&model, &x).unwrap());
+        log.tau.push(f(t));
+    }
+    log.wrench = Some(log.t.iter().map(|&t| g(t)).collect());
+    // A ramp's value to a few ulps of its size (the times are k·Δt, rebuilt here as the log's).
+    let close = |a: &Vector6<f64>, b: &Vector6<f64>| (a - b).amax() <= 1e-12 * b.amax();
+    for forces in [ForceTiming::Sampled, ForceTiming::Held] {
+        let samples = prepare(&model, &log, &Settings { forces, ..Settings::default() }).unwrap();
+        assert!(samples.t.len() > 100, "{} samples kept", samples.t.len());
+        let wrench = samples.wrench.as_ref().expect("the log's wrench is carried");
+        for (j, &t) in samples.t.iter().enumerate() {
+            let expected = match forces {
+                ForceTiming::Sampled => f(t),
+                ForceTiming::Held => (f(t - dt) + f(t)) * 0.5,
+            };
+            assert!(
+                close(&samples.tau[j], &expected),
+                "{forces:?} at t = {t}: τ {:?}, expected {expected:?}",
+                samples.tau[j]
+            );
+            assert!(close(&wrench[j], &g(t)), "at t = {t}: wrench {:?}, expected {:?}", wrench[j], g(t));
+        }
+    }
+}
