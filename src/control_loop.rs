@@ -290,8 +290,6 @@ pub struct ControlLoop {
     x_ref: Vector6<f64>,
     /// The kinematics at `pose`, which the forward kinematics leaves (preallocated, reused).
     pk: PoseKinematics<f64>,
-    /// When `pose` was measured (s, the loop's clock); `None` before the first.
-    pose_time: Option<f64>,
 }
 
 impl ControlLoop {
@@ -330,7 +328,6 @@ impl ControlLoop {
             x_dot: Vector6::zeros(),
             x_ref: pose,
             pk: PoseKinematics::zeroed(),
-            pose_time: None,
         }
     }
 
@@ -452,17 +449,9 @@ impl ControlLoop {
             }
         }
         let ell = mechanism.characteristic_length;
-        // Newton's first guess: the previous pose moved on at its rate for the time since (one
-        // step fewer than from the pose itself at a loop's rates), unless that moves it by more
-        // than a tenth of a jump.
-        let guess = match self.pose_time {
-            Some(t0) => {
-                let ahead = self.pose + self.x_dot * (t - t0);
-                if pose_distance(&ahead, &self.pose, ell) <= 0.1 * s.max_jump { ahead } else { self.pose }
-            }
-            None => self.pose,
-        };
-        let x = forward_kinematics_into(&self.model, q, &guess, &self.options, &mut self.pk)
+        // Newton from the previous pose. (Moved on at its measured rate, the guess saved a step,
+        // but tracking against MuJoCo's plant went from 7 to 43-104 µm RMS, not yet understood.)
+        let x = forward_kinematics_into(&self.model, q, &self.pose, &self.options, &mut self.pk)
             .map_err(|_| Reason::Kinematics)?;
         if self.start.is_some() && pose_distance(&x, &self.pose, ell) > s.max_jump {
             return Err(Reason::BranchJump);
@@ -492,7 +481,6 @@ impl ControlLoop {
             return Err(Reason::Reference);
         }
         self.pose = x;
-        self.pose_time = Some(t);
         self.x_dot = x_dot;
         self.x_ref = r.x;
         self.state = LoopState::Running;
