@@ -449,8 +449,8 @@ impl ControlLoop {
             }
         }
         let ell = mechanism.characteristic_length;
-        // Newton from the previous pose. (Moved on at its measured rate, the guess saved a step,
-        // but tracking against MuJoCo's plant went from 7 to 43-104 µm RMS, not yet understood.)
+        // Newton from the previous pose (moved on at its measured rate, the guess saved a step
+        // but the loop tracked MuJoCo's plant worse: BENCHMARKS.md, the control loop's cycle).
         let x = forward_kinematics_into(&self.model, q, &self.pose, &self.options, &mut self.pk)
             .map_err(|_| Reason::Kinematics)?;
         if self.start.is_some() && pose_distance(&x, &self.pose, ell) > s.max_jump {

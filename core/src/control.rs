@@ -42,16 +42,17 @@ pub struct Tick<'a> {
 }
 
 impl Tick<'_> {
-    /// The inverse dynamics at the measured pose x: from [`Tick::kinematics`] where they are x's.
-    fn inverse_dynamics(
-        &self,
-        model: &Model,
-        x_ddot: &Vector6<f64>,
-        wrench: &Vector6<f64>,
-    ) -> Result<Vector6<f64>> {
-        match self.kinematics.filter(|pk| pk.x == *self.x) {
-            Some(pk) => inverse_dynamics_at(model, pk, self.x_dot, x_ddot, Some(wrench)),
-            None => inverse_dynamics_fast(model, self.x, self.x_dot, x_ddot, Some(wrench)),
+    /// [`Tick::kinematics`] where they are x's.
+    fn kinematics_at_x(&self) -> Option<&PoseKinematics<f64>> {
+        self.kinematics.filter(|pk| pk.x == *self.x)
+    }
+
+    /// The inverse dynamics at the measured state and wrench with the acceleration `x_ddot`, from
+    /// [`Tick::kinematics`] where they are x's.
+    fn inverse_dynamics(&self, model: &Model, x_ddot: &Vector6<f64>) -> Result<Vector6<f64>> {
+        match self.kinematics_at_x() {
+            Some(pk) => inverse_dynamics_at(model, pk, self.x_dot, x_ddot, Some(self.wrench)),
+            None => inverse_dynamics_fast(model, self.x, self.x_dot, x_ddot, Some(self.wrench)),
         }
     }
 
@@ -100,7 +101,7 @@ pub fn computed_torque(
     let acc = tick.x_ddot_ref
         + kd.component_mul(&(tick.x_dot_ref - tick.x_dot))
         + kp.component_mul(&(tick.x_ref - tick.x));
-    tick.inverse_dynamics(model, &acc, tick.wrench)
+    tick.inverse_dynamics(model, &acc)
 }
 
 /// PD control of each actuator about the reference's actuator positions, with gravity
@@ -112,7 +113,7 @@ pub fn actuator_pd(model: &Model, kp: f64, kd: f64, tick: &Tick) -> Result<Vecto
     let mut pk = PoseKinematics::zeroed();
     pk.set(model, tick.x_ref)?;
     let (q_ref, q_dot_ref) = (pk.l, pk.actuator_rates(tick.x_dot_ref));
-    let pk = match tick.kinematics.filter(|k| k.x == *tick.x) {
+    let pk = match tick.kinematics_at_x() {
         Some(k) => k,
         None => {
             pk.set(model, tick.x)?;
@@ -148,5 +149,5 @@ pub fn impedance(
     let e_dot = tick.x_dot - tick.x_dot_ref;
     let acc = tick.x_ddot_ref
         + (f_ext - damping.component_mul(&e_dot) - stiffness.component_mul(&e)).component_div(mass);
-    tick.inverse_dynamics(model, &acc, w)
+    tick.inverse_dynamics(model, &acc)
 }

@@ -77,9 +77,8 @@ pub fn forward_kinematics_into<M: AsRef<Mechanism> + ?Sized>(
     let mut x = *guess;
     current.set_ignoring_stroke(mechanism, &x)?;
     let mut residual = (current.l - l).amax();
-    let mut converged = residual <= options.tolerance;
     for iteration in 0..options.max_iterations {
-        if converged {
+        if residual <= options.tolerance {
             break;
         }
         let step = -current.platform_velocity(&(current.l - l));
@@ -107,9 +106,8 @@ pub fn forward_kinematics_into<M: AsRef<Mechanism> + ?Sized>(
                 tolerance: options.tolerance,
             });
         }
-        converged = residual <= options.tolerance;
     }
-    if !converged {
+    if !(residual <= options.tolerance) {
         return Err(Error::NotConverged {
             iterations: options.max_iterations,
             residual,

@@ -27,16 +27,13 @@ use super::{BodyForce, LegInertia, LegMotion, LegPose, normal_projection, reject
 use crate::scalar::Real;
 
 /// The universal joint at a link's lower end, as a leg gives it at one pose: the joint's first
-/// axis y in {B}, and the axis k of the crank it stands on (`None` on a slider, which does not
-/// turn).
+/// axis y in {B}, and the crank it stands on (`None` on a slider, which does not turn).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct LowerJoint<S: Real> {
     /// y, unit, in {B}.
     pub y: Vector3<S>,
-    /// k, the crank's unit axis (6-RUS).
-    pub k: Option<Vector3<S>>,
-    /// y·k, a constant of the crank where there is one (zero otherwise).
-    pub k_y: S,
+    /// The crank it stands on (6-RUS): its unit axis k and y·k, a constant of the crank.
+    pub crank: Option<(Vector3<S>, S)>,
 }
 
 /// The link of one leg, with the constants its terms use.
@@ -174,7 +171,8 @@ impl Link {
     /// actuator beyond −t·(l_n/L): l_Ω·k where the joint stands on a crank.
     #[inline(always)]
     fn spin_loads<S: Real>(&self, lp: &LegPose<S>, m: &LegMotion<S>, j: &LowerJoint<S>) -> (Vector3<S>, S) {
-        let turn = j.k.map(|axis| BaseTurn { axis, axis_dot_y: j.k_y, q_dot: m.q_dot, q_ddot: m.q_ddot });
+        let turn =
+            j.crank.map(|(axis, axis_dot_y)| BaseTurn { axis, axis_dot_y, q_dot: m.q_dot, q_ddot: m.q_ddot });
         let l = spin::load(&lp.a, &m.a_dot, &m.a_ddot, S::constant(self.inv_l), &j.y, turn.as_ref());
         (l.on_axis, l.on_base)
     }
@@ -230,7 +228,8 @@ impl Link {
             qq: lp.t.dot(&lp.t) * S::constant(m * k * k) + lp.t.dot(&bpt),
         };
         if let Some(j) = joint.filter(|_| self.inertia_axial != 0.0) {
-            let jac = spin::jacobian(&lp.a, S::constant(self.inv_l), &j.y, j.k.as_ref().map(|k| (k, j.k_y)));
+            let jac =
+                spin::jacobian(&lp.a, S::constant(self.inv_l), &j.y, j.crank.as_ref().map(|(k, g)| (k, *g)));
             out.add_rank_one(&jac.a, jac.turn - jac.a.dot(&lp.t), self.inertia_axial);
         }
         out

@@ -50,7 +50,7 @@ impl PusLeg {
     /// The universal joint as the link's terms take it.
     #[inline(always)]
     fn lower_joint<S: Real>(&self) -> Option<LowerJoint<S>> {
-        self.joint_axis.map(|y| LowerJoint { y: y.map(S::constant), k: None, k_y: S::zero() })
+        self.joint_axis.map(|y| LowerJoint { y: y.map(S::constant), crank: None })
     }
 }
 

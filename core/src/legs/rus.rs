@@ -101,11 +101,8 @@ impl RusLeg {
     /// y_i·k_i = γ (c_i − b_i and t_i are normal to k_i).
     #[inline(always)]
     fn lower_joint<S: Real>(&self, lp: &LegPose<S>) -> Option<LowerJoint<S>> {
-        self.joint_axis.map(|c| LowerJoint {
-            y: lp.y,
-            k: Some(self.axis.map(S::constant)),
-            k_y: S::constant(c.z),
-        })
+        self.joint_axis
+            .map(|c| LowerJoint { y: lp.y, crank: Some((self.axis.map(S::constant), S::constant(c.z))) })
     }
 
     /// (α, β, γ) of a first axis `y` (unit, normal to the link) at the leg pose `lp` (f64).
