@@ -154,7 +154,8 @@ fn the_spin_rate_is_the_joint_angles_rate() {
         let sigma_fd = (a2 - a1) / (2.0 * h) * theta2.sin();
         let n_dot = (n(&after) - n(&before)) / (2.0 * h);
         let zero = nalgebra::Vector3::zeros();
-        let sigma = pardyn::legs::spin::load(&n(&now), &n_dot, &zero, 1.0, &y0, None).sigma;
+        let bend = pardyn::legs::spin::Bend::of(&n(&now), 1.0, &y0);
+        let sigma = pardyn::legs::spin::load(&n(&now), &n_dot, &zero, 1.0, &y0, bend, None).sigma;
         largest = largest.max(sigma.abs());
         assert!(
             (sigma - sigma_fd).abs() <= FINITE_DIFFERENCE_RELATIVE * sigma_fd.abs().max(1e-3),

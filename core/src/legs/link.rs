@@ -22,18 +22,29 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::spin::{self, BaseTurn};
+use super::spin::{self, BaseTurn, Bend};
 use super::{BodyForce, LegInertia, LegMotion, LegPose, normal_projection, reject};
 use crate::scalar::Real;
 
 /// The universal joint at a link's lower end, as a leg gives it at one pose: the joint's first
-/// axis y in {B}, and the crank it stands on (`None` on a slider, which does not turn).
+/// axis y in {B}, its bend, and the crank it stands on (`None` on a slider, which does not turn).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct LowerJoint<S: Real> {
+pub(crate) struct LowerJoint<'a, S: Real> {
     /// y, unit, in {B}.
-    pub y: Vector3<S>,
+    pub y: &'a Vector3<S>,
+    /// p = n·y and 1/D ([`Bend`]).
+    pub bend: Bend<S>,
     /// The crank it stands on (6-RUS): its unit axis k and y·k, a constant of the crank.
-    pub crank: Option<(Vector3<S>, S)>,
+    pub crank: Option<(&'a Vector3<f64>, f64)>,
+}
+
+impl<'a, S: Real> LowerJoint<'a, S> {
+    /// The joint on a slider, which does not turn, whose first axis is `y` (if any), its bend
+    /// as the leg pose `lp` keeps it ([`Bend::stored`]).
+    #[inline(always)]
+    pub fn on_slider(y: Option<&'a Vector3<S>>, lp: &LegPose<S>) -> Option<Self> {
+        y.map(|y| LowerJoint { y, bend: Bend::from_stored(&lp.y), crank: None })
+    }
 }
 
 /// The link of one leg, with the constants its terms use.
@@ -148,7 +159,7 @@ impl Link {
         m: &LegMotion<S>,
         s_ddot: &Vector3<S>,
         g: &Vector3<S>,
-        joint: Option<&LowerJoint<S>>,
+        joint: Option<&LowerJoint<'_, S>>,
     ) -> (BodyForce<S>, BodyForce<S>) {
         let k = S::constant(self.k);
         // f_L = m_L (s̈ − k ä − g)
@@ -170,10 +181,15 @@ impl Link {
     /// The spin's loads per unit I_xx ([`spin::load`]) on the spherical joint, l_n/L, and on the
     /// actuator beyond −t·(l_n/L): l_Ω·k where the joint stands on a crank.
     #[inline(always)]
-    fn spin_loads<S: Real>(&self, lp: &LegPose<S>, m: &LegMotion<S>, j: &LowerJoint<S>) -> (Vector3<S>, S) {
+    fn spin_loads<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        m: &LegMotion<S>,
+        j: &LowerJoint<'_, S>,
+    ) -> (Vector3<S>, S) {
         let turn =
             j.crank.map(|(axis, axis_dot_y)| BaseTurn { axis, axis_dot_y, q_dot: m.q_dot, q_ddot: m.q_ddot });
-        let l = spin::load(&lp.a, &m.a_dot, &m.a_ddot, S::constant(self.inv_l), &j.y, turn.as_ref());
+        let l = spin::load(&lp.a, &m.a_dot, &m.a_ddot, S::constant(self.inv_l), j.y, j.bend, turn.as_ref());
         (l.on_axis, l.on_base)
     }
 
@@ -190,7 +206,7 @@ impl Link {
         m: &LegMotion<S>,
         s_ddot: &Vector3<S>,
         g: &Vector3<S>,
-        joint: Option<&LowerJoint<S>>,
+        joint: Option<&LowerJoint<'_, S>>,
     ) -> [BodyForce<S>; 4] {
         let acc = s_ddot - g;
         let inv_l = S::constant(1.0 / self.length);
@@ -218,7 +234,11 @@ impl Link {
     /// ½ β (ṡ − q̇ t)ᵀ P⊥ (ṡ − q̇ t) for the rotation normal to the link and, where the link spins,
     /// ½ I_xx σ² with σ = Σ_n·(ṡ − q̇ t)/L + q̇ Σ_Ω·k ([`spin::jacobian`]).
     #[inline(always)]
-    pub(crate) fn inertia<S: Real>(&self, lp: &LegPose<S>, joint: Option<&LowerJoint<S>>) -> LegInertia<S> {
+    pub(crate) fn inertia<S: Real>(
+        &self,
+        lp: &LegPose<S>,
+        joint: Option<&LowerJoint<'_, S>>,
+    ) -> LegInertia<S> {
         let (k, m) = (self.k, self.mass);
         let bp = normal_projection(&lp.a, S::constant(self.inv_l2)) * S::constant(self.beta);
         let bpt = bp * lp.t;
@@ -228,8 +248,7 @@ impl Link {
             qq: lp.t.dot(&lp.t) * S::constant(m * k * k) + lp.t.dot(&bpt),
         };
         if let Some(j) = joint.filter(|_| self.inertia_axial != 0.0) {
-            let jac =
-                spin::jacobian(&lp.a, S::constant(self.inv_l), &j.y, j.crank.as_ref().map(|(k, g)| (k, *g)));
+            let jac = spin::jacobian(&lp.a, S::constant(self.inv_l), j.y, j.bend, j.crank);
             out.add_rank_one(&jac.a, jac.turn - jac.a.dot(&lp.t), self.inertia_axial);
         }
         out

@@ -15,7 +15,7 @@
 use nalgebra::Vector3;
 
 use super::link::LowerJoint;
-use super::spin::check_lock;
+use super::spin::Bend;
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link,
     MAX_LEG_PARAMETERS,
@@ -47,10 +47,10 @@ pub struct PusLeg {
 }
 
 impl PusLeg {
-    /// The universal joint as the link's terms take it.
+    /// The first axis of the universal joint as the link's terms take it ([`LowerJoint`]).
     #[inline(always)]
-    fn lower_joint<S: Real>(&self) -> Option<LowerJoint<S>> {
-        self.joint_axis.map(|y| LowerJoint { y: y.map(S::constant), crank: None })
+    fn joint_y<S: Real>(&self) -> Option<Vector3<S>> {
+        self.joint_axis.map(|y| y.map(S::constant))
     }
 }
 
@@ -103,11 +103,15 @@ impl Leg for PusLeg {
         let q = dw - elbow * root;
         let u = b_s_i - w + d * q;
         let a = b_s_i - u;
-        if let Some(y) = &self.joint_axis {
-            check_lock(leg, a.dot(&y.map(S::constant)) * S::constant(self.link.inv_l))?;
-        }
+        // The joint's bend, kept in the leg pose (the axis is the leg's constant).
+        let bend = match &self.joint_axis {
+            Some(y) => {
+                Bend::checked(leg, a.dot(&y.map(S::constant)) * S::constant(self.link.inv_l))?.stored()
+            }
+            None => Vector3::zeros(),
+        };
         // a·d = elbow · root
-        Ok(Link::pose(q, u, a, d, elbow * root, Vector3::zeros()))
+        Ok(Link::pose(q, u, a, d, elbow * root, bend))
     }
 
     #[inline(always)]
@@ -130,13 +134,14 @@ impl Leg for PusLeg {
     ) -> [BodyForce<S>; 3] {
         let slider =
             BodyForce { f: Vector3::zeros(), tau: (m.q_ddot - lp.t.dot(g)) * S::constant(self.slider_mass) };
-        let (translation, rotation) = self.link.forces(lp, m, s_ddot, g, self.lower_joint().as_ref());
+        let (translation, rotation) =
+            self.link.forces(lp, m, s_ddot, g, LowerJoint::on_slider(self.joint_y().as_ref(), lp).as_ref());
         [slider, translation, rotation]
     }
 
     #[inline(always)]
     fn inertia<S: Real>(&self, lp: &LegPose<S>) -> LegInertia<S> {
-        let mut i = self.link.inertia(lp, self.lower_joint().as_ref());
+        let mut i = self.link.inertia(lp, LowerJoint::on_slider(self.joint_y().as_ref(), lp).as_ref());
         i.qq += S::constant(self.slider_mass);
         i
     }
@@ -164,7 +169,13 @@ impl Leg for PusLeg {
     ) -> [BodyForce<S>; MAX_LEG_PARAMETERS] {
         // The slider: m_A (q̈ − g·d) along the rail.
         let slider = BodyForce { f: Vector3::zeros(), tau: m.q_ddot - lp.t.dot(g) };
-        let [lm, lh, lj, la] = self.link.regressor_loads(lp, m, s_ddot, g, self.lower_joint().as_ref());
+        let [lm, lh, lj, la] = self.link.regressor_loads(
+            lp,
+            m,
+            s_ddot,
+            g,
+            LowerJoint::on_slider(self.joint_y().as_ref(), lp).as_ref(),
+        );
         [slider, lm, lh, lj, la, BodyForce::zero()]
     }
 }

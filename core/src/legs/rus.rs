@@ -22,7 +22,7 @@
 use nalgebra::Vector3;
 
 use super::link::LowerJoint;
-use super::spin::check_lock;
+use super::spin::Bend;
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, Link,
     MAX_LEG_PARAMETERS,
@@ -100,9 +100,12 @@ impl RusLeg {
     /// y_i as the pose formed it ([`LegPose::y`]) on the crank turning about k_i, with
     /// y_i·k_i = γ (c_i − b_i and t_i are normal to k_i).
     #[inline(always)]
-    fn lower_joint<S: Real>(&self, lp: &LegPose<S>) -> Option<LowerJoint<S>> {
-        self.joint_axis
-            .map(|c| LowerJoint { y: lp.y, crank: Some((self.axis.map(S::constant), S::constant(c.z))) })
+    fn lower_joint<'a, S: Real>(&'a self, lp: &'a LegPose<S>) -> Option<LowerJoint<'a, S>> {
+        self.joint_axis.map(|c| LowerJoint {
+            y: &lp.y,
+            bend: Bend::of(&lp.a, S::constant(self.link.inv_l), &lp.y),
+            crank: Some((&self.axis, c.z)),
+        })
     }
 
     /// (α, β, γ) of a first axis `y` (unit, normal to the link) at the leg pose `lp` (f64).
@@ -187,7 +190,7 @@ impl Leg for RusLeg {
             Some(c) => {
                 let y =
                     rho * S::constant(c.x) + t * S::constant(c.y) + self.axis.map(|k| S::constant(k * c.z));
-                check_lock(leg, a.dot(&y) * S::constant(self.link.inv_l))?;
+                Bend::checked(leg, a.dot(&y) * S::constant(self.link.inv_l))?;
                 y
             }
             None => Vector3::zeros(),

@@ -50,46 +50,80 @@ pub struct SpinJacobian<S: Real> {
     pub turn: S,
 }
 
+/// The joint's bend at one pose: p = n·y (n the unit leg axis, y the joint's first axis) and
+/// 1/D = 1/(1 − p²) = 1/|n × y|², the two scalars every spin term divides or scales by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bend<S: Real> {
+    /// p = n·y.
+    pub p: S,
+    /// 1/D = 1/(1 − p²).
+    pub inv_d: S,
+}
+
+impl<S: Real> Bend<S> {
+    /// The bend of a leg along a = ℓ n (`inv_l` = 1/ℓ) on the axis `y`, unchecked (the pose
+    /// checked the lock, [`Bend::checked`]).
+    #[inline(always)]
+    pub fn of(a: &Vector3<S>, inv_l: S, y: &Vector3<S>) -> Self {
+        let p = a.dot(y) * inv_l;
+        Bend { p, inv_d: S::one() / (S::one() - p * p) }
+    }
+
+    /// The bend at p = n·y for leg `leg`, refused where the leg is locked on its universal joint:
+    /// |n × y| ≥ [`JOINT_LOCK_MEASURE`] (tested as 1 − p² against its square, the root taken only
+    /// for the error's report).
+    #[inline(always)]
+    pub fn checked(leg: usize, p: S) -> Result<Self> {
+        let d = S::one() - p * p;
+        if d.value() >= JOINT_LOCK_MEASURE * JOINT_LOCK_MEASURE {
+            Ok(Bend { p, inv_d: S::one() / d })
+        } else {
+            Err(Error::JointLock { leg, measure: d.value().max(0.0).sqrt(), limit: JOINT_LOCK_MEASURE })
+        }
+    }
+
+    /// The bend as the leg pose keeps it for a joint whose first axis is fixed
+    /// ([`crate::legs::LegPose::y`]): (p, 1/D, 0).
+    #[inline(always)]
+    pub fn stored(self) -> Vector3<S> {
+        Vector3::new(self.p, self.inv_d, S::zero())
+    }
+
+    /// [`Bend::stored`]'s inverse.
+    #[inline(always)]
+    pub fn from_stored(v: &Vector3<S>) -> Self {
+        Bend { p: v.x, inv_d: v.y }
+    }
+}
+
 /// The spin's Jacobian for a leg along a = ℓ n (`inv_l` = 1/ℓ; ℓ = 1 with a = n) on a joint
-/// whose first axis is the unit vector `y`, on a body turning about the unit axis k (`turn` =
-/// (k, y·k); `None`: fixed), all in {B}: scalars and one cross product, neither n nor Σ_Ω formed.
+/// whose first axis is the unit vector `y`, bent by `bend`, on a body turning about the unit axis
+/// k (`turn` = (k, y·k); `None`: fixed), all in {B}: scalars and one cross product, neither n
+/// nor Σ_Ω formed.
 #[inline(always)]
 pub fn jacobian<S: Real>(
     a: &Vector3<S>,
     inv_l: S,
     y: &Vector3<S>,
-    turn: Option<(&Vector3<S>, S)>,
+    bend: Bend<S>,
+    turn: Option<(&Vector3<f64>, f64)>,
 ) -> SpinJacobian<S> {
-    let p = a.dot(y) * inv_l;
-    let inv_d = S::one() / (S::one() - p * p);
+    let Bend { p, inv_d } = bend;
     SpinJacobian {
         a: y.cross(a) * (p * inv_d * inv_l * inv_l),
-        turn: turn.map_or(S::zero(), |(k, g)| (k.dot(a) * inv_l - p * g) * inv_d),
-    }
-}
-
-/// Checks that leg `leg` is not locked on its universal joint, given p = n·y (n the unit leg
-/// axis, y the joint's first axis): |n × y| ≥ [`JOINT_LOCK_MEASURE`] (tested as 1 − p² against
-/// its square, the root taken only for the error's report).
-#[inline(always)]
-pub fn check_lock<S: Real>(leg: usize, p: S) -> Result<()> {
-    let p = p.value();
-    let d = 1.0 - p * p;
-    if d >= JOINT_LOCK_MEASURE * JOINT_LOCK_MEASURE {
-        Ok(())
-    } else {
-        Err(Error::JointLock { leg, measure: d.max(0.0).sqrt(), limit: JOINT_LOCK_MEASURE })
+        turn: turn
+            .map_or(S::zero(), |(k, g)| (k.map(S::constant).dot(a) * inv_l - p * S::constant(g)) * inv_d),
     }
 }
 
 /// The motion of the body the joint's first axis stands on, where it turns about a fixed axis
 /// (a 6-RUS crank): Ω = q̇ k, Ω̇ = q̈ k.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BaseTurn<S: Real> {
+pub struct BaseTurn<'a, S: Real> {
     /// k, the unit axis it turns about.
-    pub axis: Vector3<S>,
+    pub axis: &'a Vector3<f64>,
     /// g = y·k, the joint's first axis on k (a constant of a body that turns with the axis).
-    pub axis_dot_y: S,
+    pub axis_dot_y: f64,
     /// q̇, rad/s.
     pub q_dot: S,
     /// q̈, rad/s².
@@ -111,7 +145,8 @@ pub struct SpinLoad<S: Real> {
 
 /// The spin's loads per unit I_xx for a leg along n = a/ℓ with ṅ = ȧ/ℓ and n̈ = ä/ℓ
 /// (`inv_l` = 1/ℓ: a link of constant length ℓ, or ℓ = 1 with a = n and its rates), on a joint
-/// whose first axis is `y` (unit, in {B}), fixed (`turn` = `None`) or turning with its body.
+/// whose first axis is `y` (unit, in {B}), bent by `bend`, fixed (`turn` = `None`) or turning
+/// with its body.
 ///
 /// On a fixed base, with m = (y × n)·ṅ and ṗ = ṅ·y (and (y × ṅ)·ṅ = 0):
 /// σ = (p/D) m,  σ̇ = ṗ (1 + p²)/D² m + (p/D) (y × n)·n̈.
@@ -133,11 +168,11 @@ pub fn load<S: Real>(
     a_ddot: &Vector3<S>,
     inv_l: S,
     y: &Vector3<S>,
-    turn: Option<&BaseTurn<S>>,
+    bend: Bend<S>,
+    turn: Option<&BaseTurn<'_, S>>,
 ) -> SpinLoad<S> {
     let inv_l2 = inv_l * inv_l;
-    let p = a.dot(y) * inv_l;
-    let inv_d = S::one() / (S::one() - p * p);
+    let Bend { p, inv_d } = bend;
     let c = p * inv_d;
     // ℓ (y × n)
     let y_a = y.cross(a);
@@ -153,7 +188,8 @@ pub fn load<S: Real>(
             (sigma, sigma_dot, S::zero())
         }
         Some(t) => {
-            let (k, q_dot, q_ddot, g) = (&t.axis, t.q_dot, t.q_ddot, t.axis_dot_y);
+            let (k, q_dot, q_ddot, g) =
+                (t.axis.map(S::constant), t.q_dot, t.q_ddot, S::constant(t.axis_dot_y));
             // κ = k·n, k·ṅ, k·(y × n)
             let (kappa, k_n_dot, k_yn) = (k.dot(a) * inv_l, k.dot(a_dot) * inv_l, k.dot(&y_a) * inv_l);
             let p_rate = p_dot + q_dot * k_yn;

@@ -23,7 +23,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::spin::{self, check_lock};
+use super::spin::{self, Bend};
 use super::{
     BodyForce, LEG_SINGULARITY_MEASURE, Leg, LegInertia, LegKind, LegMotion, LegPose, MAX_LEG_PARAMETERS,
     reject,
@@ -83,7 +83,9 @@ impl UpsLeg {
         n_ddot: &Vector3<S>,
     ) -> Option<Vector3<S>> {
         self.joint_axis.map(|y| {
-            spin::load(&lp.w, n_dot, n_ddot, S::one(), &y.map(S::constant), None).on_axis * (S::one() / lp.q)
+            let bend = Bend::from_stored(&lp.y);
+            spin::load(&lp.w, n_dot, n_ddot, S::one(), &y.map(S::constant), bend, None).on_axis
+                * (S::one() / lp.q)
         })
     }
 
@@ -127,10 +129,12 @@ impl Leg for UpsLeg {
             return Err(Error::LegSingular { leg, elevation: measure, limit: LEG_SINGULARITY_MEASURE });
         }
         let n = a * (S::one() / q);
-        if let Some(y) = &self.joint_axis {
-            check_lock(leg, n.dot(&y.map(S::constant)))?;
-        }
-        Ok(LegPose { q, u, a, t: Vector3::zeros(), w: n, y: Vector3::zeros() })
+        // The joint's bend, kept in the leg pose (the axis is the leg's constant).
+        let y = match &self.joint_axis {
+            Some(y) => Bend::checked(leg, n.dot(&y.map(S::constant)))?.stored(),
+            None => Vector3::zeros(),
+        };
+        Ok(LegPose { q, u, a, t: Vector3::zeros(), w: n, y })
     }
 
     #[inline(always)]
@@ -196,7 +200,7 @@ impl Leg for UpsLeg {
             LegInertia { ss: perp * coef + nn * S::constant(p.mass), sq: Vector3::zeros(), qq: S::zero() };
         // The spin: σ = Σ_n·ṅ with ṅ = P⊥ ṡ / q and Σ_n normal to n, so σ = (Σ_n / q)·ṡ.
         if let Some(y) = self.joint_axis.filter(|_| self.axial_inertia() != 0.0) {
-            let jac = spin::jacobian(n, S::one(), &y.map(S::constant), None);
+            let jac = spin::jacobian(n, S::one(), &y.map(S::constant), Bend::from_stored(&lp.y), None);
             out.add_rank_one(&(jac.a * inv_q), S::zero(), self.axial_inertia());
         }
         out

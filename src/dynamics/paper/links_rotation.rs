@@ -66,7 +66,10 @@ pub fn angular_velocity_jacobian<S: Real>(pm: &PaperModel, pk: &PoseKinematics<S
 /// x_Li and Σ_n/L of the spin: σ_i = (Σ_nᵀ/L) ȧ_i.
 fn spin_terms<S: Real>(a: Vector3<S>, y: Vector3<S>, length: f64) -> (Vector3<S>, Vector3<S>) {
     let inv_l = S::constant(1.0 / length);
-    (a * inv_l, crate::legs::spin::jacobian(&a, inv_l, &y, None).a)
+    (
+        a * inv_l,
+        crate::legs::spin::jacobian(&a, inv_l, &y, crate::legs::spin::Bend::of(&a, inv_l, &y), None).a,
+    )
 }
 
 /// J̇_Di = (1/L²) (\[ȧ_i\]× ([𝟙, −\[r\]×] − z_B c) + \[a_i\]× ([0, −\[ṙ\]×] − z_B ċ)); with the exact
