@@ -102,10 +102,11 @@ pub struct LegPose<S: Real> {
     /// The Jacobian row direction: q̇_i = w_i · ṡ_i; a_i/(a_i·t_i) for 6-PUS and 6-RUS, a_i/q_i
     /// for 6-UPS.
     pub w: Vector3<S>,
-    /// y_i, the first axis of a universal joint in {B} where it turns with the actuator (the
-    /// joint at a 6-RUS crank's end, `rus_lower_joint = "universal"` with the exact spin): formed
-    /// once with the pose, which checks the joint's lock. Zero otherwise (a slider's or the
-    /// base's joint axis is the model's constant).
+    /// The universal joint's terms formed once with the pose, which checks the joint's lock
+    /// ([`spin::Bend::checked`]), where the leg spins (`leg_spin = "exact"`): for a joint whose
+    /// first axis turns with the actuator (a 6-RUS crank's end, `rus_lower_joint = "universal"`),
+    /// that axis y_i in {B}; for one whose axis is the model's constant (the slider's of a 6-PUS,
+    /// the base's of a 6-UPS), its bend (p, 1/D, 0) ([`spin::Bend::stored`]). Zero otherwise.
     pub y: Vector3<S>,
 }
 
