@@ -283,6 +283,11 @@ pub struct ControlLoop {
     reason: Reason,
     /// The newest robot state and when it came (s, the loop's clock).
     newest: Option<(RobotState, f64)>,
+    /// Whether `newest` came since the last cycle.
+    fresh: bool,
+    /// The last command computed from a fresh state and whether it was clamped: held through a
+    /// cycle that has no newer state.
+    held: Option<(Vector6<f64>, bool)>,
     /// When the controller started (the reference's time 0), s.
     start: Option<f64>,
     pose: Vector6<f64>,
@@ -328,6 +333,8 @@ impl ControlLoop {
             x_dot: Vector6::zeros(),
             x_ref: pose,
             pk: PoseKinematics::zeroed(),
+            fresh: false,
+            held: None,
         }
     }
 
@@ -368,6 +375,7 @@ impl ControlLoop {
     /// Takes a robot state received at `t` (s): the newest wins.
     pub fn receive(&mut self, state: RobotState, t: f64) {
         self.newest = Some((state, t));
+        self.fresh = true;
     }
 
     /// The loop's state.
@@ -413,7 +421,19 @@ impl ControlLoop {
             self.stop(Reason::Watchdog);
             return self.safe(t, q, q_dot);
         }
-        match self.track(t, &q, &q_dot) {
+        let fresh = core::mem::replace(&mut self.fresh, false);
+        // A cycle with no newer state than the last cycle's (a state and a deadline straddling
+        // each other, a lost datagram) holds the command computed from that state, while the
+        // reference moves on: the controller has nothing new to act on, and acting on the older
+        // pose against the reference of now would command a correction of the reference's speed
+        // times a period, a kick to the robot each time (MuJoCo's plant tracked 119 µm RMS
+        // instead of 7.5 µm when one cycle in ten went so; `tests/control.rs`).
+        let result = match self.held.filter(|_| !fresh && self.state == LoopState::Running) {
+            Some(held) => self.step_reference(t, None).map(|_| held),
+            None => self.track(t, &q, &q_dot),
+        };
+        self.held = result.ok();
+        match result {
             Ok((tau, saturated)) => {
                 let command = Command {
                     mode: CommandMode::Force,
@@ -448,41 +468,24 @@ impl ControlLoop {
                 return Err(Reason::Speed);
             }
         }
-        let ell = mechanism.characteristic_length;
-        // Newton from the previous pose (moved on at its measured rate, the guess saved a step
-        // but the loop tracked MuJoCo's plant worse: BENCHMARKS.md, the control loop's cycle).
+        let (ell, max_jump) = (mechanism.characteristic_length, s.max_jump);
+        // Newton from the previous pose. (Moved on at its measured rate, the guess saved nothing
+        // measurable; a run with it that tracked MuJoCo's plant worse had met the straddling
+        // states that `cycle` now holds its command through.)
         let x = forward_kinematics_into(&self.model, q, &self.pose, &self.options, &mut self.pk)
             .map_err(|_| Reason::Kinematics)?;
-        if self.start.is_some() && pose_distance(&x, &self.pose, ell) > s.max_jump {
+        if self.start.is_some() && pose_distance(&x, &self.pose, ell) > max_jump {
             return Err(Reason::BranchJump);
         }
-        let pk = &self.pk;
-        pk.check_condition(s.max_condition).map_err(|_| Reason::Singular)?;
-        let x_dot = pk.platform_velocity(q_dot);
+        self.pk.check_condition(s.max_condition).map_err(|_| Reason::Singular)?;
+        let x_dot = self.pk.platform_velocity(q_dot);
         let start = *self.start.get_or_insert(t);
-        let r = match &mut self.reference {
-            Source::Trajectory(tr) => reference_at(tr.as_ref(), t - start),
-            Source::Stream { smoother, last } => {
-                if t == start {
-                    smoother.start_at(&x, last.is_none());
-                }
-                if last.is_some_and(|t0| t - t0 > s.setpoint_watchdog) {
-                    return Err(Reason::SetpointWatchdog);
-                }
-                let r: Sample = smoother.step().ok_or(Reason::Reference)?;
-                // A settled smoother holds its target, checked when it came.
-                if !smoother.settled() {
-                    check_pose(&self.model, s, &r.x).map_err(|_| Reason::Reference)?;
-                }
-                r
-            }
-        };
-        if t == start && pose_distance(&x, &r.x, ell) > s.max_jump {
+        let r = self.step_reference(t, Some(&x))?;
+        if t == start && pose_distance(&x, &r.x, ell) > max_jump {
             return Err(Reason::Reference);
         }
         self.pose = x;
         self.x_dot = x_dot;
-        self.x_ref = r.x;
         self.state = LoopState::Running;
         let state = State { x, x_dot };
         let zero = Vector6::zeros();
@@ -498,7 +501,7 @@ impl ControlLoop {
             return Err(Reason::Controller);
         }
         let mut saturated = false;
-        if let Some(limit) = s.force_limit {
+        if let Some(limit) = self.settings.force_limit {
             for i in 0..6 {
                 let clamped = tau[i].clamp(-limit[i], limit[i]);
                 saturated |= clamped != tau[i];
@@ -506,6 +509,34 @@ impl ControlLoop {
             }
         }
         Ok((tau, saturated))
+    }
+
+    /// The reference at `t` (the stream's smoother stepped, started at the measured pose `x` on
+    /// the first cycle), checked, and kept as the cycle's.
+    fn step_reference(&mut self, t: f64, x: Option<&Vector6<f64>>) -> Result<Sample, Reason> {
+        let s = &self.settings;
+        let start = *self.start.get_or_insert(t);
+        let r = match &mut self.reference {
+            Source::Trajectory(tr) => reference_at(tr.as_ref(), t - start),
+            Source::Stream { smoother, last } => {
+                if t == start
+                    && let Some(x) = x
+                {
+                    smoother.start_at(x, last.is_none());
+                }
+                if last.is_some_and(|t0| t - t0 > s.setpoint_watchdog) {
+                    return Err(Reason::SetpointWatchdog);
+                }
+                let r: Sample = smoother.step().ok_or(Reason::Reference)?;
+                // A settled smoother holds its target, checked when it came.
+                if !smoother.settled() {
+                    check_pose(&self.model, s, &r.x).map_err(|_| Reason::Reference)?;
+                }
+                r
+            }
+        };
+        self.x_ref = r.x;
+        Ok(r)
     }
 
     /// The safe action's command from the robot's q, q̇.

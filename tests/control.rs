@@ -665,6 +665,72 @@ fn the_force_limit_clamps_and_the_speed_limit_stops_each_actuator() {
     assert_eq!(lp.reason(), Reason::Speed);
 }
 
+/// A cycle that has no newer robot state than the last cycle's (a state and a deadline
+/// straddling each other, a lost datagram) holds the command computed from that state while the
+/// reference moves on. Acting on the older pose against the reference of now would command a
+/// correction of the reference's speed times a period (160 µm on this circle at 1 kHz), a kick
+/// to the robot each time: MuJoCo's plant was tracked 119 µm RMS instead of 7.5 µm when one
+/// cycle in ten of the loop's went so (`tests/mujoco/loop.py`). Every third cycle here gets no
+/// new state.
+#[test]
+fn a_cycle_without_a_new_state_holds_the_command_of_the_last() {
+    use pardyn::control_loop::{ControlLoop, LoopSettings};
+    use pardyn::plant::Plant;
+    use pardyn::protocol::LoopState;
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+    use pardyn::trajectory::Circle;
+    // The tracking error with a third of the states missing, against that with every state:
+    // measured 1.7 times (9.0 against 5.3 µm RMS); 12.5 times (66 µm) when the controller acts
+    // on the older pose, and 3.8 times (20 µm) when that pose is first advanced by its age at
+    // its measured rates (the rates a period old).
+    const TRACKING_RATIO: f64 = 2.5;
+
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let [radius, _] = pardyn::task_space::task_workspace(&model);
+    let circle =
+        Circle { centre: model.home_pose(), radius: 0.5 * radius, frequency: 0.5, duration: 2.0, ramp: 0.2 };
+    let run = |skip: bool| {
+        let controller = build_controller(&model, ControllerKind::ComputedTorque, &Gains::default()).unwrap();
+        let settings = LoopSettings::for_model(&model);
+        let mut lp = ControlLoop::new(model.clone(), controller, Box::new(circle.clone()), settings);
+        let mut plant = Plant::new(model.clone());
+        let (mut sum, mut n, mut held) = (0.0, 0, 0);
+        let mut last: Option<pardyn::control_loop::Cycle> = None;
+        for k in 0..2000 {
+            let t = f64::from(k) * 1e-3;
+            let missing = skip && k % 3 == 1;
+            if !missing {
+                lp.receive(plant.robot_state().unwrap(), t);
+            }
+            let c = lp.cycle(t);
+            assert_ne!(c.state, LoopState::Safe, "cycle {k}: {:?}", lp.reason());
+            if let Some(before) = last.as_ref().filter(|b| missing && b.state == LoopState::Running) {
+                assert_eq!(c.tau, before.tau, "cycle {k}: the command of the cycle before, held");
+                assert_eq!(c.x, before.x, "cycle {k}: the pose of the last state");
+                assert!(c.x_ref != before.x_ref, "cycle {k}: the reference moves on");
+                held += 1;
+            } else if k > 0 && c.state == LoopState::Running {
+                let before = last.as_ref().unwrap();
+                assert!(c.tau != before.tau, "cycle {k}: a new state, a new command");
+            }
+            if t > 0.3 {
+                let truth = plant.state().x;
+                sum += (truth.fixed_rows::<3>(0) - c.x_ref.fixed_rows::<3>(0)).norm_squared();
+                n += 1;
+            }
+            plant.command(c.command.unwrap());
+            plant.advance(1e-3, 2).unwrap();
+            last = Some(c);
+        }
+        assert_eq!(lp.state(), LoopState::Running, "{:?}", lp.reason());
+        ((sum / f64::from(n)).sqrt(), held)
+    };
+    let (every, _) = run(false);
+    let (gaps, held) = run(true);
+    assert!(held > 600, "{held} cycles held");
+    assert!(gaps <= TRACKING_RATIO * every, "tracking {gaps:.2e} m RMS with gaps, {every:.2e} m without");
+}
+
 #[test]
 fn a_reference_too_long_to_check_is_refused_at_once() {
     let dir = tempfile::tempdir().unwrap();

@@ -93,7 +93,7 @@ def run(binary, workdir, preset, port):
     # The reference as a function of the loop's time, to take it at the state's own time.
     times = np.array([r[c["t"]] for r in trows])
     refs = np.array([[r[c[n]] for n in ref] for r in trows])
-    fk_worst, fk_angle, errors, reasons = 0.0, 0.0, [], set()
+    fk_worst, fk_angle, errors, reasons, fresh = 0.0, 0.0, [], set(), 0
     for r in trows:
         reasons.add(int(r[c["reason"]]))
         if int(r[c["state"]]) != RUNNING:
@@ -104,13 +104,16 @@ def run(binary, workdir, preset, port):
         x = [r[c[n]] for n in pose]
         fk_worst = max(fk_worst, float(np.linalg.norm(p_mj - np.array(x[:3]))))
         fk_angle = max(fk_angle, angle_between(r_mj, rotation(*x[3:])))
+        # A cycle without a state of its own holds the command of the last (`pardyn control`).
+        fresh += r[c["state_age"]] == 0.0
         # The state is state_age old at this cycle: the reference of that moment.
         t_state = r[c["t"]] - r[c["state_age"]]
         ref_then = np.array([np.interp(t_state, times, refs[:, k]) for k in range(3)])
         errors.append(float(np.linalg.norm(p_mj - ref_then)))
     errors = np.array(errors)
     rms, worst = float(np.sqrt(np.mean(errors**2))), float(errors.max())
-    print(f"{preset}: {len(errors)} running cycles against MuJoCo at {RATE:.0f} Hz; pardyn's pose of MuJoCo's q "
+    print(f"{preset}: {len(errors)} running cycles against MuJoCo at {RATE:.0f} Hz ({len(errors) - fresh} without a "
+          f"new state); pardyn's pose of MuJoCo's q "
           f"within {fk_worst * 1e6:.2f} um and {fk_angle:.1e} rad of MuJoCo's platform; MuJoCo's platform "
           f"{rms * 1e6:.1f} um RMS ({worst * 1e6:.1f} um at worst) from the reference")
     print(f"  {summary[:200]}...")
@@ -119,6 +122,8 @@ def run(binary, workdir, preset, port):
         failures.append(f"the loop's reasons were {sorted(reasons)} (docs/protocol.md: a fault)")
     if len(errors) < 0.8 * RATE * SECONDS:
         failures.append(f"only {len(errors)} running cycles")
+    if fresh < 0.5 * len(errors):
+        failures.append(f"only {fresh} of {len(errors)} cycles had a state of their own")
     if fk_worst > FK_AGREEMENT or fk_angle > FK_AGREEMENT:
         failures.append(f"forward kinematics {fk_worst:.2e} m, {fk_angle:.2e} rad from MuJoCo's platform")
     if rms > TRACKING_RMS or worst > TRACKING_MAX:
