@@ -295,6 +295,8 @@ pub struct ControlLoop {
     x_ref: Vector6<f64>,
     /// The kinematics at `pose`, which the forward kinematics leaves (preallocated, reused).
     pk: PoseKinematics<f64>,
+    /// When `pose` was measured (s, the loop's clock); `None` before the first.
+    pose_time: Option<f64>,
 }
 
 impl ControlLoop {
@@ -333,6 +335,7 @@ impl ControlLoop {
             x_dot: Vector6::zeros(),
             x_ref: pose,
             pk: PoseKinematics::zeroed(),
+            pose_time: None,
             fresh: false,
             held: None,
         }
@@ -469,10 +472,17 @@ impl ControlLoop {
             }
         }
         let (ell, max_jump) = (mechanism.characteristic_length, s.max_jump);
-        // Newton from the previous pose. (Moved on at its measured rate, the guess saved nothing
-        // measurable; a run with it that tracked MuJoCo's plant worse had met the straddling
-        // states that `cycle` now holds its command through.)
-        let x = forward_kinematics_into(&self.model, q, &self.pose, &self.options, &mut self.pk)
+        // Newton's first guess: the previous pose moved on at its rate for the time since (one
+        // pose formation fewer a cycle than from the pose itself, BENCHMARKS.md), unless that
+        // moves it by more than a tenth of a jump.
+        let guess = match self.pose_time {
+            Some(t0) => {
+                let ahead = self.pose + self.x_dot * (t - t0);
+                if pose_distance(&ahead, &self.pose, ell) <= 0.1 * max_jump { ahead } else { self.pose }
+            }
+            None => self.pose,
+        };
+        let x = forward_kinematics_into(&self.model, q, &guess, &self.options, &mut self.pk)
             .map_err(|_| Reason::Kinematics)?;
         if self.start.is_some() && pose_distance(&x, &self.pose, ell) > max_jump {
             return Err(Reason::BranchJump);
@@ -485,6 +495,7 @@ impl ControlLoop {
             return Err(Reason::Reference);
         }
         self.pose = x;
+        self.pose_time = Some(t);
         self.x_dot = x_dot;
         self.state = LoopState::Running;
         let state = State { x, x_dot };

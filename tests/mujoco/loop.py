@@ -41,8 +41,9 @@ SECONDS = 3.0
 FK_AGREEMENT = 1e-6
 # Tracking: computed torque with the default gains on pardyn's model of a robot that MuJoCo
 # integrates with soft loop constraints (accelerations 1e-3 apart, the cross-check's figure) and
-# one period of command delay: measured 10 um RMS (59 um at worst) on the Gough-Stewart, 2 um
-# (8 um) on the servo hexapod. Bound: 0.1 mm RMS, 0.5 mm at worst (planted: drives 10 % weak
+# one or two periods of command delay (the plant applies a command at its next deadline, so the
+# two processes' phase decides): measured 7.4-20 um RMS (14-43 um at worst) on the Gough-Stewart,
+# 2-6 um (2-7 um) on the servo hexapod. Bound: 0.1 mm RMS, 0.5 mm at worst (planted: drives 10 % weak
 # in the plant give 0.27 mm RMS on the servo hexapod, 1.0 mm on the Gough-Stewart).
 TRACKING_RMS = 1e-4
 TRACKING_MAX = 5e-4
@@ -93,6 +94,11 @@ def run(binary, workdir, preset, port):
     # The reference as a function of the loop's time, to take it at the state's own time.
     times = np.array([r[c["t"]] for r in trows])
     refs = np.array([[r[c[n]] for n in ref] for r in trows])
+    # t0: the median over the run of the loop's time of taking state n less n / RATE. (The time
+    # the loop took a state at is not the state's: a plant late by a step catches up with two
+    # states back to back, and the loop takes the second one period early.)
+    running = [r for r in trows if int(r[c["state"]]) == RUNNING]
+    t0 = float(np.median([r[c["t"]] - r[c["state_age"]] - r[c["state_sequence"]] / RATE for r in running]))
     fk_worst, fk_angle, errors, reasons, fresh = 0.0, 0.0, [], set(), 0
     for r in trows:
         reasons.add(int(r[c["reason"]]))
@@ -106,8 +112,9 @@ def run(binary, workdir, preset, port):
         fk_angle = max(fk_angle, angle_between(r_mj, rotation(*x[3:])))
         # A cycle without a state of its own holds the command of the last (`pardyn control`).
         fresh += r[c["state_age"]] == 0.0
-        # The state is state_age old at this cycle: the reference of that moment.
-        t_state = r[c["t"]] - r[c["state_age"]]
+        # The reference of the moment the state is of: the plant integrates one period and sends
+        # state n at its n-th deadline, so on the loop's clock that is t0 + n / RATE.
+        t_state = t0 + r[c["state_sequence"]] / RATE
         ref_then = np.array([np.interp(t_state, times, refs[:, k]) for k in range(3)])
         errors.append(float(np.linalg.norm(p_mj - ref_then)))
     errors = np.array(errors)
