@@ -110,6 +110,11 @@ pub struct LoopSettings {
     pub max_jump: f64,
     /// The conditioning index above which a pose is a fault.
     pub max_condition: f64,
+    /// Commands in position mode ([`CommandMode::Position`]), for drives that close their own
+    /// position loop: the reference's actuator positions and rates (its inverse kinematics) with
+    /// the controller's force as their feedforward (the feedforward law's: the inverse dynamics
+    /// of the reference). `false`: force commands.
+    pub position_mode: bool,
 }
 
 impl LoopSettings {
@@ -128,6 +133,7 @@ impl LoopSettings {
             stroke_margin: 0.02,
             max_jump: 0.1 * model.mechanism().characteristic_length,
             max_condition: crate::analysis::MAX_CONDITION,
+            position_mode: false,
         }
     }
 }
@@ -270,6 +276,17 @@ enum Source {
     },
 }
 
+/// What a running cycle commands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Tracked {
+    /// The force (the feedforward in position mode), clamped.
+    tau: Vector6<f64>,
+    /// Whether the clamp changed it.
+    saturated: bool,
+    /// Position mode: the actuator positions and rates wanted.
+    position: Option<(Vector6<f64>, Vector6<f64>)>,
+}
+
 /// The loop's state between cycles.
 pub struct ControlLoop {
     model: Model,
@@ -285,9 +302,9 @@ pub struct ControlLoop {
     newest: Option<(RobotState, f64)>,
     /// Whether `newest` came since the last cycle.
     fresh: bool,
-    /// The last command computed from a fresh state and whether it was clamped: held through a
-    /// cycle that has no newer state.
-    held: Option<(Vector6<f64>, bool)>,
+    /// The last command computed from a fresh state: held through a cycle that has no newer
+    /// state.
+    held: Option<Tracked>,
     /// When the controller started (the reference's time 0), s.
     start: Option<f64>,
     pose: Vector6<f64>,
@@ -431,19 +448,30 @@ impl ControlLoop {
         // pose against the reference of now would command a correction of the reference's speed
         // times a period, a kick to the robot each time (MuJoCo's plant tracked 119 µm RMS
         // instead of 7.5 µm when one cycle in ten went so; `tests/control.rs`).
-        let result = match self.held.filter(|_| !fresh && self.state == LoopState::Running) {
+        // (Position commands are the reference's alone and go on with it.)
+        let hold = !fresh && self.state == LoopState::Running && !self.settings.position_mode;
+        let result = match self.held.filter(|_| hold) {
             Some(held) => self.step_reference(t, None).map(|_| held),
             None => self.track(t, &q, &q_dot),
         };
         self.held = result.ok();
         match result {
-            Ok((tau, saturated)) => {
-                let command = Command {
-                    mode: CommandMode::Force,
-                    tau: tau.into(),
-                    q: robot.q,
-                    q_dot: [0.0; 6],
-                    state_sequence: None,
+            Ok(Tracked { tau, saturated, position }) => {
+                let command = match position {
+                    Some((q_ref, q_dot_ref)) => Command {
+                        mode: CommandMode::Position,
+                        tau: tau.into(),
+                        q: q_ref.into(),
+                        q_dot: q_dot_ref.into(),
+                        state_sequence: None,
+                    },
+                    None => Command {
+                        mode: CommandMode::Force,
+                        tau: tau.into(),
+                        q: robot.q,
+                        q_dot: [0.0; 6],
+                        state_sequence: None,
+                    },
                 };
                 self.output(t, Some(command), q, q_dot, tau, saturated)
             }
@@ -455,12 +483,7 @@ impl ControlLoop {
     }
 
     /// The running cycle: the pose, the checks, the controller and the limits.
-    fn track(
-        &mut self,
-        t: f64,
-        q: &Vector6<f64>,
-        q_dot: &Vector6<f64>,
-    ) -> Result<(Vector6<f64>, bool), Reason> {
+    fn track(&mut self, t: f64, q: &Vector6<f64>, q_dot: &Vector6<f64>) -> Result<Tracked, Reason> {
         let s = &self.settings;
         let mechanism = self.model.mechanism();
         for i in 0..6 {
@@ -519,7 +542,15 @@ impl ControlLoop {
                 tau[i] = clamped;
             }
         }
-        Ok((tau, saturated))
+        // Position mode: the reference's inverse kinematics (its pose was checked against the
+        // strokes and the conditioning bound before it was commanded).
+        let position = if self.settings.position_mode {
+            let pk = PoseKinematics::new(&self.model, &r.x).map_err(|_| Reason::Reference)?;
+            Some((pk.l, pk.actuator_rates(&r.x_dot)))
+        } else {
+            None
+        };
+        Ok(Tracked { tau, saturated, position })
     }
 
     /// The reference at `t` (the stream's smoother stepped, started at the measured pose `x` on

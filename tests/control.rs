@@ -731,6 +731,114 @@ fn a_cycle_without_a_new_state_holds_the_command_of_the_last() {
     assert!(gaps <= TRACKING_RATIO * every, "tracking {gaps:.2e} m RMS with gaps, {every:.2e} m without");
 }
 
+/// Position mode (`--command position`, for drives that close their own position loop): every
+/// command carries the reference's actuator positions (the legs' lengths |x + R p_i − b_i| of
+/// the Gough–Stewart's reference pose, formed here), their rates (central differences of those
+/// lengths along the reference) and the reference's inverse dynamics as the feedforward force;
+/// the library's plant, whose drives close the loop on them, follows the circle.
+#[test]
+fn position_mode_commands_the_references_actuator_positions_with_the_feedforward() {
+    use nalgebra::Vector3;
+    use pardyn::control_loop::{ControlLoop, LoopSettings};
+    use pardyn::plant::Plant;
+    use pardyn::protocol::{CommandMode, LoopState};
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+    use pardyn::trajectory::{Circle, Trajectory};
+    // The legs' lengths: the loop's inverse kinematics against the test's, both exact (rounding
+    // of lengths near 1 m).
+    const LENGTH: f64 = 1e-12;
+    // Their rates against central differences over ±1 µs: the truncation h² l‴/6 and rounding
+    // 1e-16/h (about 1e-10 m/s).
+    const RATE: f64 = 1e-8;
+    // The feedforward against the fast inverse dynamics of the same state (rounding in kN).
+    const FORCE: f64 = 1e-9;
+    // The drives' own PD on the reference with the feedforward: measured 47 µm at worst on this
+    // circle (the plant's default drive gains); bound 0.2 mm.
+    const TRACKING: f64 = 2e-4;
+
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let [radius, _] = pardyn::task_space::task_workspace(&model);
+    let circle =
+        Circle { centre: model.home_pose(), radius: 0.5 * radius, frequency: 0.5, duration: 2.0, ramp: 0.2 };
+    let lengths = |x: &nalgebra::Vector6<f64>| {
+        let (p, r) = (Vector3::new(x[0], x[1], x[2]), pardyn::kinematics::rotation(x[3], x[4], x[5]));
+        let m = model.mechanism();
+        nalgebra::Vector6::from_fn(|i, _| (p + r * m.platform_point(i) - m.base_point(i)).norm())
+    };
+    let controller = build_controller(&model, ControllerKind::Feedforward, &Gains::default()).unwrap();
+    let mut settings = LoopSettings::for_model(&model);
+    settings.position_mode = true;
+    let mut lp = ControlLoop::new(model.clone(), controller, Box::new(circle.clone()), settings);
+    let mut plant = Plant::new(model.clone());
+    let (mut worst, mut commands) = (0.0f64, 0);
+    for k in 0..2000 {
+        let t = f64::from(k) * 1e-3;
+        if k % 3 != 1 {
+            lp.receive(plant.robot_state().unwrap(), t);
+        }
+        let c = lp.cycle(t);
+        assert_eq!(c.state, LoopState::Running, "cycle {k}: {:?}", lp.reason());
+        let command = c.command.unwrap();
+        assert_eq!(command.mode, CommandMode::Position, "cycle {k}");
+        let r = circle.sample(t);
+        let (q, q_dot) = (nalgebra::Vector6::from(command.q), nalgebra::Vector6::from(command.q_dot));
+        assert!((q - lengths(&r.x)).amax() <= LENGTH, "cycle {k}: q {q:?}");
+        let h = 1e-6;
+        let fd = (lengths(&circle.sample(t + h).x) - lengths(&circle.sample(t - h).x)) / (2.0 * h);
+        assert!((q_dot - fd).amax() <= RATE, "cycle {k}: q̇ {q_dot:?} against {fd:?}");
+        let ff = pardyn::inverse_dynamics_fast(&model, &r.x, &r.x_dot, &r.x_ddot, None).unwrap();
+        let tau = nalgebra::Vector6::from(command.tau);
+        assert!((tau - ff).amax() <= FORCE * ff.amax(), "cycle {k}: τ {tau:?} against {ff:?}");
+        worst = worst.max((plant.state().x.fixed_rows::<3>(0) - r.x.fixed_rows::<3>(0)).norm());
+        plant.command(command);
+        plant.advance(1e-3, 2).unwrap();
+        commands += 1;
+    }
+    assert_eq!(commands, 2000);
+    assert!(worst <= TRACKING, "the plant {worst:.2e} m from the reference at worst");
+}
+
+/// `--command position` through the binary: refused with another controller than the
+/// feedforward (nothing sent), and against `pardyn plant`, whose drives close the loop on the
+/// positions, the platform follows the circle.
+#[test]
+fn the_command_line_runs_position_mode_against_the_plant() {
+    // The loop's pose against the reference of its own cycle: the drives' lag (47 µm in process)
+    // plus the circle's speed times the state's age and the command's delay (measured 0.45 mm at
+    // worst); bound 2 mm, a loaded machine's older states included (the `builtin circle` the
+    // plant follows is centimetres across: a loop that lost it is far past that).
+    const RAW_TRACKING: f64 = 2e-3;
+    let refused = Command::new(binary())
+        .args(["control", "--model", "preset:gough-stewart", "--command", "position", "--duration", "0.1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success() && err.contains("--controller feedforward"), "{err}");
+
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let tel = dir.path().join("position.csv");
+    let args =
+        ["--command", "position", "--controller", "feedforward", "--builtin", "circle", "--duration", "1.5"];
+    let p =
+        start("preset:gough-stewart", 3.5, &[&args[..], &["--telemetry", tel.to_str().unwrap()]].concat());
+    let (out, err) = finish(p.control);
+    finish(p.plant);
+    assert!(out.status.success() && err.contains("ended: stopped"), "{err}");
+    let (head, rows) = telemetry(&tel);
+    let (t, state, x, r) = (col(&head, "t"), col(&head, "state"), col(&head, "x"), col(&head, "ref_x"));
+    let running: Vec<&Vec<f64>> = rows.iter().filter(|c| c[state] == 1.0).collect();
+    assert!(running.len() > 1200, "{} running cycles: {err}", running.len());
+    let worst = running
+        .iter()
+        .filter(|c| c[t] > 0.3)
+        .map(|c| {
+            ((c[x] - c[r]).powi(2) + (c[x + 1] - c[r + 1]).powi(2) + (c[x + 2] - c[r + 2]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst <= RAW_TRACKING, "the pose {worst:.2e} m from the reference at worst: {err}");
+}
+
 #[test]
 fn a_reference_too_long_to_check_is_refused_at_once() {
     let dir = tempfile::tempdir().unwrap();

@@ -16,11 +16,12 @@ use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction,
 use pardyn::number::{readable, write_shortest};
 use pardyn::protocol::{Command, DropCounts, LoopState, Message, MessageType, Status};
 use pardyn::setpoint::SmoothingLimits;
+use pardyn::simulate::ControllerKind;
 use pardyn::trajectory::Trajectory;
 use pardyn::udp::Link;
 
 use super::ModelArg;
-use super::controller::ControllerArgs;
+use super::controller::{ControllerArgs, ControllerChoice};
 use super::files::{Sink, catch_signals, interrupted};
 use super::plant::read_key;
 use super::run::read_trajectory;
@@ -33,6 +34,15 @@ pub enum SafeChoice {
     Hold,
     /// Zero force (drives whose brakes engage on it).
     Zero,
+}
+
+/// The command mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CommandChoice {
+    /// Actuator forces, from the controller.
+    Force,
+    /// Actuator positions and rates of the reference, with the feedforward force.
+    Position,
 }
 
 /// Arguments of `pardyn control`.
@@ -84,6 +94,11 @@ pub struct ControlArgs {
     /// What the loop commands after a fault, a signal and at the end.
     #[arg(long, value_enum, default_value = "hold")]
     safe_action: SafeChoice,
+    /// The commands: forces, or positions for drives that close their own position loop (the
+    /// reference's actuator positions and rates with the feedforward force; with `--controller
+    /// feedforward`).
+    #[arg(long, value_enum, default_value = "force")]
+    command: CommandChoice,
     /// How long the safe action is sent after a signal or the end before the loop exits, s (at
     /// most 1: two seconds after a signal the program ends whatever it is doing).
     #[arg(long, default_value_t = 0.2)]
@@ -394,6 +409,16 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     }
     if let Some(t) = &args.speed_limit {
         settings.speed_limit = Some(super::parse_per_actuator("--speed-limit", t)?);
+    }
+    if args.command == CommandChoice::Position {
+        if args.control.controller != ControllerChoice::Feedforward {
+            bail!(
+                "--command position sends the reference's positions with the feedforward force: it takes \
+                 --controller feedforward (the drives close the position loop), not {}",
+                ControllerKind::from(args.control.controller).name()
+            );
+        }
+        settings.position_mode = true;
     }
     let controller = args.control.build(&model)?;
     let name = controller.name();
