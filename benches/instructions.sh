@@ -2,7 +2,8 @@
 # Instructions per call of the fast paths (inverse dynamics, forward dynamics, one RK4 step) on
 # every preset and the built-in RCID, counted by valgrind's callgrind, which the machine's load
 # does not change: the difference between 1 200 and 200 calls of examples/profile_fast_path.rs
-# over 64 states of each task workspace, divided by 1 000 (the driver's setup cancels out). And
+# over 64 states of each task workspace (sampled once per model, outside valgrind, and read from a
+# file by every counted run), divided by 1 000 (the driver's setup cancels out). And
 # the control loop's cycle (computed torque, examples/profile_control_cycle.rs fed by the ideal
 # plant at 1 kHz): the instructions inside `ControlLoop::cycle` over 1 600 and 600 cycles.
 #
@@ -23,17 +24,23 @@ fi
 cargo build --release --quiet --example profile_fast_path --example profile_control_cycle
 driver=target/release/examples/profile_fast_path
 cycle_driver=target/release/examples/profile_control_cycle
-count() { # CALL N [PRESET]: the instructions of the whole run
-  valgrind --tool=callgrind --callgrind-out-file=/dev/null "$driver" "$1" "$2" ${3:+"$3"} 2>&1 \
+count() { # CALL N MODEL STATES: the instructions of the whole run
+  valgrind --tool=callgrind --callgrind-out-file=/dev/null "$driver" "$1" "$2" "$3" "$4" 2>&1 \
     | awk '/Collected/ { print $4 }'
 }
 measured=$(mktemp)
+states=$(mktemp -d)
 for model in rcid-geometry rcid hexaglide gough-stewart servo-hexapod; do
-  arg=$model; [ "$model" = rcid-geometry ] && arg=""
+  # The built-in RCID as the shortest model file, its `[geometry]` section with the defaults.
+  arg=$model
+  if [ "$model" = rcid-geometry ]; then arg="$states/geometry.toml"; echo "[geometry]" > "$arg"; fi
+  # The 64 states sampled once, outside valgrind (the sampling is most of a run's instructions),
+  # and read by every run: the same calls as from the sampling itself.
+  "$driver" states 0 "$arg" > "$states/$model.csv"
   for call in inverse forward rk4; do
     # "0200", not "200": the two runs' arguments have the same length, so their stacks are laid
     # out alike and the setup's copies (whose cost depends on their buffers' alignment) cancel.
-    small=$(count "$call" 0200 "$arg"); large=$(count "$call" 1200 "$arg")
+    small=$(count "$call" 0200 "$arg" "$states/$model.csv"); large=$(count "$call" 1200 "$arg" "$states/$model.csv")
     echo "$model $call $(( (large - small) / 1000 ))" >> "$measured"
   done
 done
@@ -52,6 +59,7 @@ if [ "${1:-}" = "--update" ]; then
     cat "$measured"
   } > "$budget_file"
   cat "$budget_file"
+  rm -f "$measured"; rm -rf "$states"
   exit 0
 fi
 status=0
@@ -70,6 +78,6 @@ while read -r model call value; do
     status=1
   fi
 done < "$measured"
-rm -f "$measured"
+rm -f "$measured"; rm -rf "$states"
 [ "$status" -eq 0 ] && echo "instruction budget: every figure within ${slack_percent} % of benches/instructions.budget"
 exit "$status"

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example profile_fast_path -- inverse 100000 [PRESET]`
 //! (calls: `inverse`, `forward`, `rk4`, and `inverse-wrench`, `forward-wrench` with an external
-//! wrench on the platform)
+//! wrench on the platform; `states` prints the sampled states as the CSV below and exits)
 //! `valgrind --tool=callgrind target/release/examples/profile_fast_path inverse 10000 gough-stewart`
 //!
 //! Without a preset the model is the built-in RCID (`[geometry]`); a name ending in `.toml` is a
@@ -46,6 +46,24 @@ fn main() {
             .map(|(x, xd, xdd)| ((x, xd, xdd), inverse_dynamics_fast(&model, &x, &xd, &xdd, None).unwrap()))
             .unzip(),
     };
+    if call == "states" {
+        // The sampled states and their forces as the CSV that a fourth argument reads, every
+        // number in its shortest round-trip form (so that a run from the file makes exactly the
+        // calls a run from the sampling does, without the sampling's cost under valgrind).
+        let pose = ["x", "y", "z", "psi", "theta", "phi"];
+        let mut head: Vec<String> = Vec::new();
+        for prefix in ["", "d", "dd"] {
+            head.extend(pose.iter().map(|c| format!("{prefix}{c}")));
+        }
+        head.extend((1..=6).map(|i| format!("tau{i}")));
+        println!("{}", head.join(","));
+        for ((x, xd, xdd), tau) in states.iter().zip(&taus) {
+            let row: Vec<String> =
+                [x, xd, xdd, tau].iter().flat_map(|v| v.iter().map(|c| format!("{c:?}"))).collect();
+            println!("{}", row.join(","));
+        }
+        return;
+    }
     let count = states.len();
     // An external wrench on the platform for the calls that take one (`inverse-wrench`,
     // `forward-wrench`): a tenth of the platform's weight, sideways, and a small moment.
