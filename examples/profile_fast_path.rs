@@ -50,13 +50,7 @@ fn main() {
         // The sampled states and their forces as the CSV that a fourth argument reads, every
         // number in its shortest round-trip form (so that a run from the file makes exactly the
         // calls a run from the sampling does, without the sampling's cost under valgrind).
-        let pose = ["x", "y", "z", "psi", "theta", "phi"];
-        let mut head: Vec<String> = Vec::new();
-        for prefix in ["", "d", "dd"] {
-            head.extend(pose.iter().map(|c| format!("{prefix}{c}")));
-        }
-        head.extend((1..=6).map(|i| format!("tau{i}")));
-        println!("{}", head.join(","));
+        println!("{}", columns().join(","));
         for ((x, xd, xdd), tau) in states.iter().zip(&taus) {
             let row: Vec<String> =
                 [x, xd, xdd, tau].iter().flat_map(|v| v.iter().map(|c| format!("{c:?}"))).collect();
@@ -99,6 +93,17 @@ type Call = fn(&Model, &Vector6<f64>, &Vector6<f64>, &Vector6<f64>, &Vector6<f64
 /// A state (x, ẋ, ẍ).
 type StateRow = (Vector6<f64>, Vector6<f64>, Vector6<f64>);
 
+/// The columns of a states file: x … phi, their rates dx … dphi, accelerations ddx … ddphi,
+/// and the forces tau1 … tau6.
+fn columns() -> Vec<String> {
+    let pose = ["x", "y", "z", "psi", "theta", "phi"];
+    [pose.map(String::from), pose.map(|c| format!("d{c}")), pose.map(|c| format!("dd{c}"))]
+        .concat()
+        .into_iter()
+        .chain((1..=6).map(|i| format!("tau{i}")))
+        .collect()
+}
+
 /// The states and forces of a CSV file with the columns named in the module's note.
 fn read_states(file: &str) -> Vec<(StateRow, Vector6<f64>)> {
     let fail = |e: &dyn std::fmt::Display| -> ! {
@@ -107,14 +112,7 @@ fn read_states(file: &str) -> Vec<(StateRow, Vector6<f64>)> {
     };
     let mut reader = csv::Reader::from_path(file).unwrap_or_else(|e| fail(&e));
     let header = reader.headers().unwrap_or_else(|e| fail(&e)).clone();
-    let pose = ["x", "y", "z", "psi", "theta", "phi"];
-    let names: Vec<String> =
-        [pose.map(String::from), pose.map(|c| format!("d{c}")), pose.map(|c| format!("dd{c}"))]
-            .concat()
-            .into_iter()
-            .chain((1..=6).map(|i| format!("tau{i}")))
-            .collect();
-    let index: Vec<usize> = names
+    let index: Vec<usize> = columns()
         .iter()
         .map(|n| header.iter().position(|h| h == n).unwrap_or_else(|| fail(&format!("no column {n}"))))
         .collect();

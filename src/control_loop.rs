@@ -512,8 +512,7 @@ impl ControlLoop {
         }
         self.pk.check_condition(s.max_condition).map_err(|_| Reason::Singular)?;
         let x_dot = self.pk.platform_velocity(q_dot);
-        let start = *self.start.get_or_insert(t);
-        let r = self.step_reference(t, Some(&x))?;
+        let (r, start) = self.step_reference(t, Some(&x))?;
         if t == start && pose_distance(&x, &r.x, ell) > max_jump {
             return Err(Reason::Reference);
         }
@@ -554,8 +553,9 @@ impl ControlLoop {
     }
 
     /// The reference at `t` (the stream's smoother stepped, started at the measured pose `x` on
-    /// the first cycle), checked, and kept as the cycle's.
-    fn step_reference(&mut self, t: f64, x: Option<&Vector6<f64>>) -> Result<Sample, Reason> {
+    /// the first cycle), checked, and kept as the cycle's; with the reference's time 0 (`t` on
+    /// the first cycle).
+    fn step_reference(&mut self, t: f64, x: Option<&Vector6<f64>>) -> Result<(Sample, f64), Reason> {
         let s = &self.settings;
         let start = *self.start.get_or_insert(t);
         let r = match &mut self.reference {
@@ -578,7 +578,7 @@ impl ControlLoop {
             }
         };
         self.x_ref = r.x;
-        Ok(r)
+        Ok((r, start))
     }
 
     /// The safe action's command from the robot's q, q̇.

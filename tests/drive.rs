@@ -303,8 +303,6 @@ fn check_names_each_motor_limit_the_trajectory_leaves() {
     }
 }
 
-/// `capability` gives its worst-direction force from the peak current where the drive gives one
-/// and no other rating does: the same as passing k_t I_peak r η.
 /// The trapezoidal rule over whole periods of sin² is exact to rounding (its error terms are
 /// the harmonics the samples alias, none below the sampling rate): what the duty's RMS current
 /// and drawn energy may differ by from their closed forms here.
@@ -348,6 +346,8 @@ fn the_duty_rms_current_and_energy_follow_their_closed_forms() {
     assert_eq!(duty.regenerated, 0.0);
 }
 
+/// `capability` gives its worst-direction force from the peak current where the drive gives one
+/// and no other rating does: the same as passing k_t I_peak r η.
 #[test]
 fn capability_takes_its_forces_from_the_peak_current() {
     let dir = tempfile::tempdir().unwrap();
