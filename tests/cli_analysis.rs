@@ -523,3 +523,159 @@ fn check_uses_the_model_files_ratings_and_says_which_it_cannot_check() {
     let (_, message) = failure_of(&["check", "--model", &fast, "--speed-limit", "1000"], poses);
     assert!(message.contains("--speed-limit needs the columns dx..dphi"), "{message}");
 }
+
+/// `check`'s report can lose one digit of the six it prints (`readable`): 1e-5 of the value.
+const REPORTED: f64 = 1e-5;
+
+/// J_E by central differences of the closed-form leg lengths with a step of 1e-6 (m, rad): a
+/// truncation error of order h² times the third derivative, about 1e-11 of these lengths, and the
+/// rounding of 1e-16 m / 1e-6; the forces solved with it and Lagrange's to 1e-8 relative.
+const DIFFERENCED_JACOBIAN: f64 = 1e-8;
+
+/// The value of `key: …` or `key …` in `check`'s report line that starts with `start`, and the
+/// report's data line (`at line N`).
+fn reported(report: &str, start: &str, after: &str) -> (f64, u64) {
+    let line =
+        report.lines().find(|l| l.trim_start().starts_with(start)).unwrap_or_else(|| panic!("{report}"));
+    let value =
+        line.split(after).nth(1).and_then(|s| s.split([' ', ',']).next()).and_then(|v| v.parse().ok());
+    let at =
+        line.split("at line ").nth(1).and_then(|s| s.split_whitespace().next()).and_then(|v| v.parse().ok());
+    match (value, at) {
+        (Some(v), Some(a)) => (v, a),
+        _ => panic!("no value after `{after}` in `{line}`"),
+    }
+}
+
+/// `check` on the Gough–Stewart's tour against the same quantities computed in the test without
+/// the library's kinematics or dynamics: the leg lengths |x + R p_i − b_i| from the file's
+/// geometry, the conditioning index as the SVD's σ_max/σ_min of J_C D with rows
+/// [n_i; (R p_i × n_i)/ℓ], each leg's measure q_i/q_max, and the actuator forces from Lagrange's
+/// equations (`pardyn::lagrange`, automatic differentiation of the energies) through J_E by
+/// central differences of those lengths. Each worst value and the line it is at.
+#[test]
+fn check_reports_the_worst_values_that_an_independent_computation_finds() {
+    use nalgebra::{Matrix6, Rotation3, Vector3, Vector6};
+    let dir = TempDir::new().unwrap();
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let legs = model.spec().legs.clone().unwrap();
+    let v3 = |a: Option<[f64; 3]>| Vector3::from(a.unwrap());
+    let (b, p): (Vec<_>, Vec<_>) = legs.iter().map(|l| (v3(l.base), v3(l.platform))).unzip();
+    let ell = p.iter().map(|p| p.norm()).sum::<f64>() / 6.0;
+    let rot = |x: &Vector6<f64>| {
+        Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), x[5])
+    };
+    let lengths = |x: &Vector6<f64>| {
+        let r = rot(x);
+        Vector6::from_fn(|i, _| (x.fixed_rows::<3>(0) + r * p[i] - b[i]).norm())
+    };
+    // Every fifth row of the tour: poses, rates and accelerations.
+    let tour = dir.path().join("tour.csv");
+    pardyn()
+        .args(["trajectory", "--model", "preset:gough-stewart", "-o", tour.to_str().unwrap()])
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&tour).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let kept: Vec<&str> = lines.step_by(5).collect();
+    let input = dir.path().join("sampled.csv");
+    std::fs::write(&input, format!("{header}\n{}\n", kept.join("\n"))).unwrap();
+    let table = rows(&std::fs::read_to_string(&input).unwrap());
+    let column = |r: &HashMap<String, String>, names: [&str; 6]| Vector6::from_fn(|k, _| num(r, names[k]));
+    let pose = |r: &HashMap<String, String>| column(r, ["x", "y", "z", "psi", "theta", "phi"]);
+    // The strokes' upper ends moved to 2 mm above the longest each leg gets on the tour, so that
+    // some legs come nearer their upper end and others their lower one.
+    let mut spec = model.spec().clone();
+    let mut strokes = Vec::new();
+    for (i, leg) in spec.legs.as_mut().unwrap().iter_mut().enumerate() {
+        let longest = table.iter().map(|r| lengths(&pose(r))[i]).fold(0.0, f64::max);
+        let stroke = [leg.stroke.unwrap()[0], longest + 2e-3];
+        leg.stroke = Some(stroke);
+        strokes.push(stroke);
+    }
+    let model = pardyn::Model::from_spec(&spec).unwrap();
+    let model_file = dir.path().join("tight.toml");
+    std::fs::write(&model_file, spec.to_toml()).unwrap();
+    let (mut kappa, mut measure, mut force) = ((0.0, 0), (f64::INFINITY, 0), (0.0, 0));
+    let (mut measure_leg, mut force_leg) = (0, 0);
+    let mut margin = [(f64::INFINITY, 0u64); 6];
+    let mut upper = 0;
+    for (k, r) in table.iter().enumerate() {
+        let line = k as u64 + 2; // the header is line 1
+        let x = pose(r);
+        let x_dot = column(r, ["dx", "dy", "dz", "dpsi", "dtheta", "dphi"]);
+        let x_ddot = column(r, ["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"]);
+        let l = lengths(&x);
+        let rt = rot(&x);
+        let mut j = Matrix6::zeros();
+        for i in 0..6 {
+            let rp = rt * p[i];
+            let n = (x.fixed_rows::<3>(0) + rp - b[i]) / l[i];
+            let m = rp.cross(&n) / ell;
+            for c in 0..3 {
+                j[(i, c)] = n[c];
+                j[(i, c + 3)] = m[c];
+            }
+        }
+        let s = j.singular_values();
+        let c = s.max() / s.min();
+        if c > kappa.0 {
+            kappa = (c, line);
+        }
+        for i in 0..6 {
+            let [lo, hi] = strokes[i];
+            if l[i] / hi < measure.0 {
+                (measure, measure_leg) = ((l[i] / hi, line), i + 1);
+            }
+            let m = (l[i] - lo).min(hi - l[i]);
+            if m < margin[i].0 {
+                margin[i] = (m, line);
+            }
+            upper += usize::from(hi - l[i] < l[i] - lo);
+        }
+        let h = 1e-6;
+        let j_e = Matrix6::from_fn(|i, c| {
+            let e = Vector6::from_fn(|k, _| if k == c { h } else { 0.0 });
+            (lengths(&(x + e))[i] - lengths(&(x - e))[i]) / (2.0 * h)
+        });
+        let generalized = pardyn::lagrange::dynamics(&model, &x, &x_dot, &x_ddot).unwrap().force;
+        let tau = j_e.transpose().lu().solve(&generalized).unwrap();
+        if tau.amax() > force.0 {
+            (force, force_leg) = ((tau.amax(), line), tau.iamax_full().0 + 1);
+        }
+    }
+    let report = stdout_of(
+        &[
+            "check",
+            "--model",
+            model_file.to_str().unwrap(),
+            "-i",
+            input.to_str().unwrap(),
+            "--force-limit",
+            "1e7",
+        ],
+        String::new(),
+    );
+    assert!(upper > 0 && upper < 6 * table.len(), "both ends of the strokes are the nearer somewhere");
+    let close = |got: (f64, u64), want: (f64, u64), tolerance: f64, what: &str| {
+        assert!(
+            (got.0 - want.0).abs() <= tolerance * want.0.abs(),
+            "{what}: {got:?} against {want:?}\n{report}"
+        );
+        assert_eq!(got.1, want.1, "{what}: the line\n{report}");
+    };
+    close(reported(&report, "worst conditioning index", "index: "), kappa, REPORTED, "conditioning");
+    close(reported(&report, "nearest leg singularity", "measure "), measure, REPORTED, "leg measure");
+    for (i, want) in margin.iter().enumerate() {
+        close(reported(&report, &format!("leg {}:", i + 1), ": "), *want, REPORTED, "stroke margin");
+    }
+    // "nearest leg singularity: leg 2, measure …", "largest force: leg 4, 1234.56 N, 0.0 % of its
+    // limit at line …"
+    for (start, leg) in [("nearest leg singularity", measure_leg), ("largest force", force_leg)] {
+        assert!(report.contains(&format!("{start}: leg {leg},")), "{start}: leg {leg}\n{report}");
+    }
+    close(reported(&report, "largest force", ", "), force, REPORTED + DIFFERENCED_JACOBIAN, "force");
+}

@@ -57,24 +57,6 @@ def universal_lower_joints(model):
     return pardyn.Model.from_toml(text.replace("[mechanism]\n", '[mechanism]\nrus_lower_joint = "universal"\n', 1) + "\n")
 
 
-def to_pinocchio(mj, d, model):
-    """Pinocchio's q and v of MuJoCo's state (joints matched by name)."""
-    q, v = pin.neutral(model), np.zeros(model.nv)
-    for j, name in zip(model.joints[1:], model.names[1:]):
-        first = name.removeprefix("Composite_")
-        adr, vadr = mj.joint(first).qposadr[0], mj.joint(first).dofadr[0]
-        qpos = d.qpos[adr : adr + j.nq].copy()
-        if first == "platform_x":  # three slides then a ball: MuJoCo's w, x, y, z
-            w, x, y, z = d.qpos[adr + 3 : adr + 7]
-            qpos[3:] = [x, y, z, w]
-        elif j.nq == 4:  # a ball joint (a 6-RUS link's lower end)
-            w, x, y, z = qpos
-            qpos = np.array([x, y, z, w])
-        q[j.idx_q : j.idx_q + j.nq] = qpos
-        v[j.idx_v : j.idx_v + j.nv] = d.qvel[vadr : vadr + j.nv]
-    return q, v
-
-
 def constrained_accelerations(binary, tmp_path, m, tag, x, xd, tau):
     """Pinocchio's platform accelerations under actuator forces `tau` at the states (x, xd), on
     the MJCF export of `m`."""
@@ -96,7 +78,7 @@ def constrained_accelerations(binary, tmp_path, m, tag, x, xd, tau):
     for k in range(len(x)):
         r, residual = crosscheck.set_state(mj, d, x[k], xd[k], q_act[k], q_act_dot[k])
         assert residual < ASSEMBLY_RESIDUAL
-        q, v = to_pinocchio(mj, d, model)
+        q, v = crosscheck.to_pinocchio(mj, d, model, pin.neutral(model))
         u = np.zeros(model.nv)
         for i in range(6):
             u[mj.joint(f"q{i + 1}").dofadr[0]] = tau[k, i]

@@ -200,6 +200,26 @@ def platform_acceleration(m, d, x, xd, r):
     return np.concatenate([v_dot, e_ddot])
 
 
+def to_pinocchio(m, d, model, neutral):
+    """Pinocchio's q and v of MuJoCo's state on the same MJCF (joints matched by name, starting from
+    Pinocchio's `neutral` configuration; Pinocchio's q is MuJoCo's qpos, `ref` included, with
+    quaternions reordered as x, y, z, w)."""
+    q, v = neutral.copy(), np.zeros(model.nv)
+    for j, name in zip(model.joints[1:], model.names[1:]):
+        first = name.removeprefix("Composite_")
+        adr, vadr = m.joint(first).qposadr[0], m.joint(first).dofadr[0]
+        qpos = d.qpos[adr : adr + j.nq].copy()
+        if first == "platform_x":  # three slides then a ball: MuJoCo's w, x, y, z
+            w, x, y, z = d.qpos[adr + 3 : adr + 7]
+            qpos[3:] = [x, y, z, w]
+        elif j.nq == 4:  # a ball joint (a 6-RUS link's lower end)
+            w, x, y, z = qpos
+            qpos = np.array([x, y, z, w])
+        q[j.idx_q : j.idx_q + j.nq] = qpos
+        v[j.idx_v : j.idx_v + j.nv] = d.qvel[vadr : vadr + j.nv]
+    return q, v
+
+
 def states(home, count, rng, radius, angle):
     """Poses in a ball of `radius` about home and rotations up to `angle` (deg) per Euler angle,
     rates and accelerations scaled to them (for the RCID: 10 mm, 10 deg, 0.2 m/s, 3 m/s^2)."""
