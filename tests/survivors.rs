@@ -291,3 +291,114 @@ fn the_inverse_dynamics_batch_is_the_single_calls() {
         pardyn::inverse_dynamics_fast(&model, &queries[600].0, &queries[600].1, &queries[600].2, None);
     assert_eq!(e.to_string(), single.unwrap_err().to_string());
 }
+
+/// Every `<inertial>` of an exported MJCF in {B} at home: (mass, centre of mass, inertia tensor
+/// about it), each body's frame the sum of its ancestors' `pos` (the export's bodies are aligned
+/// with {B} at home) but the platform's, turned by its `xyaxes`.
+fn exported_bodies(xml: &str) -> Vec<(String, f64, Vector3<f64>, nalgebra::Matrix3<f64>)> {
+    let mut stack: Vec<(String, Vector3<f64>, nalgebra::Matrix3<f64>)> = Vec::new();
+    let mut out = Vec::new();
+    let mut rest = xml;
+    while let Some(start) = rest.find('<') {
+        let end = start + rest[start..].find('>').unwrap();
+        let tag = &rest[start..=end];
+        rest = &rest[end + 1..];
+        if tag.starts_with("<body ") {
+            let (origin, turn) =
+                stack.last().map_or((Vector3::zeros(), nalgebra::Matrix3::identity()), |b| (b.1, b.2));
+            let pos = if tag.contains(" pos=\"") { vector(attribute(tag, "pos")) } else { Vector3::zeros() };
+            let mut r = turn;
+            if tag.contains(" xyaxes=\"") {
+                let v: Vec<f64> =
+                    attribute(tag, "xyaxes").split_whitespace().map(|s| s.parse().unwrap()).collect();
+                let (x, y) =
+                    (Vector3::new(v[0], v[1], v[2]).normalize(), Vector3::new(v[3], v[4], v[5]).normalize());
+                r = turn * nalgebra::Matrix3::from_columns(&[x, y, x.cross(&y)]);
+            }
+            stack.push((attribute(tag, "name").to_string(), origin + turn * pos, r));
+        } else if tag.starts_with("</body") {
+            stack.pop();
+        } else if tag.starts_with("<inertial ") {
+            let (name, origin, r) = stack.last().cloned().unwrap();
+            let mass: f64 = attribute(tag, "mass").parse().unwrap();
+            let com = origin + r * vector(attribute(tag, "pos"));
+            out.push((name, mass, com, r * full_inertia(tag) * r.transpose()));
+        }
+    }
+    out
+}
+
+/// The exported bodies, weighed and moved as the model's: the first moment Σ m c of every body
+/// at home against the model's potential energy under gravity along each axis of {B} in turn
+/// (U = −Σ m g·c, `pardyn::lagrange`), and the platform's kinetic energy at home under a twist
+/// (½ m |v_c|² + ½ ωᵀ I ω from the exported mass, centre and tensor, ω from central differences
+/// of the rotation) against the model's platform energy. On every preset, skewed (a centre of
+/// mass off P, products of inertia) and turned at home, and the 6-RUS with universal lower
+/// joints: a mass, a centre of mass or a tensor entry exported wrong, or the platform's frame,
+/// moves one of them.
+#[test]
+fn the_exported_bodies_weigh_and_move_as_the_model() {
+    let dir = tempfile::TempDir::new().unwrap();
+    let rotation = |x: &Vector6<f64>| {
+        (nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
+            * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
+            * nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), x[5]))
+        .into_inner()
+    };
+    let mut cases: Vec<(String, Model)> = Vec::new();
+    for preset in ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"] {
+        cases.push((preset.to_string(), Model::preset(preset).unwrap()));
+        if preset != "rcid" {
+            let mut spec = skewed(preset).spec().clone();
+            let m = spec.mechanism.as_mut().unwrap();
+            let h = m.home.unwrap();
+            m.home = Some([h[0], h[1], h[2], 0.04, -0.03, 0.02]);
+            if preset == "servo-hexapod" {
+                m.rus_lower_joint = Some(pardyn::model::RusLowerJoint::Universal);
+            }
+            cases.push((format!("{preset} skewed"), Model::from_spec(&spec).unwrap()));
+        }
+    }
+    for (name, model) in cases {
+        let file = dir.path().join("m.toml");
+        std::fs::write(&file, model.spec().to_toml()).unwrap();
+        let out = pardyn().args(["export-mjcf", "--model", file.to_str().unwrap()]).assert().success();
+        let bodies = exported_bodies(&String::from_utf8(out.get_output().stdout.clone()).unwrap());
+        let home = model.home_pose();
+        let moment: Vector3<f64> = bodies.iter().map(|(_, m, c, _)| c * *m).sum();
+        let size: f64 = bodies.iter().map(|(_, m, c, _)| m * c.norm()).sum();
+        for k in 0..3 {
+            let g = Vector3::from_fn(|r, _| if r == k { -9.81 } else { 0.0 });
+            let u = pardyn::lagrange::energies(&model.with_gravity(g).unwrap(), &home, &Vector6::zeros())
+                .unwrap()
+                .potential;
+            // U = −Σ m g·c = 9.81 Σ m c_k
+            assert!(
+                (u / 9.81 - moment[k]).abs() <= MJCF_INERTIA * size,
+                "{name}: first moment along axis {k}: {} exported, {} from the model's potential",
+                moment[k],
+                u / 9.81
+            );
+        }
+        let (_, mass, com, inertia) = bodies.iter().find(|b| b.0 == "platform").cloned().unwrap();
+        let x_dot = Vector6::new(0.11, -0.07, 0.05, 0.9, -0.6, 1.3);
+        let h = 1e-6;
+        let r = rotation(&home);
+        let r_dot = (rotation(&(home + x_dot * h)) - rotation(&(home - x_dot * h))) / (2.0 * h);
+        let w = r_dot * r.transpose();
+        let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+        let v_c = Vector3::new(x_dot[0], x_dot[1], x_dot[2]) + omega.cross(&(com - home.fixed_rows::<3>(0)));
+        let exported = 0.5 * mass * v_c.norm_squared() + 0.5 * omega.dot(&(inertia * omega));
+        let ours = pardyn::lagrange::energies_of(&model, &home, &x_dot, pardyn::lagrange::Part::Platform)
+            .unwrap()
+            .kinetic;
+        assert!(
+            (exported - ours).abs() <= DIFFERENCED_ROTATION * ours,
+            "{name}: the platform's kinetic energy {exported} exported, {ours} in the model"
+        );
+    }
+}
+
+/// ω from central differences of R with a step of 1e-6: a truncation error of order h² (1e-12)
+/// and rounding of 1e-16/1e-6, so the platform's kinetic energy to 1e-9.
+const DIFFERENCED_ROTATION: f64 = 1e-9;
