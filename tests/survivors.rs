@@ -399,6 +399,100 @@ fn the_exported_bodies_weigh_and_move_as_the_model() {
     }
 }
 
+/// The spin's energy must be this many times the energies' tolerance, so that an axial moment
+/// exported wrong is seen.
+const SPIN_SHARE: f64 = 1e3;
+
 /// ω from central differences of R with a step of 1e-6: a truncation error of order h² (1e-12)
 /// and rounding of 1e-16/1e-6, so the platform's kinetic energy to 1e-9.
 const DIFFERENCED_ROTATION: f64 = 1e-9;
+
+/// The exported 6-UPS cylinders and pistons move as the model's, at a pose away from home: each
+/// leg's bodies turn with the frame its universal joint gives it, F = (n, z_b × n, z_b) with
+/// z_b = (n × y)/|n × y| (y the joint's first axis, fixed in the base), so the exported bodies
+/// (at home) are carried to the pose by Q = F(x) F(home)ᵀ, the piston also slid along n by the
+/// change of length; their angular velocity is taken from central differences of F along the
+/// motion (the spin included, with no spin formula: at home it is zero, the joint's axis normal to
+/// the leg), the cylinder turning about b_i, the piston with it and sliding at q̇. Their kinetic
+/// energies from the exported masses, centres and tensors against the model's groups
+/// (`pardyn::lagrange::Part::Group`): the leg bodies' tensors, axial moments included, and their
+/// centres, which only the engines of `.ci/run` checked before.
+#[test]
+fn the_exported_cylinders_and_pistons_move_as_the_model() {
+    let dir = tempfile::TempDir::new().unwrap();
+    let rotation = |x: &Vector6<f64>| {
+        (nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
+            * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
+            * nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), x[5]))
+        .into_inner()
+    };
+    let models =
+        [("gough-stewart", Model::preset("gough-stewart").unwrap()), ("skewed", skewed("gough-stewart"))];
+    for (name, model) in models {
+        let file = dir.path().join("m.toml");
+        std::fs::write(&file, model.spec().to_toml()).unwrap();
+        let out = pardyn().args(["export-mjcf", "--model", file.to_str().unwrap()]).assert().success();
+        let bodies = exported_bodies(&String::from_utf8(out.get_output().stdout.clone()).unwrap());
+        let body =
+            |n: &str| bodies.iter().find(|b| b.0 == n).cloned().unwrap_or_else(|| panic!("{name}: no {n}"));
+        let legs = model.spec().legs.clone().unwrap();
+        let home = model.home_pose();
+        let x = home + Vector6::new(0.08, -0.06, 0.03, 0.25, -0.2, 0.3);
+        let x_dot = Vector6::new(0.11, -0.07, 0.05, 0.9, -0.6, 1.3);
+        // a_i at the pose x0 + t ẋ, and b_i.
+        let leg = |i: usize, x0: &Vector6<f64>, t: f64| {
+            let x = x0 + x_dot * t;
+            let (b, p) = (Vector3::from(legs[i].base.unwrap()), Vector3::from(legs[i].platform.unwrap()));
+            (Vector3::new(x[0], x[1], x[2]) + rotation(&x) * p - b, b)
+        };
+        let frame = |i: usize, x0: &Vector6<f64>, t: f64| {
+            let n = leg(i, x0, t).0.normalize();
+            let y = model.mechanism().joint_axes[i];
+            let z = n.cross(&y).normalize();
+            nalgebra::Matrix3::from_columns(&[n, z.cross(&n), z])
+        };
+        let h = 1e-6;
+        // The spin's own share of the energies, ½ σ² n·I n per body.
+        let (mut cylinders, mut pistons, mut spin) = (0.0, 0.0, 0.0);
+        for i in 0..6 {
+            let r = frame(i, &x, 0.0);
+            let turn = r * frame(i, &home, 0.0).transpose();
+            let w = (frame(i, &x, h) - frame(i, &x, -h)) / (2.0 * h) * r.transpose();
+            let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+            let (a, b) = leg(i, &x, 0.0);
+            let n = a.normalize();
+            let sigma = omega.dot(&n);
+            let q_dot = (leg(i, &x, h).0.norm() - leg(i, &x, -h).0.norm()) / (2.0 * h);
+            let slide = a.norm() - leg(i, &home, 0.0).0.norm();
+            let energy = |(_, m, c, inertia): (String, f64, Vector3<f64>, nalgebra::Matrix3<f64>),
+                          moves: bool| {
+                let (shift, rate) = if moves { (slide, q_dot) } else { (0.0, 0.0) };
+                let c = b + turn * (c - b) + n * shift;
+                let v = omega.cross(&(c - b)) + n * rate;
+                0.5 * m * v.norm_squared() + 0.5 * omega.dot(&(turn * inertia * turn.transpose() * omega))
+            };
+            for (body, moves) in
+                [(body(&format!("link{}", i + 1)), false), (body(&format!("piston{}", i + 1)), true)]
+            {
+                let n_home = leg(i, &home, 0.0).0.normalize();
+                spin += 0.5 * sigma * sigma * n_home.dot(&(body.3 * n_home));
+                *(if moves { &mut pistons } else { &mut cylinders }) += energy(body, moves);
+            }
+        }
+        assert!(
+            spin > SPIN_SHARE * DIFFERENCED_ROTATION * (cylinders + pistons),
+            "{name}: the legs' spin carries {spin} J of {} at this pose",
+            cylinders + pistons
+        );
+        for (group, exported) in [(0, cylinders), (1, pistons)] {
+            let ours =
+                pardyn::lagrange::energies_of(&model, &x, &x_dot, pardyn::lagrange::Part::Group(group))
+                    .unwrap()
+                    .kinetic;
+            assert!(
+                (exported - ours).abs() <= DIFFERENCED_ROTATION * ours,
+                "{name}: group {group}'s kinetic energy {exported} exported, {ours} in the model"
+            );
+        }
+    }
+}
