@@ -1,11 +1,13 @@
 //! Analysis of a model over its poses: what limits a pose ([`Limit`]), its conditioning and
 //! singularity measures ([`mod@conditioning`]), what force and speed the platform has there
-//! ([`mod@capability`]), and where the platform can go ([`workspace`]).
+//! ([`mod@capability`]), where the platform can go ([`workspace`]), and a trajectory against every
+//! limit ([`check`]).
 //!
 //! Everything here works on any leg type through the kinematics of [`crate::kinematics`]: the
 //! Jacobian J_C (q̇ = J_C [v; ω]) and each leg's inverse kinematics.
 
 pub mod capability;
+pub mod check;
 pub mod conditioning;
 pub mod sweep;
 pub mod workspace;

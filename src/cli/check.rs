@@ -2,17 +2,18 @@
 //! limit: reach, strokes (the margin of each leg), leg and platform singularities (the worst
 //! conditioning and where), and, with actuator ratings, the speeds and forces it needs; with a
 //! `[drive]` that gives the motors' constants, what it asks of each motor (peak and RMS current,
-//! voltage, speed: [`pardyn::drive::Duty`]). It prints the report and fails (exit status 1) when
-//! the trajectory leaves a limit.
+//! voltage, speed: [`pardyn::drive::Duty`]). The library checks
+//! ([`pardyn::analysis::check::TrajectoryCheck`]); this reads the table, prints the report, draws
+//! the plot and fails (exit status 1) when the trajectory leaves a limit.
 
 use std::fmt::Write as _;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 
+use pardyn::analysis::check::{History, TrajectoryCheck, Worst};
 use pardyn::analysis::{self, MAX_CONDITION};
 use pardyn::number::readable;
-use pardyn::{PoseKinematics, Workspace, inverse_dynamics};
 
 use super::table::{ACCEL, Layout, POSE, RATE, read_table};
 use super::{ModelArg, six};
@@ -44,100 +45,59 @@ pub struct CheckArgs {
     plot: Option<std::path::PathBuf>,
 }
 
-/// The quantities of every row, for the plot.
-#[derive(Default)]
-struct History {
-    /// t, or the row number where the trajectory has no t.
-    at: Vec<f64>,
-    condition: Vec<f64>,
-    measure: Vec<f64>,
-    /// (q_i − q_min) / (q_max − q_min) per leg.
-    stroke: [Vec<f64>; 6],
-    speed: [Vec<f64>; 6],
-    force: [Vec<f64>; 6],
+/// Draws a check's margins along the trajectory (check.png and check.svg in `dir`).
+fn draw(h: &History, dir: &std::path::Path, model_kind: &str, max_condition: f64, timed: bool) -> Result<()> {
+    use super::plots::{Panel, figure_over, series};
+    std::fs::create_dir_all(dir)?;
+    let line = |v: &[f64]| h.at.iter().copied().zip(v.iter().copied()).collect::<Vec<_>>();
+    let flat = |y: f64| vec![(h.at[0], y), (*h.at.last().expect("rows"), y)];
+    let per_leg = |title: &str, y_label: &str, v: &[Vec<f64>; 6], bounds: &[f64]| {
+        let mut series_: Vec<_> =
+            (0..6).map(|i| series(&format!("leg {}", i + 1), i, line(&v[i]), false)).collect();
+        series_.extend(bounds.iter().map(|&b| series("limit", 7, flat(b), true)));
+        Panel { title: title.into(), y_label: y_label.into(), series: series_ }
+    };
+    let mut condition = vec![series("κ", 0, line(&h.condition), false)];
+    // The limit is drawn where κ comes near it (a line at 1000 would flatten κ ≈ 3).
+    let peak = h.condition.iter().fold(0.0_f64, |a, &b| a.max(b));
+    if peak > 0.5 * max_condition {
+        condition.push(series("limit", 7, flat(max_condition), true));
+    }
+    let mut panels = vec![
+        Panel {
+            title: format!("conditioning index κ of J_C D (limit {})", readable(max_condition)),
+            y_label: "κ".into(),
+            series: condition,
+        },
+        Panel {
+            title: "nearest leg singularity (1 far, 0 at it)".into(),
+            y_label: "smallest μ_i".into(),
+            series: vec![series("min μ_i", 1, line(&h.measure), false)],
+        },
+        per_leg("place in the stroke (0: start, 1: end)", "fraction of the stroke", &h.stroke, &[0.0, 1.0]),
+    ];
+    if !h.speed[0].is_empty() {
+        panels.push(per_leg("actuator speed over its limit", "|q̇_i| / limit", &h.speed, &[1.0]));
+    }
+    if !h.force[0].is_empty() {
+        panels.push(per_leg("actuator force over its limit", "|τ_i| / limit", &h.force, &[1.0]));
+    }
+    let x_label = if timed { "time (s)" } else { "row" };
+    figure_over(
+        dir,
+        "check",
+        &format!("pardyn check: a {model_kind} trajectory against its limits"),
+        &panels,
+        2,
+        x_label,
+    )
 }
 
-impl History {
-    fn draw(&self, dir: &std::path::Path, model_kind: &str, max_condition: f64, timed: bool) -> Result<()> {
-        use super::plots::{Panel, figure_over, series};
-        std::fs::create_dir_all(dir)?;
-        let line = |v: &[f64]| self.at.iter().copied().zip(v.iter().copied()).collect::<Vec<_>>();
-        let flat = |y: f64| vec![(self.at[0], y), (*self.at.last().expect("rows"), y)];
-        let per_leg = |title: &str, y_label: &str, v: &[Vec<f64>; 6], bounds: &[f64]| {
-            let mut series_: Vec<_> =
-                (0..6).map(|i| series(&format!("leg {}", i + 1), i, line(&v[i]), false)).collect();
-            series_.extend(bounds.iter().map(|&b| series("limit", 7, flat(b), true)));
-            Panel { title: title.into(), y_label: y_label.into(), series: series_ }
-        };
-        let mut condition = vec![series("κ", 0, line(&self.condition), false)];
-        // The limit is drawn where κ comes near it (a line at 1000 would flatten κ ≈ 3).
-        let peak = self.condition.iter().fold(0.0_f64, |a, &b| a.max(b));
-        if peak > 0.5 * max_condition {
-            condition.push(series("limit", 7, flat(max_condition), true));
-        }
-        let mut panels = vec![
-            Panel {
-                title: format!("conditioning index κ of J_C D (limit {})", readable(max_condition)),
-                y_label: "κ".into(),
-                series: condition,
-            },
-            Panel {
-                title: "nearest leg singularity (1 far, 0 at it)".into(),
-                y_label: "smallest μ_i".into(),
-                series: vec![series("min μ_i", 1, line(&self.measure), false)],
-            },
-            per_leg(
-                "place in the stroke (0: start, 1: end)",
-                "fraction of the stroke",
-                &self.stroke,
-                &[0.0, 1.0],
-            ),
-        ];
-        if !self.speed[0].is_empty() {
-            panels.push(per_leg("actuator speed over its limit", "|q̇_i| / limit", &self.speed, &[1.0]));
-        }
-        if !self.force[0].is_empty() {
-            panels.push(per_leg("actuator force over its limit", "|τ_i| / limit", &self.force, &[1.0]));
-        }
-        let x_label = if timed { "time (s)" } else { "row" };
-        figure_over(
-            dir,
-            "check",
-            &format!("pardyn check: a {model_kind} trajectory against its limits"),
-            &panels,
-            2,
-            x_label,
-        )
-    }
-}
-
-/// The worst value of a quantity along the trajectory and where.
-#[derive(Debug, Clone, Copy)]
-struct Worst {
-    value: f64,
-    line: u64,
-    t: Option<f64>,
-    leg: usize,
-}
-
-impl Worst {
-    fn new(start: f64) -> Self {
-        Worst { value: start, line: 0, t: None, leg: 0 }
-    }
-    /// Raises the worst ratio to the largest |values_i| / limit_i of this row if it is larger.
-    fn raise(&mut self, values: &nalgebra::Vector6<f64>, limit: &[f64; 6], line: u64, t: Option<f64>) {
-        for (i, (v, l)) in values.iter().zip(limit).enumerate() {
-            let r = v.abs() / l;
-            if r > self.value {
-                *self = Worst { value: r, line, t, leg: i + 1 };
-            }
-        }
-    }
-    fn where_(&self) -> String {
-        match self.t {
-            Some(t) => format!("line {} (t = {} s)", self.line, readable(t)),
-            None => format!("line {}", self.line),
-        }
+/// Where a worst value is, as the report says it.
+fn where_(w: &Worst) -> String {
+    match w.t {
+        Some(t) => format!("line {} (t = {} s)", w.line, readable(t)),
+        None => format!("line {}", w.line),
     }
 }
 
@@ -207,7 +167,7 @@ fn motor_report(report: &mut String, failures: &mut Vec<String>, duty: &pardyn::
 /// Runs the subcommand.
 pub fn run(args: &CheckArgs) -> Result<()> {
     let model = args.model.load()?;
-    super::workspace::criteria(args.max_condition, false)?;
+    analysis::condition_bound(args.max_condition).context("--max-condition")?;
     // A flag's rating, else the model file's (`cli::ratings`); only a flag's asks for the
     // columns it needs.
     let limits =
@@ -221,88 +181,22 @@ pub fn run(args: &CheckArgs) -> Result<()> {
     };
     let unit = model.kind().coordinate_unit();
     let strokes: Vec<[f64; 2]> = (0..6).map(|i| model.stroke(i)).collect();
-    let mut rows = 0u64;
-    let mut failures: Vec<String> = Vec::new();
-    let mut condition = Worst::new(0.0);
-    let mut measure = Worst::new(f64::INFINITY);
-    let mut margin = [Worst::new(f64::INFINITY); 6];
-    let mut speed_ratio = Worst::new(0.0);
-    let mut force_ratio = Worst::new(0.0);
-    let (mut has_rates, mut has_accel) = (true, true);
-    let mut ws = Workspace::<f64>::new(&model);
-    // The motors' duty, where the drive gives what it needs (else why not, for the report).
-    let mut duty = match model.drive() {
-        Some(d) => pardyn::drive::Duty::new(d).map_err(|k| format!("the drive gives no {}", k.0)),
-        None => Err(String::new()),
-    };
-    let mut history = History::default();
-    let mut timed = true;
+    let mut check = TrajectoryCheck::new(&model, force, speed, args.plot.is_some());
     let source = super::files::source(args.input.as_deref())?;
     read_table(source, &layout, None, |line, row, _| {
-        rows += 1;
         let t = row.group(0).map(|g| g[0]);
-        timed &= t.is_some();
-        let x = six(row.values(), 0);
-        let at = |value: f64, leg: usize| Worst { value, line, t, leg };
-        let pk = match PoseKinematics::new_ignoring_stroke(&model, &x) {
-            Ok(pk) => pk,
-            Err(e) => {
-                if failures.len() < 10 {
-                    failures.push(format!("line {line}: {e}"));
-                }
-                return Ok(());
-            }
-        };
-        let c = analysis::conditioning(&model, &pk);
-        if args.plot.is_some() {
-            history.at.push(t.unwrap_or(rows as f64));
-            history.condition.push(c.condition);
-            history.measure.push(c.weakest_leg().1);
-            for (i, &[lo, hi]) in strokes.iter().enumerate() {
-                history.stroke[i].push((pk.l[i] - lo) / (hi - lo));
-            }
-        }
-        if c.condition > condition.value {
-            condition = at(c.condition, 0);
-        }
-        let (leg, mu) = c.weakest_leg();
-        if mu < measure.value {
-            measure = at(mu, leg);
-        }
-        for (i, (&[lo, hi], worst)) in strokes.iter().zip(margin.iter_mut()).enumerate() {
-            let m = (pk.l[i] - lo).min(hi - pk.l[i]);
-            if m < worst.value {
-                *worst = at(m, i + 1);
-            }
-        }
-        has_rates &= row.group(1).is_some();
-        has_accel &= row.group(2).is_some();
-        if let (Some(limit), Some(rate)) = (speed, row.group(1)) {
-            let q_dot = pk.j_e() * six(rate, 0);
-            speed_ratio.raise(&q_dot, &limit, line, t);
-            if args.plot.is_some() {
-                (0..6).for_each(|i| history.speed[i].push(q_dot[i].abs() / limit[i]));
-            }
-        }
-        if let (Some(rate), Some(accel)) = (row.group(1), row.group(2))
-            && (force.is_some() || duty.is_ok())
-        {
-            let f = *inverse_dynamics(&model, &mut ws, &x, &six(rate, 0), &six(accel, 0), None)?;
-            if let Some(limit) = force {
-                force_ratio.raise(&f.tau, &limit, line, t);
-                if args.plot.is_some() {
-                    (0..6).for_each(|i| history.force[i].push(f.tau[i].abs() / limit[i]));
-                }
-            }
-            if let Ok(duty) = duty.as_mut() {
-                duty.add(t.unwrap_or(rows as f64), line, t.is_some(), &f.tau, &ws.rates.l_dot);
-            }
-        }
-        Ok(())
+        let (rate, accel) = (row.group(1).map(|r| six(r, 0)), row.group(2).map(|a| six(a, 0)));
+        Ok(check.add(line, t, &six(row.values(), 0), rate.as_ref(), accel.as_ref())?)
     })?;
+    let rows = check.samples;
     if rows == 0 {
         bail!("the trajectory has no rows");
     }
+    let mut failures: Vec<String> =
+        check.unreachable.iter().map(|(line, e)| format!("line {line}: {e}")).collect();
+    let (condition, measure, margin) = (check.condition, check.measure, check.margin);
+    let (speed_ratio, force_ratio) = (check.speed_ratio, check.force_ratio);
+    let (has_rates, has_accel) = (check.has_rates, check.has_accel);
 
     let mut report = String::new();
     writeln!(report, "pardyn check: {rows} poses of a {} model", model.kind().name())?;
@@ -316,14 +210,14 @@ pub fn run(args: &CheckArgs) -> Result<()> {
         report,
         "worst conditioning index: {} at {} (limit {})",
         readable(condition.value),
-        condition.where_(),
+        where_(&condition),
         readable(args.max_condition)
     )?;
     if condition.value > args.max_condition {
         failures.push(format!(
             "the conditioning index reaches {} at {}",
             readable(condition.value),
-            condition.where_()
+            where_(&condition)
         ));
     }
     writeln!(
@@ -331,7 +225,7 @@ pub fn run(args: &CheckArgs) -> Result<()> {
         "nearest leg singularity: leg {}, measure {} at {}",
         measure.leg,
         readable(measure.value),
-        measure.where_()
+        where_(&measure)
     )?;
     writeln!(report, "stroke margins (distance to the nearer end):")?;
     for (i, m) in margin.iter().enumerate() {
@@ -342,14 +236,14 @@ pub fn run(args: &CheckArgs) -> Result<()> {
             i + 1,
             readable(m.value),
             100.0 * m.value / (hi - lo),
-            m.where_()
+            where_(m)
         )?;
         if m.value < -pardyn::kinematics::STROKE_RELATIVE_TOLERANCE * (hi - lo) {
             failures.push(format!(
                 "leg {} leaves its stroke by {} {unit} at {}",
                 i + 1,
                 readable(-m.value),
-                m.where_()
+                where_(m)
             ));
         }
     }
@@ -382,18 +276,18 @@ pub fn run(args: &CheckArgs) -> Result<()> {
             ratio.leg,
             readable(ratio.value * limit[ratio.leg.max(1) - 1]),
             100.0 * ratio.value,
-            ratio.where_()
+            where_(&ratio)
         )?;
         if ratio.value > 1.0 {
             failures.push(format!(
                 "leg {} needs {:.1} % of its {name} limit at {}",
                 ratio.leg,
                 100.0 * ratio.value,
-                ratio.where_()
+                where_(&ratio)
             ));
         }
     }
-    match &duty {
+    match &check.duty {
         Ok(_) if !(has_rates && has_accel) => writeln!(
             report,
             "motors not checked against the model's [drive]: no dx..dphi and ddx..ddphi in every row"
@@ -406,8 +300,8 @@ pub fn run(args: &CheckArgs) -> Result<()> {
     }
     if let Some(dir) = &args.plot {
         // Rows the mechanism cannot take have no values: the plot shows the rows it can.
-        if !history.at.is_empty() {
-            history.draw(dir, model.kind().name(), args.max_condition, timed)?;
+        if let Some(h) = check.history.as_ref().filter(|h| !h.at.is_empty()) {
+            draw(h, dir, model.kind().name(), args.max_condition, check.timed)?;
         }
     }
     super::say(&report)?;
