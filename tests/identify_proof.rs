@@ -111,6 +111,18 @@ fn record_in(
     seed: u64,
     environment: &dyn Environment,
 ) -> (Log, Vector6<f64>) {
+    let run = run_in(nominal, plant, trajectory, environment);
+    (sensed(plant, &run, seed), run.sigma)
+}
+
+/// The true robot's run: its records and the force noise per actuator of its sensors.
+struct Run {
+    records: Vec<pardyn::simulate::Record>,
+    sigma: Vector6<f64>,
+}
+
+/// The true robot follows `trajectory` under computed torque (nominal model) in `environment`.
+fn run_in(nominal: &Model, plant: &Model, trajectory: &Fourier, environment: &dyn Environment) -> Run {
     let mut controller =
         ComputedTorque { model: nominal.clone(), kp: Vector6::repeat(400.0), kd: Vector6::repeat(40.0) };
     let s0 = trajectory.sample(0.0);
@@ -130,26 +142,31 @@ fn record_in(
         &mut |_| {},
     );
     assert!(outcome.stop.is_none(), "the true robot follows the excitation: {:?}", outcome.stop);
-    let resolution = if plant.kind() == LegKind::Rus { ENCODER_ANGULAR } else { ENCODER_LINEAR };
     let peak = outcome.records.iter().fold(Vector6::zeros(), |m: Vector6<f64>, r| m.sup(&r.tau.abs()));
-    let sigma = peak * FORCE_NOISE;
+    Run { records: outcome.records, sigma: peak * FORCE_NOISE }
+}
+
+/// The run as the sensors record it, their noise drawn from `seed`.
+fn sensed(plant: &Model, run: &Run, seed: u64) -> Log {
+    let resolution = if plant.kind() == LegKind::Rus { ENCODER_ANGULAR } else { ENCODER_LINEAR };
+    let sigma = run.sigma;
     let mut rng = StdRng::seed_from_u64(seed);
     let mut gauss = move || normal(&mut rng);
     // The force/torque sensor's noise from its own generator: the actuators' noise is the same
     // draw with and without a sensor.
     let mut sensor_rng = StdRng::seed_from_u64(seed ^ 0x5e5);
     let mut sensor = move || normal(&mut sensor_rng);
-    let wrench_peak = outcome.records.iter().fold(0f64, |m, r| m.max(r.wrench.abs().max()));
+    let wrench_peak = run.records.iter().fold(0f64, |m, r| m.max(r.wrench.abs().max()));
     let mut log = Log::default();
     let mut wrenches = vec![];
-    for r in &outcome.records {
+    for r in &run.records {
         log.t.push(r.t);
         log.q.push(r.l.map(|q| (q / resolution).round() * resolution));
         log.tau.push(r.tau + Vector6::from_fn(|i, _| sigma[i] * gauss()));
         wrenches.push(r.wrench + Vector6::from_fn(|_, _| FORCE_NOISE * wrench_peak * sensor()));
     }
     log.wrench = (wrench_peak > 0.0).then_some(wrenches);
-    (log, sigma)
+    log
 }
 
 /// Identification of `preset`'s true robot; every determined base parameter is checked against
@@ -297,5 +314,70 @@ fn identification_takes_the_measured_wrench_into_account() {
     assert!(
         without > 2.0 * SIGMAS,
         "without the wrench the tether must bias the estimates: only {without:.1} σ"
+    );
+}
+
+/// Independent noise draws of the Monte Carlo below: the sample standard deviation of an estimate
+/// over n draws is within about ±1/√(2(n − 1)) of the true one, ±15 % at one σ for n = 24.
+const DRAWS: u64 = 24;
+
+/// The reported standard deviation against the spread of the estimates over the draws: each
+/// determined parameter's ratio within this band, the spread's sampling error at 24 draws at
+/// three σ (±45 %) and a little more. Measured: 0.65 to 1.56.
+const SPREAD_RATIO: [f64; 2] = [0.5, 1.9];
+
+/// The median of those ratios, whose sampling error is smaller (the parameters' errors are
+/// correlated, so not by √25). Measured 0.82: the reported σ about a fifth smaller than the
+/// spread (the Bartlett weights of the lag window, two cutoff periods, discount the filtered
+/// motion's correlation); reported standard deviations off by more than 30 % on the whole leave
+/// it (with the lag window dropped, 0.62).
+const MEDIAN_SPREAD_RATIO: [f64; 2] = [0.7, 1.4];
+
+/// The identification's standard deviations against a Monte Carlo of the noise: one run of the
+/// true Gough–Stewart robot, its log recorded `DRAWS` times with independent force noise (the
+/// encoders' rounding is the same each time), each identified; each determined base parameter's
+/// spread of estimates over the draws against the mean of its reported standard deviations.
+#[test]
+fn the_reported_standard_deviations_are_the_spread_of_the_estimates_over_noise_draws() {
+    let nominal = Model::preset("gough-stewart").unwrap();
+    let plant = true_robot(&nominal);
+    let run = run_in(&nominal, &plant, &excitation(&nominal, 7, 3.0), &FreeSpace);
+    let ids: Vec<_> = (0..DRAWS)
+        .map(|k| {
+            let samples = prepare(&nominal, &sensed(&plant, &run, 1000 + k), &Settings::default()).unwrap();
+            identify(&nominal, samples).unwrap()
+        })
+        .collect();
+    let n = DRAWS as f64;
+    let mut ratios = vec![];
+    for j in 0..ids[0].estimates.len() {
+        if !ids.iter().all(|id| id.estimates[j].determined) {
+            continue;
+        }
+        let values: Vec<f64> = ids.iter().map(|id| id.estimates[j].estimate).collect();
+        let mean = values.iter().sum::<f64>() / n;
+        let spread = (values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0)).sqrt();
+        let reported = ids.iter().map(|id| id.estimates[j].std).sum::<f64>() / n;
+        let ratio = reported / spread;
+        println!(
+            "{}: spread {spread:.3e}, reported {reported:.3e}, ratio {ratio:.2}",
+            ids[0].estimates[j].expression
+        );
+        ratios.push((ratio, ids[0].estimates[j].expression.clone()));
+    }
+    assert!(ratios.len() >= MIN_DETERMINED, "only {} parameters determined in every draw", ratios.len());
+    for (ratio, name) in &ratios {
+        assert!(
+            (SPREAD_RATIO[0]..=SPREAD_RATIO[1]).contains(ratio),
+            "{name}: reported σ / spread over the draws = {ratio:.2}"
+        );
+    }
+    let mut sorted: Vec<f64> = ratios.iter().map(|r| r.0).collect();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    println!("median {median:.3}, range {:.2}..{:.2}", sorted[0], sorted[sorted.len() - 1]);
+    assert!(
+        (MEDIAN_SPREAD_RATIO[0]..=MEDIAN_SPREAD_RATIO[1]).contains(&median),
+        "the median of reported σ / spread is {median:.2}"
     );
 }

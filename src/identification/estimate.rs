@@ -452,19 +452,28 @@ pub fn identify(nominal: &Model, samples: Samples) -> Result<Identification, Ide
 /// The force noise is white, but the errors of the filtered, differentiated motion (the
 /// encoders' quantization through two derivatives) are correlated over the filter's memory; the
 /// white-noise formula s² (W̃ᵀW̃)⁻¹ leaves them out and states deviations too small.
+///
+/// The Bartlett weights 1 − |l|/(L + 1) are the overlap of two windows of L + 1 samples, so
+/// S = Σ_k g_k g_kᵀ + Σ_{l=1..L} (1 − l/(L + 1)) (g_k g_{k+l}ᵀ + g_{k+l} g_kᵀ) is
+/// (1/(L + 1)) Σ_m B_m B_mᵀ over every window sum B_m = Σ_{j=m−L..m} g_j that overlaps the
+/// samples (the scores zero outside): one sliding sum and one outer product per window,
+/// (n + L) r² operations instead of n L r².
 fn hac_covariance(w: &DMatrix<f64>, res: &DVector<f64>, lags: usize) -> DMatrix<f64> {
     let (rows, r) = (w.nrows() / 6, w.ncols());
     let scores: Vec<DVector<f64>> =
         (0..rows).map(|k| w.rows(6 * k, 6).transpose() * res.rows(6 * k, 6)).collect();
     let mut s = DMatrix::zeros(r, r);
-    for (k, g) in scores.iter().enumerate() {
-        s += g * g.transpose();
-        for l in 1..=lags {
-            let Some(h) = scores.get(k + l) else { break };
-            let cross = g * h.transpose() * (1.0 - l as f64 / (lags + 1) as f64);
-            s += &cross + cross.transpose();
+    let mut window = DVector::zeros(r);
+    for m in 0..rows + lags {
+        if let Some(g) = scores.get(m) {
+            window += g;
         }
+        if let Some(old) = m.checked_sub(lags + 1).and_then(|j| scores.get(j)) {
+            window -= old;
+        }
+        s.ger(1.0, &window, &window, 1.0);
     }
+    s /= (lags + 1) as f64;
     let dof = (6 * rows) as f64 / (6 * rows - r) as f64;
     match (w.transpose() * w).try_inverse() {
         Some(inv) => &inv * s * &inv * dof,
@@ -475,4 +484,41 @@ fn hac_covariance(w: &DMatrix<f64>, res: &DVector<f64>, lags: usize) -> DMatrix<
 /// Least squares by SVD (W has full column rank for a base regressor over an exciting motion).
 fn solve(w: &DMatrix<f64>, y: &DVector<f64>) -> DVector<f64> {
     w.clone().svd(true, true).solve(y, 0.0).expect("the SVD was computed with both factors")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sliding window's rounding: sums of 40 scores of unit size, 1e-12 of S's entries.
+    const WINDOW_ROUNDING: f64 = 1e-12;
+
+    /// The sliding-window form of the Newey–West sum is its definition, the double sum over
+    /// samples and lags with Bartlett weights written here, for lags shorter and longer than the
+    /// record and none.
+    #[test]
+    fn the_window_sums_are_the_bartlett_weighted_lags() {
+        let (rows, r) = (37, 4);
+        // Deterministic, irregular numbers.
+        let w = DMatrix::from_fn(6 * rows, r, |i, j| ((i * 7 + j * 13) as f64 * 0.37).sin());
+        let res = DVector::from_fn(6 * rows, |i, _| ((i * 11) as f64 * 0.23).cos());
+        for lags in [0, 1, 5, 36, 50] {
+            let g: Vec<DVector<f64>> =
+                (0..rows).map(|k| w.rows(6 * k, 6).transpose() * res.rows(6 * k, 6)).collect();
+            let mut s = DMatrix::zeros(r, r);
+            for k in 0..rows {
+                for j in 0..rows {
+                    let l = k.abs_diff(j);
+                    if l <= lags {
+                        s += &g[k] * g[j].transpose() * (1.0 - l as f64 / (lags + 1) as f64);
+                    }
+                }
+            }
+            let inv = (w.transpose() * &w).try_inverse().unwrap();
+            let expected = &inv * s * &inv * ((6 * rows) as f64 / (6 * rows - r) as f64);
+            let got = hac_covariance(&w, &res, lags);
+            let scale = expected.amax();
+            assert!((got - &expected).amax() <= WINDOW_ROUNDING * scale, "lags {lags}");
+        }
+    }
 }
