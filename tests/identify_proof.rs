@@ -329,8 +329,8 @@ const SPREAD_RATIO: [f64; 2] = [0.5, 1.9];
 /// The median of those ratios. Its sampling error is not much smaller than one ratio's: every
 /// parameter's spread is over the same 24 draws. Measured 0.82 here, and 0.94 (0.85 to 1.10) over
 /// 96 draws, once: the reported σ about 6 % below the spread. Reported standard deviations off by
-/// more than 30 % on the whole leave it (with the lag window dropped, a parameter leaves the band
-/// above and the median falls to 0.62 with 12 draws).
+/// more than 30 % on the whole leave it (with the lag window dropped, a parameter falls below the
+/// band of each, and the median to 0.62 with 12 draws).
 const MEDIAN_SPREAD_RATIO: [f64; 2] = [0.7, 1.4];
 
 /// The identification's standard deviations against a Monte Carlo of the noise: one run of the
