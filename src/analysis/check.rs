@@ -1,6 +1,6 @@
 //! A trajectory against every limit of the model (`pardyn check`): reach and the strokes (each
 //! leg's margin to the nearer end), the leg and platform singularities (the worst conditioning
-//! index and the nearest leg singularity, [`super::conditioning`]), and, with actuator ratings,
+//! index and the nearest leg singularity, [`mod@super::conditioning`]), and, with actuator ratings,
 //! the speeds (q̇ = J_E ẋ) and forces (the inverse dynamics) it needs; with a `[drive]` that gives
 //! the motors' constants, what it asks of each motor ([`crate::drive::Duty`]).
 //!
