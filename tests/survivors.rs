@@ -292,10 +292,13 @@ fn the_inverse_dynamics_batch_is_the_single_calls() {
     assert_eq!(e.to_string(), single.unwrap_err().to_string());
 }
 
+/// A body of an exported MJCF: its name, mass, centre of mass and inertia tensor about it, in {B}.
+type Body = (String, f64, Vector3<f64>, nalgebra::Matrix3<f64>);
+
 /// Every `<inertial>` of an exported MJCF in {B} at home: (mass, centre of mass, inertia tensor
 /// about it), each body's frame the sum of its ancestors' `pos` (the export's bodies are aligned
 /// with {B} at home) but the platform's, turned by its `xyaxes`.
-fn exported_bodies(xml: &str) -> Vec<(String, f64, Vector3<f64>, nalgebra::Matrix3<f64>)> {
+fn exported_bodies(xml: &str) -> Vec<Body> {
     let mut stack: Vec<(String, Vector3<f64>, nalgebra::Matrix3<f64>)> = Vec::new();
     let mut out = Vec::new();
     let mut rest = xml;
@@ -328,6 +331,33 @@ fn exported_bodies(xml: &str) -> Vec<(String, f64, Vector3<f64>, nalgebra::Matri
     out
 }
 
+/// [`exported_bodies`] of `model`'s MJCF, written by `pardyn export-mjcf` from its file in `dir`.
+fn exported_bodies_of(model: &Model, dir: &std::path::Path) -> Vec<Body> {
+    let file = dir.join("m.toml");
+    std::fs::write(&file, model.spec().to_toml()).unwrap();
+    let out = pardyn().args(["export-mjcf", "--model", file.to_str().unwrap()]).assert().success();
+    exported_bodies(&String::from_utf8(out.get_output().stdout.clone()).unwrap())
+}
+
+/// ᴮR_P = R_z(ψ) R_y(θ) R_x(φ) of a pose, from nalgebra's axis rotations.
+fn rotation(x: &Vector6<f64>) -> nalgebra::Matrix3<f64> {
+    (nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
+        * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
+        * nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), x[5]))
+    .into_inner()
+}
+
+/// The angular velocity of a frame R(t) from its values at −h, 0 and h: vee((R(h) − R(−h))/(2h) R(0)ᵀ).
+fn angular_velocity(
+    before: &nalgebra::Matrix3<f64>,
+    now: &nalgebra::Matrix3<f64>,
+    after: &nalgebra::Matrix3<f64>,
+    h: f64,
+) -> Vector3<f64> {
+    let w = (after - before) / (2.0 * h) * now.transpose();
+    Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)])
+}
+
 /// The exported bodies, weighed and moved as the model's: the first moment Σ m c of every body
 /// at home against the model's potential energy under gravity along each axis of {B} in turn
 /// (U = −Σ m g·c, `pardyn::lagrange`), and the platform's kinetic energy at home under a twist
@@ -339,12 +369,6 @@ fn exported_bodies(xml: &str) -> Vec<(String, f64, Vector3<f64>, nalgebra::Matri
 #[test]
 fn the_exported_bodies_weigh_and_move_as_the_model() {
     let dir = tempfile::TempDir::new().unwrap();
-    let rotation = |x: &Vector6<f64>| {
-        (nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
-            * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
-            * nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), x[5]))
-        .into_inner()
-    };
     let mut cases: Vec<(String, Model)> = Vec::new();
     for preset in ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"] {
         cases.push((preset.to_string(), Model::preset(preset).unwrap()));
@@ -360,10 +384,7 @@ fn the_exported_bodies_weigh_and_move_as_the_model() {
         }
     }
     for (name, model) in cases {
-        let file = dir.path().join("m.toml");
-        std::fs::write(&file, model.spec().to_toml()).unwrap();
-        let out = pardyn().args(["export-mjcf", "--model", file.to_str().unwrap()]).assert().success();
-        let bodies = exported_bodies(&String::from_utf8(out.get_output().stdout.clone()).unwrap());
+        let bodies = exported_bodies_of(&model, dir.path());
         let home = model.home_pose();
         let moment: Vector3<f64> = bodies.iter().map(|(_, m, c, _)| c * *m).sum();
         let size: f64 = bodies.iter().map(|(_, m, c, _)| m * c.norm()).sum();
@@ -383,10 +404,12 @@ fn the_exported_bodies_weigh_and_move_as_the_model() {
         let (_, mass, com, inertia) = bodies.iter().find(|b| b.0 == "platform").cloned().unwrap();
         let x_dot = Vector6::new(0.11, -0.07, 0.05, 0.9, -0.6, 1.3);
         let h = 1e-6;
-        let r = rotation(&home);
-        let r_dot = (rotation(&(home + x_dot * h)) - rotation(&(home - x_dot * h))) / (2.0 * h);
-        let w = r_dot * r.transpose();
-        let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+        let omega = angular_velocity(
+            &rotation(&(home - x_dot * h)),
+            &rotation(&home),
+            &rotation(&(home + x_dot * h)),
+            h,
+        );
         let v_c = Vector3::new(x_dot[0], x_dot[1], x_dot[2]) + omega.cross(&(com - home.fixed_rows::<3>(0)));
         let exported = 0.5 * mass * v_c.norm_squared() + 0.5 * omega.dot(&(inertia * omega));
         let ours = pardyn::lagrange::energies_of(&model, &home, &x_dot, pardyn::lagrange::Part::Platform)
@@ -420,19 +443,10 @@ const DIFFERENCED_ROTATION: f64 = 1e-9;
 #[test]
 fn the_exported_cylinders_and_pistons_move_as_the_model() {
     let dir = tempfile::TempDir::new().unwrap();
-    let rotation = |x: &Vector6<f64>| {
-        (nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
-            * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
-            * nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), x[5]))
-        .into_inner()
-    };
     let models =
         [("gough-stewart", Model::preset("gough-stewart").unwrap()), ("skewed", skewed("gough-stewart"))];
     for (name, model) in models {
-        let file = dir.path().join("m.toml");
-        std::fs::write(&file, model.spec().to_toml()).unwrap();
-        let out = pardyn().args(["export-mjcf", "--model", file.to_str().unwrap()]).assert().success();
-        let bodies = exported_bodies(&String::from_utf8(out.get_output().stdout.clone()).unwrap());
+        let bodies = exported_bodies_of(&model, dir.path());
         let body =
             |n: &str| bodies.iter().find(|b| b.0 == n).cloned().unwrap_or_else(|| panic!("{name}: no {n}"));
         let legs = model.spec().legs.clone().unwrap();
@@ -457,15 +471,13 @@ fn the_exported_cylinders_and_pistons_move_as_the_model() {
         for i in 0..6 {
             let r = frame(i, &x, 0.0);
             let turn = r * frame(i, &home, 0.0).transpose();
-            let w = (frame(i, &x, h) - frame(i, &x, -h)) / (2.0 * h) * r.transpose();
-            let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
-            let (a, b) = leg(i, &x, 0.0);
-            let n = a.normalize();
+            let omega = angular_velocity(&frame(i, &x, -h), &r, &frame(i, &x, h), h);
+            let ((a, b), a_home) = (leg(i, &x, 0.0), leg(i, &home, 0.0).0);
+            let (n, n_home) = (a.normalize(), a_home.normalize());
             let sigma = omega.dot(&n);
             let q_dot = (leg(i, &x, h).0.norm() - leg(i, &x, -h).0.norm()) / (2.0 * h);
-            let slide = a.norm() - leg(i, &home, 0.0).0.norm();
-            let energy = |(_, m, c, inertia): (String, f64, Vector3<f64>, nalgebra::Matrix3<f64>),
-                          moves: bool| {
+            let slide = a.norm() - a_home.norm();
+            let energy = |(_, m, c, inertia): Body, moves: bool| {
                 let (shift, rate) = if moves { (slide, q_dot) } else { (0.0, 0.0) };
                 let c = b + turn * (c - b) + n * shift;
                 let v = omega.cross(&(c - b)) + n * rate;
@@ -474,7 +486,6 @@ fn the_exported_cylinders_and_pistons_move_as_the_model() {
             for (body, moves) in
                 [(body(&format!("link{}", i + 1)), false), (body(&format!("piston{}", i + 1)), true)]
             {
-                let n_home = leg(i, &home, 0.0).0.normalize();
                 spin += 0.5 * sigma * sigma * n_home.dot(&(body.3 * n_home));
                 *(if moves { &mut pistons } else { &mut cylinders }) += energy(body, moves);
             }

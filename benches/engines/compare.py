@@ -77,16 +77,6 @@ def per_call(command):
     return (runs[1] - runs[0]) // (LARGE - SMALL)
 
 
-def relative(a, b):
-    """max over states of the translational and rotational parts' max-norm difference, each
-    relative to its own size (python/tests/test_pinocchio.py's measure)."""
-    worst = 0.0
-    for x, y in zip(a, b):
-        for part in (slice(0, 3), slice(3, 6)):
-            worst = max(worst, np.abs(x[part] - y[part]).max() / max(np.abs(y[part]).max(), 1e-300))
-    return worst
-
-
 def pinocchio_states(driver, xml, m, states, taus, path, bound):
     """Writes Pinocchio's states file for the driver (q, v, a, u of each state; a from its own
     constraintDynamics at pardyn's forces) and checks it against pardyn: its platform accelerations
@@ -124,11 +114,11 @@ def pinocchio_states(driver, xml, m, states, taus, path, bound):
         r, _ = cc.set_state(m, d, x, xd, l, dl)
         d.qacc[:] = a
         platform.append(cc.platform_acceleration(m, d, x, xd, r))
-    forward = relative(platform, [s[4] for s in states])
+    forward = cc.worst_relative(platform, [s[4] for s in states])
     if forward > bound:
         sys.exit(f"FAILED: {xml.stem}: Pinocchio's accelerations differ from pardyn's by {forward:.2e} > {bound:.0e}")
     write(acc)
-    inverse = relative(printed("inverse"), [np.asarray(t) for t in taus])
+    inverse = cc.worst_relative(printed("inverse"), [np.asarray(t) for t in taus])
     if inverse > PINOCCHIO_RELATIVE:
         sys.exit(f"FAILED: {xml.stem}: Pinocchio's composed inverse dynamics gives forces {inverse:.2e} away")
     return forward, inverse

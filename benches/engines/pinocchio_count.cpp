@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
     } else if (call == "inverse") {
       const Vec& tree = pinocchio::rnea(model, data, q[k], v[k], a[k]);
       pinocchio::computeJointJacobians(model, data, q[k]);
+      jc.setZero();  // the constraints write their nonzero columns only (Pinocchio's contract)
       int row = 0;
       for (size_t i = 0; i < constraints.size(); i++) {
         constraints[i].calc(model, data, cdatas[i]);

@@ -88,17 +88,6 @@ def constrained_accelerations(binary, tmp_path, m, tag, x, xd, tau):
     return np.array(out)
 
 
-def worst_relative(acc, expected):
-    """max over states of the translational and rotational parts' max-norm difference, each
-    relative to its own size."""
-    worst = 0.0
-    for a, e in zip(acc, expected):
-        for part in (slice(0, 3), slice(3, 6)):
-            scale = max(np.abs(e[part]).max(), 1e-300)
-            worst = max(worst, np.abs(a[part] - e[part]).max() / scale)
-    return worst
-
-
 CASES = [(name, False) for name in PRESETS] + [("servo-hexapod", True)]
 
 
@@ -113,12 +102,12 @@ def test_constraint_dynamics_agrees_with_pardyn(binary, tmp_path, name, universa
     # pardyn's forward dynamics of the same forces gives back the accelerations asked for.
     expected = np.array([pardyn.forward_dynamics(m, x[k], xd[k], tau[k]) for k in range(len(x))])
     np.testing.assert_allclose(expected, xdd, rtol=0, atol=1e-9 * np.abs(xdd).max())
-    worst = worst_relative(acc, expected)
+    worst = crosscheck.worst_relative(acc, expected)
     # The paper's legs without spin, under their own forces for the same motion.
     none = with_spin(m, "none")
     tau_none = pardyn.inverse_dynamics(none, x, xd, xdd)
     acc_none = constrained_accelerations(binary, tmp_path, m, "none", x, xd, tau_none)
-    effect = worst_relative(acc_none, xdd)
+    effect = crosscheck.worst_relative(acc_none, xdd)
     print(f"{name}{' (universal lower joints)' if universal else ''}: Pinocchio constraintDynamics vs pardyn forward "
           f"dynamics: {worst:.2e} relative with leg_spin = exact, {effect:.2e} without spin")
     assert worst < PINOCCHIO_RELATIVE, worst

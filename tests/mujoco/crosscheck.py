@@ -200,6 +200,17 @@ def platform_acceleration(m, d, x, xd, r):
     return np.concatenate([v_dot, e_ddot])
 
 
+def worst_relative(values, expected):
+    """max over states of the translational and rotational parts' max-norm difference, each
+    relative to its own size (platform accelerations, or six actuator forces)."""
+    worst = 0.0
+    for a, e in zip(values, expected):
+        for part in (slice(0, 3), slice(3, 6)):
+            scale = max(np.abs(e[part]).max(), 1e-300)
+            worst = max(worst, np.abs(a[part] - e[part]).max() / scale)
+    return worst
+
+
 def to_pinocchio(m, d, model, neutral):
     """Pinocchio's q and v of MuJoCo's state on the same MJCF (joints matched by name, starting from
     Pinocchio's `neutral` configuration; Pinocchio's q is MuJoCo's qpos, `ref` included, with
