@@ -13,7 +13,6 @@ mod common;
 
 use common::*;
 use nalgebra::{Vector3, Vector6};
-use pardyn::model::{LegSpin, RusLowerJoint};
 use pardyn::{Model, RateKinematics, forward_dynamics_fast, inverse_dynamics_fast, lagrange};
 use proptest::prelude::*;
 
@@ -34,54 +33,6 @@ const DISTINCT_ROOTS: f64 = 0.1;
 const H: f64 = 1e-5;
 const RATE_RELATIVE: f64 = 1e-7;
 const ACCELERATION_RELATIVE: f64 = 1e-5;
-
-/// A skewed preset with the legs `flip` on the other elbow (a servo's crank zero turned by π, a
-/// slider's stroke widened, to hold the other root), thick links (axial moments
-/// near their bound, so that the spin is large) and, for `universal`, universal lower joints.
-fn other_elbows(preset: &str, flip: &[usize], universal: bool) -> Model {
-    let mut spec = skewed(preset).spec().clone();
-    for (i, leg) in spec.legs.as_mut().unwrap().iter_mut().enumerate() {
-        if flip.contains(&(i + 1)) {
-            leg.elbow = Some(-leg.elbow.unwrap_or(1.0));
-            // A servo's other root is near q = ±π from the preset's crank zero: measured from the
-            // opposite direction it is near 0, within the preset's stroke and away from q = π.
-            leg.crank_zero = leg.crank_zero.map(|e| [-e[0], -e[1], -e[2]]);
-            let slider = leg.rail.is_some();
-            leg.stroke = leg.stroke.map(|[lo, hi]| if slider { [2.0 * lo, 2.0 * hi] } else { [-2.0, 2.0] });
-        }
-        // Inclined rails: every 6-PUS rail 20° out of the base plane, legs 1–3 down and 4–6 up.
-        leg.rail = leg.rail.map(|d| {
-            let r = Vector3::from(d).normalize();
-            let up = 20f64.to_radians();
-            [r[0] * up.cos(), r[1] * up.cos(), up.sin() * (i as f64 - 2.5).signum()]
-        });
-    }
-    for l in spec.link.iter_mut() {
-        let i = l.inertia.unwrap();
-        l.inertia = Some([1.2 * i[1], i[1], i[2]]);
-    }
-    let mechanism = spec.mechanism.as_mut().unwrap();
-    mechanism.leg_spin = Some(LegSpin::Exact);
-    if universal {
-        mechanism.rus_lower_joint = Some(RusLowerJoint::Universal);
-    }
-    Model::from_spec(&spec).unwrap_or_else(|e| panic!("{preset} with legs {flip:?} on the other elbow: {e}"))
-}
-
-fn branched() -> Vec<(&'static str, Model)> {
-    vec![
-        ("servo hexapod, legs 2, 4, 6 on the other elbow", other_elbows("servo-hexapod", &[2, 4, 6], false)),
-        (
-            "servo hexapod, legs 1, 2, 5 on the other elbow, universal lower joints",
-            other_elbows("servo-hexapod", &[1, 2, 5], true),
-        ),
-        (
-            "hexaglide, every elbow flipped, inclined rails",
-            other_elbows("hexaglide", &[1, 2, 3, 4, 5, 6], false),
-        ),
-        ("hexaglide, legs 1 and 4 flipped, inclined rails", other_elbows("hexaglide", &[1, 4], false)),
-    ]
-}
 
 /// The platform joints s_i in {B} at pose x.
 fn joints(model: &Model, x: &Vector6<f64>) -> [Vector3<f64>; 6] {

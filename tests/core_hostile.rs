@@ -161,10 +161,12 @@ fn every_entry_point(model: &Model, c: &Case) -> Result<(), TestCaseError> {
         law::actuator_pd(model, c.tau[0], c.tau[1], &tick),
         law::impedance(model, &c.tau, &c.q_offset, &c.guess_offset, &tick),
     ];
-    // The laws given the kinematics at x (the control loop's call) answer as without them, and
-    // kinematics of another pose are not used.
+    // The laws given the kinematics at x (the control loop's call) or at the reference (its
+    // position mode's, which the feedforward takes) answer as without them, and kinematics of
+    // another pose are not used.
     let laws = |tick: &Tick| {
         [
+            law::feedforward(model, tick),
             law::computed_torque(model, &c.tau, &c.q_offset, tick),
             law::actuator_pd(model, c.tau[0], c.tau[1], tick),
             law::impedance(model, &c.tau, &c.q_offset, &c.guess_offset, tick),
@@ -175,8 +177,10 @@ fn every_entry_point(model: &Model, c: &Case) -> Result<(), TestCaseError> {
     if let Ok(pk) = PoseKinematics::new(model, &x) {
         prop_assert_eq!(&laws(&Tick { kinematics: Some(&pk), ..tick }), &without);
     }
-    if let Ok(pk) = PoseKinematics::new(model, &home) {
-        prop_assert_eq!(&laws(&Tick { kinematics: Some(&pk), ..tick }), &without);
+    for pose in [home, reference] {
+        if let Ok(pk) = PoseKinematics::new(model, &pose) {
+            prop_assert_eq!(&laws(&Tick { kinematics: Some(&pk), ..tick }), &without);
+        }
     }
     for (name, step) in ["feedforward", "computed torque", "actuator PD", "impedance"].iter().zip(steps) {
         if let Ok(tau) = step {

@@ -8,7 +8,7 @@ mod common;
 
 use common::*;
 use nalgebra::Vector6;
-use pardyn::model::{LegSpin, ModelSpec, RusLowerJoint};
+use pardyn::model::{LegSpin, ModelSpec};
 use pardyn::{Error, Model, forward_dynamics_fast, inverse_dynamics_fast, lagrange};
 use proptest::prelude::*;
 
@@ -21,52 +21,11 @@ const SPIN_EFFECT_MIN: f64 = 100.0 * LAGRANGE_RELATIVE;
 /// Forward∘inverse dynamics: a Cholesky and an LU solve of well-conditioned 6×6 systems.
 const ROUND_TRIP_RELATIVE: f64 = 1e-10;
 
-/// A skewed preset with thick leg bodies (axial moments near their triangle-inequality bound
-/// I_xx ≤ 2 I⊥: a 6-UPS cylinder of 50 mm radius and more) and, for the 6-RUS, universal joints at
-/// the crank ends, so that every type's links spin.
-fn thick(preset: &str) -> Model {
-    let mut spec = skewed(preset).spec().clone();
-    for l in spec.link.iter_mut() {
-        let i = l.inertia.unwrap();
-        l.inertia = Some([1.2 * i[1], i[1], i[2]]);
-    }
-    for b in [spec.cylinder.as_mut(), spec.piston.as_mut()].into_iter().flatten() {
-        let i = b.inertia.unwrap();
-        b.inertia = Some([0.8 * i[1], i[1], i[2]]);
-    }
-    if preset == "servo-hexapod" {
-        spec.mechanism.as_mut().unwrap().rus_lower_joint = Some(RusLowerJoint::Universal);
-    }
-    Model::from_spec(&spec).unwrap()
-}
-
 /// The same model with `leg_spin = "none"`.
 fn without_spin(model: &Model) -> Model {
     let mut spec = model.spec().clone();
     spec.mechanism.as_mut().unwrap().leg_spin = Some(LegSpin::Neglected);
     Model::from_spec(&spec).unwrap()
-}
-
-/// The thick models, and one with every universal joint's first axis turned 35° about its leg
-/// from the default (`u_axis`).
-fn spinning() -> Vec<(&'static str, Model)> {
-    let mut turned = thick("gough-stewart").spec().clone();
-    let home =
-        pardyn::kinematics::PoseKinematics::new(&thick("gough-stewart"), &thick("gough-stewart").home_pose())
-            .unwrap();
-    for (i, leg) in turned.legs.as_mut().unwrap().iter_mut().enumerate() {
-        let x0 = home.legs[i].a.normalize();
-        let y0 = nalgebra::Vector3::z().cross(&x0).normalize();
-        let y =
-            nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(x0), 35f64.to_radians()) * y0;
-        leg.u_axis = Some(y.into());
-    }
-    vec![
-        ("thick hexaglide (6-PUS)", thick("hexaglide")),
-        ("thick gough-stewart (6-UPS)", thick("gough-stewart")),
-        ("thick servo hexapod, universal lower joints (6-RUS)", thick("servo-hexapod")),
-        ("thick gough-stewart, joint axes turned 35 deg", Model::from_spec(&turned).unwrap()),
-    ]
 }
 
 /// A state of `model` from a state drawn on the thick hexaglide.

@@ -7,7 +7,7 @@ mod common;
 
 use assert_cmd::Command;
 use common::*;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector6};
 use pardyn::kinematics::{ForwardKinematicsOptions, forward_kinematics_from};
 use pardyn::simulate::{Config, ForceTable, FreeSpace, Integrator, State, rk4_step, simulate};
 use pardyn::trajectory::Waypoints;
@@ -204,9 +204,9 @@ fn inertial_of<'a>(xml: &'a str, name: &str) -> &'a str {
 }
 
 /// The 3×3 tensor of an `<inertial … fullinertia="I_xx I_yy I_zz I_xy I_xz I_yz"/>`.
-fn full_inertia(tag: &str) -> nalgebra::Matrix3<f64> {
+fn full_inertia(tag: &str) -> Matrix3<f64> {
     let v: Vec<f64> = attribute(tag, "fullinertia").split_whitespace().map(|s| s.parse().unwrap()).collect();
-    nalgebra::Matrix3::new(v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2])
+    Matrix3::new(v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2])
 }
 
 /// Each exported link carries its axisymmetric inertia: I_xx along the link (its end site's
@@ -293,54 +293,141 @@ fn the_inverse_dynamics_batch_is_the_single_calls() {
 }
 
 /// A body of an exported MJCF: its name, mass, centre of mass and inertia tensor about it, in {B}.
-type Body = (String, f64, Vector3<f64>, nalgebra::Matrix3<f64>);
+type Body = (String, f64, Vector3<f64>, Matrix3<f64>);
 
-/// Every `<inertial>` of an exported MJCF in {B} at home: (mass, centre of mass, inertia tensor
-/// about it), each body's frame the sum of its ancestors' `pos` (the export's bodies are aligned
-/// with {B} at home) but the platform's, turned by its `xyaxes`.
-fn exported_bodies(xml: &str) -> Vec<Body> {
-    let mut stack: Vec<(String, Vector3<f64>, nalgebra::Matrix3<f64>)> = Vec::new();
-    let mut out = Vec::new();
+/// A joint of an exported body as the MJCF writes it: its name, kind (`hinge`, `slide` or
+/// `ball`), axis in the body's frame and `ref`.
+struct Joint {
+    name: String,
+    kind: String,
+    axis: Vector3<f64>,
+    reference: f64,
+}
+
+/// A body of an exported MJCF as written: its parent (earlier in the list), its `pos` and
+/// `xyaxes` in the parent's frame, its joints in order, its inertial (mass, centre and tensor in
+/// its own frame) and its sites.
+struct Node {
+    name: String,
+    parent: Option<usize>,
+    pos: Vector3<f64>,
+    turn: Matrix3<f64>,
+    joints: Vec<Joint>,
+    inertial: Option<(f64, Vector3<f64>, Matrix3<f64>)>,
+    sites: Vec<(String, Vector3<f64>)>,
+}
+
+/// The body tree of an exported MJCF, read with MuJoCo's defaults (a joint without `type` is a
+/// hinge, without `axis` about z, without `ref` at 0).
+fn exported_tree(xml: &str) -> Vec<Node> {
+    let mut stack: Vec<usize> = Vec::new();
+    let mut nodes: Vec<Node> = Vec::new();
     let mut rest = xml;
     while let Some(start) = rest.find('<') {
         let end = start + rest[start..].find('>').unwrap();
         let tag = &rest[start..=end];
         rest = &rest[end + 1..];
+        let has = |key: &str| tag.contains(&format!(" {key}=\""));
+        let pos = if has("pos") { vector(attribute(tag, "pos")) } else { Vector3::zeros() };
         if tag.starts_with("<body ") {
-            let (origin, turn) =
-                stack.last().map_or((Vector3::zeros(), nalgebra::Matrix3::identity()), |b| (b.1, b.2));
-            let pos = if tag.contains(" pos=\"") { vector(attribute(tag, "pos")) } else { Vector3::zeros() };
-            let mut r = turn;
-            if tag.contains(" xyaxes=\"") {
+            let mut turn = Matrix3::identity();
+            if has("xyaxes") {
                 let v: Vec<f64> =
                     attribute(tag, "xyaxes").split_whitespace().map(|s| s.parse().unwrap()).collect();
                 let (x, y) =
                     (Vector3::new(v[0], v[1], v[2]).normalize(), Vector3::new(v[3], v[4], v[5]).normalize());
-                r = turn * nalgebra::Matrix3::from_columns(&[x, y, x.cross(&y)]);
+                turn = Matrix3::from_columns(&[x, y, x.cross(&y)]);
             }
-            stack.push((attribute(tag, "name").to_string(), origin + turn * pos, r));
+            let name = attribute(tag, "name").to_string();
+            let parent = stack.last().copied();
+            nodes.push(Node { name, parent, pos, turn, joints: vec![], inertial: None, sites: vec![] });
+            stack.push(nodes.len() - 1);
         } else if tag.starts_with("</body") {
             stack.pop();
-        } else if tag.starts_with("<inertial ") {
-            let (name, origin, r) = stack.last().cloned().unwrap();
-            let mass: f64 = attribute(tag, "mass").parse().unwrap();
-            let com = origin + r * vector(attribute(tag, "pos"));
-            out.push((name, mass, com, r * full_inertia(tag) * r.transpose()));
+        } else if let Some(&b) = stack.last() {
+            if tag.starts_with("<joint ") {
+                assert!(!has("pos"), "a joint away from its body's origin: {tag}");
+                nodes[b].joints.push(Joint {
+                    name: attribute(tag, "name").to_string(),
+                    kind: if has("type") { attribute(tag, "type") } else { "hinge" }.to_string(),
+                    axis: if has("axis") { vector(attribute(tag, "axis")).normalize() } else { Vector3::z() },
+                    reference: if has("ref") { attribute(tag, "ref").parse().unwrap() } else { 0.0 },
+                });
+            } else if tag.starts_with("<inertial ") {
+                nodes[b].inertial = Some((attribute(tag, "mass").parse().unwrap(), pos, full_inertia(tag)));
+            } else if tag.starts_with("<site ") {
+                nodes[b].sites.push((attribute(tag, "name").to_string(), pos));
+            }
         }
     }
-    out
+    nodes
+}
+
+/// Joint coordinates of an exported tree: hinge and slide values (MuJoCo's qpos, so `ref` is no
+/// motion) and ball joints' rotations; a joint not named is at its `ref`.
+#[derive(Clone, Default)]
+struct Coordinates {
+    scalar: std::collections::HashMap<String, f64>,
+    ball: std::collections::HashMap<String, Matrix3<f64>>,
+}
+
+/// A body's frame in {B}: its origin and rotation.
+type Frame = (Vector3<f64>, Matrix3<f64>);
+
+/// Every body's frame in {B} (origin, rotation) at the coordinates `at`, as MuJoCo's forward
+/// kinematics places them: a body at its parent's frame moved by `pos` and turned by `xyaxes`,
+/// then its joints applied in order, each in the frame the ones before it left (a hinge turns it
+/// about its axis by q − ref, a slide moves it along its axis by q − ref, a ball turns it).
+fn placed(tree: &[Node], at: &Coordinates) -> Vec<Frame> {
+    let mut frames: Vec<Frame> = Vec::with_capacity(tree.len());
+    for node in tree {
+        let (o, r) = node.parent.map_or((Vector3::zeros(), Matrix3::identity()), |p| frames[p]);
+        let (mut o, mut r) = (o + r * node.pos, r * node.turn);
+        for j in &node.joints {
+            let q = at.scalar.get(&j.name).map_or(0.0, |q| q - j.reference);
+            match j.kind.as_str() {
+                "hinge" => {
+                    r *= nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(j.axis), q)
+                }
+                "slide" => o += r * j.axis * q,
+                "ball" => r *= at.ball.get(&j.name).copied().unwrap_or_else(Matrix3::identity),
+                kind => panic!("joint {} of kind {kind}", j.name),
+            }
+        }
+        frames.push((o, r));
+    }
+    frames
+}
+
+/// Every `<inertial>` of an exported MJCF in {B} at home (every joint at its `ref`): (mass, centre
+/// of mass, inertia tensor about it).
+fn exported_bodies(xml: &str) -> Vec<Body> {
+    let tree = exported_tree(xml);
+    let frames = placed(&tree, &Coordinates::default());
+    tree.iter()
+        .zip(&frames)
+        .filter_map(|(node, (o, r))| {
+            let (mass, c, inertia) = node.inertial?;
+            Some((node.name.clone(), mass, o + r * c, r * inertia * r.transpose()))
+        })
+        .collect()
 }
 
 /// [`exported_bodies`] of `model`'s MJCF, written by `pardyn export-mjcf` from its file in `dir`.
 fn exported_bodies_of(model: &Model, dir: &std::path::Path) -> Vec<Body> {
+    exported_bodies(&exported_mjcf(model, dir))
+}
+
+/// `pardyn export-mjcf` of `model`, from its file written in `dir`.
+fn exported_mjcf(model: &Model, dir: &std::path::Path) -> String {
     let file = dir.join("m.toml");
     std::fs::write(&file, model.spec().to_toml()).unwrap();
     let out = pardyn().args(["export-mjcf", "--model", file.to_str().unwrap()]).assert().success();
-    exported_bodies(&String::from_utf8(out.get_output().stdout.clone()).unwrap())
+    String::from_utf8(out.get_output().stdout.clone()).unwrap()
 }
 
 /// ᴮR_P = R_z(ψ) R_y(θ) R_x(φ) of a pose, from nalgebra's axis rotations.
-fn rotation(x: &Vector6<f64>) -> nalgebra::Matrix3<f64> {
+fn rotation(x: &Vector6<f64>) -> Matrix3<f64> {
     (nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
         * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
         * nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), x[5]))
@@ -348,12 +435,7 @@ fn rotation(x: &Vector6<f64>) -> nalgebra::Matrix3<f64> {
 }
 
 /// The angular velocity of a frame R(t) from its values at −h, 0 and h: vee((R(h) − R(−h))/(2h) R(0)ᵀ).
-fn angular_velocity(
-    before: &nalgebra::Matrix3<f64>,
-    now: &nalgebra::Matrix3<f64>,
-    after: &nalgebra::Matrix3<f64>,
-    h: f64,
-) -> Vector3<f64> {
+fn angular_velocity(before: &Matrix3<f64>, now: &Matrix3<f64>, after: &Matrix3<f64>, h: f64) -> Vector3<f64> {
     let w = (after - before) / (2.0 * h) * now.transpose();
     Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)])
 }
@@ -430,79 +512,198 @@ const SPIN_SHARE: f64 = 1e3;
 /// and rounding of 1e-16/1e-6, so the platform's kinetic energy to 1e-9.
 const DIFFERENCED_ROTATION: f64 = 1e-9;
 
-/// The exported 6-UPS cylinders and pistons move as the model's, at a pose away from home: each
-/// leg's bodies turn with the frame its universal joint gives it, F = (n, z_b × n, z_b) with
-/// z_b = (n × y)/|n × y| (y the joint's first axis, fixed in the base), so the exported bodies
-/// (at home) are carried to the pose by Q = F(x) F(home)ᵀ, the piston also slid along n by the
-/// change of length; their angular velocity is taken from central differences of F along the
-/// motion (the spin included, with no spin formula: at home it is zero, the joint's axis normal to
-/// the leg), the cylinder turning about b_i, the piston with it and sliding at q̇. Their kinetic
-/// energies from the exported masses, centres and tensors against the model's groups
-/// (`pardyn::lagrange::Part::Group`): the leg bodies' tensors, axial moments included, and their
-/// centres, which only the engines of `.ci/run` checked before.
-#[test]
-fn the_exported_cylinders_and_pistons_move_as_the_model() {
-    let dir = tempfile::TempDir::new().unwrap();
-    let models =
-        [("gough-stewart", Model::preset("gough-stewart").unwrap()), ("skewed", skewed("gough-stewart"))];
-    for (name, model) in models {
-        let bodies = exported_bodies_of(&model, dir.path());
-        let body =
-            |n: &str| bodies.iter().find(|b| b.0 == n).cloned().unwrap_or_else(|| panic!("{name}: no {n}"));
-        let legs = model.spec().legs.clone().unwrap();
-        let home = model.home_pose();
-        let x = home + Vector6::new(0.08, -0.06, 0.03, 0.25, -0.2, 0.3);
-        let x_dot = Vector6::new(0.11, -0.07, 0.05, 0.9, -0.6, 1.3);
-        // a_i at the pose x0 + t ẋ, and b_i.
-        let leg = |i: usize, x0: &Vector6<f64>, t: f64| {
-            let x = x0 + x_dot * t;
-            let (b, p) = (Vector3::from(legs[i].base.unwrap()), Vector3::from(legs[i].platform.unwrap()));
-            (Vector3::new(x[0], x[1], x[2]) + rotation(&x) * p - b, b)
+/// The coordinates that put the exported tree at the platform pose `x`, each leg closed by
+/// Gauss–Newton on its own joints from `start`: the platform's slides at P's coordinates and its
+/// ball at R(home)ᵀ R(x) (the platform body is turned to home's orientation); each leg's hinges and
+/// slides, from the base to the body of its end site `e{i}`, moved until that site is at the
+/// platform's site `s{i}`, a ball joint of that body aimed at it by the least rotation (the spin
+/// it leaves free carries nothing in the model). Returns the coordinates and the worst gap (m).
+fn closing(tree: &[Node], x: &Vector6<f64>, home: &Vector6<f64>, start: &Coordinates) -> (Coordinates, f64) {
+    let mut at = start.clone();
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        at.scalar.insert(format!("platform_{axis}"), x[k]);
+    }
+    at.ball.insert("platform_rotation".into(), rotation(home).transpose() * rotation(x));
+    let index = |name: &str| tree.iter().position(|n| n.name == name).unwrap_or_else(|| panic!("no {name}"));
+    let site = |node: usize, name: &str| tree[node].sites.iter().find(|s| s.0 == name).map(|s| s.1);
+    let platform = index("platform");
+    let mut worst: f64 = 0.0;
+    for i in 1..=6 {
+        let end = (0..tree.len()).find(|&b| site(b, &format!("e{i}")).is_some()).expect("an end site");
+        let e = site(end, &format!("e{i}")).unwrap();
+        let mut chain = vec![end];
+        while let Some(p) = tree[*chain.last().unwrap()].parent {
+            chain.push(p);
+        }
+        let joints: Vec<&Joint> = chain.iter().rev().flat_map(|&b| &tree[b].joints).collect();
+        let scalars: Vec<String> =
+            joints.iter().filter(|j| j.kind != "ball").map(|j| j.name.clone()).collect();
+        let ball = joints.iter().find(|j| j.kind == "ball").map(|j| j.name.clone());
+        let gap = |at: &mut Coordinates| {
+            let frames = placed(tree, at);
+            let target = frames[platform].0 + frames[platform].1 * site(platform, &format!("s{i}")).unwrap();
+            if let Some(ball) = &ball {
+                // The ball is the end body's only joint: its frame before the ball is the body's
+                // frame at the identity.
+                assert_eq!(tree[end].joints.len(), 1, "leg {i}: a ball among other joints");
+                at.ball.insert(ball.clone(), Matrix3::identity());
+                let (o, r) = placed(tree, at)[end];
+                let aim = nalgebra::Rotation3::rotation_between(&e, &(r.transpose() * (target - o))).unwrap();
+                at.ball.insert(ball.clone(), aim.into_inner());
+            }
+            let (o, r) = placed(tree, at)[end];
+            target - (o + r * e)
         };
-        let frame = |i: usize, x0: &Vector6<f64>, t: f64| {
-            let n = leg(i, x0, t).0.normalize();
-            let y = model.mechanism().joint_axes[i];
-            let z = n.cross(&y).normalize();
-            nalgebra::Matrix3::from_columns(&[n, z.cross(&n), z])
-        };
-        let h = 1e-6;
-        // The spin's own share of the energies, ½ σ² n·I n per body.
-        let (mut cylinders, mut pistons, mut spin) = (0.0, 0.0, 0.0);
-        for i in 0..6 {
-            let r = frame(i, &x, 0.0);
-            let turn = r * frame(i, &home, 0.0).transpose();
-            let omega = angular_velocity(&frame(i, &x, -h), &r, &frame(i, &x, h), h);
-            let ((a, b), a_home) = (leg(i, &x, 0.0), leg(i, &home, 0.0).0);
-            let (n, n_home) = (a.normalize(), a_home.normalize());
-            let sigma = omega.dot(&n);
-            let q_dot = (leg(i, &x, h).0.norm() - leg(i, &x, -h).0.norm()) / (2.0 * h);
-            let slide = a.norm() - a_home.norm();
-            let energy = |(_, m, c, inertia): Body, moves: bool| {
-                let (shift, rate) = if moves { (slide, q_dot) } else { (0.0, 0.0) };
-                let c = b + turn * (c - b) + n * shift;
-                let v = omega.cross(&(c - b)) + n * rate;
-                0.5 * m * v.norm_squared() + 0.5 * omega.dot(&(turn * inertia * turn.transpose() * omega))
-            };
-            for (body, moves) in
-                [(body(&format!("link{}", i + 1)), false), (body(&format!("piston{}", i + 1)), true)]
-            {
-                spin += 0.5 * sigma * sigma * n_home.dot(&(body.3 * n_home));
-                *(if moves { &mut pistons } else { &mut cylinders }) += energy(body, moves);
+        for _ in 0..60 {
+            let r = gap(&mut at);
+            let jacobian = nalgebra::DMatrix::from_fn(3, scalars.len(), |row, col| {
+                let (mut plus, mut minus) = (at.clone(), at.clone());
+                *plus.scalar.entry(scalars[col].clone()).or_insert(reference(&joints, &scalars[col])) += 1e-7;
+                *minus.scalar.entry(scalars[col].clone()).or_insert(reference(&joints, &scalars[col])) -=
+                    1e-7;
+                (gap(&mut minus) - gap(&mut plus))[row] / 2e-7
+            });
+            let step =
+                jacobian.svd(true, true).solve(&nalgebra::DVector::from_column_slice(r.as_slice()), 1e-12);
+            for (name, s) in scalars.iter().zip(step.unwrap().iter()) {
+                *at.scalar.entry(name.clone()).or_insert(reference(&joints, name)) += s;
             }
         }
-        assert!(
-            spin > SPIN_SHARE * DIFFERENCED_ROTATION * (cylinders + pistons),
-            "{name}: the legs' spin carries {spin} J of {} at this pose",
-            cylinders + pistons
-        );
-        for (group, exported) in [(0, cylinders), (1, pistons)] {
-            let ours =
-                pardyn::lagrange::energies_of(&model, &x, &x_dot, pardyn::lagrange::Part::Group(group))
-                    .unwrap()
-                    .kinetic;
+        worst = worst.max(gap(&mut at).norm());
+    }
+    (at, worst)
+}
+
+/// The `ref` of the joint `name` among `joints`.
+fn reference(joints: &[&Joint], name: &str) -> f64 {
+    joints.iter().find(|j| j.name == name).unwrap().reference
+}
+
+/// The five-point stencil over the closed coordinates with this step: truncation O(h⁴) and the
+/// solutions' rounding (1e-16 m) over 12h; the energies measured to 7.7e-11 of their size at
+/// worst (central differences, O(h²), left 2e-8 on the small servo hexapod's cranks and links).
+const CLOSING_STEP: f64 = 1e-5;
+const DIFFERENCED_CLOSING: f64 = 1e-9;
+
+/// An exported actuated joint's coordinate, once its leg is closed at a pose, against the model's
+/// inverse kinematics: the leg closed to 1e-13 m through joints of lever about 1, and the joints'
+/// `ref` written in shortest round-trip form.
+const MJCF_JOINT: f64 = 1e-10;
+
+/// The exported tree moves as the model, on every type at a pose away from home, each leg closed
+/// through its own exported joints (hinges, slides, balls and their axes, in MuJoCo's order of
+/// application) by [`closing`], with no formula of the model's: every actuated joint `q{i}` at the
+/// model's inverse kinematics q_i(x) (the rail's, the crank's axis and their `ref`), and the bodies'
+/// kinetic energies — from the exported masses, centres and tensors moved by the exported frames,
+/// velocities and ω by central differences of the closed coordinates along a twist — against the
+/// model's body groups (`pardyn::lagrange::Part`): sliders and cranks, links (or cylinders) and
+/// pistons, the platform. On the thick models (axial moments near their bound, so the legs' spin
+/// carries much of the energy: its share asserted), the 6-UPS with its joints' axes turned 35°,
+/// both elbows of the 6-RUS (ball links and universal lower joints) and of the 6-PUS on inclined
+/// rails: an axis, a joint's order, a hinge's `ref`, a leg body's centre or tensor exported wrong
+/// moves one of them.
+#[test]
+fn the_exported_tree_moves_as_the_model() {
+    let dir = tempfile::TempDir::new().unwrap();
+    let mut models = spinning();
+    models.push(("skewed servo hexapod, ball links", skewed("servo-hexapod")));
+    models.extend(branched());
+    for (name, model) in models {
+        let tree = exported_tree(&exported_mjcf(&model, dir.path()));
+        let home = model.home_pose();
+        let size = model.mechanism().characteristic_length;
+        let x = home + Vector6::new(0.1 * size, -0.08 * size, 0.05 * size, 0.12, -0.1, 0.15);
+        let x_dot = Vector6::new(0.11 * size, -0.07 * size, 0.05 * size, 0.9, -0.6, 1.3);
+        let q = inverse_kinematics(&model, &x).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (at, gap) = closing(&tree, &x, &home, &Coordinates::default());
+        assert!(gap <= MJCF_CLOSURE, "{name}: a leg is open by {gap:e} m at {x}");
+        for i in 0..6 {
+            let exported = at.scalar[&format!("q{}", i + 1)];
             assert!(
-                (exported - ours).abs() <= DIFFERENCED_ROTATION * ours,
-                "{name}: group {group}'s kinetic energy {exported} exported, {ours} in the model"
+                (exported - q[i]).abs() <= MJCF_JOINT,
+                "{name}: leg {}'s actuated joint at {exported}, the model's q = {}",
+                i + 1,
+                q[i]
+            );
+        }
+        let frames = |t: f64| placed(&tree, &closing(&tree, &(x + x_dot * t), &home, &at).0);
+        let h = CLOSING_STEP;
+        let (far_before, before, now, after, far_after) =
+            (frames(-2.0 * h), frames(-h), frames(0.0), frames(h), frames(2.0 * h));
+        // d/dt of a body's centre or frame by the five-point stencil.
+        let rate = |f: &dyn Fn(&Frame) -> Matrix3<f64>, b: usize| {
+            (f(&far_before[b]) - 8.0 * f(&before[b]) + 8.0 * f(&after[b]) - f(&far_after[b])) / (12.0 * h)
+        };
+        // Kinetic energies by the model's groups (the type's group of each body name) and the
+        // spin's share: what the ω along the leg body's own axis carries.
+        let groups = |body: &str| -> Vec<pardyn::lagrange::Part> {
+            use pardyn::lagrange::Part::*;
+            let ups = tree.iter().any(|n| n.name.starts_with("piston"));
+            match body.trim_end_matches(char::is_numeric) {
+                "platform" => vec![Platform],
+                "actuator" | "crank" => vec![Group(0)],
+                "link" if ups => vec![Group(0)],
+                "link" => vec![Group(1), Group(2)],
+                "piston" => vec![Group(1)],
+                other => panic!("{name}: a body {other}"),
+            }
+        };
+        let mut energies: Vec<(Vec<pardyn::lagrange::Part>, f64)> = Vec::new();
+        let (mut spin, mut legs) = (0.0, 0.0);
+        for (b, node) in tree.iter().enumerate() {
+            let Some((mass, c, inertia)) = node.inertial else { continue };
+            let v =
+                rate(&|(o, r)| Matrix3::from_columns(&[o + r * c, Vector3::zeros(), Vector3::zeros()]), b)
+                    .column(0)
+                    .into_owned();
+            let w = rate(&|f| f.1, b) * now[b].1.transpose();
+            let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+            let r = now[b].1;
+            let energy = |w: Vector3<f64>| {
+                0.5 * mass * v.norm_squared() + 0.5 * w.dot(&(r * inertia * r.transpose() * w))
+            };
+            let mut kinetic = energy(omega);
+            if node.name != "platform"
+                && !node.name.starts_with("crank")
+                && !node.name.starts_with("actuator")
+            {
+                // The leg body's axis: from its universal (or ball) joint's centre to the
+                // platform's joint.
+                let leg = node.name.trim_start_matches(char::is_alphabetic);
+                let link = tree.iter().position(|n| n.name == format!("link{leg}")).unwrap();
+                let platform = tree.iter().position(|n| n.name == "platform").unwrap();
+                let s = tree[platform].sites.iter().find(|s| s.0 == format!("s{leg}")).unwrap().1;
+                let n = (now[platform].0 + now[platform].1 * s - now[link].0).normalize();
+                let spinless = energy(omega - n * omega.dot(&n));
+                if node.joints.iter().any(|j| j.kind == "ball") {
+                    // A ball-jointed link's spin is free: the aim gives it one, the model none.
+                    kinetic = spinless;
+                }
+                spin += kinetic - spinless;
+                legs += kinetic;
+            }
+            let parts = groups(&node.name);
+            match energies.iter_mut().find(|(p, _)| *p == parts) {
+                Some(e) => e.1 += kinetic,
+                None => energies.push((parts, kinetic)),
+            }
+        }
+        // Where the leg bodies hang on universal joints (hinges `u{i}a`, `u{i}b`), the spin they
+        // give must be seen.
+        if tree.iter().any(|n| n.joints.iter().any(|j| j.name == "u1a")) {
+            assert!(
+                spin > SPIN_SHARE * DIFFERENCED_CLOSING * legs,
+                "{name}: the legs' spin carries {spin} J of {legs} at this pose"
+            );
+        }
+        for (parts, exported) in energies {
+            let ours: f64 = parts
+                .iter()
+                .map(|&p| pardyn::lagrange::energies_of(&model, &x, &x_dot, p).unwrap().kinetic)
+                .sum();
+            assert!(
+                (exported - ours).abs() <= DIFFERENCED_CLOSING * ours,
+                "{name}: {parts:?}'s kinetic energy {exported} exported, {ours} in the model"
             );
         }
     }

@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
 use pardyn::kinematics::euler_angles;
-use pardyn::model::{EnvironmentSpec, ModelSpec};
+use pardyn::model::{EnvironmentSpec, LegSpin, ModelSpec, RusLowerJoint};
 use pardyn::{ActuatorForces, Model, lagrange};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
@@ -236,4 +236,93 @@ pub fn serial() -> std::sync::MutexGuard<'static, ()> {
 /// A free UDP port on loopback (bound and released: the process under test binds it next).
 pub fn free_port() -> std::net::SocketAddr {
     std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap()
+}
+
+/// A skewed preset with thick leg bodies (axial moments near their triangle-inequality bound
+/// I_xx ≤ 2 I⊥: a 6-UPS cylinder of 50 mm radius and more) and, for the 6-RUS, universal joints at
+/// the crank ends, so that every type's links spin.
+pub fn thick(preset: &str) -> Model {
+    let mut spec = skewed(preset).spec().clone();
+    for l in spec.link.iter_mut() {
+        let i = l.inertia.unwrap();
+        l.inertia = Some([1.2 * i[1], i[1], i[2]]);
+    }
+    for b in [spec.cylinder.as_mut(), spec.piston.as_mut()].into_iter().flatten() {
+        let i = b.inertia.unwrap();
+        b.inertia = Some([0.8 * i[1], i[1], i[2]]);
+    }
+    if preset == "servo-hexapod" {
+        spec.mechanism.as_mut().unwrap().rus_lower_joint = Some(RusLowerJoint::Universal);
+    }
+    Model::from_spec(&spec).unwrap()
+}
+
+/// The thick models, and one with every universal joint's first axis turned 35° about its leg
+/// from the default (`u_axis`).
+pub fn spinning() -> Vec<(&'static str, Model)> {
+    let mut turned = thick("gough-stewart").spec().clone();
+    let home =
+        pardyn::kinematics::PoseKinematics::new(&thick("gough-stewart"), &thick("gough-stewart").home_pose())
+            .unwrap();
+    for (i, leg) in turned.legs.as_mut().unwrap().iter_mut().enumerate() {
+        let x0 = home.legs[i].a.normalize();
+        let y0 = nalgebra::Vector3::z().cross(&x0).normalize();
+        let y =
+            nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(x0), 35f64.to_radians()) * y0;
+        leg.u_axis = Some(y.into());
+    }
+    vec![
+        ("thick hexaglide (6-PUS)", thick("hexaglide")),
+        ("thick gough-stewart (6-UPS)", thick("gough-stewart")),
+        ("thick servo hexapod, universal lower joints (6-RUS)", thick("servo-hexapod")),
+        ("thick gough-stewart, joint axes turned 35 deg", Model::from_spec(&turned).unwrap()),
+    ]
+}
+
+/// A skewed preset with the legs `flip` on the other elbow (a servo's crank zero turned by π, a
+/// slider's stroke widened, to hold the other root), thick links (axial moments
+/// near their bound, so that the spin is large) and, for `universal`, universal lower joints.
+pub fn other_elbows(preset: &str, flip: &[usize], universal: bool) -> Model {
+    let mut spec = skewed(preset).spec().clone();
+    for (i, leg) in spec.legs.as_mut().unwrap().iter_mut().enumerate() {
+        if flip.contains(&(i + 1)) {
+            leg.elbow = Some(-leg.elbow.unwrap_or(1.0));
+            // A servo's other root is near q = ±π from the preset's crank zero: measured from the
+            // opposite direction it is near 0, within the preset's stroke and away from q = π.
+            leg.crank_zero = leg.crank_zero.map(|e| [-e[0], -e[1], -e[2]]);
+            let slider = leg.rail.is_some();
+            leg.stroke = leg.stroke.map(|[lo, hi]| if slider { [2.0 * lo, 2.0 * hi] } else { [-2.0, 2.0] });
+        }
+        // Inclined rails: every 6-PUS rail 20° out of the base plane, legs 1–3 down and 4–6 up.
+        leg.rail = leg.rail.map(|d| {
+            let r = Vector3::from(d).normalize();
+            let up = 20f64.to_radians();
+            [r[0] * up.cos(), r[1] * up.cos(), up.sin() * (i as f64 - 2.5).signum()]
+        });
+    }
+    for l in spec.link.iter_mut() {
+        let i = l.inertia.unwrap();
+        l.inertia = Some([1.2 * i[1], i[1], i[2]]);
+    }
+    let mechanism = spec.mechanism.as_mut().unwrap();
+    mechanism.leg_spin = Some(LegSpin::Exact);
+    if universal {
+        mechanism.rus_lower_joint = Some(RusLowerJoint::Universal);
+    }
+    Model::from_spec(&spec).unwrap_or_else(|e| panic!("{preset} with legs {flip:?} on the other elbow: {e}"))
+}
+
+pub fn branched() -> Vec<(&'static str, Model)> {
+    vec![
+        ("servo hexapod, legs 2, 4, 6 on the other elbow", other_elbows("servo-hexapod", &[2, 4, 6], false)),
+        (
+            "servo hexapod, legs 1, 2, 5 on the other elbow, universal lower joints",
+            other_elbows("servo-hexapod", &[1, 2, 5], true),
+        ),
+        (
+            "hexaglide, every elbow flipped, inclined rails",
+            other_elbows("hexaglide", &[1, 2, 3, 4, 5, 6], false),
+        ),
+        ("hexaglide, legs 1 and 4 flipped, inclined rails", other_elbows("hexaglide", &[1, 4], false)),
+    ]
 }
