@@ -6,6 +6,8 @@
 //! `valgrind --tool=callgrind --toggle-collect='*ControlLoop*cycle*' \
 //!   target/release/examples/profile_control_cycle 2000 gough-stewart computed-torque`
 //!
+//! (`… 2000 gough-stewart feedforward position` for position mode).
+//!
 //! (the difference between two numbers of cycles, divided by their difference, is the cost of
 //! one; the plant's own integration is outside the toggle).
 
@@ -35,8 +37,10 @@ fn main() {
     let circle =
         Circle { centre: model.home_pose(), radius: 0.5 * radius, frequency: 0.5, duration: 1e3, ramp: 0.2 };
     let period = 1e-3;
-    let mut lp =
-        ControlLoop::new(model.clone(), controller, Box::new(circle), LoopSettings::for_model(&model));
+    let mut settings = LoopSettings::for_model(&model);
+    // A fourth argument `position`: position mode (with the feedforward controller).
+    settings.position_mode = args.next().as_deref() == Some("position");
+    let mut lp = ControlLoop::new(model.clone(), controller, Box::new(circle), settings);
     let mut plant = Plant::new(model);
     for k in 0..n {
         let t = k as f64 * period;

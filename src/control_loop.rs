@@ -522,12 +522,20 @@ impl ControlLoop {
         self.state = LoopState::Running;
         let state = State { x, x_dot };
         let zero = Vector6::zeros();
+        // Position mode: the reference's inverse kinematics (its pose was checked against the
+        // strokes and the conditioning bound before it was commanded), formed once for the
+        // positions sent and the feedforward law, which takes them where they are its pose's.
+        let reference_pk = if self.settings.position_mode {
+            Some(PoseKinematics::new(&self.model, &r.x).map_err(|_| Reason::Reference)?)
+        } else {
+            None
+        };
         let m = Measurement {
             t: t - start,
             state: &state,
             reference: &r,
             wrench: &zero,
-            kinematics: Some(&self.pk),
+            kinematics: Some(reference_pk.as_ref().unwrap_or(&self.pk)),
         };
         let mut tau = self.controller.control(&m).map_err(|_| Reason::Controller)?;
         if !tau.iter().all(|v| v.is_finite()) {
@@ -541,14 +549,7 @@ impl ControlLoop {
                 tau[i] = clamped;
             }
         }
-        // Position mode: the reference's inverse kinematics (its pose was checked against the
-        // strokes and the conditioning bound before it was commanded).
-        let position = if self.settings.position_mode {
-            let pk = PoseKinematics::new(&self.model, &r.x).map_err(|_| Reason::Reference)?;
-            Some((pk.l, pk.actuator_rates(&r.x_dot)))
-        } else {
-            None
-        };
+        let position = reference_pk.map(|pk| (pk.l, pk.actuator_rates(&r.x_dot)));
         Ok(Tracked { tau, saturated, position })
     }
 

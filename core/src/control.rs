@@ -34,10 +34,11 @@ pub struct Tick<'a> {
     pub x_ddot_ref: &'a Vector6<f64>,
     /// Measured wrench on the platform.
     pub wrench: &'a Vector6<f64>,
-    /// The kinematics at x where the caller has formed them already ([`PoseKinematics::new`]'s
-    /// for the law's model; the control loop's forward kinematics leaves them), so that the
-    /// model-based laws do not form them again; `None` otherwise. Kinematics of another pose
-    /// than x are not used.
+    /// The kinematics at x, or at x_r, where the caller has formed them already
+    /// ([`PoseKinematics::new`]'s for the law's model: the control loop's forward kinematics
+    /// leaves x's, its position mode forms x_r's for the positions it sends), so that the
+    /// model-based laws do not form them again; `None` otherwise. A law uses them only where
+    /// their pose is the one it evaluates (x for the feedback laws, x_r for the feedforward).
     pub kinematics: Option<&'a PoseKinematics<f64>>,
 }
 
@@ -85,7 +86,10 @@ impl Tick<'_> {
 /// The reference's inverse dynamics, open loop: τ = ID(x_r, ẋ_r, ẍ_r).
 pub fn feedforward(model: &Model, tick: &Tick) -> Result<Vector6<f64>> {
     tick.check()?;
-    inverse_dynamics_fast(model, tick.x_ref, tick.x_dot_ref, tick.x_ddot_ref, None)
+    match tick.kinematics.filter(|pk| pk.x == *tick.x_ref) {
+        Some(pk) => inverse_dynamics_at(model, pk, tick.x_dot_ref, tick.x_ddot_ref, None),
+        None => inverse_dynamics_fast(model, tick.x_ref, tick.x_dot_ref, tick.x_ddot_ref, None),
+    }
 }
 
 /// Computed-torque control in the task space: ẍ_c = ẍ_r + K_d (ẋ_r − ẋ) + K_p (x_r − x) and

@@ -23,8 +23,10 @@ pub struct Measurement<'a> {
     /// Wrench the environment applies to the platform ([F; M] in {B} at P), as the platform's
     /// force/torque sensor measures it.
     pub wrench: &'a Vector6<f64>,
-    /// The kinematics at the measured pose where the caller has them (the control loop's
-    /// forward kinematics leaves them), for the model-based laws; `None` otherwise.
+    /// The kinematics at the measured pose, or at the reference's, where the caller has them
+    /// (the control loop's forward kinematics leaves the measured pose's, its position mode forms
+    /// the reference's), for the model-based laws, each using them only at the pose it
+    /// evaluates ([`pardyn_core::control::Tick::kinematics`]); `None` otherwise.
     pub kinematics: Option<&'a PoseKinematics<f64>>,
 }
 
