@@ -169,6 +169,38 @@ fn sensed(plant: &Model, run: &Run, seed: u64) -> Log {
     log
 }
 
+/// The fit's predicted forces against the identified model's own inverse dynamics at the fit's
+/// samples, the model read back from its file: Y(x, ẋ, ẍ) π̂ is τ(π̂) exactly (the forces are
+/// linear in the parameters), so rounding of the 6n × p product and the file's shortest
+/// round-trip numbers, relative to the peak force.
+const PREDICTION_IDENTITY: f64 = 1e-9;
+
+/// The identification's predicted forces and RMS residuals (the report's and the summary's)
+/// against the identified model file's inverse dynamics at the samples the fit used, with the
+/// sensor's wrench where the log has one: a parameter written into the wrong key of the model,
+/// or a residual taken from the wrong column, moves them.
+fn check_predictions(name: &str, id: &pardyn::identification::Identification) {
+    let model = Model::from_toml(&id.model.spec().to_toml()).unwrap();
+    let peak = id.samples.tau.iter().map(|t| t.amax()).fold(0.0, f64::max);
+    let mut sum = Vector6::zeros();
+    for (k, (x, xd, xdd)) in id.samples.states.iter().enumerate() {
+        let wrench = id.samples.wrench.as_ref().map(|w| &w[k]);
+        let tau = inverse_dynamics_fast(&model, x, xd, xdd, wrench).unwrap();
+        assert!(
+            (tau - id.predicted[k]).amax() <= PREDICTION_IDENTITY * peak,
+            "{name}: sample {k}: the fit predicts {:?}, the identified model {tau:?}",
+            id.predicted[k]
+        );
+        sum += (id.samples.tau[k] - tau).map(|v| v * v);
+    }
+    let rms = (sum / id.samples.t.len() as f64).map(f64::sqrt);
+    assert!(
+        (rms - id.residual_rms).amax() <= PREDICTION_IDENTITY * peak,
+        "{name}: RMS residuals {:?} reported, {rms:?} from the identified model",
+        id.residual_rms
+    );
+}
+
 /// Identification of `preset`'s true robot; every determined base parameter is checked against
 /// the truth. Returns the nominal model, the true robot and the identified model.
 fn recover(preset: &str) -> (Model, Model, Model) {
@@ -177,6 +209,7 @@ fn recover(preset: &str) -> (Model, Model, Model) {
     let (log, _) = record(&nominal, &plant, &excitation(&nominal, 7, 3.0), 11);
     let samples = prepare(&nominal, &log, &Settings::default()).unwrap();
     let id = identify(&nominal, samples).unwrap();
+    check_predictions(preset, &id);
     // The true base parameters, from the true robot's standard parameters (the base set is
     // structural: the same combinations for the nominal and the true robot).
     let base = base_parameters(&plant, &pardyn::effort::sample_states(&plant, 60)).unwrap();
@@ -299,6 +332,7 @@ fn identification_takes_the_measured_wrench_into_account() {
     let truth_of = |id: &pardyn::identification::Identification| id.base.of(&standard_parameters(&plant));
     let worst_sigmas = |log: &Log| {
         let id = identify(&nominal, prepare(&nominal, log, &Settings::default()).unwrap()).unwrap();
+        check_predictions("the tethered gough-stewart", &id);
         let truth = truth_of(&id);
         id.estimates
             .iter()
