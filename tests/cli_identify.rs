@@ -149,3 +149,103 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
         }
     }
 }
+
+/// Lagrange's forces through J_E by central differences of the inverse kinematics: the step's
+/// truncation (1e-12 of J_E) and rounding (1e-16/1e-6), so 1e-8 of the force.
+const LAGRANGE_THROUGH_DIFFERENCES: f64 = 1e-8;
+
+/// The limits `excite` is given, against the peaks an unconstrained search reached on the same
+/// seed: low enough that the search presses against them (the force peaks measured 4e-4 to 2e-3
+/// under their limits), high enough that it finds a candidate within them.
+const LIMIT_FRACTION: f64 = 0.95;
+
+/// The printed peaks (six digits, from the search's dense check at 1,600 points a period) against
+/// the largest over the 500 rows written: each sampling misses the peak between its points by up
+/// to about (π n / N)²/2 of it (4.9e-4 for the rows; measured 1.0e-4 at most), so 1e-3.
+const PRINTED_PEAK: f64 = 1e-3;
+
+/// The printed peak speed and force of an `excite` run's message.
+fn printed_peaks(message: &str) -> (f64, f64) {
+    let after = |key: &str| -> f64 {
+        let start = message.find(key).unwrap_or_else(|| panic!("no `{key}` in {message}")) + key.len();
+        message[start..].split_whitespace().next().unwrap().parse().unwrap()
+    };
+    (after("peak actuator speed "), after("peak force "))
+}
+
+/// `excite` keeps the limits it is given at every row it writes, not only at the points where
+/// its search checks a candidate: on every type, with speed and force limits at 95 % of the
+/// peaks an unconstrained search reached, at each of the 500 rows of the trajectory the
+/// actuator positions inside the strokes (the inverse kinematics), the speeds J_E ẋ and the
+/// forces from Lagrange's equations (`pardyn::lagrange`, not the fast path the search uses)
+/// through J_E, both with J_E by central differences of the inverse kinematics; the peaks it
+/// prints are those of the rows.
+#[test]
+fn excite_keeps_its_limits_at_every_row_it_writes() {
+    use nalgebra::{Matrix6, Vector6};
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let out = d.join("excitation.csv");
+    for preset in ["hexaglide", "gough-stewart", "servo-hexapod"] {
+        let model = pardyn::Model::preset(preset).unwrap();
+        let strokes: Vec<[f64; 2]> =
+            model.spec().legs.clone().unwrap().iter().map(|l| l.stroke.unwrap()).collect();
+        let excite = |limits: &[&str]| -> (f64, f64) {
+            let run = pardyn(d)
+                .args(["excite", "--model", &format!("preset:{preset}"), "--period", "4", "--periods", "1"])
+                .args(["--candidates", "30", "--seed", "3", "--rate", "125", "-o", out.to_str().unwrap()])
+                .args(limits)
+                .assert()
+                .success();
+            printed_peaks(&String::from_utf8_lossy(&run.get_output().stderr))
+        };
+        let (speed, force) = excite(&[]);
+        let (speed_limit, force_limit) = (LIMIT_FRACTION * speed, LIMIT_FRACTION * force);
+        let printed =
+            excite(&["--speed-limit", &speed_limit.to_string(), "--force-limit", &force_limit.to_string()]);
+        let col = |names: [&str; 6]| -> Vec<Vector6<f64>> {
+            let c: Vec<Vec<f64>> = names.iter().map(|n| column(&out, n)).collect();
+            (0..c[0].len()).map(|k| Vector6::from_fn(|i, _| c[i][k])).collect()
+        };
+        let x = col(["x", "y", "z", "psi", "theta", "phi"]);
+        let x_dot = col(["dx", "dy", "dz", "dpsi", "dtheta", "dphi"]);
+        let x_ddot = col(["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"]);
+        let q = |x: &Vector6<f64>| {
+            pardyn::inverse_kinematics(&model, x).unwrap_or_else(|e| panic!("{preset}: {x}: {e}"))
+        };
+        let (mut speed, mut force) = (0.0f64, 0.0f64);
+        for k in 0..x.len() {
+            let at = q(&x[k]);
+            for (i, [lo, hi]) in strokes.iter().enumerate() {
+                assert!(
+                    lo <= &at[i] && &at[i] <= hi,
+                    "{preset}: row {k}: actuator {} at {} outside {lo}..{hi}",
+                    i + 1,
+                    at[i]
+                );
+            }
+            let h = 1e-6;
+            let j_e = Matrix6::from_fn(|i, c| {
+                let e = Vector6::from_fn(|r, _| if r == c { h } else { 0.0 });
+                (q(&(x[k] + e))[i] - q(&(x[k] - e))[i]) / (2.0 * h)
+            });
+            speed = speed.max((j_e * x_dot[k]).amax());
+            let generalized = pardyn::lagrange::dynamics(&model, &x[k], &x_dot[k], &x_ddot[k]).unwrap().force;
+            force = force.max(j_e.transpose().lu().solve(&generalized).unwrap().amax());
+        }
+        assert!(
+            speed <= speed_limit * (1.0 + LAGRANGE_THROUGH_DIFFERENCES),
+            "{preset}: speed {speed} above the limit {speed_limit}"
+        );
+        assert!(
+            force <= force_limit * (1.0 + LAGRANGE_THROUGH_DIFFERENCES),
+            "{preset}: force {force} above the limit {force_limit}"
+        );
+        for (what, printed, rows) in [("speed", printed.0, speed), ("force", printed.1, force)] {
+            assert!(
+                (printed - rows).abs() <= PRINTED_PEAK * rows,
+                "{preset}: peak {what} {printed} printed, {rows} over the rows"
+            );
+        }
+    }
+}

@@ -10,9 +10,11 @@
 //! [`CHECK_SAMPLES`] points per period: every pose reachable, regular and within the strokes, the
 //! actuator speeds and the nominal model's forces under the limits. Of the feasible ones the one
 //! whose stacked base regressor (columns scaled to unit norm) has the smallest condition number
-//! is kept, then improved by random perturbations (a simple stochastic search: the objective is
-//! cheap, non-smooth at the constraints, and a few hundred evaluations reach a condition number
-//! within a few percent of what longer searches find).
+//! is kept (each candidate that would become the best is checked again at [`DENSE_SAMPLES`]
+//! points, so that no peak between the check points breaks a limit), then improved by random
+//! perturbations (a simple stochastic search: the objective is cheap, non-smooth at the
+//! constraints, and a few hundred evaluations reach a condition number within a few percent of
+//! what longer searches find).
 
 use nalgebra::{DMatrix, Vector6};
 use rand::rngs::StdRng;
@@ -29,6 +31,15 @@ use crate::trajectory::Fourier;
 
 /// Points per period at which a candidate is checked and its regressor stacked.
 pub const CHECK_SAMPLES: usize = 200;
+
+/// Points per period at which a candidate that would become the search's best is checked again.
+/// Between N equally spaced points a trigonometric polynomial of degree n can peak up to about
+/// (π n / N)²/2 above its largest sample (Bernstein's inequality on its second derivative): 0.3 %
+/// for 5 harmonics at [`CHECK_SAMPLES`], which a search pressed against a limit would find and
+/// keep; at eight times as many points, 5e-5 (the actuators' speeds and forces are smooth
+/// functions of such polynomials: about as much). The trajectory kept, and the peaks reported,
+/// are those of this check.
+pub const DENSE_SAMPLES: usize = 8 * CHECK_SAMPLES;
 
 /// Settings of the search.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,27 +108,36 @@ pub enum ExciteError {
     },
 }
 
-/// The figures of one candidate, or `None` if it breaks a limit.
+/// The largest actuator speed and force over `samples` points of a period of `f`, or `None` if a
+/// pose there is unreachable, singular or outside the strokes, or a peak breaks a limit.
+fn peaks(model: &Model, f: &Fourier, s: &ExciteSettings, samples: usize) -> Option<(f64, f64)> {
+    let (mut speed, mut force) = (0.0_f64, 0.0_f64);
+    for k in 0..samples {
+        let p = f.at(k as f64 * f.period / samples as f64);
+        let pk = PoseKinematics::new(model, &p.x).ok()?;
+        speed = speed.max((pk.j_e() * p.x_dot).abs().max());
+        let tau = inverse_dynamics_fast(model, &p.x, &p.x_dot, &p.x_ddot, None).ok()?;
+        force = force.max(tau.abs().max());
+    }
+    let broken = s.speed_limit.is_some_and(|l| speed > l) || s.force_limit.is_some_and(|l| force > l);
+    (!broken).then_some((speed, force))
+}
+
+/// The figures of one candidate at the [`CHECK_SAMPLES`] points (condition number, peak speed,
+/// peak force), or `None` if it breaks a limit there.
 fn evaluate(
     model: &Model,
     base: &BaseParameters,
     f: &Fourier,
     s: &ExciteSettings,
 ) -> Option<(f64, f64, f64)> {
+    let (speed, force) = peaks(model, f, s, CHECK_SAMPLES)?;
     let n = base.names.len();
     let mut w = DMatrix::zeros(6 * CHECK_SAMPLES, n);
-    let (mut speed, mut force) = (0.0_f64, 0.0_f64);
     for k in 0..CHECK_SAMPLES {
         let p = f.at(k as f64 * f.period / CHECK_SAMPLES as f64);
-        let pk = PoseKinematics::new(model, &p.x).ok()?;
-        speed = speed.max((pk.j_e() * p.x_dot).abs().max());
-        let tau = inverse_dynamics_fast(model, &p.x, &p.x_dot, &p.x_ddot, None).ok()?;
-        force = force.max(tau.abs().max());
         let r = regressor(model, &p.x, &p.x_dot, &p.x_ddot, None).ok()?;
         w.view_mut((6 * k, 0), (6, n)).copy_from(&r.y);
-    }
-    if s.speed_limit.is_some_and(|l| speed > l) || s.force_limit.is_some_and(|l| force > l) {
-        return None;
     }
     let mut wb = base.columns(&w);
     for mut c in wb.column_iter_mut() {
@@ -129,6 +149,18 @@ fn evaluate(
     let sv = wb.singular_values();
     let (max, min) = (sv.max(), sv.min());
     (min > 0.0).then_some((max / min, speed, force))
+}
+
+/// A candidate's figures `fig` with the peaks of a check at [`DENSE_SAMPLES`] points, or `None`
+/// if it breaks a limit there (between the search's check points).
+fn checked_densely(
+    model: &Model,
+    f: &Fourier,
+    s: &ExciteSettings,
+    (condition, ..): (f64, f64, f64),
+) -> Option<(f64, f64, f64)> {
+    let (speed, force) = peaks(model, f, s, DENSE_SAMPLES)?;
+    Some((condition, speed, force))
 }
 
 /// Random coefficients within the excursion bounds: Σ_k (|a_jk| + |b_jk|)/(k ω) ≤ bound_j.
@@ -196,7 +228,9 @@ pub fn excite(model: &Model, s: &ExciteSettings) -> Result<Excitation, ExciteErr
         let f = Fourier { centre: home, period: s.period, a, b, duration: s.period };
         if let Some(fig) = evaluate(model, &base, &f, s) {
             feasible += 1;
-            if best.as_ref().is_none_or(|(_, b)| fig.0 < b.0) {
+            if best.as_ref().is_none_or(|(_, b)| fig.0 < b.0)
+                && let Some(fig) = checked_densely(model, &f, s, fig)
+            {
                 best = Some((f, fig));
             }
         }
@@ -222,10 +256,41 @@ pub fn excite(model: &Model, s: &ExciteSettings) -> Result<Excitation, ExciteErr
         let candidate = Fourier { centre: home, period: s.period, a, b, duration: s.period };
         if let Some(c) = evaluate(model, &base, &candidate, s)
             && c.0 < fig.0
+            && let Some(c) = checked_densely(model, &candidate, s, c)
         {
             f = candidate;
             fig = c;
         }
     }
     Ok(Excitation { trajectory: f, condition: fig.0, peak_speed: fig.1, peak_force: fig.2, feasible })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A candidate whose speed peaks between the search's check points, under a limit set between
+    /// its peak at those points and its peak at the dense ones: the search's check passes it, the
+    /// dense check refuses it (with the limit above both, both pass it).
+    #[test]
+    fn a_peak_between_the_check_points_is_refused() {
+        let model = Model::preset("gough-stewart").unwrap();
+        let [radius, angle] = task_workspace(&model);
+        let bound = Vector6::new(radius, radius, radius, angle, angle, angle) * 0.3;
+        let (period, harmonics) = (4.0, 5);
+        let mut rng = StdRng::seed_from_u64(5);
+        let (a, b) = draw(&mut rng, &bound, harmonics, std::f64::consts::TAU / period);
+        let f = Fourier { centre: model.home_pose(), period, a, b, duration: period };
+        let base = base_parameters(&model, &sample_states(&model, 60)).unwrap();
+        let free = ExciteSettings { period, harmonics, ..ExciteSettings::default() };
+        let (sampled, _) = peaks(&model, &f, &free, CHECK_SAMPLES).unwrap();
+        let (dense, _) = peaks(&model, &f, &free, DENSE_SAMPLES).unwrap();
+        assert!(dense > sampled, "the dense check finds the higher peak: {dense} against {sampled}");
+        let between = ExciteSettings { speed_limit: Some(0.5 * (sampled + dense)), ..free };
+        let fig = evaluate(&model, &base, &f, &between).expect("the check points pass it");
+        assert_eq!(checked_densely(&model, &f, &between, fig), None);
+        let above = ExciteSettings { speed_limit: Some(dense * 1.001), ..free };
+        let fig = evaluate(&model, &base, &f, &above).unwrap();
+        assert_eq!(checked_densely(&model, &f, &above, fig).map(|c| c.1), Some(dense));
+    }
 }
