@@ -555,4 +555,44 @@ fn design_parameters_change_the_geometry_as_documented() {
         .abs()
             < 1e-15
     );
+    // The RCID's `[geometry]` keys, each varied, read from the joints of the model they make: the
+    // base joints 1.1 times as far from the axis, the platform joints 1.2 times, each turned about
+    // the axis by the change of its half angle (0.03 at the base, 0.02 at the platform) in the
+    // sense docs/model/rcid-model.md gives it: β = [φ_B, 120°−φ_B, 120°+φ_B, 240°−φ_B, 240°+φ_B,
+    // −φ_B], π = [60°−φ_P, 60°+φ_P, 180°−φ_P, 180°+φ_P, 300°−φ_P, 300°+φ_P].
+    let built = Model::rcid();
+    let varied = Model::from_spec(
+        &apply(
+            built.spec(),
+            &[
+                (Parameter::BaseRadius, 1.1),
+                (Parameter::PlatformRadius, 1.2),
+                (Parameter::BaseHalfAngle, 0.03),
+                (Parameter::PlatformHalfAngle, 0.02),
+            ],
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let (m0, m1) = (built.mechanism(), varied.mechanism());
+    let angle = |p: Vector3<f64>| p[1].atan2(p[0]);
+    let wrapped =
+        |a: f64| (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    for i in 0..6 {
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        for (name, p0, p1, scale, turn) in [
+            ("base", m0.base_point(i), m1.base_point(i), 1.1, 0.03 * sign),
+            ("platform", m0.platform_point(i), m1.platform_point(i), 1.2, -0.02 * sign),
+        ] {
+            let (r0, r1) = (p0[0].hypot(p0[1]), p1[0].hypot(p1[1]));
+            assert!(
+                (r1 - scale * r0).abs() < 1e-12,
+                "RCID leg {}: the {name} joint at radius {r1}, {r0} built",
+                i + 1
+            );
+            let turned = wrapped(angle(p1) - angle(p0));
+            assert!((turned - turn).abs() < 1e-12, "RCID leg {}: the {name} joint turned by {turned}", i + 1);
+            assert_eq!(p1[2], p0[2]);
+        }
+    }
 }

@@ -426,24 +426,53 @@ fn sweep_writes_every_design_of_the_grid() {
         .assert()
         .success();
     let summary = std::fs::read_to_string(ws.join("summary.txt")).unwrap();
-    let volume = value_after(&summary, "volume:");
-    let bound: f64 = summary
-        .lines()
-        .find(|l| l.starts_with("volume:"))
-        .unwrap()
-        .split("boundary cells ")
-        .nth(1)
-        .unwrap()
-        .split_whitespace()
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let (volume, bound) = (value_after(&summary, "volume:"), boundary_bound(&summary));
     assert!(
         (num(built, "volume") - volume).abs() <= num(built, "volume_bound") + bound,
         "{} against {volume}",
         num(built, "volume")
     );
+    // The design (1.1, 1.2) against the commands on its own model file, the base joints' and the
+    // platform joints' distances from the axis scaled here by 1.1 and 1.2: its volume within both
+    // bounds of the workspace's, and the conditioning index at home the capability's there.
+    let varied = &designs[5];
+    let mut spec = pardyn::Model::preset("gough-stewart").unwrap().spec().clone();
+    for leg in spec.legs.as_mut().unwrap() {
+        let scaled = |p: [f64; 3], s: f64| [s * p[0], s * p[1], p[2]];
+        leg.base = leg.base.map(|b| scaled(b, 1.1));
+        leg.platform = leg.platform.map(|p| scaled(p, 1.2));
+    }
+    let model = pardyn::Model::from_spec(&spec).unwrap();
+    let file = dir.path().join("varied.toml");
+    std::fs::write(&file, spec.to_toml()).unwrap();
+    let ws = dir.path().join("ws-varied");
+    pardyn()
+        .args(["workspace", "--model", file.to_str().unwrap(), "--output-dir", ws.to_str().unwrap()])
+        .assert()
+        .success();
+    let summary = std::fs::read_to_string(ws.join("summary.txt")).unwrap();
+    let (volume, bound) = (value_after(&summary, "volume:"), boundary_bound(&summary));
+    assert!(
+        (num(varied, "volume") - volume).abs() <= num(varied, "volume_bound") + bound,
+        "the varied design: {} against {volume}",
+        num(varied, "volume")
+    );
+    let h = model.home_pose();
+    let home = format!("x,y,z,psi,theta,phi\n{},{},{},{},{},{}\n", h[0], h[1], h[2], h[3], h[4], h[5]);
+    let at_home = &rows(&stdout_of(&["capability", "--model", file.to_str().unwrap()], home))[0];
+    assert!(
+        (num(varied, "condition_home") - num(at_home, "condition")).abs()
+            <= SOLVES * num(at_home, "condition"),
+        "the varied design's conditioning at home: {} against {}",
+        num(varied, "condition_home"),
+        num(at_home, "condition")
+    );
+}
+
+/// The bound on the volume's boundary cells in a workspace summary's `volume:` line.
+fn boundary_bound(summary: &str) -> f64 {
+    let line = summary.lines().find(|l| l.starts_with("volume:")).unwrap();
+    line.split("boundary cells ").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap()
 }
 
 /// A preset's model file with a `[limits]` section appended.
