@@ -610,11 +610,24 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
     let mut lines = text.lines();
     let header = lines.next().unwrap().to_string();
     let kept: Vec<&str> = lines.step_by(5).collect();
+    let column = |r: &HashMap<String, String>, names: [&str; 6]| Vector6::from_fn(|k, _| num(r, names[k]));
+    let pose = |r: &HashMap<String, String>| column(r, ["x", "y", "z", "psi", "theta", "phi"]);
+    let rate = |r: &HashMap<String, String>| column(r, ["dx", "dy", "dz", "dpsi", "dtheta", "dphi"]);
+    // Leg 1's speed by central differences of its length along the row's rate; the rows where it
+    // extends at more than a third of its top speed left out, so that its fastest motion is
+    // backwards (the tour's moves are symmetric: a check that drops the sign of a speed sees it
+    // only then).
+    let leg_one = |r: &HashMap<String, String>| {
+        let h = 1e-6;
+        (lengths(&(pose(r) + rate(r) * h))[0] - lengths(&(pose(r) - rate(r) * h))[0]) / (2.0 * h)
+    };
+    let all = rows(&format!("{header}\n{}\n", kept.join("\n")));
+    let top = all.iter().map(|r| leg_one(r).abs()).fold(0.0, f64::max);
+    let kept: Vec<&str> =
+        kept.iter().zip(&all).filter(|(_, r)| leg_one(r) <= top / 3.0).map(|(l, _)| *l).collect();
     let input = dir.path().join("sampled.csv");
     std::fs::write(&input, format!("{header}\n{}\n", kept.join("\n"))).unwrap();
     let table = rows(&std::fs::read_to_string(&input).unwrap());
-    let column = |r: &HashMap<String, String>, names: [&str; 6]| Vector6::from_fn(|k, _| num(r, names[k]));
-    let pose = |r: &HashMap<String, String>| column(r, ["x", "y", "z", "psi", "theta", "phi"]);
     // The strokes' upper ends moved to 2 mm above the longest each leg gets on the tour, so that
     // some legs come nearer their upper end and others their lower one.
     let mut spec = model.spec().clone();
@@ -628,14 +641,16 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
     let model = pardyn::Model::from_spec(&spec).unwrap();
     let model_file = dir.path().join("tight.toml");
     std::fs::write(&model_file, spec.to_toml()).unwrap();
-    let (mut kappa, mut measure, mut force) = ((0.0, 0), (f64::INFINITY, 0), (0.0, 0));
-    let (mut measure_leg, mut force_leg) = (0, 0);
+    let (mut kappa, mut measure) = ((0.0, 0), (f64::INFINITY, 0));
+    let mut measure_leg = 0;
+    // Each row's actuator speeds J_E ẋ and forces, for the limits below.
+    let (mut speeds, mut forces) = (Vec::new(), Vec::new());
     let mut margin = [(f64::INFINITY, 0u64); 6];
     let mut upper = 0;
     for (k, r) in table.iter().enumerate() {
         let line = k as u64 + 2; // the header is line 1
         let x = pose(r);
-        let x_dot = column(r, ["dx", "dy", "dz", "dpsi", "dtheta", "dphi"]);
+        let x_dot = rate(r);
         let x_ddot = column(r, ["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"]);
         let l = lengths(&x);
         let rt = rot(&x);
@@ -671,11 +686,46 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
             (lengths(&(x + e))[i] - lengths(&(x - e))[i]) / (2.0 * h)
         });
         let generalized = pardyn::lagrange::dynamics(&model, &x, &x_dot, &x_ddot).unwrap().force;
-        let tau = j_e.transpose().lu().solve(&generalized).unwrap();
-        if tau.amax() > force.0 {
-            (force, force_leg) = ((tau.amax(), line), tau.iamax_full().0 + 1);
-        }
+        forces.push(j_e.transpose().lu().solve(&generalized).unwrap());
+        speeds.push(j_e * x_dot);
     }
+    // Six limits, each leg its own, chosen so that the worst ratio is not the largest value: the
+    // speed's worst leg 1's fastest motion backwards, its limit 1.25 times that speed and the others 4 times their legs' fastest; the force's worst
+    // the leg whose largest force is the smallest, its limit 1.25 times it and the others 4 times
+    // their largest. The worst (ratio, line) and leg of each, as the report must name them.
+    let peak =
+        |values: &[Vector6<f64>], i: usize, sign: f64| values.iter().map(|v| sign * v[i]).fold(0.0, f64::max);
+    let backwards = 0;
+    assert!(peak(&speeds, 0, -1.0) > 2.0 * peak(&speeds, 0, 1.0), "leg 1 is fastest backwards");
+    let weakest = (0..6)
+        .min_by(|&a, &b| {
+            peak(&forces, a, 1.0)
+                .max(peak(&forces, a, -1.0))
+                .total_cmp(&peak(&forces, b, 1.0).max(peak(&forces, b, -1.0)))
+        })
+        .unwrap();
+    let limits = |values: &[Vector6<f64>], chosen: usize| -> Vector6<f64> {
+        Vector6::from_fn(|i, _| {
+            let largest = peak(values, i, 1.0).max(peak(values, i, -1.0));
+            if i == chosen { 1.25 * largest } else { 4.0 * largest }
+        })
+    };
+    let (speed_limit, force_limit) = (limits(&speeds, backwards), limits(&forces, weakest));
+    let worst = |values: &[Vector6<f64>], limit: &Vector6<f64>| {
+        let mut w = ((0.0, 0u64), 0usize, 0.0);
+        for (k, v) in values.iter().enumerate() {
+            for i in 0..6 {
+                if v[i].abs() / limit[i] > w.2 {
+                    w = ((v[i].abs(), k as u64 + 2), i + 1, v[i].abs() / limit[i]);
+                }
+            }
+        }
+        (w.0, w.1)
+    };
+    let ((speed, speed_leg), (force, force_leg)) =
+        (worst(&speeds, &speed_limit), worst(&forces, &force_limit));
+    assert_eq!((speed_leg, force_leg), (backwards + 1, weakest + 1), "the chosen legs are the worst");
+    let listed = |v: &Vector6<f64>| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
     let report = stdout_of(
         &[
             "check",
@@ -684,7 +734,9 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
             "-i",
             input.to_str().unwrap(),
             "--force-limit",
-            "1e7",
+            &listed(&force_limit),
+            "--speed-limit",
+            &listed(&speed_limit),
         ],
         String::new(),
     );
@@ -703,8 +755,11 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
     }
     // "nearest leg singularity: leg 2, measure …", "largest force: leg 4, 1234.56 N, 0.0 % of its
     // limit at line …"
-    for (start, leg) in [("nearest leg singularity", measure_leg), ("largest force", force_leg)] {
+    for (start, leg) in
+        [("nearest leg singularity", measure_leg), ("largest force", force_leg), ("largest speed", speed_leg)]
+    {
         assert!(report.contains(&format!("{start}: leg {leg},")), "{start}: leg {leg}\n{report}");
     }
     close(reported(&report, "largest force", ", "), force, REPORTED + DIFFERENCED_JACOBIAN, "force");
+    close(reported(&report, "largest speed", ", "), speed, REPORTED + DIFFERENCED_JACOBIAN, "speed");
 }
