@@ -204,8 +204,23 @@ fn pardyn(dir: &Path) -> Command {
 fn the_motor_columns_follow_the_drive_equations() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let (r, eta, eta_b, k_t, res) = (628.3185307179587, 0.9, 0.85, 0.8, 0.6);
-    std::fs::write(d.join("m.toml"), Model::preset("gough-stewart").unwrap().spec().to_toml()).unwrap();
+    // Every constant different on each actuator, so that one taken from another's shows.
+    let r = [628.3185307179587, 600.0, 650.0, 700.0, 560.0, 630.0];
+    let eta = [0.9, 0.88, 0.92, 0.86, 0.9, 0.94];
+    let eta_b = [0.85, 0.8, 0.87, 0.82, 0.84, 0.9];
+    let k_t = [0.8, 0.75, 0.85, 0.7, 0.9, 0.78];
+    let res = [0.6, 0.55, 0.65, 0.5, 0.7, 0.62];
+    let list = |v: [f64; 6]| format!("[{}]", v.map(|x| format!("{x:?}")).join(", "));
+    let drive = format!(
+        "ratio = {}\nrotor_inertia = 6.0e-4\nefficiency = {}\nback_efficiency = {}\ntorque_constant = {}\n\
+         resistance = {}\nvoltage = 560.0\ncurrent_peak = 40.0\ncurrent_continuous = 12.0",
+        list(r),
+        list(eta),
+        list(eta_b),
+        list(k_t),
+        list(res)
+    );
+    std::fs::write(d.join("m.toml"), with_drive("gough-stewart", &drive)).unwrap();
     let out = pardyn(d)
         .args(["trajectory", "--builtin", "circle", "--model", "m.toml", "-o", "circle.csv"])
         .assert()
@@ -230,6 +245,7 @@ fn the_motor_columns_follow_the_drive_equations() {
             }
             let motoring = tau * q_dot > 0.0;
             driven += usize::from(!motoring);
+            let (r, eta, eta_b, k_t, res) = (r[i - 1], eta[i - 1], eta_b[i - 1], k_t[i - 1], res[i - 1]);
             let torque = if motoring { tau / (r * eta) } else { tau * eta_b / r };
             let current = torque / k_t;
             let voltage = res * current + k_t * r * q_dot;
