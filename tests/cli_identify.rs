@@ -16,6 +16,8 @@ const TRUE_VISCOUS: f64 = 300.0;
 /// From a noise-free log (the simulation's exact encoders and forces) the estimates are limited
 /// by the filtered derivatives alone: within 0.5 % of the truth.
 const NOISE_FREE_RELATIVE: f64 = 5e-3;
+/// The report's tables write six significant digits: half a unit of the sixth.
+const TABLE_DIGITS: f64 = 5e-6;
 /// The identified model predicts another trajectory's forces to this fraction of their peak
 /// (RMS); the nominal model, without payload or friction, is off by about 20 %.
 const PREDICTION_RELATIVE: f64 = 1e-3;
@@ -101,6 +103,50 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
     // The identified model file is complete: every command loads it.
     let identified =
         pardyn::Model::from_toml(&std::fs::read_to_string(d.join("identified.toml")).unwrap()).unwrap();
+    // The report's parameter table against the model files it describes: each platform, piston
+    // and friction parameter of the `nominal` and `identified` columns recomputed from the files
+    // (first moments m c, the tensor about P by Steiner's theorem I_c + m (|c|² 𝟙 − c cᵀ)).
+    let nominal_model = pardyn::Model::from_toml(&nominal).unwrap();
+    let table = std::fs::read_to_string(d.join("report/parameters.csv")).unwrap();
+    let mut checked = 0;
+    for line in table.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        for (column, model) in [(2, &nominal_model), (3, &identified)] {
+            let p = model.platform();
+            let about_p = p.inertia
+                + (nalgebra::Matrix3::identity() * p.com.norm_squared() - p.com * p.com.transpose()) * p.mass;
+            let friction = model.friction();
+            let indexed =
+                |prefix: &str| f[0].strip_prefix(prefix).and_then(|i| i.parse::<usize>().ok()).map(|i| i - 1);
+            let expected = match f[0] {
+                "platform.mass" => p.mass,
+                "platform.first_moment_x" => p.mass * p.com.x,
+                "platform.first_moment_y" => p.mass * p.com.y,
+                "platform.first_moment_z" => p.mass * p.com.z,
+                "platform.inertia_xx" => about_p[(0, 0)],
+                "platform.inertia_yy" => about_p[(1, 1)],
+                "platform.inertia_zz" => about_p[(2, 2)],
+                "platform.inertia_xy" => about_p[(0, 1)],
+                "platform.inertia_xz" => about_p[(0, 2)],
+                "platform.inertia_yz" => about_p[(1, 2)],
+                "piston.mass" => model.spec().piston.as_ref().and_then(|p| p.mass).unwrap(),
+                _ => match (indexed("friction.viscous"), friction) {
+                    (Some(i), Some(fr)) => fr.viscous[i],
+                    (Some(_), None) => 0.0,
+                    _ => continue,
+                },
+            };
+            let value: f64 = f[column].parse().unwrap();
+            // Six significant digits in the table.
+            assert!(
+                (value - expected).abs() <= TABLE_DIGITS * expected.abs() + 1e-12,
+                "report/parameters.csv: {} column {column}: {value} for {expected}",
+                f[0]
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2 * 17, "every platform, piston-mass and viscous row of both columns");
     // The platform's mass is determined with the pistons' (point masses at its joints).
     let piston = identified.spec().piston.as_ref().and_then(|p| p.mass).unwrap();
     let mass = identified.platform().mass + 6.0 * piston;
