@@ -103,9 +103,10 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
     // The identified model file is complete: every command loads it.
     let identified =
         pardyn::Model::from_toml(&std::fs::read_to_string(d.join("identified.toml")).unwrap()).unwrap();
-    // The report's parameter table against the model files it describes: each platform, piston
-    // and friction parameter of the `nominal` and `identified` columns recomputed from the files
-    // (first moments m c, the tensor about P by Steiner's theorem I_c + m (|c|² 𝟙 − c cᵀ)).
+    // The report's parameter table against the model files it describes: each platform, leg body
+    // and viscous friction parameter of the `nominal` and `identified` columns recomputed from
+    // the files (first moments m c, the tensor about P by Steiner's theorem I_c + m (|c|² 𝟙 −
+    // c cᵀ), the leg bodies' as `docs/model/family-model.md` defines them).
     let nominal_model = pardyn::Model::from_toml(&nominal).unwrap();
     let table = std::fs::read_to_string(d.join("report/parameters.csv")).unwrap();
     let mut checked = 0;
@@ -116,6 +117,14 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
             let about_p = p.inertia
                 + (nalgebra::Matrix3::identity() * p.com.norm_squared() - p.com * p.com.transpose()) * p.mass;
             let friction = model.friction();
+            let body = |b: &Option<pardyn::model::LegBodySpec>| {
+                let b = b.as_ref().unwrap();
+                (b.mass.unwrap(), b.com_offset.unwrap(), b.inertia.unwrap())
+            };
+            let about_joint = |b: &Option<pardyn::model::LegBodySpec>| {
+                let (m, e, i) = body(b);
+                i[1] + m * e * e
+            };
             let indexed =
                 |prefix: &str| f[0].strip_prefix(prefix).and_then(|i| i.parse::<usize>().ok()).map(|i| i - 1);
             let expected = match f[0] {
@@ -129,7 +138,15 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
                 "platform.inertia_xy" => about_p[(0, 1)],
                 "platform.inertia_xz" => about_p[(0, 2)],
                 "platform.inertia_yz" => about_p[(1, 2)],
-                "piston.mass" => model.spec().piston.as_ref().and_then(|p| p.mass).unwrap(),
+                "piston.mass" => body(&model.spec().piston).0,
+                // A leg body's first moment m e and moment I⊥ + m e² about its joint (the
+                // cylinder's the base joint, the piston's the platform joint), and the two
+                // bodies' axial moments together (they spin together).
+                "cylinder.first_moment" => body(&model.spec().cylinder).0 * body(&model.spec().cylinder).1,
+                "piston.first_moment" => body(&model.spec().piston).0 * body(&model.spec().piston).1,
+                "cylinder.inertia_about_joint" => about_joint(&model.spec().cylinder),
+                "piston.inertia_about_joint" => about_joint(&model.spec().piston),
+                "leg.axial_inertia" => body(&model.spec().cylinder).2[0] + body(&model.spec().piston).2[0],
                 _ => match (indexed("friction.viscous"), friction) {
                     (Some(i), Some(fr)) => fr.viscous[i],
                     (Some(_), None) => 0.0,
@@ -146,7 +163,7 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 2 * 17, "every platform, piston-mass and viscous row of both columns");
+    assert_eq!(checked, 2 * 22, "every platform, leg body and viscous row of both columns");
     // The platform's mass is determined with the pistons' (point masses at its joints).
     let piston = identified.spec().piston.as_ref().and_then(|p| p.mass).unwrap();
     let mass = identified.platform().mass + 6.0 * piston;
