@@ -62,23 +62,28 @@ fn names(prefix: &str, suffixes: &[&str]) -> Vec<String> {
 const POSE: [&str; 6] = ["x", "y", "z", "psi", "theta", "phi"];
 const NUMBERED: [&str; 6] = ["1", "2", "3", "4", "5", "6"];
 
-fn run() -> Table {
+/// The run's record and its `summary.txt`.
+fn run() -> (Table, String) {
+    let hold = ["--hold-offset", &HOLD_OFFSET.to_string(), "--wall-height", &WALL_HEIGHT.to_string()]
+        .map(String::from);
+    let wall = ["--wall-stiffness", &WALL_STIFFNESS.to_string(), "--wall-damping", &WALL_DAMPING.to_string()]
+        .map(String::from);
+    let args: Vec<String> = ["--controller", "impedance", "--builtin", "hold", "--duration", "1"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(hold)
+        .chain(wall)
+        .collect();
+    simulated(&args)
+}
+
+/// `pardyn simulate --model MODEL` with `args`: its record and its `summary.txt`.
+fn simulated(args: &[String]) -> (Table, String) {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(assert_cmd::cargo::cargo_bin("pardyn"))
         .current_dir(dir.path())
-        .args([
-            "simulate",
-            "--model",
-            MODEL,
-            "--controller",
-            "impedance",
-            "--builtin",
-            "hold",
-            "--duration",
-            "1",
-        ])
-        .args(["--hold-offset", &HOLD_OFFSET.to_string(), "--wall-height", &WALL_HEIGHT.to_string()])
-        .args(["--wall-stiffness", &WALL_STIFFNESS.to_string(), "--wall-damping", &WALL_DAMPING.to_string()])
+        .args(["simulate", "--model", MODEL])
+        .args(args)
         .args(["--output-dir", "run"])
         .output()
         .unwrap();
@@ -87,7 +92,7 @@ fn run() -> Table {
     let mut lines = text.lines();
     let names = lines.next().unwrap().split(',').map(str::to_string).collect();
     let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
-    Table { names, rows }
+    (Table { names, rows }, std::fs::read_to_string(dir.path().join("run/summary.txt")).unwrap())
 }
 
 fn wall_force(z: f64, z_dot: f64, home_z: f64) -> f64 {
@@ -98,7 +103,7 @@ fn wall_force(z: f64, z_dot: f64, home_z: f64) -> f64 {
 
 #[test]
 fn every_column_of_the_record_follows_from_the_recorded_motion() {
-    let table = run();
+    let (table, _) = run();
     let model = Model::preset("gough-stewart").unwrap();
     let home = model.home_pose();
     let (t, n) = (table.column("t"), table.rows.len());
@@ -175,4 +180,74 @@ fn every_column_of_the_record_follows_from_the_recorded_motion() {
         worst < MIDPOINT_RELATIVE * scale,
         "the recorded forces do not make the recorded motion: {worst:e} of {scale:e}"
     );
+}
+
+/// The summary prints six significant digits: half a unit of the sixth.
+const SUMMARY_DIGITS: f64 = 5e-6;
+
+/// The number after `key` in `text` (up to the next space or comma).
+fn after(text: &str, key: &str) -> f64 {
+    let start = text.find(key).unwrap_or_else(|| panic!("no `{key}` in {text}")) + key.len();
+    text[start..].split([' ', ',']).next().unwrap().parse().unwrap()
+}
+
+/// `summary.txt`'s tracking and effort figures recomputed from the record it summarizes: the RMS
+/// and the largest of |p − p_ref| (mm), the RMS of the largest Euler-angle error (deg), each
+/// actuator's peak |τ_i|, and the actuators' net work Σ τ·l̇ h and the energy Σ |τ_i l̇_i| h
+/// they deliver or absorb over the records (h the record's period), each to the summary's six
+/// digits.
+#[test]
+fn the_summary_is_the_records_figures() {
+    // The wall run, and the actuator PD on the circle, whose legs extend and retract at once (the
+    // energy's sum of |τ_i l̇_i| then differs from |Σ τ_i l̇_i|).
+    let circle = ["--controller", "actuator-pd", "--builtin", "circle", "--duration", "2"].map(String::from);
+    for (table, summary) in [run(), simulated(&circle)] {
+        summary_matches(&table, &summary);
+    }
+}
+
+/// The checks of [`the_summary_is_the_records_figures`] on one run.
+fn summary_matches(table: &Table, summary: &str) {
+    let n = table.rows.len();
+    let (x, r) = (names("", &POSE), names("ref_", &POSE));
+    let (tau, l_dot) = (names("tau", &NUMBERED), names("dl", &NUMBERED));
+    let h = table.column("t")[1] - table.column("t")[0];
+    let (mut position2, mut largest, mut orientation2) = (0.0, 0.0f64, 0.0);
+    let (mut peak, mut work, mut energy) = (Vector6::<f64>::zeros(), 0.0, 0.0);
+    for k in 0..n {
+        let e = table.six(k, &x) - table.six(k, &r);
+        let p = Vector3::new(e[0], e[1], e[2]).norm();
+        let o = e[3].abs().max(e[4].abs()).max(e[5].abs());
+        (position2, largest, orientation2) = (position2 + p * p, largest.max(p), orientation2 + o * o);
+        let (t, v) = (table.six(k, &tau), table.six(k, &l_dot));
+        peak = peak.zip_map(&t, |a, b| a.max(b.abs()));
+        work += t.dot(&v) * h;
+        energy += t.component_mul(&v).abs().sum() * h;
+    }
+    let expected = [
+        ("RMS position error ", (position2 / n as f64).sqrt() * 1e3),
+        ("(max ", largest * 1e3),
+        ("RMS orientation error ", (orientation2 / n as f64).sqrt().to_degrees()),
+        ("actuator work ", work),
+        (" J net, ", energy),
+    ];
+    for (key, value) in expected {
+        let printed = after(summary, key);
+        assert!(
+            (printed - value).abs() <= SUMMARY_DIGITS * value.abs(),
+            "{key}: {printed} printed, {value} from the record\n{summary}"
+        );
+    }
+    let line = summary.lines().find(|l| l.contains("peak |tau| per actuator")).unwrap();
+    let printed: Vec<f64> =
+        line.split(": ").nth(1).unwrap().split(", ").map(|v| v.parse().unwrap()).collect();
+    for i in 0..6 {
+        assert!(
+            (printed[i] - peak[i]).abs() <= SUMMARY_DIGITS * peak[i],
+            "peak |tau{}|: {} printed, {}",
+            i + 1,
+            printed[i],
+            peak[i]
+        );
+    }
 }
