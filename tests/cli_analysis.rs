@@ -112,6 +112,9 @@ fn workspace_writes_its_maps_on_every_preset() {
             }
         }
         assert!(cells.iter().any(|c| c["usable"] == "0"), "{preset}: the boundary cells outside are written");
+        if preset == "gough-stewart" {
+            stroke_limits_name_a_leg_out_of_its_stroke(&cells);
+        }
         // The map shows in the 3D view by its limits and by κ (the cells outside have none).
         for colour in [&[][..], &["--color-by", "condition"][..]] {
             let page = out.join("map.html");
@@ -473,6 +476,41 @@ fn sweep_writes_every_design_of_the_grid() {
 fn boundary_bound(summary: &str) -> f64 {
     let line = summary.lines().find(|l| l.starts_with("volume:")).unwrap();
     line.split("boundary cells ").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap()
+}
+
+/// The Gough–Stewart's map against its leg lengths |p + R p_i − b_i| at each cell (the home
+/// orientation), from the file's geometry: a cell stopped by a stroke names a leg outside its
+/// stroke, and a usable cell has every leg inside.
+fn stroke_limits_name_a_leg_out_of_its_stroke(cells: &[HashMap<String, String>]) {
+    use nalgebra::{Rotation3, Vector3};
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let legs = model.spec().legs.clone().unwrap();
+    let h = model.home_pose();
+    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), h[3])
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), h[4])
+        * Rotation3::from_axis_angle(&Vector3::x_axis(), h[5]);
+    let mut stopped = 0;
+    for c in cells {
+        let p = Vector3::new(num(c, "x"), num(c, "y"), num(c, "z"));
+        let inside: Vec<bool> = legs
+            .iter()
+            .map(|l| {
+                let length =
+                    (p + r * Vector3::from(l.platform.unwrap()) - Vector3::from(l.base.unwrap())).norm();
+                let [lo, hi] = l.stroke.unwrap();
+                lo <= length && length <= hi
+            })
+            .collect();
+        if c["limit"] == "stroke" {
+            let leg: usize = c["limit_leg"].parse().unwrap();
+            assert!(!inside[leg - 1], "a cell stopped by leg {leg}'s stroke, which it is within: {c:?}");
+            stopped += 1;
+        }
+        if c["usable"] == "1" {
+            assert!(inside.iter().all(|&i| i), "a usable cell with a leg out of its stroke: {c:?}");
+        }
+    }
+    assert!(stopped > 10, "the strokes stop {stopped} cells");
 }
 
 /// A preset's model file with a `[limits]` section appended.
