@@ -207,8 +207,9 @@ fn capability_holding_the_weight_saturates_the_named_actuator() {
     assert!(e.contains("--hold-weight") && e.contains("give --force-limit"), "{e}");
 }
 
-/// The worst-direction force, applied as a wrench, needs exactly the limit at the named actuator
-/// and no more elsewhere: the difference of the inverse dynamics with and without it.
+/// The worst-direction force, and the worst-direction moment, each applied as a wrench, need
+/// exactly the limit at the named actuator and no more elsewhere: the difference of the inverse
+/// dynamics with and without it.
 #[test]
 fn capability_force_saturates_the_named_actuator() {
     for preset in PRESETS {
@@ -219,21 +220,30 @@ fn capability_force_saturates_the_named_actuator() {
             &["capability", "--model", &format!("preset:{preset}"), "--force-limit", "500"],
             pose,
         ))[0];
-        let f = num(row, "force");
-        let u = [num(row, "force_ux"), num(row, "force_uy"), num(row, "force_uz")];
-        let leg = num(row, "force_leg") as usize;
-        let input = at_rest(&h, &[[0.0; 6], [f * u[0], f * u[1], f * u[2], 0.0, 0.0, 0.0]]);
-        let r = rows(&stdout_of(&["inverse-dynamics", "--model", &format!("preset:{preset}")], input));
-        let dtau: Vec<f64> = (1..=6)
-            .map(|i| (num(&r[1], &format!("tau{i}")) - num(&r[0], &format!("tau{i}"))).abs())
-            .collect();
-        assert!(
-            (dtau[leg - 1] - 500.0).abs() <= SOLVES * 500.0,
-            "{preset}: actuator {leg} needs {}",
-            dtau[leg - 1]
-        );
-        for (i, d) in dtau.iter().enumerate() {
-            assert!(*d <= 500.0 * (1.0 + SOLVES), "{preset}: actuator {} needs {d} > 500", i + 1);
+        // The force through P, and the moment about P (applied as a pure moment).
+        for (name, at) in [("force", 0), ("moment", 3)] {
+            let f = num(row, name);
+            let u = ["_ux", "_uy", "_uz"].map(|s| num(row, &format!("{name}{s}")));
+            let leg = num(row, &format!("{name}_leg")) as usize;
+            let mut wrench = [0.0; 6];
+            (0..3).for_each(|k| wrench[at + k] = f * u[k]);
+            let input = at_rest(&h, &[[0.0; 6], wrench]);
+            let r = rows(&stdout_of(&["inverse-dynamics", "--model", &format!("preset:{preset}")], input));
+            let dtau: Vec<f64> = (1..=6)
+                .map(|i| (num(&r[1], &format!("tau{i}")) - num(&r[0], &format!("tau{i}"))).abs())
+                .collect();
+            assert!(
+                (dtau[leg - 1] - 500.0).abs() <= SOLVES * 500.0,
+                "{preset}: the {name}: actuator {leg} needs {}",
+                dtau[leg - 1]
+            );
+            for (i, d) in dtau.iter().enumerate() {
+                assert!(
+                    *d <= 500.0 * (1.0 + SOLVES),
+                    "{preset}: the {name}: actuator {} needs {d} > 500",
+                    i + 1
+                );
+            }
         }
         assert!(num(row, "condition") >= 1.0 && num(row, "leg_measure") > 0.0);
     }
