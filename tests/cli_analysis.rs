@@ -6,6 +6,7 @@
 use std::collections::HashMap;
 
 use assert_cmd::Command;
+use nalgebra::{Matrix6, Rotation3, Vector3, Vector6};
 use tempfile::TempDir;
 
 const PRESETS: [&str; 4] = ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"];
@@ -50,6 +51,53 @@ fn value_after(summary: &str, key: &str) -> f64 {
     let line =
         summary.lines().find(|l| l.starts_with(key)).unwrap_or_else(|| panic!("no `{key}` in {summary}"));
     line[key.len()..].split_whitespace().next().unwrap().parse().unwrap()
+}
+
+/// The Gough–Stewart preset's joints as its file gives them, and what the tests compute from them
+/// without the library's kinematics (`docs/model/family-model.md`, 6-UPS): the leg lengths
+/// |x + R p_i − b_i| with R = R_z(ψ) R_y(θ) R_x(φ), and the conditioning index, σ_max/σ_min of
+/// J_C D with rows [n_i; (R p_i × n_i)/ℓ] (ℓ the platform joints' mean distance from P).
+struct GoughStewart {
+    b: Vec<Vector3<f64>>,
+    p: Vec<Vector3<f64>>,
+    ell: f64,
+}
+
+impl GoughStewart {
+    fn new() -> Self {
+        let legs = pardyn::Model::preset("gough-stewart").unwrap().spec().legs.clone().unwrap();
+        let v3 = |a: Option<[f64; 3]>| Vector3::from(a.unwrap());
+        let (b, p): (Vec<_>, Vec<_>) = legs.iter().map(|l| (v3(l.base), v3(l.platform))).unzip();
+        let ell = p.iter().map(|p| p.norm()).sum::<f64>() / 6.0;
+        GoughStewart { b, p, ell }
+    }
+
+    fn rotation(x: &Vector6<f64>) -> Rotation3<f64> {
+        Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), x[5])
+    }
+
+    fn lengths(&self, x: &Vector6<f64>) -> Vector6<f64> {
+        let r = Self::rotation(x);
+        Vector6::from_fn(|i, _| (x.fixed_rows::<3>(0) + r * self.p[i] - self.b[i]).norm())
+    }
+
+    fn condition(&self, x: &Vector6<f64>) -> f64 {
+        let (l, r) = (self.lengths(x), Self::rotation(x));
+        let mut j = Matrix6::zeros();
+        for i in 0..6 {
+            let rp = r * self.p[i];
+            let n = (x.fixed_rows::<3>(0) + rp - self.b[i]) / l[i];
+            let m = rp.cross(&n) / self.ell;
+            for c in 0..3 {
+                j[(i, c)] = n[c];
+                j[(i, c + 3)] = m[c];
+            }
+        }
+        let s = j.singular_values();
+        s.max() / s.min()
+    }
 }
 
 #[test]
@@ -363,6 +411,38 @@ fn forward_kinematics_all_writes_every_mode() {
     }
 }
 
+/// A forward kinematics mode's legs against the lengths it was given: the homotopy's solutions
+/// are refined by Newton to the doubles' rounding of lengths near 2 m.
+const MODE_LENGTHS: f64 = 1e-9;
+
+/// `forward-kinematics --all` on the Gough–Stewart away from home, every mode (above and below the
+/// base) against the test's own geometry: its leg lengths |x + R p_i − b_i| the six given, its
+/// `condition` the σ_max/σ_min of J_C D built here, its `residual` within the lengths' rounding,
+/// and the solutions numbered 1, 2, … in order.
+#[test]
+fn every_forward_kinematics_mode_has_the_given_lengths_and_its_conditioning() {
+    let gs = GoughStewart::new();
+    let x = Vector6::new(0.05, -0.03, 1.65, 0.1, -0.05, 0.08);
+    let q = gs.lengths(&x);
+    let input = format!("l1,l2,l3,l4,l5,l6\n{},{},{},{},{},{}\n", q[0], q[1], q[2], q[3], q[4], q[5]);
+    let modes = rows(&stdout_of(&["forward-kinematics", "--all", "--model", "preset:gough-stewart"], input));
+    assert!(modes.len() >= 8, "{} modes", modes.len());
+    for (k, m) in modes.iter().enumerate() {
+        assert_eq!(num(m, "solution"), (k + 1) as f64, "the solutions in order");
+        let pose = Vector6::from_fn(|i, _| num(m, ["x", "y", "z", "psi", "theta", "phi"][i]));
+        let l = gs.lengths(&pose);
+        assert!((l - q).amax() <= MODE_LENGTHS * q.amax(), "mode {}: lengths {l} for {q}", k + 1);
+        assert!(num(m, "residual") <= MODE_LENGTHS * q.amax(), "mode {}: residual {}", k + 1, m["residual"]);
+        let kappa = gs.condition(&pose);
+        assert!(
+            (num(m, "condition") - kappa).abs() <= SOLVES * kappa,
+            "mode {}: condition {} written, {kappa} from its lines",
+            k + 1,
+            m["condition"]
+        );
+    }
+}
+
 /// A two-parameter sweep through the binary: one row per design of the grid in order, the
 /// as-built design's volume against `pardyn workspace` at a like grid, and the plots.
 /// The sweep on every preset: three base radii, each design valid with its metrics, in the
@@ -492,23 +572,19 @@ fn boundary_bound(summary: &str) -> f64 {
 /// orientation), from the file's geometry: a cell stopped by a stroke names a leg outside its
 /// stroke, and a usable cell has every leg inside.
 fn stroke_limits_name_a_leg_out_of_its_stroke(cells: &[HashMap<String, String>]) {
-    use nalgebra::{Rotation3, Vector3};
     let model = pardyn::Model::preset("gough-stewart").unwrap();
     let legs = model.spec().legs.clone().unwrap();
-    let h = model.home_pose();
-    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), h[3])
-        * Rotation3::from_axis_angle(&Vector3::y_axis(), h[4])
-        * Rotation3::from_axis_angle(&Vector3::x_axis(), h[5]);
+    let (gs, h) = (GoughStewart::new(), model.home_pose());
     let mut stopped = 0;
     for c in cells {
-        let p = Vector3::new(num(c, "x"), num(c, "y"), num(c, "z"));
+        let x = Vector6::new(num(c, "x"), num(c, "y"), num(c, "z"), h[3], h[4], h[5]);
+        let l = gs.lengths(&x);
         let inside: Vec<bool> = legs
             .iter()
-            .map(|l| {
-                let length =
-                    (p + r * Vector3::from(l.platform.unwrap()) - Vector3::from(l.base.unwrap())).norm();
-                let [lo, hi] = l.stroke.unwrap();
-                lo <= length && length <= hi
+            .enumerate()
+            .map(|(i, leg)| {
+                let [lo, hi] = leg.stroke.unwrap();
+                lo <= l[i] && l[i] <= hi
             })
             .collect();
         if c["limit"] == "stroke" {
@@ -632,22 +708,10 @@ fn reported(report: &str, start: &str, after: &str) -> (f64, u64) {
 /// central differences of those lengths. Each worst value and the line it is at.
 #[test]
 fn check_reports_the_worst_values_that_an_independent_computation_finds() {
-    use nalgebra::{Matrix6, Rotation3, Vector3, Vector6};
     let dir = TempDir::new().unwrap();
     let model = pardyn::Model::preset("gough-stewart").unwrap();
-    let legs = model.spec().legs.clone().unwrap();
-    let v3 = |a: Option<[f64; 3]>| Vector3::from(a.unwrap());
-    let (b, p): (Vec<_>, Vec<_>) = legs.iter().map(|l| (v3(l.base), v3(l.platform))).unzip();
-    let ell = p.iter().map(|p| p.norm()).sum::<f64>() / 6.0;
-    let rot = |x: &Vector6<f64>| {
-        Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
-            * Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
-            * Rotation3::from_axis_angle(&Vector3::x_axis(), x[5])
-    };
-    let lengths = |x: &Vector6<f64>| {
-        let r = rot(x);
-        Vector6::from_fn(|i, _| (x.fixed_rows::<3>(0) + r * p[i] - b[i]).norm())
-    };
+    let gs = GoughStewart::new();
+    let lengths = |x: &Vector6<f64>| gs.lengths(x);
     // Every fifth row of the tour: poses, rates and accelerations.
     let tour = dir.path().join("tour.csv");
     pardyn()
@@ -701,19 +765,7 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
         let x_dot = rate(r);
         let x_ddot = column(r, ["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"]);
         let l = lengths(&x);
-        let rt = rot(&x);
-        let mut j = Matrix6::zeros();
-        for i in 0..6 {
-            let rp = rt * p[i];
-            let n = (x.fixed_rows::<3>(0) + rp - b[i]) / l[i];
-            let m = rp.cross(&n) / ell;
-            for c in 0..3 {
-                j[(i, c)] = n[c];
-                j[(i, c + 3)] = m[c];
-            }
-        }
-        let s = j.singular_values();
-        let c = s.max() / s.min();
+        let c = gs.condition(&x);
         if c > kappa.0 {
             kappa = (c, line);
         }
