@@ -570,7 +570,9 @@ fn boundary_bound(summary: &str) -> f64 {
 
 /// The Gough–Stewart's map against its leg lengths |p + R p_i − b_i| at each cell (the home
 /// orientation), from the file's geometry: a cell stopped by a stroke names a leg outside its
-/// stroke, and a usable cell has every leg inside.
+/// stroke, and a usable cell has every leg inside, its `condition` the σ_max/σ_min of J_C D built
+/// from those legs, and its `force` and `moment` the `capability` command's at its pose (with the
+/// workspace run's 1000 N limit).
 fn stroke_limits_name_a_leg_out_of_its_stroke(cells: &[HashMap<String, String>]) {
     let model = pardyn::Model::preset("gough-stewart").unwrap();
     let legs = model.spec().legs.clone().unwrap();
@@ -594,9 +596,28 @@ fn stroke_limits_name_a_leg_out_of_its_stroke(cells: &[HashMap<String, String>])
         }
         if c["usable"] == "1" {
             assert!(inside.iter().all(|&i| i), "a usable cell with a leg out of its stroke: {c:?}");
+            let kappa = gs.condition(&x);
+            assert!((num(c, "condition") - kappa).abs() <= SOLVES * kappa, "condition {kappa} at {c:?}");
         }
     }
     assert!(stopped > 10, "the strokes stop {stopped} cells");
+    let usable: Vec<&HashMap<String, String>> = cells.iter().filter(|c| c["usable"] == "1").collect();
+    let poses: String = std::iter::once("x,y,z,psi,theta,phi\n".to_string())
+        .chain(
+            usable.iter().map(|c| format!("{},{},{},{},{},{}\n", c["x"], c["y"], c["z"], h[3], h[4], h[5])),
+        )
+        .collect();
+    let capability =
+        rows(&stdout_of(&["capability", "--model", "preset:gough-stewart", "--force-limit", "1000"], poses));
+    for (c, at) in usable.iter().zip(&capability) {
+        for name in ["force", "moment"] {
+            let (map, cap) = (num(c, name), num(at, name));
+            assert!(
+                (map - cap).abs() <= SOLVES * cap,
+                "{name}: {map} in the map, {cap} by capability at {c:?}"
+            );
+        }
+    }
 }
 
 /// A preset's model file with a `[limits]` section appended.
