@@ -11,7 +11,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector6;
 
 use pardyn::number::{shortest, write_shortest};
-use pardyn::simulate::{Config, Controller, Environment, Outcome, Record, State, Stop, simulate_streaming};
+use pardyn::simulate::{
+    Config, Controller, Environment, Metrics, MetricsSum, Outcome, Record, State, Stop, simulate_streaming,
+};
 use pardyn::trajectory::{Table, Trajectory};
 use pardyn::{ActuatorForces, Model, Workspace, inverse_dynamics};
 
@@ -148,14 +150,14 @@ pub fn run_simulation(
         }
         sums.add(r);
         // Every stride-th record for the plots, and whichever is the last.
-        if (sums.count - 1).is_multiple_of(stride) {
+        if (sums.records() - 1).is_multiple_of(stride) {
             kept.push(*r);
             last = None;
         } else {
             last = Some(*r);
         }
-        if sums.count.is_multiple_of(64) {
-            bar.set_position(sums.count);
+        if sums.records().is_multiple_of(64) {
+            bar.set_position(sums.records());
             bar.set_message(format!("{:.2} s", r.t));
         }
         if super::files::interrupted() { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
@@ -235,84 +237,6 @@ pub fn plan(model: &Model, trajectory: &dyn Trajectory, dt: f64, path: &Path) ->
     w.flush()?;
     w.into_inner().map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?.commit()?;
     Ok(planned)
-}
-
-/// Tracking and effort figures of a run.
-#[derive(Debug, Clone)]
-pub struct Metrics {
-    /// RMS of |position error|, m.
-    pub rms_position: f64,
-    /// Largest |position error|, m.
-    pub max_position: f64,
-    /// RMS of the largest Euler-angle error, rad.
-    pub rms_orientation: f64,
-    /// Peak |τ_i| per actuator, N.
-    pub peak_tau: Vector6<f64>,
-    /// Net work of the actuators ∫ τ·l̇ dt, J.
-    pub work: f64,
-    /// Energy the actuators deliver or absorb, ∫ Σ|τ_i l̇_i| dt, J.
-    pub energy: f64,
-    /// What the run asked of the drives, where the plant's `[drive]` gives the motors' constants.
-    pub duty: Option<pardyn::drive::Duty>,
-}
-
-/// The running sums behind [`Metrics`], one record at a time.
-struct MetricsSum {
-    dt: f64,
-    count: u64,
-    position2: f64,
-    orientation2: f64,
-    max_position: f64,
-    peak: Vector6<f64>,
-    work: f64,
-    energy: f64,
-    duty: Option<pardyn::drive::Duty>,
-}
-
-impl MetricsSum {
-    fn new(dt: f64, plant: &Model) -> MetricsSum {
-        MetricsSum {
-            duty: plant.drive().and_then(|d| pardyn::drive::Duty::new(d).ok()),
-            dt,
-            count: 0,
-            position2: 0.0,
-            orientation2: 0.0,
-            max_position: 0.0,
-            peak: Vector6::zeros(),
-            work: 0.0,
-            energy: 0.0,
-        }
-    }
-
-    fn add(&mut self, r: &Record) {
-        let e = r.state.x - r.reference.x;
-        let ep = e.fixed_rows::<3>(0).norm();
-        let eo = e.fixed_rows::<3>(3).amax();
-        self.count += 1;
-        self.position2 += ep * ep;
-        self.orientation2 += eo * eo;
-        self.max_position = self.max_position.max(ep);
-        self.peak = self.peak.zip_map(&r.tau, |p: f64, t: f64| p.max(t.abs()));
-        let p = r.tau.component_mul(&r.l_dot);
-        self.work += p.sum() * self.dt;
-        self.energy += p.abs().sum() * self.dt;
-        if let Some(duty) = self.duty.as_mut() {
-            duty.add(r.t, self.count, true, &r.tau, &r.l_dot);
-        }
-    }
-
-    fn finish(&self) -> Metrics {
-        let n = self.count.max(1) as f64;
-        Metrics {
-            rms_position: (self.position2 / n).sqrt(),
-            max_position: self.max_position,
-            rms_orientation: (self.orientation2 / n).sqrt(),
-            peak_tau: self.peak,
-            work: self.work,
-            energy: self.energy,
-            duty: self.duty.clone(),
-        }
-    }
 }
 
 /// Every file a demo or a simulation writes in its results folder.

@@ -16,6 +16,7 @@
 pub mod contact;
 pub mod control;
 pub mod integrators;
+pub mod metrics;
 
 pub use contact::{Environment, FreeSpace, Wall};
 pub use control::{
@@ -23,6 +24,7 @@ pub use control::{
     Measurement, build_controller,
 };
 pub use integrators::{State, StepStats, Tolerances, rk4_step};
+pub use metrics::{Metrics, MetricsSum};
 
 use std::ops::ControlFlow;
 
