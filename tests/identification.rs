@@ -347,3 +347,67 @@ fn prepared_samples_carry_the_forces_and_wrench_of_their_instants() {
         }
     }
 }
+
+/// The motion's filter against the raw differences of a smooth log: at 20 Hz its gain on these
+/// 1 Hz motions is 1 to 1e-9, but the RMS speed it takes is over the trimmed interior only; the
+/// reversal band is judged within 10 % of it.
+const REVERSAL_JUDGED: f64 = 0.1;
+
+/// The samples the fit leaves out near an actuator's reversal are those and only those: on a
+/// smooth log of the Gough–Stewart (each actuator reversing a few times), every kept sample has
+/// each actuator's speed — central differences of the log's own q, no kinematics — at least the
+/// band (15 %) of its RMS speed, and every sample left out between the first and the last kept
+/// has some actuator below it (each within 10 %); some are left out.
+#[test]
+fn the_samples_near_a_reversal_are_left_out() {
+    use pardyn::identification::{Log, Settings, prepare};
+    let model = Model::preset("gough-stewart").unwrap();
+    let home = model.home_pose();
+    let dt = 1e-3;
+    let mut log = Log::default();
+    for k in 0..3000 {
+        let t = k as f64 * dt;
+        let w = std::f64::consts::TAU * 0.7 * t;
+        let x = home
+            + Vector6::new(
+                0.02 * w.sin(),
+                0.015 * (1.3 * w).cos(),
+                0.01 * (0.8 * w).sin(),
+                0.02 * w.cos(),
+                0.0,
+                0.0,
+            );
+        log.t.push(t);
+        log.q.push(pardyn::inverse_kinematics(&model, &x).unwrap());
+        log.tau.push(Vector6::repeat(100.0));
+    }
+    let settings = Settings::default();
+    let samples = prepare(&model, &log, &settings).unwrap();
+    let index = |t: f64| (t / dt).round() as usize;
+    let (first, last) = (index(samples.t[0]), index(*samples.t.last().unwrap()));
+    let speed = |k: usize| (log.q[k + 1] - log.q[k - 1]) / (2.0 * dt);
+    let rms = ((first..=last).map(|k| speed(k).map(|v| v * v)).sum::<Vector6<f64>>()
+        / (last - first + 1) as f64)
+        .map(f64::sqrt);
+    let band = rms * settings.reversal_band;
+    let kept: std::collections::HashSet<usize> = samples.t.iter().map(|&t| index(t)).collect();
+    let mut left_out = 0;
+    for k in first..=last {
+        let v = speed(k).abs();
+        if kept.contains(&k) {
+            assert!(
+                (0..6).all(|i| v[i] >= (1.0 - REVERSAL_JUDGED) * band[i]),
+                "t = {}: kept with speeds {v:?}, band {band:?}",
+                log.t[k]
+            );
+        } else {
+            left_out += 1;
+            assert!(
+                (0..6).any(|i| v[i] <= (1.0 + REVERSAL_JUDGED) * band[i]),
+                "t = {}: left out with speeds {v:?}, band {band:?}",
+                log.t[k]
+            );
+        }
+    }
+    assert!(left_out > 50 && kept.len() > 500, "{left_out} left out, {} kept", kept.len());
+}
