@@ -360,27 +360,10 @@ const REVERSAL_JUDGED: f64 = 0.1;
 /// has some actuator below it (each within 10 %); some are left out.
 #[test]
 fn the_samples_near_a_reversal_are_left_out() {
-    use pardyn::identification::{Log, Settings, prepare};
+    use pardyn::identification::{Settings, prepare};
     let model = Model::preset("gough-stewart").unwrap();
-    let home = model.home_pose();
     let dt = 1e-3;
-    let mut log = Log::default();
-    for k in 0..3000 {
-        let t = k as f64 * dt;
-        let w = std::f64::consts::TAU * 0.7 * t;
-        let x = home
-            + Vector6::new(
-                0.02 * w.sin(),
-                0.015 * (1.3 * w).cos(),
-                0.01 * (0.8 * w).sin(),
-                0.02 * w.cos(),
-                0.0,
-                0.0,
-            );
-        log.t.push(t);
-        log.q.push(pardyn::inverse_kinematics(&model, &x).unwrap());
-        log.tau.push(Vector6::repeat(100.0));
-    }
+    let log = smooth_log(&model, 3000, dt);
     let settings = Settings::default();
     let samples = prepare(&model, &log, &settings).unwrap();
     let index = |t: f64| (t / dt).round() as usize;
@@ -410,4 +393,48 @@ fn the_samples_near_a_reversal_are_left_out() {
         }
     }
     assert!(left_out > 50 && kept.len() > 500, "{left_out} left out, {} kept", kept.len());
+}
+
+/// A noise-free log of `n` samples every `dt` of the Gough–Stewart moving smoothly about home
+/// (1 Hz motions of a few centimetres), its forces constant.
+fn smooth_log(model: &Model, n: usize, dt: f64) -> pardyn::identification::Log {
+    let home = model.home_pose();
+    let mut log = pardyn::identification::Log::default();
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let w = std::f64::consts::TAU * 0.7 * t;
+        let x = home
+            + Vector6::new(
+                0.02 * w.sin(),
+                0.015 * (1.3 * w).cos(),
+                0.01 * (0.8 * w).sin(),
+                0.02 * w.cos(),
+                0.0,
+                0.0,
+            );
+        log.t.push(t);
+        log.q.push(pardyn::inverse_kinematics(model, &x).unwrap());
+        log.tau.push(Vector6::repeat(100.0));
+    }
+    log
+}
+
+/// A log longer than `MAX_SAMPLES` is decimated evenly to at most that many samples: 25,000
+/// samples give at most 20,000, every kept sample on the same stride of the log.
+#[test]
+fn a_long_log_is_decimated_to_the_most_samples_the_fit_uses() {
+    use pardyn::identification::estimate::MAX_SAMPLES;
+    use pardyn::identification::{Settings, prepare};
+    let model = Model::preset("gough-stewart").unwrap();
+    let dt = 1e-3;
+    let n = MAX_SAMPLES + MAX_SAMPLES / 4;
+    let samples = prepare(&model, &smooth_log(&model, n, dt), &Settings::default()).unwrap();
+    assert!(samples.t.len() <= MAX_SAMPLES, "{} samples of {n}", samples.t.len());
+    let index: Vec<usize> = samples.t.iter().map(|t| (t / dt).round() as usize).collect();
+    let stride = n.div_ceil(MAX_SAMPLES);
+    assert!(
+        index.windows(2).all(|w| (w[1] - w[0]).is_multiple_of(stride)),
+        "the kept samples off a stride of {stride}"
+    );
+    assert!(samples.t.len() > MAX_SAMPLES / 4, "{} samples kept", samples.t.len());
 }

@@ -256,7 +256,9 @@ pub fn prepare(model: &Model, log: &Log, settings: &Settings) -> Result<Samples,
         guess = xk;
     }
     let trim = (2.0 * rate / settings.cutoff).ceil() as usize;
-    let step = (n / MAX_SAMPLES).max(1);
+    // Every step-th sample: at most MAX_SAMPLES of the n (n / MAX_SAMPLES rounded down kept up to
+    // twice as many).
+    let step = n.div_ceil(MAX_SAMPLES).max(1);
     if n <= 2 * trim + 2 {
         return Err(IdentificationError::TooFewSamples { samples: n, parameters: 0, needed: 2 * trim + 3 });
     }
