@@ -161,7 +161,7 @@ fn workspace_writes_its_maps_on_every_preset() {
         }
         assert!(cells.iter().any(|c| c["usable"] == "0"), "{preset}: the boundary cells outside are written");
         if preset == "gough-stewart" {
-            stroke_limits_name_a_leg_out_of_its_stroke(&cells);
+            the_gough_stewart_map_follows_its_geometry(&cells);
         }
         // The map shows in the 3D view by its limits and by κ (the cells outside have none).
         for colour in [&[][..], &["--color-by", "condition"][..]] {
@@ -513,13 +513,7 @@ fn sweep_writes_every_design_of_the_grid() {
     }
     // The as-built design (1, 1) against the workspace command: within both bounds.
     let built = &designs[2];
-    let ws = dir.path().join("ws");
-    pardyn()
-        .args(["workspace", "--model", "preset:gough-stewart", "--output-dir", ws.to_str().unwrap()])
-        .assert()
-        .success();
-    let summary = std::fs::read_to_string(ws.join("summary.txt")).unwrap();
-    let (volume, bound) = (value_after(&summary, "volume:"), boundary_bound(&summary));
+    let (volume, bound) = workspace_volume("preset:gough-stewart", &dir.path().join("ws"));
     assert!(
         (num(built, "volume") - volume).abs() <= num(built, "volume_bound") + bound,
         "{} against {volume}",
@@ -538,13 +532,7 @@ fn sweep_writes_every_design_of_the_grid() {
     let model = pardyn::Model::from_spec(&spec).unwrap();
     let file = dir.path().join("varied.toml");
     std::fs::write(&file, spec.to_toml()).unwrap();
-    let ws = dir.path().join("ws-varied");
-    pardyn()
-        .args(["workspace", "--model", file.to_str().unwrap(), "--output-dir", ws.to_str().unwrap()])
-        .assert()
-        .success();
-    let summary = std::fs::read_to_string(ws.join("summary.txt")).unwrap();
-    let (volume, bound) = (value_after(&summary, "volume:"), boundary_bound(&summary));
+    let (volume, bound) = workspace_volume(file.to_str().unwrap(), &dir.path().join("ws-varied"));
     assert!(
         (num(varied, "volume") - volume).abs() <= num(varied, "volume_bound") + bound,
         "the varied design: {} against {volume}",
@@ -562,10 +550,15 @@ fn sweep_writes_every_design_of_the_grid() {
     );
 }
 
-/// The bound on the volume's boundary cells in a workspace summary's `volume:` line.
-fn boundary_bound(summary: &str) -> f64 {
+/// `pardyn workspace --model MODEL` into `out`: the volume its summary gives and the bound on its
+/// boundary cells (the `volume:` line's `boundary cells …`).
+fn workspace_volume(model: &str, out: &std::path::Path) -> (f64, f64) {
+    pardyn().args(["workspace", "--model", model, "--output-dir", out.to_str().unwrap()]).assert().success();
+    let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
     let line = summary.lines().find(|l| l.starts_with("volume:")).unwrap();
-    line.split("boundary cells ").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap()
+    let bound =
+        line.split("boundary cells ").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap();
+    (value_after(&summary, "volume:"), bound)
 }
 
 /// The Gough–Stewart's map against its leg lengths |p + R p_i − b_i| at each cell (the home
@@ -573,7 +566,7 @@ fn boundary_bound(summary: &str) -> f64 {
 /// stroke, and a usable cell has every leg inside, its `condition` the σ_max/σ_min of J_C D built
 /// from those legs, and its `force` and `moment` the `capability` command's at its pose (with the
 /// workspace run's 1000 N limit).
-fn stroke_limits_name_a_leg_out_of_its_stroke(cells: &[HashMap<String, String>]) {
+fn the_gough_stewart_map_follows_its_geometry(cells: &[HashMap<String, String>]) {
     let model = pardyn::Model::preset("gough-stewart").unwrap();
     let legs = model.spec().legs.clone().unwrap();
     let (gs, h) = (GoughStewart::new(), model.home_pose());
@@ -756,11 +749,10 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
     };
     let all = rows(&format!("{header}\n{}\n", kept.join("\n")));
     let top = all.iter().map(|r| leg_one(r).abs()).fold(0.0, f64::max);
-    let kept: Vec<&str> =
-        kept.iter().zip(&all).filter(|(_, r)| leg_one(r) <= top / 3.0).map(|(l, _)| *l).collect();
+    let (kept, table): (Vec<&str>, Vec<HashMap<String, String>>) =
+        kept.into_iter().zip(all).filter(|(_, r)| leg_one(r) <= top / 3.0).unzip();
     let input = dir.path().join("sampled.csv");
     std::fs::write(&input, format!("{header}\n{}\n", kept.join("\n"))).unwrap();
-    let table = rows(&std::fs::read_to_string(&input).unwrap());
     // The strokes' upper ends moved to 2 mm above the longest each leg gets on the tour, so that
     // some legs come nearer their upper end and others their lower one.
     let mut spec = model.spec().clone();
@@ -811,25 +803,18 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
         speeds.push(j_e * x_dot);
     }
     // Six limits, each leg its own, chosen so that the worst ratio is not the largest value: the
-    // speed's worst leg 1's fastest motion backwards, its limit 1.25 times that speed and the others 4 times their legs' fastest; the force's worst
-    // the leg whose largest force is the smallest, its limit 1.25 times it and the others 4 times
-    // their largest. The worst (ratio, line) and leg of each, as the report must name them.
+    // speed's worst leg 1's fastest motion backwards, its limit 1.25 times that speed and the
+    // others 4 times their legs' fastest; the force's worst the leg whose largest force is the
+    // smallest, its limit 1.25 times it and the others 4 times their largest. The worst (ratio,
+    // line) and leg of each, as the report must name them.
     let peak =
         |values: &[Vector6<f64>], i: usize, sign: f64| values.iter().map(|v| sign * v[i]).fold(0.0, f64::max);
+    let largest = |values: &[Vector6<f64>], i: usize| values.iter().map(|v| v[i].abs()).fold(0.0, f64::max);
     let backwards = 0;
     assert!(peak(&speeds, 0, -1.0) > 2.0 * peak(&speeds, 0, 1.0), "leg 1 is fastest backwards");
-    let weakest = (0..6)
-        .min_by(|&a, &b| {
-            peak(&forces, a, 1.0)
-                .max(peak(&forces, a, -1.0))
-                .total_cmp(&peak(&forces, b, 1.0).max(peak(&forces, b, -1.0)))
-        })
-        .unwrap();
+    let weakest = (0..6).min_by(|&a, &b| largest(&forces, a).total_cmp(&largest(&forces, b))).unwrap();
     let limits = |values: &[Vector6<f64>], chosen: usize| -> Vector6<f64> {
-        Vector6::from_fn(|i, _| {
-            let largest = peak(values, i, 1.0).max(peak(values, i, -1.0));
-            if i == chosen { 1.25 * largest } else { 4.0 * largest }
-        })
+        Vector6::from_fn(|i, _| if i == chosen { 1.25 } else { 4.0 } * largest(values, i))
     };
     let (speed_limit, force_limit) = (limits(&speeds, backwards), limits(&forces, weakest));
     let worst = |values: &[Vector6<f64>], limit: &Vector6<f64>| {

@@ -105,56 +105,16 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
         pardyn::Model::from_toml(&std::fs::read_to_string(d.join("identified.toml")).unwrap()).unwrap();
     // The report's parameter table against the model files it describes: each platform, leg body
     // and viscous friction parameter of the `nominal` and `identified` columns recomputed from
-    // the files (first moments m c, the tensor about P by Steiner's theorem I_c + m (|c|² 𝟙 −
-    // c cᵀ), the leg bodies' as `docs/model/family-model.md` defines them).
+    // the files ([`parameters_of`]).
     let nominal_model = pardyn::Model::from_toml(&nominal).unwrap();
+    let expected = [parameters_of(&nominal_model), parameters_of(&identified)];
     let table = std::fs::read_to_string(d.join("report/parameters.csv")).unwrap();
     let mut checked = 0;
     for line in table.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        for (column, model) in [(2, &nominal_model), (3, &identified)] {
-            let p = model.platform();
-            let about_p = p.inertia
-                + (nalgebra::Matrix3::identity() * p.com.norm_squared() - p.com * p.com.transpose()) * p.mass;
-            let friction = model.friction();
-            let body = |b: &Option<pardyn::model::LegBodySpec>| {
-                let b = b.as_ref().unwrap();
-                (b.mass.unwrap(), b.com_offset.unwrap(), b.inertia.unwrap())
-            };
-            let about_joint = |b: &Option<pardyn::model::LegBodySpec>| {
-                let (m, e, i) = body(b);
-                i[1] + m * e * e
-            };
-            let indexed =
-                |prefix: &str| f[0].strip_prefix(prefix).and_then(|i| i.parse::<usize>().ok()).map(|i| i - 1);
-            let expected = match f[0] {
-                "platform.mass" => p.mass,
-                "platform.first_moment_x" => p.mass * p.com.x,
-                "platform.first_moment_y" => p.mass * p.com.y,
-                "platform.first_moment_z" => p.mass * p.com.z,
-                "platform.inertia_xx" => about_p[(0, 0)],
-                "platform.inertia_yy" => about_p[(1, 1)],
-                "platform.inertia_zz" => about_p[(2, 2)],
-                "platform.inertia_xy" => about_p[(0, 1)],
-                "platform.inertia_xz" => about_p[(0, 2)],
-                "platform.inertia_yz" => about_p[(1, 2)],
-                "piston.mass" => body(&model.spec().piston).0,
-                // A leg body's first moment m e and moment I⊥ + m e² about its joint (the
-                // cylinder's the base joint, the piston's the platform joint), and the two
-                // bodies' axial moments together (they spin together).
-                "cylinder.first_moment" => body(&model.spec().cylinder).0 * body(&model.spec().cylinder).1,
-                "piston.first_moment" => body(&model.spec().piston).0 * body(&model.spec().piston).1,
-                "cylinder.inertia_about_joint" => about_joint(&model.spec().cylinder),
-                "piston.inertia_about_joint" => about_joint(&model.spec().piston),
-                "leg.axial_inertia" => body(&model.spec().cylinder).2[0] + body(&model.spec().piston).2[0],
-                _ => match (indexed("friction.viscous"), friction) {
-                    (Some(i), Some(fr)) => fr.viscous[i],
-                    (Some(_), None) => 0.0,
-                    _ => continue,
-                },
-            };
+        for (column, expected) in [(2, &expected[0]), (3, &expected[1])] {
+            let Some(&expected) = expected.get(f[0]) else { continue };
             let value: f64 = f[column].parse().unwrap();
-            // Six significant digits in the table.
             assert!(
                 (value - expected).abs() <= TABLE_DIGITS * expected.abs() + 1e-12,
                 "report/parameters.csv: {} column {column}: {value} for {expected}",
@@ -211,6 +171,47 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
             }
         }
     }
+}
+
+/// The parameters of a 6-UPS model that `identify --report`'s `parameters.csv` lists, from the
+/// model file: the platform's mass, first moments m c and tensor about P (Steiner's theorem,
+/// I_c + m (|c|² 𝟙 − c cᵀ)); each leg body's mass, first moment m e and moment I⊥ + m e² about
+/// its joint (the cylinder's the base joint, the piston's the platform joint), and the two bodies'
+/// axial moments together (they spin together), as `docs/model/family-model.md` defines them; the
+/// viscous friction per actuator (0 without a `[friction]`).
+fn parameters_of(model: &pardyn::Model) -> std::collections::HashMap<String, f64> {
+    let p = model.platform();
+    let about_p = p.inertia
+        + (nalgebra::Matrix3::identity() * p.com.norm_squared() - p.com * p.com.transpose()) * p.mass;
+    let body = |b: &Option<pardyn::model::LegBodySpec>| {
+        let b = b.as_ref().unwrap();
+        (b.mass.unwrap(), b.com_offset.unwrap(), b.inertia.unwrap())
+    };
+    let (cylinder, piston) = (body(&model.spec().cylinder), body(&model.spec().piston));
+    let mut out: std::collections::HashMap<String, f64> = [
+        ("platform.mass", p.mass),
+        ("platform.first_moment_x", p.mass * p.com.x),
+        ("platform.first_moment_y", p.mass * p.com.y),
+        ("platform.first_moment_z", p.mass * p.com.z),
+        ("platform.inertia_xx", about_p[(0, 0)]),
+        ("platform.inertia_yy", about_p[(1, 1)]),
+        ("platform.inertia_zz", about_p[(2, 2)]),
+        ("platform.inertia_xy", about_p[(0, 1)]),
+        ("platform.inertia_xz", about_p[(0, 2)]),
+        ("platform.inertia_yz", about_p[(1, 2)]),
+        ("piston.mass", piston.0),
+        ("cylinder.first_moment", cylinder.0 * cylinder.1),
+        ("piston.first_moment", piston.0 * piston.1),
+        ("cylinder.inertia_about_joint", cylinder.2[1] + cylinder.0 * cylinder.1 * cylinder.1),
+        ("piston.inertia_about_joint", piston.2[1] + piston.0 * piston.1 * piston.1),
+        ("leg.axial_inertia", cylinder.2[0] + piston.2[0]),
+    ]
+    .map(|(k, v)| (k.to_string(), v))
+    .into();
+    for i in 0..6 {
+        out.insert(format!("friction.viscous{}", i + 1), model.friction().map_or(0.0, |f| f.viscous[i]));
+    }
+    out
 }
 
 /// Lagrange's forces through J_E by central differences of the inverse kinematics: the step's

@@ -303,29 +303,13 @@ fn the_grouping_is_the_same_in_any_units_of_the_parameters() {
 /// (f(t − Δt) + f(t))/2 (held), and its wrench g(t), each to rounding of the ramp's value.
 #[test]
 fn prepared_samples_carry_the_forces_and_wrench_of_their_instants() {
-    use pardyn::identification::{ForceTiming, Log, Settings, prepare};
+    use pardyn::identification::{ForceTiming, Settings, prepare};
     let model = Model::preset("gough-stewart").unwrap();
-    let home = model.home_pose();
     let dt = 1e-3;
     let f = |t: f64| Vector6::from_fn(|i, _| 100.0 * (i as f64 + 1.0) + 37.0 * t * (i as f64 + 1.0));
     let g = |t: f64| Vector6::from_fn(|i, _| -5.0 * (i as f64 + 1.0) + 11.0 * t * (i as f64 + 2.0));
-    let mut log = Log::default();
-    for k in 0..3000 {
-        let t = k as f64 * dt;
-        let w = std::f64::consts::TAU * 0.7 * t;
-        let x = home
-            + Vector6::new(
-                0.02 * w.sin(),
-                0.015 * (1.3 * w).cos(),
-                0.01 * (0.8 * w).sin(),
-                0.02 * w.cos(),
-                0.0,
-                0.0,
-            );
-        log.t.push(t);
-        log.q.push(pardyn::inverse_kinematics(&model, &x).unwrap());
-        log.tau.push(f(t));
-    }
+    let mut log = smooth_log(&model, 3000, dt);
+    log.tau = log.t.iter().map(|&t| f(t)).collect();
     log.wrench = Some(log.t.iter().map(|&t| g(t)).collect());
     // A ramp's value to a few ulps of its size (the times are k·Δt, rebuilt here as the log's).
     let close = |a: &Vector6<f64>, b: &Vector6<f64>| (a - b).amax() <= 1e-12 * b.amax();
@@ -395,8 +379,8 @@ fn the_samples_near_a_reversal_are_left_out() {
     assert!(left_out > 50 && kept.len() > 500, "{left_out} left out, {} kept", kept.len());
 }
 
-/// A noise-free log of `n` samples every `dt` of the Gough–Stewart moving smoothly about home
-/// (1 Hz motions of a few centimetres), its forces constant.
+/// A noise-free log of `n` samples every `dt` of `model` moving smoothly about home (1 Hz
+/// motions of a few centimetres), its forces constant.
 fn smooth_log(model: &Model, n: usize, dt: f64) -> pardyn::identification::Log {
     let home = model.home_pose();
     let mut log = pardyn::identification::Log::default();

@@ -436,8 +436,20 @@ fn rotation(x: &Vector6<f64>) -> Matrix3<f64> {
 
 /// The angular velocity of a frame R(t) from its values at −h, 0 and h: vee((R(h) − R(−h))/(2h) R(0)ᵀ).
 fn angular_velocity(before: &Matrix3<f64>, now: &Matrix3<f64>, after: &Matrix3<f64>, h: f64) -> Vector3<f64> {
-    let w = (after - before) / (2.0 * h) * now.transpose();
+    vee(&((after - before) / (2.0 * h) * now.transpose()))
+}
+
+/// The vector ω of a skew-symmetric Ṙ Rᵀ = [ω]×.
+fn vee(w: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)])
+}
+
+/// d/dt at 0 of a quantity from its values at −2h, −h, h and 2h, by the five-point stencil.
+fn five_point<const R: usize, const C: usize>(
+    [far_before, before, after, far_after]: [nalgebra::SMatrix<f64, R, C>; 4],
+    h: f64,
+) -> nalgebra::SMatrix<f64, R, C> {
+    (far_before - before * 8.0 + after * 8.0 - far_after) / (12.0 * h)
 }
 
 /// The exported bodies, weighed and moved as the model's: the first moment Σ m c of every body
@@ -630,10 +642,7 @@ fn the_exported_tree_moves_as_the_model() {
         let h = CLOSING_STEP;
         let (far_before, before, now, after, far_after) =
             (frames(-2.0 * h), frames(-h), frames(0.0), frames(h), frames(2.0 * h));
-        // d/dt of a body's centre or frame by the five-point stencil.
-        let rate = |f: &dyn Fn(&Frame) -> Matrix3<f64>, b: usize| {
-            (f(&far_before[b]) - 8.0 * f(&before[b]) + 8.0 * f(&after[b]) - f(&far_after[b])) / (12.0 * h)
-        };
+        let around = |b: usize| [far_before[b], before[b], after[b], far_after[b]];
         // Kinetic energies by the model's groups (the type's group of each body name) and the
         // spin's share: what the ω along the leg body's own axis carries.
         let groups = |body: &str| -> Vec<pardyn::lagrange::Part> {
@@ -650,14 +659,11 @@ fn the_exported_tree_moves_as_the_model() {
         };
         let mut energies: Vec<(Vec<pardyn::lagrange::Part>, f64)> = Vec::new();
         let (mut spin, mut legs) = (0.0, 0.0);
+        let platform = tree.iter().position(|n| n.name == "platform").unwrap();
         for (b, node) in tree.iter().enumerate() {
             let Some((mass, c, inertia)) = node.inertial else { continue };
-            let v =
-                rate(&|(o, r)| Matrix3::from_columns(&[o + r * c, Vector3::zeros(), Vector3::zeros()]), b)
-                    .column(0)
-                    .into_owned();
-            let w = rate(&|f| f.1, b) * now[b].1.transpose();
-            let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+            let v = five_point(around(b).map(|(o, r)| o + r * c), h);
+            let omega = vee(&(five_point(around(b).map(|(_, r)| r), h) * now[b].1.transpose()));
             let r = now[b].1;
             let energy = |w: Vector3<f64>| {
                 0.5 * mass * v.norm_squared() + 0.5 * w.dot(&(r * inertia * r.transpose() * w))
@@ -671,7 +677,6 @@ fn the_exported_tree_moves_as_the_model() {
                 // platform's joint.
                 let leg = node.name.trim_start_matches(char::is_alphabetic);
                 let link = tree.iter().position(|n| n.name == format!("link{leg}")).unwrap();
-                let platform = tree.iter().position(|n| n.name == "platform").unwrap();
                 let s = tree[platform].sites.iter().find(|s| s.0 == format!("s{leg}")).unwrap().1;
                 let n = (now[platform].0 + now[platform].1 * s - now[link].0).normalize();
                 let spinless = energy(omega - n * omega.dot(&n));

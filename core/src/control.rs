@@ -43,15 +43,16 @@ pub struct Tick<'a> {
 }
 
 impl Tick<'_> {
-    /// [`Tick::kinematics`] where they are x's.
-    fn kinematics_at_x(&self) -> Option<&PoseKinematics<f64>> {
-        self.kinematics.filter(|pk| pk.x == *self.x)
+    /// [`Tick::kinematics`] where they are `pose`'s (x's for the feedback laws, x_r's for the
+    /// feedforward).
+    fn kinematics_at(&self, pose: &Vector6<f64>) -> Option<&PoseKinematics<f64>> {
+        self.kinematics.filter(|pk| pk.x == *pose)
     }
 
     /// The inverse dynamics at the measured state and wrench with the acceleration `x_ddot`, from
     /// [`Tick::kinematics`] where they are x's.
     fn inverse_dynamics(&self, model: &Model, x_ddot: &Vector6<f64>) -> Result<Vector6<f64>> {
-        match self.kinematics_at_x() {
+        match self.kinematics_at(self.x) {
             Some(pk) => inverse_dynamics_at(model, pk, self.x_dot, x_ddot, Some(self.wrench)),
             None => inverse_dynamics_fast(model, self.x, self.x_dot, x_ddot, Some(self.wrench)),
         }
@@ -86,7 +87,7 @@ impl Tick<'_> {
 /// The reference's inverse dynamics, open loop: τ = ID(x_r, ẋ_r, ẍ_r).
 pub fn feedforward(model: &Model, tick: &Tick) -> Result<Vector6<f64>> {
     tick.check()?;
-    match tick.kinematics.filter(|pk| pk.x == *tick.x_ref) {
+    match tick.kinematics_at(tick.x_ref) {
         Some(pk) => inverse_dynamics_at(model, pk, tick.x_dot_ref, tick.x_ddot_ref, None),
         None => inverse_dynamics_fast(model, tick.x_ref, tick.x_dot_ref, tick.x_ddot_ref, None),
     }
@@ -117,7 +118,7 @@ pub fn actuator_pd(model: &Model, kp: f64, kd: f64, tick: &Tick) -> Result<Vecto
     let mut pk = PoseKinematics::zeroed();
     pk.set(model, tick.x_ref)?;
     let (q_ref, q_dot_ref) = (pk.l, pk.actuator_rates(tick.x_dot_ref));
-    let pk = match tick.kinematics_at_x() {
+    let pk = match tick.kinematics_at(tick.x) {
         Some(k) => k,
         None => {
             pk.set(model, tick.x)?;

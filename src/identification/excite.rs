@@ -88,7 +88,8 @@ pub struct Excitation {
     pub peak_speed: f64,
     /// The largest nominal actuator force along it.
     pub peak_force: f64,
-    /// Candidates that met every limit.
+    /// Candidates that met every limit at the [`CHECK_SAMPLES`] points (the one kept met them at
+    /// the [`DENSE_SAMPLES`] points too).
     pub feasible: usize,
 }
 
