@@ -9,7 +9,7 @@
 //! - Lagrange's equations (pardyn::lagrange), whole and per body group, for the inverse dynamics
 //!   and its breakdown, and forward∘inverse dynamics.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::{Vector3, Vector6};

@@ -1,6 +1,6 @@
 //! End-to-end tests of the real `pardyn` binary, each in its own temporary folder.
 
-mod common;
+use super::common;
 
 use std::collections::HashMap;
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! real binary: the pose → actuator → pose chain, inverse → forward dynamics, the breakdown columns
 //! of the type, trajectories, simulation, export, counts.
 
-mod common;
+use super::common;
 
 use std::collections::HashMap;
 

@@ -5,7 +5,7 @@
 //! or home not finite). Each call returns a value or a typed error, never a panic, and a value
 //! is finite: the property firmware relies on, where a panic halts the controller.
 
-mod common;
+use super::common;
 
 use common::seeded;
 use nalgebra::{Matrix3, Vector3, Vector6};

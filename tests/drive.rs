@@ -3,7 +3,7 @@
 //! quantities of `inverse-dynamics --motor`, `check`'s and `capability`'s motor limits through the
 //! real binary, identification of the rotors, and the checks of the section.
 
-mod common;
+use super::common;
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! balance along a smooth trajectory, virtual work of the external wrench, and the structure of
 //! I_E and V_E.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::Vector6;

@@ -2,7 +2,7 @@
 //! paper's claim (the generalized-momentum Coriolis matrices cost far fewer operations than
 //! Lagrange's in the Koditschek form) on pardyn's own code.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::Vector6;

@@ -3,7 +3,7 @@
 //! gravity): Lagrange's equations from the energies (positions only, derivatives by automatic
 //! differentiation), forward∘inverse dynamics, and the breakdown against the fast path.
 
-mod common;
+use super::common;
 
 use common::*;
 use pardyn::{Workspace, forward_dynamics_fast, inverse_dynamics, inverse_dynamics_fast, lagrange};

@@ -2,7 +2,7 @@
 //! non-symmetric models: Jacobians and their rates against finite differences and dual numbers,
 //! FK∘IK, power balance against the Lagrange energies, and the errors of each type.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::{Matrix6, Vector3, Vector6};

@@ -2,7 +2,7 @@
 //! forward dynamics against the closed form τ_f = v q̇ + c tanh(q̇ / v_s) + o, the power balance
 //! against the Lagrange energies with the friction's dissipation, and the breakdown.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::Vector6;

@@ -2,7 +2,7 @@
 //! and against the Lagrange formulation for models with other inertial parameters and friction;
 //! π and the model file; the base parameters and the combinations they must contain.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};

@@ -1,7 +1,7 @@
 //! Kinematics against independent references: elemental rotations, central finite differences,
 //! dual-number derivatives of the position-level code, and round trips.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};

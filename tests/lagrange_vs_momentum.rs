@@ -1,7 +1,7 @@
 //! The generalized-momentum model against an independent formulation: Lagrange's equations from
 //! the energies of all bodies, by automatic differentiation (pardyn::lagrange).
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::Vector6;

@@ -4,7 +4,7 @@
 //! angles' rates by finite differences, and the conservation of energy along a free run — and
 //! the model file's checks of the new keys.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::Vector6;

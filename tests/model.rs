@@ -1,6 +1,6 @@
 //! The model file and its validation: every rejection names the key.
 
-mod common;
+use super::common;
 
 use common::*;
 use pardyn::{Error, LegKind, Model};

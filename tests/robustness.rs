@@ -2,7 +2,7 @@
 //! random valid models through the kinematics and dynamics identities, and no NaN out of finite
 //! input. Every case ends in a value or a typed error, never a panic.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::Vector6;

@@ -1,6 +1,6 @@
 //! Simulation: conservation, open-loop replay, closed-loop convergence, impedance contact, stops.
 
-mod common;
+use super::common;
 
 use common::*;
 use nalgebra::{Vector3, Vector6};

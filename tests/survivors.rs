@@ -3,7 +3,7 @@
 //! the public RK4 step's order and its agreement with the simulator, and the exported MJCF
 //! closing every leg.
 
-mod common;
+use super::common;
 
 use assert_cmd::Command;
 use common::*;
