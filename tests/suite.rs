@@ -39,3 +39,28 @@ mod simulate;
 mod simulation_record;
 mod survivors;
 mod view;
+
+/// With `autotests = false` a new file in `tests/` runs only where it is named: every `*.rs` there
+/// is a module of this file or a `[[test]]` of Cargo.toml, so none is left out unseen.
+#[test]
+fn every_test_file_is_run() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let suite = std::fs::read_to_string(format!("{root}/tests/suite.rs")).unwrap();
+    let manifest = std::fs::read_to_string(format!("{root}/Cargo.toml")).unwrap();
+    let mut files = 0;
+    for entry in std::fs::read_dir(format!("{root}/tests")).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        let Some(stem) = name.strip_suffix(".rs") else { continue };
+        if stem == "suite" {
+            continue;
+        }
+        files += 1;
+        let module = suite.lines().any(|l| l == format!("mod {stem};"));
+        let target = manifest.contains(&format!("path = \"tests/{name}\""));
+        assert!(
+            module ^ target,
+            "tests/{name}: a module of tests/suite.rs or a [[test]] of Cargo.toml (one of the two)"
+        );
+    }
+    assert!(files > 30, "{files} test files found");
+}
