@@ -123,7 +123,13 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 2 * 22, "every platform, leg body and viscous row of both columns");
+    assert_eq!(checked, 2 * 40, "every row of both columns");
+    base_parameters_table(
+        &d.join("report/base_parameters.csv"),
+        &nominal_model,
+        &expected[0],
+        &truth_model(d),
+    );
     // The platform's mass is determined with the pistons' (point masses at its joints).
     let piston = identified.spec().piston.as_ref().and_then(|p| p.mass).unwrap();
     let mass = identified.platform().mass + 6.0 * piston;
@@ -178,7 +184,8 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
 /// I_c + m (|c|² 𝟙 − c cᵀ)); each leg body's mass, first moment m e and moment I⊥ + m e² about
 /// its joint (the cylinder's the base joint, the piston's the platform joint), and the two bodies'
 /// axial moments together (they spin together), as `docs/model/family-model.md` defines them; the
-/// viscous friction per actuator (0 without a `[friction]`).
+/// viscous and Coulomb friction and the offset per actuator (0 without a `[friction]`); each
+/// drive's reflected rotor inertia r² J_m from the `[drive]` section's keys.
 fn parameters_of(model: &pardyn::Model) -> std::collections::HashMap<String, f64> {
     let p = model.platform();
     let about_p = p.inertia
@@ -208,10 +215,135 @@ fn parameters_of(model: &pardyn::Model) -> std::collections::HashMap<String, f64
     ]
     .map(|(k, v)| (k.to_string(), v))
     .into();
+    let friction = model.spec().friction.as_ref();
+    let per = |v: Option<pardyn::model::PerActuator>| v.map_or([0.0; 6], |v| v.values());
+    let drive = model.spec().drive.as_ref().unwrap();
+    let (ratio, rotor) = (per(drive.ratio), per(drive.rotor_inertia));
     for i in 0..6 {
-        out.insert(format!("friction.viscous{}", i + 1), model.friction().map_or(0.0, |f| f.viscous[i]));
+        for (key, v) in [
+            ("viscous", friction.map_or([0.0; 6], |f| per(f.viscous))),
+            ("coulomb", friction.map_or([0.0; 6], |f| per(f.coulomb))),
+            ("offset", friction.map_or([0.0; 6], |f| per(f.offset))),
+        ] {
+            out.insert(format!("friction.{key}{}", i + 1), v[i]);
+        }
+        out.insert(format!("drive.reflected_inertia{}", i + 1), ratio[i] * ratio[i] * rotor[i]);
     }
     out
+}
+
+/// The true robot of the identification test, as its file says.
+fn truth_model(dir: &Path) -> pardyn::Model {
+    pardyn::Model::from_toml(&std::fs::read_to_string(dir.join("true.toml")).unwrap()).unwrap()
+}
+
+/// The true values of the determined base parameters against their estimates from a noise-free
+/// log: within this many of the reported standard deviations (measured up to 2.5: the residual
+/// is the filtered derivatives' error, not white noise).
+const TRUE_WITHIN_STDS: f64 = 5.0;
+
+/// A base parameter's expression as `identify` prints it, `lead ± [c] name …`, as (coefficient,
+/// name) terms, the lead's coefficient 1.
+fn terms(expression: &str) -> Vec<(f64, String)> {
+    let mut words = expression.split(' ');
+    let mut out = vec![(1.0, words.next().unwrap().to_string())];
+    while let Some(sign) = words.next() {
+        let sign = match sign {
+            "+" => 1.0,
+            "-" => -1.0,
+            other => panic!("{expression}: a sign expected, not {other}"),
+        };
+        let word = words.next().unwrap();
+        match word.parse::<f64>() {
+            Ok(c) => out.push((sign * c, words.next().unwrap().to_string())),
+            Err(_) => out.push((sign, word.to_string())),
+        }
+    }
+    out
+}
+
+/// `report/base_parameters.csv` of a 6-UPS checked from the model files: each expression's
+/// coefficients are the closed forms of the pistons' point masses at the platform joints p_i
+/// (6 on the platform's mass, Σ p_i on its first moments, Σ (|p_i|² 𝟙 − p_i p_iᵀ) on its tensor
+/// about P) and 1 on the piston's moment about its joint beside the cylinder's (both turn with
+/// the leg), no other term; the `nominal` column is the expression evaluated on the nominal
+/// model's parameters (`parameters_of`); each determined base parameter's estimate is the
+/// expression evaluated on the true robot's, within [`TRUE_WITHIN_STDS`] of its reported
+/// standard deviation; an undetermined one has a standard deviation above 10 % of its estimate.
+fn base_parameters_table(
+    path: &Path,
+    nominal: &pardyn::Model,
+    nominal_parameters: &std::collections::HashMap<String, f64>,
+    truth: &pardyn::Model,
+) {
+    let platform: Vec<nalgebra::Vector3<f64>> = nominal
+        .spec()
+        .legs
+        .as_ref()
+        .unwrap()
+        .iter()
+        .map(|l| nalgebra::Vector3::from(l.platform.unwrap()))
+        .collect();
+    let first: nalgebra::Vector3<f64> = platform.iter().sum();
+    let tensor: nalgebra::Matrix3<f64> =
+        platform.iter().map(|p| nalgebra::Matrix3::identity() * p.norm_squared() - p * p.transpose()).sum();
+    let axes = ["x", "y", "z"];
+    let mut dependent: std::collections::HashMap<String, Vec<(f64, &str)>> =
+        [("platform.mass".to_string(), vec![(6.0, "piston.mass")])].into();
+    for (i, x) in axes.iter().enumerate() {
+        dependent.insert(format!("platform.first_moment_{x}"), vec![(first[i], "piston.mass")]);
+        for (j, y) in axes.iter().enumerate().skip(i) {
+            dependent.insert(format!("platform.inertia_{x}{y}"), vec![(tensor[(i, j)], "piston.mass")]);
+        }
+    }
+    dependent.insert("cylinder.inertia_about_joint".into(), vec![(1.0, "piston.inertia_about_joint")]);
+    let true_parameters = parameters_of(truth);
+    let table = std::fs::read_to_string(path).unwrap();
+    let mut rows = 0;
+    for line in table.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let number = |c: usize| -> f64 { f[c].parse().unwrap() };
+        let (nominal_value, estimate, std, determined) = (number(2), number(3), number(4), f[5] == "1");
+        let terms = terms(f[0]);
+        let lead = &terms[0].1;
+        let mut expected: Vec<(f64, &str)> = dependent.get(lead).cloned().unwrap_or_default();
+        // A coefficient printed as zero is no term; the expected ones below rounding are left out too.
+        expected.retain(|(c, _)| c.abs() > 1e-12);
+        assert_eq!(terms.len() - 1, expected.len(), "{}: terms {:?}, expected {expected:?}", f[0], terms);
+        for ((c, name), (c_expected, name_expected)) in terms[1..].iter().zip(&expected) {
+            assert_eq!(name, name_expected, "{}", f[0]);
+            assert!(
+                (c - c_expected).abs() <= TABLE_DIGITS * c_expected.abs(),
+                "{}: coefficient {c} of {name}, expected {c_expected}",
+                f[0]
+            );
+        }
+        let value = |p: &std::collections::HashMap<String, f64>| -> (f64, f64) {
+            terms.iter().fold((0.0, 0.0), |(v, size), (c, name)| {
+                let x =
+                    p.get(name).unwrap_or_else(|| panic!("{name} of {} not in the model's parameters", f[0]));
+                (v + c * x, size + (c * x).abs())
+            })
+        };
+        let (v, size) = value(nominal_parameters);
+        assert!(
+            (nominal_value - v).abs() <= TABLE_DIGITS * size + 1e-12,
+            "{}: nominal {nominal_value}, the expression on the nominal model {v}",
+            f[0]
+        );
+        let (t, _) = value(&true_parameters);
+        if determined {
+            assert!(
+                (estimate - t).abs() <= TRUE_WITHIN_STDS * std,
+                "{}: estimate {estimate} ± {std}, the true robot's {t}",
+                f[0]
+            );
+        } else {
+            assert!(std > 0.1 * estimate.abs(), "{}: undetermined with std {std} of {estimate}", f[0]);
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 38, "the Gough–Stewart's base parameters");
 }
 
 /// Lagrange's forces through J_E by central differences of the inverse kinematics: the step's
