@@ -108,22 +108,7 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
     // the files ([`parameters_of`]).
     let nominal_model = pardyn::Model::from_toml(&nominal).unwrap();
     let expected = [parameters_of(&nominal_model), parameters_of(&identified)];
-    let table = std::fs::read_to_string(d.join("report/parameters.csv")).unwrap();
-    let mut checked = 0;
-    for line in table.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        for (column, expected) in [(2, &expected[0]), (3, &expected[1])] {
-            let Some(&expected) = expected.get(f[0]) else { continue };
-            let value: f64 = f[column].parse().unwrap();
-            assert!(
-                (value - expected).abs() <= TABLE_DIGITS * expected.abs() + 1e-12,
-                "report/parameters.csv: {} column {column}: {value} for {expected}",
-                f[0]
-            );
-            checked += 1;
-        }
-    }
-    assert_eq!(checked, 2 * 40, "every row of both columns");
+    parameter_table(&d.join("report/parameters.csv"), &expected, false);
     base_parameters_table(
         &d.join("report/base_parameters.csv"),
         &nominal_model,
@@ -179,22 +164,61 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
     }
 }
 
-/// The parameters of a 6-UPS model that `identify --report`'s `parameters.csv` lists, from the
-/// model file: the platform's mass, first moments m c and tensor about P (Steiner's theorem,
-/// I_c + m (|c|² 𝟙 − c cᵀ)); each leg body's mass, first moment m e and moment I⊥ + m e² about
-/// its joint (the cylinder's the base joint, the piston's the platform joint), and the two bodies'
-/// axial moments together (they spin together), as `docs/model/family-model.md` defines them; the
+/// The parameters that `identify --report`'s `parameters.csv` lists, from the model file: the
+/// platform's mass, first moments m c and tensor about P (Steiner's theorem,
+/// I_c + m (|c|² 𝟙 − c cᵀ)); the legs' bodies as `docs/model/family-model.md` defines them: each
+/// body's mass, first moment m e and moment I⊥ + m e² about its joint (a 6-UPS cylinder's the base
+/// joint, its piston's and every link's the platform joint) and the axial moments (a 6-UPS
+/// cylinder's and piston's together: they spin together), a 6-PUS slider's mass, a 6-RUS crank's
+/// moment about the motor axis and first moment m_c e_c; the
 /// viscous and Coulomb friction and the offset per actuator (0 without a `[friction]`); each
 /// drive's reflected rotor inertia r² J_m from the `[drive]` section's keys.
 fn parameters_of(model: &pardyn::Model) -> std::collections::HashMap<String, f64> {
     let p = model.platform();
     let about_p = p.inertia
         + (nalgebra::Matrix3::identity() * p.com.norm_squared() - p.com * p.com.transpose()) * p.mass;
+    let spec = model.spec();
     let body = |b: &Option<pardyn::model::LegBodySpec>| {
         let b = b.as_ref().unwrap();
         (b.mass.unwrap(), b.com_offset.unwrap(), b.inertia.unwrap())
     };
-    let (cylinder, piston) = (body(&model.spec().cylinder), body(&model.spec().piston));
+    let legs: Vec<(&str, f64)> = match model.kind() {
+        pardyn::LegKind::Ups => {
+            let (cylinder, piston) = (body(&spec.cylinder), body(&spec.piston));
+            vec![
+                ("piston.mass", piston.0),
+                ("cylinder.first_moment", cylinder.0 * cylinder.1),
+                ("piston.first_moment", piston.0 * piston.1),
+                ("cylinder.inertia_about_joint", cylinder.2[1] + cylinder.0 * cylinder.1 * cylinder.1),
+                ("piston.inertia_about_joint", piston.2[1] + piston.0 * piston.1 * piston.1),
+                ("leg.axial_inertia", cylinder.2[0] + piston.2[0]),
+            ]
+        }
+        kind => {
+            let l = spec.link.as_ref().unwrap();
+            let (m, b, i) = (l.mass.unwrap(), l.com_offset.unwrap(), l.inertia.unwrap());
+            let link = [
+                ("link.mass", m),
+                ("link.first_moment", m * b),
+                ("link.inertia_about_joint", i[1] + m * b * b),
+                ("link.axial_inertia", i[0]),
+            ];
+            let mut out = match kind {
+                pardyn::LegKind::Pus => {
+                    vec![("actuator.mass", spec.actuator.as_ref().unwrap().mass.unwrap())]
+                }
+                _ => {
+                    let c = spec.crank.as_ref().unwrap();
+                    vec![
+                        ("crank.inertia", c.inertia.unwrap()),
+                        ("crank.first_moment", c.mass.unwrap() * c.com_offset.unwrap()),
+                    ]
+                }
+            };
+            out.extend(link);
+            out
+        }
+    };
     let mut out: std::collections::HashMap<String, f64> = [
         ("platform.mass", p.mass),
         ("platform.first_moment_x", p.mass * p.com.x),
@@ -206,18 +230,14 @@ fn parameters_of(model: &pardyn::Model) -> std::collections::HashMap<String, f64
         ("platform.inertia_xy", about_p[(0, 1)]),
         ("platform.inertia_xz", about_p[(0, 2)]),
         ("platform.inertia_yz", about_p[(1, 2)]),
-        ("piston.mass", piston.0),
-        ("cylinder.first_moment", cylinder.0 * cylinder.1),
-        ("piston.first_moment", piston.0 * piston.1),
-        ("cylinder.inertia_about_joint", cylinder.2[1] + cylinder.0 * cylinder.1 * cylinder.1),
-        ("piston.inertia_about_joint", piston.2[1] + piston.0 * piston.1 * piston.1),
-        ("leg.axial_inertia", cylinder.2[0] + piston.2[0]),
     ]
+    .into_iter()
+    .chain(legs)
     .map(|(k, v)| (k.to_string(), v))
-    .into();
-    let friction = model.spec().friction.as_ref();
+    .collect();
+    let friction = spec.friction.as_ref();
     let per = |v: Option<pardyn::model::PerActuator>| v.map_or([0.0; 6], |v| v.values());
-    let drive = model.spec().drive.as_ref().unwrap();
+    let drive = spec.drive.as_ref().unwrap();
     let (ratio, rotor) = (per(drive.ratio), per(drive.rotor_inertia));
     for i in 0..6 {
         for (key, v) in [
@@ -269,7 +289,8 @@ fn terms(expression: &str) -> Vec<(f64, String)> {
 /// the leg), no other term; the `nominal` column is the expression evaluated on the nominal
 /// model's parameters (`parameters_of`); each determined base parameter's estimate is the
 /// expression evaluated on the true robot's, within [`TRUE_WITHIN_STDS`] of its reported
-/// standard deviation; an undetermined one has a standard deviation above 10 % of its estimate.
+/// standard deviation; an undetermined one has a standard deviation above 10 % of its estimate;
+/// each unit that of the leading parameter ([`unit_of`]).
 fn base_parameters_table(
     path: &Path,
     nominal: &pardyn::Model,
@@ -306,6 +327,7 @@ fn base_parameters_table(
         let (nominal_value, estimate, std, determined) = (number(2), number(3), number(4), f[5] == "1");
         let terms = terms(f[0]);
         let lead = &terms[0].1;
+        assert_eq!(f[1], unit_of(lead, false), "{}: the unit of its leading parameter", f[0]);
         let mut expected: Vec<(f64, &str)> = dependent.get(lead).cloned().unwrap_or_default();
         // A coefficient printed as zero is no term; the expected ones below rounding are left out too.
         expected.retain(|(c, _)| c.abs() > 1e-12);
@@ -344,6 +366,105 @@ fn base_parameters_table(
         rows += 1;
     }
     assert_eq!(rows, 38, "the Gough–Stewart's base parameters");
+}
+
+/// The SI unit of parameter `name` as `docs/model/family-model.md` gives the quantities: masses
+/// in kg, first moments in kg·m, moments of inertia in kg·m²; a 6-RUS actuator's friction and
+/// reflected rotor inertia in the units of its rotation (N·m, N·m·s/rad, kg·m²), a sliding one's
+/// in N, N·s/m and kg.
+fn unit_of(name: &str, rotary: bool) -> &'static str {
+    let (force, damping, inertia) =
+        if rotary { ("N·m", "N·m·s/rad", "kg·m²") } else { ("N", "N·s/m", "kg") };
+    if name.starts_with("friction.viscous") {
+        damping
+    } else if name.starts_with("friction.") {
+        force
+    } else if name.starts_with("drive.") {
+        inertia
+    } else if name.ends_with(".mass") {
+        "kg"
+    } else if name.contains("first_moment") {
+        "kg·m"
+    } else {
+        "kg·m²"
+    }
+}
+
+/// `report/parameters.csv` against the model files: each row's unit ([`unit_of`]) and its
+/// `nominal` and `identified` columns against `expected` (`parameters_of` the nominal and the
+/// identified model file), every parameter of the model listed once.
+fn parameter_table(path: &Path, expected: &[std::collections::HashMap<String, f64>; 2], rotary: bool) {
+    let table = std::fs::read_to_string(path).unwrap();
+    let mut rows = std::collections::HashSet::new();
+    for line in table.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        assert!(rows.insert(f[0].to_string()), "{}: listed twice", f[0]);
+        assert_eq!(f[1], unit_of(f[0], rotary), "{}: the unit of {}", path.display(), f[0]);
+        for (column, expected) in [(2, &expected[0]), (3, &expected[1])] {
+            let expected =
+                *expected.get(f[0]).unwrap_or_else(|| panic!("{}: not a parameter of the model", f[0]));
+            let value: f64 = f[column].parse().unwrap();
+            assert!(
+                (value - expected).abs() <= TABLE_DIGITS * expected.abs() + 1e-12,
+                "{}: {} column {column}: {value} for {expected}",
+                path.display(),
+                f[0]
+            );
+        }
+    }
+    assert_eq!(rows.len(), expected[0].len(), "every parameter of the model listed");
+}
+
+/// `identify --report`'s `parameters.csv` on the other types, the Hexaglide (6-PUS) and the servo
+/// hexapod (6-RUS), each identified from a simulated run of itself with a platform 30 % heavier:
+/// every row of both columns against the nominal and the identified model files
+/// ([`parameter_table`]).
+#[test]
+fn the_report_lists_each_types_parameters_as_its_model_files_give_them() {
+    for preset in ["hexaglide", "servo-hexapod"] {
+        let dir = TempDir::new().unwrap();
+        let d = dir.path();
+        let nominal = pardyn::Model::preset(preset).unwrap();
+        std::fs::write(d.join("nominal.toml"), nominal.spec().to_toml()).unwrap();
+        let mut spec = nominal.spec().clone();
+        let platform = spec.platform.as_mut().unwrap();
+        platform.mass = Some(platform.mass.unwrap() * 1.3);
+        std::fs::write(d.join("true.toml"), spec.to_toml()).unwrap();
+        pardyn(d)
+            .args([
+                "excite",
+                "--model",
+                "nominal.toml",
+                "--period",
+                "6",
+                "--periods",
+                "1",
+                "--candidates",
+                "8",
+            ])
+            .args(["--seed", "1", "-o", "excitation.csv"])
+            .assert()
+            .success();
+        pardyn(d)
+            .args(["simulate", "--model", "true.toml", "--trajectory", "excitation.csv", "-q"])
+            .args(["--output-dir", "run"])
+            .assert()
+            .success();
+        pardyn(d)
+            .args(["identify", "--model", "nominal.toml", "--input", "run/simulation.csv"])
+            .args(["--output", "identified.toml", "--report", "report"])
+            .assert()
+            .success();
+        let identified =
+            pardyn::Model::from_toml(&std::fs::read_to_string(d.join("identified.toml")).unwrap()).unwrap();
+        assert_ne!(identified.platform().mass, nominal.platform().mass, "{preset}: the payload identified");
+        let rotary = nominal.kind() == pardyn::LegKind::Rus;
+        parameter_table(
+            &d.join("report/parameters.csv"),
+            &[parameters_of(&nominal), parameters_of(&identified)],
+            rotary,
+        );
+    }
 }
 
 /// Lagrange's forces through J_E by central differences of the inverse kinematics: the step's
