@@ -138,6 +138,7 @@ fn workspace_writes_its_maps_on_every_preset() {
         let volume = value_after(&summary, "volume:");
         let from_cells = usable as f64 * step.powi(3);
         assert!((volume - from_cells).abs() <= 1e-5 * from_cells, "{preset}: {volume} against {from_cells}");
+        boundary_follows_the_verdicts(preset, &cells, step, &summary);
         let kinds = [
             "none",
             "reach",
@@ -547,6 +548,58 @@ fn sweep_writes_every_design_of_the_grid() {
         "the varied design's conditioning at home: {} against {}",
         num(varied, "condition_home"),
         num(at_home, "condition")
+    );
+}
+
+/// The `boundary` column of `workspace.csv` from the `usable` verdicts of the cells written (a
+/// cell not written is unusable): a usable cell is on the boundary where a face neighbour is
+/// unusable and not where all six are usable (then none of its faces is the grid's edge either);
+/// an unusable cell is written only as a boundary cell, beside a usable one. The summary's bound
+/// is the boundary cells' volume.
+fn boundary_follows_the_verdicts(preset: &str, cells: &[HashMap<String, String>], step: f64, summary: &str) {
+    // Each cell's grid index from the lowest centre written (centres are half a step off the
+    // grid's corner, so they are counted from a centre, not divided as they are).
+    let low = ["x", "y", "z"].map(|k| cells.iter().map(|c| num(c, k)).fold(f64::INFINITY, f64::min));
+    let at = |c: &HashMap<String, String>| -> [i64; 3] {
+        let p = ["x", "y", "z"].map(|k| num(c, k));
+        std::array::from_fn(|a| ((p[a] - low[a]) / step).round() as i64)
+    };
+    let usable: HashMap<[i64; 3], bool> = cells.iter().map(|c| (at(c), c["usable"] == "1")).collect();
+    assert_eq!(usable.len(), cells.len(), "{preset}: one row per cell");
+    let mut boundary = 0;
+    for c in cells {
+        let k = at(c);
+        let neighbours: Vec<bool> = (0..3)
+            .flat_map(|axis| {
+                [-1, 1].map(|d| {
+                    let mut n = k;
+                    n[axis] += d;
+                    usable.get(&n).copied().unwrap_or(false)
+                })
+            })
+            .collect();
+        let on = c["boundary"] == "1";
+        boundary += usize::from(on);
+        if usable[&k] {
+            if neighbours.iter().any(|u| !u) {
+                assert!(on, "{preset}: a usable cell beside an unusable one is on the boundary: {c:?}");
+            } else {
+                assert!(!on, "{preset}: a usable cell among usable ones is inside: {c:?}");
+            }
+        } else {
+            assert!(
+                on && neighbours.iter().any(|&u| u),
+                "{preset}: an unusable cell written beside no usable one: {c:?}"
+            );
+        }
+    }
+    let line = summary.lines().find(|l| l.starts_with("volume:")).unwrap();
+    let bound: f64 =
+        line.split("boundary cells ").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap();
+    let expected = boundary as f64 * step.powi(3);
+    assert!(
+        (bound - expected).abs() <= 1e-5 * expected,
+        "{preset}: boundary bound {bound} against {expected}"
     );
 }
 
