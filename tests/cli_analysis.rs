@@ -555,7 +555,8 @@ fn sweep_writes_every_design_of_the_grid() {
 /// cell not written is unusable): a usable cell is on the boundary where a face neighbour is
 /// unusable and not where all six are usable (then none of its faces is the grid's edge either);
 /// an unusable cell is written only as a boundary cell, beside a usable one. The summary's bound
-/// is the boundary cells' volume.
+/// is the boundary cells' volume, and its count of what limits the workspace that of the
+/// unusable cells written, by limit and leg.
 fn boundary_follows_the_verdicts(preset: &str, cells: &[HashMap<String, String>], step: f64, summary: &str) {
     // Each cell's grid index from the lowest centre written (centres are half a step off the
     // grid's corner, so they are counted from a centre, not divided as they are).
@@ -601,6 +602,26 @@ fn boundary_follows_the_verdicts(preset: &str, cells: &[HashMap<String, String>]
         (bound - expected).abs() <= 1e-5 * expected,
         "{preset}: boundary bound {bound} against {expected}"
     );
+    // "what limits the N boundary cells outside the workspace:", then "  LIMIT[ leg I]: COUNT (…)":
+    // the unusable cells written, by their `limit` and `limit_leg`.
+    let mut outside: HashMap<String, usize> = HashMap::new();
+    for c in cells.iter().filter(|c| c["usable"] == "0") {
+        let key = match c["limit_leg"].as_str() {
+            "" => c["limit"].clone(),
+            leg => format!("{} leg {leg}", c["limit"]),
+        };
+        *outside.entry(key).or_default() += 1;
+    }
+    let mut lines = summary.lines().skip_while(|l| !l.starts_with("what limits the "));
+    let head = lines.next().unwrap_or_else(|| panic!("{preset}: no limits in the summary\n{summary}"));
+    let total: usize = head.split_whitespace().nth(3).unwrap().parse().unwrap();
+    assert_eq!(total, outside.values().sum::<usize>(), "{preset}: {head}");
+    let mut listed: HashMap<String, usize> = HashMap::new();
+    for l in lines.take_while(|l| l.starts_with("  ")) {
+        let (limit, rest) = l.trim().rsplit_once(": ").unwrap();
+        listed.insert(limit.to_string(), rest.split_whitespace().next().unwrap().parse().unwrap());
+    }
+    assert_eq!(listed, outside, "{preset}: the summary's limits against the cells outside\n{summary}");
 }
 
 /// `pardyn workspace --model MODEL` into `out`: the volume its summary gives and the bound on its

@@ -119,6 +119,11 @@ const DELAY_FREE_ERROR: f64 = 5e-5;
 /// installs Python packages beside the tests) still leaves enough quiet cycles; 3 s left 551 and
 /// 605 of them there.
 const CIRCLE_SECONDS: f64 = 6.0;
+/// The loop's and the plant's spin before each deadline, µs: with sleep alone this VM's timer
+/// wakeups came 31–39 µs late at the median on some days and about 100 µs on others (p99.9
+/// 330 µs, past [`QUIET_LATE`]), and a run of 6 s then left 74–318 quiet cycles; spinning, the
+/// wakeups are on time but where the host preempts the process.
+const CIRCLE_SPIN: f64 = 300.0;
 /// Runs made when the machine was too loaded to judge one (too few quiet cycles): each a new pair
 /// of processes.
 const QUIET_ATTEMPTS: usize = 4;
@@ -128,10 +133,14 @@ const QUIET_ATTEMPTS: usize = 4;
 fn circle_run() -> (usize, f64, f64, String) {
     let dir = tempfile::tempdir().unwrap();
     let tel = dir.path().join("telemetry.csv");
-    let p = start(
+    let spin = CIRCLE_SPIN.to_string();
+    let p = start_with(
         "preset:gough-stewart",
         CIRCLE_SECONDS + 2.0,
+        &["--spin", &spin],
         &[
+            "--spin",
+            &spin,
             "--builtin",
             "circle",
             "--duration",

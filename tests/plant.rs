@@ -235,16 +235,21 @@ fn the_plant_adds_noise_quantization_and_saturation_as_asked() {
     let q0 = inverse_kinematics(&model, &model.home_pose()).unwrap();
     // Noise of 10 µm on q at rest, held by its weight: q − q0 has that spread and no offset.
     let (me, _, child) = start("preset:rcid", 1.0, &["--noise", "1e-5", "--seed", "7"]);
-    let mut devs = vec![];
+    // The rates get the noise of a difference of two such readings over a step: 1e-5 √2 RATE.
+    let (mut devs, mut rates) = (vec![], vec![]);
     for _ in 0..600 {
         let (_, s) = receive(&me, None);
         devs.extend((0..6).map(|i| s.q[i] - q0[i]));
+        rates.extend(s.q_dot);
     }
     summary(child);
     let sd = std_dev(&devs);
     let mean = devs.iter().sum::<f64>() / devs.len() as f64;
     assert!((sd / 1e-5 - 1.0).abs() < NOISE_SPREAD, "spread {sd:e} for 1e-5");
     assert!(mean.abs() < 4.0 * 1e-5 / (devs.len() as f64).sqrt(), "offset {mean:e}");
+    let rate_noise = 1e-5 * std::f64::consts::SQRT_2 * RATE;
+    let sd = std_dev(&rates);
+    assert!((sd / rate_noise - 1.0).abs() < NOISE_SPREAD, "rates' spread {sd:e} for {rate_noise:e}");
     // Quantization: every reading a multiple of 0.1 mm, and within half a step of the truth.
     let (me, plant, child) = start("preset:rcid", 1.0, &["--quantization", "1e-4", "--saturation", "50"]);
     let (_, s) = receive(&me, None);
@@ -333,4 +338,23 @@ fn a_payload_the_controller_does_not_know_of_makes_the_platform_sink() {
     let _ = c.kill();
     let _ = c.wait();
     assert!(last < home[2] - 1e-4, "z went from {} to {last}", home[2]);
+}
+
+#[test]
+fn bad_plant_options_are_refused_naming_the_option() {
+    for (args, message) in [
+        (["--spin", "1000"], "--spin must be a non-negative number of µs shorter than the period"),
+        (["--spin", "-5"], "--spin must be a non-negative number of µs shorter than the period"),
+        (["--loss", "1"], "--loss must be a probability in [0, 1)"),
+        (["--noise", "nan"], "--noise must be a non-negative number"),
+    ] {
+        let out = Command::new(binary())
+            .args(["plant", "--model", "preset:rcid", "--rate", "1000"])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
 }

@@ -68,6 +68,10 @@ pub struct PlantArgs {
     /// Seed of the noise and the losses.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Poll for commands without sleeping over the last microseconds before each step (its
+    /// states then leave on time whatever the kernel's timer wakeups; one core busy), µs.
+    #[arg(long, value_name = "US", default_value_t = 0.0)]
+    spin: f64,
 }
 
 /// The highest step rate, Hz: a period under 100 µs is below what a user-space loop on a
@@ -133,6 +137,10 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     if !(0.0..1.0).contains(&args.loss) {
         bail!("--loss must be a probability in [0, 1), got {}", args.loss);
     }
+    if !(args.spin.is_finite() && args.spin >= 0.0 && args.spin * 1e-6 < 1.0 / args.rate) {
+        bail!("--spin must be a non-negative number of µs shorter than the period, got {}", args.spin);
+    }
+    let spin = Duration::from_secs_f64(args.spin * 1e-6);
     if args.saturation.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
         bail!("--saturation must be a positive force");
     }
@@ -200,13 +208,14 @@ pub fn run(args: &PlantArgs) -> Result<()> {
         if Instant::now().saturating_duration_since(deadline) > Duration::from_secs_f64(period) {
             late += 1;
         }
-        // Until the next step, each command is taken (and timed) as it comes.
+        // Until the next step, each command is taken (and timed) as it comes; within the last
+        // `spin` the socket is polled without sleeping.
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             if left.is_zero() {
                 break;
             }
-            if link.wait(left).context("waiting for commands")? {
+            if link.wait(left.saturating_sub(spin)).context("waiting for commands")? {
                 take_commands(&mut link, &mut lose, &mut plant, &mut trips, &mut commands, start)?;
             }
         }
