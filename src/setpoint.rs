@@ -226,13 +226,15 @@ mod tests {
                 (v[k], a[k], j[k]) = (v[k].max(d1.abs()), a[k].max(d2.abs()), j[k].max(d3.abs()));
             }
         }
-        for k in [2, 3] {
-            assert!(v[k] <= limits.of(k, 0) * (1.0 + FD_SLACK), "axis {k}: speed {}", v[k]);
-            assert!(a[k] <= limits.of(k, 1) * (1.0 + FD_SLACK), "axis {k}: acceleration {}", a[k]);
-            assert!(j[k] <= limits.of(k, 2) * (1.0 + FD_SLACK), "axis {k}: jerk {}", j[k]);
+        // z moves within the translation's limits, ψ within the rotation's (as BINDING gives
+        // them, not through the smoother's own lookup).
+        for (k, [speed, acceleration, jerk]) in [(2, BINDING.linear), (3, BINDING.angular)] {
+            assert!(v[k] <= speed * (1.0 + FD_SLACK), "axis {k}: speed {}", v[k]);
+            assert!(a[k] <= acceleration * (1.0 + FD_SLACK), "axis {k}: acceleration {}", a[k]);
+            assert!(j[k] <= jerk * (1.0 + FD_SLACK), "axis {k}: jerk {}", j[k]);
             // The limits are used, not just respected: a profile within 5 % of each.
-            assert!(v[k] > 0.95 * limits.of(k, 0) && a[k] > 0.95 * limits.of(k, 1), "axis {k}");
-            assert!(j[k] > 0.95 * limits.of(k, 2), "axis {k}");
+            assert!(v[k] > 0.95 * speed && a[k] > 0.95 * acceleration, "axis {k}");
+            assert!(j[k] > 0.95 * jerk, "axis {k}");
         }
         // The untouched axes stay; the target is reached and held.
         let last = xs.last().unwrap();
