@@ -596,3 +596,77 @@ fn design_parameters_change_the_geometry_as_documented() {
         }
     }
 }
+
+/// `task_space::find` bisects each limit to 2⁻²⁴ of a bracket at most as wide as the value it
+/// finds (the bracket doubles from below): the value is within 6e-8 relative below the probes'
+/// true limit, so the probes pass 1e-6 inside it and fail 1e-6 beyond it.
+const BISECTED: f64 = 1e-6;
+
+/// The radius and the angle are each `MARGIN` times the same factor times their limit alone: the
+/// factors recovered from the two differ by a few roundings.
+const ONE_FACTOR: f64 = 1e-12;
+
+/// The task workspace that `task_space::find` searches for the Gough–Stewart, against the probes
+/// of its documentation evaluated in the test without the library's kinematics: leg lengths
+/// |o + R p_i − b_i| inside the file's strokes and the conditioning index (the SVD of J_C D built
+/// from the legs' unit vectors) within `CONDITION_GROWTH` times home's, with R formed by the
+/// axis–angle rotation from home. The radius alone passes its 26 directions just inside what
+/// `find` reports and fails just beyond; the same for the angle alone about the 26 axes; the
+/// common factor on both passes the 14 × 14 combined probes at full and half size (and is 1 or
+/// fails just beyond); the reported workspace is `MARGIN` of the scaled limits.
+#[test]
+fn the_task_workspace_found_is_the_largest_its_probes_allow() {
+    use nalgebra::{Rotation3, Unit};
+    let model = Model::preset("gough-stewart").unwrap();
+    let gs = super::common::GoughStewart::new();
+    let home = model.home_pose();
+    let (o0, r0) = (Vector3::new(home[0], home[1], home[2]), super::common::GoughStewart::rotation(&home));
+    let limit = pardyn::task_space::CONDITION_GROWTH * gs.condition_at(&o0, &r0);
+    let ok = |d: &Vector3<f64>, axis: &Vector3<f64>, angle: f64| {
+        let r = Rotation3::from_axis_angle(&Unit::new_normalize(*axis), angle) * r0;
+        let o = o0 + d;
+        gs.inside_strokes_at(&o, &r) && gs.condition_at(&o, &r) <= limit
+    };
+    let mut directions = vec![];
+    for i in -1..=1 {
+        for j in -1..=1 {
+            for k in -1..=1 {
+                if (i, j, k) != (0, 0, 0) {
+                    directions.push(Vector3::new(i as f64, j as f64, k as f64).normalize());
+                }
+            }
+        }
+    }
+    // Face centres and corners.
+    let extreme: Vec<Vector3<f64>> =
+        directions.iter().filter(|d| d.iter().filter(|c| c.abs() > 1e-12).count() != 2).copied().collect();
+    assert_eq!(extreme.len(), 14);
+    let z = Vector3::z();
+    let radial = |r: f64| directions.iter().all(|d| ok(&(d * r), &z, 0.0));
+    let turned = |a: f64| directions.iter().all(|axis| ok(&Vector3::zeros(), axis, a));
+    let both = |r: f64, a: f64| {
+        radial(r)
+            && turned(a)
+            && [1.0, 0.5]
+                .iter()
+                .all(|s| extreme.iter().all(|d| extreme.iter().all(|axis| ok(&(d * (r * s)), axis, a * s))))
+    };
+    let found = pardyn::task_space::find(&model);
+    let (r, a) = (found.radius_alone, found.angle_alone);
+    assert!(radial(r * (1.0 - BISECTED)), "the radius alone {r} m fails its probes");
+    assert!(!radial(r * (1.0 + BISECTED)), "the radius alone {r} m is not the limit");
+    assert!(turned(a * (1.0 - BISECTED)), "the angle alone {a} rad fails its probes");
+    assert!(!turned(a * (1.0 + BISECTED)), "the angle alone {a} rad is not the limit");
+    let margin = pardyn::task_space::MARGIN;
+    let factor = found.radius / (margin * r);
+    assert!((found.angle / (margin * a) - factor).abs() <= ONE_FACTOR, "{found:?}: one factor on both");
+    assert!(factor > 0.0 && factor <= 1.0, "{found:?}");
+    assert!(both(factor * r * (1.0 - BISECTED), factor * a * (1.0 - BISECTED)), "{found:?}");
+    assert!(
+        factor == 1.0 || !both(factor * r * (1.0 + BISECTED), factor * a * (1.0 + BISECTED)),
+        "{found:?}: the common factor is not the limit"
+    );
+    // The combined probes bind on this robot (the factor is about 0.51), so the common factor's
+    // bisection is what the last two assertions test, not the shortcut of a factor of 1.
+    assert!(factor < 0.9, "{found:?}: the combined probes do not bind");
+}

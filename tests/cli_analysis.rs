@@ -6,8 +6,10 @@
 use std::collections::HashMap;
 
 use assert_cmd::Command;
-use nalgebra::{Matrix6, Rotation3, Vector3, Vector6};
+use nalgebra::{Matrix6, Vector6};
 use tempfile::TempDir;
+
+use super::common::GoughStewart;
 
 const PRESETS: [&str; 4] = ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"];
 
@@ -51,53 +53,6 @@ fn value_after(summary: &str, key: &str) -> f64 {
     let line =
         summary.lines().find(|l| l.starts_with(key)).unwrap_or_else(|| panic!("no `{key}` in {summary}"));
     line[key.len()..].split_whitespace().next().unwrap().parse().unwrap()
-}
-
-/// The Gough–Stewart preset's joints as its file gives them, and what the tests compute from them
-/// without the library's kinematics (`docs/model/family-model.md`, 6-UPS): the leg lengths
-/// |x + R p_i − b_i| with R = R_z(ψ) R_y(θ) R_x(φ), and the conditioning index, σ_max/σ_min of
-/// J_C D with rows [n_i; (R p_i × n_i)/ℓ] (ℓ the platform joints' mean distance from P).
-struct GoughStewart {
-    b: Vec<Vector3<f64>>,
-    p: Vec<Vector3<f64>>,
-    ell: f64,
-}
-
-impl GoughStewart {
-    fn new() -> Self {
-        let legs = pardyn::Model::preset("gough-stewart").unwrap().spec().legs.clone().unwrap();
-        let v3 = |a: Option<[f64; 3]>| Vector3::from(a.unwrap());
-        let (b, p): (Vec<_>, Vec<_>) = legs.iter().map(|l| (v3(l.base), v3(l.platform))).unzip();
-        let ell = p.iter().map(|p| p.norm()).sum::<f64>() / 6.0;
-        GoughStewart { b, p, ell }
-    }
-
-    fn rotation(x: &Vector6<f64>) -> Rotation3<f64> {
-        Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
-            * Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
-            * Rotation3::from_axis_angle(&Vector3::x_axis(), x[5])
-    }
-
-    fn lengths(&self, x: &Vector6<f64>) -> Vector6<f64> {
-        let r = Self::rotation(x);
-        Vector6::from_fn(|i, _| (x.fixed_rows::<3>(0) + r * self.p[i] - self.b[i]).norm())
-    }
-
-    fn condition(&self, x: &Vector6<f64>) -> f64 {
-        let (l, r) = (self.lengths(x), Self::rotation(x));
-        let mut j = Matrix6::zeros();
-        for i in 0..6 {
-            let rp = r * self.p[i];
-            let n = (x.fixed_rows::<3>(0) + rp - self.b[i]) / l[i];
-            let m = rp.cross(&n) / self.ell;
-            for c in 0..3 {
-                j[(i, c)] = n[c];
-                j[(i, c + 3)] = m[c];
-            }
-        }
-        let s = j.singular_values();
-        s.max() / s.min()
-    }
 }
 
 #[test]

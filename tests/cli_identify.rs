@@ -564,5 +564,61 @@ fn excite_keeps_its_limits_at_every_row_it_writes() {
                 "{preset}: peak {what} {printed} printed, {rows} over the rows"
             );
         }
+        // The printed condition number, from the rows at the search's own check points (the
+        // same search at 50 Hz writes them: 200 rows per 4 s period).
+        let run = pardyn(d)
+            .args(["excite", "--model", &format!("preset:{preset}"), "--period", "4", "--periods", "1"])
+            .args(["--candidates", "30", "--seed", "3", "--rate", "50", "-o", out.to_str().unwrap()])
+            .args(["--speed-limit", &speed_limit.to_string(), "--force-limit", &force_limit.to_string()])
+            .assert()
+            .success();
+        let printed = printed_condition(&String::from_utf8_lossy(&run.get_output().stderr));
+        let x = col(["x", "y", "z", "psi", "theta", "phi"]);
+        let x_dot = col(["dx", "dy", "dz", "dpsi", "dtheta", "dphi"]);
+        let x_ddot = col(["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"]);
+        let computed = base_regressor_condition(&model, &x[..200], &x_dot[..200], &x_ddot[..200]);
+        assert!(
+            (printed - computed).abs() <= PRINTED_CONDITION * computed,
+            "{preset}: condition number {printed} printed, {computed} from the rows"
+        );
     }
+}
+
+/// `excite`'s printed condition number: six significant digits.
+const PRINTED_CONDITION: f64 = 1e-5;
+
+/// The number after `condition number of the base regressor ` in `excite`'s message.
+fn printed_condition(message: &str) -> f64 {
+    let key = "condition number of the base regressor ";
+    let start = message.find(key).unwrap_or_else(|| panic!("no `{key}` in {message}")) + key.len();
+    message[start..].split_whitespace().next().unwrap().parse().unwrap()
+}
+
+/// The condition number of the base regressor stacked at the given states, as `excite` defines
+/// it (`identification::excite`: the base columns W₁ of the stacked regressor, each scaled to unit norm,
+/// σ_max/σ_min), formed here from the regressor (checked against the inverse dynamics and
+/// Lagrange's equations in `identification.rs`) and the base parameters' leading columns.
+fn base_regressor_condition(
+    model: &pardyn::Model,
+    x: &[nalgebra::Vector6<f64>],
+    x_dot: &[nalgebra::Vector6<f64>],
+    x_ddot: &[nalgebra::Vector6<f64>],
+) -> f64 {
+    let base =
+        pardyn::identification::base_parameters(model, &pardyn::effort::sample_states(model, 60)).unwrap();
+    let mut w = nalgebra::DMatrix::zeros(6 * x.len(), base.len());
+    for k in 0..x.len() {
+        let y = pardyn::identification::regressor(model, &x[k], &x_dot[k], &x_ddot[k], None).unwrap().y;
+        for (c, &j) in base.independent.iter().enumerate() {
+            for r in 0..6 {
+                w[(6 * k + r, c)] = y[(r, j)];
+            }
+        }
+    }
+    for mut c in w.column_iter_mut() {
+        let norm = c.norm();
+        c /= norm;
+    }
+    let sv = w.singular_values();
+    sv.max() / sv.min()
 }

@@ -52,7 +52,9 @@ fn true_robot(nominal: &Model) -> Model {
         c.mass = c.mass.map(|m| 0.8 * m);
         c.inertia = c.inertia.map(|j| 0.8 * j);
     }
-    // Friction of a few percent of the static force, per actuator.
+    // Friction of a few percent of the static force, per actuator; offsets of alternating sign
+    // (a yaw moment, which gravity never makes), so that the physical fit must leave some of
+    // them negative.
     let weight = nominal.moving_mass() * 9.81 / 6.0;
     let arm = if nominal.kind() == LegKind::Rus { ell } else { 1.0 };
     let speed = if nominal.kind() == LegKind::Rus { 1.0 } else { ell };
@@ -60,7 +62,7 @@ fn true_robot(nominal: &Model) -> Model {
     spec.friction = Some(FrictionSpec {
         viscous: Some(f([0.5, 0.6, 0.4, 0.55, 0.45, 0.5], weight * arm / speed)),
         coulomb: Some(f([0.04, 0.05, 0.03, 0.045, 0.035, 0.04], weight * arm)),
-        offset: Some(f([0.01, -0.02, 0.0, 0.015, -0.01, 0.005], weight * arm)),
+        offset: Some(f([0.04, -0.05, 0.03, -0.035, 0.045, -0.03], weight * arm)),
         // The default scale, which the nominal model (no [friction] section) also uses.
         velocity_scale: None,
     });
@@ -233,6 +235,30 @@ fn recover(preset: &str) -> (Model, Model, Model) {
         );
     }
     assert!(determined >= MIN_DETERMINED, "{preset}: only {determined} of {} determined", id.estimates.len());
+    // The physical model's friction (a fit of its own, bounded where friction must be ≥ 0),
+    // each term within `SIGMAS` of the truth by its base estimate's deviation: the offsets, of
+    // either sign, are free.
+    let truth = plant.spec().friction.clone().unwrap();
+    let physical = id.model.spec().friction.clone().unwrap();
+    for (term, t, p) in [
+        ("viscous", truth.viscous, physical.viscous),
+        ("coulomb", truth.coulomb, physical.coulomb),
+        ("offset", truth.offset, physical.offset),
+    ] {
+        let (t, p) = (t.unwrap().values(), p.map_or([0.0; 6], PerActuator::values));
+        for i in 0..6 {
+            let name = format!("friction.{term}{}", i + 1);
+            // The RCID's offsets are not base parameters of their own.
+            let Some(e) = id.estimates.iter().find(|e| e.expression == name) else { continue };
+            assert!(
+                (p[i] - t[i]).abs() <= SIGMAS * e.std,
+                "{preset}: the physical model's {name} = {} but truly {} (± {})",
+                p[i],
+                t[i],
+                e.std
+            );
+        }
+    }
     (nominal, plant, id.model)
 }
 

@@ -291,6 +291,10 @@ fn a_trajectory_outside_the_workspace_is_rejected_with_its_time_and_leg() {
 /// differences with h = 1e-5 s: error ~ h² x''' ≈ 1e-8 relative to the motion's scale).
 const TRAJECTORY_FD_RELATIVE: f64 = 1e-6;
 
+/// A Fourier series put through a pose starts there to the rounding of (start − x(0)) + x(0) on
+/// poses of order one: a few units of 1e-16.
+const FOURIER_START: f64 = 1e-14;
+
 #[test]
 fn trajectory_derivatives_are_exact() {
     let model = rcid();
@@ -305,8 +309,23 @@ fn trajectory_derivatives_are_exact() {
             frequency: 0.5,
             duration: 4.0,
         }),
+        Box::new(pardyn::trajectory::Fourier::through(
+            home,
+            2.0,
+            vec![
+                Vector6::new(0.01, -0.02, 0.005, 0.1, 0.05, -0.08),
+                Vector6::new(-0.004, 0.01, 0.02, -0.05, 0.1, 0.02),
+            ],
+            vec![
+                Vector6::new(0.02, 0.004, -0.01, -0.03, 0.07, 0.1),
+                Vector6::new(0.01, -0.01, 0.006, 0.04, -0.02, 0.06),
+            ],
+            4.0,
+        )),
     ];
     let h = 1e-5;
+    // The Fourier series starts where it is put through.
+    assert!((trajectories[3].sample(0.0).x - home).amax() <= FOURIER_START);
     for traj in &trajectories {
         // Off the waypoints' knots, where the jerk of a minimum-jerk move jumps.
         for k in 0..200 {

@@ -38,6 +38,7 @@ mod robustness;
 mod simulate;
 mod simulation_record;
 mod survivors;
+mod trajectory_table;
 mod view;
 
 /// With `autotests = false` a new file in `tests/` runs only where it is named: every `*.rs` there

@@ -508,6 +508,60 @@ mod tests {
         }
     }
 
+    /// An axisymmetric body's axial moment ranges over the whole of the triangle inequality
+    /// 0 ≤ I_xx ≤ 2 I⊥ (a flat disc at the top): just inside it, at 1.9 I⊥, π survives the round
+    /// trip through θ; beyond it, at 2.1 I⊥, θ falls back to the nominal's. I⊥ from the
+    /// definitions: J − h²/m about the centre of mass (the 6-UPS leg's cylinder and piston
+    /// together, the cylinder's mass that of the model file).
+    #[test]
+    fn the_axial_moment_ranges_over_the_whole_triangle_inequality() {
+        for preset in ["rcid", "gough-stewart", "servo-hexapod", "hexaglide"] {
+            let nominal = Model::preset(preset).unwrap();
+            let physical = Physical::new(&nominal);
+            let pi_nom = standard_parameters(&nominal);
+            let names = crate::identification::names(nominal.kind());
+            let at = |name: &str| names.iter().position(|s| s == name).unwrap();
+            let about_com = |m: f64, h: f64, j: f64| j - h * h / m;
+            let (axial, perp) = match nominal.kind() {
+                LegKind::Ups => {
+                    let m_c = nominal.spec().cylinder.as_ref().unwrap().mass.unwrap();
+                    let p = |n: &str| pi_nom[at(n)];
+                    let perp = about_com(m_c, p("cylinder.first_moment"), p("cylinder.inertia_about_joint"))
+                        + about_com(
+                            p("piston.mass"),
+                            p("piston.first_moment"),
+                            p("piston.inertia_about_joint"),
+                        );
+                    (at("leg.axial_inertia"), perp)
+                }
+                _ => {
+                    let p = |n: &str| pi_nom[at(n)];
+                    (
+                        at("link.axial_inertia"),
+                        about_com(p("link.mass"), p("link.first_moment"), p("link.inertia_about_joint")),
+                    )
+                }
+            };
+            assert!(perp > 0.0, "{preset}: I⊥ = {perp}");
+            let with_axial = |v: f64| {
+                let mut pi = pi_nom.clone();
+                pi[axial] = v;
+                physical.pi(&physical.theta(pi.as_slice(), pi_nom.as_slice()))[axial]
+            };
+            let inside = with_axial(1.9 * perp);
+            assert!(
+                (inside - 1.9 * perp).abs() <= ROUND_TRIP * perp,
+                "{preset}: 1.9 I⊥ came back as {inside}"
+            );
+            let beyond = with_axial(2.1 * perp);
+            assert!(
+                (beyond - pi_nom[axial]).abs() <= NOMINAL_MOVED * perp,
+                "{preset}: 2.1 I⊥ came back as {beyond}, not the nominal {}",
+                pi_nom[axial]
+            );
+        }
+    }
+
     /// Levenberg–Marquardt stops when a step would lower f = ‖r‖² by less than 30 ε relative,
     /// so each weighted coordinate ends within about √(30 ε f_min) of the minimum (8e-8 √f_min);
     /// with f_min = 0, to rounding. Both with a factor of ten to spare.
@@ -539,6 +593,9 @@ mod tests {
             // R = diag(1 / scale), so that every coordinate weighs alike; the pull negligible.
             let scale = crate::identification::estimate::scales(&nominal, &pi_nom);
             let r = DMatrix::from_diagonal(&scale.map(|s| 1.0 / s));
+            // An offset, of either sign, is free.
+            let offset3 = names.iter().position(|s| s == "friction.offset3").unwrap();
+            beyond[offset3] = -0.3 * physical.typical.force;
             let mut held = beyond.clone();
             held[viscous2] = 0.0;
             held[coulomb5] = 0.0;

@@ -326,3 +326,67 @@ pub fn branched() -> Vec<(&'static str, Model)> {
         ("hexaglide, legs 1 and 4 flipped, inclined rails", other_elbows("hexaglide", &[1, 4], false)),
     ]
 }
+
+/// The Gough–Stewart preset's joints and strokes as its file gives them, and what the tests
+/// compute from them without the library's kinematics (`docs/model/family-model.md`, 6-UPS): the
+/// leg lengths |x + R p_i − b_i| with R = R_z(ψ) R_y(θ) R_x(φ), and the conditioning index,
+/// σ_max/σ_min of J_C D with rows [n_i; (R p_i × n_i)/ℓ] (ℓ the platform joints' mean distance
+/// from P).
+pub struct GoughStewart {
+    pub b: Vec<Vector3<f64>>,
+    pub p: Vec<Vector3<f64>>,
+    pub strokes: Vec<[f64; 2]>,
+    pub ell: f64,
+}
+
+impl GoughStewart {
+    pub fn new() -> Self {
+        let legs = Model::preset("gough-stewart").unwrap().spec().legs.clone().unwrap();
+        let v3 = |a: Option<[f64; 3]>| Vector3::from(a.unwrap());
+        let (b, p): (Vec<_>, Vec<_>) = legs.iter().map(|l| (v3(l.base), v3(l.platform))).unzip();
+        let strokes = legs.iter().map(|l| l.stroke.unwrap()).collect();
+        let ell = p.iter().map(|p| p.norm()).sum::<f64>() / 6.0;
+        GoughStewart { b, p, strokes, ell }
+    }
+
+    pub fn rotation(x: &Vector6<f64>) -> Rotation3<f64> {
+        Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), x[5])
+    }
+
+    pub fn lengths(&self, x: &Vector6<f64>) -> Vector6<f64> {
+        self.lengths_at(&x.fixed_rows::<3>(0).into(), &Self::rotation(x))
+    }
+
+    /// The leg lengths with the platform at position `o` and orientation `r`.
+    pub fn lengths_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> Vector6<f64> {
+        Vector6::from_fn(|i, _| (o + r * self.p[i] - self.b[i]).norm())
+    }
+
+    pub fn condition(&self, x: &Vector6<f64>) -> f64 {
+        self.condition_at(&x.fixed_rows::<3>(0).into(), &Self::rotation(x))
+    }
+
+    /// The conditioning index with the platform at position `o` and orientation `r`.
+    pub fn condition_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> f64 {
+        let mut j = nalgebra::Matrix6::zeros();
+        for i in 0..6 {
+            let rp = r * self.p[i];
+            let n = (o + rp - self.b[i]).normalize();
+            let m = rp.cross(&n) / self.ell;
+            for c in 0..3 {
+                j[(i, c)] = n[c];
+                j[(i, c + 3)] = m[c];
+            }
+        }
+        let s = j.singular_values();
+        s.max() / s.min()
+    }
+
+    /// Whether every leg is inside its stroke with the platform at `o`, `r`.
+    pub fn inside_strokes_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> bool {
+        let l = self.lengths_at(o, r);
+        (0..6).all(|i| (self.strokes[i][0]..=self.strokes[i][1]).contains(&l[i]))
+    }
+}
