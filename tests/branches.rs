@@ -12,7 +12,7 @@
 use super::common;
 
 use common::*;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector6;
 use pardyn::{Model, RateKinematics, forward_dynamics_fast, inverse_dynamics_fast, lagrange};
 use proptest::prelude::*;
 
@@ -34,48 +34,15 @@ const H: f64 = 1e-5;
 const RATE_RELATIVE: f64 = 1e-7;
 const ACCELERATION_RELATIVE: f64 = 1e-5;
 
-/// The platform joints s_i in {B} at pose x.
-fn joints(model: &Model, x: &Vector6<f64>) -> [Vector3<f64>; 6] {
-    let r = pardyn::kinematics::rotation(x[3], x[4], x[5]);
-    let p = Vector3::new(x[0], x[1], x[2]);
-    let legs = model.spec().legs.as_ref().unwrap();
-    std::array::from_fn(|i| p + r * Vector3::from(legs[i].platform.unwrap()))
-}
-
 /// Leg i's actuator coordinate at pose x from the family's definitions alone: both roots in closed
-/// form, and the one the elbow's sign names.
+/// form ([`ClosedForm`]), and the one the elbow's sign names.
 fn closed_form_q(model: &Model, x: &Vector6<f64>, i: usize) -> (f64, f64) {
-    let leg = &model.spec().legs.as_ref().unwrap()[i];
-    let s = joints(model, x)[i];
-    let b = Vector3::from(leg.base.unwrap());
-    let (w, l) = (s - b, leg.link_length.unwrap());
-    let elbow = leg.elbow.unwrap_or(1.0);
-    if let Some(d) = leg.rail {
-        // 6-PUS: |w − q d|² = L², a quadratic; a·d = elbow·sqrt(…).
-        let d = Vector3::from(d).normalize();
-        let root = ((d.dot(&w)).powi(2) - w.norm_squared() + l * l).sqrt();
-        let (chosen, other) = (d.dot(&w) - elbow * root, d.dot(&w) + elbow * root);
-        let a = s - (b + chosen * d);
-        assert!((a.dot(&d) - elbow * root).abs() < ROOT_ABSOLUTE, "leg {}: a·d has the elbow's sign", i + 1);
-        (chosen, other)
-    } else {
-        // 6-RUS: |w − h(cos q e + sin q f)|² = L², A cos q + B sin q = C.
-        let k = Vector3::from(leg.axis.unwrap()).normalize();
-        let e0 = Vector3::from(leg.crank_zero.unwrap());
-        let e = (e0 - k * k.dot(&e0)).normalize();
-        let f = k.cross(&e);
-        let h = leg.crank_length.unwrap();
-        let (a, bb, c) = (2.0 * h * w.dot(&e), 2.0 * h * w.dot(&f), w.norm_squared() + h * h - l * l);
-        let (phase, spread) = (bb.atan2(a), (c / a.hypot(bb)).acos());
-        let wrap =
-            |q: f64| (q + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
-        let roots = [wrap(phase + spread), wrap(phase - spread)];
-        let sign = |q: f64| {
-            let crank = h * (q.cos() * e + q.sin() * f);
-            k.dot(&crank.cross(&(s - b - crank))).signum()
-        };
-        if sign(roots[0]) == elbow { (roots[0], roots[1]) } else { (roots[1], roots[0]) }
+    let leg = &ClosedForm::of(model).legs_at(x)[i];
+    if model.spec().legs.as_ref().unwrap()[i].rail.is_some() {
+        let elbow = model.spec().legs.as_ref().unwrap()[i].elbow.unwrap_or(1.0);
+        assert_eq!(leg.a.dot(&leg.t.unwrap()).signum(), elbow, "leg {}: a·d has the elbow's sign", i + 1);
     }
+    (leg.q, leg.other)
 }
 
 /// A state about home of the model, mapped from one drawn on the skewed hexaglide.

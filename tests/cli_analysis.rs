@@ -9,7 +9,7 @@ use assert_cmd::Command;
 use nalgebra::{Matrix6, Vector6};
 use tempfile::TempDir;
 
-use super::common::GoughStewart;
+use super::common::{ClosedForm, GoughStewart, other_elbows};
 
 const PRESETS: [&str; 4] = ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"];
 
@@ -743,22 +743,42 @@ fn reported(report: &str, start: &str, after: &str) -> (f64, u64) {
     }
 }
 
-/// `check` on the Gough–Stewart's tour against the same quantities computed in the test without
-/// the library's kinematics or dynamics: the leg lengths |x + R p_i − b_i| from the file's
-/// geometry, the conditioning index as the SVD's σ_max/σ_min of J_C D with rows
-/// [n_i; (R p_i × n_i)/ℓ], each leg's measure q_i/q_max, and the actuator forces from Lagrange's
-/// equations (`pardyn::lagrange`, automatic differentiation of the energies) through J_E by
-/// central differences of those lengths. Each worst value and the line it is at.
+/// `check` on a model's tour against the same quantities computed in the test without the
+/// library's kinematics or dynamics ([`ClosedForm`]): the actuator coordinates in closed form from
+/// the file's geometry (the elbow's root), the conditioning index as the SVD's σ_max/σ_min of
+/// J_C D, each leg's Type-I measure, and the actuator forces from Lagrange's equations
+/// (`pardyn::lagrange`, automatic differentiation of the energies) through J_E by central
+/// differences of the closed-form coordinates. Each worst value and the line it is at. On the
+/// three types: the Gough–Stewart as shipped, and the Hexaglide and the servo hexapod skewed,
+/// with some legs on the other elbow (`common::other_elbows`).
 #[test]
 fn check_reports_the_worst_values_that_an_independent_computation_finds() {
+    check_against_closed_forms("gough-stewart", pardyn::Model::preset("gough-stewart").unwrap());
+}
+
+#[test]
+fn check_reports_the_worst_values_on_a_hexaglide_with_mixed_elbows() {
+    check_against_closed_forms("hexaglide, legs 1 and 4 flipped", other_elbows("hexaglide", &[1, 4], false));
+}
+
+#[test]
+fn check_reports_the_worst_values_on_a_servo_hexapod_with_mixed_elbows() {
+    check_against_closed_forms(
+        "servo hexapod, legs 2, 4, 6 flipped",
+        other_elbows("servo-hexapod", &[2, 4, 6], false),
+    );
+}
+
+fn check_against_closed_forms(name: &str, model: pardyn::Model) {
     let dir = TempDir::new().unwrap();
-    let model = pardyn::Model::preset("gough-stewart").unwrap();
-    let gs = GoughStewart::new();
-    let lengths = |x: &Vector6<f64>| gs.lengths(x);
+    let closed = ClosedForm::of(&model);
+    let lengths = |x: &Vector6<f64>| closed.q(x);
+    let given = dir.path().join("given.toml");
+    std::fs::write(&given, model.spec().to_toml()).unwrap();
     // Every fifth row of the tour: poses, rates and accelerations.
     let tour = dir.path().join("tour.csv");
     pardyn()
-        .args(["trajectory", "--model", "preset:gough-stewart", "-o", tour.to_str().unwrap()])
+        .args(["trajectory", "--model", given.to_str().unwrap(), "-o", tour.to_str().unwrap()])
         .assert()
         .success();
     let text = std::fs::read_to_string(&tour).unwrap();
@@ -782,13 +802,15 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
         kept.into_iter().zip(all).filter(|(_, r)| leg_one(r) <= top / 3.0).unzip();
     let input = dir.path().join("sampled.csv");
     std::fs::write(&input, format!("{header}\n{}\n", kept.join("\n"))).unwrap();
-    // The strokes' upper ends moved to 2 mm above the longest each leg gets on the tour, so that
-    // some legs come nearer their upper end and others their lower one.
+    // The strokes' ends moved to 3 mm (or mrad) below the shortest and 2 mm above the longest
+    // each leg gets on the tour, so that every leg comes nearer each end somewhere.
     let mut spec = model.spec().clone();
     let mut strokes = Vec::new();
     for (i, leg) in spec.legs.as_mut().unwrap().iter_mut().enumerate() {
-        let longest = table.iter().map(|r| lengths(&pose(r))[i]).fold(0.0, f64::max);
-        let stroke = [leg.stroke.unwrap()[0], longest + 2e-3];
+        let q = table.iter().map(|r| lengths(&pose(r))[i]);
+        let (shortest, longest) =
+            q.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let stroke = [shortest - 3e-3, longest + 2e-3];
         leg.stroke = Some(stroke);
         strokes.push(stroke);
     }
@@ -807,14 +829,15 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
         let x_dot = rate(r);
         let x_ddot = column(r, ["ddx", "ddy", "ddz", "ddpsi", "ddtheta", "ddphi"]);
         let l = lengths(&x);
-        let c = gs.condition(&x);
+        let c = closed.condition(&x);
+        let mu = closed.measure(&x, &strokes);
         if c > kappa.0 {
             kappa = (c, line);
         }
         for i in 0..6 {
             let [lo, hi] = strokes[i];
-            if l[i] / hi < measure.0 {
-                (measure, measure_leg) = ((l[i] / hi, line), i + 1);
+            if mu[i] < measure.0 {
+                (measure, measure_leg) = ((mu[i], line), i + 1);
             }
             let m = (l[i] - lo).min(hi - l[i]);
             if m < margin[i].0 {
@@ -840,7 +863,7 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
         |values: &[Vector6<f64>], i: usize, sign: f64| values.iter().map(|v| sign * v[i]).fold(0.0, f64::max);
     let largest = |values: &[Vector6<f64>], i: usize| values.iter().map(|v| v[i].abs()).fold(0.0, f64::max);
     let backwards = 0;
-    assert!(peak(&speeds, 0, -1.0) > 2.0 * peak(&speeds, 0, 1.0), "leg 1 is fastest backwards");
+    assert!(peak(&speeds, 0, -1.0) > 2.0 * peak(&speeds, 0, 1.0), "{name}: leg 1 is fastest backwards");
     let weakest = (0..6).min_by(|&a, &b| largest(&forces, a).total_cmp(&largest(&forces, b))).unwrap();
     let limits = |values: &[Vector6<f64>], chosen: usize| -> Vector6<f64> {
         Vector6::from_fn(|i, _| if i == chosen { 1.25 } else { 4.0 } * largest(values, i))
@@ -859,7 +882,7 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
     };
     let ((speed, speed_leg), (force, force_leg)) =
         (worst(&speeds, &speed_limit), worst(&forces, &force_limit));
-    assert_eq!((speed_leg, force_leg), (backwards + 1, weakest + 1), "the chosen legs are the worst");
+    assert_eq!((speed_leg, force_leg), (backwards + 1, weakest + 1), "{name}: the chosen legs are the worst");
     let listed = |v: &Vector6<f64>| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
     let report = stdout_of(
         &[
@@ -875,13 +898,16 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
         ],
         String::new(),
     );
-    assert!(upper > 0 && upper < 6 * table.len(), "both ends of the strokes are the nearer somewhere");
+    assert!(
+        upper > 0 && upper < 6 * table.len(),
+        "{name}: both ends of the strokes are the nearer somewhere"
+    );
     let close = |got: (f64, u64), want: (f64, u64), tolerance: f64, what: &str| {
         assert!(
             (got.0 - want.0).abs() <= tolerance * want.0.abs(),
-            "{what}: {got:?} against {want:?}\n{report}"
+            "{name}, {what}: {got:?} against {want:?}\n{report}"
         );
-        assert_eq!(got.1, want.1, "{what}: the line\n{report}");
+        assert_eq!(got.1, want.1, "{name}, {what}: the line\n{report}");
     };
     close(reported(&report, "worst conditioning index", "index: "), kappa, REPORTED, "conditioning");
     close(reported(&report, "nearest leg singularity", "measure "), measure, REPORTED, "leg measure");
@@ -893,8 +919,26 @@ fn check_reports_the_worst_values_that_an_independent_computation_finds() {
     for (start, leg) in
         [("nearest leg singularity", measure_leg), ("largest force", force_leg), ("largest speed", speed_leg)]
     {
-        assert!(report.contains(&format!("{start}: leg {leg},")), "{start}: leg {leg}\n{report}");
+        assert!(report.contains(&format!("{start}: leg {leg},")), "{name}, {start}: leg {leg}\n{report}");
     }
-    close(reported(&report, "largest force", ", "), force, REPORTED + DIFFERENCED_JACOBIAN, "force");
-    close(reported(&report, "largest speed", ", "), speed, REPORTED + DIFFERENCED_JACOBIAN, "speed");
+    // The tour passes through some poses more than once: rows the library computes bit for bit
+    // alike tie, and the differenced J_E of the test breaks the tie its own way. The line reported
+    // must be one where the test's own value for that leg is the worst to the tolerance.
+    let close_at = |got: (f64, u64), want: (f64, u64), values: &[Vector6<f64>], leg: usize, what: &str| {
+        let tolerance = REPORTED + DIFFERENCED_JACOBIAN;
+        assert!(
+            (got.0 - want.0).abs() <= tolerance * want.0.abs(),
+            "{name}, {what}: {got:?} against {want:?}\n{report}"
+        );
+        let there = values[got.1 as usize - 2][leg - 1].abs();
+        assert!(
+            (there - want.0).abs() <= DIFFERENCED_JACOBIAN * want.0.abs(),
+            "{name}, {what}: line {} ({there}) is not the worst, line {} ({})\n{report}",
+            got.1,
+            want.1,
+            want.0
+        );
+    };
+    close_at(reported(&report, "largest force", ", "), force, &forces, force_leg, "force");
+    close_at(reported(&report, "largest speed", ", "), speed, &speeds, speed_leg, "speed");
 }

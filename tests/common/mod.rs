@@ -390,3 +390,114 @@ impl GoughStewart {
         (0..6).all(|i| (self.strokes[i][0]..=self.strokes[i][1]).contains(&l[i]))
     }
 }
+
+/// One leg of [`ClosedForm`] at a pose: its actuator coordinate q on the file's elbow and the
+/// other root, the link vector a from the lower joint to the platform joint, and the direction t
+/// in which q moves the lower joint (none for a 6-UPS leg, whose q is |a|).
+pub struct ClosedLeg {
+    pub q: f64,
+    pub other: f64,
+    pub a: Vector3<f64>,
+    pub t: Option<Vector3<f64>>,
+}
+
+/// A model's legs as its file gives them, and what the tests compute from them without the
+/// library's kinematics (`docs/model/family-model.md`): the platform joints s_i = x + R p_i with
+/// R = R_z(ψ) R_y(θ) R_x(φ); each leg's actuator coordinate, both roots in closed form and the
+/// one its elbow's sign names (6-PUS: |s − b − q d| = L, a quadratic with a·d = elbow·√…; 6-RUS:
+/// |s − b − h(cos q e + sin q f)| = L, A cos q + B sin q = C; 6-UPS: q = |s − b|); the rate map
+/// J_C with rows [w_i; (R p_i) × w_i], w_i = a_i / (a_i · t_i) (a_i / |a_i| for a 6-UPS); the
+/// conditioning index σ_max/σ_min of J_C D, D = diag(1, 1, 1, 1/ℓ, 1/ℓ, 1/ℓ) with ℓ the platform
+/// joints' mean distance from P; and each leg's Type-I measure, |a·t| / (|a| |t|), or q/q_max
+/// for a 6-UPS.
+pub struct ClosedForm {
+    pub legs: Vec<pardyn::model::LegSpec>,
+    pub ell: f64,
+}
+
+impl ClosedForm {
+    pub fn of(model: &Model) -> Self {
+        let legs = model.spec().legs.clone().expect("a [[legs]] model");
+        let ell = legs.iter().map(|l| Vector3::from(l.platform.unwrap()).norm()).sum::<f64>() / 6.0;
+        ClosedForm { legs, ell }
+    }
+
+    /// The platform joints at pose x.
+    pub fn joints(&self, x: &Vector6<f64>) -> [Vector3<f64>; 6] {
+        let (o, r) = (Vector3::new(x[0], x[1], x[2]), GoughStewart::rotation(x));
+        std::array::from_fn(|i| o + r * Vector3::from(self.legs[i].platform.unwrap()))
+    }
+
+    /// Leg i with its platform joint at s.
+    pub fn leg_at(&self, s: &Vector3<f64>, i: usize) -> ClosedLeg {
+        let leg = &self.legs[i];
+        let b = Vector3::from(leg.base.unwrap());
+        let w = s - b;
+        let elbow = leg.elbow.unwrap_or(1.0);
+        if let Some(d) = leg.rail {
+            let (d, l) = (Vector3::from(d).normalize(), leg.link_length.unwrap());
+            let root = (d.dot(&w).powi(2) - w.norm_squared() + l * l).sqrt();
+            let (q, other) = (d.dot(&w) - elbow * root, d.dot(&w) + elbow * root);
+            ClosedLeg { q, other, a: w - q * d, t: Some(d) }
+        } else if let Some(axis) = leg.axis {
+            let (k, l) = (Vector3::from(axis).normalize(), leg.link_length.unwrap());
+            let e0 = Vector3::from(leg.crank_zero.unwrap());
+            let e = (e0 - k * k.dot(&e0)).normalize();
+            let f = k.cross(&e);
+            let h = leg.crank_length.unwrap();
+            let (ca, cb, cc) = (2.0 * h * w.dot(&e), 2.0 * h * w.dot(&f), w.norm_squared() + h * h - l * l);
+            let (phase, spread) = (cb.atan2(ca), (cc / ca.hypot(cb)).acos());
+            let wrap = |q: f64| {
+                (q + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
+            };
+            let crank = |q: f64| h * (q.cos() * e + q.sin() * f);
+            let sign = |q: f64| k.dot(&crank(q).cross(&(w - crank(q)))).signum();
+            let roots = [wrap(phase + spread), wrap(phase - spread)];
+            let (q, other) =
+                if sign(roots[0]) == elbow { (roots[0], roots[1]) } else { (roots[1], roots[0]) };
+            ClosedLeg { q, other, a: w - crank(q), t: Some(k.cross(&crank(q))) }
+        } else {
+            ClosedLeg { q: w.norm(), other: f64::NAN, a: w, t: None }
+        }
+    }
+
+    pub fn legs_at(&self, x: &Vector6<f64>) -> [ClosedLeg; 6] {
+        let s = self.joints(x);
+        std::array::from_fn(|i| self.leg_at(&s[i], i))
+    }
+
+    /// The actuator coordinates at pose x.
+    pub fn q(&self, x: &Vector6<f64>) -> Vector6<f64> {
+        let legs = self.legs_at(x);
+        Vector6::from_fn(|i, _| legs[i].q)
+    }
+
+    /// J_C D at pose x.
+    pub fn scaled_rate_map(&self, x: &Vector6<f64>) -> nalgebra::Matrix6<f64> {
+        let r = GoughStewart::rotation(x);
+        let legs = self.legs_at(x);
+        nalgebra::Matrix6::from_fn(|i, c| {
+            let ClosedLeg { a, t, .. } = &legs[i];
+            let w = match t {
+                Some(t) => a / a.dot(t),
+                None => a.normalize(),
+            };
+            let m = (r * Vector3::from(self.legs[i].platform.unwrap())).cross(&w) / self.ell;
+            if c < 3 { w[c] } else { m[c - 3] }
+        })
+    }
+
+    pub fn condition(&self, x: &Vector6<f64>) -> f64 {
+        let s = self.scaled_rate_map(x).singular_values();
+        s.max() / s.min()
+    }
+
+    /// Each leg's Type-I measure at pose x, with the strokes `strokes`.
+    pub fn measure(&self, x: &Vector6<f64>, strokes: &[[f64; 2]]) -> [f64; 6] {
+        let legs = self.legs_at(x);
+        std::array::from_fn(|i| match legs[i].t {
+            Some(t) => legs[i].a.dot(&t).abs() / (legs[i].a.norm() * t.norm()),
+            None => legs[i].q / strokes[i][1],
+        })
+    }
+}
