@@ -508,3 +508,148 @@ fn identification_finds_the_rotors() {
         );
     }
 }
+
+/// The drawn minus the regenerated energy against its closed form: the trapezoidal rule over
+/// whole periods of a trigonometric polynomial is exact, so rounding of 400 sums.
+const NET_ENERGY_RELATIVE: f64 = 1e-10;
+/// The regenerated energy alone, ∫ max(−P, 0) dt, against Simpson's rule on a grid ten times
+/// finer: the kinks where P changes sign leave the duty's trapezoid an error of order h² |P'|
+/// per crossing; measured 2.0e-4 of the energy over four periods at 100 samples a period, and
+/// 4.7e-8 over 3.6 periods at 1,000. (A rectangle rule instead, ∫ by the left ends, differs by
+/// h/2 (f(0) − f(T)): nothing over whole periods, 2.9e-5 of the energy over the 3.6.)
+const REGENERATED_RELATIVE: f64 = 1e-3;
+const REGENERATED_FINE_RELATIVE: f64 = 1e-6;
+
+/// The peaks' values: the library forms T = τ f / r, then I = T/k_t, the test τ/(r k_t).
+const PEAK_ROUNDING: f64 = 1e-14;
+
+/// A moving drive (lossless transmission, so that T = τ/r exactly): τ_i = A_i (sin θ_i − c) and
+/// q̇_i = V_i sin(θ_i + β_i) over four periods. The RMS current, A/(r k_t) √(½ + c²); the net
+/// electrical energy ∫ (R I² + τ q̇) dt = 4 [R A²(½ + c²)/(r k_t)² + A V cos β / 2] over unit
+/// periods; the regenerated energy ∫ max(−U I, 0) dt by Simpson's rule on a finer grid; and each
+/// motor's peak current, voltage and speed with its line, from the closed forms at the samples
+/// (the offset c makes the negative swing the larger one).
+#[test]
+fn the_duty_of_a_moving_drive_follows_its_closed_forms() {
+    let k_t = [0.8, 0.6, 1.2, 0.9, 0.7, 1.0];
+    let resistance = [0.5, 0.8, 0.3, 1.1, 0.6, 0.4];
+    let ratio = [600.0, 800.0, 500.0, 700.0, 650.0, 900.0];
+    let drive = pardyn::drive::Drive::new(
+        ratio,
+        [0.0; 6],
+        [1.0; 6],
+        [1.0; 6],
+        [Some(k_t), Some(resistance), None, None, None, None],
+        0.01,
+    );
+    let mut duty = pardyn::drive::Duty::new(&drive).unwrap();
+    let amplitude = [300.0, -450.0, 600.0, 150.0, 900.0, -75.0];
+    let speed = [0.2, 0.35, -0.1, 0.5, 0.25, 0.4];
+    let lag = [0.3, 2.0, 1.0, 2.8, 0.1, 1.7];
+    let c = 0.5;
+    let at = |t: f64, i: usize| {
+        let theta = std::f64::consts::TAU * t + 0.7 * i as f64;
+        let (tau, q_dot) = (amplitude[i] * (theta.sin() - c), speed[i] * (theta + lag[i]).sin());
+        let current = tau / (ratio[i] * k_t[i]);
+        let voltage = resistance[i] * current + k_t[i] * ratio[i] * q_dot;
+        (tau, q_dot, current, voltage)
+    };
+    let (per_period, periods) = (100, 4);
+    let mut peaks = [[(0.0, 0u64); 3]; 6];
+    for k in 0..=per_period * periods {
+        let (t, line) = (k as f64 / per_period as f64, k as u64 + 2);
+        let tau = Vector6::from_fn(|i, _| at(t, i).0);
+        let q_dot = Vector6::from_fn(|i, _| at(t, i).1);
+        duty.add(t, line, true, &tau, &q_dot);
+        for (i, p) in peaks.iter_mut().enumerate() {
+            let (_, q_dot, current, voltage) = at(t, i);
+            for (slot, v) in p.iter_mut().zip([current, voltage, ratio[i] * q_dot]) {
+                if v.abs() > slot.0 {
+                    *slot = (v.abs(), line);
+                }
+            }
+        }
+    }
+    let rms = duty.rms_current();
+    let mut net = 0.0;
+    for i in 0..6 {
+        let scale = amplitude[i].abs() / (ratio[i] * k_t[i]);
+        let expected = scale * (0.5 + c * c).sqrt();
+        assert!(
+            ((rms[i] - expected) / expected).abs() < WHOLE_PERIODS_RELATIVE,
+            "actuator {}: RMS {}",
+            i + 1,
+            rms[i]
+        );
+        net += periods as f64
+            * (resistance[i] * scale * scale * (0.5 + c * c) + amplitude[i] * speed[i] * lag[i].cos() / 2.0);
+        for (what, got, want) in [
+            ("current", duty.current[i], peaks[i][0]),
+            ("voltage", duty.voltage[i], peaks[i][1]),
+            ("speed", duty.speed[i], peaks[i][2]),
+        ] {
+            assert!(
+                (got.value - want.0).abs() <= PEAK_ROUNDING * want.0,
+                "actuator {}: peak {what} {got:?} against {want:?}",
+                i + 1
+            );
+            assert_eq!(got.line, want.1, "actuator {}: the peak {what}'s line", i + 1);
+        }
+        // The offset makes the negative swing the peak: |A|(1 + c), not |A|(1 − c).
+        assert!(duty.current[i].value > scale * (1.0 + c) * 0.99, "actuator {}: the negative swing", i + 1);
+    }
+    assert!(
+        ((duty.drawn - duty.regenerated - net) / net).abs() < NET_ENERGY_RELATIVE,
+        "drawn {} J − regenerated {} J against {net} J",
+        duty.drawn,
+        duty.regenerated
+    );
+    // The regenerated energy ∫ max(−U I, 0) dt by Simpson's rule on a grid ten times finer, over
+    // the four periods and over 3.6 periods at 1,000 samples a period (a span that ends where
+    // the drives regenerate, so that a rule other than the trapezoid's shows).
+    let regenerated_over = |span: f64, intervals: usize| {
+        let h = span / intervals as f64;
+        (0..=intervals)
+            .map(|k| {
+                let t = k as f64 * h;
+                let back: f64 = (0..6)
+                    .map(|i| {
+                        let (_, _, current, voltage) = at(t, i);
+                        (-voltage * current).max(0.0)
+                    })
+                    .sum();
+                let w = if k == 0 || k == intervals {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * back
+            })
+            .sum::<f64>()
+            * h
+            / 3.0
+    };
+    let regenerated = regenerated_over(periods as f64, 1000 * periods);
+    assert!(regenerated > 0.05 * duty.drawn, "the drives regenerate: {regenerated} J of {} J", duty.drawn);
+    assert!(
+        ((duty.regenerated - regenerated) / regenerated).abs() < REGENERATED_RELATIVE,
+        "regenerated {} J against {regenerated} J",
+        duty.regenerated
+    );
+    let (span, samples) = (3.6, 3600);
+    let mut partial = pardyn::drive::Duty::new(&drive).unwrap();
+    for k in 0..=samples {
+        let t = span * k as f64 / samples as f64;
+        let tau = Vector6::from_fn(|i, _| at(t, i).0);
+        let q_dot = Vector6::from_fn(|i, _| at(t, i).1);
+        partial.add(t, k as u64 + 2, true, &tau, &q_dot);
+    }
+    let regenerated = regenerated_over(span, 10 * samples);
+    assert!(
+        ((partial.regenerated - regenerated) / regenerated).abs() < REGENERATED_FINE_RELATIVE,
+        "over {span} periods: regenerated {} J against {regenerated} J",
+        partial.regenerated
+    );
+}
