@@ -282,42 +282,118 @@ fn terms(expression: &str) -> Vec<(f64, String)> {
     out
 }
 
-/// `report/base_parameters.csv` of a 6-UPS checked from the model files: each expression's
-/// coefficients are the closed forms of the pistons' point masses at the platform joints p_i
-/// (6 on the platform's mass, Σ p_i on its first moments, Σ (|p_i|² 𝟙 − p_i p_iᵀ) on its tensor
-/// about P) and 1 on the piston's moment about its joint beside the cylinder's (both turn with
-/// the leg), no other term; the `nominal` column is the expression evaluated on the nominal
-/// model's parameters (`parameters_of`); each determined base parameter's estimate is the
-/// expression evaluated on the true robot's, within [`TRUE_WITHIN_STDS`] of its reported
-/// standard deviation; an undetermined one has a standard deviation above 10 % of its estimate;
-/// each unit that of the leading parameter ([`unit_of`]).
+/// Each base parameter's terms beside its leading one, (coefficient, dependent parameter), by
+/// the leading parameter's name.
+type Groupings = std::collections::HashMap<String, Vec<(f64, &'static str)>>;
+
+/// The base parameters' groupings of `nominal` in closed form from its file, keyed by each
+/// expression's leading parameter: the (coefficient, dependent parameter) terms beside it, in
+/// the order of π. The platform joints p_i, Σ p_i and T = Σ (|p_i|² 𝟙 − p_i p_iᵀ) carry what the
+/// legs put at the platform joints as point masses, and:
+/// - 6-UPS: the piston's mass μ = m_p at each joint (6 μ on the platform's mass, μ Σ p_i on its
+///   first moments, μ T on its tensor about P), and its moment about its joint beside the
+///   cylinder's with coefficient 1 (both turn with the leg);
+/// - 6-PUS (rails square to gravity) and 6-RUS: the link from its lower joint A to the platform
+///   joint S, with first moment h and moment J about S (`family-model.md`: its centre of mass
+///   b_cm from the spherical joint), has the kinetic energy ½ (m − 2h/L + J/L²)|v_S|² +
+///   (h/L − J/L²) v_A·v_S + ½ (J/L²)|v_A|² and the potential (m − h/L) g·S + (h/L) g·A: with
+///   h = L (h/L − J/L²) + J/L its mass and J are dependent, μ = m − J/L² at the joints, the
+///   link's first moment h − J/L, and J/L²|v_A|² beside the actuator: the slider's mass + J/L²
+///   (|v_A| = q̇), or the crank's moment about its axis + (r/L)² J and its first moment
+///   + (r/L²) J (|v_A| = r q̇, g·A = g·b + r g·ĉ, r the crank's length);
+/// - with a drive, the six reflected rotor inertias J_r,i q̇_i² beside the slider's mass or the
+///   crank's moment (Σ q̇_i²): J_r,6 dependent, J_r,i − J_r,6 for i < 6; on a 6-UPS nothing else
+///   moves as q̇_i alone, and the six stand alone.
+///
+/// Also the number of base parameters.
+fn base_groupings(nominal: &pardyn::Model) -> (Groupings, usize) {
+    let spec = nominal.spec();
+    let legs = spec.legs.as_ref().unwrap();
+    let platform: Vec<nalgebra::Vector3<f64>> =
+        legs.iter().map(|l| nalgebra::Vector3::from(l.platform.unwrap())).collect();
+    let first: nalgebra::Vector3<f64> = platform.iter().sum();
+    let tensor: nalgebra::Matrix3<f64> =
+        platform.iter().map(|p| nalgebra::Matrix3::identity() * p.norm_squared() - p * p.transpose()).sum();
+    let axes = ["x", "y", "z"];
+    let mut dependent = Groupings::default();
+    // Point masses μ at the platform joints, as (coefficient of μ's terms, parameter) pairs.
+    let mut at_joints = |terms: &[(f64, &'static str)]| {
+        let scaled = |k: f64| terms.iter().map(|&(c, n)| (k * c, n)).collect::<Vec<_>>();
+        dependent.insert("platform.mass".into(), scaled(6.0));
+        for (i, x) in axes.iter().enumerate() {
+            dependent.insert(format!("platform.first_moment_{x}"), scaled(first[i]));
+            for (j, y) in axes.iter().enumerate().skip(i) {
+                dependent.insert(format!("platform.inertia_{x}{y}"), scaled(tensor[(i, j)]));
+            }
+        }
+    };
+    let drive = nominal.drive().is_some();
+    let rotor6: &[(f64, &'static str)] = if drive { &[(1.0, "drive.reflected_inertia6")] } else { &[] };
+    // The platform's ten and the friction's eighteen.
+    let mut rows = 10 + 18;
+    match nominal.kind() {
+        pardyn::LegKind::Ups => {
+            at_joints(&[(1.0, "piston.mass")]);
+            dependent
+                .insert("cylinder.inertia_about_joint".into(), vec![(1.0, "piston.inertia_about_joint")]);
+            // The cylinder's first moment and moment, the piston's first moment, the legs' axial
+            // moment; the six rotors, nothing else moving as q̇_i alone.
+            rows += 4 + if drive { 6 } else { 0 };
+        }
+        kind => {
+            let l = legs[0].link_length.unwrap();
+            assert!(legs.iter().all(|leg| leg.link_length == Some(l)), "one link length");
+            let j = 1.0 / (l * l);
+            at_joints(&[(1.0, "link.mass"), (-j, "link.inertia_about_joint")]);
+            dependent.insert("link.first_moment".into(), vec![(-1.0 / l, "link.inertia_about_joint")]);
+            let mut lead = |name: &str, c: f64| {
+                let mut terms = vec![(c, "link.inertia_about_joint")];
+                terms.extend_from_slice(rotor6);
+                dependent.insert(name.into(), terms);
+            };
+            if kind == pardyn::LegKind::Pus {
+                let g = nominal.gravity();
+                for leg in legs {
+                    let d = nalgebra::Vector3::from(leg.rail.unwrap()).normalize();
+                    assert!(d.dot(&g).abs() < 1e-12 * g.norm(), "the rails are square to gravity");
+                }
+                lead("actuator.mass", j);
+                // The slider's mass, the link's first moment and its axial moment (a universal
+                // joint at the slider spins it).
+                rows += 3 + if drive { 5 } else { 0 };
+            } else {
+                let r = legs[0].crank_length.unwrap();
+                assert!(legs.iter().all(|leg| leg.crank_length == Some(r)), "one crank length");
+                lead("crank.inertia", r * r * j);
+                dependent.insert("crank.first_moment".into(), vec![(r * j, "link.inertia_about_joint")]);
+                // The crank's moment and first moment, the link's first moment (its spin is
+                // free between ball joints: no axial moment).
+                rows += 3 + if drive { 5 } else { 0 };
+            }
+        }
+    }
+    if drive && nominal.kind() != pardyn::LegKind::Ups {
+        for i in 1..6 {
+            dependent.insert(format!("drive.reflected_inertia{i}"), vec![(-1.0, "drive.reflected_inertia6")]);
+        }
+    }
+    (dependent, rows)
+}
+
+/// `report/base_parameters.csv` checked from the model files: each expression's coefficients
+/// are the closed forms of [`base_groupings`], no other term; the `nominal` column is the
+/// expression evaluated on the nominal model's parameters (`parameters_of`); each determined base
+/// parameter's estimate is the expression evaluated on the true robot's, within
+/// [`TRUE_WITHIN_STDS`] of its reported standard deviation; an undetermined one has a standard
+/// deviation above 10 % of its estimate; each unit that of the leading parameter ([`unit_of`]).
 fn base_parameters_table(
     path: &Path,
     nominal: &pardyn::Model,
     nominal_parameters: &std::collections::HashMap<String, f64>,
     truth: &pardyn::Model,
 ) {
-    let platform: Vec<nalgebra::Vector3<f64>> = nominal
-        .spec()
-        .legs
-        .as_ref()
-        .unwrap()
-        .iter()
-        .map(|l| nalgebra::Vector3::from(l.platform.unwrap()))
-        .collect();
-    let first: nalgebra::Vector3<f64> = platform.iter().sum();
-    let tensor: nalgebra::Matrix3<f64> =
-        platform.iter().map(|p| nalgebra::Matrix3::identity() * p.norm_squared() - p * p.transpose()).sum();
-    let axes = ["x", "y", "z"];
-    let mut dependent: std::collections::HashMap<String, Vec<(f64, &str)>> =
-        [("platform.mass".to_string(), vec![(6.0, "piston.mass")])].into();
-    for (i, x) in axes.iter().enumerate() {
-        dependent.insert(format!("platform.first_moment_{x}"), vec![(first[i], "piston.mass")]);
-        for (j, y) in axes.iter().enumerate().skip(i) {
-            dependent.insert(format!("platform.inertia_{x}{y}"), vec![(tensor[(i, j)], "piston.mass")]);
-        }
-    }
-    dependent.insert("cylinder.inertia_about_joint".into(), vec![(1.0, "piston.inertia_about_joint")]);
+    let (dependent, expected_rows) = base_groupings(nominal);
+    let rotary = nominal.kind() == pardyn::LegKind::Rus;
     let true_parameters = parameters_of(truth);
     let table = std::fs::read_to_string(path).unwrap();
     let mut rows = 0;
@@ -327,7 +403,7 @@ fn base_parameters_table(
         let (nominal_value, estimate, std, determined) = (number(2), number(3), number(4), f[5] == "1");
         let terms = terms(f[0]);
         let lead = &terms[0].1;
-        assert_eq!(f[1], unit_of(lead, false), "{}: the unit of its leading parameter", f[0]);
+        assert_eq!(f[1], unit_of(lead, rotary), "{}: the unit of its leading parameter", f[0]);
         let mut expected: Vec<(f64, &str)> = dependent.get(lead).cloned().unwrap_or_default();
         // A coefficient printed as zero is no term; the expected ones below rounding are left out too.
         expected.retain(|(c, _)| c.abs() > 1e-12);
@@ -365,7 +441,7 @@ fn base_parameters_table(
         }
         rows += 1;
     }
-    assert_eq!(rows, 38, "the Gough–Stewart's base parameters");
+    assert_eq!(rows, expected_rows, "{}: the number of base parameters", path.display());
 }
 
 /// The SI unit of parameter `name` as `docs/model/family-model.md` gives the quantities: masses
@@ -459,11 +535,10 @@ fn the_report_lists_each_types_parameters_as_its_model_files_give_them() {
             pardyn::Model::from_toml(&std::fs::read_to_string(d.join("identified.toml")).unwrap()).unwrap();
         assert_ne!(identified.platform().mass, nominal.platform().mass, "{preset}: the payload identified");
         let rotary = nominal.kind() == pardyn::LegKind::Rus;
-        parameter_table(
-            &d.join("report/parameters.csv"),
-            &[parameters_of(&nominal), parameters_of(&identified)],
-            rotary,
-        );
+        let expected = [parameters_of(&nominal), parameters_of(&identified)];
+        parameter_table(&d.join("report/parameters.csv"), &expected, rotary);
+        let truth = pardyn::Model::from_toml(&std::fs::read_to_string(d.join("true.toml")).unwrap()).unwrap();
+        base_parameters_table(&d.join("report/base_parameters.csv"), &nominal, &expected[0], &truth);
     }
 }
 
