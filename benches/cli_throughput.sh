@@ -2,7 +2,7 @@
 # End-to-end throughput and peak memory of the row commands on a generated million-row file:
 # parse, compute and write, in parallel blocks, through the real release binary.
 #   benches/cli_throughput.sh [ROWS_DIR]     (figures in BENCHMARKS.md)
-# With PYTHON naming a Python that has pyarrow, the same rows as Arrow IPC files too.
+# With PYTHON naming a Python that has pyarrow, the same rows as Arrow IPC and Parquet files too.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
@@ -42,4 +42,10 @@ if [ -n "${PYTHON:-}" ] && "$PYTHON" -c "import pyarrow" 2>/dev/null; then
       "$dir/$f.csv" "$dir/$f.arrow"
   done
   suite arrow /dev/null "$dir/out.arrow"
+  # Parquet in and out: the same rows, snappy-compressed in row groups of 65 536 rows.
+  for f in trajectory forces; do
+    "$PYTHON" -c "import pyarrow.csv as c, pyarrow.parquet as p, sys; p.write_table(c.read_csv(sys.argv[1]), sys.argv[2], row_group_size=65536)" \
+      "$dir/$f.csv" "$dir/$f.parquet"
+  done
+  suite parquet /dev/null "$dir/out.parquet"
 fi

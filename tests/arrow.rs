@@ -1,7 +1,8 @@
-//! Arrow IPC files through the real binary: an Arrow input gives, column for column, the numbers
-//! of the same rows given as CSV (the CSV path is the reference: its numbers read back to the
-//! same f64), the input's other columns keep their types and values, batches and skipped rows
-//! keep each row with its own kept values, and a bad input names the row and the column.
+//! Arrow IPC and Parquet files through the real binary: a columnar input gives, column for
+//! column, the numbers of the same rows given as CSV (the CSV path is the reference: its numbers
+//! read back to the same f64), the input's other columns keep their types and values, batches
+//! (Parquet row groups) and skipped rows keep each row with its own kept values, and a bad input
+//! names the row and the column. Every test runs on both formats, chosen by the extension.
 #![cfg(feature = "arrow")]
 
 use std::path::Path;
@@ -31,15 +32,52 @@ fn label(r: usize) -> String {
     format!("frame, \"{r}\"")
 }
 
-/// Writes `rows` with `head` as an Arrow IPC file in batches of `batch` rows, with a string
-/// column `label` first and an integer column `frame` last.
+/// The two columnar formats, by the extension that names them.
+const FORMATS: [&str; 2] = ["arrow", "parquet"];
+
+/// A record batch writer of either format, by `path`'s extension.
+enum Writer {
+    Arrow(arrow_ipc::writer::FileWriter<std::fs::File>),
+    Parquet(parquet::arrow::ArrowWriter<std::fs::File>),
+}
+
+impl Writer {
+    /// Parquet with row groups of `group` rows.
+    fn new(path: &Path, schema: &Arc<Schema>, group: usize) -> Self {
+        let file = std::fs::File::create(path).unwrap();
+        if path.extension().unwrap() == "parquet" {
+            let props = parquet::file::properties::WriterProperties::builder()
+                .set_max_row_group_row_count(Some(group))
+                .build();
+            Writer::Parquet(parquet::arrow::ArrowWriter::try_new(file, schema.clone(), Some(props)).unwrap())
+        } else {
+            Writer::Arrow(arrow_ipc::writer::FileWriter::try_new(file, schema).unwrap())
+        }
+    }
+    fn write(&mut self, b: &RecordBatch) {
+        match self {
+            Writer::Arrow(w) => w.write(b).unwrap(),
+            Writer::Parquet(w) => w.write(b).unwrap(),
+        }
+    }
+    fn finish(self) {
+        match self {
+            Writer::Arrow(mut w) => w.finish().unwrap(),
+            Writer::Parquet(w) => {
+                w.close().unwrap();
+            }
+        }
+    }
+}
+
+/// Writes `rows` with `head` as a columnar file (by the extension) in batches (row groups) of
+/// `batch` rows, with a string column `label` first and an integer column `frame` last.
 fn write_arrow(path: &Path, head: &[String], rows: &[Vec<f64>], batch: usize) {
     let mut fields = vec![Field::new("label", DataType::Utf8, false)];
     fields.extend(head.iter().map(|h| Field::new(h, DataType::Float64, false)));
     fields.push(Field::new("frame", DataType::Int64, false));
     let schema = Arc::new(Schema::new(fields));
-    let file = std::fs::File::create(path).unwrap();
-    let mut w = arrow_ipc::writer::FileWriter::try_new(file, &schema).unwrap();
+    let mut w = Writer::new(path, &schema, batch);
     for start in (0..rows.len()).step_by(batch) {
         let part = &rows[start..(start + batch).min(rows.len())];
         let mut columns: Vec<ArrayRef> =
@@ -48,16 +86,26 @@ fn write_arrow(path: &Path, head: &[String], rows: &[Vec<f64>], batch: usize) {
             columns.push(Arc::new(Float64Array::from_iter_values(part.iter().map(|r| r[c]))));
         }
         columns.push(Arc::new(Int64Array::from_iter_values((start..start + part.len()).map(|r| r as i64))));
-        w.write(&RecordBatch::try_new(schema.clone(), columns).unwrap()).unwrap();
+        w.write(&RecordBatch::try_new(schema.clone(), columns).unwrap());
     }
-    w.finish().unwrap();
+    w.finish();
 }
 
-/// Every batch of an Arrow IPC file, concatenated per column name.
+/// Every batch of a columnar file (by the extension): its column names and batches.
 fn read_arrow(path: &Path) -> (Vec<String>, Vec<RecordBatch>) {
-    let r = arrow_ipc::reader::FileReader::try_new(std::fs::File::open(path).unwrap(), None).unwrap();
-    let names = r.schema().fields().iter().map(|f| f.name().clone()).collect();
-    (names, r.map(Result::unwrap).collect())
+    let file = std::fs::File::open(path).unwrap();
+    let parquet = ["parquet", "pq"].iter().any(|e| path.extension().unwrap() == *e);
+    let (schema, batches): (Arc<Schema>, Vec<RecordBatch>) = if parquet {
+        let r = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+            .unwrap()
+            .build()
+            .unwrap();
+        (arrow_array::RecordBatchReader::schema(&r), r.map(Result::unwrap).collect())
+    } else {
+        let r = arrow_ipc::reader::FileReader::try_new(file, None).unwrap();
+        (r.schema(), r.map(Result::unwrap).collect())
+    };
+    (schema.fields().iter().map(|f| f.name().clone()).collect(), batches)
 }
 
 fn floats(batches: &[RecordBatch], name: &str) -> Vec<f64> {
@@ -101,12 +149,20 @@ fn csv_output(args: &[&str], input: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 fn an_arrow_input_gives_the_csv_paths_numbers_with_its_own_columns_kept() {
     let dir = tempfile::tempdir().unwrap();
     let (head, rows) = trajectory();
-    let input = dir.path().join("in.arrow");
-    // Batches of 37 rows: row numbers and kept values must follow each row across batches.
-    write_arrow(&input, &head, &rows, 37);
     let csv = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/trajectory.csv");
-    for command in [&["inverse-dynamics", "--breakdown"][..], &["inverse-kinematics"]] {
-        let output = dir.path().join("out.arrow");
+    // Each format in and out, and each into the other.
+    for (from, to, command) in [
+        ("arrow", "arrow", &["inverse-dynamics", "--breakdown"][..]),
+        ("arrow", "arrow", &["inverse-kinematics"]),
+        ("parquet", "parquet", &["inverse-dynamics", "--breakdown"]),
+        ("parquet", "parquet", &["inverse-kinematics"]),
+        ("arrow", "pq", &["inverse-dynamics"]),
+        ("parquet", "arrow", &["inverse-dynamics"]),
+    ] {
+        let input = dir.path().join(format!("in.{from}"));
+        // Batches of 37 rows: row numbers and kept values must follow each row across batches.
+        write_arrow(&input, &head, &rows, 37);
+        let output = dir.path().join(format!("out.{to}"));
         let run = pardyn()
             .args(command)
             .args(["--input", input.to_str().unwrap(), "--output", output.to_str().unwrap()])
@@ -124,7 +180,12 @@ fn an_arrow_input_gives_the_csv_paths_numbers_with_its_own_columns_kept() {
             let got = floats(&batches, name);
             assert_eq!(got.len(), want.len(), "{name}");
             for (r, (g, w)) in got.iter().zip(&want).enumerate() {
-                assert_eq!(g.to_bits(), w[c].to_bits(), "{command:?} row {} column {name}", r + 1);
+                assert_eq!(
+                    g.to_bits(),
+                    w[c].to_bits(),
+                    "{from} to {to}: {command:?} row {} column {name}",
+                    r + 1
+                );
             }
         }
         let labels = strings(&batches, "label");
@@ -136,9 +197,15 @@ fn an_arrow_input_gives_the_csv_paths_numbers_with_its_own_columns_kept() {
 
 #[test]
 fn an_arrow_input_to_csv_writes_the_csv_paths_text_with_its_columns_kept() {
+    for ext in ["feather", "parquet"] {
+        to_csv(ext);
+    }
+}
+
+fn to_csv(ext: &str) {
     let dir = tempfile::tempdir().unwrap();
     let (head, rows) = trajectory();
-    let input = dir.path().join("in.feather");
+    let input = dir.path().join(format!("in.{ext}"));
     write_arrow(&input, &head, &rows, 64);
     let out = pardyn().args(["inverse-dynamics", "--input", input.to_str().unwrap()]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -158,14 +225,14 @@ fn an_arrow_input_to_csv_writes_the_csv_paths_text_with_its_columns_kept() {
         // The label is quoted (it holds a comma and quotes); the rest is the CSV path's text
         // for the numbers, the frame an integer.
         let quoted = format!("\"frame, \"\"{r}\"\"\",");
-        assert!(line.starts_with(&quoted), "row {}: {line}", r + 1);
+        assert!(line.starts_with(&quoted), "{ext}: row {}: {line}", r + 1);
         let rest: Vec<&str> = line[quoted.len()..].split(',').collect();
         let want: Vec<&str> = want.split(',').collect();
         for c in 0..n {
             assert_eq!(rest[c].parse::<f64>().unwrap().to_bits(), want[c].parse::<f64>().unwrap().to_bits());
         }
         assert_eq!(rest[n], r.to_string());
-        assert_eq!(&rest[n + 1..], &want[n..], "row {}", r + 1);
+        assert_eq!(&rest[n + 1..], &want[n..], "{ext}: row {}", r + 1);
         count += 1;
     }
     assert_eq!(count, rows.len());
@@ -173,6 +240,12 @@ fn an_arrow_input_to_csv_writes_the_csv_paths_text_with_its_columns_kept() {
 
 #[test]
 fn skipped_rows_keep_every_other_row_with_its_own_values() {
+    for ext in FORMATS {
+        skipped_rows(ext);
+    }
+}
+
+fn skipped_rows(ext: &str) {
     let dir = tempfile::tempdir().unwrap();
     let (head, mut rows) = trajectory();
     // Rows 50 and 120 far above the strokes: not reachable.
@@ -180,9 +253,9 @@ fn skipped_rows_keep_every_other_row_with_its_own_values() {
     for r in [49, 119] {
         rows[r][z] = 5.0;
     }
-    let input = dir.path().join("in.arrow");
+    let input = dir.path().join(format!("in.{ext}"));
     write_arrow(&input, &head, &rows, 50);
-    let output = dir.path().join("out.arrow");
+    let output = dir.path().join(format!("out.{ext}"));
     let run = pardyn()
         .args(["inverse-kinematics", "--on-error", "skip", "--input", input.to_str().unwrap()])
         .args(["--output", output.to_str().unwrap()])
@@ -203,6 +276,12 @@ fn skipped_rows_keep_every_other_row_with_its_own_values() {
 
 #[test]
 fn a_bad_arrow_input_names_the_row_and_the_column() {
+    for ext in FORMATS {
+        bad_input(ext);
+    }
+}
+
+fn bad_input(ext: &str) {
     let dir = tempfile::tempdir().unwrap();
     let (head, mut rows) = trajectory();
     let run = |path: &Path, extra: &[&str]| {
@@ -216,11 +295,11 @@ fn a_bad_arrow_input_names_the_row_and_the_column() {
     // A NaN on row 77.
     let dtheta = head.iter().position(|h| h == "dtheta").unwrap();
     rows[76][dtheta] = f64::NAN;
-    let input = dir.path().join("nan.arrow");
+    let input = dir.path().join(format!("nan.{ext}"));
     write_arrow(&input, &head, &rows, 30);
     let (code, err) = run(&input, &[]);
     assert_eq!(code, Some(1));
-    assert!(err.contains("row 77, column `dtheta`: NaN is not a finite number"), "{err}");
+    assert!(err.contains("row 77, column `dtheta`: NaN is not a finite number"), "{ext}: {err}");
     // A missing column.
     let short: Vec<String> = head.iter().filter(|h| *h != "ddz").cloned().collect();
     let rows_short: Vec<Vec<f64>> = trajectory()
@@ -228,17 +307,18 @@ fn a_bad_arrow_input_names_the_row_and_the_column() {
         .iter()
         .map(|r| r.iter().zip(&head).filter(|(_, h)| *h != "ddz").map(|(v, _)| *v).collect())
         .collect();
-    let input = dir.path().join("short.arrow");
+    let input = dir.path().join(format!("short.{ext}"));
     write_arrow(&input, &short, &rows_short, 100);
     let (code, err) = run(&input, &[]);
     assert_eq!(code, Some(1));
-    assert!(err.contains("missing column(s) `ddz`"), "{err}");
-    // Not an Arrow file at all, and a CSV input asked for an Arrow output.
-    let fake = dir.path().join("fake.arrow");
+    assert!(err.contains("missing column(s) `ddz`"), "{ext}: {err}");
+    // Not a columnar file at all.
+    let fake = dir.path().join(format!("fake.{ext}"));
     std::fs::write(&fake, "t,x\n0,1\n").unwrap();
     let (code, err) = run(&fake, &[]);
     assert_eq!(code, Some(1));
-    assert!(err.contains("is not an Arrow IPC file"), "{err}");
+    let what = if ext == "parquet" { "is not a Parquet file" } else { "is not an Arrow IPC file" };
+    assert!(err.contains(what), "{err}");
 }
 
 /// The example trajectory's rows `copies` times over (t shifted), as CSV with a quoted label
@@ -264,12 +344,18 @@ fn csv_with_kept_columns(copies: usize, text_at: Option<usize>) -> (String, Vec<
 
 #[test]
 fn a_csv_input_to_arrow_gives_the_csv_paths_numbers_and_types_its_kept_columns() {
+    for ext in FORMATS {
+        from_csv(ext);
+    }
+}
+
+fn from_csv(ext: &str) {
     let dir = tempfile::tempdir().unwrap();
     // Three thousand rows: more than one batch of the CSV reader (8 blocks of 64 KiB).
     let (text, head, rows) = csv_with_kept_columns(15, None);
     let input = dir.path().join("in.csv");
     std::fs::write(&input, &text).unwrap();
-    let output = dir.path().join("out.arrow");
+    let output = dir.path().join(format!("out.{ext}"));
     let run = pardyn()
         .args(["inverse-dynamics", "--input", input.to_str().unwrap(), "--output", output.to_str().unwrap()])
         .output()
@@ -292,7 +378,7 @@ fn a_csv_input_to_arrow_gives_the_csv_paths_numbers_and_types_its_kept_columns()
         }
         let got = floats(&batches, name);
         for (r, (g, w)) in got.iter().zip(&want).enumerate() {
-            assert_eq!(g.to_bits(), w[c].to_bits(), "row {} column {name}", r + 1);
+            assert_eq!(g.to_bits(), w[c].to_bits(), "{ext}: row {} column {name}", r + 1);
         }
     }
     assert_eq!(want.len(), rows.len());

@@ -1,14 +1,17 @@
-//! Arrow IPC files (`.arrow`, `.feather`, `.ipc`: the Arrow IPC file format, Feather v2) in and
-//! out for the row commands, beside the CSV of [`super::table`].
+//! Columnar files in and out for the row commands, beside the CSV of [`super::table`]: Arrow IPC
+//! files (`.arrow`, `.feather`, `.ipc`: the Arrow IPC file format, Feather v2) and Parquet files
+//! (`.parquet`, `.pq`), read and written through the same record batches.
 //!
 //! The columns are found by name as in a CSV header, with the same layout, the same errors for
 //! missing and half-given column groups, and the same output order (a column the command writes
 //! replaces an input column of that name where it stands; the others are appended). The numbers
 //! are read as they are stored (no text to parse) and written as `Float64` columns; the input's
 //! other columns are copied through with their own types (a string label survives). A CSV output
-//! (standard output, or a file not named `.arrow`) of an Arrow input writes the same table as
+//! (standard output, or a file named neither way) of a columnar input writes the same table as
 //! text. The rows of each record batch are computed in parallel; errors name the row (counted
-//! from 1 over the whole file) and the column.
+//! from 1 over the whole file) and the column. Parquet output is snappy-compressed; snappy, lz4
+//! and gzip pages are read, zstd and brotli ones refused with a message saying so (their
+//! codecs are C, or not built in).
 
 use std::borrow::Cow;
 use std::fs::File;
@@ -20,14 +23,126 @@ use anyhow::{Context, Result, anyhow, bail};
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float32Type, Float64Type, Int32Type, Int64Type, UInt32Type, UInt64Type};
 use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, UInt32Array};
-use arrow_schema::{DataType, Field as ArrowField, Schema};
+use arrow_schema::{ArrowError, DataType, Field as ArrowField, Schema, SchemaRef};
 use rayon::prelude::*;
 
 use pardyn::number::write_shortest;
 
+use super::Columnar;
 use super::table::{
     BlockColumns, Columns, Counts, Field, Handling, KeptColumn, Layout, OnError, Row, write_field,
 };
+
+/// Rows per record batch read from a Parquet file (its row groups are cut into batches of this
+/// size; an Arrow IPC file keeps the batches it was written with).
+const PARQUET_BATCH_ROWS: usize = 16_384;
+
+/// Rows per row group of a Parquet output: the writer holds a row group's encoded pages until it
+/// is complete, so this bounds the memory (the crate's default, a million rows, held a
+/// million-row output whole: 320 MB resident). The pages are written without dictionaries:
+/// floating-point columns rarely repeat, and the dictionary tried anew in every row group cost
+/// 2.2–2.5 s instead of 0.84–0.88 s on a million rows (`BENCHMARKS.md`).
+const PARQUET_ROW_GROUP_ROWS: usize = 65_536;
+
+/// A columnar file being written, record batch by record batch.
+enum BatchWriter<W: Write + Send> {
+    Arrow(Box<arrow_ipc::writer::FileWriter<W>>),
+    Parquet(Box<parquet::arrow::ArrowWriter<W>>),
+}
+
+impl<W: Write + Send> BatchWriter<W> {
+    fn new(format: Columnar, output: W, schema: &SchemaRef) -> Result<Self> {
+        Ok(match format {
+            Columnar::Arrow => BatchWriter::Arrow(Box::new(
+                arrow_ipc::writer::FileWriter::try_new(output, schema)
+                    .map_err(|e| anyhow!("cannot write the Arrow output: {e}"))?,
+            )),
+            Columnar::Parquet => {
+                let properties = parquet::file::properties::WriterProperties::builder()
+                    .set_compression(parquet::basic::Compression::SNAPPY)
+                    .set_max_row_group_row_count(Some(PARQUET_ROW_GROUP_ROWS))
+                    .set_dictionary_enabled(false)
+                    .build();
+                BatchWriter::Parquet(Box::new(
+                    parquet::arrow::ArrowWriter::try_new(output, schema.clone(), Some(properties))
+                        .map_err(|e| anyhow!("cannot write the Parquet output: {e}"))?,
+                ))
+            }
+        })
+    }
+
+    fn write(&mut self, batch: &RecordBatch) -> Result<()> {
+        match self {
+            BatchWriter::Arrow(w) => w.write(batch).map_err(|e| anyhow!("writing the Arrow output: {e}")),
+            BatchWriter::Parquet(w) => w.write(batch).map_err(|e| anyhow!("writing the Parquet output: {e}")),
+        }
+    }
+
+    /// Writes the file's footer.
+    fn finish(self) -> Result<()> {
+        match self {
+            BatchWriter::Arrow(mut w) => w.finish().map_err(|e| anyhow!("writing the Arrow output: {e}")),
+            BatchWriter::Parquet(w) => {
+                w.close().map(|_| ()).map_err(|e| anyhow!("writing the Parquet output: {e}"))
+            }
+        }
+    }
+}
+
+/// A columnar input: its schema, its record batches and how many there are (for the progress).
+struct BatchReader {
+    schema: SchemaRef,
+    batches: Box<dyn Iterator<Item = std::result::Result<RecordBatch, ArrowError>>>,
+    count: u64,
+}
+
+/// What to say about a read error: pages of a codec this build lacks (zstd; for Parquet also
+/// brotli), named with what to write instead.
+fn read_hint(format: Columnar, e: &dyn std::fmt::Display) -> &'static str {
+    let message = e.to_string().to_ascii_lowercase();
+    match format {
+        Columnar::Arrow if message.contains("zstd") => {
+            " (this build reads uncompressed and lz4-compressed Arrow files, not zstd: write it with \
+             compression=\"lz4\" or \"uncompressed\")"
+        }
+        Columnar::Parquet if message.contains("zstd") || message.contains("brotli") => {
+            " (this build reads snappy-, lz4- and gzip-compressed and uncompressed Parquet files, not \
+             zstd or brotli: write it with compression=\"snappy\")"
+        }
+        _ => "",
+    }
+}
+
+impl BatchReader {
+    fn open(input: &Path, format: Columnar) -> Result<Self> {
+        let file = File::open(input).with_context(|| format!("cannot open {}", input.display()))?;
+        match format {
+            Columnar::Arrow => {
+                let reader = arrow_ipc::reader::FileReader::try_new(file, None)
+                    .map_err(|e| anyhow!("{} is not an Arrow IPC file: {e}", input.display()))?;
+                let count = reader.num_batches().max(1) as u64;
+                Ok(BatchReader { schema: reader.schema(), batches: Box::new(reader), count })
+            }
+            Columnar::Parquet => {
+                let builder = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+                    .map_err(|e| {
+                        anyhow!("{} is not a Parquet file: {e}{}", input.display(), read_hint(format, &e))
+                    })?;
+                let rows = builder.metadata().file_metadata().num_rows().max(0) as u64;
+                let reader = builder
+                    .with_batch_size(PARQUET_BATCH_ROWS)
+                    .build()
+                    .map_err(|e| anyhow!("{}: {e}{}", input.display(), read_hint(format, &e)))?;
+                let count = rows.div_ceil(PARQUET_BATCH_ROWS as u64).max(1);
+                Ok(BatchReader {
+                    schema: arrow_array::RecordBatchReader::schema(&reader),
+                    batches: Box::new(reader),
+                    count,
+                })
+            }
+        }
+    }
+}
 
 /// The most rows per parallel task within a record batch; a smaller batch (pyarrow writes
 /// batches of about 1,700 rows) is still split into a few tasks per thread.
@@ -127,30 +242,34 @@ struct ChunkOut {
 }
 
 /// Where the rows go.
-enum Out<'w, W: Write> {
-    Arrow(Option<Box<arrow_ipc::writer::FileWriter<&'w mut W>>>),
+enum Out<'w, W: Write + Send> {
+    Columnar(Option<BatchWriter<&'w mut W>>),
     Csv(&'w mut W),
 }
 
-/// Streams the Arrow IPC file `input` through `compute` into `output`: an Arrow IPC file when
-/// `arrow_out`, else CSV (see [`super::table::process_rows`] for `compute` and `handling`).
+/// Streams the columnar file `input` (of `format`) through `compute` into `output`: a columnar
+/// file of `columnar_out` where given, else CSV (see [`super::table::process_rows`] for
+/// `compute` and `handling`).
+#[allow(clippy::too_many_arguments)]
 pub fn process_batches<S, W: Write + Send>(
     input: &Path,
+    format: Columnar,
     output: &mut W,
-    arrow_out: bool,
+    columnar_out: Option<Columnar>,
     layout: &Layout,
     handling: Handling,
     scratch: impl Fn() -> S + Sync,
     compute: impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync,
 ) -> Result<Counts> {
     let Handling { on_error, report, progress } = handling;
-    let file = File::open(input).with_context(|| format!("cannot open {}", input.display()))?;
-    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let reader = arrow_ipc::reader::FileReader::try_new(file, None)
-        .map_err(|e| anyhow!("{} is not an Arrow IPC file: {e}", input.display()))?;
-    let schema = reader.schema();
+    let len = std::fs::metadata(input).map(|m| m.len()).unwrap_or(0);
+    let BatchReader { schema, batches: reader, count: batches } = BatchReader::open(input, format)?;
+    let kind = match format {
+        Columnar::Arrow => "Arrow",
+        Columnar::Parquet => "Parquet",
+    };
     let names: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
-    let columns = Columns::from_names(names, &format!("the Arrow file {}", input.display()), layout)?;
+    let columns = Columns::from_names(names, &format!("the {kind} file {}", input.display()), layout)?;
     let wanted = columns.required.iter().chain(columns.optional.iter().flatten().flatten());
     for &k in wanted {
         let f = schema.field(k);
@@ -167,19 +286,16 @@ pub fn process_batches<S, W: Write + Send>(
         })
         .collect();
     let out_schema = Arc::new(Schema::new(out_fields));
-    let mut out = if arrow_out {
-        Out::Arrow(Some(Box::new(
-            arrow_ipc::writer::FileWriter::try_new(&mut *output, &out_schema)
-                .map_err(|e| anyhow!("cannot write the Arrow output: {e}"))?,
-        )))
+    let mut out = if let Some(f) = columnar_out {
+        Out::Columnar(Some(BatchWriter::new(f, &mut *output, &out_schema)?))
     } else {
         for f in &columns.order {
             if let Field::Kept(k) = *f {
                 let field = schema.field(k);
                 if !writable_as_text(field.data_type()) {
                     bail!(
-                        "column `{}` holds {}, which a CSV output cannot hold: write an Arrow file \
-                         (`--output FILE.arrow`)",
+                        "column `{}` holds {}, which a CSV output cannot hold: write an Arrow or \
+                         Parquet file (`--output FILE.arrow`, `FILE.parquet`)",
                         field.name(),
                         field.data_type()
                     );
@@ -189,9 +305,9 @@ pub fn process_batches<S, W: Write + Send>(
         output.write_all(&columns.header())?;
         Out::Csv(&mut *output)
     };
-    let batches = reader.num_batches().max(1) as u64;
     let mut counts = Counts::default();
-    let job = Job { columns: &columns, layout, on_error, text: !arrow_out, out_schema: &out_schema };
+    let job =
+        Job { columns: &columns, layout, on_error, text: columnar_out.is_none(), out_schema: &out_schema };
     // Two stages overlap: batch k is computed while batch k − 1 is written.
     let mut pending: Option<BatchOut> = None;
     let mut reader = reader.enumerate();
@@ -204,13 +320,7 @@ pub fn process_batches<S, W: Write + Send>(
             || -> Result<Option<BatchOut>> {
                 let Some((b, batch)) = next else { return Ok(None) };
                 let batch = batch.map_err(|e| {
-                    let hint = if e.to_string().contains("zstd") {
-                        " (this build reads uncompressed and lz4-compressed Arrow files, not zstd: write it with \
-                         compression=\"lz4\" or \"uncompressed\")"
-                    } else {
-                        ""
-                    };
-                    anyhow!("{}: record batch {}: {e}{hint}", input.display(), b + 1)
+                    anyhow!("{}: record batch {}: {e}{}", input.display(), b + 1, read_hint(format, &e))
                 })?;
                 job.batch(&batch, first_row, &scratch, &compute).map(Some)
             },
@@ -222,7 +332,9 @@ pub fn process_batches<S, W: Write + Send>(
         if let Some(message) = &done.stop {
             let stop = message.clone();
             emit(&mut out, done)?;
-            output.flush().ok();
+            if let Out::Csv(w) = &mut out {
+                w.flush().ok();
+            }
             bail!("{stop}");
         }
         counts.written += done.rows - done.bad.len() as u64;
@@ -238,12 +350,10 @@ pub fn process_batches<S, W: Write + Send>(
         progress(len * done_batches.min(batches) / batches);
     }
     match &mut out {
-        Out::Arrow(writer) => {
-            let mut w = writer.take().expect("written once");
-            w.finish().map_err(|e| anyhow!("writing the Arrow output: {e}"))?;
-        }
+        Out::Columnar(writer) => writer.take().expect("written once").finish()?,
         Out::Csv(w) => w.flush()?,
     }
+    drop(out);
     output.flush()?;
     Ok(counts)
 }
@@ -276,15 +386,15 @@ struct BatchOut {
 }
 
 /// Writes a batch's output.
-fn emit<W: Write>(out: &mut Out<'_, W>, done: BatchOut) -> Result<()> {
+fn emit<W: Write + Send>(out: &mut Out<'_, W>, done: BatchOut) -> Result<()> {
     match out {
         Out::Csv(w) => w.write_all(&done.text)?,
-        Out::Arrow(Some(writer)) => {
+        Out::Columnar(Some(writer)) => {
             if let Some(b) = &done.batch {
-                writer.write(b).map_err(|e| anyhow!("writing the Arrow output: {e}"))?;
+                writer.write(b)?;
             }
         }
-        Out::Arrow(None) => unreachable!("finished only at the end"),
+        Out::Columnar(None) => unreachable!("finished only at the end"),
     }
     Ok(())
 }
@@ -410,7 +520,7 @@ impl Job<'_> {
     }
 }
 
-/// Streams the CSV `input` through `compute` into an Arrow IPC file (see
+/// Streams the CSV `input` through `compute` into a columnar file of `format` (see
 /// [`super::table::process_rows`] for `compute` and `handling`). The outputs are `Float64`
 /// columns; each kept column is `Float64` when every non-empty field of it in the first batch
 /// of rows is a number (an empty field is then a null), else a string column. A later field that
@@ -418,13 +528,14 @@ impl Job<'_> {
 pub fn csv_to_arrow<S, W: Write + Send>(
     input: impl std::io::Read + Send,
     output: &mut W,
+    format: Columnar,
     layout: &Layout,
     handling: Handling,
     scratch: impl Fn() -> S + Sync,
     compute: impl Fn(&mut S, &Row, &mut Vec<f64>) -> Result<()> + Sync,
 ) -> Result<Counts> {
     let mut target = Some(output);
-    let mut writer: Option<arrow_ipc::writer::FileWriter<&mut W>> = None;
+    let mut writer: Option<BatchWriter<&mut W>> = None;
     // The output's columns: the kept columns' names, and the schema once the types are known.
     let mut kept_names: Vec<String> = Vec::new();
     let mut names: Vec<(String, bool)> = Vec::new();
@@ -484,10 +595,7 @@ pub fn csv_to_arrow<S, W: Write + Send>(
                         })
                         .collect();
                     let s = Arc::new(Schema::new(fields));
-                    writer = Some(
-                        arrow_ipc::writer::FileWriter::try_new(target.take().expect("once"), &s)
-                            .map_err(|e| anyhow!("cannot write the Arrow output: {e}"))?,
-                    );
+                    writer = Some(BatchWriter::new(format, target.take().expect("once"), &s)?);
                     schema = Some(s.clone());
                     s
                 }
@@ -546,16 +654,12 @@ pub fn csv_to_arrow<S, W: Write + Send>(
             }
             let batch = RecordBatch::try_new(schema.clone(), arrays)
                 .map_err(|e| anyhow!("assembling the output: {e}"))?;
-            writer
-                .as_mut()
-                .expect("made with the schema")
-                .write(&batch)
-                .map_err(|e| anyhow!("writing the Arrow output: {e}"))?;
+            writer.as_mut().expect("made with the schema").write(&batch)?;
             Ok(())
         },
     );
     let counts = counts?;
-    let mut w = match writer {
+    let w = match writer {
         Some(w) => w,
         None => {
             // No row: the columns, the kept ones as strings.
@@ -569,11 +673,10 @@ pub fn csv_to_arrow<S, W: Write + Send>(
                     )
                 })
                 .collect();
-            arrow_ipc::writer::FileWriter::try_new(target.take().expect("not used"), &Schema::new(fields))
-                .map_err(|e| anyhow!("cannot write the Arrow output: {e}"))?
+            BatchWriter::new(format, target.take().expect("not used"), &Arc::new(Schema::new(fields)))?
         }
     };
-    w.finish().map_err(|e| anyhow!("writing the Arrow output: {e}"))?;
+    w.finish()?;
     Ok(counts)
 }
 

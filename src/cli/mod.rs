@@ -65,12 +65,14 @@ pub fn say(text: &str) -> Result<()> {
 /// Input, output and model of the row commands (one output row per input row).
 #[derive(Debug, Args)]
 pub struct RowIo {
-    /// Input CSV file; `-` or omitted: standard input.
+    /// Input CSV file (an Arrow IPC file if named `.arrow`, `.feather` or `.ipc`, a Parquet file
+    /// if named `.parquet` or `.pq`); `-` or omitted: standard input, CSV.
     #[arg(long, short, value_name = "FILE")]
     pub input: Option<PathBuf>,
-    /// Output CSV file, replaced only when the command succeeds (a failed run leaves it as it
-    /// was); `-` or omitted: standard output, where rows stream and a failure ends the stream
-    /// with a non-zero exit status. The input itself is refused.
+    /// Output CSV file (Arrow IPC or Parquet by the same extensions), replaced only when the
+    /// command succeeds (a failed run leaves it as it was); `-` or omitted: standard output, CSV,
+    /// where rows stream and a failure ends the stream with a non-zero exit status. The input
+    /// itself is refused.
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// What to do with a row that cannot be computed: `stop` (exit status 1) or `skip` it,
@@ -180,9 +182,10 @@ impl RowIo {
         let arrow_in = columnar(self.input.as_deref());
         let arrow_out = columnar(self.output.as_deref());
         #[cfg(not(feature = "arrow"))]
-        if arrow_in || arrow_out {
+        if arrow_in.is_some() || arrow_out.is_some() {
             anyhow::bail!(
-                "this pardyn was built without its `arrow` feature: Arrow files cannot be read or written"
+                "this pardyn was built without its `arrow` feature: Arrow and Parquet files cannot be read or \
+                 written"
             );
         }
         // Refused before the input is opened and before anything is created.
@@ -207,14 +210,14 @@ impl RowIo {
         };
         let progress = |bytes: u64| bar.set_position(bytes);
         let handling = table::Handling { on_error: self.on_error, report: &mut report, progress: &progress };
-        let counts = match self.input.as_deref() {
+        let counts = match (self.input.as_deref(), arrow_in, arrow_out) {
             #[cfg(feature = "arrow")]
-            Some(path) if arrow_in => {
-                arrow_table::process_batches(path, &mut sink, arrow_out, layout, handling, scratch, compute)
+            (Some(path), Some(format), out) => {
+                arrow_table::process_batches(path, format, &mut sink, out, layout, handling, scratch, compute)
             }
             #[cfg(feature = "arrow")]
-            _ if arrow_out => files::source(self.input.as_deref()).and_then(|source| {
-                arrow_table::csv_to_arrow(source, &mut sink, layout, handling, scratch, compute)
+            (_, _, Some(format)) => files::source(self.input.as_deref()).and_then(|source| {
+                arrow_table::csv_to_arrow(source, &mut sink, format, layout, handling, scratch, compute)
             }),
             _ => files::source(self.input.as_deref()).and_then(|source| {
                 table::process_rows(source, &mut sink, layout, handling, scratch, compute)
@@ -232,11 +235,28 @@ impl RowIo {
     }
 }
 
-/// Whether `path` names an Arrow IPC file (`.arrow`, `.feather`, `.ipc`, any case); without the
-/// `arrow` feature such a file is refused by [`RowIo::run_rows`] rather than read as CSV.
-fn columnar(path: Option<&std::path::Path>) -> bool {
-    path.and_then(std::path::Path::extension)
-        .is_some_and(|e| ["arrow", "feather", "ipc"].iter().any(|x| e.eq_ignore_ascii_case(x)))
+/// A columnar file's format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Columnar {
+    /// The Arrow IPC file format (Feather v2).
+    Arrow,
+    /// Apache Parquet.
+    Parquet,
+}
+
+/// The columnar format `path` names by its extension (any case): `.arrow`, `.feather`, `.ipc`
+/// an Arrow IPC file, `.parquet`, `.pq` a Parquet file; without the `arrow` feature such a file
+/// is refused by [`RowIo::run_rows`] rather than read as CSV.
+fn columnar(path: Option<&std::path::Path>) -> Option<Columnar> {
+    let e = path.and_then(std::path::Path::extension)?;
+    let is = |names: &[&str]| names.iter().any(|x| e.eq_ignore_ascii_case(x));
+    if is(&["arrow", "feather", "ipc"]) {
+        Some(Columnar::Arrow)
+    } else if is(&["parquet", "pq"]) {
+        Some(Columnar::Parquet)
+    } else {
+        None
+    }
 }
 
 /// Six consecutive values of a slice as a vector.

@@ -1,14 +1,16 @@
-"""The Arrow files of the row commands against pyarrow (the C++ implementation of the format,
-not the Rust crates pardyn is built on), run by .ci/run:
+"""The Arrow and Parquet files of the row commands against pyarrow (the C++ implementation of
+the formats, not the Rust crates pardyn is built on), run by .ci/run:
 
     python tests/arrow/pyarrow_check.py PARDYN_BINARY OUT_DIR
 
 pyarrow writes the example trajectory as an Arrow file (lz4-compressed, pyarrow's default, in
-batches of 37 rows, with a string and an integer column added); pardyn computes the inverse
-dynamics from it into an Arrow file and, from the CSV, into a CSV. pyarrow reads pardyn's file:
-the columns are the CSV's, in its order, with the added ones kept with their types and values,
-and every number equals the CSV's bit for bit; the same from the CSV input to an Arrow output.
-Exits 1 on any difference.
+batches of 37 rows) and as a Parquet file (snappy, pyarrow's default, in row groups of 37 rows),
+each with a string and an integer column added; pardyn computes the inverse dynamics from it into
+a file of the same format and, from the CSV, into a CSV. pyarrow reads pardyn's file: the columns
+are the CSV's, in its order, with the added ones kept with their types and values, and every
+number equals the CSV's bit for bit; the same from the CSV input to an Arrow or Parquet output.
+A zstd-compressed Parquet file is refused with a message that names zstd and what to write
+instead. Exits 1 on any difference.
 """
 
 import subprocess
@@ -18,32 +20,59 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.csv as pcsv
 import pyarrow.feather as feather
+import pyarrow.parquet as pq
+
+FORMATS = {
+    "arrow": (lambda table, path: feather.write_feather(table, path, chunksize=37), feather.read_table),
+    "parquet": (lambda table, path: pq.write_table(table, path, row_group_size=37), pq.read_table),
+}
 
 
 def main():
     binary, out = sys.argv[1], Path(sys.argv[2])
     out.mkdir(parents=True, exist_ok=True)
+    for ext in FORMATS:
+        check(binary, out, ext)
+    # Parquet's other codecs: gzip and lz4 pages read to the CSV path's numbers; zstd and brotli,
+    # whose codecs this build lacks, refused, saying so.
+    csv = Path(__file__).resolve().parents[2] / "examples" / "trajectory.csv"
+    want = subprocess.run([binary, "inverse-dynamics", "--input", str(csv)], capture_output=True, check=True).stdout
+    for codec in ("gzip", "lz4", "zstd", "brotli"):
+        path = out / f"trajectory-{codec}.parquet"
+        pq.write_table(pcsv.read_csv(csv), path, compression=codec)
+        run = subprocess.run([binary, "inverse-dynamics", "--input", str(path)], capture_output=True)
+        err = run.stderr.decode()
+        if codec in ("gzip", "lz4"):
+            if run.returncode != 0 or run.stdout != want:
+                sys.exit(f"a {codec} Parquet file: exit {run.returncode}, {err!r}, or other numbers than the CSV's")
+        elif run.returncode != 1 or codec not in err or 'compression="snappy"' not in err:
+            sys.exit(f"a {codec} Parquet file: exit {run.returncode}, {err!r}")
+    print("pyarrow: gzip and lz4 Parquet files read as the CSV, zstd and brotli refused with what to write instead")
+
+
+def check(binary, out, ext):
+    write, read = FORMATS[ext]
     csv = Path(__file__).resolve().parents[2] / "examples" / "trajectory.csv"
     table = pcsv.read_csv(csv)
     n = table.num_rows
     table = table.add_column(0, "label", pa.array([f"frame, {r}" for r in range(n)]))
     table = table.append_column("frame", pa.array(range(n), pa.int64()))
-    source = out / "trajectory.arrow"
-    feather.write_feather(table, source, chunksize=37)
-    target = out / "forces.arrow"
+    source = out / f"trajectory.{ext}"
+    write(table, source)
+    target = out / f"forces.{ext}"
     for args in (["--input", str(source), "--output", str(target)], ["--input", str(csv), "--output", str(out / "forces.csv")]):
         subprocess.run([binary, "inverse-dynamics", "--breakdown", *args], check=True)
-    got = feather.read_table(target)
+    got = read(target)
     want = pcsv.read_csv(out / "forces.csv")
     inputs = [c for c in table.column_names if c not in ("label", "frame")]
     outputs = [c for c in want.column_names if c not in inputs]
     expected = ["label", *inputs, "frame", *outputs]
     if got.column_names != expected:
-        sys.exit(f"columns {got.column_names} where {expected} were expected")
+        sys.exit(f"{ext}: columns {got.column_names} where {expected} were expected")
     if got.column("label").to_pylist() != table.column("label").to_pylist():
-        sys.exit("the label column was not kept")
+        sys.exit(f"{ext}: the label column was not kept")
     if got.schema.field("frame").type != pa.int64() or got.column("frame").to_pylist() != list(range(n)):
-        sys.exit("the integer column was not kept as it was")
+        sys.exit(f"{ext}: the integer column was not kept as it was")
     bad = []
     for name in want.column_names:
         if got.schema.field(name).type != pa.float64():
@@ -51,17 +80,17 @@ def main():
         elif got.column(name).to_pylist() != want.column(name).to_pylist():
             bad.append(name)
     if bad:
-        sys.exit(f"columns that differ from the CSV path's: {bad}")
-    # A CSV input to an Arrow output: the CSV's columns, every one Float64, the same numbers.
-    from_csv = out / "forces-from-csv.arrow"
+        sys.exit(f"{ext}: columns that differ from the CSV path's: {bad}")
+    # A CSV input to a columnar output: the CSV's columns, every one Float64, the same numbers.
+    from_csv = out / f"forces-from-csv.{ext}"
     subprocess.run([binary, "inverse-dynamics", "--breakdown", "--input", str(csv), "--output", str(from_csv)], check=True)
-    got = feather.read_table(from_csv)
+    got = read(from_csv)
     if got.column_names != want.column_names:
-        sys.exit(f"from CSV: columns {got.column_names} where {want.column_names} were expected")
+        sys.exit(f"{ext} from CSV: columns {got.column_names} where {want.column_names} were expected")
     bad = [c for c in want.column_names if got.schema.field(c).type != pa.float64() or got.column(c).to_pylist() != want.column(c).to_pylist()]
     if bad:
-        sys.exit(f"from CSV: columns that differ from the CSV path's: {bad}")
-    print(f"pyarrow: {n} rows, {len(expected)} columns, every number the CSV path's, from Arrow and from CSV")
+        sys.exit(f"{ext} from CSV: columns that differ from the CSV path's: {bad}")
+    print(f"pyarrow, {ext}: {n} rows, {len(expected)} columns, every number the CSV path's, from {ext} and from CSV")
 
 
 if __name__ == "__main__":
