@@ -247,10 +247,14 @@ fn skipped_rows_keep_every_other_row_with_its_own_values() {
 
 fn skipped_rows(ext: &str) {
     let dir = tempfile::tempdir().unwrap();
-    let (head, mut rows) = trajectory();
-    // Rows 50 and 120 far above the strokes: not reachable.
+    let (head, one) = trajectory();
+    // The trajectory 90 times over (18,090 rows: a Parquet input is read in batches of 16,384
+    // rows, so the rows are counted across two of them).
+    let mut rows: Vec<Vec<f64>> = (0..90).flat_map(|_| one.iter().cloned()).collect();
+    // Rows 50, 120 and 17,000 far above the strokes: not reachable.
     let z = head.iter().position(|h| h == "z").unwrap();
-    for r in [49, 119] {
+    let bad = [49, 119, 16_999];
+    for r in bad {
         rows[r][z] = 5.0;
     }
     let input = dir.path().join(format!("in.{ext}"));
@@ -263,15 +267,21 @@ fn skipped_rows(ext: &str) {
         .unwrap();
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(3), "{err}");
-    assert!(err.contains("row 50:") && err.contains("row 120:"), "{err}");
-    assert!(err.contains(&format!("2 of {} rows skipped", rows.len())), "{err}");
+    assert!(
+        err.contains("row 50:") && err.contains("row 120:") && err.contains("row 17000:"),
+        "{ext}: {err}"
+    );
+    assert!(err.contains(&format!("3 of {} rows skipped", rows.len())), "{err}");
     let (_, batches) = read_arrow(&output);
     let frames = integers(&batches, "frame");
-    let kept: Vec<i64> = (0..rows.len() as i64).filter(|r| ![49, 119].contains(r)).collect();
-    assert_eq!(frames, kept);
+    let kept: Vec<i64> = (0..rows.len() as i64).filter(|r| !bad.contains(&(*r as usize))).collect();
+    assert_eq!(frames, kept, "{ext}");
     // Each kept row's z is its own (the take follows the rows).
     let zs = floats(&batches, "z");
-    assert!(zs.iter().zip(&kept).all(|(z_out, &r)| z_out.to_bits() == rows[r as usize][z].to_bits()));
+    assert!(
+        zs.iter().zip(&kept).all(|(z_out, &r)| z_out.to_bits() == rows[r as usize][z].to_bits()),
+        "{ext}"
+    );
 }
 
 #[test]
