@@ -504,6 +504,37 @@ fn sweep_writes_every_design_of_the_grid() {
         num(varied, "condition_home"),
         num(at_home, "condition")
     );
+    // Its worst conditioning and smallest worst-direction force over its workspace, recomputed
+    // cell by cell in closed form (`ClosedForm` of the varied file) over the cells that the map
+    // of that design on the sweep's grid (about 8000 cells) finds usable: κ from J_C D, and the
+    // force min_i τ_max / ‖row i of (J_C D)⁻ᵀ, its force columns‖ (D leaves them as they are).
+    use pardyn::analysis::{Criteria, workspace};
+    let criteria = Criteria::default();
+    let o = [nalgebra::Vector3::new(h[3], h[4], h[5])];
+    let grid = workspace::grid_of_about(&model, &o, &criteria, 8000.0).unwrap();
+    let (map, _) = workspace::map(&model, &grid, &o, &criteria)
+        .unwrap()
+        .connected_to(&nalgebra::Vector3::new(h[0], h[1], h[2]));
+    let closed = ClosedForm::of(&model);
+    let (mut kappa, mut force, mut usable) = (0.0_f64, f64::INFINITY, 0);
+    for n in (0..map.cells.len()).filter(|&n| map.usable(n)) {
+        usable += 1;
+        let p = grid.centre(grid.cell(n));
+        let x = Vector6::new(p.x, p.y, p.z, h[3], h[4], h[5]);
+        kappa = kappa.max(closed.condition(&x));
+        let a = closed.scaled_rate_map(&x).transpose().try_inverse().unwrap();
+        for i in 0..6 {
+            force = force.min(8000.0 / a.fixed_view::<1, 3>(i, 0).norm());
+        }
+    }
+    assert!(usable > 100, "{usable} usable cells");
+    for (name, want) in [("condition_worst", kappa), ("force_min", force)] {
+        assert!(
+            (num(varied, name) - want).abs() <= SOLVES * want,
+            "the varied design's {name}: {} against {want} over its {usable} usable cells",
+            num(varied, name)
+        );
+    }
 }
 
 /// The `boundary` column of `workspace.csv` from the `usable` verdicts of the cells written (a
