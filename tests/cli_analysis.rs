@@ -972,4 +972,65 @@ fn check_against_closed_forms(name: &str, model: pardyn::Model) {
     };
     close_at(reported(&report, "largest force", ", "), force, &forces, force_leg, "force");
     close_at(reported(&report, "largest speed", ", "), speed, &speeds, speed_leg, "speed");
+    // The motors, from the same forces and rates through the drive of `family-model.md`
+    // ("Drives"): T = (τ/r) f with the smoothed transmission f = 1 + c̄ sgn(τ) s + ĉ s tanh(s/δ),
+    // s = tanh(q̇/v_s), c̄ and ĉ the mean and half difference of 1/η − 1 and 1 − η_b, δ = 0.05;
+    // I = T/k_t, U = R I + k_t ω_m, ω_m = r q̇. Each motor's peak current (value and line), its
+    // RMS current by the trapezoidal rule over the rows' times, its peak voltage and speed.
+    let d = model.drive().expect("the presets have drives");
+    let (k_t, resistance) = (d.torque_constant.unwrap(), d.resistance.unwrap());
+    let times: Vec<f64> = table.iter().map(|r| num(r, "t")).collect();
+    for i in 0..6 {
+        let (c_plus, c_minus) = (1.0 / d.efficiency[i] - 1.0, 1.0 - d.back_efficiency[i]);
+        let motor: Vec<[f64; 3]> = forces
+            .iter()
+            .zip(&speeds)
+            .map(|(tau, q_dot)| {
+                let (tau, q_dot) = (tau[i], q_dot[i]);
+                let s = (q_dot / d.velocity_scale).tanh();
+                let sign = if tau >= 0.0 { 1.0 } else { -1.0 };
+                let f = 1.0
+                    + 0.5 * (c_plus + c_minus) * sign * s
+                    + 0.5 * (c_plus - c_minus) * s * (s / 0.05).tanh();
+                let current = tau / d.ratio[i] * f / k_t[i];
+                let omega = d.ratio[i] * q_dot;
+                [current, resistance[i] * current + k_t[i] * omega, omega]
+            })
+            .collect();
+        let (mut sum, mut span) = (0.0, 0.0);
+        for k in 1..motor.len() {
+            let dt = times[k] - times[k - 1];
+            sum += 0.5 * (motor[k - 1][0].powi(2) + motor[k][0].powi(2)) * dt;
+            span += dt;
+        }
+        let rms = (sum / span).sqrt();
+        let start = format!("actuator {}:", i + 1);
+        let line =
+            report.lines().find(|l| l.trim_start().starts_with(&start)).unwrap_or_else(|| panic!("{report}"));
+        let after = |key: &str| -> f64 {
+            line.split(key).nth(1).and_then(|v| v.split(' ').next()).and_then(|v| v.parse().ok()).unwrap()
+        };
+        let tolerance = REPORTED + DIFFERENCED_JACOBIAN;
+        for (k, key) in ["peak current ", "peak voltage ", "peak speed "].iter().enumerate() {
+            let want = motor.iter().map(|m| m[k].abs()).fold(0.0, f64::max);
+            let got = after(key);
+            assert!(
+                (got - want).abs() <= tolerance * want,
+                "{name}, {start} {key}{got} against {want}\n{report}"
+            );
+        }
+        let got = after("RMS current ");
+        assert!(
+            (got - rms).abs() <= tolerance * rms,
+            "{name}, {start} RMS current {got} against {rms}\n{report}"
+        );
+        // The peak current's line: one where the test's current is the largest (ties as above).
+        let (_, at) = reported(&report, &start, "peak current ");
+        let want = motor.iter().map(|m| m[0].abs()).fold(0.0, f64::max);
+        let there = motor[at as usize - 2][0].abs();
+        assert!(
+            (there - want).abs() <= DIFFERENCED_JACOBIAN * want,
+            "{name}, {start} the peak current's line {at}\n{report}"
+        );
+    }
 }
