@@ -914,6 +914,30 @@ fn a_branch_jump_and_a_singular_pose_stop_the_loop_safely() {
         assert_eq!(Vector6::from(command.tau), statics);
     }
 
+    // Angles count as their arc at the characteristic length, on the servo hexapod (ell about a
+    // tenth of a metre): a turn about z of half the bound (an arc of 0.05 ell) in one period is no
+    // jump, one of 0.3 rad is. (Weighted the other way, by 1/ell, the half-bound turn would be
+    // 0.05/ell > 0.1 ell: ell is below 0.7 m.)
+    let small = pardyn::Model::preset("servo-hexapod").unwrap();
+    let (small_home, small_ell) = (small.home_pose(), small.mechanism().characteristic_length);
+    assert!(small_ell < 0.7, "ell = {small_ell} m");
+    for (turn, jump) in [(0.05, false), (0.3, true)] {
+        let reference = Box::new(Table::new(vec![0.0, 10.0], vec![small_home, small_home], None).unwrap());
+        let controller = build_controller(&small, ControllerKind::ComputedTorque, &Gains::default()).unwrap();
+        let mut lp = ControlLoop::new(small.clone(), controller, reference, LoopSettings::for_model(&small));
+        let mut plant = Plant::new(small.clone());
+        for k in 0..100 {
+            cycle_against(&mut lp, &mut plant, f64::from(k) * 1e-3);
+        }
+        let turned = small_home + Vector6::new(0.0, 0.0, 0.0, turn, 0.0, 0.0);
+        let q = PoseKinematics::new(&small, &turned).unwrap().l;
+        lp.receive(RobotState { q: q.into(), q_dot: [0.0; 6], tau: [0.0; 6], tau_valid: false }, 0.1);
+        let c = lp.cycle(0.1);
+        let want =
+            if jump { (LoopState::Safe, Reason::BranchJump) } else { (LoopState::Running, lp.reason()) };
+        assert_eq!((c.state, lp.reason()), want, "a turn of {turn} rad in one period");
+    }
+
     // The conditioning bound set below the home pose's own: the first running cycle is a fault.
     let kappa = PoseKinematics::new(&model, &home).unwrap().condition_number();
     let strict = LoopSettings { max_condition: 0.5 * kappa, ..settings };
@@ -963,6 +987,53 @@ fn a_reference_past_the_conditioning_bound_is_refused_where_it_crosses_it() {
         kappa(t),
         kappa(t - period)
     );
+}
+
+/// The soft limits are a fraction of each stroke's span (`stroke_margin`), on a model in metres
+/// and one in radians: at home, the actuator nearest an end of its stroke, at the fraction f of
+/// its span from it, passes with a margin of f (1 − 1e-6) and is named with f (1 + 1e-6). And a
+/// reference is checked to its very end: one that stays at home for 1 s and leaves the strokes in
+/// the last 0.5 ms, sampled every 10 ms, is refused at its end.
+#[test]
+fn the_soft_limits_are_a_fraction_of_each_stroke_and_the_reference_is_checked_to_its_end() {
+    use nalgebra::Vector6;
+    use pardyn::control_loop::{LoopSettings, PoseFault, ReferenceFault, check_pose, check_reference};
+    use pardyn::trajectory::Table;
+
+    for preset in ["rcid", "servo-hexapod"] {
+        let model = pardyn::Model::preset(preset).unwrap();
+        let home = model.home_pose();
+        let q = pardyn::inverse_kinematics(&model, &home).unwrap();
+        let fractions: Vec<f64> = (0..6)
+            .map(|i| {
+                let [lo, hi] = model.mechanism().stroke(i);
+                (q[i] - lo).min(hi - q[i]) / (hi - lo)
+            })
+            .collect();
+        let fraction = fractions.iter().copied().fold(f64::INFINITY, f64::min);
+        let mut settings = LoopSettings::for_model(&model);
+        settings.stroke_margin = fraction * (1.0 - 1e-6);
+        check_pose(&model, &settings, &home).unwrap_or_else(|e| panic!("{preset}: {e}"));
+        settings.stroke_margin = fraction * (1.0 + 1e-6);
+        // The first actuator inside the margin (at a symmetric home several tie to rounding).
+        let nearest = fractions.iter().position(|&f| f < settings.stroke_margin).unwrap();
+        match check_pose(&model, &settings, &home) {
+            Err(PoseFault::Stroke { actuator, .. }) => assert_eq!(actuator, nearest + 1, "{preset}"),
+            other => panic!("{preset}: actuator {} in its soft limit, not {other:?}", nearest + 1),
+        }
+        // Out of the strokes in the last half millisecond only.
+        let away =
+            home + Vector6::new(0.0, 0.0, 3.0 * model.mechanism().characteristic_length, 0.0, 0.0, 0.0);
+        let settings = LoopSettings::for_model(&model);
+        assert!(check_pose(&model, &settings, &away).is_err(), "{preset}: the end pose may not be commanded");
+        let times = vec![0.0, 1.0, 1.0005];
+        let zero = vec![Vector6::zeros(); 3];
+        let reference = Table::new(times, vec![home, home, away], Some((zero.clone(), zero))).unwrap();
+        match check_reference(&model, &settings, &reference, 1e-2) {
+            Err(ReferenceFault::Pose { t, .. }) => assert_eq!(t, 1.0005, "{preset}: refused at its end"),
+            other => panic!("{preset}: the reference's end pose refused, not {other:?}"),
+        }
+    }
 }
 
 /// The robot states the test sends in `commands_name_the_robot_state_they_answer`: numbered in
