@@ -620,7 +620,7 @@ fn the_task_workspace_found_is_the_largest_its_probes_allow() {
     let model = Model::preset("gough-stewart").unwrap();
     let gs = super::common::GoughStewart::new();
     let home = model.home_pose();
-    let (o0, r0) = (Vector3::new(home[0], home[1], home[2]), super::common::GoughStewart::rotation(&home));
+    let (o0, r0) = (Vector3::new(home[0], home[1], home[2]), super::common::ClosedForm::rotation(&home));
     let limit = pardyn::task_space::CONDITION_GROWTH * gs.condition_at(&o0, &r0);
     let ok = |d: &Vector3<f64>, axis: &Vector3<f64>, angle: f64| {
         let r = Rotation3::from_axis_angle(&Unit::new_normalize(*axis), angle) * r0;

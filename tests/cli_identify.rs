@@ -40,6 +40,16 @@ fn column(path: &Path, name: &str) -> Vec<f64> {
     lines.map(|l| l.split(',').nth(c).unwrap().parse().unwrap()).collect()
 }
 
+/// `excite` on `nominal.toml` in `dir`: one period of 6 s from 8 candidates, with `seed`, into
+/// `out`.
+fn excite_nominal(dir: &Path, seed: &str, out: &str) {
+    pardyn(dir)
+        .args(["excite", "--model", "nominal.toml", "--period", "6", "--periods", "1", "--candidates", "8"])
+        .args(["--seed", seed, "-o", out])
+        .assert()
+        .success();
+}
+
 #[test]
 fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
     let dir = TempDir::new().unwrap();
@@ -50,24 +60,7 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
         + &format!("\n[friction]\nviscous = {TRUE_VISCOUS:?}\ncoulomb = 40.0\noffset = 5.0\n");
     assert_ne!(truth, nominal);
     std::fs::write(d.join("true.toml"), truth).unwrap();
-    let excite = |seed: &str, out: &str| {
-        pardyn(d)
-            .args([
-                "excite",
-                "--model",
-                "nominal.toml",
-                "--period",
-                "6",
-                "--periods",
-                "1",
-                "--candidates",
-                "8",
-            ])
-            .args(["--seed", seed, "-o", out])
-            .assert()
-            .success();
-    };
-    excite("1", "excitation.csv");
+    excite_nominal(d, "1", "excitation.csv");
     pardyn(d)
         .args([
             "simulate",
@@ -125,7 +118,7 @@ fn excite_simulate_identify_and_validate_a_gough_stewart_platform() {
         assert!((v - TRUE_VISCOUS).abs() < NOISE_FREE_RELATIVE * TRUE_VISCOUS, "viscous {v}");
     }
     // Validation on another trajectory.
-    excite("2", "validation.csv");
+    excite_nominal(d, "2", "validation.csv");
     pardyn(d)
         .args([
             "simulate",
@@ -357,19 +350,21 @@ fn base_groupings(nominal: &pardyn::Model) -> (Groupings, usize) {
                     let d = nalgebra::Vector3::from(leg.rail.unwrap()).normalize();
                     assert!(d.dot(&g).abs() < 1e-12 * g.norm(), "the rails are square to gravity");
                 }
+                // Beside the slider's mass and the link's first moment, the link's axial moment (a
+                // universal joint at the slider spins it).
                 lead("actuator.mass", j);
-                // The slider's mass, the link's first moment and its axial moment (a universal
-                // joint at the slider spins it).
-                rows += 3 + if drive { 5 } else { 0 };
+                rows += 1;
             } else {
                 let r = legs[0].crank_length.unwrap();
                 assert!(legs.iter().all(|leg| leg.crank_length == Some(r)), "one crank length");
                 lead("crank.inertia", r * r * j);
                 dependent.insert("crank.first_moment".into(), vec![(r * j, "link.inertia_about_joint")]);
-                // The crank's moment and first moment, the link's first moment (its spin is
-                // free between ball joints: no axial moment).
-                rows += 3 + if drive { 5 } else { 0 };
+                // Beside the crank's moment and the link's first moment, the crank's first
+                // moment (the link's spin is free between ball joints: no axial moment).
+                rows += 1;
             }
+            // The two above, and the five differences of the rotors.
+            rows += 2 + if drive { 5 } else { 0 };
         }
     }
     if drive && nominal.kind() != pardyn::LegKind::Ups {
@@ -506,21 +501,7 @@ fn the_report_lists_each_types_parameters_as_its_model_files_give_them() {
         let platform = spec.platform.as_mut().unwrap();
         platform.mass = Some(platform.mass.unwrap() * 1.3);
         std::fs::write(d.join("true.toml"), spec.to_toml()).unwrap();
-        pardyn(d)
-            .args([
-                "excite",
-                "--model",
-                "nominal.toml",
-                "--period",
-                "6",
-                "--periods",
-                "1",
-                "--candidates",
-                "8",
-            ])
-            .args(["--seed", "1", "-o", "excitation.csv"])
-            .assert()
-            .success();
+        excite_nominal(d, "1", "excitation.csv");
         pardyn(d)
             .args(["simulate", "--model", "true.toml", "--trajectory", "excitation.csv", "-q"])
             .args(["--output-dir", "run"])
@@ -537,8 +518,7 @@ fn the_report_lists_each_types_parameters_as_its_model_files_give_them() {
         let rotary = nominal.kind() == pardyn::LegKind::Rus;
         let expected = [parameters_of(&nominal), parameters_of(&identified)];
         parameter_table(&d.join("report/parameters.csv"), &expected, rotary);
-        let truth = pardyn::Model::from_toml(&std::fs::read_to_string(d.join("true.toml")).unwrap()).unwrap();
-        base_parameters_table(&d.join("report/base_parameters.csv"), &nominal, &expected[0], &truth);
+        base_parameters_table(&d.join("report/base_parameters.csv"), &nominal, &expected[0], &truth_model(d));
     }
 }
 
@@ -684,11 +664,7 @@ fn base_regressor_condition(
     let mut w = nalgebra::DMatrix::zeros(6 * x.len(), base.len());
     for k in 0..x.len() {
         let y = pardyn::identification::regressor(model, &x[k], &x_dot[k], &x_ddot[k], None).unwrap().y;
-        for (c, &j) in base.independent.iter().enumerate() {
-            for r in 0..6 {
-                w[(6 * k + r, c)] = y[(r, j)];
-            }
-        }
+        w.view_mut((6 * k, 0), (6, base.len())).copy_from(&base.columns(&y));
     }
     for mut c in w.column_iter_mut() {
         let norm = c.norm();

@@ -264,12 +264,9 @@ pub fn process_batches<S, W: Write + Send>(
     let Handling { on_error, report, progress } = handling;
     let len = std::fs::metadata(input).map(|m| m.len()).unwrap_or(0);
     let BatchReader { schema, batches: reader, count: batches } = BatchReader::open(input, format)?;
-    let kind = match format {
-        Columnar::Arrow => "Arrow",
-        Columnar::Parquet => "Parquet",
-    };
     let names: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
-    let columns = Columns::from_names(names, &format!("the {kind} file {}", input.display()), layout)?;
+    let columns =
+        Columns::from_names(names, &format!("the {} file {}", format.name(), input.display()), layout)?;
     let wanted = columns.required.iter().chain(columns.optional.iter().flatten().flatten());
     for &k in wanted {
         let f = schema.field(k);

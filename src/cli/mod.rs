@@ -179,10 +179,10 @@ impl RowIo {
     ) -> Result<()> {
         let mut inputs: Vec<&std::path::Path> = self.input.as_deref().into_iter().collect();
         inputs.extend(self.model.path());
-        let arrow_in = columnar(self.input.as_deref());
-        let arrow_out = columnar(self.output.as_deref());
+        let columnar_in = columnar(self.input.as_deref());
+        let columnar_out = columnar(self.output.as_deref());
         #[cfg(not(feature = "arrow"))]
-        if arrow_in.is_some() || arrow_out.is_some() {
+        if columnar_in.is_some() || columnar_out.is_some() {
             anyhow::bail!(
                 "this pardyn was built without its `arrow` feature: Arrow and Parquet files cannot be read or \
                  written"
@@ -210,7 +210,7 @@ impl RowIo {
         };
         let progress = |bytes: u64| bar.set_position(bytes);
         let handling = table::Handling { on_error: self.on_error, report: &mut report, progress: &progress };
-        let counts = match (self.input.as_deref(), arrow_in, arrow_out) {
+        let counts = match (self.input.as_deref(), columnar_in, columnar_out) {
             #[cfg(feature = "arrow")]
             (Some(path), Some(format), out) => {
                 arrow_table::process_batches(path, format, &mut sink, out, layout, handling, scratch, compute)
@@ -242,6 +242,16 @@ pub enum Columnar {
     Arrow,
     /// Apache Parquet.
     Parquet,
+}
+
+impl Columnar {
+    /// The format's name in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Columnar::Arrow => "Arrow",
+            Columnar::Parquet => "Parquet",
+        }
+    }
 }
 
 /// The columnar format `path` names by its extension (any case): `.arrow`, `.feather`, `.ipc`

@@ -327,61 +327,39 @@ pub fn branched() -> Vec<(&'static str, Model)> {
     ]
 }
 
-/// The Gough–Stewart preset's joints and strokes as its file gives them, and what the tests
-/// compute from them without the library's kinematics (`docs/model/family-model.md`, 6-UPS): the
-/// leg lengths |x + R p_i − b_i| with R = R_z(ψ) R_y(θ) R_x(φ), and the conditioning index,
-/// σ_max/σ_min of J_C D with rows [n_i; (R p_i × n_i)/ℓ] (ℓ the platform joints' mean distance
-/// from P).
+/// The Gough–Stewart preset's legs and strokes as its file gives them, and what the tests
+/// compute from them without the library's kinematics ([`ClosedForm`], 6-UPS): the leg lengths
+/// |x + R p_i − b_i| and the conditioning index, with the platform at pose x or at position `o`
+/// and orientation `r`.
 pub struct GoughStewart {
-    pub b: Vec<Vector3<f64>>,
-    pub p: Vec<Vector3<f64>>,
+    pub closed: ClosedForm,
     pub strokes: Vec<[f64; 2]>,
-    pub ell: f64,
 }
 
 impl GoughStewart {
     pub fn new() -> Self {
-        let legs = Model::preset("gough-stewart").unwrap().spec().legs.clone().unwrap();
-        let v3 = |a: Option<[f64; 3]>| Vector3::from(a.unwrap());
-        let (b, p): (Vec<_>, Vec<_>) = legs.iter().map(|l| (v3(l.base), v3(l.platform))).unzip();
-        let strokes = legs.iter().map(|l| l.stroke.unwrap()).collect();
-        let ell = p.iter().map(|p| p.norm()).sum::<f64>() / 6.0;
-        GoughStewart { b, p, strokes, ell }
-    }
-
-    pub fn rotation(x: &Vector6<f64>) -> Rotation3<f64> {
-        Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
-            * Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
-            * Rotation3::from_axis_angle(&Vector3::x_axis(), x[5])
+        let model = Model::preset("gough-stewart").unwrap();
+        let closed = ClosedForm::of(&model);
+        let strokes = closed.legs.iter().map(|l| l.stroke.unwrap()).collect();
+        GoughStewart { closed, strokes }
     }
 
     pub fn lengths(&self, x: &Vector6<f64>) -> Vector6<f64> {
-        self.lengths_at(&x.fixed_rows::<3>(0).into(), &Self::rotation(x))
+        self.closed.q(x)
     }
 
     /// The leg lengths with the platform at position `o` and orientation `r`.
     pub fn lengths_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> Vector6<f64> {
-        Vector6::from_fn(|i, _| (o + r * self.p[i] - self.b[i]).norm())
+        self.closed.q_at(o, r)
     }
 
     pub fn condition(&self, x: &Vector6<f64>) -> f64 {
-        self.condition_at(&x.fixed_rows::<3>(0).into(), &Self::rotation(x))
+        self.closed.condition(x)
     }
 
     /// The conditioning index with the platform at position `o` and orientation `r`.
     pub fn condition_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> f64 {
-        let mut j = nalgebra::Matrix6::zeros();
-        for i in 0..6 {
-            let rp = r * self.p[i];
-            let n = (o + rp - self.b[i]).normalize();
-            let m = rp.cross(&n) / self.ell;
-            for c in 0..3 {
-                j[(i, c)] = n[c];
-                j[(i, c + 3)] = m[c];
-            }
-        }
-        let s = j.singular_values();
-        s.max() / s.min()
+        self.closed.condition_at(o, r)
     }
 
     /// Whether every leg is inside its stroke with the platform at `o`, `r`.
@@ -422,9 +400,20 @@ impl ClosedForm {
         ClosedForm { legs, ell }
     }
 
-    /// The platform joints at pose x.
-    pub fn joints(&self, x: &Vector6<f64>) -> [Vector3<f64>; 6] {
-        let (o, r) = (Vector3::new(x[0], x[1], x[2]), GoughStewart::rotation(x));
+    /// R = R_z(ψ) R_y(θ) R_x(φ) of pose x.
+    pub fn rotation(x: &Vector6<f64>) -> Rotation3<f64> {
+        Rotation3::from_axis_angle(&Vector3::z_axis(), x[3])
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), x[4])
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), x[5])
+    }
+
+    /// Pose x as the platform's position and orientation.
+    fn placed(x: &Vector6<f64>) -> (Vector3<f64>, Rotation3<f64>) {
+        (Vector3::new(x[0], x[1], x[2]), Self::rotation(x))
+    }
+
+    /// The platform joints with the platform at position `o` and orientation `r`.
+    fn joints_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> [Vector3<f64>; 6] {
         std::array::from_fn(|i| o + r * Vector3::from(self.legs[i].platform.unwrap()))
     }
 
@@ -462,20 +451,36 @@ impl ClosedForm {
     }
 
     pub fn legs_at(&self, x: &Vector6<f64>) -> [ClosedLeg; 6] {
-        let s = self.joints(x);
+        let (o, r) = Self::placed(x);
+        self.legs_placed(&o, &r)
+    }
+
+    fn legs_placed(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> [ClosedLeg; 6] {
+        let s = self.joints_at(o, r);
         std::array::from_fn(|i| self.leg_at(&s[i], i))
     }
 
     /// The actuator coordinates at pose x.
     pub fn q(&self, x: &Vector6<f64>) -> Vector6<f64> {
-        let legs = self.legs_at(x);
+        let (o, r) = Self::placed(x);
+        self.q_at(&o, &r)
+    }
+
+    /// The actuator coordinates with the platform at position `o` and orientation `r`.
+    pub fn q_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> Vector6<f64> {
+        let legs = self.legs_placed(o, r);
         Vector6::from_fn(|i, _| legs[i].q)
     }
 
     /// J_C D at pose x.
     pub fn scaled_rate_map(&self, x: &Vector6<f64>) -> nalgebra::Matrix6<f64> {
-        let r = GoughStewart::rotation(x);
-        let legs = self.legs_at(x);
+        let (o, r) = Self::placed(x);
+        self.scaled_rate_map_at(&o, &r)
+    }
+
+    /// J_C D with the platform at position `o` and orientation `r`.
+    fn scaled_rate_map_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> nalgebra::Matrix6<f64> {
+        let legs = self.legs_placed(o, r);
         nalgebra::Matrix6::from_fn(|i, c| {
             let ClosedLeg { a, t, .. } = &legs[i];
             let w = match t {
@@ -488,7 +493,13 @@ impl ClosedForm {
     }
 
     pub fn condition(&self, x: &Vector6<f64>) -> f64 {
-        let s = self.scaled_rate_map(x).singular_values();
+        let (o, r) = Self::placed(x);
+        self.condition_at(&o, &r)
+    }
+
+    /// The conditioning index with the platform at position `o` and orientation `r`.
+    pub fn condition_at(&self, o: &Vector3<f64>, r: &Rotation3<f64>) -> f64 {
+        let s = self.scaled_rate_map_at(o, r).singular_values();
         s.max() / s.min()
     }
 
