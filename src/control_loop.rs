@@ -519,7 +519,8 @@ impl ControlLoop {
         self.pose = x;
         self.pose_time = Some(t);
         self.x_dot = x_dot;
-        self.state = LoopState::Running;
+        // Running: the starting loop's "never heard from the robot" no longer holds.
+        (self.state, self.reason) = (LoopState::Running, Reason::None);
         let state = State { x, x_dot };
         let zero = Vector6::zeros();
         // Position mode: the reference's inverse kinematics (its pose was checked against the

@@ -125,7 +125,9 @@ const CIRCLE_SECONDS: f64 = 6.0;
 /// wakeups are on time but where the host preempts the process.
 const CIRCLE_SPIN: f64 = 300.0;
 /// Runs made when the machine was too loaded to judge one (too few quiet cycles): each a new pair
-/// of processes.
+/// of processes, both under SCHED_FIFO where the system permits it (`--realtime`: beside eight
+/// busy processes on this two-core machine the bare loop's clock had 1 cycle in 1,000 late by
+/// more than a period instead of 57 in 1,500).
 const QUIET_ATTEMPTS: usize = 4;
 
 /// One run of the circle: its quiet cycles, the worst delay-free error among them and the worst
@@ -137,10 +139,11 @@ fn circle_run() -> (usize, f64, f64, String) {
     let p = start_with(
         "preset:gough-stewart",
         CIRCLE_SECONDS + 2.0,
-        &["--spin", &spin],
+        &["--spin", &spin, "--realtime"],
         &[
             "--spin",
             &spin,
+            "--realtime",
             "--builtin",
             "circle",
             "--duration",
@@ -672,6 +675,57 @@ fn the_force_limit_clamps_and_the_speed_limit_stops_each_actuator() {
     }
     assert!(tripped.is_some(), "actuator 3 reached {top} m/s, the limit {} m/s", speed[2]);
     assert_eq!(lp.reason(), Reason::Speed);
+}
+
+/// The robot watchdog, from the loop's side: a robot not yet heard makes the starting loop say
+/// why (reason 1) without commanding anything; once it is heard the loop runs and the reason
+/// is none again (a run that began before its plant was up said "watchdog" all through,
+/// `tests/mujoco/loop.py`); a robot that falls silent while the loop runs latches the safe
+/// action with that reason, first in the cycle after the watchdog time.
+#[test]
+fn the_watchdog_waits_for_the_robot_then_trips_when_it_falls_silent() {
+    use pardyn::control_loop::{ControlLoop, LoopSettings, Reason};
+    use pardyn::plant::Plant;
+    use pardyn::protocol::LoopState;
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+    use pardyn::trajectory::Circle;
+
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let home = model.home_pose();
+    let [radius, _] = pardyn::task_space::task_workspace(&model);
+    let circle = Circle { centre: home, radius: 0.5 * radius, frequency: 0.5, duration: 2.0, ramp: 0.2 };
+    let controller = build_controller(&model, ControllerKind::ComputedTorque, &Gains::default()).unwrap();
+    let settings = LoopSettings::for_model(&model);
+    let watchdog = settings.watchdog;
+    let mut lp = ControlLoop::new(model.clone(), controller, Box::new(circle), settings);
+    let mut plant = Plant::new(model);
+    let period = 1e-3;
+    let silent = (2.0 * watchdog / period).round() as u32;
+    for k in 0..silent {
+        let t = f64::from(k) * period;
+        let c = lp.cycle(t);
+        assert_eq!(c.state, LoopState::Starting, "cycle {k}");
+        assert!(c.command.is_none(), "cycle {k}: a command to a robot never heard");
+        let want = if t > watchdog { Reason::Watchdog } else { Reason::None };
+        assert_eq!(lp.reason(), want, "cycle {k} at {t} s, the watchdog at {watchdog} s");
+    }
+    let heard = silent + 20;
+    for k in silent..heard {
+        let c = cycle_against(&mut lp, &mut plant, f64::from(k) * period);
+        assert_eq!((c.state, lp.reason()), (LoopState::Running, Reason::None), "cycle {k}, the robot heard");
+    }
+    // The robot falls silent: its last state was taken at the last cycle above.
+    let last = f64::from(heard - 1) * period;
+    for k in heard..heard + silent {
+        let t = f64::from(k) * period;
+        let c = lp.cycle(t);
+        let want = if t - last > watchdog {
+            (LoopState::Safe, Reason::Watchdog)
+        } else {
+            (LoopState::Running, Reason::None)
+        };
+        assert_eq!((c.state, lp.reason()), want, "cycle {k}, {} s after the last state", t - last);
+    }
 }
 
 /// A cycle that has no newer robot state than the last cycle's (a state and a deadline

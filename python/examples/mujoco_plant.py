@@ -4,6 +4,7 @@ plant, an engine not written here, for `pardyn control` to be tested against.
     pardyn export-mjcf --model preset:gough-stewart --output robot.xml
     python3 python/examples/mujoco_plant.py robot.xml [--listen 127.0.0.1:47001]
         [--controller 127.0.0.1:47000] [--rate 1000] [--substeps 2] [--duration 10] [--log plant.csv]
+        [--realtime]
     pardyn control --model preset:gough-stewart --builtin circle --duration 5
 
 The exported model is the robot: its actuated joints `q1..q6` read the actuator coordinates q_i
@@ -15,6 +16,9 @@ the actuators' q, q-dot and applied forces back; until the first command comes t
 on its brakes (nothing is integrated). `--log` writes, for every state sent, its timestamp and
 sequence number and the platform's pose as MuJoCo has it (position of P in {B}, m, and the
 rotation matrix row by row), for a test to compare with what the controller made of the state.
+`--realtime` runs the plant under SCHED_FIFO (priority 70, below `pardyn control --realtime`'s
+80), so that other work on the machine does not make its states late; where the system does not
+permit it, it says so and runs at normal priority.
 
 Needs `mujoco` and `numpy` (pip install mujoco); the protocol's encoding is protocol_client.py's.
 """
@@ -48,7 +52,13 @@ def main():
     p.add_argument("--kp", type=float, default=2.0e4, help="position mode's drive gain (N/m or N m/rad)")
     p.add_argument("--kd", type=float, default=300.0, help="position mode's drive damping")
     p.add_argument("--log")
+    p.add_argument("--realtime", action="store_true", help="SCHED_FIFO priority 70 where permitted")
     a = p.parse_args()
+    if a.realtime:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(70))
+        except (OSError, AttributeError) as e:
+            print(f"mujoco plant: SCHED_FIFO not permitted ({e}): running at normal priority", file=sys.stderr)
 
     m = mujoco.MjModel.from_xml_path(a.model)
     m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
@@ -65,6 +75,7 @@ def main():
     s.bind(address(a.listen))
     s.setblocking(False)
     controller = address(a.controller)
+    print(f"mujoco plant: listening on {a.listen}, sending to {a.controller}", file=sys.stderr, flush=True)
     log = open(a.log, "w") if a.log else None
     if log:
         log.write("t_ns,sequence,x,y,z," + ",".join(f"r{i}{j}" for i in range(3) for j in range(3)) + "\n")

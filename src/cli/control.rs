@@ -149,7 +149,7 @@ fn bare_loop(args: &ControlArgs, period: f64, spin: f64) -> Result<()> {
         bail!("--duration must be a positive number of seconds, got {duration}");
     }
     catch_signals();
-    for note in realtime_setup(args.realtime, args.cpu) {
+    for note in realtime_setup(args.realtime.then_some(LOOP_PRIORITY), args.cpu) {
         eprintln!("pardyn control: {note}");
     }
     let n = (duration * args.rate).ceil() as usize;
@@ -227,13 +227,16 @@ fn sleep_until(t: f64, spin: f64) {
     }
 }
 
-/// SCHED_FIFO, mlockall and the CPU pin, each where the system permits it: the messages of what
-/// could not be had.
-fn realtime_setup(realtime: bool, cpu: Option<usize>) -> Vec<String> {
+/// The loop's SCHED_FIFO priority under `--realtime`.
+const LOOP_PRIORITY: i32 = 80;
+
+/// SCHED_FIFO at `priority`, mlockall and the CPU pin, each where the system permits it: the
+/// messages of what could not be had.
+pub(super) fn realtime_setup(priority: Option<i32>, cpu: Option<usize>) -> Vec<String> {
     let mut notes = vec![];
     let errno = || std::io::Error::last_os_error();
-    if realtime {
-        let param = libc::sched_param { sched_priority: 80 };
+    if let Some(priority) = priority {
+        let param = libc::sched_param { sched_priority: priority };
         // SAFETY: plain system calls on this thread with valid arguments.
         if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } != 0 {
             notes.push(format!("SCHED_FIFO not permitted ({}): running at normal priority", errno()));
@@ -467,7 +470,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     let (mut tx, rx) = rtrb::RingBuffer::<Row>::new(RING);
     let writer = sink.map(|s| std::thread::spawn(move || write_rows(s, rx)));
     catch_signals();
-    for note in realtime_setup(args.realtime, args.cpu) {
+    for note in realtime_setup(args.realtime.then_some(LOOP_PRIORITY), args.cpu) {
         eprintln!("pardyn control: {note}");
     }
 

@@ -72,7 +72,15 @@ pub struct PlantArgs {
     /// states then leave on time whatever the kernel's timer wakeups; one core busy), µs.
     #[arg(long, value_name = "US", default_value_t = 0.0)]
     spin: f64,
+    /// Real-time: SCHED_FIFO priority 70, below `pardyn control --realtime`'s 80, and mlockall (a
+    /// message, and a run without, when the system does not permit it).
+    #[arg(long)]
+    realtime: bool,
 }
+
+/// The plant's SCHED_FIFO priority under `--realtime`: below the loop's, so that on one core the
+/// loop runs first.
+const PLANT_PRIORITY: i32 = 70;
 
 /// The highest step rate, Hz: a period under 100 µs is below what a user-space loop on a
 /// general-purpose kernel keeps.
@@ -152,6 +160,9 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     let mut link = Link::bind(args.listen, args.controller, key)
         .with_context(|| format!("cannot listen on {}", args.listen))?;
     catch_signals();
+    for note in super::control::realtime_setup(args.realtime.then_some(PLANT_PRIORITY), None) {
+        eprintln!("pardyn plant: {note}");
+    }
     let imperfections = Imperfections {
         noise: args.noise,
         quantization: args.quantization,

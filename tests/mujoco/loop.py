@@ -12,12 +12,19 @@ of every state it sent (joined on the state's sequence number), it checks:
 - MuJoCo's platform against the reference the loop was tracking, with the state's lag taken out
   (the reference of the cycle at the state's own time), and the loop never leaving `running`.
 Exits 1 when a bound is left.
+
+Both processes run under SCHED_FIFO where the system permits it (`--realtime`), and a run is
+judged only when both kept their deadlines: the loop's telemetry and the plant's log of when it
+sent each state say how late each was. A stalled process is not the loop's error: the plant
+applies a command computed from a state tens of milliseconds old and the platform leaves the
+circle by more than the bound (seen on a loaded machine: 84 of 1,602 cycles late by more than a
+period, a 19 ms stall, 0.64 mm from the reference), or the watchdog trips, as it should. Such a
+run is made again, up to ATTEMPTS times; when none could be judged the test fails, saying so.
 """
 
 import math
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +54,14 @@ FK_AGREEMENT = 1e-6
 # in the plant give 0.27 mm RMS on the servo hexapod, 1.0 mm on the Gough-Stewart).
 TRACKING_RMS = 1e-4
 TRACKING_MAX = 5e-4
+# A run is too loaded to judge when a process stalled for more than STALL_PERIODS periods (the
+# watchdog trips at 25) or more than LATE_FRACTION of its cycles were late by more than a
+# period. Measured on this two-core machine without other work, under SCHED_FIFO: at most a
+# few cycles late, the longest 1-3 ms; at normal priority beside eight busy processes: 41-63
+# late, stalls of 7 ms and watchdog trips.
+STALL_PERIODS = 4
+LATE_FRACTION = 0.02
+ATTEMPTS = 4
 RUNNING = 1
 # Telemetry reasons: 0 none, 9 stopped (the end of --duration); any other is a fault.
 REASONS_OK = {0, 9}
@@ -70,13 +85,19 @@ def run(binary, workdir, preset, port):
     control_addr, plant_addr = f"127.0.0.1:{port}", f"127.0.0.1:{port + 1}"
     plant = subprocess.Popen(
         [sys.executable, str(PLANT), str(xml), "--listen", plant_addr, "--controller", control_addr,
-         "--rate", str(RATE), "--substeps", str(SUBSTEPS), "--duration", str(SECONDS + 3.0), "--log", str(plant_log)],
+         "--rate", str(RATE), "--substeps", str(SUBSTEPS), "--duration", str(SECONDS + 3.0), "--log", str(plant_log),
+         "--realtime"],
         stderr=subprocess.PIPE, text=True,
     )
-    time.sleep(1.0)  # MuJoCo loads the model and the plant binds its socket
+    # MuJoCo loads the model and the plant binds its socket (a second on a quiet machine, more
+    # under load: a fixed wait let the loop start first and report the watchdog).
+    ready = plant.stderr.readline()
+    if "listening on" not in ready:
+        raise SystemExit(f"{preset}: the MuJoCo plant did not start: {ready}{plant.stderr.read()}")
     control = subprocess.run(
         [binary, "control", "--model", f"preset:{preset}", "--robot", plant_addr, "--listen", control_addr,
-         "--rate", str(RATE), "--builtin", "circle", "--duration", str(SECONDS), "--telemetry", str(tel)],
+         "--rate", str(RATE), "--builtin", "circle", "--duration", str(SECONDS), "--telemetry", str(tel),
+         "--realtime"],
         capture_output=True, text=True,
     )
     plant.terminate()
@@ -119,11 +140,29 @@ def run(binary, workdir, preset, port):
         errors.append(float(np.linalg.norm(p_mj - ref_then)))
     errors = np.array(errors)
     rms, worst = float(np.sqrt(np.mean(errors**2))), float(errors.max())
+    # How late each process was over the running part of the run: the loop's own `late`, and
+    # the plant's time of sending state n against its first running state's time + n periods.
+    period = 1.0 / RATE
+    loop_late = np.array([r[c["late"]] for r in running])
+    sequences = [int(r[c["state_sequence"]]) for r in running]
+    sent = np.array([by_sequence[n][ph.index("t_ns")] * 1e-9 for n in range(min(sequences), max(sequences) + 1)])
+    plant_late = sent - sent[0] - np.arange(len(sent)) * period
+    plant_late -= min(0.0, float(plant_late.min()))
+    load, lateness = [], []
+    for who, late in [("the loop", loop_late), ("the plant", plant_late)]:
+        many, stall = int(np.sum(late > period)), float(late.max())
+        lateness.append(f"{who} {many} of {len(late)} cycles late by more than a period, {stall * 1e3:.1f} ms at worst")
+        if stall > STALL_PERIODS * period or many > LATE_FRACTION * len(late):
+            load.append(lateness[-1])
     print(f"{preset}: {len(errors)} running cycles against MuJoCo at {RATE:.0f} Hz ({len(errors) - fresh} without a "
           f"new state); pardyn's pose of MuJoCo's q "
           f"within {fk_worst * 1e6:.2f} um and {fk_angle:.1e} rad of MuJoCo's platform; MuJoCo's platform "
           f"{rms * 1e6:.1f} um RMS ({worst * 1e6:.1f} um at worst) from the reference")
     print(f"  {summary[:200]}...")
+    print(f"  {'; '.join(lateness)}")
+    if load:
+        print(f"  too loaded to judge: {'; '.join(load)}")
+        return None
     failures = []
     if reasons - REASONS_OK:
         failures.append(f"the loop's reasons were {sorted(reasons)} (docs/protocol.md: a fault)")
@@ -143,7 +182,13 @@ def main():
     workdir.mkdir(parents=True, exist_ok=True)
     failures = []
     for k, preset in enumerate(["gough-stewart", "servo-hexapod"]):
-        failures += [f"{preset}: {f}" for f in run(binary, workdir, preset, 47300 + 10 * k)]
+        for attempt in range(ATTEMPTS):
+            judged = run(binary, workdir, preset, 47300 + 10 * k + 2 * attempt)
+            if judged is not None:
+                failures += [f"{preset}: {f}" for f in judged]
+                break
+        else:
+            failures.append(f"{preset}: the machine was too loaded to judge a run in {ATTEMPTS} attempts")
     for f in failures:
         print("FAILED", f)
     if failures:
