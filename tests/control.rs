@@ -104,8 +104,11 @@ const QUIET_AGE: f64 = 1.5e-3;
 /// Cycles a hiccup's disturbance takes to die out: the computed-torque loop's error decays as
 /// (1 + ωt)e^{−ωt} with ω = 20 rad/s, to 9 % after 0.2 s; 0.25 s at 1 kHz.
 const QUIET_WINDOW: usize = 250;
-/// Quiet cycles needed to judge the run.
-const QUIET_CYCLES: usize = 1000;
+/// Quiet cycles needed to judge the run: a tenth of a second of tracking, each of its cycles
+/// held to [`DELAY_FREE_ERROR`] (a wrong loop is off in every cycle: the planted pose rate by
+/// 1.86 mm). A CI machine loaded from outside, where SCHED_FIFO does not help, left 80–194 quiet
+/// cycles in each of four runs, and 1,000 were asked then.
+const QUIET_CYCLES: usize = 100;
 /// In quiet cycles, the lag taken out, the measured pose against the reference: the computed-
 /// torque loop's own error (simulate: 7.3 µm at most on this circle) plus what a command that
 /// lands in the plant anywhere within its step adds (the two processes' clocks are not in phase:
@@ -125,10 +128,10 @@ const CIRCLE_SECONDS: f64 = 6.0;
 /// wakeups are on time but where the host preempts the process.
 const CIRCLE_SPIN: f64 = 300.0;
 /// Runs made when the machine was too loaded to judge one (too few quiet cycles): each a new pair
-/// of processes, both under SCHED_FIFO where the system permits it (`--realtime`: beside eight
-/// busy processes on this two-core machine the bare loop's clock had 1 cycle in 1,000 late by
-/// more than a period instead of 57 in 1,500).
-const QUIET_ATTEMPTS: usize = 4;
+/// of processes, both under SCHED_FIFO where the system permits it (`--realtime`: beside two busy
+/// processes on this two-core machine a run left 2,206–4,967 quiet cycles, and none at normal
+/// priority).
+const QUIET_ATTEMPTS: usize = 6;
 
 /// One run of the circle: its quiet cycles, the worst delay-free error among them and the worst
 /// raw error (m), and the loop's summary.
@@ -871,6 +874,9 @@ fn the_command_line_runs_position_mode_against_the_plant() {
     // worst); bound 2 mm, a loaded machine's older states included (the `builtin circle` the
     // plant follows is centimetres across: a loop that lost it is far past that).
     const RAW_TRACKING: f64 = 2e-3;
+    // A run is judged when neither process stalled for longer than this, s (0.8 mm of the
+    // circle at 0.16 m/s): past it the error is the machine's, not the loop's.
+    const POSITION_STALL: f64 = 5e-3;
     let refused = Command::new(binary())
         .args(["control", "--model", "preset:gough-stewart", "--command", "position", "--duration", "0.1"])
         .output()
@@ -879,27 +885,39 @@ fn the_command_line_runs_position_mode_against_the_plant() {
     assert!(!refused.status.success() && err.contains("--controller feedforward"), "{err}");
 
     let _serial = serial();
-    let dir = tempfile::tempdir().unwrap();
-    let tel = dir.path().join("position.csv");
-    let args =
-        ["--command", "position", "--controller", "feedforward", "--builtin", "circle", "--duration", "1.5"];
-    let p =
-        start("preset:gough-stewart", 3.5, &[&args[..], &["--telemetry", tel.to_str().unwrap()]].concat());
-    let (out, err) = finish(p.control);
-    finish(p.plant);
-    assert!(out.status.success() && err.contains("ended: stopped"), "{err}");
-    let (head, rows) = telemetry(&tel);
-    let (t, state, x, r) = (col(&head, "t"), col(&head, "state"), col(&head, "x"), col(&head, "ref_x"));
-    let running: Vec<&Vec<f64>> = rows.iter().filter(|c| c[state] == 1.0).collect();
-    assert!(running.len() > 1200, "{} running cycles: {err}", running.len());
-    let worst = running
-        .iter()
-        .filter(|c| c[t] > 0.3)
-        .map(|c| {
-            ((c[x] - c[r]).powi(2) + (c[x + 1] - c[r + 1]).powi(2) + (c[x + 2] - c[r + 2]).powi(2)).sqrt()
-        })
-        .fold(0.0, f64::max);
-    assert!(worst <= RAW_TRACKING, "the pose {worst:.2e} m from the reference at worst: {err}");
+    let mut loaded = Vec::new();
+    for _ in 0..QUIET_ATTEMPTS {
+        let dir = tempfile::tempdir().unwrap();
+        let tel = dir.path().join("position.csv");
+        let args = ["--command", "position", "--controller", "feedforward", "--builtin", "circle"];
+        let tel_args = ["--duration", "1.5", "--realtime", "--telemetry", tel.to_str().unwrap()];
+        let p = start_with("preset:gough-stewart", 3.5, &["--realtime"], &[&args[..], &tel_args].concat());
+        let (out, err) = finish(p.control);
+        finish(p.plant);
+        let (head, rows) = telemetry(&tel);
+        let (t, state, x, r) = (col(&head, "t"), col(&head, "state"), col(&head, "x"), col(&head, "ref_x"));
+        let (late, age) = (col(&head, "late"), col(&head, "state_age"));
+        let running: Vec<&Vec<f64>> = rows.iter().filter(|c| c[state] == 1.0).collect();
+        let judged: Vec<&&Vec<f64>> = running.iter().filter(|c| c[t] > 0.3).collect();
+        // A stall of either process (a cycle late, a state old) by more than POSITION_STALL: the
+        // raw error grows by the circle's speed times it, and a long one trips the watchdog.
+        let stall = judged.iter().map(|c| c[late].max(c[age])).fold(0.0, f64::max);
+        if stall > POSITION_STALL || (err.contains("ended: watchdog") && running.len() < 1200) {
+            loaded.push(format!("a stall of {stall:.1e} s: {err}"));
+            continue;
+        }
+        assert!(out.status.success() && err.contains("ended: stopped"), "{err}");
+        assert!(running.len() > 1200, "{} running cycles: {err}", running.len());
+        let worst = judged
+            .iter()
+            .map(|c| {
+                ((c[x] - c[r]).powi(2) + (c[x + 1] - c[r + 1]).powi(2) + (c[x + 2] - c[r + 2]).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst <= RAW_TRACKING, "the pose {worst:.2e} m from the reference at worst: {err}");
+        return;
+    }
+    panic!("the machine was too loaded to judge in {QUIET_ATTEMPTS} runs:\n{}", loaded.join("\n"));
 }
 
 #[test]

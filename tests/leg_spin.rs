@@ -246,6 +246,8 @@ fn the_new_keys_are_checked_with_their_names() {
     let (field, reason) = invalid(&edited("servo-hexapod", 3, "u_axis = [1.0, 0.0, 0.0]"));
     assert_eq!(field, "legs[3].u_axis");
     assert!(reason.contains("ball joints at both ends"), "{reason}");
+    // The remedy in one line, as the user types it (the message once held a run of spaces there).
+    assert!(reason.contains("(give [mechanism] rus_lower_joint = \"universal\" for one"), "{reason}");
     let (field, reason) = invalid(&edited("hexaglide", 0, "rus_lower_joint = \"universal\""));
     assert_eq!(field, "mechanism.rus_lower_joint");
     assert!(reason.contains("6-PUS"), "{reason}");

@@ -503,7 +503,8 @@ fn universal_joints(
             Some(_) if ball_links => {
                 return Err(invalid(
                     field,
-                    "a 6-RUS link with ball joints at both ends has no universal joint (give [mechanism]                      rus_lower_joint = \"universal\" for one at the crank end)"
+                    "a 6-RUS link with ball joints at both ends has no universal joint (give [mechanism] \
+                     rus_lower_joint = \"universal\" for one at the crank end)"
                         .into(),
                 ));
             }
