@@ -2,6 +2,7 @@
 //! the 128-path total-degree homotopy and against Newton's method from many random starts, and
 //! every preset's modes against its inverse kinematics.
 
+use super::common::ClosedForm;
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use pardyn::Model;
 use pardyn::kinematics::assembly::{self, ALPHA_0, Assembly, SixSix};
@@ -228,6 +229,19 @@ fn every_preset_finds_home_among_its_modes() {
         }
         let first = &modes[0];
         assert!((first.x - home).norm() < 1e-9 && first.branch_ok, "{name}: home comes first, on the branch");
+        // On the branch is every leg's closed-form inverse kinematics on its own elbow giving the
+        // input back (for the [[legs]] files; the RCID's legs have no such section).
+        let closed = model.spec().legs.is_some().then(|| ClosedForm::of(&model));
+        for m in modes.iter().filter(|_| closed.is_some()) {
+            let back = closed.as_ref().unwrap().q(&m.x);
+            let matching = (0..6).filter(|&i| (back[i] - q[i]).abs() <= 1e-8 * q[i].abs().max(1.0)).count();
+            assert_eq!(
+                m.branch_ok,
+                matching == 6,
+                "{name}: {matching} of the legs on their elbows at {:?}",
+                m.x
+            );
+        }
         for m in &modes {
             let r = pardyn::kinematics::rotation(m.x[3], m.x[4], m.x[5]);
             let t = Vector3::new(m.x[0], m.x[1], m.x[2]);

@@ -653,3 +653,45 @@ fn the_duty_of_a_moving_drive_follows_its_closed_forms() {
         partial.regenerated
     );
 }
+
+/// Without `back_efficiency` the transmission loses as much back-driven as driving: η_b = η, so
+/// that well past the smoothing's speed scale a back-driven actuator's motor torque is
+/// T = τ η / r and a driving one's T = τ / (r η) (the module's f at s = ±1).
+#[test]
+fn back_efficiency_defaults_to_the_efficiency() {
+    // s = tanh(q̇ / v_s) at 1 m/s over v_s = 1 mm/s is 1 to 1e-868, and s tanh(s/δ) is |s| to
+    // 1e-17: the two ends of f are reached to rounding.
+    const ENDS: f64 = 1e-14;
+    let (ratio, eta) = (628.3185307179587, 0.8);
+    let m = model(&with_drive("gough-stewart", &format!("ratio = {ratio}\nefficiency = {eta}")));
+    let drive = m.drive().unwrap();
+    let tau = 100.0;
+    let driven = drive.motor_torque(0, tau, -1.0);
+    let driving = drive.motor_torque(0, tau, 1.0);
+    assert!((driven - tau * eta / ratio).abs() <= ENDS * driven.abs(), "back-driven {driven} N·m");
+    assert!((driving - tau / (ratio * eta)).abs() <= ENDS * driving.abs(), "driving {driving} N·m");
+}
+
+/// The transmission's switch between driving and back-driven is smoothed on the friction's
+/// velocity scale (`[friction] velocity_scale`), as the Coulomb term is: at q̇ = v_s, s = tanh 1,
+/// f = 1 + c̄ s + ĉ s tanh(s/δ) (the module's formula, δ = 0.05), not its end value 1/η.
+#[test]
+fn the_transmission_is_smoothed_on_the_frictions_velocity_scale() {
+    // Evaluated from the same formula: rounding alone.
+    const FORMULA: f64 = 1e-14;
+    let (ratio, eta, eta_b, v_s) = (628.3185307179587, 0.8, 0.7, 0.1);
+    let text = with_drive(
+        "gough-stewart",
+        &format!(
+            "ratio = {ratio}\nefficiency = {eta}\nback_efficiency = {eta_b}\n\n[friction]\nvelocity_scale = {v_s}"
+        ),
+    );
+    let m = model(&text);
+    let (c_plus, c_minus) = (1.0 / eta - 1.0, 1.0 - eta_b);
+    let (mean, half) = (0.5 * (c_plus + c_minus), 0.5 * (c_plus - c_minus));
+    let s = 1.0_f64.tanh();
+    let f = 1.0 + mean * s + half * s * (s / 0.05).tanh();
+    let tau = 100.0;
+    let got = m.drive().unwrap().motor_torque(2, tau, v_s);
+    assert!((got - tau * f / ratio).abs() <= FORMULA * got.abs(), "{got} N·m against {}", tau * f / ratio);
+}

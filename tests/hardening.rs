@@ -661,3 +661,42 @@ fn the_old_folder_spelling_works_with_a_warning() {
     assert!(out.status.success() && !String::from_utf8_lossy(&out.stderr).contains("warning"));
     assert!(d.join("t.csv").is_file());
 }
+
+/// A relative symlink names its target from the link's own folder, not from the working
+/// directory: `out/link.csv -> real.csv` is `out/real.csv`.
+#[test]
+fn a_relative_symlink_in_another_folder_is_resolved_from_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("out")).unwrap();
+    std::fs::write(d.join("out/real.csv"), "old\n").unwrap();
+    std::os::unix::fs::symlink("real.csv", d.join("out/link.csv")).unwrap();
+    let status = pardyn(d).args(["trajectory", "--builtin", "hold", "-o", "out/link.csv"]).status().unwrap();
+    assert!(status.success());
+    assert!(std::fs::read_to_string(d.join("out/real.csv")).unwrap().starts_with("t,x,y,z"));
+    assert!(!d.join("real.csv").exists(), "written beside the working directory instead");
+    assert!(temporaries(d).is_empty() && temporaries(&d.join("out")).is_empty());
+}
+
+/// A replaced file keeps its owner and group. Only root may give a file away, so the test makes
+/// the file another user's where it runs as root (CI does); elsewhere the chown fails and the
+/// file stays the user's own, which the replaced file must keep too.
+#[test]
+fn a_replaced_file_keeps_its_owner_and_group() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("owned.csv");
+    std::fs::write(&path, "old\n").unwrap();
+    let _ = std::os::unix::fs::chown(&path, Some(4321), Some(1234));
+    let before = std::fs::metadata(&path).unwrap();
+    let status =
+        pardyn(dir.path()).args(["trajectory", "--builtin", "hold", "-o", "owned.csv"]).status().unwrap();
+    assert!(status.success());
+    let after = std::fs::metadata(&path).unwrap();
+    assert_eq!(
+        (after.uid(), after.gid()),
+        (before.uid(), before.gid()),
+        "owner and group of the replaced file"
+    );
+    assert_ne!(after.ino(), before.ino(), "the file was replaced, not written in place");
+}

@@ -388,3 +388,184 @@ fn computed_torque_under_payload_mismatch_sags_as_predicted() {
         "sag {sag} vs predicted {predicted}"
     );
 }
+
+/// The law of one tick of `controller` at the measured state (x, ẋ) against the reference
+/// (x_r, ẋ_r, 0) under the measured wrench `w`, with no kinematics given.
+fn tick_of(
+    controller: &mut dyn Controller,
+    (x, x_dot): (Vector6<f64>, Vector6<f64>),
+    (x_ref, x_dot_ref): (Vector6<f64>, Vector6<f64>),
+    w: &Vector6<f64>,
+) -> Vector6<f64> {
+    let state = State { x, x_dot };
+    let reference = pardyn::trajectory::Sample { x: x_ref, x_dot: x_dot_ref, x_ddot: Vector6::zeros() };
+    let m = Measurement { t: 0.0, state: &state, reference: &reference, wrench: w, kinematics: None };
+    controller.control(&m).unwrap()
+}
+
+/// Central-difference step of the pose (m, rad) for the tests' own Jacobians: the truncation
+/// error h² q‴/6 is about 1e-13 of q on these legs, rounding 1e-16/h = 1e-10.
+const POSE_STEP: f64 = 1e-6;
+/// A law's τ against the tests' formula: the central differences' 1e-10, through gains and the
+/// inverse dynamics of a heavy platform (forces of 1e2–1e4 N), 1e-8 of the largest.
+const LAW_AGREEMENT: f64 = 1e-8;
+
+/// The impedance law's generalized force of a measured moment, Tᵀ w = [F; J_Aᵀ M]: at rest on the
+/// reference, ẍ_c = M_d⁻¹ Tᵀ w and τ = ID(x, 0, ẍ_c, w). J_A (ω = J_A η̇, ω in {B}) is formed here
+/// from central differences of R(η) = R_z(ψ) R_y(θ) R_x(φ), Ṙ Rᵀ = [ω]×, at angles where it is far
+/// from symmetric: J_A M and J_Aᵀ M differ by a third of the moment.
+#[test]
+fn impedance_takes_a_measured_moment_through_the_transposed_euler_rate_jacobian() {
+    let model = Model::preset("gough-stewart").unwrap();
+    let mut x = model.home_pose();
+    (x[3], x[4], x[5]) = (0.2, -0.25, 0.15);
+    let w = Vector6::new(3.0, -2.0, 1.0, 0.4, -0.7, 0.5);
+    let mass = Vector6::new(2.0, 2.5, 3.0, 0.01, 0.02, 0.03);
+    let mut imp = Impedance {
+        model: model.clone(),
+        mass,
+        damping: Vector6::repeat(50.0),
+        stiffness: Vector6::repeat(1000.0),
+    };
+    let zero = Vector6::zeros();
+    let tau = tick_of(&mut imp, (x, zero), (x, zero), &w);
+    let r0 = ClosedForm::rotation(&x).into_inner();
+    let moment = Vector3::new(w[3], w[4], w[5]);
+    let mut acc = Vector6::zeros();
+    for k in 0..3 {
+        acc[k] = w[k] / mass[k];
+        let turned = |h: f64| {
+            let mut y = x;
+            y[3 + k] += h;
+            ClosedForm::rotation(&y).into_inner()
+        };
+        let s = (turned(POSE_STEP) - turned(-POSE_STEP)) / (2.0 * POSE_STEP) * r0.transpose();
+        let omega_k = Vector3::new(s[(2, 1)], s[(0, 2)], s[(1, 0)]);
+        acc[3 + k] = omega_k.dot(&moment) / mass[3 + k];
+    }
+    let expected = pardyn::inverse_dynamics_fast(&model, &x, &zero, &acc, Some(&w)).unwrap();
+    assert!((tau - expected).norm() <= LAW_AGREEMENT * expected.norm(), "τ = {tau:?}, expected {expected:?}");
+}
+
+/// The actuator PD on every type: τ = K_p (q_r − q) + K_d (q̇_r − q̇) + τ_g(x), with q and q̇ the
+/// closed-form inverse kinematics of the test (`ClosedForm::q`, its rate by central differences
+/// along ẋ) and τ_g the forces that hold the platform at the measured pose, not the reference's.
+#[test]
+fn the_actuator_pd_acts_on_the_closed_form_actuator_errors_and_holds_the_measured_pose() {
+    for name in ["hexaglide", "gough-stewart", "servo-hexapod"] {
+        let model = Model::preset(name).unwrap();
+        let closed = ClosedForm::of(&model);
+        let home = model.home_pose();
+        let ell = model.mechanism().characteristic_length;
+        let x = home + Vector6::new(0.02, -0.01, 0.015, 0.03, -0.02, 0.04) * ell;
+        let x_ref = home + Vector6::new(-0.01, 0.02, -0.01, -0.02, 0.03, -0.01) * ell;
+        let x_dot = Vector6::new(0.05, 0.02, -0.03, 0.1, -0.05, 0.08) * ell;
+        let x_dot_ref = Vector6::new(-0.02, 0.04, 0.01, -0.06, 0.02, 0.05) * ell;
+        let (kp, kd) = (4000.0, 90.0);
+        let mut pd = pardyn::simulate::ActuatorPd { model: model.clone(), kp, kd };
+        let tau = tick_of(&mut pd, (x, x_dot), (x_ref, x_dot_ref), &Vector6::zeros());
+        let rate = |p: &Vector6<f64>, v: &Vector6<f64>| {
+            (closed.q(&(p + v * POSE_STEP)) - closed.q(&(p - v * POSE_STEP))) / (2.0 * POSE_STEP)
+        };
+        let zero = Vector6::zeros();
+        let hold = pardyn::inverse_dynamics_fast(&model, &x, &zero, &zero, None).unwrap();
+        let expected = (closed.q(&x_ref) - closed.q(&x)) * kp
+            + (rate(&x_ref, &x_dot_ref) - rate(&x, &x_dot)) * kd
+            + hold;
+        assert!(
+            (tau - expected).norm() <= LAW_AGREEMENT * expected.norm(),
+            "{name}: τ = {tau:?}, expected {expected:?}"
+        );
+    }
+}
+
+/// The actuator PD's default gains: the RCID's (3,000 N/m, 60 N·s/m), scaled by the ratio of the
+/// model's actuator-space inertia at home to the RCID's, each the geometric mean of the extreme
+/// eigenvalues of M_q, found here from the inverse dynamics alone: at rest, τ(ẍ) − τ(0) =
+/// M_q q̈ with q̈ = J ẍ, J the central differences of the actuator coordinates (pardyn's inverse
+/// kinematics, checked in closed form elsewhere), so M_q = [τ(J⁻¹ e_k) − τ(0)]_k.
+#[test]
+fn the_actuator_pd_defaults_scale_the_rcids_gains_by_the_actuator_inertia() {
+    let inertia = |model: &Model| {
+        let x = model.home_pose();
+        let q = |p: &Vector6<f64>| pardyn::kinematics::PoseKinematics::new(model, p).unwrap().l;
+        let j = nalgebra::Matrix6::from_fn(|r, c| {
+            let mut e = Vector6::zeros();
+            e[c] = POSE_STEP;
+            (q(&(x + e)) - q(&(x - e)))[r] / (2.0 * POSE_STEP)
+        });
+        let j_inv = j.try_inverse().unwrap();
+        let zero = Vector6::zeros();
+        let rest = pardyn::inverse_dynamics_fast(model, &x, &zero, &zero, None).unwrap();
+        let m_q = nalgebra::Matrix6::from_fn(|r, k| {
+            let acc = j_inv.column(k).into_owned();
+            (pardyn::inverse_dynamics_fast(model, &x, &zero, &acc, None).unwrap() - rest)[r]
+        });
+        let e = (0.5 * (m_q + m_q.transpose())).symmetric_eigenvalues();
+        (e.min() * e.max()).sqrt()
+    };
+    let rcid = inertia(&Model::rcid());
+    for name in ["hexaglide", "gough-stewart", "servo-hexapod"] {
+        let model = Model::preset(name).unwrap();
+        let scale = inertia(&model) / rcid;
+        let (kp, kd) = pardyn::simulate::ActuatorPd::default_gains(&model);
+        for (got, rcids) in [(kp, 3000.0), (kd, 60.0)] {
+            assert!(
+                (got - rcids * scale).abs() <= LAW_AGREEMENT * rcids * scale,
+                "{name}: {got} against {} (scale {scale})",
+                rcids * scale
+            );
+        }
+    }
+}
+
+/// Relative agreement of two evaluations of one law with gains equal up to their rounding (the
+/// defaults' products formed in another order): a few ulps through the inverse dynamics.
+const SAME_LAW: f64 = 1e-12;
+
+/// The impedance's defaults and given gains per pose coordinate: the RCID's 2 kg, 110 N·s/m and
+/// 1,500 N/m scaled by the moving mass, a gain given by name taken along x, y, z and times ℓ²
+/// about the axes (kg·m², N·m·s/rad, N·m/rad), each where its name says. The given gains are
+/// compared through the law of one tick at a state off the reference in every coordinate, under
+/// a measured wrench.
+#[test]
+fn the_impedance_gains_are_per_coordinate_with_the_angles_times_ell_squared() {
+    use pardyn::simulate::{ControllerKind, Gains, build_controller};
+    let close = |a: &Vector6<f64>, b: &Vector6<f64>| (a - b).norm() <= SAME_LAW * b.norm();
+    for name in ["gough-stewart", "servo-hexapod"] {
+        let model = Model::preset(name).unwrap();
+        let ell2 = model.mechanism().characteristic_length.powi(2);
+        let per = |v: f64| Vector6::new(v, v, v, v * ell2, v * ell2, v * ell2);
+        let scale = model.moving_mass() / Model::rcid().moving_mass();
+        let d = Impedance::for_model(&model);
+        for (got, rcid) in [(d.mass, 2.0), (d.damping, 110.0), (d.stiffness, 1500.0)] {
+            assert!(close(&got, &per(rcid * scale)), "{name}: {got:?} against the RCID's {rcid} × {scale}");
+        }
+        let gains =
+            Gains { stiffness: Some(900.0), damping: Some(70.0), mass: Some(3.0), ..Gains::default() };
+        let mut given = build_controller(&model, ControllerKind::Impedance, &gains).unwrap();
+        let mut expected =
+            Impedance { model: model.clone(), mass: per(3.0), damping: per(70.0), stiffness: per(900.0) };
+        let home = model.home_pose();
+        let ell = model.mechanism().characteristic_length;
+        let x = home + Vector6::new(0.01, -0.02, 0.015, 0.03, -0.02, 0.025) * ell;
+        let x_dot = Vector6::new(0.05, 0.02, -0.03, 0.1, -0.05, 0.08) * ell;
+        // A measured wrench too: without one a factor common to the three gains of a coordinate
+        // cancels in M_d⁻¹ (D_d ė + K_d e).
+        let w = Vector6::new(1.0, -2.0, 0.5, 0.3, -0.2, 0.4);
+        let (a, b) = (
+            tick_of(given.as_mut(), (x, x_dot), (home, Vector6::zeros()), &w),
+            tick_of(&mut expected, (x, x_dot), (home, Vector6::zeros()), &w),
+        );
+        assert!(close(&a, &b), "{name}: τ = {a:?} with the gains by name, {b:?} with them in place");
+    }
+}
+
+/// A force table's times must increase strictly: a repeated one (two forces at one instant) is
+/// refused, naming its row.
+#[test]
+fn a_force_table_refuses_a_repeated_time_naming_its_row() {
+    let forces = vec![Vector6::zeros(); 3];
+    let err = pardyn::simulate::ForceTable::new(vec![0.0, 0.5, 0.5], forces).unwrap_err();
+    assert!(err.contains("row 3") && err.contains("does not increase"), "{err}");
+}
