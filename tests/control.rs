@@ -204,20 +204,24 @@ fn circle_run() -> (usize, f64, f64, String) {
 #[test]
 fn the_loop_tracks_the_reference_as_simulate_does_but_for_its_delay() {
     let _serial = serial();
+    let (quiet, worst, raw, err) = first_judged(|| {
+        let run = circle_run();
+        if run.0 < QUIET_CYCLES { Err(format!("only {} quiet cycles: {}", run.0, run.3)) } else { Ok(run) }
+    });
+    assert!(worst <= DELAY_FREE_ERROR, "lag taken out, the pose is {worst:e} m off (raw {raw:e} m): {err}");
+    eprintln!("{quiet} quiet cycles: delay-free error {worst:e} m, raw {raw:e} m");
+}
+
+/// The value of the first of up to [`QUIET_ATTEMPTS`] runs that can be judged (`run` says why
+/// one cannot: the machine too loaded); the test fails, with every reason, when none could. A
+/// judged run is the only one: a wrong loop is never run again.
+fn first_judged<T>(mut run: impl FnMut() -> Result<T, String>) -> T {
     let mut loaded = Vec::new();
     for _ in 0..QUIET_ATTEMPTS {
-        let (quiet, worst, raw, err) = circle_run();
-        if quiet < QUIET_CYCLES {
-            loaded.push(format!("only {quiet} quiet cycles: {err}"));
-            continue;
+        match run() {
+            Ok(judged) => return judged,
+            Err(why) => loaded.push(why),
         }
-        // Judged on the first run quiet enough to judge; a wrong one is never run again.
-        assert!(
-            worst <= DELAY_FREE_ERROR,
-            "lag taken out, the pose is {worst:e} m off (raw {raw:e} m): {err}"
-        );
-        eprintln!("{quiet} quiet cycles: delay-free error {worst:e} m, raw {raw:e} m");
-        return;
     }
     panic!("the machine was too loaded to judge in {QUIET_ATTEMPTS} runs:\n{}", loaded.join("\n"));
 }
@@ -885,8 +889,7 @@ fn the_command_line_runs_position_mode_against_the_plant() {
     assert!(!refused.status.success() && err.contains("--controller feedforward"), "{err}");
 
     let _serial = serial();
-    let mut loaded = Vec::new();
-    for _ in 0..QUIET_ATTEMPTS {
+    let (out, err, running, worst) = first_judged(|| {
         let dir = tempfile::tempdir().unwrap();
         let tel = dir.path().join("position.csv");
         let args = ["--command", "position", "--controller", "feedforward", "--builtin", "circle"];
@@ -897,27 +900,25 @@ fn the_command_line_runs_position_mode_against_the_plant() {
         let (head, rows) = telemetry(&tel);
         let (t, state, x, r) = (col(&head, "t"), col(&head, "state"), col(&head, "x"), col(&head, "ref_x"));
         let (late, age) = (col(&head, "late"), col(&head, "state_age"));
-        let running: Vec<&Vec<f64>> = rows.iter().filter(|c| c[state] == 1.0).collect();
-        let judged: Vec<&&Vec<f64>> = running.iter().filter(|c| c[t] > 0.3).collect();
+        let running = rows.iter().filter(|c| c[state] == 1.0).count();
+        let judged: Vec<&Vec<f64>> = rows.iter().filter(|c| c[state] == 1.0 && c[t] > 0.3).collect();
         // A stall of either process (a cycle late, a state old) by more than POSITION_STALL: the
         // raw error grows by the circle's speed times it, and a long one trips the watchdog.
         let stall = judged.iter().map(|c| c[late].max(c[age])).fold(0.0, f64::max);
-        if stall > POSITION_STALL || (err.contains("ended: watchdog") && running.len() < 1200) {
-            loaded.push(format!("a stall of {stall:.1e} s: {err}"));
-            continue;
+        if stall > POSITION_STALL || err.contains("ended: watchdog") {
+            return Err(format!("a stall of {stall:.1e} s: {err}"));
         }
-        assert!(out.status.success() && err.contains("ended: stopped"), "{err}");
-        assert!(running.len() > 1200, "{} running cycles: {err}", running.len());
         let worst = judged
             .iter()
             .map(|c| {
                 ((c[x] - c[r]).powi(2) + (c[x + 1] - c[r + 1]).powi(2) + (c[x + 2] - c[r + 2]).powi(2)).sqrt()
             })
             .fold(0.0, f64::max);
-        assert!(worst <= RAW_TRACKING, "the pose {worst:.2e} m from the reference at worst: {err}");
-        return;
-    }
-    panic!("the machine was too loaded to judge in {QUIET_ATTEMPTS} runs:\n{}", loaded.join("\n"));
+        Ok((out, err, running, worst))
+    });
+    assert!(out.status.success() && err.contains("ended: stopped"), "{err}");
+    assert!(running > 1200, "{running} running cycles: {err}");
+    assert!(worst <= RAW_TRACKING, "the pose {worst:.2e} m from the reference at worst: {err}");
 }
 
 #[test]

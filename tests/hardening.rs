@@ -102,7 +102,20 @@ fn a_symlinked_output_replaces_its_target() {
         pardyn(d).args(["trajectory", "--builtin", "hold", "-o", "dangling.csv"]).status().unwrap().success()
     );
     assert!(std::fs::read_to_string(d.join("data/new.csv")).unwrap().starts_with("t,x,y,z"));
-    assert!(temporaries(d).is_empty());
+    // A relative link names its target from its own folder, not the working directory:
+    // `data/link.csv -> real.csv` is `data/real.csv`.
+    std::os::unix::fs::symlink("real.csv", d.join("data/link.csv")).unwrap();
+    std::fs::write(d.join("data/real.csv"), "old\n").unwrap();
+    assert!(
+        pardyn(d)
+            .args(["trajectory", "--builtin", "hold", "-o", "data/link.csv"])
+            .status()
+            .unwrap()
+            .success()
+    );
+    assert!(std::fs::read_to_string(d.join("data/real.csv")).unwrap().starts_with("t,x,y,z"));
+    assert!(!d.join("real.csv").exists(), "written beside the working directory instead");
+    assert!(temporaries(d).is_empty() && temporaries(&d.join("data")).is_empty());
 }
 
 #[test]
@@ -660,22 +673,6 @@ fn the_old_folder_spelling_works_with_a_warning() {
     let out = pardyn(d).args(["trajectory", "--builtin", "hold", "-o", "t.csv"]).output().unwrap();
     assert!(out.status.success() && !String::from_utf8_lossy(&out.stderr).contains("warning"));
     assert!(d.join("t.csv").is_file());
-}
-
-/// A relative symlink names its target from the link's own folder, not from the working
-/// directory: `out/link.csv -> real.csv` is `out/real.csv`.
-#[test]
-fn a_relative_symlink_in_another_folder_is_resolved_from_its_own() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    std::fs::create_dir(d.join("out")).unwrap();
-    std::fs::write(d.join("out/real.csv"), "old\n").unwrap();
-    std::os::unix::fs::symlink("real.csv", d.join("out/link.csv")).unwrap();
-    let status = pardyn(d).args(["trajectory", "--builtin", "hold", "-o", "out/link.csv"]).status().unwrap();
-    assert!(status.success());
-    assert!(std::fs::read_to_string(d.join("out/real.csv")).unwrap().starts_with("t,x,y,z"));
-    assert!(!d.join("real.csv").exists(), "written beside the working directory instead");
-    assert!(temporaries(d).is_empty() && temporaries(&d.join("out")).is_empty());
 }
 
 /// A replaced file keeps its owner and group. Only root may give a file away, so the test makes

@@ -411,9 +411,8 @@ const POSE_STEP: f64 = 1e-6;
 const LAW_AGREEMENT: f64 = 1e-8;
 
 /// The impedance law's generalized force of a measured moment, Tᵀ w = [F; J_Aᵀ M]: at rest on the
-/// reference, ẍ_c = M_d⁻¹ Tᵀ w and τ = ID(x, 0, ẍ_c, w). J_A (ω = J_A η̇, ω in {B}) is formed here
-/// from central differences of R(η) = R_z(ψ) R_y(θ) R_x(φ), Ṙ Rᵀ = [ω]×, at angles where it is far
-/// from symmetric: J_A M and J_Aᵀ M differ by a third of the moment.
+/// reference, ẍ_c = M_d⁻¹ Tᵀ w and τ = ID(x, 0, ẍ_c, w), with J_A (ω = J_A η̇, ω in {B}) at angles
+/// where it is far from symmetric: J_A M and J_Aᵀ M differ by a third of the moment.
 #[test]
 fn impedance_takes_a_measured_moment_through_the_transposed_euler_rate_jacobian() {
     let model = Model::preset("gough-stewart").unwrap();
@@ -429,20 +428,10 @@ fn impedance_takes_a_measured_moment_through_the_transposed_euler_rate_jacobian(
     };
     let zero = Vector6::zeros();
     let tau = tick_of(&mut imp, (x, zero), (x, zero), &w);
-    let r0 = ClosedForm::rotation(&x).into_inner();
-    let moment = Vector3::new(w[3], w[4], w[5]);
-    let mut acc = Vector6::zeros();
-    for k in 0..3 {
-        acc[k] = w[k] / mass[k];
-        let turned = |h: f64| {
-            let mut y = x;
-            y[3 + k] += h;
-            ClosedForm::rotation(&y).into_inner()
-        };
-        let s = (turned(POSE_STEP) - turned(-POSE_STEP)) / (2.0 * POSE_STEP) * r0.transpose();
-        let omega_k = Vector3::new(s[(2, 1)], s[(0, 2)], s[(1, 0)]);
-        acc[3 + k] = omega_k.dot(&moment) / mass[3 + k];
-    }
+    // J_A, checked against central differences of R(η) in `kinematics.rs`.
+    let j_a = pardyn::kinematics::euler_rate_jacobian(x[3], x[4]);
+    let generalized = j_a.tr_mul(&Vector3::new(w[3], w[4], w[5]));
+    let acc = Vector6::from_fn(|k, _| if k < 3 { w[k] } else { generalized[k - 3] }).component_div(&mass);
     let expected = pardyn::inverse_dynamics_fast(&model, &x, &zero, &acc, Some(&w)).unwrap();
     assert!((tau - expected).norm() <= LAW_AGREEMENT * expected.norm(), "τ = {tau:?}, expected {expected:?}");
 }
