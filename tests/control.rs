@@ -1190,3 +1190,90 @@ fn the_plant_times_the_round_trip_from_its_measurement_through_its_delay() {
         "round trip p50 {p50_ms} ms with a {delay_ms} ms delay: {plant_err}"
     );
 }
+
+/// The robot here is the test itself, on a socket of its own: the loop (`pardyn control`, another
+/// process) hears robot states numbered from just below the 32-bit wrap, among them replays of
+/// an older state and duplicates of the last one, as a stale network or a replaying attacker
+/// sends them. Each replay and duplicate is dropped and counted as a sequence drop, the states
+/// after the wrap are taken as newer, and no command names a state the loop dropped.
+#[test]
+fn replayed_and_duplicated_robot_states_are_dropped_and_the_wrap_is_crossed() {
+    use pardyn::protocol::{self, MAX_PACKET, Message, RobotState};
+    // The robot sends every millisecond; the loop's watchdog is set to a second, so that a
+    // stall of this test's thread on a loaded machine does not end the run (not judged here).
+    const PERIOD: Duration = Duration::from_millis(1);
+    // The first sequence: 300 states before the wrap, the run's 2,000 or so after it.
+    const FIRST: u32 = u32::MAX - 299;
+    // Every 10th state once the loop answers is followed by a duplicate of itself and a replay
+    // of the state 7 before, 40 times: over the first 400 states or so, across the wrap, well
+    // within the loop's 2 s.
+    const EVERY: u32 = 10;
+    const INJECTED: u64 = 80;
+    let _serial = serial();
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let q = pardyn::kinematics::inverse_kinematics(&model, &model.home_pose()).unwrap();
+    let robot = UdpSocket::bind("127.0.0.1:0").unwrap();
+    robot.set_nonblocking(true).unwrap();
+    let control_addr = UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+    let mut control = Command::new(binary())
+        .args(["control", "--model", "preset:gough-stewart", "--builtin", "hold", "--duration", "2.0"])
+        .args(["--watchdog", "1000"])
+        .args(["--robot", &robot.local_addr().unwrap().to_string(), "--listen", &control_addr.to_string()])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let state =
+        Message::RobotState(RobotState { q: q.into(), q_dot: [0.0; 6], tau: [0.0; 6], tau_valid: false });
+    let mut out = [0u8; MAX_PACKET];
+    let mut send = |sequence: u32| {
+        let n = protocol::encode(&state, sequence, 0, None, &mut out);
+        robot.send_to(&out[..n], control_addr).unwrap();
+    };
+    // States until the loop answers (it binds its socket a moment after it starts), then the
+    // schedule; every command's named state is kept.
+    let (mut sequence, mut injected, mut heard_loop) = (FIRST, 0u64, false);
+    let mut named: Vec<u32> = Vec::new();
+    let mut sent: Vec<u32> = Vec::new();
+    let begun = std::time::Instant::now();
+    let mut buf = [0u8; MAX_PACKET];
+    while begun.elapsed() < Duration::from_secs(5) {
+        send(sequence);
+        sent.push(sequence);
+        if heard_loop && sequence.wrapping_sub(FIRST) % EVERY == 0 && injected < INJECTED {
+            send(sequence);
+            send(sequence.wrapping_sub(7));
+            injected += 2;
+        }
+        sequence = sequence.wrapping_add(1);
+        std::thread::sleep(PERIOD);
+        loop {
+            match robot.recv_from(&mut buf) {
+                Ok((n, _)) => {
+                    heard_loop = true;
+                    if let Ok((_, Message::Command(c))) = protocol::decode(&buf[..n], None) {
+                        named.extend(c.state_sequence);
+                    }
+                }
+                // Nothing more waiting, or an earlier state refused (the loop not up yet, or
+                // ended).
+                Err(_) => break,
+            }
+        }
+        // Once the injections are done, only until the loop has ended.
+        if injected == INJECTED && control.try_wait().unwrap().is_some() {
+            break;
+        }
+    }
+    let (out, err) = finish(control);
+    assert!(out.status.success(), "{} states sent, {} commands named one: {err}", sent.len(), named.len());
+    assert_eq!(injected, INJECTED, "the schedule ran: {err}");
+    let drops = format!(
+        "{injected} datagrams dropped (0 wrong peer, 0 checksum, 0 MAC, {injected} sequence, 0 other)"
+    );
+    assert!(err.contains(&drops), "{err}");
+    // The commands name states the loop took: each one sent once as new, none of the replays'
+    // older numbers out of turn, and the run went on past the wrap.
+    assert!(named.windows(2).all(|w| w[1].wrapping_sub(w[0]) < 1 << 31), "the named states never go back");
+    assert!(named.iter().any(|&s| s < 1_000) && named.iter().any(|&s| s > FIRST), "the run crossed the wrap");
+    assert!(named.iter().all(|s| sent.contains(s)));
+}
