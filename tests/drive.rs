@@ -226,46 +226,51 @@ fn the_motor_columns_follow_the_drive_equations() {
         .assert()
         .success();
     drop(out);
-    let out = pardyn(d)
-        .args(["inverse-dynamics", "--motor", "--model", "m.toml", "--input", "circle.csv"])
-        .assert()
-        .success();
-    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name}"));
-    let mut driven = 0;
-    for line in lines {
-        let v: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
-        for i in 1..=6 {
-            let (tau, q_dot) = (v[col(&format!("tau{i}"))], v[col(&format!("dl{i}"))]);
-            if q_dot.abs() < 0.03 {
-                // The transmission's smoothing (1 mm/s): beyond 30 mm/s tanh is 1 in f64.
-                continue;
+    // The fast path's columns, and the breakdown's (the workspace's path), each from its own
+    // actuator motion.
+    for flags in [&["--motor"][..], &["--motor", "--breakdown"]] {
+        let out = pardyn(d)
+            .args(["inverse-dynamics", "--model", "m.toml", "--input", "circle.csv"])
+            .args(flags)
+            .assert()
+            .success();
+        let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name}"));
+        let mut driven = 0;
+        for line in lines {
+            let v: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+            for i in 1..=6 {
+                let (tau, q_dot) = (v[col(&format!("tau{i}"))], v[col(&format!("dl{i}"))]);
+                if q_dot.abs() < 0.03 {
+                    // The transmission's smoothing (1 mm/s): beyond 30 mm/s tanh is 1 in f64.
+                    continue;
+                }
+                let motoring = tau * q_dot > 0.0;
+                driven += usize::from(!motoring);
+                let (r, eta, eta_b, k_t, res) = (r[i - 1], eta[i - 1], eta_b[i - 1], k_t[i - 1], res[i - 1]);
+                let torque = if motoring { tau / (r * eta) } else { tau * eta_b / r };
+                let current = torque / k_t;
+                let voltage = res * current + k_t * r * q_dot;
+                let close = |name: &str, expected: f64| {
+                    let got = v[col(&format!("{name}{i}"))];
+                    assert!(
+                        (got - expected).abs() <= 1e-9 * expected.abs().max(1e-9),
+                        "{name}{i}: {got} vs {expected}"
+                    );
+                };
+                close("motor_torque", torque);
+                close("motor_speed", r * q_dot);
+                close("current", current);
+                close("voltage", voltage);
+                close("mechanical_power", torque * r * q_dot);
+                close("electrical_power", voltage * current);
+                close("copper_loss", res * current * current);
             }
-            let motoring = tau * q_dot > 0.0;
-            driven += usize::from(!motoring);
-            let (r, eta, eta_b, k_t, res) = (r[i - 1], eta[i - 1], eta_b[i - 1], k_t[i - 1], res[i - 1]);
-            let torque = if motoring { tau / (r * eta) } else { tau * eta_b / r };
-            let current = torque / k_t;
-            let voltage = res * current + k_t * r * q_dot;
-            let close = |name: &str, expected: f64| {
-                let got = v[col(&format!("{name}{i}"))];
-                assert!(
-                    (got - expected).abs() <= 1e-9 * expected.abs().max(1e-9),
-                    "{name}{i}: {got} vs {expected}"
-                );
-            };
-            close("motor_torque", torque);
-            close("motor_speed", r * q_dot);
-            close("current", current);
-            close("voltage", voltage);
-            close("mechanical_power", torque * r * q_dot);
-            close("electrical_power", voltage * current);
-            close("copper_loss", res * current * current);
         }
+        assert!(driven > 10, "the circle back-drives some motors ({driven} samples, {flags:?})");
     }
-    assert!(driven > 10, "the circle back-drives some motors ({driven} samples)");
 }
 
 /// `check` judges each motor rating with a case that leaves it (the preset's servo with that one

@@ -44,9 +44,19 @@ fn the_page_is_self_contained() {
 
 #[test]
 fn every_leg_of_every_preset_closes_in_the_scene() {
-    for preset in ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"] {
+    // At home, and turned about all three axes (at home ᴮR_P is the identity, and a rotation
+    // written by columns for rows would close there too).
+    let scenes = ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"].into_iter().flat_map(|preset| {
         let model = format!("preset:{preset}");
-        let s = scene(&page_of(&["--model", &model]));
+        let home = scene(&page_of(&["--model", &model]));
+        let x: Vec<f64> =
+            home["frames"][0]["x"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let turned = [x[0] + 1e-3, x[1] - 2e-3, x[2], x[3] + 0.06, x[4] - 0.05, x[5] + 0.04];
+        let pose = turned.map(|v| format!("{v:?}")).join(",");
+        let turned = scene(&page_of(&["--model", &model, "--pose", &pose]));
+        [(preset, home), (preset, turned)]
+    });
+    for (preset, s) in scenes {
         let frame = &s["frames"][0];
         let x: Vec<f64> = frame["x"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
         let r = frame["r"].as_array().unwrap();
