@@ -1246,17 +1246,12 @@ fn replayed_and_duplicated_robot_states_are_dropped_and_the_wrap_is_crossed() {
         }
         sequence = sequence.wrapping_add(1);
         std::thread::sleep(PERIOD);
-        loop {
-            match robot.recv_from(&mut buf) {
-                Ok((n, _)) => {
-                    heard_loop = true;
-                    if let Ok((_, Message::Command(c))) = protocol::decode(&buf[..n], None) {
-                        named.extend(c.state_sequence);
-                    }
-                }
-                // Nothing more waiting, or an earlier state refused (the loop not up yet, or
-                // ended).
-                Err(_) => break,
+        // Until nothing more is waiting, or an earlier state was refused (the loop not up yet,
+        // or ended).
+        while let Ok((n, _)) = robot.recv_from(&mut buf) {
+            heard_loop = true;
+            if let Ok((_, Message::Command(c))) = protocol::decode(&buf[..n], None) {
+                named.extend(c.state_sequence);
             }
         }
         // Once the injections are done, only until the loop has ended.
