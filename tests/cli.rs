@@ -514,6 +514,62 @@ fn simulate_impedance_against_a_wall_reports_the_contact_force() {
     assert!(dir.path().join("simulation.csv").is_file());
 }
 
+/// A settled hold against a plant heavier than the controller's model: what the plant's joints
+/// carry beyond the nominal model's static forces at the settled pose is the extra weight.
+/// After 3 s the computed-torque loop's transient (ω_n ≈ 20 rad/s) has decayed to about
+/// e^{-60}; what is left is rounding on forces of about a thousand newtons (measured below
+/// 1e-12 of them).
+const SETTLED_RELATIVE: f64 = 1e-10;
+
+/// `--payload-mismatch` scales the plant's platform mass and inertia (not the controller's
+/// model), and `--initial-offset` starts the platform that far above the reference along z_B,
+/// at an RK4 step of a quarter of the control period unless `--step` says otherwise.
+#[test]
+fn simulate_loads_the_plant_with_the_mismatch_and_starts_at_the_offset() {
+    let dir = TempDir::new().unwrap();
+    let run = |name: &str, args: &[&str]| {
+        let out_dir = dir.path().join(name);
+        let out = pardyn()
+            .args(["simulate", "--quiet", "--builtin", "hold", "--model", "preset:gough-stewart"])
+            .args(args)
+            .arg("--output-dir")
+            .arg(&out_dir)
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let text = std::fs::read_to_string(out_dir.join("simulation.csv")).unwrap();
+        (String::from_utf8(out).unwrap(), read_csv(&text).1)
+    };
+    // The start: the reference's pose, 2 mm higher.
+    let (text, rows) = run("offset", &["--initial-offset", "0.002", "--duration", "0.01", "--rate", "500"]);
+    assert!(text.contains("RK4 step 0.500 ms"), "a quarter of the 2 ms period: {text}");
+    let refs = POSE.map(|k| format!("ref_{k}"));
+    let refs: Vec<&str> = refs.iter().map(String::as_str).collect();
+    let start = six(&rows[0], &POSE) - six(&rows[0], &refs);
+    // (z_ref + 0.002) − z_ref in f64: within a rounding of the 1 m height.
+    assert!((start - Vector6::new(0.0, 0.0, 0.002, 0.0, 0.0, 0.0)).amax() < 1e-15, "{start}");
+
+    // Settled with 20 % more platform: the forces are the nominal model's at that pose (at rest)
+    // plus the extra 120 kg's weight at the platform's centre of mass (0.45 m above P).
+    let (_, rows) = run("heavier", &["--payload-mismatch", "0.2", "--duration", "3"]);
+    let last = rows.last().unwrap();
+    let (x, tau) = (six(last, &POSE), six(last, &["tau1", "tau2", "tau3", "tau4", "tau5", "tau6"]));
+    assert!(six(last, &RATE).norm() < 1e-9, "settled: {}", six(last, &RATE));
+    let model = Model::preset("gough-stewart").unwrap();
+    let (m, com) = (model.platform().mass, model.platform().com);
+    assert_eq!((m, com), (600.0, Vector3::new(0.0, 0.0, 0.45)), "the preset as the comment says");
+    let weight = Vector3::new(0.0, 0.0, -9.81 * 0.2 * m);
+    let lever = PoseKinematics::new(&model, &x).unwrap().b_r_p * com;
+    let wrench = Vector6::from_iterator(weight.iter().copied().chain(lever.cross(&weight).iter().copied()));
+    let zero = Vector6::zeros();
+    let nominal = pardyn::inverse_dynamics_fast(&model, &x, &zero, &zero, None).unwrap();
+    let expected = pardyn::inverse_dynamics_fast(&model, &x, &zero, &zero, Some(&wrench)).unwrap();
+    assert!((tau - expected).amax() <= SETTLED_RELATIVE * expected.amax(), "{tau} against {expected}");
+    assert!((tau - nominal).amax() > 100.0, "the extra weight shows: {tau} against {nominal}");
+}
+
 #[test]
 fn simulate_refuses_bad_input() {
     let dir = TempDir::new().unwrap();

@@ -467,6 +467,21 @@ fn sweep_writes_every_design_of_the_grid() {
     for f in ["sweep.png", "sweep.svg", "summary.txt"] {
         assert!(std::fs::metadata(out.join(f)).map(|m| m.len() > 0).unwrap_or(false), "{f}");
     }
+    // The summary names the design of the largest volume in the table, that volume and its
+    // worst conditioning (written to six digits).
+    let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
+    let line = summary.lines().find_map(|l| l.strip_prefix("largest workspace: ")).expect("the largest");
+    let best = designs.iter().max_by(|a, b| num(a, "volume").total_cmp(&num(b, "volume"))).unwrap();
+    let volume: f64 = line.split(' ').next().unwrap().parse().unwrap();
+    assert!((volume - num(best, "volume")).abs() <= 1e-5 * volume, "{line} against {best:?}");
+    let worst: f64 = line.rsplit(' ').next().unwrap().parse().unwrap();
+    assert!((worst - num(best, "condition_worst")).abs() <= 1e-5 * worst, "{line} against {best:?}");
+    let at = line.split(" at ").nth(1).unwrap().split(';').next().unwrap();
+    for pair in at.split(", ") {
+        let (name, value) = pair.split_once(" = ").unwrap();
+        let value: f64 = value.parse().unwrap();
+        assert!((value - num(best, name)).abs() < 1e-12, "{line}: {name} against {best:?}");
+    }
     // The as-built design (1, 1) against the workspace command: within both bounds.
     let built = &designs[2];
     let (volume, bound) = workspace_volume("preset:gough-stewart", &dir.path().join("ws"));

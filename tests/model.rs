@@ -340,3 +340,24 @@ fn limits_that_are_not_positive_are_refused_with_their_key_and_actuator() {
     let err = Model::from_toml(&format!("{preset}\n[limits]\ntorque = 1.0\n")).unwrap_err().to_string();
     assert!(err.contains("torque"), "{err}");
 }
+
+/// The payload mismatch's plant (`simulate` and `plant --payload-mismatch`): the platform's
+/// mass and its inertia about the centre of mass scaled alike (a payload spread as the platform
+/// is), its centre of mass where it was, the legs and everything else unchanged; on the
+/// `[geometry]` RCID, whose platform is all defaults, too.
+#[test]
+fn a_scaled_platform_scales_its_mass_and_inertia_and_nothing_else() {
+    for model in [Model::preset("gough-stewart").unwrap(), with("[geometry]").unwrap()] {
+        let scaled = model.with_platform_scaled(1.3).unwrap();
+        let (p, s) = (model.platform(), scaled.platform());
+        assert!((s.mass - 1.3 * p.mass).abs() <= 1e-15 * s.mass, "{} against {}", s.mass, p.mass);
+        assert!((s.inertia - p.inertia * 1.3).amax() <= 1e-15 * s.inertia.amax(), "{}", s.inertia);
+        assert!(p.inertia.amax() > 0.0);
+        assert_eq!(s.com, p.com);
+        assert_eq!(scaled.mechanism(), model.mechanism());
+        assert_eq!(
+            (scaled.gravity(), scaled.friction(), scaled.drive()),
+            (model.gravity(), model.friction(), model.drive())
+        );
+    }
+}
