@@ -1202,12 +1202,12 @@ fn replayed_and_duplicated_robot_states_are_dropped_and_the_wrap_is_crossed() {
     // The robot sends every millisecond; the loop's watchdog is set to a second, so that a
     // stall of this test's thread on a loaded machine does not end the run (not judged here).
     const PERIOD: Duration = Duration::from_millis(1);
-    // The first sequence: 300 states before the wrap, the run's 2,000 or so after it.
-    const FIRST: u32 = u32::MAX - 299;
-    // Every 10th state once the loop answers is followed by a duplicate of itself and a replay
-    // of the state 7 before, 40 times: over the first 400 states or so, across the wrap, well
-    // within the loop's 2 s.
-    const EVERY: u32 = 10;
+    // The first sequence: 100 states before the wrap, the run's 2,000 or so after it.
+    const FIRST: u32 = u32::MAX - 99;
+    // Every 5th state once the loop answers is followed by a duplicate of itself and a replay
+    // of the state 7 before, 40 times: over the first 200 states or so (0.2 s, a second if this
+    // thread is slowed five times), across the wrap, within the loop's 2 s.
+    const EVERY: u32 = 5;
     const INJECTED: u64 = 80;
     let _serial = serial();
     let model = pardyn::Model::preset("gough-stewart").unwrap();
