@@ -570,6 +570,25 @@ fn simulate_loads_the_plant_with_the_mismatch_and_starts_at_the_offset() {
     assert!((tau - nominal).amax() > 100.0, "the extra weight shows: {tau} against {nominal}");
 }
 
+/// The summary's forces in the actuators' unit: N for sliders and legs, N·m for 6-RUS cranks.
+#[test]
+fn the_simulate_summary_gives_the_actuator_forces_in_their_unit() {
+    let dir = TempDir::new().unwrap();
+    for (preset, unit) in [("gough-stewart", "(N)"), ("servo-hexapod", "(N·m)")] {
+        let out = pardyn()
+            .args(["simulate", "--quiet", "--builtin", "hold", "--duration", "0.02"])
+            .args(["--model", &format!("preset:{preset}"), "--output-dir"])
+            .arg(dir.path().join(preset))
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.contains(&format!("peak |tau| per actuator {unit}: ")), "{preset}: {text}");
+    }
+}
+
 #[test]
 fn simulate_refuses_bad_input() {
     let dir = TempDir::new().unwrap();

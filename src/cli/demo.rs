@@ -129,13 +129,14 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         "planned (inverse dynamics): peak |tau| per actuator ({unit}): {}\n\n",
         planned_peak.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", ")
     );
-    text += &summary_of("computed torque (Kp 400 1/s^2, Kd 40 1/s)", &ct_run);
+    text += &summary_of("computed torque (Kp 400 1/s^2, Kd 40 1/s)", &ct_run, &model);
     let q_unit = model.kind().coordinate_unit();
     text += &summary_of(
         &format!(
             "actuator PD + gravity compensation (Kp {kp:.4} {unit}/{q_unit}, Kd {kd:.4} {unit} s/{q_unit})"
         ),
         &pd_run,
+        &model,
     );
     text += &format!(
         "\nfiles: planned_forces.csv, simulation_computed_torque.csv, simulation_actuator_pd.csv, summary.txt,\n\

@@ -386,16 +386,17 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
     write_file(path, |f| Ok(f.write_all(text.as_bytes())?))
 }
 
-/// One summary block for a run.
-pub fn summary_of(name: &str, run: &RunResult) -> String {
+/// One summary block for a run of `model` (its actuators' forces in N, or N·m for 6-RUS cranks).
+pub fn summary_of(name: &str, run: &RunResult, model: &Model) -> String {
     use pardyn::number::readable;
     let m = &run.metrics;
     let list = |v: &[f64]| v.iter().map(|&x| readable(x)).collect::<Vec<_>>().join(", ");
     let mut s = format!(
-        "{name}:\n  RMS position error {} mm (max {} mm), RMS orientation error {} deg\n  peak |tau| per actuator (N): {}\n  actuator work {} J net, {} J delivered or absorbed\n  wall time {:.3} s for {} control ticks",
+        "{name}:\n  RMS position error {} mm (max {} mm), RMS orientation error {} deg\n  peak |tau| per actuator ({}): {}\n  actuator work {} J net, {} J delivered or absorbed\n  wall time {:.3} s for {} control ticks",
         readable(m.rms_position * 1e3),
         readable(m.max_position * 1e3),
         readable(m.rms_orientation.to_degrees()),
+        model.kind().force_unit(),
         list(m.peak_tau.as_slice()),
         readable(m.work),
         readable(m.energy),

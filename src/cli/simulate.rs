@@ -302,7 +302,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             trajectory.duration()
         );
     }
-    text += &summary_of(name, &run);
+    text += &summary_of(name, &run, &plant);
     if let (Some(last), Some(_)) = (run.outcome.records.last(), &wall) {
         text += &format!("  final contact force {:.4} N along -z_B\n", -last.wrench[2]);
     }
