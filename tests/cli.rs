@@ -22,6 +22,12 @@ const BREAKDOWN_SUM: f64 = 1e-12;
 /// A leg's closure |b + l d − p| − L at the written l, relative to L: the inverse kinematics'
 /// rounding (a square root of a difference of squares of order L²).
 const CLOSURE: f64 = 1e-12;
+/// A central difference against the derivative column it checks, as a fraction of that
+/// column's largest value: off by h² f'''/6 (about 1e-5 of it at the demo's 1 ms step) where
+/// the motion is smooth, and by h |Δj|/4 at the tour's waypoints, where each rest-to-rest
+/// segment's jerk jumps (1.3 % of the largest acceleration, measured); a column of another
+/// quantity (a rate for an acceleration) is off by order one.
+const CENTRAL_DIFFERENCE: f64 = 2e-2;
 /// The written l̇, l̈ against dual-number derivatives of the inverse kinematics: both exact, so
 /// rounding, relative to max(|value|, 1 m/s or m/s²).
 const DERIVATIVE: f64 = 1e-11;
@@ -474,6 +480,40 @@ fn demo_writes_the_results_folder() {
     // The planned forces at rest at the start: 2.943 N per actuator (rcid-model.md).
     let (_, rows) = read_csv(&std::fs::read_to_string(out_dir.join("planned_forces.csv")).unwrap());
     assert!((num(&rows[0], "tau1") - 2.943).abs() < 1e-9);
+    // Its motion columns: the rates and accelerations against central differences of the pose
+    // and the rates, the actuators' positions the inverse kinematics of the pose, their rates
+    // central differences of the positions.
+    let model = Model::rcid();
+    let column = |name: &str| rows.iter().map(|r| num(r, name)).collect::<Vec<f64>>();
+    let t = column("t");
+    let h = t[1] - t[0];
+    let differenced = |of: &str, rate: &str| {
+        let (v, d) = (column(of), column(rate));
+        let scale = d.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        assert!(scale > 0.0, "{rate} moves");
+        for k in 1..v.len() - 1 {
+            let central = (v[k + 1] - v[k - 1]) / (2.0 * h);
+            assert!(
+                (central - d[k]).abs() <= CENTRAL_DIFFERENCE * scale,
+                "{rate} at t = {}: {} against {central}",
+                t[k],
+                d[k]
+            );
+        }
+    };
+    for (x, dx, ddx) in
+        [("x", "dx", "ddx"), ("z", "dz", "ddz"), ("theta", "dtheta", "ddtheta"), ("phi", "dphi", "ddphi")]
+    {
+        differenced(x, dx);
+        differenced(dx, ddx);
+    }
+    for (i, l, dl) in [(0, "l1", "dl1"), (3, "l4", "dl4"), (5, "l6", "dl6")] {
+        differenced(l, dl);
+        for r in rows.iter().step_by(97) {
+            let q = pardyn::inverse_kinematics(&model, &six(r, &POSE)).unwrap();
+            assert!((q[i] - num(r, l)).abs() < CLOSURE, "{l}: {} against {}", num(r, l), q[i]);
+        }
+    }
     // The computed-torque run tracks the tour to well under the PD baseline's error.
     let rms = |file: &str| {
         let (_, rows) = read_csv(&std::fs::read_to_string(out_dir.join(file)).unwrap());

@@ -1049,3 +1049,21 @@ fn check_against_closed_forms(name: &str, model: pardyn::Model) {
         );
     }
 }
+
+/// A rating that is zero, negative or not a number, as one value or as one of six, is refused
+/// naming the option and the actuator, before any row is read.
+#[test]
+fn a_rating_that_is_not_positive_is_refused_naming_the_actuator() {
+    let pose = "x,y,z,psi,theta,phi\n0,0,0.11326598111308579,0,0,0\n".to_string();
+    for (given, actuator, value) in
+        [("0", 1, "0"), ("1,2,3,0,5,6", 4, "0"), ("-1", 1, "-1"), ("1,1,1,1,1,-0.5", 6, "-0.5")]
+    {
+        let (_, err) = failure_of(&["capability", "--force-limit", given], pose.clone());
+        assert!(
+            err.contains(&format!("--force-limit: actuator {actuator} = {value} must be positive")),
+            "{given}: {err}"
+        );
+    }
+    let (_, err) = failure_of(&["capability", "--speed-limit", "1,2,NaN,4,5,6"], pose);
+    assert!(err.contains("--speed-limit: actuator 3 = `NaN` is not a finite number"), "{err}");
+}

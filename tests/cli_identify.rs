@@ -673,3 +673,50 @@ fn base_regressor_condition(
     let sv = w.singular_values();
     sv.max() / sv.min()
 }
+
+/// `--periods` periods of `--period` s are written: the last row at their end, and each row of
+/// a later period the row one period earlier (a Fourier series of that period, sampled at a
+/// rate that divides it); every coordinate within `--amplitude` of the task workspace's
+/// excursion about home (radius or angle over √3, the bound the search keeps).
+#[test]
+fn excite_writes_the_periods_and_the_amplitude_it_is_asked_for() {
+    let dir = TempDir::new().unwrap();
+    let out = dir.path().join("excitation.csv");
+    pardyn(dir.path())
+        .args(["excite", "--model", "preset:gough-stewart", "--period", "2", "--periods", "3"])
+        .args(["--amplitude", "0.3"])
+        .args(["--harmonics", "2", "--candidates", "4", "--rate", "50", "-o", out.to_str().unwrap()])
+        .assert()
+        .success();
+    let t = column(&out, "t");
+    assert_eq!((t.len(), t[0], *t.last().unwrap()), (301, 0.0, 6.0), "50 Hz over 3 periods of 2 s");
+    for name in ["x", "z", "theta", "dphi", "ddy"] {
+        let v = column(&out, name);
+        let scale = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        for k in 0..200 {
+            // sin and cos of arguments a period apart: within a few roundings of the largest.
+            assert!(
+                (v[k + 100] - v[k]).abs() <= 1e-12 * scale,
+                "{name} at row {k}: {} against {}",
+                v[k + 100],
+                v[k]
+            );
+        }
+    }
+    let model = pardyn::Model::preset("gough-stewart").unwrap();
+    let [radius, angle] = pardyn::task_space::task_workspace(&model);
+    let home = model.home_pose();
+    let mut used = 0.0_f64;
+    for (j, name) in ["x", "y", "z", "psi", "theta", "phi"].into_iter().enumerate() {
+        let bound = 0.3 * if j < 3 { radius } else { angle } / 3f64.sqrt();
+        for v in column(&out, name) {
+            assert!(
+                (v - home[j]).abs() <= bound * (1.0 + 1e-12),
+                "{name} = {v}, {} from home, bound {bound}",
+                v - home[j]
+            );
+            used = used.max((v - home[j]).abs() / bound);
+        }
+    }
+    assert!(used > 0.3, "the motion uses its bound ({used:.2} of it at most)");
+}

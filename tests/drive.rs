@@ -700,3 +700,63 @@ fn the_transmission_is_smoothed_on_the_frictions_velocity_scale() {
     let got = m.drive().unwrap().motor_torque(2, tau, v_s);
     assert!((got - tau * f / ratio).abs() <= FORMULA * got.abs(), "{got} N·m against {}", tau * f / ratio);
 }
+
+/// The RMS current's integral over a record: the trapezoidal rule on the 1 kHz samples, as
+/// the summary's; what is left between the two is the summary's six digits.
+const SUMMARY_DIGITS: f64 = 1e-5;
+
+/// `simulate`'s summary of the drives: each motor's peak and RMS current from the record it
+/// writes, through a lossless drive (efficiencies 1, so that the current is τ_i / (r_i k_t,i)
+/// whichever way the power flows, and the transmission's smoothing does not enter), every
+/// constant different on each actuator.
+#[test]
+fn the_simulate_summary_gives_each_motors_peak_and_rms_current() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let r = [628.3185307179587, 600.0, 650.0, 700.0, 560.0, 630.0];
+    let k_t = [0.8, 0.75, 0.85, 0.7, 0.9, 0.78];
+    let list = |v: [f64; 6]| format!("[{}]", v.map(|x| format!("{x:?}")).join(", "));
+    let drive = format!(
+        "ratio = {}\nefficiency = 1.0\nback_efficiency = 1.0\ntorque_constant = {}\nresistance = 0.6",
+        list(r),
+        list(k_t)
+    );
+    std::fs::write(d.join("m.toml"), with_drive("gough-stewart", &drive)).unwrap();
+    let out = pardyn(d)
+        .args(["simulate", "--quiet", "--builtin", "circle", "--duration", "2", "--model", "m.toml"])
+        .args(["--output-dir", "sim"])
+        .assert()
+        .success();
+    let summary = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let text = std::fs::read_to_string(d.join("sim/simulation.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let current = |row: &[f64], i: usize| row[col(&format!("tau{}", i + 1))] / (r[i] * k_t[i]);
+    let printed = |key: &str| -> Vec<f64> {
+        let line = summary.lines().find(|l| l.contains(key)).unwrap_or_else(|| panic!("{key}: {summary}"));
+        line.rsplit(": ").next().unwrap().split(", ").map(|v| v.parse().unwrap()).collect()
+    };
+    let (peak, rms) = (printed("peak current per actuator (A)"), printed("RMS current per actuator (A)"));
+    for i in 0..6 {
+        let (mut integral, mut highest) = (0.0, 0.0_f64);
+        for w in rows.windows(2) {
+            let (a, b) = (current(&w[0], i), current(&w[1], i));
+            integral += 0.5 * (a * a + b * b) * (w[1][0] - w[0][0]);
+            highest = highest.max(a.abs()).max(b.abs());
+        }
+        let expected = (integral / (rows.last().unwrap()[0] - rows[0][0])).sqrt();
+        assert!(
+            (rms[i] - expected).abs() <= SUMMARY_DIGITS * expected,
+            "RMS {i}: {} against {expected}",
+            rms[i]
+        );
+        assert!(
+            (peak[i] - highest).abs() <= SUMMARY_DIGITS * highest,
+            "peak {i}: {} against {highest}",
+            peak[i]
+        );
+        assert!(peak[i] > 1.2 * rms[i], "the circle's current varies: {} and {}", peak[i], rms[i]);
+    }
+}
