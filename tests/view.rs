@@ -104,17 +104,30 @@ fn a_long_simulation_is_thinned_keeping_its_ends() {
     let dir = TempDir::new().unwrap();
     let sim = dir.path().join("sim");
     pardyn()
-        .args(["simulate", "-q", "--builtin", "oscillation", "--duration", "6", "--output-dir"])
+        .args(["simulate", "-q", "--builtin", "oscillation", "--duration", "6.002", "--output-dir"])
         .arg(&sim)
         .assert()
         .success();
     let records = sim.join("simulation.csv");
     let s = scene(&page_of(&["--simulation", records.to_str().unwrap()]));
     let frames = s["frames"].as_array().unwrap();
-    // 6 001 records, every fourth kept and the last: 1 501 frames.
-    assert_eq!(frames.len(), 1501);
+    // 6 003 records, every fourth kept (the 1 501 up to 6 s) and the last, which is not a
+    // fourth: 1 502 frames.
+    assert_eq!(frames.len(), 1502);
     assert_eq!(frames[0]["t"].as_f64().unwrap(), 0.0);
-    assert_eq!(frames.last().unwrap()["t"].as_f64().unwrap(), 6.0);
+    let last_record = std::fs::read_to_string(&records)
+        .unwrap()
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse::<f64>()
+        .unwrap();
+    assert!((last_record - 6.002).abs() < 1e-12, "{last_record}");
+    assert_eq!(frames.last().unwrap()["t"].as_f64().unwrap(), last_record);
+    assert_eq!(frames[frames.len() - 2]["t"].as_f64().unwrap(), 6.0);
     assert!(frames.iter().all(|f| f["tau"].is_array()), "the forces come along");
 }
 
