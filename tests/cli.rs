@@ -337,6 +337,47 @@ fn an_unreachable_row_fails_naming_the_line_and_the_leg() {
     assert!(msg.contains("line 2") && msg.contains("leg 6"), "{msg}");
 }
 
+/// The numbers an error names, against the geometry: an unreachable 6-PUS leg's link length and
+/// the platform joint's distance from its rail's line (formed here), and a 6-RUS crank's stroke
+/// in radians.
+#[test]
+fn errors_name_the_geometrys_own_numbers_in_their_units() {
+    // The message's numbers are written to six digits.
+    const PRINTED: f64 = 1e-5;
+    let after = |msg: &str, key: &str| -> f64 {
+        let rest = &msg[msg.find(key).unwrap_or_else(|| panic!("{key}: {msg}")) + key.len()..];
+        rest.split([' ', ')', ':']).next().unwrap().parse().unwrap()
+    };
+    let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0.06,0,0.11,0,0,0\n");
+    let leg = after(&msg, "unreachable: leg ") as usize;
+    let model = Model::rcid();
+    let Legs::Pus(legs) = &model.mechanism().legs else { panic!("the RCID is a 6-PUS") };
+    let l = &legs[leg - 1];
+    let s = Vector3::new(0.06, 0.0, 0.11) + l.platform;
+    let w = s - l.base;
+    let distance = (w - l.rail * w.dot(&l.rail)).norm();
+    let (printed_l, printed_d) = (after(&msg, "(L = "), after(&msg, "the platform joint is "));
+    assert!((printed_l - l.link.length).abs() <= PRINTED * l.link.length, "{msg}");
+    assert!((printed_d - distance).abs() <= PRINTED * distance, "{distance}: {msg}");
+    assert!(distance > l.link.length + 1e-3, "the pose is out of reach by more than a millimetre");
+    // A 6-RUS crank past its stroke, given in radians.
+    let dir = TempDir::new().unwrap();
+    let text = Model::preset("servo-hexapod")
+        .unwrap()
+        .spec()
+        .to_toml()
+        .replace("stroke = [-1.3, 1.3]", "stroke = [-0.5, 0.5]");
+    std::fs::write(dir.path().join("m.toml"), text).unwrap();
+    let out = pardyn()
+        .args(["inverse-kinematics", "--model"])
+        .arg(dir.path().join("m.toml"))
+        .write_stdin("x,y,z,psi,theta,phi\n0,0,0.14,0,0,0\n")
+        .assert()
+        .failure();
+    let msg = String::from_utf8_lossy(&out.get_output().stderr).into_owned();
+    assert!(msg.contains("q = 0.897432 rad,") && msg.contains("above the stroke [-0.5, 0.5] rad"), "{msg}");
+}
+
 #[test]
 fn malformed_csv_gets_the_line_and_the_column() {
     let msg = failure("inverse-kinematics", "x,y,z,psi,theta,phi\n0,0,abc,0,0,0\n");
