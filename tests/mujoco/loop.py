@@ -14,9 +14,9 @@ of every state it sent (joined on the state's sequence number), it checks:
 Exits 1 when a bound is left.
 
 Both processes run under SCHED_FIFO where the system permits it (`--realtime`), and a run is
-judged only when both kept their deadlines and the loop had a state of its own in nearly every
-cycle: the loop's telemetry and the plant's log of when it sent each state say how late each
-was and which cycles held the command of the last. A stalled process is not the loop's error: the plant
+judged only when both kept their deadlines, and its tracking only when the loop had a state of
+its own in nearly every cycle: the loop's telemetry and the plant's log of when it sent each
+state say how late each was and which cycles held the command of the last. A stalled process is not the loop's error: the plant
 applies a command computed from a state tens of milliseconds old and the platform leaves the
 circle by more than the bound (seen on a loaded machine: 84 of 1,602 cycles late by more than a
 period, a 19 ms stall, 0.64 mm from the reference), or the watchdog trips, as it should. Such a
@@ -62,11 +62,12 @@ TRACKING_MAX = 5e-4
 # late, stalls of 7 ms and watchdog trips.
 STALL_PERIODS = 4
 LATE_FRACTION = 0.02
-# Nor is a run in which more than HELD_FRACTION of the loop's cycles had no state of their own
-# (the plant's state came after the loop's read, and the loop held the command of the last):
-# the bound above is for one or two periods of command delay, not three. Measured: 0-2 such
-# cycles in most runs; a CI run with neither process late (the plant once by 3.1 ms) held 111
-# of 1,500 on the Gough-Stewart and tracked 116 um RMS, 281 um at worst.
+# Nor is a run that leaves the tracking bound while more than HELD_FRACTION of the loop's
+# cycles had no state of their own (the plant's state came after the loop's read, and the loop
+# held the command of the last): the bound is for one or two periods of command delay, not
+# three. Measured: 1-6 such cycles on a quiet machine; a CI run with neither process late (the
+# plant once by 3.1 ms) held 111 of 1,500 on the Gough-Stewart and tracked 116 um RMS, 281 um at
+# worst; a loaded one held 46-104 in four runs and tracked 7-41 um RMS, within the bound.
 HELD_FRACTION = 0.02
 ATTEMPTS = 4
 RUNNING = 1
@@ -161,9 +162,6 @@ def run(binary, workdir, preset, port):
         lateness.append(f"{who} {many} of {len(late)} cycles late by more than a period, {stall * 1e3:.1f} ms at worst")
         if stall > STALL_PERIODS * period or many > LATE_FRACTION * len(late):
             load.append(lateness[-1])
-    held = len(errors) - fresh
-    if held > HELD_FRACTION * len(errors):
-        load.append(f"{held} of {len(errors)} cycles without a new state")
     print(f"{preset}: {len(errors)} running cycles against MuJoCo at {RATE:.0f} Hz ({len(errors) - fresh} without a "
           f"new state); pardyn's pose of MuJoCo's q "
           f"within {fk_worst * 1e6:.2f} um and {fk_angle:.1e} rad of MuJoCo's platform; MuJoCo's platform "
@@ -183,6 +181,10 @@ def run(binary, workdir, preset, port):
     if fk_worst > FK_AGREEMENT or fk_angle > FK_AGREEMENT:
         failures.append(f"forward kinematics {fk_worst:.2e} m, {fk_angle:.2e} rad from MuJoCo's platform")
     if rms > TRACKING_RMS or worst > TRACKING_MAX:
+        held = len(errors) - fresh
+        if held > HELD_FRACTION * len(errors):
+            print(f"  too loaded to judge: tracking {rms:.2e} m RMS with {held} of {len(errors)} cycles without a new state")
+            return None
         failures.append(f"tracking {rms:.2e} m RMS, {worst:.2e} m at worst")
     return failures
 
