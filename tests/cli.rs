@@ -40,6 +40,11 @@ const FK_POSE_TOLERANCE: f64 = 1e-10;
 /// tests/dynamics.rs), relative to max(|ẍ|, 1).
 const ROUND_TRIP_RELATIVE: f64 = 1e-11;
 
+/// The standard output of `c`, which must succeed.
+fn stdout_of(c: &mut Command) -> String {
+    String::from_utf8(c.assert().success().get_output().stdout.clone()).unwrap()
+}
+
 fn pardyn() -> Command {
     Command::cargo_bin("pardyn").expect("the binary is built")
 }
@@ -267,16 +272,7 @@ fn kinematics_round_trip_through_the_binary() {
                 0.02 * k as f64
             );
         }
-        let l = pardyn()
-            .arg("inverse-kinematics")
-            .args(&args)
-            .write_stdin(input.clone())
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
-        let l_text = String::from_utf8(l).unwrap();
+        let l_text = stdout_of(pardyn().arg("inverse-kinematics").args(&args).write_stdin(input.clone()));
         // Keep only t and l1..l6: forward kinematics must start from the home pose.
         let (_, rows) = read_csv(&l_text);
         let mut only_l = String::from("t,l1,l2,l3,l4,l5,l6\n");
@@ -487,15 +483,7 @@ fn bench_prints_a_table_of_timings() {
 fn demo_writes_the_results_folder() {
     let dir = TempDir::new().unwrap();
     let out_dir = dir.path().join("results");
-    let out = pardyn()
-        .args(["demo", "--quiet", "--output-dir"])
-        .arg(&out_dir)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let text = String::from_utf8(out).unwrap();
+    let text = stdout_of(pardyn().args(["demo", "--quiet", "--output-dir"]).arg(&out_dir));
     assert!(
         text.contains("computed torque")
             && text.contains("actuator PD")
@@ -571,25 +559,21 @@ fn demo_writes_the_results_folder() {
 #[test]
 fn simulate_impedance_against_a_wall_reports_the_contact_force() {
     let dir = TempDir::new().unwrap();
-    let out = pardyn()
-        .args([
-            "simulate",
-            "--quiet",
-            "--builtin",
-            "hold",
-            "--hold-offset",
-            "0.005",
-            "--controller",
-            "impedance",
-        ])
-        .args(["--wall-height", "0.003", "--duration", "1.5", "--output-dir"])
-        .arg(dir.path())
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let text = String::from_utf8(out).unwrap();
+    let text = stdout_of(
+        pardyn()
+            .args([
+                "simulate",
+                "--quiet",
+                "--builtin",
+                "hold",
+                "--hold-offset",
+                "0.005",
+                "--controller",
+                "impedance",
+            ])
+            .args(["--wall-height", "0.003", "--duration", "1.5", "--output-dir"])
+            .arg(dir.path()),
+    );
     // k_w K_d p / (k_w + K_d) with the defaults: 2e4 · 1500 · 0.002 / 21500 = 2.7907 N.
     assert!(text.contains("final contact force 2.79"), "{text}");
     assert!(dir.path().join("simulation.csv").is_file());
@@ -610,18 +594,15 @@ fn simulate_loads_the_plant_with_the_mismatch_and_starts_at_the_offset() {
     let dir = TempDir::new().unwrap();
     let run = |name: &str, args: &[&str]| {
         let out_dir = dir.path().join(name);
-        let out = pardyn()
-            .args(["simulate", "--quiet", "--builtin", "hold", "--model", "preset:gough-stewart"])
-            .args(args)
-            .arg("--output-dir")
-            .arg(&out_dir)
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
+        let summary = stdout_of(
+            pardyn()
+                .args(["simulate", "--quiet", "--builtin", "hold", "--model", "preset:gough-stewart"])
+                .args(args)
+                .arg("--output-dir")
+                .arg(&out_dir),
+        );
         let text = std::fs::read_to_string(out_dir.join("simulation.csv")).unwrap();
-        (String::from_utf8(out).unwrap(), read_csv(&text).1)
+        (summary, read_csv(&text).1)
     };
     // The start: the reference's pose, 2 mm higher.
     let (text, rows) = run("offset", &["--initial-offset", "0.002", "--duration", "0.01", "--rate", "500"]);
@@ -656,16 +637,12 @@ fn simulate_loads_the_plant_with_the_mismatch_and_starts_at_the_offset() {
 fn the_simulate_summary_gives_the_actuator_forces_in_their_unit() {
     let dir = TempDir::new().unwrap();
     for (preset, unit) in [("gough-stewart", "(N)"), ("servo-hexapod", "(N·m)")] {
-        let out = pardyn()
-            .args(["simulate", "--quiet", "--builtin", "hold", "--duration", "0.02"])
-            .args(["--model", &format!("preset:{preset}"), "--output-dir"])
-            .arg(dir.path().join(preset))
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
-        let text = String::from_utf8(out).unwrap();
+        let text = stdout_of(
+            pardyn()
+                .args(["simulate", "--quiet", "--builtin", "hold", "--duration", "0.02"])
+                .args(["--model", &format!("preset:{preset}"), "--output-dir"])
+                .arg(dir.path().join(preset)),
+        );
         assert!(text.contains(&format!("peak |tau| per actuator {unit}: ")), "{preset}: {text}");
     }
 }

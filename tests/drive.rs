@@ -197,6 +197,16 @@ fn pardyn(dir: &Path) -> Command {
     c
 }
 
+/// Six ratios (rad/m; the first a 5 mm lead) and torque constants (N·m/A), each different on
+/// each actuator, so that a value taken from another actuator's shows.
+const RATIOS: [f64; 6] = [628.3185307179587, 600.0, 650.0, 700.0, 560.0, 630.0];
+const TORQUE_CONSTANTS: [f64; 6] = [0.8, 0.75, 0.85, 0.7, 0.9, 0.78];
+
+/// Six values as a TOML array, each in its shortest round-trip form.
+fn toml_list(v: [f64; 6]) -> String {
+    format!("[{}]", v.map(|x| format!("{x:?}")).join(", "))
+}
+
 /// `inverse-dynamics --motor` against the drive's equations computed here: I = T/k_t with
 /// T = τ/(r η) while the motor drives and τ η_b / r while it is driven (q̇ far above the
 /// smoothing scale), U = R I + k_t r q̇.
@@ -205,20 +215,19 @@ fn the_motor_columns_follow_the_drive_equations() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     // Every constant different on each actuator, so that one taken from another's shows.
-    let r = [628.3185307179587, 600.0, 650.0, 700.0, 560.0, 630.0];
+    let r = RATIOS;
     let eta = [0.9, 0.88, 0.92, 0.86, 0.9, 0.94];
     let eta_b = [0.85, 0.8, 0.87, 0.82, 0.84, 0.9];
-    let k_t = [0.8, 0.75, 0.85, 0.7, 0.9, 0.78];
+    let k_t = TORQUE_CONSTANTS;
     let res = [0.6, 0.55, 0.65, 0.5, 0.7, 0.62];
-    let list = |v: [f64; 6]| format!("[{}]", v.map(|x| format!("{x:?}")).join(", "));
     let drive = format!(
         "ratio = {}\nrotor_inertia = 6.0e-4\nefficiency = {}\nback_efficiency = {}\ntorque_constant = {}\n\
          resistance = {}\nvoltage = 560.0\ncurrent_peak = 40.0\ncurrent_continuous = 12.0",
-        list(r),
-        list(eta),
-        list(eta_b),
-        list(k_t),
-        list(res)
+        toml_list(r),
+        toml_list(eta),
+        toml_list(eta_b),
+        toml_list(k_t),
+        toml_list(res)
     );
     std::fs::write(d.join("m.toml"), with_drive("gough-stewart", &drive)).unwrap();
     let out = pardyn(d)
@@ -713,13 +722,12 @@ const SUMMARY_DIGITS: f64 = 1e-5;
 fn the_simulate_summary_gives_each_motors_peak_and_rms_current() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let r = [628.3185307179587, 600.0, 650.0, 700.0, 560.0, 630.0];
-    let k_t = [0.8, 0.75, 0.85, 0.7, 0.9, 0.78];
-    let list = |v: [f64; 6]| format!("[{}]", v.map(|x| format!("{x:?}")).join(", "));
+    let r = RATIOS;
+    let k_t = TORQUE_CONSTANTS;
     let drive = format!(
         "ratio = {}\nefficiency = 1.0\nback_efficiency = 1.0\ntorque_constant = {}\nresistance = 0.6",
-        list(r),
-        list(k_t)
+        toml_list(r),
+        toml_list(k_t)
     );
     std::fs::write(d.join("m.toml"), with_drive("gough-stewart", &drive)).unwrap();
     let out = pardyn(d)

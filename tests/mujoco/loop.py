@@ -16,11 +16,12 @@ Exits 1 when a bound is left.
 Both processes run under SCHED_FIFO where the system permits it (`--realtime`), and a run is
 judged only when both kept their deadlines, and its tracking only when the loop had a state of
 its own in nearly every cycle: the loop's telemetry and the plant's log of when it sent each
-state say how late each was and which cycles held the command of the last. A stalled process is not the loop's error: the plant
-applies a command computed from a state tens of milliseconds old and the platform leaves the
-circle by more than the bound (seen on a loaded machine: 84 of 1,602 cycles late by more than a
-period, a 19 ms stall, 0.64 mm from the reference), or the watchdog trips, as it should. Such a
-run is made again, up to ATTEMPTS times; when none could be judged the test fails, saying so.
+state say how late each was and which cycles held the command of the last. A stalled process
+is not the loop's error: the plant applies a command computed from a state tens of
+milliseconds old and the platform leaves the circle by more than the bound (seen on a loaded
+machine: 84 of 1,602 cycles late by more than a period, a 19 ms stall, 0.64 mm from the
+reference), or the watchdog trips, as it should. Such a run is made again, up to ATTEMPTS
+times; when none could be judged the test fails, saying so.
 """
 
 import math
@@ -182,7 +183,8 @@ def run(binary, workdir, preset, port):
         failures.append(f"forward kinematics {fk_worst:.2e} m, {fk_angle:.2e} rad from MuJoCo's platform")
     if rms > TRACKING_RMS or worst > TRACKING_MAX:
         held = len(errors) - fresh
-        if held > HELD_FRACTION * len(errors):
+        # Only the tracking is excused: any other failure of the run stands.
+        if held > HELD_FRACTION * len(errors) and not failures:
             print(f"  too loaded to judge: tracking {rms:.2e} m RMS with {held} of {len(errors)} cycles without a new state")
             return None
         failures.append(f"tracking {rms:.2e} m RMS, {worst:.2e} m at worst")
