@@ -37,8 +37,8 @@ const FORMATS: [&str; 2] = ["arrow", "parquet"];
 
 /// A record batch writer of either format, by `path`'s extension.
 enum Writer {
-    Arrow(arrow_ipc::writer::FileWriter<std::fs::File>),
-    Parquet(parquet::arrow::ArrowWriter<std::fs::File>),
+    Arrow(Box<arrow_ipc::writer::FileWriter<std::fs::File>>),
+    Parquet(Box<parquet::arrow::ArrowWriter<std::fs::File>>),
 }
 
 impl Writer {
@@ -49,9 +49,11 @@ impl Writer {
             let props = parquet::file::properties::WriterProperties::builder()
                 .set_max_row_group_row_count(Some(group))
                 .build();
-            Writer::Parquet(parquet::arrow::ArrowWriter::try_new(file, schema.clone(), Some(props)).unwrap())
+            Writer::Parquet(Box::new(
+                parquet::arrow::ArrowWriter::try_new(file, schema.clone(), Some(props)).unwrap(),
+            ))
         } else {
-            Writer::Arrow(arrow_ipc::writer::FileWriter::try_new(file, schema).unwrap())
+            Writer::Arrow(Box::new(arrow_ipc::writer::FileWriter::try_new(file, schema).unwrap()))
         }
     }
     fn write(&mut self, b: &RecordBatch) {

@@ -9,9 +9,9 @@
 //! other columns are copied through with their own types (a string label survives). A CSV output
 //! (standard output, or a file named neither way) of a columnar input writes the same table as
 //! text. The rows of each record batch are computed in parallel; errors name the row (counted
-//! from 1 over the whole file) and the column. Parquet output is snappy-compressed; snappy, lz4
-//! and gzip pages are read, zstd and brotli ones refused with a message saying so (their
-//! codecs are C, or not built in).
+//! from 1 over the whole file) and the column. Parquet output is snappy-compressed (every reader
+//! has snappy); uncompressed, snappy, gzip, lz4, zstd (polars' default) and brotli pages are
+//! read, and uncompressed, lz4 and zstd Arrow files.
 
 use std::borrow::Cow;
 use std::fs::File;
@@ -96,23 +96,6 @@ struct BatchReader {
     count: u64,
 }
 
-/// What to say about a read error: pages of a codec this build lacks (zstd; for Parquet also
-/// brotli), named with what to write instead.
-fn read_hint(format: Columnar, e: &dyn std::fmt::Display) -> &'static str {
-    let message = e.to_string().to_ascii_lowercase();
-    match format {
-        Columnar::Arrow if message.contains("zstd") => {
-            " (this build reads uncompressed and lz4-compressed Arrow files, not zstd: write it with \
-             compression=\"lz4\" or \"uncompressed\")"
-        }
-        Columnar::Parquet if message.contains("zstd") || message.contains("brotli") => {
-            " (this build reads snappy-, lz4- and gzip-compressed and uncompressed Parquet files, not \
-             zstd or brotli: write it with compression=\"snappy\")"
-        }
-        _ => "",
-    }
-}
-
 impl BatchReader {
     fn open(input: &Path, format: Columnar) -> Result<Self> {
         let file = File::open(input).with_context(|| format!("cannot open {}", input.display()))?;
@@ -125,14 +108,12 @@ impl BatchReader {
             }
             Columnar::Parquet => {
                 let builder = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-                    .map_err(|e| {
-                        anyhow!("{} is not a Parquet file: {e}{}", input.display(), read_hint(format, &e))
-                    })?;
+                    .map_err(|e| anyhow!("{} is not a Parquet file: {e}", input.display()))?;
                 let rows = builder.metadata().file_metadata().num_rows().max(0) as u64;
                 let reader = builder
                     .with_batch_size(PARQUET_BATCH_ROWS)
                     .build()
-                    .map_err(|e| anyhow!("{}: {e}{}", input.display(), read_hint(format, &e)))?;
+                    .map_err(|e| anyhow!("{}: {e}", input.display()))?;
                 let count = rows.div_ceil(PARQUET_BATCH_ROWS as u64).max(1);
                 Ok(BatchReader {
                     schema: arrow_array::RecordBatchReader::schema(&reader),
@@ -316,9 +297,7 @@ pub fn process_batches<S, W: Write + Send>(
             || pending.take().map_or(Ok(()), |p| emit(&mut out, p)),
             || -> Result<Option<BatchOut>> {
                 let Some((b, batch)) = next else { return Ok(None) };
-                let batch = batch.map_err(|e| {
-                    anyhow!("{}: record batch {}: {e}{}", input.display(), b + 1, read_hint(format, &e))
-                })?;
+                let batch = batch.map_err(|e| anyhow!("{}: record batch {}: {e}", input.display(), b + 1))?;
                 job.batch(&batch, first_row, &scratch, &compute).map(Some)
             },
         );

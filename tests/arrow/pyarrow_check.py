@@ -9,8 +9,9 @@ each with a string and an integer column added; pardyn computes the inverse dyna
 a file of the same format and, from the CSV, into a CSV. pyarrow reads pardyn's file: the columns
 are the CSV's, in its order, with the added ones kept with their types and values, and every
 number equals the CSV's bit for bit; the same from the CSV input to an Arrow or Parquet output.
-A zstd-compressed Parquet file is refused with a message that names zstd and what to write
-instead. Exits 1 on any difference.
+Every other codec pyarrow writes (Parquet: none, gzip, lz4, zstd as polars writes by default,
+brotli; Arrow: none, zstd) reads to the CSV path's output byte for byte. Exits 1 on any
+difference.
 """
 
 import subprocess
@@ -33,21 +34,21 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     for ext in FORMATS:
         check(binary, out, ext)
-    # Parquet's other codecs: gzip and lz4 pages read to the CSV path's numbers; zstd and brotli,
-    # whose codecs this build lacks, refused, saying so.
+    # The other codecs: every page read to the CSV path's output, byte for byte.
     csv = Path(__file__).resolve().parents[2] / "examples" / "trajectory.csv"
     want = subprocess.run([binary, "inverse-dynamics", "--input", str(csv)], capture_output=True, check=True).stdout
-    for codec in ("gzip", "lz4", "zstd", "brotli"):
-        path = out / f"trajectory-{codec}.parquet"
-        pq.write_table(pcsv.read_csv(csv), path, compression=codec)
+    table = pcsv.read_csv(csv)
+    codecs = [("parquet", c) for c in ("none", "gzip", "lz4", "zstd", "brotli")] + [("arrow", c) for c in ("uncompressed", "zstd")]
+    for ext, codec in codecs:
+        path = out / f"trajectory-{codec}.{ext}"
+        if ext == "parquet":
+            pq.write_table(table, path, compression=codec, row_group_size=37)
+        else:
+            feather.write_feather(table, path, compression=codec, chunksize=37)
         run = subprocess.run([binary, "inverse-dynamics", "--input", str(path)], capture_output=True)
-        err = run.stderr.decode()
-        if codec in ("gzip", "lz4"):
-            if run.returncode != 0 or run.stdout != want:
-                sys.exit(f"a {codec} Parquet file: exit {run.returncode}, {err!r}, or other numbers than the CSV's")
-        elif run.returncode != 1 or codec not in err or 'compression="snappy"' not in err:
-            sys.exit(f"a {codec} Parquet file: exit {run.returncode}, {err!r}")
-    print("pyarrow: gzip and lz4 Parquet files read as the CSV, zstd and brotli refused with what to write instead")
+        if run.returncode != 0 or run.stdout != want:
+            sys.exit(f"a {codec} {ext} file: exit {run.returncode}, {run.stderr.decode()!r}, or other numbers than the CSV's")
+    print(f"pyarrow: {', '.join(f'{c} {e}' for e, c in codecs)} files read as the CSV")
 
 
 def check(binary, out, ext):
