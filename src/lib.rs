@@ -74,6 +74,7 @@ pub mod model;
 pub mod number;
 pub mod plant;
 pub mod protocol;
+pub mod realtime;
 pub mod scalar;
 pub mod scene;
 pub mod setpoint;

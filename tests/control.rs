@@ -938,6 +938,25 @@ fn a_reference_too_long_to_check_is_refused_at_once() {
     );
 }
 
+/// The streaming options mean nothing without a source: given without `--setpoints`, each is
+/// refused before anything is bound or sent, rather than ignored (a smoothing limit a user
+/// believes in would not be applied).
+#[test]
+fn the_setpoint_options_without_setpoints_are_refused() {
+    for (option, value) in [
+        ("--smooth-linear", "1,2"),
+        ("--smooth-angular", "1,10,100"),
+        ("--setpoint-watchdog", "100"),
+        ("--setpoint-listen", "127.0.0.1:47999"),
+    ] {
+        let out =
+            Command::new(binary()).args(["control", option, value, "--duration", "0.05"]).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{option}: {err}");
+        assert!(err.contains("--setpoints <ADDR>"), "{option}: {err}");
+    }
+}
+
 /// A robot state that jumps (an encoder glitch, a pose forward kinematics takes to another
 /// assembly mode or far from the last) stops the loop in the safe hold with reason 3, and a pose
 /// beyond the conditioning bound with reason 4; both latch, and the safe hold's forces are the

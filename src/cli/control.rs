@@ -15,6 +15,7 @@ use clap::{Args, ValueEnum};
 use pardyn::control_loop::{ControlLoop, Cycle, LoopSettings, Reason, SafeAction, check_reference};
 use pardyn::number::{readable, write_shortest};
 use pardyn::protocol::{Command, DropCounts, LoopState, Message, MessageType, Status};
+use pardyn::realtime::{self, now, sleep_until};
 use pardyn::setpoint::SmoothingLimits;
 use pardyn::simulate::ControllerKind;
 use pardyn::trajectory::Trajectory;
@@ -64,17 +65,17 @@ pub struct ControlArgs {
     #[arg(long, value_name = "ADDR")]
     setpoints: Option<SocketAddr>,
     /// The address setpoints are received on.
-    #[arg(long, default_value = "127.0.0.1:47002", value_name = "ADDR")]
+    #[arg(long, default_value = "127.0.0.1:47002", value_name = "ADDR", requires = "setpoints")]
     setpoint_listen: SocketAddr,
     /// Streaming: once setpoints have come, none for this long is a fault, ms.
-    #[arg(long, default_value_t = 250.0, value_name = "MS")]
+    #[arg(long, default_value_t = 250.0, value_name = "MS", requires = "setpoints")]
     setpoint_watchdog: f64,
     /// The smoothed setpoints' limits on x, y, z: speed, acceleration, jerk (m/s, m/s², m/s³).
-    #[arg(long, default_value = "0.5,5,50", value_name = "V,A,J")]
+    #[arg(long, default_value = "0.5,5,50", value_name = "V,A,J", requires = "setpoints")]
     smooth_linear: String,
     /// The smoothed setpoints' limits on ψ, θ, φ: speed, acceleration, jerk (rad/s, rad/s²,
     /// rad/s³).
-    #[arg(long, default_value = "1,10,100", value_name = "V,A,J")]
+    #[arg(long, default_value = "1,10,100", value_name = "V,A,J", requires = "setpoints")]
     smooth_angular: String,
     /// The robot's address (commands go there; only its robot states are heard).
     #[arg(long, default_value = "127.0.0.1:47001")]
@@ -149,7 +150,7 @@ fn bare_loop(args: &ControlArgs, period: f64, spin: f64) -> Result<()> {
         bail!("--duration must be a positive number of seconds, got {duration}");
     }
     catch_signals();
-    for note in realtime_setup(args.realtime.then_some(LOOP_PRIORITY), args.cpu) {
+    for note in realtime::setup(args.realtime.then_some(LOOP_PRIORITY), args.cpu) {
         eprintln!("pardyn control: {note}");
     }
     let n = (duration * args.rate).ceil() as usize;
@@ -198,68 +199,8 @@ struct Row {
 /// Cycles of telemetry the ring holds: 4 s at 4 kHz, for a writer held up by a slow disk.
 const RING: usize = 16_384;
 
-/// The monotonic clock, s.
-fn now() -> f64 {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: clock_gettime writes the timespec it is given.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
-}
-
-/// Sleeps until the monotonic clock reads `t` (s), the last `spin` s spinning.
-fn sleep_until(t: f64, spin: f64) {
-    let wake = t - spin;
-    let ts = libc::timespec {
-        tv_sec: wake.floor() as libc::time_t,
-        tv_nsec: (wake.fract() * 1e9) as libc::c_long,
-    };
-    loop {
-        // SAFETY: an absolute sleep on a valid timespec; no pointer is kept.
-        let r = unsafe {
-            libc::clock_nanosleep(libc::CLOCK_MONOTONIC, libc::TIMER_ABSTIME, &ts, std::ptr::null_mut())
-        };
-        if r != libc::EINTR {
-            break;
-        }
-    }
-    while spin > 0.0 && now() < t {
-        std::hint::spin_loop();
-    }
-}
-
 /// The loop's SCHED_FIFO priority under `--realtime`.
 const LOOP_PRIORITY: i32 = 80;
-
-/// SCHED_FIFO at `priority`, mlockall and the CPU pin, each where the system permits it: the
-/// messages of what could not be had.
-pub(super) fn realtime_setup(priority: Option<i32>, cpu: Option<usize>) -> Vec<String> {
-    let mut notes = vec![];
-    let errno = || std::io::Error::last_os_error();
-    if let Some(priority) = priority {
-        let param = libc::sched_param { sched_priority: priority };
-        // SAFETY: plain system calls on this thread with valid arguments.
-        if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } != 0 {
-            notes.push(format!("SCHED_FIFO not permitted ({}): running at normal priority", errno()));
-        }
-        // SAFETY: as above.
-        if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } != 0 {
-            notes.push(format!("mlockall not permitted ({}): memory may be paged", errno()));
-        }
-    }
-    if let Some(cpu) = cpu {
-        // SAFETY: a zeroed cpu_set_t is empty; CPU_SET writes inside it for cpu < CPU_SETSIZE.
-        let ok = cpu < libc::CPU_SETSIZE as usize
-            && unsafe {
-                let mut set: libc::cpu_set_t = std::mem::zeroed();
-                libc::CPU_SET(cpu, &mut set);
-                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) == 0
-            };
-        if !ok {
-            notes.push(format!("cannot pin the loop to CPU {cpu} ({}): not pinned", errno()));
-        }
-    }
-    notes
-}
 
 /// The value at fraction `p` of sorted `v` (nearest rank).
 fn percentile(v: &[f64], p: f64) -> f64 {
@@ -470,7 +411,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
     let (mut tx, rx) = rtrb::RingBuffer::<Row>::new(RING);
     let writer = sink.map(|s| std::thread::spawn(move || write_rows(s, rx)));
     catch_signals();
-    for note in realtime_setup(args.realtime.then_some(LOOP_PRIORITY), args.cpu) {
+    for note in realtime::setup(args.realtime.then_some(LOOP_PRIORITY), args.cpu) {
         eprintln!("pardyn control: {note}");
     }
 

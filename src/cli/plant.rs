@@ -160,7 +160,7 @@ pub fn run(args: &PlantArgs) -> Result<()> {
     let mut link = Link::bind(args.listen, args.controller, key)
         .with_context(|| format!("cannot listen on {}", args.listen))?;
     catch_signals();
-    for note in super::control::realtime_setup(args.realtime.then_some(PLANT_PRIORITY), None) {
+    for note in pardyn::realtime::setup(args.realtime.then_some(PLANT_PRIORITY), None) {
         eprintln!("pardyn plant: {note}");
     }
     let imperfections = Imperfections {
