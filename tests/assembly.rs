@@ -284,3 +284,43 @@ fn unit_line_condition(six: &SixSix, r: &Matrix3<f64>, t: &Vector3<f64>, ell: f6
     let s = nalgebra::Matrix6::from_fn(|i, k| rows[i][k]).singular_values();
     s.max() / s.min()
 }
+
+/// A mode whose legs are not all on their elbows is off the model's branch, however many are:
+/// the lengths of a hexaglide (and a servo hexapod) with some legs on the other elbow, given to
+/// the same machine with every leg on its first elbow, reach the same pose through the same
+/// 6-6 instance (the lower joints stand where q puts them, whatever the elbow), where the legs
+/// kept on their elbow give q back and the others do not. The presets' modes have their legs all
+/// on their elbows or all off, so these are the instances where "every leg" and "some leg" differ.
+#[test]
+fn a_mode_with_some_legs_off_their_elbows_is_off_the_branch() {
+    for (preset, flip) in [("hexaglide", [1usize, 4].as_slice()), ("servo-hexapod", &[2, 4, 6])] {
+        let mixed = super::common::other_elbows(preset, flip, false);
+        let mut spec = mixed.spec().clone();
+        for i in flip {
+            let leg = &mut spec.legs.as_mut().unwrap()[i - 1];
+            leg.elbow = Some(-leg.elbow.unwrap_or(1.0));
+            // Wide enough for the first elbow's root: a slider's stroke tripled, a crank's whole turn.
+            let slider = leg.rail.is_some();
+            leg.stroke = leg
+                .stroke
+                .map(|[lo, hi]| if slider { [lo - (hi - lo), hi + (hi - lo)] } else { [-3.1415, 3.1415] });
+        }
+        // Validated at its own home, which is the mixed model's (the same [mechanism]).
+        let first = Model::from_spec(&spec).unwrap_or_else(|e| panic!("{preset}: {e}"));
+        let x = mixed.home_pose();
+        let q = pardyn::inverse_kinematics(&mixed, &x).unwrap();
+        let at_x = |model: &Model| {
+            let (modes, _) = assembly::assembly_modes(model, &q).unwrap();
+            modes
+                .into_iter()
+                .find(|m| (m.x - x).norm() < 1e-9)
+                .unwrap_or_else(|| panic!("{preset}: no mode at x"))
+        };
+        assert!(at_x(&mixed).branch_ok, "{preset}: on the mixed model's own branch");
+        let back = ClosedForm::of(&first).q(&x);
+        let matching: Vec<usize> =
+            (0..6).filter(|&i| (back[i] - q[i]).abs() <= 1e-8 * q[i].abs().max(1.0)).collect();
+        assert_eq!(matching.len(), 6 - flip.len(), "{preset}: legs {matching:?} give q back");
+        assert!(!at_x(&first).branch_ok, "{preset}: legs {flip:?} off their elbows, the rest on");
+    }
+}
