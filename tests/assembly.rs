@@ -293,6 +293,7 @@ fn unit_line_condition(six: &SixSix, r: &Matrix3<f64>, t: &Vector3<f64>, ell: f6
 /// on their elbows or all off, so these are the instances where "every leg" and "some leg" differ.
 #[test]
 fn a_mode_with_some_legs_off_their_elbows_is_off_the_branch() {
+    use std::f64::consts::PI;
     for (preset, flip) in [("hexaglide", [1usize, 4].as_slice()), ("servo-hexapod", &[2, 4, 6])] {
         let mixed = super::common::other_elbows(preset, flip, false);
         let mut spec = mixed.spec().clone();
@@ -301,9 +302,9 @@ fn a_mode_with_some_legs_off_their_elbows_is_off_the_branch() {
             leg.elbow = Some(-leg.elbow.unwrap_or(1.0));
             // Wide enough for the first elbow's root: a slider's stroke tripled, a crank's whole turn.
             let slider = leg.rail.is_some();
-            leg.stroke = leg
-                .stroke
-                .map(|[lo, hi]| if slider { [lo - (hi - lo), hi + (hi - lo)] } else { [-3.1415, 3.1415] });
+            leg.stroke = leg.stroke.map(|[lo, hi]| {
+                if slider { [lo - (hi - lo), hi + (hi - lo)] } else { [1e-4 - PI, PI - 1e-4] }
+            });
         }
         // Validated at its own home, which is the mixed model's (the same [mechanism]).
         let first = Model::from_spec(&spec).unwrap_or_else(|e| panic!("{preset}: {e}"));
