@@ -315,6 +315,37 @@ mod tests {
         }
     }
 
+    /// [`Roots`] that records every s it is evaluated at.
+    struct Logged(std::cell::RefCell<Vec<f64>>);
+
+    impl Homotopy for Logged {
+        fn eval(&self, x: &Point, s: f64) -> (Point, Jac, Point) {
+            self.0.borrow_mut().push(s);
+            Roots.eval(x, s)
+        }
+    }
+
+    /// No step is longer than the largest step: the predictor's stages stand at s, s + h/2 and
+    /// s + h, so between any two points a track evaluates there is at most half of it, however
+    /// often the step has doubled along the smooth path (a step doubled past the bound passes the
+    /// accuracy tests on smooth paths and jumps between paths on real instances).
+    #[test]
+    fn the_step_never_exceeds_the_largest_step() {
+        for max_step in [0.05, default_max_step()] {
+            let logged = Logged(Default::default());
+            let End::Finite(_) = track(&logged, &on_path(0.0), max_step) else { panic!("the path ends") };
+            let mut s = logged.0.into_inner();
+            s.sort_by(f64::total_cmp);
+            s.dedup();
+            let gap = s.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+            assert!(
+                gap <= max_step / 2.0 + 1e-12,
+                "a gap of {gap} between evaluations at max_step {max_step}"
+            );
+            assert_eq!(s.last(), Some(&1.0));
+        }
+    }
+
     /// The end game's power test on closed-form norms from the entry at 1 − s = 1e-2 to a
     /// collapse at 1e-3: a path to infinity like 1/(1 − s) (p = 1) or like (1 − s)^(−1/2) (the
     /// smallest power counted) diverges; a path converging to a finite end, or to a multiple one
