@@ -697,3 +697,30 @@ fn a_replaced_file_keeps_its_owner_and_group() {
     );
     assert_ne!(after.ino(), before.ino(), "the file was replaced, not written in place");
 }
+
+/// A hexapod hanging from its base (a ceiling-mounted machine: home below the base plane, z < 0)
+/// works on its own side and refuses the other: the Gough–Stewart preset with its home mirrored
+/// through the base plane gives, at a pose below the base, the leg lengths |x + R p_i − b_i| of
+/// the closed form built from its file, and refuses the standing machine's pose above it.
+#[test]
+fn a_hanging_hexapod_works_below_its_base_and_refuses_above_it() {
+    let text = pardyn::model::preset_text("gough-stewart").unwrap();
+    let standing = pardyn::Model::from_toml(&text).unwrap();
+    let hung = text.replacen("home = [0.0, 0.0, 1.6,", "home = [0.0, 0.0, -1.6,", 1);
+    assert_ne!(hung, text, "the preset's home line");
+    let hanging = pardyn::Model::from_toml(&hung).unwrap_or_else(|e| panic!("a hanging hexapod: {e}"));
+    // The pose mirrored through z = 0: the position's z negated, the orientation S R S with the
+    // reflection S = diag(1, 1, −1) (a rotation again: det S² = 1).
+    let x = nalgebra::Vector6::new(0.05, -0.03, 1.55, 0.04, -0.06, 0.08);
+    let s = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, 1.0, -1.0));
+    let e = pardyn::kinematics::euler_angles(&(s * pardyn::kinematics::rotation(x[3], x[4], x[5]) * s));
+    let mirrored = nalgebra::Vector6::new(x[0], x[1], -x[2], e.x, e.y, e.z);
+    pardyn::inverse_kinematics(&standing, &x).unwrap();
+    let q_hung = pardyn::inverse_kinematics(&hanging, &mirrored).unwrap();
+    let closed = super::common::ClosedForm::of(&hanging).q(&mirrored);
+    assert!((closed - q_hung).amax() < 1e-12, "{q_hung} against the closed form's {closed}");
+    match pardyn::inverse_kinematics(&hanging, &x) {
+        Err(pardyn::Error::BelowBase { z, home }) => assert!(z > 0.0 && home < 0.0, "{z} {home}"),
+        other => panic!("the standing pose on the hanging machine: {other:?}"),
+    }
+}
