@@ -300,6 +300,20 @@ fn a_locked_joint_is_an_error_naming_the_leg() {
         }
         other => panic!("expected a joint lock, got {:?}", other.map(|_| ())),
     }
+    // 0.03° off the axis (|n × y| = sin 0.03° = 5.2e-4, within the lock's 1e-3): the message
+    // gives that angle in degrees.
+    let angle = 0.03f64.to_radians();
+    let normal = y.cross(&nalgebra::Vector3::z()).normalize();
+    let target = b + (y * angle.cos() + normal * angle.sin()) * pk.legs[4].q;
+    let shift = target - (model.home_pose().xyz() + pk.b_p_i[4]);
+    let near = model.home_pose() + Vector6::new(shift.x, shift.y, shift.z, 0.0, 0.0, 0.0);
+    match pardyn::kinematics::PoseKinematics::new_ignoring_stroke(&model, &near) {
+        Err(e @ Error::JointLock { leg: 5, measure, .. }) => {
+            assert!((measure - angle.sin()).abs() < 1e-9, "{measure}");
+            assert!(e.to_string().contains("leg 5: the leg is 0.030 deg from the joint's first axis"), "{e}");
+        }
+        other => panic!("expected a joint lock, got {:?}", other.map(|_| ())),
+    }
     // Without spin the joint is not modelled, and the same pose passes that check.
     let none = without_spin(&model);
     assert!(!matches!(
