@@ -449,9 +449,19 @@ fn the_example_trajectory_has_consistent_derivatives() {
 fn ops_prints_table_2_beside_the_measured_counts() {
     let out = pardyn().arg("ops").assert().success().get_output().stdout.clone();
     let text = String::from_utf8(out).unwrap();
-    // The paper's totals, quoted.
-    for n in ["20924", "36733", "108", "3734", "6824", "84"] {
-        assert!(text.contains(n), "missing {n}:\n{text}");
+    // The paper's Table 2, typed here from the paper: Lagrange add, mult, div, then the
+    // generalized momentum's, in the table's first six columns of each row.
+    for (row, paper) in [
+        ("mobile platform", ["310", "590", "0", "94", "226", "0"]),
+        ("six actuators", ["3028", "4403", "30", "724", "940", "18"]),
+        ("one translating link", ["751", "1579", "6", "131", "279", "4"]),
+        ("one rotating link", ["2180", "3711", "7", "355", "664", "7"]),
+        ("total", ["20924", "36733", "108", "3734", "6824", "84"]),
+    ] {
+        let line =
+            text.lines().find(|l| l.starts_with(&format!("| {row} "))).unwrap_or_else(|| panic!("{row}"));
+        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        assert_eq!(cells[1..7], paper, "{row}: {line}");
     }
     for row in [
         "mobile platform",

@@ -163,6 +163,29 @@ fn ops_counts_every_type() {
     assert!(!family.contains("Lagrange"), "{family}");
 }
 
+/// The family's rows count what their labels say: the pose stage is part of inverse dynamics,
+/// which the breakdown extends (every group's share on top of the same loads) and forward
+/// dynamics extends too (the inertia and its solve), on every type.
+#[test]
+fn the_fast_path_rows_count_what_they_name() {
+    for name in ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"] {
+        let rows = pardyn::effort::fast_path_rows(&pardyn::Model::preset(name).unwrap()).unwrap();
+        let total = |label: &str| {
+            let r =
+                rows.iter().find(|r| r.label.starts_with(label)).unwrap_or_else(|| panic!("{name}: {label}"));
+            let c = r.momentum.nontrivial;
+            c.add + c.mul + c.div
+        };
+        let (pose, id, breakdown, fd) = (
+            total("pose kinematics"),
+            total("inverse dynamics, fast path"),
+            total("inverse dynamics with the breakdown"),
+            total("forward dynamics, fast path"),
+        );
+        assert!(pose < id && id < breakdown && id < fd, "{name}: {pose} {id} {breakdown} {fd}");
+    }
+}
+
 #[test]
 fn an_unknown_preset_lists_the_presets() {
     let out = pardyn().args(["model", "--preset", "tripod"]).assert().failure().get_output().stderr.clone();

@@ -217,3 +217,36 @@ fn a_gough_stewart_leg_is_limited_by_its_stroke_only() {
     // Without the stroke check the same pose is fine: a 6-UPS leg has no reach limit.
     assert!(PoseKinematics::new_ignoring_stroke(&model, &x).is_ok());
 }
+
+/// The sampled states fill the task workspace and stay in it, as their documentation says: the
+/// platform centre within the ball of radius r about home, the rotation from home's orientation
+/// at most α about any axis, the rates within 20 r/s and 3 rad/s and the accelerations within
+/// 400 r/s² and 40 rad/s² per coordinate; and some centre beyond the inscribed cube's corner
+/// direction, some rotation past half of α (the ball and the cone are used, not a corner of them).
+#[test]
+fn the_sampled_states_lie_in_the_task_workspace() {
+    for name in ["rcid", "hexaglide", "gough-stewart", "servo-hexapod"] {
+        let model = Model::preset(name).unwrap();
+        let [r, alpha] = pardyn::task_space::task_workspace(&model);
+        let home = model.home_pose();
+        let r_home = pardyn::kinematics::rotation(home[3], home[4], home[5]);
+        let (mut far, mut turned) = (0.0f64, 0.0f64);
+        for (x, xd, xdd) in sample_states(&model, 400) {
+            let d = (x.xyz() - home.xyz()).norm();
+            let rel = pardyn::kinematics::rotation(x[3], x[4], x[5]) * r_home.transpose();
+            let angle = ((rel.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
+            assert!(d <= r * (1.0 + 1e-12), "{name}: the centre {d} m from home, radius {r}");
+            assert!(angle <= alpha * (1.0 + 1e-9), "{name}: turned {angle} rad, bound {alpha}");
+            (far, turned) = (far.max(d), turned.max(angle));
+            for k in 0..3 {
+                assert!(xd[k].abs() <= 20.0 * r && xdd[k].abs() <= 400.0 * r, "{name}: {xd} {xdd}");
+            }
+            // The Euler angles' rates and accelerations, drawn per coordinate.
+            assert!(xd.fixed_rows::<3>(3).amax() <= 3.0 && xdd.fixed_rows::<3>(3).amax() <= 40.0, "{name}");
+        }
+        assert!(
+            far > r * 0.9 && turned > alpha * 0.5,
+            "{name}: the farthest {far} of {r}, turned {turned} of {alpha}"
+        );
+    }
+}
