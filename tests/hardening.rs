@@ -705,7 +705,7 @@ fn a_replaced_file_keeps_its_owner_and_group() {
 #[test]
 fn a_hanging_hexapod_works_below_its_base_and_refuses_above_it() {
     let text = pardyn::model::preset_text("gough-stewart").unwrap();
-    let standing = pardyn::Model::from_toml(&text).unwrap();
+    let standing = pardyn::Model::from_toml(text).unwrap();
     let hung = text.replacen("home = [0.0, 0.0, 1.6,", "home = [0.0, 0.0, -1.6,", 1);
     assert_ne!(hung, text, "the preset's home line");
     let hanging = pardyn::Model::from_toml(&hung).unwrap_or_else(|e| panic!("a hanging hexapod: {e}"));
