@@ -250,3 +250,31 @@ fn the_sampled_states_lie_in_the_task_workspace() {
         );
     }
 }
+
+/// The conditioning bound of the row commands is the conditioning index itself, not a bound on
+/// it: at sampled states of each type, a pose is refused just below its κ (the σ_max/σ_min of
+/// J_C D built by the test from the model file) and accepted just above it, whichever of the
+/// check's two ways (its Frobenius shortcut or the singular values) decides.
+#[test]
+fn the_conditioning_bound_is_the_conditioning_index() {
+    /// The index by two SVDs of the same matrix built two ways: rounding only.
+    const KAPPA_RELATIVE: f64 = 1e-9;
+    for name in ["hexaglide", "gough-stewart", "servo-hexapod"] {
+        let model = Model::preset(name).unwrap();
+        let closed = ClosedForm::of(&model);
+        for (x, _, _) in sample_states(&model, 64) {
+            let kappa = closed.condition(&x);
+            let pk = PoseKinematics::new(&model, &x).unwrap();
+            assert!(pk.check_condition(kappa * (1.0 + KAPPA_RELATIVE)).is_ok(), "{name}: κ {kappa} at {x}");
+            match pk.check_condition(kappa * (1.0 - KAPPA_RELATIVE)) {
+                Err(Error::IllConditioned { condition, .. }) => {
+                    assert!(
+                        (condition - kappa).abs() <= KAPPA_RELATIVE * kappa,
+                        "{name}: {condition} vs {kappa}"
+                    )
+                }
+                other => panic!("{name}: κ {kappa} at {x} passed a bound below it: {other:?}"),
+            }
+        }
+    }
+}
