@@ -281,6 +281,27 @@ fn messages_give_the_value_the_excess_and_readable_numbers() {
     assert!(msg.contains("leg "), "{msg}");
 }
 
+/// The stroke's tolerance is a fraction of its span, 1e-12, on strokes of any size: just inside
+/// it is accepted and just outside refused, at both ends, for a span of a micrometre as of a
+/// kilometre (an absolute tolerance would accept or refuse the wrong ones at one end of the scale).
+#[test]
+fn the_strokes_tolerance_is_a_fraction_of_its_span() {
+    use pardyn::kinematics::in_stroke;
+    for (min, max) in [(-3e-7, 7e-7), (0.1, 0.3), (-1.3, 1.3), (200.0, 1200.0)] {
+        let span = max - min;
+        for (q, inside) in [
+            (max + 0.5e-12 * span, true),
+            (max + 2e-12 * span, false),
+            (min - 0.5e-12 * span, true),
+            (min - 2e-12 * span, false),
+            (0.5 * (min + max), true),
+        ] {
+            assert_eq!(in_stroke(q, [min, max]), inside, "q = {q:e} on [{min}, {max}]");
+        }
+    }
+    assert!(!in_stroke(f64::NAN, [0.0, 1.0]));
+}
+
 #[test]
 fn the_stroke_limits_themselves_are_accepted_in_ik_and_fk() {
     // Forward kinematics at exactly l_min and l_max, and within rounding of them.
