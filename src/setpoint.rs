@@ -278,6 +278,22 @@ mod tests {
         assert!(back[0][0] < held[499][0] && back[499][0].abs() < 1e-12, "back to 0: {}", back[499][0]);
     }
 
+    /// Rates and accelerations a source leaves unflagged are not its: whatever the fields hold
+    /// (the protocol decodes them as sent), the target is at rest and the reference settles on
+    /// it, as with zeros there.
+    #[test]
+    fn unflagged_rates_and_accelerations_are_ignored() {
+        let mut s = SetpointSmoother::new(&BINDING, PERIOD, &Vector6::zeros()).unwrap();
+        let mut sp = setpoint([0.01, 0.0, 0.0, 0.02, 0.0, 0.0]);
+        (sp.x_dot, sp.x_ddot) = ([0.3; 6], [2.0; 6]);
+        s.set_target(&sp);
+        let with_garbage = run(&mut s, 500);
+        assert!(s.settled(), "settled on the target at rest");
+        let mut clean = SetpointSmoother::new(&BINDING, PERIOD, &Vector6::zeros()).unwrap();
+        clean.set_target(&setpoint(sp.x));
+        assert_eq!(with_garbage, run(&mut clean, 500));
+    }
+
     #[test]
     fn bad_limits_are_refused_naming_the_limit() {
         let mut limits = SmoothingLimits::default();

@@ -337,6 +337,27 @@ mod tests {
         assert!(cholesky_solve(&indefinite, &b, 1e-12).is_err());
     }
 
+    /// The pivot test is relative to the diagonal, so it does not depend on the units: the same
+    /// positive definite system scaled by 1e-15 (a tiny robot's inertia in kg·m²) or 1e12 is
+    /// solved, and a matrix whose last pivot is 1e-14 of its diagonal is refused at either scale
+    /// (an absolute threshold takes the first for singular and the second for regular).
+    #[test]
+    fn the_cholesky_pivot_test_is_relative_to_the_diagonal() {
+        let m = sample();
+        let a = m.transpose() * m + Matrix6::identity();
+        let b = Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 2.5);
+        let x = cholesky_solve(&a, &b, 1e-12).unwrap();
+        // Rank five plus 1e-14 of the diagonal's size along the sixth direction.
+        let v = Vector6::new(0.3, -0.2, 0.5, 0.1, -0.4, 0.6).normalize();
+        let p = Matrix6::identity() - v * v.transpose();
+        let nearly = p * a * p + v * v.transpose() * (1e-14 * a.diagonal().max());
+        for scale in [1e-15, 1.0, 1e12] {
+            let xs = cholesky_solve(&(a * scale), &(b * scale), 1e-12).unwrap();
+            assert!((xs - x).amax() < SOLVE_TOLERANCE * 10.0, "scale {scale}");
+            assert!(cholesky_solve(&(nearly * scale), &b, 1e-12).is_err(), "scale {scale}");
+        }
+    }
+
     #[test]
     fn skew_is_the_cross_product() {
         let a = Vector3::new(0.3, -1.2, 2.0);
