@@ -144,3 +144,35 @@ impl Plant {
         Ok(RobotState { q: q.into(), q_dot: q_dot.into(), tau: tau.into(), tau_valid: true })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The encoders read the nearest count: with a resolution of 1 mm, each measured q is the
+    /// multiple of 1 mm nearest the true one (within half a count, not a count below it).
+    #[test]
+    fn the_encoders_read_the_nearest_count() {
+        let model = Model::preset("gough-stewart").unwrap();
+        let count = 1e-3;
+        let mut plant = Plant::with_imperfections(
+            model.clone(),
+            Imperfections { quantization: count, rate: 1000.0, ..Default::default() },
+        );
+        let (q, _) = plant.actuators().unwrap();
+        let read = plant.robot_state().unwrap().q;
+        for i in 0..6 {
+            let n = read[i] / count;
+            assert!((n - n.round()).abs() < 1e-6, "leg {}: {} is not on a count", i + 1, read[i]);
+            assert!(
+                (read[i] - q[i]).abs() <= 0.5 * count * (1.0 + 1e-9),
+                "leg {}: {} read {}",
+                i + 1,
+                q[i],
+                read[i]
+            );
+        }
+        // Some leg's true q lies in the upper half of its count, where truncation would read low.
+        assert!((0..6).any(|i| (q[i] / count).fract() > 0.5), "{q}");
+    }
+}

@@ -768,3 +768,24 @@ fn the_simulate_summary_gives_each_motors_peak_and_rms_current() {
         assert!(peak[i] > 1.2 * rms[i], "the circle's current varies: {} and {}", peak[i], rms[i]);
     }
 }
+
+/// The joint force from a motor torque inverts the motor torque from a joint force: on the
+/// Gough–Stewart's drives (efficiencies 0.90 driving, 0.85 back-driven, so that the two branches
+/// of the transmission differ), for forces of both signs at rates of both signs and through the
+/// smoothed switch near rest.
+#[test]
+fn the_joint_force_inverts_the_motor_torque() {
+    /// The two maps are exact inverses in closed form: rounding only.
+    const INVERSE_RELATIVE: f64 = 1e-14;
+    let model = Model::preset("gough-stewart").unwrap();
+    let drive = model.drive().expect("the preset's drives");
+    for tau in [-2500.0, -3.0, 4.0, 1800.0] {
+        for q_dot in [-0.4, -1e-4, 0.0, 2e-5, 0.3] {
+            for i in [0, 3] {
+                let torque = drive.motor_torque(i, tau, q_dot);
+                let back = drive.joint_force(i, torque, q_dot);
+                assert!((back - tau).abs() <= INVERSE_RELATIVE * tau.abs(), "τ {tau} at {q_dot}: {back}");
+            }
+        }
+    }
+}

@@ -52,3 +52,29 @@ impl Environment for Wall {
         Vector6::new(force.x, force.y, force.z, 0.0, 0.0, 0.0)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The wall pushes, never pulls: pressed in and moving in, k δ + c δ̇ along the normal;
+    /// pressed in but leaving faster than the spring can follow (k δ + c δ̇ < 0), no force; not
+    /// touching, none.
+    #[test]
+    fn the_wall_pushes_and_never_pulls() {
+        let wall =
+            Wall { point: Vector3::new(0.0, 0.0, 1.0), normal: Vector3::z(), stiffness: 1e4, damping: 100.0 };
+        let at = |z: f64, vz: f64| {
+            wall.wrench(
+                &Vector6::new(0.3, -0.2, z, 0.1, 0.0, 0.0),
+                &Vector6::new(0.5, 0.0, vz, 0.0, 0.0, 0.0),
+            )
+        };
+        // 1 mm in, moving in at 0.1 m/s: 1e4 · 1e-3 + 100 · 0.1 = 20 N up.
+        let w = at(0.999, -0.1);
+        assert!((w - Vector6::new(0.0, 0.0, 20.0, 0.0, 0.0, 0.0)).amax() < 1e-9, "{w}");
+        // 1 mm in, leaving at 0.2 m/s: 10 − 20 < 0, so nothing.
+        assert_eq!(at(0.999, 0.2), Vector6::zeros());
+        assert_eq!(at(1.001, -5.0), Vector6::zeros());
+    }
+}
