@@ -361,3 +361,37 @@ fn a_scaled_platform_scales_its_mass_and_inertia_and_nothing_else() {
         );
     }
 }
+
+/// The platform's six inertia values are read in the documented order and sign convention,
+/// [I_xx, I_yy, I_zz, I_xy, I_xz, I_yz] with I_xy = −Σ m x y: a platform made of four point
+/// masses, its tensor Σ m (|r|² 𝟙 − r rᵀ) formed here, written as the six values, reads back as
+/// that tensor (a swap of two products, or the opposite sign convention, does not).
+#[test]
+fn the_platform_inertias_products_follow_the_documented_convention() {
+    use nalgebra::{Matrix3, Vector3};
+    let points = [
+        (0.2, Vector3::new(0.05, 0.02, -0.01)),
+        (0.15, Vector3::new(-0.03, 0.04, 0.02)),
+        (0.15, Vector3::new(-0.01, -0.05, -0.035)),
+        (0.1, Vector3::new(0.02, -0.01, -0.04)),
+    ];
+    // About the points' centre of mass, so that the tensor is the one about the centre.
+    let mass: f64 = points.iter().map(|p| p.0).sum();
+    let com = points.iter().map(|(m, r)| r * *m).sum::<Vector3<f64>>() / mass;
+    let tensor: Matrix3<f64> = points
+        .iter()
+        .map(|(m, r)| {
+            let r = r - com;
+            (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * *m
+        })
+        .sum();
+    let products =
+        |a: usize, b: usize| -points.iter().map(|(m, r)| m * (r[a] - com[a]) * (r[b] - com[b])).sum::<f64>();
+    let values =
+        [tensor[(0, 0)], tensor[(1, 1)], tensor[(2, 2)], products(0, 1), products(0, 2), products(1, 2)];
+    assert!(values[3..].iter().all(|p| p.abs() > 1e-5), "products large enough to be seen: {values:?}");
+    let line = format!("mass = {mass}\ninertia = [{}]", values.map(|v| format!("{v:e}")).join(", "));
+    let model = with(&format!("[platform]\n{line}")).unwrap();
+    let read = model.platform().inertia;
+    assert!((read - tensor).amax() <= 1e-15, "{read} against {tensor}");
+}
