@@ -179,7 +179,45 @@ impl RoundTrips {
 
 #[cfg(test)]
 mod tests {
-    use super::RoundTrips;
+    use super::*;
+    use crate::protocol::{Command, CommandMode, RobotState};
+
+    /// A datagram of another type than the one expected, from the right peer and well formed,
+    /// is dropped and counted (with the unknown types), and the expected one after it is taken:
+    /// a command arriving where robot states are heard is never read as one.
+    #[test]
+    fn a_message_of_another_type_is_dropped_and_counted() {
+        let loopback = |port| SocketAddr::from(([127, 0, 0, 1], port));
+        let probe = UdpSocket::bind(loopback(0)).unwrap();
+        let (a_addr, b_addr) = (probe.local_addr().unwrap(), {
+            let p = UdpSocket::bind(loopback(0)).unwrap();
+            p.local_addr().unwrap()
+        });
+        drop(probe);
+        let mut a = Link::bind(a_addr, b_addr, None).unwrap();
+        let mut b = Link::bind(b_addr, a_addr, None).unwrap();
+        let command = Command {
+            mode: CommandMode::Force,
+            tau: [1.0; 6],
+            q: [0.0; 6],
+            q_dot: [0.0; 6],
+            state_sequence: None,
+        };
+        a.send(&Message::Command(command), 1).unwrap();
+        let state = RobotState { q: [0.5; 6], q_dot: [0.0; 6], tau: [0.0; 6], tau_valid: false };
+        a.send(&Message::RobotState(state), 2).unwrap();
+        assert!(b.wait(Duration::from_secs(2)).unwrap());
+        let mut taken = vec![];
+        for _ in 0..200 {
+            b.drain(MessageType::RobotState, || false, |_, m| taken.push(m)).unwrap();
+            if !taken.is_empty() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert_eq!(taken, vec![Message::RobotState(state)]);
+        assert_eq!(b.dropped.version, 1, "{:?}", b.dropped);
+    }
 
     #[test]
     fn each_state_is_timed_once_from_its_measurement_to_its_first_answer() {

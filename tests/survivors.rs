@@ -713,3 +713,48 @@ fn the_exported_tree_moves_as_the_model() {
         }
     }
 }
+
+/// The kinematics a caller hands a controller serve only at the pose they were formed at: every
+/// controller, given the measured pose's kinematics, the reference's, or another pose's, commands
+/// exactly what it commands with none (a law that used them at any pose took the feedforward at
+/// the measured pose and the feedback at the reference's).
+#[test]
+fn a_controller_uses_the_kinematics_it_is_given_only_at_their_pose() {
+    /// The same law on the same pose's kinematics, formed by the caller or by the law: equal up to
+    /// the order of rounding.
+    const SAME_FORCES: f64 = 1e-12;
+    use pardyn::kinematics::PoseKinematics;
+    use pardyn::simulate::{ControllerKind, Gains, Measurement, build_controller};
+    use pardyn::trajectory::Sample;
+    for name in ["rcid", "gough-stewart", "servo-hexapod"] {
+        let model = Model::preset(name).unwrap();
+        let states = pardyn::effort::sample_states(&model, 3);
+        let (x, x_dot, _) = states[0];
+        let (x_ref, x_dot_ref, x_ddot_ref) = states[1];
+        let other = states[2].0;
+        let state = State { x, x_dot };
+        let reference = Sample { x: x_ref, x_dot: x_dot_ref, x_ddot: x_ddot_ref };
+        let wrench = Vector6::new(3.0, -2.0, 5.0, 0.1, -0.2, 0.05) * 0.01;
+        let kinematics: Vec<PoseKinematics<f64>> =
+            [x, x_ref, other].iter().map(|p| PoseKinematics::new(&model, p).unwrap()).collect();
+        for kind in ControllerKind::ALL {
+            let mut c = build_controller(&model, kind, &Gains::default()).unwrap();
+            let m = |k| Measurement {
+                t: 0.1,
+                state: &state,
+                reference: &reference,
+                wrench: &wrench,
+                kinematics: k,
+            };
+            let plain = c.control(&m(None)).unwrap();
+            for (which, pk) in ["measured", "reference", "another"].iter().zip(&kinematics) {
+                let with = c.control(&m(Some(pk))).unwrap();
+                assert!(
+                    (with - plain).amax() <= SAME_FORCES * plain.amax(),
+                    "{name}, {}, the {which} pose's kinematics: {with} against {plain}",
+                    kind.name()
+                );
+            }
+        }
+    }
+}

@@ -478,3 +478,46 @@ pub fn tilt_limits(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid() -> Grid {
+        Grid { min: Vector3::zeros(), step: 0.1, counts: [5, 4, 3] }
+    }
+
+    /// A point is in the cell whose box [min + c·step, min + (c + 1)·step) holds it; a point
+    /// past the grid is in none.
+    #[test]
+    fn a_point_is_in_the_cell_whose_box_holds_it() {
+        let map = Map { grid: grid(), cells: vec![Cell { limit: None, condition: Some(1.0) }; 60] };
+        let g = &map.grid;
+        assert_eq!(map.cell_of(&Vector3::new(0.26, 0.14, 0.05)), Some(g.index([2, 1, 0])));
+        assert_eq!(map.cell_of(&Vector3::new(0.499, 0.399, 0.299)), Some(g.index([4, 3, 2])));
+        assert_eq!(map.cell_of(&Vector3::new(0.01, 0.01, 0.01)), Some(0));
+        assert_eq!(map.cell_of(&Vector3::new(0.51, 0.2, 0.1)), None);
+        assert_eq!(map.cell_of(&Vector3::new(-0.01, 0.2, 0.1)), None);
+        for n in 0..g.len() {
+            assert_eq!(g.index(g.cell(n)), n);
+            assert_eq!(map.cell_of(&g.centre(g.cell(n))), Some(n));
+        }
+    }
+
+    /// Where the workspace fills the grid, the grid clips it, and every usable cell on the
+    /// grid's faces is on the boundary: of 5 × 4 × 3 cells all usable, all but the 3 × 2 × 1
+    /// inside; with an inside cell unusable, it and its inside neighbours join them.
+    #[test]
+    fn usable_cells_on_the_grids_faces_are_on_the_boundary() {
+        let usable = Cell { limit: None, condition: Some(1.0) };
+        let mut map = Map { grid: grid(), cells: vec![usable; 60] };
+        let cell = map.grid.step.powi(3);
+        assert!((map.boundary_volume() - 54.0 * cell).abs() < 1e-15, "{}", map.boundary_volume() / cell);
+        assert!(map.clipped());
+        // Cell (2, 1, 1) unusable: it (its neighbours differ from it) and its three face
+        // neighbours inside the grid, (1, 1, 1), (3, 1, 1) and (2, 2, 1), join the 54.
+        let n = map.grid.index([2, 1, 1]);
+        map.cells[n] = Cell { limit: Some(Limit::Unconnected), condition: None };
+        assert!((map.boundary_volume() - 58.0 * cell).abs() < 1e-15, "{}", map.boundary_volume() / cell);
+    }
+}
