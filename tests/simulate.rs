@@ -275,6 +275,32 @@ fn a_saturation_names_the_actuator_over_its_limit() {
     }
 }
 
+/// A force beyond the limit pulling is a saturation as one pushing is: an open-loop command of
+/// −5 N on actuator 3 (the others holding 2 N, within it) against a 4 N limit stops the run at
+/// once, naming actuator 3 and its −5 N.
+#[test]
+fn a_saturation_pulling_stops_the_run_as_one_pushing() {
+    use pardyn::simulate::ForceTable;
+    let model = rcid();
+    let mut tau = Vector6::repeat(2.0);
+    tau[2] = -5.0;
+    let mut table = ForceTable::new(vec![0.0, 1.0], vec![tau, tau]).unwrap();
+    let cfg = Config {
+        duration: 0.01,
+        control_period: 1e-3,
+        integrator: Integrator::Rk4 { step: 1e-3 },
+        force_limit: Some(4.0),
+    };
+    let start = State { x: model.home_pose(), x_dot: Vector6::zeros() };
+    let hold_home = hold(model.home_pose(), 0.01);
+    match simulate(&model, &hold_home, &mut table, &FreeSpace, start, &cfg, &mut |_| {}).stop {
+        Some(Stop::Saturation { time, actuator, force, limit }) => {
+            assert_eq!((time, actuator, force, limit), (0.0, 3, -5.0, 4.0));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
 #[test]
 fn a_trajectory_outside_the_workspace_is_rejected_with_its_time_and_leg() {
     let model = rcid();
