@@ -156,7 +156,7 @@ mod tests {
         let model = Model::preset("gough-stewart").unwrap();
         let count = 1e-3;
         let mut plant = Plant::with_imperfections(
-            model.clone(),
+            model,
             Imperfections { quantization: count, rate: 1000.0, ..Default::default() },
         );
         let (q, _) = plant.actuators().unwrap();

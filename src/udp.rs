@@ -187,15 +187,10 @@ mod tests {
     /// a command arriving where robot states are heard is never read as one.
     #[test]
     fn a_message_of_another_type_is_dropped_and_counted() {
-        let loopback = |port| SocketAddr::from(([127, 0, 0, 1], port));
-        let probe = UdpSocket::bind(loopback(0)).unwrap();
-        let (a_addr, b_addr) = (probe.local_addr().unwrap(), {
-            let p = UdpSocket::bind(loopback(0)).unwrap();
-            p.local_addr().unwrap()
-        });
-        drop(probe);
-        let mut a = Link::bind(a_addr, b_addr, None).unwrap();
-        let mut b = Link::bind(b_addr, a_addr, None).unwrap();
+        let any = SocketAddr::from(([127, 0, 0, 1], 0));
+        let mut a = Link::bind(any, any, None).unwrap();
+        let mut b = Link::bind(any, a.socket.local_addr().unwrap(), None).unwrap();
+        a.peer = b.socket.local_addr().unwrap();
         let command = Command {
             mode: CommandMode::Force,
             tau: [1.0; 6],

@@ -17,6 +17,16 @@ const SAME_POSE: f64 = 1e-8;
 /// Distinct roots of these instances lie far further apart than this.
 const DISTINCT: f64 = 1e-6;
 
+/// The closed form's q and the input's agree to this (relative, or absolute below 1): the same
+/// leg on the same root, up to the rounding of the mode's refined pose.
+const SAME_Q: f64 = 1e-8;
+
+/// The legs (0-based) whose closed-form q at a mode, `back`, is the input `q`: those on their
+/// elbows there.
+fn legs_giving_q_back(back: &Vector6<f64>, q: &Vector6<f64>) -> Vec<usize> {
+    (0..6).filter(|&i| (back[i] - q[i]).abs() <= SAME_Q * q[i].abs().max(1.0)).collect()
+}
+
 /// max_i | |R p_i + t − u_i| − d_i |, computed here from the instance.
 fn residual(six: &SixSix, r: &Matrix3<f64>, t: &Vector3<f64>) -> f64 {
     (0..6)
@@ -234,7 +244,7 @@ fn every_preset_finds_home_among_its_modes() {
         let closed = model.spec().legs.is_some().then(|| ClosedForm::of(&model));
         for m in modes.iter().filter(|_| closed.is_some()) {
             let back = closed.as_ref().unwrap().q(&m.x);
-            let matching = (0..6).filter(|&i| (back[i] - q[i]).abs() <= 1e-8 * q[i].abs().max(1.0)).count();
+            let matching = legs_giving_q_back(&back, &q).len();
             assert_eq!(
                 m.branch_ok,
                 matching == 6,
@@ -314,13 +324,12 @@ fn a_mode_with_some_legs_off_their_elbows_is_off_the_branch() {
             let (modes, _) = assembly::assembly_modes(model, &q).unwrap();
             modes
                 .into_iter()
-                .find(|m| (m.x - x).norm() < 1e-9)
+                .find(|m| (m.x - x).norm() < SAME_POSE)
                 .unwrap_or_else(|| panic!("{preset}: no mode at x"))
         };
         assert!(at_x(&mixed).branch_ok, "{preset}: on the mixed model's own branch");
         let back = ClosedForm::of(&first).q(&x);
-        let matching: Vec<usize> =
-            (0..6).filter(|&i| (back[i] - q[i]).abs() <= 1e-8 * q[i].abs().max(1.0)).collect();
+        let matching = legs_giving_q_back(&back, &q);
         assert_eq!(matching.len(), 6 - flip.len(), "{preset}: legs {matching:?} give q back");
         assert!(!at_x(&first).branch_ok, "{preset}: legs {flip:?} off their elbows, the rest on");
     }

@@ -704,6 +704,9 @@ fn a_replaced_file_keeps_its_owner_and_group() {
 /// the closed form built from its file, and refuses the standing machine's pose above it.
 #[test]
 fn a_hanging_hexapod_works_below_its_base_and_refuses_above_it() {
+    /// The same lengths from the same joint positions, by the library and by the test's closed
+    /// form: rounding of metre-sized numbers.
+    const SAME_LENGTHS: f64 = 1e-12;
     let text = pardyn::model::preset_text("gough-stewart").unwrap();
     let standing = pardyn::Model::from_toml(text).unwrap();
     let hung = text.replacen("home = [0.0, 0.0, 1.6,", "home = [0.0, 0.0, -1.6,", 1);
@@ -718,7 +721,7 @@ fn a_hanging_hexapod_works_below_its_base_and_refuses_above_it() {
     pardyn::inverse_kinematics(&standing, &x).unwrap();
     let q_hung = pardyn::inverse_kinematics(&hanging, &mirrored).unwrap();
     let closed = super::common::ClosedForm::of(&hanging).q(&mirrored);
-    assert!((closed - q_hung).amax() < 1e-12, "{q_hung} against the closed form's {closed}");
+    assert!((closed - q_hung).amax() < SAME_LENGTHS, "{q_hung} against the closed form's {closed}");
     match pardyn::inverse_kinematics(&hanging, &x) {
         Err(pardyn::Error::BelowBase { z, home }) => assert!(z > 0.0 && home < 0.0, "{z} {home}"),
         other => panic!("the standing pose on the hanging machine: {other:?}"),

@@ -368,6 +368,9 @@ fn a_scaled_platform_scales_its_mass_and_inertia_and_nothing_else() {
 /// that tensor (a swap of two products, or the opposite sign convention, does not).
 #[test]
 fn the_platform_inertias_products_follow_the_documented_convention() {
+    /// The six values pass through the file in their shortest round-trip form, and the products
+    /// are summed here as in the tensor: the same numbers but for the last bit.
+    const SAME_TENSOR: f64 = 1e-15;
     use nalgebra::{Matrix3, Vector3};
     let points = [
         (0.2, Vector3::new(0.05, 0.02, -0.01)),
@@ -393,5 +396,5 @@ fn the_platform_inertias_products_follow_the_documented_convention() {
     let line = format!("mass = {mass}\ninertia = [{}]", values.map(|v| format!("{v:e}")).join(", "));
     let model = with(&format!("[platform]\n{line}")).unwrap();
     let read = model.platform().inertia;
-    assert!((read - tensor).amax() <= 1e-15, "{read} against {tensor}");
+    assert!((read - tensor).amax() <= SAME_TENSOR, "{read} against {tensor}");
 }

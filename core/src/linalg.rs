@@ -325,11 +325,15 @@ mod tests {
         assert!(Lu::new(&a).pivot_ratio() < 1e-15);
     }
 
+    /// A positive definite system: Mᵀ M + 𝟙 of the sample matrix, and a right-hand side.
+    fn positive_definite_system() -> (Matrix6<f64>, Vector6<f64>) {
+        let m = sample();
+        (m.transpose() * m + Matrix6::identity(), Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 2.5))
+    }
+
     #[test]
     fn cholesky_solves_a_positive_definite_system_and_refuses_an_indefinite_one() {
-        let m = sample();
-        let a = m.transpose() * m + Matrix6::identity();
-        let b = Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 2.5);
+        let (a, b) = positive_definite_system();
         let x = cholesky_solve(&a, &b, 1e-12).unwrap();
         assert!((a * x - b).amax() < SOLVE_TOLERANCE * 10.0);
         let mut indefinite = a;
@@ -343,9 +347,7 @@ mod tests {
     /// (an absolute threshold takes the first for singular and the second for regular).
     #[test]
     fn the_cholesky_pivot_test_is_relative_to_the_diagonal() {
-        let m = sample();
-        let a = m.transpose() * m + Matrix6::identity();
-        let b = Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 2.5);
+        let (a, b) = positive_definite_system();
         let x = cholesky_solve(&a, &b, 1e-12).unwrap();
         // Rank five plus 1e-14 of the diagonal's size along the sixth direction.
         let v = Vector6::new(0.3, -0.2, 0.5, 0.1, -0.4, 0.6).normalize();

@@ -483,15 +483,17 @@ pub fn tilt_limits(
 mod tests {
     use super::*;
 
-    fn grid() -> Grid {
-        Grid { min: Vector3::zeros(), step: 0.1, counts: [5, 4, 3] }
+    /// 5 × 4 × 3 cells of 0.1 m from the origin, every one usable.
+    fn full_map() -> Map {
+        let grid = Grid { min: Vector3::zeros(), step: 0.1, counts: [5, 4, 3] };
+        Map { cells: vec![Cell { limit: None, condition: Some(1.0) }; grid.len()], grid }
     }
 
     /// A point is in the cell whose box [min + c·step, min + (c + 1)·step) holds it; a point
     /// past the grid is in none.
     #[test]
     fn a_point_is_in_the_cell_whose_box_holds_it() {
-        let map = Map { grid: grid(), cells: vec![Cell { limit: None, condition: Some(1.0) }; 60] };
+        let map = full_map();
         let g = &map.grid;
         assert_eq!(map.cell_of(&Vector3::new(0.26, 0.14, 0.05)), Some(g.index([2, 1, 0])));
         assert_eq!(map.cell_of(&Vector3::new(0.499, 0.399, 0.299)), Some(g.index([4, 3, 2])));
@@ -509,15 +511,14 @@ mod tests {
     /// inside; with an inside cell unusable, it and its inside neighbours join them.
     #[test]
     fn usable_cells_on_the_grids_faces_are_on_the_boundary() {
-        let usable = Cell { limit: None, condition: Some(1.0) };
-        let mut map = Map { grid: grid(), cells: vec![usable; 60] };
+        let mut map = full_map();
         let cell = map.grid.step.powi(3);
-        assert!((map.boundary_volume() - 54.0 * cell).abs() < 1e-15, "{}", map.boundary_volume() / cell);
+        assert_eq!(map.boundary_volume(), 54.0 * cell, "{}", map.boundary_volume() / cell);
         assert!(map.clipped());
         // Cell (2, 1, 1) unusable: it (its neighbours differ from it) and its three face
         // neighbours inside the grid, (1, 1, 1), (3, 1, 1) and (2, 2, 1), join the 54.
         let n = map.grid.index([2, 1, 1]);
         map.cells[n] = Cell { limit: Some(Limit::Unconnected), condition: None };
-        assert!((map.boundary_volume() - 58.0 * cell).abs() < 1e-15, "{}", map.boundary_volume() / cell);
+        assert_eq!(map.boundary_volume(), 58.0 * cell, "{}", map.boundary_volume() / cell);
     }
 }
